@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(dangerfield VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(DANGERFIELD_WERROR "Treat compiler warnings as errors" OFF)
+option(DANGERFIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DANGERFIELD_BUILD_TESTS "Build the tests" ON)
+option(DANGERFIELD_BUILD_BENCH "Build the benchmarks" ON)
+
+add_library(dangerfield_warnings INTERFACE)
+target_compile_options(dangerfield_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${DANGERFIELD_WERROR}>:-Werror>)
+if(DANGERFIELD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(console_bridge REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# The core: geometry, kinematics (later field, generator, supervisor). No I/O.
+add_library(dangerfield_core
+  src/geometry.cpp
+  src/robot_model.cpp)
+add_library(dangerfield::core ALIAS dangerfield_core)
+target_include_directories(dangerfield_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(dangerfield_core PUBLIC Eigen3::Eigen PRIVATE dangerfield_warnings)
+
+# File formats: robot URDF + YAML side files.
+add_library(dangerfield_io
+  src/io/yaml_map.cpp
+  src/io/robot_loader.cpp)
+add_library(dangerfield::io ALIAS dangerfield_io)
+target_include_directories(dangerfield_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
+  ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(dangerfield_io PUBLIC dangerfield_core yaml-cpp
+  PRIVATE urdfdom::urdfdom_model ${console_bridge_LIBRARIES} dangerfield_warnings)
+target_compile_definitions(dangerfield_io PRIVATE
+  DANGERFIELD_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
+
+add_subdirectory(apps)
+
+if(DANGERFIELD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DANGERFIELD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

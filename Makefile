@@ -1,0 +1,53 @@
+# dangerfield: `make demo` and `make test` on a fresh Debian 12 machine.
+# Variables: WERROR=ON (warnings are errors), JOBS=N (parallel build jobs).
+
+WERROR ?= OFF
+JOBS ?= $(shell nproc)
+BUILD := build
+ASAN_BUILD := build-asan
+RELEASE_BUILD := build-release
+CMAKE_COMMON := -DDANGERFIELD_WERROR=$(WERROR)
+DANGERFIELD := $(RELEASE_BUILD)/apps/dangerfield
+
+.PHONY: all deps build test test-asan release demo bench format clean
+
+all: build
+
+deps:
+	./scripts/install-deps.sh
+
+build: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo $(CMAKE_COMMON)
+	cmake --build $(BUILD) -j $(JOBS)
+
+# All tests, then all tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+test: build
+	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure
+	$(MAKE) --no-print-directory test-asan
+
+test-asan: deps
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DDANGERFIELD_SANITIZE=ON \
+	  -DDANGERFIELD_BUILD_BENCH=OFF $(CMAKE_COMMON)
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir $(ASAN_BUILD) -j $(JOBS) --output-on-failure
+
+release: deps
+	cmake -S . -B $(RELEASE_BUILD) -DCMAKE_BUILD_TYPE=Release -DDANGERFIELD_BUILD_TESTS=ON $(CMAKE_COMMON)
+	cmake --build $(RELEASE_BUILD) -j $(JOBS)
+
+# The main job. Until the simulator exists: the IRB 140's kinematics at a pose.
+demo: release
+	$(DANGERFIELD) robot irb140 --deg --q 30,20,-10,0,45,0
+
+# Benchmarks (Release); results in Google Benchmark's JSON format.
+bench: release
+	$(RELEASE_BUILD)/bench/dangerfield_bench --benchmark_repetitions=5 \
+	  --benchmark_report_aggregates_only=true \
+	  --benchmark_out=bench/results.json --benchmark_out_format=json
+
+format:
+	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD) $(RELEASE_BUILD)

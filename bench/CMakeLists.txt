@@ -1,0 +1,10 @@
+find_package(benchmark REQUIRED)
+find_package(fcl REQUIRED)   # the baseline our closest-point routines are measured against
+
+# One binary, so that `make bench` writes one results file and every ratio is
+# between benchmarks of the same run.
+add_executable(dangerfield_bench
+  bench_geometry.cpp
+  bench_kinematics.cpp)
+target_link_libraries(dangerfield_bench PRIVATE dangerfield::io dangerfield_testing fcl
+  benchmark::benchmark_main dangerfield_warnings)

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages dangerfield needs, only those missing.
+# Runs apt-get as root, or through sudo; prints what to run otherwise.
+set -euo pipefail
+
+packages=(
+  # build
+  g++ make cmake pkg-config
+  # core and tools
+  libeigen3-dev liburdfdom-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  # tests and benchmarks (FCL and KDL are test-only references)
+  libgtest-dev libgmock-dev libbenchmark-dev libfcl-dev liborocos-kdl-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "deps: all ${#packages[@]} Debian packages present"
+  exit 0
+fi
+
+echo "deps: installing ${missing[*]}"
+if [ "$(id -u)" -eq 0 ]; then
+  sudo=()
+elif command -v sudo >/dev/null 2>&1; then
+  sudo=(sudo)
+else
+  echo "deps: not root and no sudo; as root run:" >&2
+  echo "  apt-get update && apt-get install -y --no-install-recommends ${missing[*]}" >&2
+  exit 1
+fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo[@]}" apt-get update
+"${sudo[@]}" apt-get install -y --no-install-recommends "${missing[@]}"

@@ -1,0 +1,168 @@
+#include "io/yaml_map.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace dangerfield::io {
+namespace {
+
+const char* kind_of(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+      return "null";
+    case YAML::NodeType::Scalar:
+      return "a scalar";
+    case YAML::NodeType::Sequence:
+      return "a sequence";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    default:
+      return "nothing";
+  }
+}
+
+[[noreturn]] void type_error(const std::string& file, const YAML::Node& node,
+                             const std::string& path, const std::string& expected) {
+  std::string got = kind_of(node);
+  if (node.IsScalar()) got += " '" + node.Scalar() + "'";
+  throw ConfigError(file, line_of(node), path, "expected " + expected + ", got " + got);
+}
+
+}  // namespace
+
+YAML::Node load_yaml_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path, 0, "", "cannot open file");
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    return YAML::Load(text.str());
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "YAML syntax: " + e.msg);
+  }
+}
+
+double as_double(const std::string& file, const YAML::Node& node, const std::string& path) {
+  if (!node.IsScalar()) type_error(file, node, path, "a number");
+  double v = 0.0;
+  if (!YAML::convert<double>::decode(node, v)) type_error(file, node, path, "a number");
+  if (!std::isfinite(v)) type_error(file, node, path, "a finite number");
+  return v;
+}
+
+int as_int(const std::string& file, const YAML::Node& node, const std::string& path) {
+  if (!node.IsScalar()) type_error(file, node, path, "an integer");
+  int v = 0;
+  if (!YAML::convert<int>::decode(node, v)) type_error(file, node, path, "an integer");
+  return v;
+}
+
+bool as_bool(const std::string& file, const YAML::Node& node, const std::string& path) {
+  bool v = false;
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, v))
+    type_error(file, node, path, "true or false");
+  return v;
+}
+
+std::string as_string(const std::string& file, const YAML::Node& node, const std::string& path) {
+  if (!node.IsScalar()) type_error(file, node, path, "a string");
+  return node.Scalar();
+}
+
+std::vector<double> as_doubles(const std::string& file, const YAML::Node& node,
+                               const std::string& path, int size) {
+  const std::string expected =
+      size < 0 ? "a list of numbers" : "a list of " + std::to_string(size) + " numbers";
+  if (!node.IsSequence()) type_error(file, node, path, expected);
+  if (size >= 0 && static_cast<int>(node.size()) != size)
+    throw ConfigError(file, line_of(node), path,
+                      "expected " + expected + ", got " + std::to_string(node.size()));
+  std::vector<double> out;
+  for (std::size_t i = 0; i < node.size(); ++i)
+    out.push_back(as_double(file, node[i], path + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+Eigen::Vector3d as_vec3(const std::string& file, const YAML::Node& node, const std::string& path) {
+  const std::vector<double> v = as_doubles(file, node, path, 3);
+  return {v[0], v[1], v[2]};
+}
+
+YamlMap::YamlMap(std::string file, YAML::Node node, std::string path)
+    : file_(std::move(file)), node_(std::move(node)), path_(std::move(path)) {
+  if (!node_.IsMap()) type_error(file_, node_, path_.empty() ? "(document)" : path_, "a mapping");
+}
+
+std::string YamlMap::child(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+void YamlMap::fail(const std::string& key, const std::string& message) const {
+  const YAML::Node n = node_[key];
+  throw ConfigError(file_, n ? line_of(n) : line_of(node_), child(key), message);
+}
+
+bool YamlMap::has(const std::string& key) {
+  known_.insert(key);
+  return static_cast<bool>(node_[key]);
+}
+
+YAML::Node YamlMap::required(const std::string& key) {
+  known_.insert(key);
+  YAML::Node n = node_[key];
+  if (!n) throw ConfigError(file_, line_of(node_), child(key), "required key is missing");
+  return n;
+}
+
+YAML::Node YamlMap::optional(const std::string& key) {
+  known_.insert(key);
+  return node_[key];
+}
+
+double YamlMap::get_double(const std::string& key) {
+  return as_double(file_, required(key), child(key));
+}
+double YamlMap::get_double(const std::string& key, double fallback) {
+  return has(key) ? as_double(file_, node_[key], child(key)) : fallback;
+}
+int YamlMap::get_int(const std::string& key) { return as_int(file_, required(key), child(key)); }
+int YamlMap::get_int(const std::string& key, int fallback) {
+  return has(key) ? as_int(file_, node_[key], child(key)) : fallback;
+}
+bool YamlMap::get_bool(const std::string& key, bool fallback) {
+  return has(key) ? as_bool(file_, node_[key], child(key)) : fallback;
+}
+std::string YamlMap::get_string(const std::string& key) {
+  return as_string(file_, required(key), child(key));
+}
+std::string YamlMap::get_string(const std::string& key, const std::string& fallback) {
+  return has(key) ? as_string(file_, node_[key], child(key)) : fallback;
+}
+Eigen::Vector3d YamlMap::get_vec3(const std::string& key) {
+  return as_vec3(file_, required(key), child(key));
+}
+Eigen::Vector3d YamlMap::get_vec3(const std::string& key, const Eigen::Vector3d& fallback) {
+  return has(key) ? as_vec3(file_, node_[key], child(key)) : fallback;
+}
+
+YamlMap YamlMap::map(const std::string& key) { return {file_, required(key), child(key)}; }
+
+std::vector<YAML::Node> YamlMap::seq(const std::string& key) {
+  const YAML::Node n = required(key);
+  if (!n.IsSequence()) type_error(file_, n, child(key), "a list");
+  return {n.begin(), n.end()};
+}
+
+void YamlMap::finish() const {
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (known_.count(key) != 0) continue;
+    std::string allowed;
+    for (const std::string& k : known_) allowed += (allowed.empty() ? "" : ", ") + k;
+    throw ConfigError(file_, line_of(it->first), child(key),
+                      "unknown key; expected one of: " + allowed);
+  }
+}
+
+}  // namespace dangerfield::io

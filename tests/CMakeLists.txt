@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+find_package(fcl REQUIRED)          # test-only reference for closest points
+find_package(orocos_kdl REQUIRED)   # test-only reference for kinematics
+include(GoogleTest)
+
+add_library(dangerfield_testing INTERFACE)
+target_include_directories(dangerfield_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(dangerfield_testing INTERFACE
+  DANGERFIELD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  DANGERFIELD_CLI="$<TARGET_FILE:dangerfield>")
+
+function(dangerfield_test name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE dangerfield::io dangerfield_testing GTest::gtest_main
+    dangerfield_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+dangerfield_test(test_geometry)
+target_link_libraries(test_geometry PRIVATE fcl)
+dangerfield_test(test_kinematics)
+target_include_directories(test_kinematics PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(test_kinematics PRIVATE ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
+dangerfield_test(test_robot_loader)
+dangerfield_test(test_cli)
+add_dependencies(test_cli dangerfield)

@@ -1,0 +1,58 @@
+// Shared test helpers: a fixed-seed generator and case counts raisable from
+// the environment (DANGERFIELD_TEST_SCALE=10 runs ten times as many cases).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdlib>
+#include <random>
+#include <string>
+
+#include "dangerfield/robot_model.hpp"
+
+namespace dangerfield::testing {
+
+inline int test_count(int base) {
+  const char* s = std::getenv("DANGERFIELD_TEST_SCALE");
+  const int scale = s != nullptr ? std::max(1, std::atoi(s)) : 1;
+  return base * scale;
+}
+
+/// Deterministic generator: each test seeds its own.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : engine_(seed) {}
+  double uniform(double lo = 0.0, double hi = 1.0) {
+    return std::uniform_real_distribution<double>(lo, hi)(engine_);
+  }
+  int integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(engine_); }
+  bool chance(double p) { return uniform() < p; }
+  Eigen::Vector3d vec3(double half_width = 1.0) {
+    return {uniform(-half_width, half_width), uniform(-half_width, half_width),
+            uniform(-half_width, half_width)};
+  }
+  Eigen::Vector3d unit() {
+    Eigen::Vector3d v;
+    do v = vec3();
+    while (v.norm() < 1e-3 || v.norm() > 1.0);
+    return v.normalized();
+  }
+  /// Uniform in the joint limits.
+  Eigen::VectorXd config(const RobotModel& model) {
+    Eigen::VectorXd q(model.dof());
+    for (int k = 0; k < model.dof(); ++k) {
+      const auto& l = model.joints()[static_cast<std::size_t>(k)].limits;
+      q[k] = uniform(l.lower, l.upper);
+    }
+    return q;
+  }
+  std::mt19937_64& engine() { return engine_; }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+inline std::string data_path(const std::string& name) {
+  return std::string(DANGERFIELD_TEST_DATA) + "/" + name;
+}
+
+}  // namespace dangerfield::testing
