@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace dangerfield {
 namespace {
@@ -22,10 +23,6 @@ ClosestPoints make(const Vec3& on_first, const Vec3& on_second, double s) noexce
   return {(on_first - on_second).norm(), on_first, on_second, s};
 }
 
-const ClosestPoints& nearer(const ClosestPoints& x, const ClosestPoints& y) noexcept {
-  return y.distance < x.distance ? y : x;
-}
-
 // Longest edge of a triangle; for a degenerate triangle it spans the whole set.
 Segment longest_edge(const Triangle& t) noexcept {
   const double ab = (t.b - t.a).squaredNorm();
@@ -43,16 +40,91 @@ bool is_degenerate(const Triangle& t) noexcept {
   return n.squaredNorm() <= kDegenerateArea * l2 * l2;
 }
 
-// Swap the roles of the two shapes in a result (s then refers to the other).
-ClosestPoints swapped(const ClosestPoints& c, double s) noexcept {
-  return {c.distance, c.on_second, c.on_first, s};
-}
-
 // Shrink an axis query by the capsule radius.
 ClosestPoints inflate(const ClosestPoints& c, double radius) noexcept {
   if (c.distance <= radius) return {0.0, c.on_second, c.on_second, c.s};
   const Vec3 towards = (c.on_second - c.on_first) / c.distance;
   return {c.distance - radius, c.on_first + radius * towards, c.on_second, c.s};
+}
+
+// Parameters (s, t) of a closest pair of the segments p1 + s d1 and p2 + t d2
+// (a = |d1|^2, e = |d2|^2 given). Ericson Sec. 5.1.9 with explicit
+// zero-length and parallel branches.
+struct SegmentParams {
+  double s;
+  double t;
+};
+
+inline SegmentParams segment_params(const Vec3& p1, const Vec3& d1, double a, const Vec3& p2,
+                                    const Vec3& d2, double e) noexcept {
+  const Vec3 r = p1 - p2;
+  const double f = d2.dot(r);
+  // Zero-length cases: point-point, point-segment, segment-point.
+  if (a <= kZeroLengthSq && e <= kZeroLengthSq) return {0.0, 0.0};
+  if (a <= kZeroLengthSq) return {0.0, clamp01(f / e)};
+  const double c = d1.dot(r);
+  if (e <= kZeroLengthSq) return {clamp01(-c / a), 0.0};
+
+  const double b = d1.dot(d2);
+  const double denom = a * e - b * b;  // = a e sin^2(angle) >= 0
+  if (denom <= kParallelSin2 * a * e) {
+    // Parallel or collinear: a minimiser has an end point of one segment; take
+    // the best of the four end-point projections.
+    const SegmentParams cand[4] = {{clamp01(-c / a), 0.0},
+                                   {clamp01((b - c) / a), 1.0},
+                                   {0.0, clamp01(f / e)},
+                                   {1.0, clamp01((b + f) / e)}};
+    SegmentParams best = cand[0];
+    double best_d2 = (r + best.s * d1 - best.t * d2).squaredNorm();
+    for (int i = 1; i < 4; ++i) {
+      const double dd = (r + cand[i].s * d1 - cand[i].t * d2).squaredNorm();
+      if (dd < best_d2) best_d2 = dd, best = cand[i];
+    }
+    return best;
+  }
+
+  // Unconstrained line-line minimiser, then clamp s, solve t, clamp t, re-solve s.
+  double s = clamp01((b * f - c * e) / denom);
+  double t = (b * s + f) / e;
+  if (t < 0.0) {
+    t = 0.0;
+    s = clamp01(-c / a);
+  } else if (t > 1.0) {
+    t = 1.0;
+    s = clamp01((b - c) / a);
+  }
+  return {s, t};
+}
+
+// The segment p + s d (dd = |d|^2 > 0, inv_dd = 1 / dd) against one edge
+// q + t g of a non-degenerate triangle: segment_params()'s general branch with
+// one division per edge (1/e and 1/denom from 1/(e denom)). Returns |gap|^2.
+struct EdgeResult {
+  double dist2;
+  double s;
+  double t;
+};
+
+inline EdgeResult segment_edge(const Vec3& p, const Vec3& d, double dd, double inv_dd,
+                               const Vec3& q, const Vec3& g) noexcept {
+  const Vec3 r = p - q;
+  const double e = g.squaredNorm(), f = g.dot(r), c = d.dot(r), b = d.dot(g);
+  const double denom = dd * e - b * b;
+  double s, t;
+  if (denom <= kParallelSin2 * dd * e) {
+    const SegmentParams st = segment_params(p, d, dd, q, g, e);
+    s = st.s;
+    t = st.t;
+  } else {
+    // Branch-free selects: the three outcomes are cheap, mispredictions are not.
+    const double inv = 1.0 / (e * denom);
+    const double s_free = clamp01((b * f - c * e) * e * inv);
+    const double t_free = (b * s_free + f) * denom * inv;
+    const double s_t0 = clamp01(-c * inv_dd), s_t1 = clamp01((b - c) * inv_dd);
+    s = t_free < 0.0 ? s_t0 : (t_free > 1.0 ? s_t1 : s_free);
+    t = clamp01(t_free);
+  }
+  return {(r + s * d - t * g).squaredNorm(), s, t};
 }
 
 }  // namespace
@@ -68,41 +140,9 @@ ClosestPoints closest_points(const Segment& segment, const Vec3& point) noexcept
 ClosestPoints closest_points(const Segment& first, const Segment& second) noexcept {
   const Vec3 d1 = first.b - first.a;
   const Vec3 d2 = second.b - second.a;
-  const Vec3 r = first.a - second.a;
-  const double a = d1.squaredNorm();
-  const double e = d2.squaredNorm();
-  const double f = d2.dot(r);
-
-  // Zero-length cases: point-point, point-segment, segment-point.
-  if (a <= kZeroLengthSq && e <= kZeroLengthSq) return make(first.a, second.a, 0.0);
-  if (a <= kZeroLengthSq) return swapped(closest_points(second, first.a), 0.0);
-  if (e <= kZeroLengthSq) return closest_points(first, second.a);
-
-  const double b = d1.dot(d2);
-  const double c = d1.dot(r);
-  const double denom = a * e - b * b;  // = a e sin^2(angle) >= 0
-
-  if (denom <= kParallelSin2 * a * e) {
-    // Parallel or collinear: a minimiser has an end point of one segment; the
-    // four end-point projections contain it.
-    const ClosestPoints p1 = closest_points(first, second.a);
-    const ClosestPoints p2 = closest_points(first, second.b);
-    const ClosestPoints q1 = swapped(closest_points(second, first.a), 0.0);
-    const ClosestPoints q2 = swapped(closest_points(second, first.b), 1.0);
-    return nearer(nearer(q1, p1), nearer(p2, q2));
-  }
-
-  // Unconstrained line-line minimiser, then clamp s, solve t, clamp t, re-solve s.
-  double s = clamp01((b * f - c * e) / denom);
-  double t = (b * s + f) / e;
-  if (t < 0.0) {
-    t = 0.0;
-    s = clamp01(-c / a);
-  } else if (t > 1.0) {
-    t = 1.0;
-    s = clamp01((b - c) / a);
-  }
-  return make(first.a + s * d1, second.a + t * d2, s);
+  const SegmentParams st =
+      segment_params(first.a, d1, d1.squaredNorm(), second.a, d2, d2.squaredNorm());
+  return make(first.a + st.s * d1, second.a + st.t * d2, st.s);
 }
 
 Vec3 closest_point_on_triangle(const Triangle& tri, const Vec3& p) noexcept {
@@ -161,19 +201,82 @@ bool segment_crosses_triangle(const Segment& seg, const Triangle& tri, Vec3* hit
 }
 
 ClosestPoints closest_points(const Segment& seg, const Triangle& tri) noexcept {
-  if (is_degenerate(tri)) return closest_points(seg, longest_edge(tri));
+  const Vec3 ab = tri.b - tri.a, ac = tri.c - tri.a, bc = tri.c - tri.b;
+  const Vec3 n = ab.cross(ac);
+  const double nn = n.squaredNorm();  // = |ab|^2 |ac|^2 - (ab.ac)^2
+  const double d00 = ab.squaredNorm(), d11 = ac.squaredNorm(), d01 = ab.dot(ac);
+  // |bc|^2 <= 2 (d00 + d11), so this is the degeneracy test of is_degenerate() up to a factor 4.
+  const double lsum = d00 + d11;
+  if (nn <= 0.25 * kDegenerateArea * lsum * lsum) return closest_points(seg, longest_edge(tri));
 
-  Vec3 hit;
-  double s_hit = 0.0;
-  if (segment_crosses_triangle(seg, tri, &hit, &s_hit)) return {0.0, hit, hit, s_hit};
+  // Barycentric coordinates (times nn) of the end points' projections; those
+  // of any point of the segment interpolate them linearly.
+  const auto bary = [&](const Vec3& x) {
+    const Vec3 ax = x - tri.a;
+    const double p0 = ax.dot(ab), p1 = ax.dot(ac);
+    return Eigen::Vector2d(d11 * p0 - d01 * p1, d00 * p1 - d01 * p0);
+  };
+  const auto inside = [&](const Eigen::Vector2d& vw) {
+    return vw[0] >= 0.0 && vw[1] >= 0.0 && vw[0] + vw[1] <= nn;
+  };
+  const Vec3 d = seg.b - seg.a;
+  const double da = (seg.a - tri.a).dot(n), db = (seg.b - tri.a).dot(n);
+  const Eigen::Vector2d ba = bary(seg.a), bb = bary(seg.b);
 
-  // No crossing: the minimum is at an end point against the face, or against an edge.
-  ClosestPoints best = make(seg.a, closest_point_on_triangle(tri, seg.a), 0.0);
-  best = nearer(best, make(seg.b, closest_point_on_triangle(tri, seg.b), 1.0));
-  best = nearer(best, closest_points(seg, Segment{tri.a, tri.b}));
-  best = nearer(best, closest_points(seg, Segment{tri.b, tri.c}));
-  best = nearer(best, closest_points(seg, Segment{tri.c, tri.a}));
-  return best;
+  // Crossing the plane inside the triangle: distance 0.
+  if (((da <= 0.0 && db >= 0.0) || (da >= 0.0 && db <= 0.0)) && da != db) {
+    const double t = da / (da - db);
+    if (inside(ba + t * (bb - ba))) {
+      const Vec3 x = seg.a + t * d;
+      return {0.0, x, x, t};
+    }
+  }
+
+  // End points whose projection falls in the face; if both do (same side),
+  // the nearer end point is the answer, as |signed distance| is linear in s.
+  const bool in_a = inside(ba), in_b = inside(bb);
+  double best = std::numeric_limits<double>::infinity();
+  ClosestPoints out{};
+  if (in_a) {
+    best = da * da / nn;
+    out = {0.0, seg.a, seg.a - (da / nn) * n, 0.0};
+  }
+  if (in_b && db * db / nn < best) {
+    best = db * db / nn;
+    out = {0.0, seg.b, seg.b - (db / nn) * n, 1.0};
+  }
+  if (!(in_a && in_b)) {
+    const double dd = d.squaredNorm();
+    if (dd <= kZeroLengthSq) {
+      // A point: its closest point on the boundary (the face case was done above).
+      const Vec3 y = closest_point_on_triangle(tri, seg.a);
+      const double dist2 = (seg.a - y).squaredNorm();
+      if (dist2 < best) best = dist2, out = {0.0, seg.a, y, 0.0};
+    } else {
+      // An edge can hold the witness only if part of the segment projects to
+      // its outer side (the closest point of a convex polygon to an outside
+      // point lies on an edge that faces it); the side is linear along the
+      // segment, so the end points decide. Coordinates: v of b, w of c.
+      const double inv_dd = 1.0 / dd;
+      const bool test_ab = ba[1] < 0.0 || bb[1] < 0.0;
+      const bool test_bc = ba[0] + ba[1] > nn || bb[0] + bb[1] > nn;
+      const bool test_ca = ba[0] < 0.0 || bb[0] < 0.0;
+      const Vec3 ca = tri.a - tri.c;
+      const Vec3* start[3] = {&tri.a, &tri.b, &tri.c};
+      const Vec3* dir[3] = {&ab, &bc, &ca};
+      const bool test[3] = {test_ab, test_bc, test_ca};
+      int winner = -1;
+      EdgeResult w{};
+      for (int k = 0; k < 3; ++k) {
+        if (!test[k]) continue;
+        const EdgeResult x = segment_edge(seg.a, d, dd, inv_dd, *start[k], *dir[k]);
+        if (x.dist2 < best) best = x.dist2, w = x, winner = k;
+      }
+      if (winner >= 0) out = {0.0, seg.a + w.s * d, *start[winner] + w.t * *dir[winner], w.s};
+    }
+  }
+  out.distance = std::sqrt(best);
+  return out;
 }
 
 ClosestPoints closest_points(const Segment& seg, const Sphere& sphere) noexcept {

@@ -1,0 +1,130 @@
+// The danger field of the robot's wire model (paper eqs. 1-4, DESIGN.md sec. 2)
+// with its analytic gradients dSDF/dq and dDF/dqd.
+//
+// For each pair (link i, obstacle primitive j) the point r_ij is the point of
+// primitive j closest to link i. The cumulative fields are integrals over the
+// normalised link parameter s in [0, 1]:
+//   SDF_ij = int k1 / |r - r_i(s)|^l1 ds,
+//   DDF_ij = int k2 |v_i(s)|^l2 (1 + cos(r - r_i(s), v_i(s))) / |r - r_i(s)|^l3 ds,
+// with distances clamped from below by d_min. The static part has closed forms
+// for l1 = 1 and l1 = 2 (used, with their exact gradients); everything else is
+// composite Gauss-Legendre, split where the integrand is not smooth.
+#pragma once
+
+#include <span>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "dangerfield/geometry.hpp"
+#include "dangerfield/robot_model.hpp"
+
+namespace dangerfield {
+
+/// Parameters of the field. Defaults: k1 = 1, k2 = 0.25, l1 = 1, l2 = 1, l3 = 2
+/// are the values quoted for the original papers (DESIGN.md sec. 2); d_min =
+/// 0.01 m is ours (below the tracker's noise); order 16 per smooth piece gives
+/// ~1e-6 relative accuracy on the kinetic part at 2 cm from a 0.4 m link.
+struct FieldParams {
+  double k1 = 1.0;
+  double k2 = 0.25;
+  double lambda1 = 1.0;
+  double lambda2 = 1.0;
+  double lambda3 = 2.0;
+  double d_min = 0.01;           ///< Distance clamp (m), > 0.
+  int quadrature_order = 16;     ///< Gauss-Legendre nodes per smooth piece, 1..64.
+  bool use_closed_forms = true;  ///< Static part in closed form when l1 is 1 or 2.
+
+  /// Throws std::invalid_argument naming the parameter and what was expected.
+  void validate() const;
+};
+
+/// Obstacle primitives: a point, a segment, a triangle, a sphere (m).
+struct Point {
+  Vec3 p;
+};
+using Obstacle = std::variant<Point, Segment, Triangle, Sphere>;
+
+/// Closest points of one robot link to one obstacle primitive.
+ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noexcept;
+
+/// The field of one link at one point, and its partial derivatives with
+/// respect to the link's end points (a, b) and end-point velocities (va, vb).
+struct LinkField {
+  double sdf = 0.0;
+  double ddf = 0.0;
+  Vec3 dsdf_da = Vec3::Zero();
+  Vec3 dsdf_db = Vec3::Zero();
+  Vec3 dddf_dva = Vec3::Zero();
+  Vec3 dddf_dvb = Vec3::Zero();
+};
+
+/// Gauss-Legendre nodes and weights on [0, 1] (setup: allocates).
+struct GaussLegendre {
+  explicit GaussLegendre(int order);
+  std::vector<double> nodes;
+  std::vector<double> weights;
+};
+
+/// Field of the link segment (a -> b, end velocities va, vb in m/s) at point r.
+/// Zero-length links contribute nothing. Real-time safe.
+LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const Vec3& r,
+                     const FieldParams& params, const GaussLegendre& rule) noexcept;
+
+/// One (link, obstacle) pair of an evaluation.
+struct PairField {
+  int link;
+  int obstacle;      ///< Index into the obstacle list.
+  Vec3 point;        ///< r_ij: the obstacle's point closest to the link (m).
+  double distance;   ///< Link axis to obstacle (m), >= 0.
+  double clearance;  ///< distance minus the link radius (m); <= 0 means contact.
+  double sdf;
+  double ddf;
+};
+
+/// Outcome of evaluate(); sized once by DangerField::make_result().
+struct FieldResult {
+  double sdf = 0.0;
+  double ddf = 0.0;
+  double df = 0.0;
+  VecX grad_sdf_q;             ///< dSDF/dq (1/m^l1 per rad), size dof.
+  VecX grad_df_qd;             ///< dDF/dqd = dDDF/dqd, size dof.
+  double min_clearance = 0.0;  ///< Over all pairs (m); +inf without obstacles.
+  int min_clearance_pair = -1;
+  std::vector<PairField> pairs;  ///< Capacity links x max_obstacles; size = used pairs.
+};
+
+enum class FieldStatus { kOk, kTooManyObstacles, kNonFiniteInput };
+
+/// The danger field of a robot. Immutable after construction; evaluate() is
+/// noexcept and allocation-free for up to max_obstacles primitives.
+class DangerField {
+ public:
+  /// Throws std::invalid_argument for invalid parameters.
+  DangerField(const RobotModel& model, FieldParams params, int max_obstacles);
+
+  const FieldParams& params() const noexcept { return params_; }
+  int max_obstacles() const noexcept { return max_obstacles_; }
+  FieldResult make_result() const;
+
+  /// Field of the robot state against the obstacles. Preconditions:
+  /// forward_kinematics() and compute_link_jacobians() ran on data for the
+  /// same q; qd has size dof. Real-time safe.
+  [[nodiscard]] FieldStatus evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                     std::span<const Obstacle> obstacles,
+                                     FieldResult& out) const noexcept;
+
+  /// Static and kinetic field of the whole robot at a point of space (for the
+  /// volumetric view), after forward_kinematics() and compute_link_jacobians().
+  /// Real-time safe.
+  void field_at(const RobotData& data, const Eigen::Ref<const VecX>& qd, const Vec3& point,
+                double* sdf, double* ddf) const noexcept;
+
+ private:
+  const RobotModel* model_;
+  FieldParams params_;
+  int max_obstacles_;
+  GaussLegendre rule_;
+};
+
+}  // namespace dangerfield

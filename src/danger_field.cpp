@@ -1,0 +1,340 @@
+#include "dangerfield/danger_field.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace dangerfield {
+namespace {
+
+// Links shorter than this (m) are not part of the wire model.
+constexpr double kMinLinkLength = 1e-9;
+
+// x^y with the common integer exponents fast.
+inline double power(double x, double y) noexcept {
+  if (y == 1.0) return x;
+  if (y == 2.0) return x * x;
+  if (y == 3.0) return x * x * x;
+  return std::pow(x, y);
+}
+
+// Static field of a whole (sub-)segment in closed form, normalised parameter:
+// F = int_0^1 |r - a - s (b - a)|^-l ds for l = 1 or 2, with dF/da, dF/db.
+// Precondition: r is at distance > 0 from the segment.
+struct ClosedForm {
+  double value;
+  Vec3 d_da;
+  Vec3 d_db;
+};
+
+// l = 1: F = (1/L) ln((ra + rb + L) / (ra + rb - L)).
+ClosedForm static_closed_form_1(const Vec3& a, const Vec3& b, const Vec3& r) noexcept {
+  const Vec3 e = b - a;
+  const double len = e.norm();
+  const Vec3 ua = a - r, ub = b - r;
+  const double ra = ua.norm(), rb = ub.norm();
+  const Vec3 eh = e / len;
+  const double n = ra + rb + len, d = ra + rb - len;
+  const double log_ratio = std::log(n / d);
+  const Vec3 ga = ua / ra, gb = ub / rb;
+  ClosedForm f;
+  f.value = log_ratio / len;
+  f.d_da = (log_ratio / (len * len)) * eh + ((ga - eh) / n - (ga + eh) / d) / len;
+  f.d_db = -(log_ratio / (len * len)) * eh + ((gb + eh) / n - (gb - eh) / d) / len;
+  return f;
+}
+
+// l = 2: F = atan2(X, P) / X with X = |(r - a) x (b - a)| (= L h) and
+// P = (r - a).(r - b); series in t = X / P where the direct form cancels.
+ClosedForm static_closed_form_2(const Vec3& a, const Vec3& b, const Vec3& r) noexcept {
+  const Vec3 ra = r - a, rb = r - b;
+  const Vec3 c = ra.cross(b - a);
+  const double x = c.norm();
+  const double p = ra.dot(rb);
+  double phi, dphi_dx;
+  const double dphi_dp = -1.0 / (x * x + p * p);
+  if (p > 0.0 && x < 0.1 * p) {
+    // atan(t)/(tP) = (1/P) sum (-1)^k t^2k / (2k+1);
+    // dphi/dX = (1/P^2) sum_{k>=1} (-1)^k (2k/(2k+1)) t^(2k-1).
+    const double t = x / p, t2 = t * t;
+    double term = 1.0, sum_phi = 0.0, sum_d = 0.0, tk = t;  // tk = t^(2k-1)
+    for (int k = 0; k < 9; ++k) {
+      const double sign = (k % 2 == 0) ? 1.0 : -1.0;
+      sum_phi += sign * term / (2 * k + 1);
+      term *= t2;
+      if (k >= 1) {
+        sum_d += sign * (2.0 * k / (2 * k + 1)) * tk;
+        tk *= t2;
+      }
+    }
+    phi = sum_phi / p;
+    dphi_dx = sum_d / (p * p);
+  } else {
+    const double angle = std::atan2(x, p);
+    phi = angle / x;
+    dphi_dx = p / (x * (x * x + p * p)) - angle / (x * x);
+  }
+  ClosedForm f;
+  f.value = phi;
+  // dP/da = -(r - b), dP/db = -(r - a); dX/da = (r - b) x c^, dX/db = c^ x (r - a).
+  f.d_da = -dphi_dp * rb;
+  f.d_db = -dphi_dp * ra;
+  if (x > 0.0) {
+    const Vec3 ch = c / x;
+    f.d_da += dphi_dx * rb.cross(ch);
+    f.d_db += dphi_dx * ch.cross(ra);
+  }
+  return f;
+}
+
+}  // namespace
+
+void FieldParams::validate() const {
+  const auto positive = [](double v, const char* name) {
+    if (!std::isfinite(v) || !(v > 0.0))
+      throw std::invalid_argument(std::string(name) + ": expected a finite number > 0, got " +
+                                  std::to_string(v));
+  };
+  positive(k1, "k1");
+  positive(k2, "k2");
+  positive(lambda1, "lambda1");
+  positive(lambda2, "lambda2");
+  positive(lambda3, "lambda3");
+  positive(d_min, "d_min");
+  if (quadrature_order < 1 || quadrature_order > 64)
+    throw std::invalid_argument("quadrature_order: expected an integer in 1..64, got " +
+                                std::to_string(quadrature_order));
+}
+
+GaussLegendre::GaussLegendre(int order)
+    : nodes(static_cast<std::size_t>(order)), weights(nodes.size()) {
+  // Newton's method on P_n from Chebyshev-like initial guesses; mapped to [0, 1].
+  const int n = order;
+  for (int i = 0; i < n; ++i) {
+    double x = std::cos(M_PI * (i + 0.75) / (n + 0.5));
+    double dp = 1.0;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1.0, p1 = x;
+      for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      if (n == 1) p0 = 1.0, p1 = x;
+      dp = n * (x * p1 - p0) / (x * x - 1.0);
+      const double dx = p1 / dp;
+      x -= dx;
+      if (std::abs(dx) < 1e-16) break;
+    }
+    nodes[static_cast<std::size_t>(i)] = 0.5 * (1.0 + x);
+    weights[static_cast<std::size_t>(i)] = 1.0 / ((1.0 - x * x) * dp * dp);
+  }
+}
+
+LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const Vec3& r,
+                     const FieldParams& prm, const GaussLegendre& rule) noexcept {
+  LinkField out;
+  const Vec3 e = link.b - link.a;
+  const double l2 = e.squaredNorm();
+  if (l2 < kMinLinkLength * kMinLinkLength) return out;
+  const Vec3 p = r - link.a;
+
+  // Break points: the clamp interval (s1, s2) where |d| < d_min, else the
+  // foot of the perpendicular, where the integrand peaks.
+  const double pe = p.dot(e);
+  const double disc = pe * pe - l2 * (p.squaredNorm() - prm.d_min * prm.d_min);
+  std::array<double, 4> brk{};
+  int n_brk = 0;
+  brk[n_brk++] = 0.0;
+  double s1 = 0.0, s2 = 0.0;
+  bool clamped = false;
+  if (disc > 0.0) {
+    const double root = std::sqrt(disc);
+    s1 = std::clamp((pe - root) / l2, 0.0, 1.0);
+    s2 = std::clamp((pe + root) / l2, 0.0, 1.0);
+    clamped = s2 > s1;
+  }
+  if (clamped) {
+    if (s1 > 0.0) brk[n_brk++] = s1;
+    if (s2 < 1.0) brk[n_brk++] = s2;
+  } else {
+    const double foot = pe / l2;
+    if (foot > 0.0 && foot < 1.0) brk[n_brk++] = foot;
+  }
+  brk[n_brk++] = 1.0;
+
+  const double clamp_sdf = prm.k1 / power(prm.d_min, prm.lambda1);
+  const bool closed = prm.use_closed_forms && (prm.lambda1 == 1.0 || prm.lambda1 == 2.0);
+
+  // Static part in closed form on the pieces outside the clamp interval.
+  if (closed) {
+    for (int k = 0; k + 1 < n_brk; ++k) {
+      const double s0 = brk[static_cast<std::size_t>(k)],
+                   s1p = brk[static_cast<std::size_t>(k + 1)];
+      const double w = s1p - s0;
+      if (w <= 0.0) continue;
+      if (clamped && s0 >= s1 && s1p <= s2) {
+        out.sdf += w * clamp_sdf;
+        continue;
+      }
+      const Vec3 a = link.a + s0 * e, b = link.a + s1p * e;
+      const ClosedForm f =
+          prm.lambda1 == 1.0 ? static_closed_form_1(a, b, r) : static_closed_form_2(a, b, r);
+      // Chain rule through a' = (1 - s0) a + s0 b, b' = (1 - s1) a + s1 b.
+      const double scale = w * prm.k1;
+      out.sdf += scale * f.value;
+      out.dsdf_da += scale * ((1.0 - s0) * f.d_da + (1.0 - s1p) * f.d_db);
+      out.dsdf_db += scale * (s0 * f.d_da + s1p * f.d_db);
+    }
+  }
+
+  // Quadrature: the kinetic part always, the static part when not closed.
+  const double dmin = prm.d_min;
+  for (int k = 0; k + 1 < n_brk; ++k) {
+    const double s0 = brk[static_cast<std::size_t>(k)];
+    const double w = brk[static_cast<std::size_t>(k + 1)] - s0;
+    if (w <= 0.0) continue;
+    for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
+      const double s = s0 + w * rule.nodes[q];
+      const double wq = w * rule.weights[q];
+      const Vec3 d = p - s * e;
+      const double nd = d.norm();
+      const bool inside = nd < dmin;
+      const double ndc = inside ? dmin : nd;
+      if (!closed) {
+        out.sdf += wq * prm.k1 / power(ndc, prm.lambda1);
+        if (!inside) {
+          // d/da of |d|^-l1 = l1 |d|^-(l1+2) (1 - s) d.
+          const Vec3 g = (wq * prm.k1 * prm.lambda1 / power(nd, prm.lambda1 + 2.0)) * d;
+          out.dsdf_da += (1.0 - s) * g;
+          out.dsdf_db += s * g;
+        }
+      }
+      const Vec3 v = (1.0 - s) * va + s * vb;
+      const double nv = v.norm();
+      if (nv == 0.0) continue;  // the limit v -> 0 of the kinetic term is 0
+      const Vec3 u = nd > 0.0 ? Vec3(d / nd) : Vec3::Zero();
+      const double uv = u.dot(v);
+      // g(v) = |v|^l2 + |v|^(l2-1) u.v, homogeneous of degree l2 in v.
+      const double nv_l2m1 = power(nv, prm.lambda2 - 1.0);
+      const double g = nv_l2m1 * (nv + uv);
+      const double wk = wq * prm.k2 / power(ndc, prm.lambda3);
+      out.ddf += wk * g;
+      const Vec3 dg = (prm.lambda2 * nv_l2m1 / nv) * v +
+                      ((prm.lambda2 - 1.0) * nv_l2m1 * uv / (nv * nv)) * v + nv_l2m1 * u;
+      out.dddf_dva += (wk * (1.0 - s)) * dg;
+      out.dddf_dvb += (wk * s) * dg;
+    }
+  }
+  return out;
+}
+
+ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noexcept {
+  return std::visit(
+      [&](const auto& o) -> ClosestPoints {
+        using T = std::decay_t<decltype(o)>;
+        if constexpr (std::is_same_v<T, Point>)
+          return closest_points(link, o.p);
+        else
+          return closest_points(link, o);
+      },
+      obstacle);
+}
+
+namespace {
+bool finite(const Obstacle& o) noexcept {
+  return std::visit(
+      [](const auto& x) -> bool {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, Point>) return x.p.allFinite();
+        if constexpr (std::is_same_v<T, Segment>) return x.a.allFinite() && x.b.allFinite();
+        if constexpr (std::is_same_v<T, Triangle>)
+          return x.a.allFinite() && x.b.allFinite() && x.c.allFinite();
+        if constexpr (std::is_same_v<T, Sphere>)
+          return x.center.allFinite() && std::isfinite(x.radius) && x.radius >= 0.0;
+      },
+      o);
+}
+}  // namespace
+
+DangerField::DangerField(const RobotModel& model, FieldParams params, int max_obstacles)
+    : model_(&model),
+      params_(params),
+      max_obstacles_(max_obstacles),
+      rule_(std::clamp(params.quadrature_order, 1, 64)) {
+  params_.validate();
+  if (max_obstacles < 0) throw std::invalid_argument("max_obstacles: expected >= 0");
+}
+
+FieldResult DangerField::make_result() const {
+  FieldResult r;
+  r.grad_sdf_q = VecX::Zero(model_->dof());
+  r.grad_df_qd = VecX::Zero(model_->dof());
+  r.pairs.reserve(model_->links().size() * static_cast<std::size_t>(max_obstacles_));
+  return r;
+}
+
+FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                  std::span<const Obstacle> obstacles,
+                                  FieldResult& out) const noexcept {
+  out.sdf = out.ddf = out.df = 0.0;
+  out.grad_sdf_q.setZero();
+  out.grad_df_qd.setZero();
+  out.min_clearance = std::numeric_limits<double>::infinity();
+  out.min_clearance_pair = -1;
+  out.pairs.clear();
+  if (static_cast<int>(obstacles.size()) > max_obstacles_) return FieldStatus::kTooManyObstacles;
+  if (!qd.allFinite()) return FieldStatus::kNonFiniteInput;
+  for (const Obstacle& o : obstacles)
+    if (!finite(o)) return FieldStatus::kNonFiniteInput;
+
+  const auto& links = model_->links();
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const Segment& seg = data.link_segments[i];
+    if ((seg.b - seg.a).squaredNorm() < kMinLinkLength * kMinLinkLength) continue;
+    const Vec3 va = data.link_jacobian_a[i] * qd;
+    const Vec3 vb = data.link_jacobian_b[i] * qd;
+    Vec3 ga = Vec3::Zero(), gb = Vec3::Zero(), ka = Vec3::Zero(), kb = Vec3::Zero();
+    for (std::size_t j = 0; j < obstacles.size(); ++j) {
+      const ClosestPoints cp = closest_points(seg, obstacles[j]);
+      const LinkField f = link_field(seg, va, vb, cp.on_second, params_, rule_);
+      ga += f.dsdf_da;
+      gb += f.dsdf_db;
+      ka += f.dddf_dva;
+      kb += f.dddf_dvb;
+      out.sdf += f.sdf;
+      out.ddf += f.ddf;
+      const double clearance = cp.distance - links[i].radius;
+      if (clearance < out.min_clearance) {
+        out.min_clearance = clearance;
+        out.min_clearance_pair = static_cast<int>(out.pairs.size());
+      }
+      out.pairs.push_back({static_cast<int>(i), static_cast<int>(j), cp.on_second, cp.distance,
+                           clearance, f.sdf, f.ddf});
+    }
+    out.grad_sdf_q.noalias() += data.link_jacobian_a[i].transpose() * ga;
+    out.grad_sdf_q.noalias() += data.link_jacobian_b[i].transpose() * gb;
+    out.grad_df_qd.noalias() += data.link_jacobian_a[i].transpose() * ka;
+    out.grad_df_qd.noalias() += data.link_jacobian_b[i].transpose() * kb;
+  }
+  out.df = out.sdf + out.ddf;
+  return FieldStatus::kOk;
+}
+
+void DangerField::field_at(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                           const Vec3& point, double* sdf, double* ddf) const noexcept {
+  double s = 0.0, k = 0.0;
+  for (std::size_t i = 0; i < model_->links().size(); ++i) {
+    const Vec3 va = data.link_jacobian_a[i] * qd;
+    const Vec3 vb = data.link_jacobian_b[i] * qd;
+    const LinkField f = link_field(data.link_segments[i], va, vb, point, params_, rule_);
+    s += f.sdf;
+    k += f.ddf;
+  }
+  if (sdf != nullptr) *sdf = s;
+  if (ddf != nullptr) *ddf = k;
+}
+
+}  // namespace dangerfield
