@@ -122,7 +122,6 @@ GaussLegendre::GaussLegendre(int order)
         p0 = p1;
         p1 = p2;
       }
-      if (n == 1) p0 = 1.0, p1 = x;
       dp = n * (x * p1 - p0) / (x * x - 1.0);
       const double dx = p1 / dp;
       x -= dx;
@@ -145,7 +144,7 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
   // foot of the perpendicular, where the integrand peaks.
   const double pe = p.dot(e);
   const double disc = pe * pe - l2 * (p.squaredNorm() - prm.d_min * prm.d_min);
-  std::array<double, 4> brk{};
+  std::array<double, 5> brk{};
   int n_brk = 0;
   brk[n_brk++] = 0.0;
   double s1 = 0.0, s2 = 0.0;
@@ -156,14 +155,19 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
     s2 = std::clamp((pe + root) / l2, 0.0, 1.0);
     clamped = s2 > s1;
   }
+  // The foot of the perpendicular: where the integrand peaks (and, inside the
+  // clamp, where the direction of d turns).
+  constexpr double kEdge = 1e-9;
+  const double foot = std::clamp(pe / l2, 0.0, 1.0);
   if (clamped) {
-    if (s1 > 0.0) brk[n_brk++] = s1;
-    if (s2 < 1.0) brk[n_brk++] = s2;
-  } else {
-    const double foot = pe / l2;
-    if (foot > 0.0 && foot < 1.0) brk[n_brk++] = foot;
+    if (s1 > kEdge) brk[n_brk++] = s1;
+    if (foot > s1 + kEdge && foot < s2 - kEdge) brk[n_brk++] = foot;
+    if (s2 < 1.0 - kEdge) brk[n_brk++] = s2;
+  } else if (foot > kEdge && foot < 1.0 - kEdge) {
+    brk[n_brk++] = foot;
   }
   brk[n_brk++] = 1.0;
+  const double len = std::sqrt(l2);
 
   const double clamp_sdf = prm.k1 / power(prm.d_min, prm.lambda1);
   const bool closed = prm.use_closed_forms && (prm.lambda1 == 1.0 || prm.lambda1 == 2.0);
@@ -174,7 +178,7 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
       const double s0 = brk[static_cast<std::size_t>(k)],
                    s1p = brk[static_cast<std::size_t>(k + 1)];
       const double w = s1p - s0;
-      if (w <= 0.0) continue;
+      if (w * len < kMinLinkLength) continue;  // negligible, and the closed form would divide by 0
       if (clamped && s0 >= s1 && s1p <= s2) {
         out.sdf += w * clamp_sdf;
         continue;
@@ -192,40 +196,68 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
 
   // Quadrature: the kinetic part always, the static part when not closed.
   const double dmin = prm.d_min;
-  for (int k = 0; k + 1 < n_brk; ++k) {
-    const double s0 = brk[static_cast<std::size_t>(k)];
-    const double w = brk[static_cast<std::size_t>(k + 1)] - s0;
-    if (w <= 0.0) continue;
-    for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
-      const double s = s0 + w * rule.nodes[q];
-      const double wq = w * rule.weights[q];
-      const Vec3 d = p - s * e;
-      const double nd = d.norm();
-      const bool inside = nd < dmin;
-      const double ndc = inside ? dmin : nd;
-      if (!closed) {
-        out.sdf += wq * prm.k1 / power(ndc, prm.lambda1);
-        if (!inside) {
-          // d/da of |d|^-l1 = l1 |d|^-(l1+2) (1 - s) d.
-          const Vec3 g = (wq * prm.k1 * prm.lambda1 / power(nd, prm.lambda1 + 2.0)) * d;
-          out.dsdf_da += (1.0 - s) * g;
-          out.dsdf_db += s * g;
-        }
+  const auto node = [&](double s, double wq) {
+    const Vec3 d = p - s * e;
+    const double nd = d.norm();
+    const bool inside = nd < dmin;
+    const double ndc = inside ? dmin : nd;
+    if (!closed) {
+      out.sdf += wq * prm.k1 / power(ndc, prm.lambda1);
+      if (!inside) {
+        // d/da of |d|^-l1 = l1 |d|^-(l1+2) (1 - s) d.
+        const Vec3 g = (wq * prm.k1 * prm.lambda1 / power(nd, prm.lambda1 + 2.0)) * d;
+        out.dsdf_da += (1.0 - s) * g;
+        out.dsdf_db += s * g;
       }
-      const Vec3 v = (1.0 - s) * va + s * vb;
-      const double nv = v.norm();
-      if (nv == 0.0) continue;  // the limit v -> 0 of the kinetic term is 0
-      const Vec3 u = nd > 0.0 ? Vec3(d / nd) : Vec3::Zero();
-      const double uv = u.dot(v);
-      // g(v) = |v|^l2 + |v|^(l2-1) u.v, homogeneous of degree l2 in v.
-      const double nv_l2m1 = power(nv, prm.lambda2 - 1.0);
-      const double g = nv_l2m1 * (nv + uv);
-      const double wk = wq * prm.k2 / power(ndc, prm.lambda3);
-      out.ddf += wk * g;
-      const Vec3 dg = (prm.lambda2 * nv_l2m1 / nv) * v +
-                      ((prm.lambda2 - 1.0) * nv_l2m1 * uv / (nv * nv)) * v + nv_l2m1 * u;
-      out.dddf_dva += (wk * (1.0 - s)) * dg;
-      out.dddf_dvb += (wk * s) * dg;
+    }
+    const Vec3 v = (1.0 - s) * va + s * vb;
+    const double nv = v.norm();
+    const Vec3 u = nd > 0.0 ? Vec3(d / nd) : Vec3::Zero();
+    const double wk = wq * prm.k2 / power(ndc, prm.lambda3);
+    if (nv == 0.0) {
+      // The kinetic term's limit is 0. Its derivative: for l2 = 1 the part
+      // u.v is linear and |v| symmetric (subgradient 0), so take u, the
+      // central-difference value; for l2 > 1 it is 0; for l2 < 1 it is
+      // unbounded and 0 is used.
+      if (prm.lambda2 == 1.0) {
+        out.dddf_dva += (wk * (1.0 - s)) * u;
+        out.dddf_dvb += (wk * s) * u;
+      }
+      return;
+    }
+    const double uv = u.dot(v);
+    // g(v) = |v|^l2 + |v|^(l2-1) u.v, homogeneous of degree l2 in v.
+    const double nv_l2m1 = power(nv, prm.lambda2 - 1.0);
+    out.ddf += wk * nv_l2m1 * (nv + uv);
+    const Vec3 dg = (prm.lambda2 * nv_l2m1 / nv) * v +
+                    ((prm.lambda2 - 1.0) * nv_l2m1 * uv / (nv * nv)) * v + nv_l2m1 * u;
+    out.dddf_dva += (wk * (1.0 - s)) * dg;
+    out.dddf_dvb += (wk * s) * dg;
+  };
+  const auto gauss = [&](double lo, double hi) {
+    const double w = hi - lo;
+    for (std::size_t q = 0; q < rule.nodes.size(); ++q)
+      node(lo + w * rule.nodes[q], w * rule.weights[q]);
+  };
+  // Each piece is graded geometrically (ratio 4) away from its end nearer the
+  // foot, starting at the scale of the point's distance to that end, so that a
+  // nearly singular integrand gets as many sub-pieces as log(length/distance).
+  constexpr double kGrading = 4.0;
+  for (int k = 0; k + 1 < n_brk; ++k) {
+    const double lo = brk[static_cast<std::size_t>(k)], hi = brk[static_cast<std::size_t>(k + 1)];
+    if (hi <= lo) continue;
+    const bool peak_at_lo = std::abs(foot - lo) <= std::abs(hi - foot);
+    const double peak = peak_at_lo ? lo : hi;
+    const double scale = std::max((p - peak * e).norm() / len, 1e-9);
+    double from = 0.0, width = scale;  // offsets from the peak end
+    while (from < hi - lo) {
+      const double to = std::min(hi - lo, from + width);
+      if (peak_at_lo)
+        gauss(lo + from, lo + to);
+      else
+        gauss(hi - to, hi - from);
+      from = to;
+      width = std::max(width, from) * (kGrading - 1.0);
     }
   }
   return out;

@@ -1,0 +1,395 @@
+// The danger field: closed forms against adaptive quadrature, Gauss-Legendre
+// convergence, analytic gradients against central differences, invariants and
+// degenerate inputs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "dangerfield/danger_field.hpp"
+#include "dangerfield/io/robot_loader.hpp"
+#include "test_util.hpp"
+
+namespace dangerfield {
+namespace {
+
+using testing::Rng;
+using testing::test_count;
+
+// Adaptive Gauss-Legendre (order 20, halving until two halves agree).
+double adaptive(const std::function<double(double)>& f, double a, double b, double tol,
+                int depth = 0) {
+  static const GaussLegendre rule(20);
+  const auto gl = [&](double lo, double hi) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < rule.nodes.size(); ++i)
+      sum += rule.weights[i] * f(lo + (hi - lo) * rule.nodes[i]);
+    return sum * (hi - lo);
+  };
+  const double m = 0.5 * (a + b);
+  const double whole = gl(a, b), halves = gl(a, m) + gl(m, b);
+  if (std::abs(whole - halves) <= tol * std::abs(halves) || depth > 40) return halves;
+  return adaptive(f, a, m, tol, depth + 1) + adaptive(f, m, b, tol, depth + 1);
+}
+
+// The field integrands of DESIGN.md sec. 2, written out naively.
+double static_integrand(const Segment& l, const Vec3& r, const FieldParams& p, double s) {
+  const double d = (r - (l.a + s * (l.b - l.a))).norm();
+  return p.k1 / std::pow(std::max(d, p.d_min), p.lambda1);
+}
+double kinetic_integrand(const Segment& l, const Vec3& va, const Vec3& vb, const Vec3& r,
+                         const FieldParams& p, double s) {
+  const Vec3 d = r - (l.a + s * (l.b - l.a));
+  const Vec3 v = (1 - s) * va + s * vb;
+  if (v.norm() == 0.0) return 0.0;
+  const double cosine = d.norm() > 0 ? d.dot(v) / (d.norm() * v.norm()) : 0.0;
+  return p.k2 * std::pow(v.norm(), p.lambda2) * (1 + cosine) /
+         std::pow(std::max(d.norm(), p.d_min), p.lambda3);
+}
+
+Vec3 random_field_point(Rng& rng, const Segment& l) {
+  const Vec3 e = l.b - l.a;
+  switch (rng.integer(0, 5)) {
+    case 0:  // near the link, inside or outside the clamp
+      return l.a + rng.uniform() * e + rng.unit() * rng.uniform(0.0, 0.05);
+    case 1:  // on the axis beyond an end (the l1 = 2 series)
+      return l.a + (rng.chance(0.5) ? -rng.uniform(0.02, 1.0) : 1.0 + rng.uniform(0.02, 1.0)) * e;
+    case 2:  // at an end point
+      return rng.chance(0.5) ? l.a : l.b;
+    default:
+      return l.a + rng.vec3(1.0);
+  }
+}
+
+TEST(GaussLegendre, IntegratesPolynomialsOfDegreeTwoNMinusOneExactly) {
+  for (int n : {1, 2, 5, 16, 64}) {
+    const GaussLegendre g(n);
+    double wsum = 0.0;
+    for (double w : g.weights) wsum += w;
+    EXPECT_NEAR(wsum, 1.0, 1e-14) << n;
+    const int deg = 2 * n - 1;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < g.nodes.size(); ++i)
+      sum += g.weights[i] * std::pow(g.nodes[i], deg);
+    EXPECT_NEAR(sum, 1.0 / (deg + 1), 1e-13) << n;
+  }
+}
+
+TEST(DangerFieldClosedForms, MatchAdaptiveQuadratureForLambda1OneAndTwo) {
+  Rng rng(301);
+  const int n = test_count(500);
+  for (double lambda1 : {1.0, 2.0}) {
+    FieldParams p;
+    p.lambda1 = lambda1;
+    const GaussLegendre rule(p.quadrature_order);
+    for (int i = 0; i < n; ++i) {
+      const Segment l{rng.vec3(), rng.vec3()};
+      const Vec3 r = random_field_point(rng, l);
+      const LinkField f = link_field(l, Vec3::Zero(), Vec3::Zero(), r, p, rule);
+      const double ref =
+          adaptive([&](double s) { return static_integrand(l, r, p, s); }, 0, 1, 1e-14);
+      ASSERT_NEAR(f.sdf, ref, 1e-10 * ref) << "lambda1 " << lambda1 << " case " << i;
+    }
+  }
+}
+
+TEST(DangerFieldQuadrature, ConvergesWithTheOrder) {
+  // Kinetic part of a link 5 cm from a point, and a static part with l1 = 1.5.
+  const Segment l{{0, 0, 0}, {0.4, 0, 0}};
+  const Vec3 r(0.13, 0.05, 0.0), va(0.1, 0.3, 0), vb(-0.2, 0.6, 0.1);
+  FieldParams p;
+  p.lambda1 = 1.5;
+  const double ref_s =
+      adaptive([&](double s) { return static_integrand(l, r, p, s); }, 0, 1, 1e-15);
+  const double ref_k =
+      adaptive([&](double s) { return kinetic_integrand(l, va, vb, r, p, s); }, 0, 1, 1e-15);
+  double prev_s = 1e300, prev_k = 1e300;
+  for (int order : {2, 4, 8, 16, 32}) {
+    p.quadrature_order = order;
+    const LinkField f = link_field(l, va, vb, r, p, GaussLegendre(order));
+    const double es = std::abs(f.sdf - ref_s) / ref_s, ek = std::abs(f.ddf - ref_k) / ref_k;
+    EXPECT_LT(es, prev_s) << order;
+    EXPECT_LT(ek, prev_k) << order;
+    prev_s = es, prev_k = ek;
+  }
+  EXPECT_LT(prev_s, 1e-8);
+  EXPECT_LT(prev_k, 1e-8);
+}
+
+TEST(DangerFieldQuadrature, KineticPartMatchesAdaptiveQuadratureAtDefaultOrder) {
+  Rng rng(302);
+  const FieldParams p;
+  const GaussLegendre rule(p.quadrature_order);
+  const int n = test_count(500);
+  for (int i = 0; i < n; ++i) {
+    const Segment l{rng.vec3(), rng.vec3()};
+    Vec3 r = random_field_point(rng, l);
+    if (rng.chance(0.3)) r = l.a + rng.vec3(1.0);
+    const Vec3 va = rng.vec3(), vb = rng.vec3();
+    const LinkField f = link_field(l, va, vb, r, p, rule);
+    const double ref =
+        adaptive([&](double s) { return kinetic_integrand(l, va, vb, r, p, s); }, 0, 1, 1e-13);
+    EXPECT_NEAR(f.ddf, ref, 1e-4 * ref + 1e-12) << i;
+  }
+}
+
+// The field of every pair with r_ij held fixed (DESIGN.md sec. 2), for differences.
+struct Scene {
+  std::vector<Obstacle> obstacles;
+};
+
+std::vector<Obstacle> random_person(Rng& rng, const RobotData& data) {
+  // Primitives placed around random points of random links, near and far.
+  std::vector<Obstacle> obs;
+  const auto near_link = [&]() {
+    const Segment& l = data.link_segments[static_cast<std::size_t>(
+        rng.integer(0, static_cast<int>(data.link_segments.size()) - 1))];
+    return Vec3(l.a + rng.uniform() * (l.b - l.a) + rng.unit() * rng.uniform(0.0, 0.4));
+  };
+  obs.push_back(Point{near_link()});
+  const Vec3 s0 = near_link();
+  obs.push_back(Segment{s0, s0 + rng.vec3(0.3)});
+  const Vec3 t0 = near_link();
+  obs.push_back(Triangle{t0, t0 + rng.vec3(0.3), t0 + rng.vec3(0.3)});
+  obs.push_back(Sphere{near_link(), rng.uniform(0.0, 0.15)});
+  return obs;
+}
+
+double fixed_point_field(const RobotModel& model, const VecX& q, const VecX& qd,
+                         const FieldResult& at, const DangerField& field, bool kinetic) {
+  RobotData d(model);
+  forward_kinematics(model, d, q);
+  compute_link_jacobians(model, d);
+  const GaussLegendre rule(field.params().quadrature_order);
+  double sum = 0.0;
+  for (const PairField& pf : at.pairs) {
+    const auto i = static_cast<std::size_t>(pf.link);
+    const LinkField f = link_field(d.link_segments[i], d.link_jacobian_a[i] * qd,
+                                   d.link_jacobian_b[i] * qd, pf.point, field.params(), rule);
+    sum += kinetic ? f.ddf : f.sdf;
+  }
+  return sum;
+}
+
+class FieldGradients : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FieldGradients, MatchCentralDifferences) {
+  const RobotModel model = io::load_robot(GetParam());
+  const DangerField field(model, FieldParams{}, 8);
+  RobotData data(model);
+  FieldResult res = field.make_result();
+  Rng rng(303);
+  const int n = test_count(10000);
+  constexpr double h = 1e-6;
+  double worst_sdf = 0.0, worst_df = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const VecX q = rng.config(model);
+    VecX qd = VecX::Zero(model.dof());
+    if (!rng.chance(0.1))
+      for (int k = 0; k < model.dof(); ++k)
+        qd[k] = rng.uniform(-1, 1) * model.joints()[static_cast<std::size_t>(k)].limits.velocity;
+    forward_kinematics(model, data, q);
+    compute_link_jacobians(model, data);
+    const auto obstacles = random_person(rng, data);
+    ASSERT_EQ(field.evaluate(data, qd, obstacles, res), FieldStatus::kOk);
+    VecX fd_q(model.dof()), fd_qd(model.dof());
+    for (int k = 0; k < model.dof(); ++k) {
+      VecX qp = q, qm = q, vp = qd, vm = qd;
+      qp[k] += h, qm[k] -= h, vp[k] += h, vm[k] -= h;
+      fd_q[k] = (fixed_point_field(model, qp, qd, res, field, false) -
+                 fixed_point_field(model, qm, qd, res, field, false)) /
+                (2 * h);
+      fd_qd[k] = (fixed_point_field(model, q, vp, res, field, true) -
+                  fixed_point_field(model, q, vm, res, field, true)) /
+                 (2 * h);
+    }
+    const double es = (res.grad_sdf_q - fd_q).lpNorm<Eigen::Infinity>() /
+                      std::max(1.0, fd_q.lpNorm<Eigen::Infinity>());
+    const double ek = (res.grad_df_qd - fd_qd).lpNorm<Eigen::Infinity>() /
+                      std::max(1.0, fd_qd.lpNorm<Eigen::Infinity>());
+    worst_sdf = std::max(worst_sdf, es);
+    worst_df = std::max(worst_df, ek);
+    ASSERT_LT(es, 1e-6) << "case " << i << " q " << q.transpose();
+    ASSERT_LT(ek, 1e-6) << "case " << i << " qd " << qd.transpose();
+  }
+  RecordProperty("worst_relative_error_grad_sdf_q", std::to_string(worst_sdf));
+  RecordProperty("worst_relative_error_grad_df_qd", std::to_string(worst_df));
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, FieldGradients, ::testing::Values("irb140", "ur5e"));
+
+TEST(FieldInvariants, RigidMotionSdfIndependentOfQdNonNegativeAndEuler) {
+  const RobotModel model = io::load_robot("irb140");
+  // The same robot with its base moved and turned.
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  t.translation() = Vec3(1.5, -0.3, 0.4);
+  RobotDescription moved_d;
+  moved_d.name = "moved";
+  moved_d.joints = model.joints();
+  moved_d.frames = model.frames();
+  moved_d.frames[0].placement = t * moved_d.frames[0].placement;
+  moved_d.links = model.links();
+  moved_d.tool_frame = model.tool_frame();
+  const RobotModel moved(moved_d);
+  const DangerField f1(model, FieldParams{}, 8), f2(moved, FieldParams{}, 8);
+  RobotData d1(model), d2(moved);
+  FieldResult r1 = f1.make_result(), r2 = f2.make_result(), r0 = f1.make_result();
+  Rng rng(304);
+  const int n = test_count(2000);
+  for (int i = 0; i < n; ++i) {
+    const VecX q = rng.config(model);
+    VecX qd(model.dof());
+    for (int k = 0; k < model.dof(); ++k) qd[k] = rng.uniform(-2, 2);
+    forward_kinematics(model, d1, q);
+    compute_link_jacobians(model, d1);
+    forward_kinematics(moved, d2, q);
+    compute_link_jacobians(moved, d2);
+    const auto obs = random_person(rng, d1);
+    std::vector<Obstacle> obs_moved;
+    for (const Obstacle& o : obs)
+      obs_moved.push_back(std::visit(
+          [&](const auto& x) -> Obstacle {
+            using T = std::decay_t<decltype(x)>;
+            if constexpr (std::is_same_v<T, Point>) return Point{t * x.p};
+            if constexpr (std::is_same_v<T, Segment>) return Segment{t * x.a, t * x.b};
+            if constexpr (std::is_same_v<T, Triangle>) return Triangle{t * x.a, t * x.b, t * x.c};
+            if constexpr (std::is_same_v<T, Sphere>) return Sphere{t * x.center, x.radius};
+          },
+          o));
+    ASSERT_EQ(f1.evaluate(d1, qd, obs, r1), FieldStatus::kOk);
+    ASSERT_EQ(f2.evaluate(d2, qd, obs_moved, r2), FieldStatus::kOk);
+    EXPECT_NEAR(r1.sdf, r2.sdf, 1e-9 * r1.sdf);
+    EXPECT_NEAR(r1.ddf, r2.ddf, 1e-9 * r1.ddf + 1e-12);
+    EXPECT_LT((r1.grad_sdf_q - r2.grad_sdf_q).norm(), 1e-8 * (1 + r1.grad_sdf_q.norm()));
+    EXPECT_LT((r1.grad_df_qd - r2.grad_df_qd).norm(), 1e-8 * (1 + r1.grad_df_qd.norm()));
+    EXPECT_NEAR(r1.min_clearance, r2.min_clearance, 1e-12);
+    // SDF does not depend on qd; DDF >= 0; Euler: qd . dDF/dqd = l2 DDF.
+    ASSERT_EQ(f1.evaluate(d1, VecX::Zero(model.dof()), obs, r0), FieldStatus::kOk);
+    EXPECT_EQ(r0.sdf, r1.sdf);
+    EXPECT_EQ(r0.ddf, 0.0);
+    EXPECT_GE(r1.ddf, 0.0);
+    EXPECT_NEAR(qd.dot(r1.grad_df_qd), f1.params().lambda2 * r1.ddf, 1e-9 * (1 + r1.ddf));
+    if (::testing::Test::HasFailure()) FAIL() << "case " << i;
+  }
+}
+
+TEST(FieldInvariants, EulerHoldsForOtherExponents) {
+  FieldParams p;
+  p.lambda2 = 2.0;
+  p.lambda3 = 1.5;
+  const GaussLegendre rule(p.quadrature_order);
+  Rng rng(305);
+  for (int i = 0; i < test_count(1000); ++i) {
+    const Segment l{rng.vec3(), rng.vec3()};
+    const Vec3 r = random_field_point(rng, l), va = rng.vec3(), vb = rng.vec3();
+    const LinkField f = link_field(l, va, vb, r, p, rule);
+    EXPECT_NEAR(va.dot(f.dddf_dva) + vb.dot(f.dddf_dvb), 2.0 * f.ddf, 1e-9 * (1 + f.ddf));
+  }
+}
+
+TEST(FieldInvariants, LinkMovingStraightAwayFromAPointHasNoKineticField) {
+  const Segment l{{0, 0, 0}, {0.5, 0, 0}};
+  const Vec3 away(1, 0, 0);  // along its axis, away from a point on the axis behind it
+  const LinkField f =
+      link_field(l, away, away, Vec3(-0.3, 0.0, 0.0), FieldParams{}, GaussLegendre(16));
+  EXPECT_NEAR(f.ddf, 0.0, 1e-14);
+  const LinkField g =
+      link_field(l, -away, -away, Vec3(-0.3, 0.0, 0.0), FieldParams{}, GaussLegendre(16));
+  EXPECT_GT(g.ddf, 0.0);
+}
+
+TEST(FieldDegenerate, FiniteForEveryFiniteInput) {
+  const FieldParams p;
+  const GaussLegendre rule(p.quadrature_order);
+  const Segment l{{0, 0, 0}, {0.5, 0, 0}};
+  const Vec3 v(0.1, 0.2, 0.3);
+  for (const Vec3& r : {Vec3(0.2, 0, 0), Vec3(0, 0, 0), Vec3(0.5, 0, 0), Vec3(0.2, 0.005, 0),
+                        Vec3(0.7, 0, 0), Vec3(-0.3, 0, 0), Vec3(0.5, 0.01, 0)}) {
+    for (const auto& [va, vb] : {std::pair{Vec3::Zero().eval(), Vec3::Zero().eval()},
+                                 std::pair{v, v}, std::pair{v, (-v).eval()}}) {
+      for (double lambda1 : {1.0, 2.0, 1.5}) {
+        FieldParams q = p;
+        q.lambda1 = lambda1;
+        const LinkField f = link_field(l, va, vb, r, q, rule);
+        EXPECT_TRUE(std::isfinite(f.sdf) && std::isfinite(f.ddf)) << r.transpose();
+        EXPECT_TRUE(f.dsdf_da.allFinite() && f.dsdf_db.allFinite() && f.dddf_dva.allFinite() &&
+                    f.dddf_dvb.allFinite())
+            << r.transpose();
+        // The clamp bounds the static field by k1 / d_min^l1.
+        EXPECT_LE(f.sdf, q.k1 / std::pow(q.d_min, lambda1) * (1 + 1e-12));
+      }
+    }
+  }
+  // Zero-length link: no contribution.
+  const LinkField z = link_field(Segment{{1, 1, 1}, {1, 1, 1}}, v, v, Vec3(1, 1, 1.1), p, rule);
+  EXPECT_EQ(z.sdf, 0.0);
+  EXPECT_EQ(z.ddf, 0.0);
+}
+
+TEST(FieldDegenerate, CoincidentObstaclesAndBadInputs) {
+  const RobotModel model = io::load_robot("irb140");
+  const DangerField field(model, FieldParams{}, 3);
+  RobotData data(model);
+  forward_kinematics(model, data, VecX::Zero(6));
+  compute_link_jacobians(model, data);
+  FieldResult r = field.make_result();
+  const Vec3 on_link = data.link_segments[1].a;
+  std::vector<Obstacle> obs{Point{on_link}, Point{on_link}, Sphere{on_link, 0.0}};
+  ASSERT_EQ(field.evaluate(data, VecX::Ones(6), obs, r), FieldStatus::kOk);
+  EXPECT_TRUE(std::isfinite(r.df));
+  EXPECT_TRUE(r.grad_sdf_q.allFinite() && r.grad_df_qd.allFinite());
+  EXPECT_LT(r.min_clearance, 0.0);  // inside the link's capsule
+  obs.push_back(Point{on_link});
+  EXPECT_EQ(field.evaluate(data, VecX::Ones(6), obs, r), FieldStatus::kTooManyObstacles);
+  obs.pop_back();
+  obs[0] = Point{Vec3(std::nan(""), 0, 0)};
+  EXPECT_EQ(field.evaluate(data, VecX::Ones(6), obs, r), FieldStatus::kNonFiniteInput);
+  obs[0] = Sphere{Vec3::Zero(), -1.0};
+  EXPECT_EQ(field.evaluate(data, VecX::Ones(6), obs, r), FieldStatus::kNonFiniteInput);
+  obs[0] = Point{Vec3::Ones()};
+  VecX qd = VecX::Ones(6);
+  qd[2] = INFINITY;
+  EXPECT_EQ(field.evaluate(data, qd, obs, r), FieldStatus::kNonFiniteInput);
+}
+
+TEST(FieldParamsValidation, RejectsNonPositiveAndNonFinite) {
+  FieldParams p;
+  p.lambda3 = 0.0;
+  try {
+    p.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("lambda3: expected a finite number > 0"),
+              std::string::npos);
+  }
+  p = FieldParams{};
+  p.d_min = std::nan("");
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = FieldParams{};
+  p.quadrature_order = 0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+TEST(FieldAtPoint, EqualsThePairFieldOfAPointObstacle) {
+  const RobotModel model = io::load_robot("ur5e");
+  const DangerField field(model, FieldParams{}, 1);
+  RobotData data(model);
+  Rng rng(306);
+  FieldResult r = field.make_result();
+  for (int i = 0; i < 100; ++i) {
+    const VecX q = rng.config(model), qd = VecX::Constant(6, 0.5);
+    forward_kinematics(model, data, q);
+    compute_link_jacobians(model, data);
+    const Vec3 p = rng.vec3(1.0);
+    const std::vector<Obstacle> obs{Point{p}};
+    ASSERT_EQ(field.evaluate(data, qd, obs, r), FieldStatus::kOk);
+    double s = 0, k = 0;
+    field.field_at(data, qd, p, &s, &k);
+    EXPECT_NEAR(s, r.sdf, 1e-12 * s);
+    EXPECT_NEAR(k, r.ddf, 1e-12 * (1 + k));
+  }
+}
+
+}  // namespace
+}  // namespace dangerfield
