@@ -160,6 +160,9 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
   constexpr double kEdge = 1e-9;
   const double foot = std::clamp(pe / l2, 0.0, 1.0);
   if (clamped) {
+    // Snap clamp bounds within kEdge of the ends, so pieces stay classified.
+    if (s1 <= kEdge) s1 = 0.0;
+    if (s2 >= 1.0 - kEdge) s2 = 1.0;
     if (s1 > kEdge) brk[n_brk++] = s1;
     if (foot > s1 + kEdge && foot < s2 - kEdge) brk[n_brk++] = foot;
     if (s2 < 1.0 - kEdge) brk[n_brk++] = s2;

@@ -108,8 +108,8 @@ TEST(DangerFieldQuadrature, ConvergesWithTheOrder) {
     p.quadrature_order = order;
     const LinkField f = link_field(l, va, vb, r, p, GaussLegendre(order));
     const double es = std::abs(f.sdf - ref_s) / ref_s, ek = std::abs(f.ddf - ref_k) / ref_k;
-    EXPECT_LT(es, prev_s) << order;
-    EXPECT_LT(ek, prev_k) << order;
+    EXPECT_LE(es, std::max(prev_s, 1e-14)) << order;  // down to round-off
+    EXPECT_LE(ek, std::max(prev_k, 1e-14)) << order;
     prev_s = es, prev_k = ek;
   }
   EXPECT_LT(prev_s, 1e-8);
