@@ -77,16 +77,15 @@ std::string robot_file(const std::string& name, const std::string& file) {
   return io::robots_dir() + "/" + name + "/" + file;
 }
 
-class ShippedRobot : public ::testing::TestWithParam<std::string> {};
-
-TEST_P(ShippedRobot, ForwardKinematicsAndJacobianMatchKdlFromDhTable) {
-  const RobotModel model = io::load_robot(GetParam());
-  RobotData data(model);
-  const KDL::Chain chain = chain_from_dh(robot_file(GetParam(), "dh.json"));
+// On random configurations: the tool pose and the tool Jacobian against KDL's
+// solvers for `chain`, then `extra(q, qk, fk)` for further frame checks.
+template <typename Extra>
+void compare_with_kdl(const RobotModel& model, RobotData& data, const KDL::Chain& chain,
+                      std::uint64_t seed, Extra extra) {
   ASSERT_EQ(static_cast<int>(chain.getNrOfJoints()), model.dof());
   KDL::ChainFkSolverPos_recursive fk(chain);
   KDL::ChainJntToJacSolver jac_solver(chain);
-  Rng rng(201);
+  Rng rng(seed);
   const int n = test_count(1000);
   for (int i = 0; i < n; ++i) {
     const VecX q = rng.config(model);
@@ -97,21 +96,35 @@ TEST_P(ShippedRobot, ForwardKinematicsAndJacobianMatchKdlFromDhTable) {
     KDL::Frame tip;
     fk.JntToCart(qk, tip);
     ASSERT_LT(pose_error(tool_pose(model, data), to_eigen(tip)), 1e-12) << "q = " << q.transpose();
-    // DH frame k has the origin of URDF link_{k+1}.
-    for (int k = 1; k < model.dof(); ++k) {
-      KDL::Frame fk_k;
-      fk.JntToCart(qk, fk_k, k);
-      const int f = model.frame_index("link_" + std::to_string(k + 1));
-      ASSERT_LT((data.frame_poses[static_cast<std::size_t>(f)].translation() -
-                 to_eigen(fk_k).translation())
-                    .cwiseAbs()
-                    .maxCoeff(),
-                1e-12);
-    }
     KDL::Jacobian jk(static_cast<unsigned>(model.dof()));
     jac_solver.JntToJac(qk, jk);
-    ASSERT_LT((data.tool_jacobian - jk.data).cwiseAbs().maxCoeff(), 1e-12);
+    ASSERT_LT((data.tool_jacobian - jk.data).cwiseAbs().maxCoeff(), 1e-12)
+        << "q = " << q.transpose();
+    extra(qk, fk);
+    if (::testing::Test::HasFatalFailure()) return;
   }
+}
+
+class ShippedRobot : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedRobot, ForwardKinematicsAndJacobianMatchKdlFromDhTable) {
+  const RobotModel model = io::load_robot(GetParam());
+  RobotData data(model);
+  const KDL::Chain chain = chain_from_dh(robot_file(GetParam(), "dh.json"));
+  compare_with_kdl(model, data, chain, 201,
+                   [&](const KDL::JntArray& qk, KDL::ChainFkSolverPos_recursive& fk) {
+                     // DH frame k has the origin of URDF link_{k+1}.
+                     for (int k = 1; k < model.dof(); ++k) {
+                       KDL::Frame fk_k;
+                       fk.JntToCart(qk, fk_k, k);
+                       const int f = model.frame_index("link_" + std::to_string(k + 1));
+                       ASSERT_LT((data.frame_poses[static_cast<std::size_t>(f)].translation() -
+                                  to_eigen(fk_k).translation())
+                                     .cwiseAbs()
+                                     .maxCoeff(),
+                                 1e-12);
+                     }
+                   });
 }
 
 TEST_P(ShippedRobot, FlangeAtZero) {
@@ -162,32 +175,18 @@ TEST(Kinematics, AllFramesMatchKdlFromUrdfIncludingPrismaticJoints) {
       for (int k = 0; k < 3; ++k) offset.M(r, k) = c.tool_offset.linear()(r, k);
     }
     chain.addSegment(KDL::Segment("tool", KDL::Joint(KDL::Joint::Fixed), offset));
-    ASSERT_EQ(static_cast<int>(chain.getNrOfJoints()), model.dof());
-    KDL::ChainFkSolverPos_recursive fk(chain);
-    KDL::ChainJntToJacSolver jac_solver(chain);
-    Rng rng(202);
-    const int n = test_count(1000);
-    for (int i = 0; i < n; ++i) {
-      const VecX q = rng.config(model);
-      KDL::JntArray qk(static_cast<unsigned>(model.dof()));
-      qk.data = q;
-      forward_kinematics(model, data, q);
-      compute_tool_jacobian(model, data);
-      for (std::size_t k = 0; k < names.size(); ++k) {
-        KDL::Frame f;
-        fk.JntToCart(qk, f, static_cast<int>(k) + 1);
-        const int idx = model.frame_index(names[k]);
-        ASSERT_GE(idx, 0);
-        ASSERT_LT(pose_error(data.frame_poses[static_cast<std::size_t>(idx)], to_eigen(f)), 1e-12)
-            << names[k];
-      }
-      KDL::Frame tip;
-      fk.JntToCart(qk, tip);
-      ASSERT_LT(pose_error(tool_pose(model, data), to_eigen(tip)), 1e-12);
-      KDL::Jacobian jk(static_cast<unsigned>(model.dof()));
-      jac_solver.JntToJac(qk, jk);
-      ASSERT_LT((data.tool_jacobian - jk.data).cwiseAbs().maxCoeff(), 1e-12);
-    }
+    compare_with_kdl(
+        model, data, chain, 202, [&](const KDL::JntArray& qk, KDL::ChainFkSolverPos_recursive& fk) {
+          for (std::size_t k = 0; k < names.size(); ++k) {
+            KDL::Frame f;
+            fk.JntToCart(qk, f, static_cast<int>(k) + 1);
+            const int idx = model.frame_index(names[k]);
+            ASSERT_GE(idx, 0);
+            ASSERT_LT(pose_error(data.frame_poses[static_cast<std::size_t>(idx)], to_eigen(f)),
+                      1e-12)
+                << names[k];
+          }
+        });
   }
 }
 
