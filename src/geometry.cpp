@@ -33,11 +33,16 @@ Segment longest_edge(const Triangle& t) noexcept {
   return {t.c, t.a};
 }
 
+// Degenerate when the squared area term nn = |ab x ac|^2 is tiny against
+// (|ab|^2 + |ac|^2)^2 / 4 (>= the squared longest edge squared, up to 4x).
+bool is_degenerate(double nn, double ab2, double ac2) noexcept {
+  const double lsum = ab2 + ac2;
+  return nn <= 0.25 * kDegenerateArea * lsum * lsum;
+}
+
 bool is_degenerate(const Triangle& t) noexcept {
-  const Vec3 n = (t.b - t.a).cross(t.c - t.a);
-  const double l2 =
-      std::max({(t.b - t.a).squaredNorm(), (t.c - t.b).squaredNorm(), (t.a - t.c).squaredNorm()});
-  return n.squaredNorm() <= kDegenerateArea * l2 * l2;
+  const Vec3 ab = t.b - t.a, ac = t.c - t.a;
+  return is_degenerate(ab.cross(ac).squaredNorm(), ab.squaredNorm(), ac.squaredNorm());
 }
 
 // Shrink an axis query by the capsule radius.
@@ -55,23 +60,37 @@ struct SegmentParams {
   double t;
 };
 
-inline SegmentParams segment_params(const Vec3& p1, const Vec3& d1, double a, const Vec3& p2,
-                                    const Vec3& d2, double e) noexcept {
+// The general (non-parallel, non-zero-length) case of segment_params(), with
+// b = d1.d2, c = d1.r, f = d2.r, denom = a e - b^2 > 0, r = p1 - p2: the
+// unconstrained line-line minimiser, clamp s, solve t; if t was clamped,
+// re-solve s. One division (1/e and 1/denom from 1/(e denom)) and branch-free
+// selects: the outcomes are cheap, mispredictions are not.
+inline SegmentParams segment_params_general(double b, double c, double e, double f, double denom,
+                                            double inv_a) noexcept {
+  const double inv = 1.0 / (e * denom);
+  const double s_free = clamp01((b * f - c * e) * e * inv);
+  const double t_free = (b * s_free + f) * denom * inv;
+  const double s_t0 = clamp01(-c * inv_a), s_t1 = clamp01((b - c) * inv_a);
+  return {t_free < 0.0 ? s_t0 : (t_free > 1.0 ? s_t1 : s_free), clamp01(t_free)};
+}
+
+inline SegmentParams segment_params(const Vec3& p1, const Vec3& d1, double a, double inv_a,
+                                    const Vec3& p2, const Vec3& d2, double e) noexcept {
   const Vec3 r = p1 - p2;
   const double f = d2.dot(r);
   // Zero-length cases: point-point, point-segment, segment-point.
   if (a <= kZeroLengthSq && e <= kZeroLengthSq) return {0.0, 0.0};
   if (a <= kZeroLengthSq) return {0.0, clamp01(f / e)};
   const double c = d1.dot(r);
-  if (e <= kZeroLengthSq) return {clamp01(-c / a), 0.0};
+  if (e <= kZeroLengthSq) return {clamp01(-c * inv_a), 0.0};
 
   const double b = d1.dot(d2);
   const double denom = a * e - b * b;  // = a e sin^2(angle) >= 0
   if (denom <= kParallelSin2 * a * e) {
     // Parallel or collinear: a minimiser has an end point of one segment; take
     // the best of the four end-point projections.
-    const SegmentParams cand[4] = {{clamp01(-c / a), 0.0},
-                                   {clamp01((b - c) / a), 1.0},
+    const SegmentParams cand[4] = {{clamp01(-c * inv_a), 0.0},
+                                   {clamp01((b - c) * inv_a), 1.0},
                                    {0.0, clamp01(f / e)},
                                    {1.0, clamp01((b + f) / e)}};
     SegmentParams best = cand[0];
@@ -83,48 +102,7 @@ inline SegmentParams segment_params(const Vec3& p1, const Vec3& d1, double a, co
     return best;
   }
 
-  // Unconstrained line-line minimiser, then clamp s, solve t, clamp t, re-solve s.
-  double s = clamp01((b * f - c * e) / denom);
-  double t = (b * s + f) / e;
-  if (t < 0.0) {
-    t = 0.0;
-    s = clamp01(-c / a);
-  } else if (t > 1.0) {
-    t = 1.0;
-    s = clamp01((b - c) / a);
-  }
-  return {s, t};
-}
-
-// The segment p + s d (dd = |d|^2 > 0, inv_dd = 1 / dd) against one edge
-// q + t g of a non-degenerate triangle: segment_params()'s general branch with
-// one division per edge (1/e and 1/denom from 1/(e denom)). Returns |gap|^2.
-struct EdgeResult {
-  double dist2;
-  double s;
-  double t;
-};
-
-inline EdgeResult segment_edge(const Vec3& p, const Vec3& d, double dd, double inv_dd,
-                               const Vec3& q, const Vec3& g) noexcept {
-  const Vec3 r = p - q;
-  const double e = g.squaredNorm(), f = g.dot(r), c = d.dot(r), b = d.dot(g);
-  const double denom = dd * e - b * b;
-  double s, t;
-  if (denom <= kParallelSin2 * dd * e) {
-    const SegmentParams st = segment_params(p, d, dd, q, g, e);
-    s = st.s;
-    t = st.t;
-  } else {
-    // Branch-free selects: the three outcomes are cheap, mispredictions are not.
-    const double inv = 1.0 / (e * denom);
-    const double s_free = clamp01((b * f - c * e) * e * inv);
-    const double t_free = (b * s_free + f) * denom * inv;
-    const double s_t0 = clamp01(-c * inv_dd), s_t1 = clamp01((b - c) * inv_dd);
-    s = t_free < 0.0 ? s_t0 : (t_free > 1.0 ? s_t1 : s_free);
-    t = clamp01(t_free);
-  }
-  return {(r + s * d - t * g).squaredNorm(), s, t};
+  return segment_params_general(b, c, e, f, denom, inv_a);
 }
 
 }  // namespace
@@ -140,8 +118,9 @@ ClosestPoints closest_points(const Segment& segment, const Vec3& point) noexcept
 ClosestPoints closest_points(const Segment& first, const Segment& second) noexcept {
   const Vec3 d1 = first.b - first.a;
   const Vec3 d2 = second.b - second.a;
-  const SegmentParams st =
-      segment_params(first.a, d1, d1.squaredNorm(), second.a, d2, d2.squaredNorm());
+  const double a = d1.squaredNorm();
+  const SegmentParams st = segment_params(first.a, d1, a, a > kZeroLengthSq ? 1.0 / a : 0.0,
+                                          second.a, d2, d2.squaredNorm());
   return make(first.a + st.s * d1, second.a + st.t * d2, st.s);
 }
 
@@ -205,9 +184,7 @@ ClosestPoints closest_points(const Segment& seg, const Triangle& tri) noexcept {
   const Vec3 n = ab.cross(ac);
   const double nn = n.squaredNorm();  // = |ab|^2 |ac|^2 - (ab.ac)^2
   const double d00 = ab.squaredNorm(), d11 = ac.squaredNorm(), d01 = ab.dot(ac);
-  // |bc|^2 <= 2 (d00 + d11), so this is the degeneracy test of is_degenerate() up to a factor 4.
-  const double lsum = d00 + d11;
-  if (nn <= 0.25 * kDegenerateArea * lsum * lsum) return closest_points(seg, longest_edge(tri));
+  if (is_degenerate(nn, d00, d11)) return closest_points(seg, longest_edge(tri));
 
   // Barycentric coordinates (times nn) of the end points' projections; those
   // of any point of the segment interpolate them linearly.
@@ -266,11 +243,19 @@ ClosestPoints closest_points(const Segment& seg, const Triangle& tri) noexcept {
       const Vec3* dir[3] = {&ab, &bc, &ca};
       const bool test[3] = {test_ab, test_bc, test_ca};
       int winner = -1;
-      EdgeResult w{};
+      SegmentParams w{};
       for (int k = 0; k < 3; ++k) {
         if (!test[k]) continue;
-        const EdgeResult x = segment_edge(seg.a, d, dd, inv_dd, *start[k], *dir[k]);
-        if (x.dist2 < best) best = x.dist2, w = x, winner = k;
+        // Edges have length > 0 here; only the parallel case needs the full solver.
+        const Vec3 r = seg.a - *start[k];
+        const Vec3& g = *dir[k];
+        const double e = g.squaredNorm(), f = g.dot(r), c = d.dot(r), b = d.dot(g);
+        const double denom = dd * e - b * b;
+        const SegmentParams x = denom <= kParallelSin2 * dd * e
+                                    ? segment_params(seg.a, d, dd, inv_dd, *start[k], g, e)
+                                    : segment_params_general(b, c, e, f, denom, inv_dd);
+        const double dist2 = (r + x.s * d - x.t * g).squaredNorm();
+        if (dist2 < best) best = dist2, w = x, winner = k;
       }
       if (winner >= 0) out = {0.0, seg.a + w.s * d, *start[winner] + w.t * *dir[winner], w.s};
     }
