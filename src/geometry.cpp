@@ -186,19 +186,19 @@ ClosestPoints closest_points(const Segment& seg, const Triangle& tri) noexcept {
   const double d00 = ab.squaredNorm(), d11 = ac.squaredNorm(), d01 = ab.dot(ac);
   if (is_degenerate(nn, d00, d11)) return closest_points(seg, longest_edge(tri));
 
-  // Barycentric coordinates (times nn) of the end points' projections; those
-  // of any point of the segment interpolate them linearly.
-  const auto bary = [&](const Vec3& x) {
-    const Vec3 ax = x - tri.a;
-    const double p0 = ax.dot(ab), p1 = ax.dot(ac);
-    return Eigen::Vector2d(d11 * p0 - d01 * p1, d00 * p1 - d01 * p0);
+  // Barycentric coordinates (times nn) of the end points' projections, from
+  // the dot products of ap = a - A and d = b - a with ab and ac; those of any
+  // point of the segment interpolate them linearly.
+  const Vec3 d = seg.b - seg.a, ap = seg.a - tri.a;
+  const double p0 = ap.dot(ab), p1 = ap.dot(ac), dab = d.dot(ab), dac = d.dot(ac);
+  const auto bary = [&](double q0, double q1) {
+    return Eigen::Vector2d(d11 * q0 - d01 * q1, d00 * q1 - d01 * q0);
   };
   const auto inside = [&](const Eigen::Vector2d& vw) {
     return vw[0] >= 0.0 && vw[1] >= 0.0 && vw[0] + vw[1] <= nn;
   };
-  const Vec3 d = seg.b - seg.a;
-  const double da = (seg.a - tri.a).dot(n), db = (seg.b - tri.a).dot(n);
-  const Eigen::Vector2d ba = bary(seg.a), bb = bary(seg.b);
+  const double da = ap.dot(n), db = da + d.dot(n);
+  const Eigen::Vector2d ba = bary(p0, p1), bb = bary(p0 + dab, p1 + dac);
 
   // Crossing the plane inside the triangle: distance 0.
   if (((da <= 0.0 && db >= 0.0) || (da >= 0.0 && db <= 0.0)) && da != db) {
@@ -214,13 +214,16 @@ ClosestPoints closest_points(const Segment& seg, const Triangle& tri) noexcept {
   const bool in_a = inside(ba), in_b = inside(bb);
   double best = std::numeric_limits<double>::infinity();
   ClosestPoints out{};
-  if (in_a) {
-    best = da * da / nn;
-    out = {0.0, seg.a, seg.a - (da / nn) * n, 0.0};
-  }
-  if (in_b && db * db / nn < best) {
-    best = db * db / nn;
-    out = {0.0, seg.b, seg.b - (db / nn) * n, 1.0};
+  if (in_a || in_b) {
+    const double inv_nn = 1.0 / nn;
+    if (in_a) {
+      best = da * da * inv_nn;
+      out = {0.0, seg.a, seg.a - (da * inv_nn) * n, 0.0};
+    }
+    if (in_b && db * db * inv_nn < best) {
+      best = db * db * inv_nn;
+      out = {0.0, seg.b, seg.b - (db * inv_nn) * n, 1.0};
+    }
   }
   if (!(in_a && in_b)) {
     const double dd = d.squaredNorm();
@@ -234,30 +237,32 @@ ClosestPoints closest_points(const Segment& seg, const Triangle& tri) noexcept {
       // its outer side (the closest point of a convex polygon to an outside
       // point lies on an edge that faces it); the side is linear along the
       // segment, so the end points decide. Coordinates: v of b, w of c.
-      const double inv_dd = 1.0 / dd;
-      const bool test_ab = ba[1] < 0.0 || bb[1] < 0.0;
-      const bool test_bc = ba[0] + ba[1] > nn || bb[0] + bb[1] > nn;
-      const bool test_ca = ba[0] < 0.0 || bb[0] < 0.0;
-      const Vec3 ca = tri.a - tri.c;
-      const Vec3* start[3] = {&tri.a, &tri.b, &tri.c};
-      const Vec3* dir[3] = {&ab, &bc, &ca};
-      const bool test[3] = {test_ab, test_bc, test_ca};
+      const double inv_dd = 1.0 / dd, dap = d.dot(ap);
       int winner = -1;
       SegmentParams w{};
-      for (int k = 0; k < 3; ++k) {
-        if (!test[k]) continue;
-        // Edges have length > 0 here; only the parallel case needs the full solver.
-        const Vec3 r = seg.a - *start[k];
-        const Vec3& g = *dir[k];
-        const double e = g.squaredNorm(), f = g.dot(r), c = d.dot(r), b = d.dot(g);
+      // Segment against edge start + t g, with r = a - start and the products
+      // e = |g|^2, f = g.r, c = d.r, b = d.g (reused from above where exact).
+      const auto edge = [&](int k, const Vec3& start, const Vec3& g, const Vec3& r, double e,
+                            double f, double c, double b) {
         const double denom = dd * e - b * b;
         const SegmentParams x = denom <= kParallelSin2 * dd * e
-                                    ? segment_params(seg.a, d, dd, inv_dd, *start[k], g, e)
+                                    ? segment_params(seg.a, d, dd, inv_dd, start, g, e)
                                     : segment_params_general(b, c, e, f, denom, inv_dd);
         const double dist2 = (r + x.s * d - x.t * g).squaredNorm();
         if (dist2 < best) best = dist2, w = x, winner = k;
+      };
+      if (ba[1] < 0.0 || bb[1] < 0.0) edge(0, tri.a, ab, ap, d00, p0, dap, dab);
+      if (ba[0] + ba[1] > nn || bb[0] + bb[1] > nn) {
+        const Vec3 r = seg.a - tri.b;
+        edge(1, tri.b, bc, r, bc.squaredNorm(), bc.dot(r), d.dot(r), d.dot(bc));
       }
-      if (winner >= 0) out = {0.0, seg.a + w.s * d, *start[winner] + w.t * *dir[winner], w.s};
+      if (ba[0] < 0.0 || bb[0] < 0.0)
+        edge(2, tri.c, -ac, seg.a - tri.c, d11, d11 - p1, dap - dac, -dac);
+      if (winner >= 0) {
+        const Vec3& start = winner == 0 ? tri.a : winner == 1 ? tri.b : tri.c;
+        const Vec3 g = winner == 0 ? ab : winner == 1 ? bc : Vec3(-ac);
+        out = {0.0, seg.a + w.s * d, start + w.t * g, w.s};
+      }
     }
   }
   out.distance = std::sqrt(best);
