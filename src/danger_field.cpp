@@ -172,6 +172,11 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
   brk[n_brk++] = 1.0;
   const double len = std::sqrt(l2);
 
+  // No break point depends on the velocities: the kinetic nodes are then
+  // fixed in qd and dDF/dqd is the exact derivative of the computed DDF. The
+  // price: where |v(s)| passes near 0 inside a link (its kink), the kinetic
+  // part is accurate to ~1e-4 instead of ~1e-8 (tests/test_danger_field.cpp).
+
   const double clamp_sdf = prm.k1 / power(prm.d_min, prm.lambda1);
   const bool closed = prm.use_closed_forms && (prm.lambda1 == 1.0 || prm.lambda1 == 2.0);
 
@@ -181,7 +186,13 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
       const double s0 = brk[static_cast<std::size_t>(k)],
                    s1p = brk[static_cast<std::size_t>(k + 1)];
       const double w = s1p - s0;
-      if (w * len < kMinLinkLength) continue;  // negligible, and the closed form would divide by 0
+      if (w * len < kMinLinkLength) {
+        // Too short for the closed form (it would divide by ~0): midpoint rule,
+        // which keeps the field continuous as the piece vanishes.
+        const double dm = (p - (s0 + 0.5 * w) * e).norm();
+        out.sdf += w * prm.k1 / power(std::max(dm, prm.d_min), prm.lambda1);
+        continue;
+      }
       if (clamped && s0 >= s1 && s1p <= s2) {
         out.sdf += w * clamp_sdf;
         continue;
@@ -237,6 +248,9 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
     out.dddf_dva += (wk * (1.0 - s)) * dg;
     out.dddf_dvb += (wk * s) * dg;
   };
+  // Each piece is graded geometrically (ratio 4) away from its end nearer the
+  // foot, starting at the scale of the point's distance to that end, so that a
+  // nearly singular integrand gets as many sub-pieces as log(length/distance).
   const auto gauss = [&](double lo, double hi) {
     const double w = hi - lo;
     for (std::size_t q = 0; q < rule.nodes.size(); ++q)

@@ -24,9 +24,4 @@ target_link_libraries(test_kinematics PRIVATE ${orocos_kdl_LIBRARIES} urdfdom::u
 dangerfield_test(test_robot_loader)
 dangerfield_test(test_cli)
 add_dependencies(test_cli dangerfield)
-# Work in progress (issue 3): built so that it keeps compiling, not yet run by
-# CTest: the kinetic quadrature and the gradient checks near the links do not
-# meet their tolerances yet (see the issue's notes).
-add_executable(test_danger_field test_danger_field.cpp)
-target_link_libraries(test_danger_field PRIVATE dangerfield::io dangerfield_testing GTest::gtest_main
-  dangerfield_warnings)
+dangerfield_test(test_danger_field)

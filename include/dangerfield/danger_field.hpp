@@ -8,7 +8,9 @@
 //   DDF_ij = int k2 |v_i(s)|^l2 (1 + cos(r - r_i(s), v_i(s))) / |r - r_i(s)|^l3 ds,
 // with distances clamped from below by d_min. The static part has closed forms
 // for l1 = 1 and l1 = 2 (used, with their exact gradients); everything else is
-// composite Gauss-Legendre, split where the integrand is not smooth.
+// composite Gauss-Legendre, split where the integrand is not smooth and graded
+// geometrically towards the point. No break point depends on qd, so dDF/dqd is
+// the exact derivative of the computed DDF.
 #pragma once
 
 #include <span>
@@ -23,8 +25,10 @@ namespace dangerfield {
 
 /// Parameters of the field. Defaults: k1 = 1, k2 = 0.25, l1 = 1, l2 = 1, l3 = 2
 /// are the values quoted for the original papers (DESIGN.md sec. 2); d_min =
-/// 0.01 m is ours (below the tracker's noise); order 16 per smooth piece gives
-/// ~1e-6 relative accuracy on the kinetic part at 2 cm from a 0.4 m link.
+/// 0.01 m is ours (below the tracker's noise). The kinetic part uses
+/// quadrature_order nodes on each piece of a mesh graded towards the point
+/// (relative error ~1e-8 typically; up to ~1.4e-3 where the velocity along a
+/// link nearly vanishes inside it, where |v| has a kink: tests/test_danger_field.cpp).
 struct FieldParams {
   double k1 = 1.0;
   double k2 = 0.25;
