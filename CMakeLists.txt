@@ -43,11 +43,12 @@ target_link_libraries(dangerfield_core PUBLIC Eigen3::Eigen PRIVATE dangerfield_
 # File formats: robot URDF + YAML side files.
 add_library(dangerfield_io
   src/io/yaml_map.cpp
-  src/io/robot_loader.cpp)
+  src/io/robot_loader.cpp
+  src/io/field_json.cpp)
 add_library(dangerfield::io ALIAS dangerfield_io)
 target_include_directories(dangerfield_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
   ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(dangerfield_io PUBLIC dangerfield_core yaml-cpp
+target_link_libraries(dangerfield_io PUBLIC dangerfield_core yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE urdfdom::urdfdom_model ${console_bridge_LIBRARIES} dangerfield_warnings)
 target_compile_definitions(dangerfield_io PRIVATE
   DANGERFIELD_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")

@@ -2,9 +2,14 @@
 // (message on stderr naming the option or key and what was expected), 1 other.
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
+#include "dangerfield/io/field_json.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 
 namespace {
@@ -84,6 +89,205 @@ int run_robot(const std::string& robot, std::vector<double> q_in, bool degrees) 
   return 0;
 }
 
+// Reads a JSON document from a file, or stdin for "" or "-".
+json read_json(const std::string& path, std::string* source) {
+  std::stringstream text;
+  if (path.empty() || path == "-") {
+    *source = "stdin";
+    text << std::cin.rdbuf();
+  } else {
+    *source = path;
+    std::ifstream in(path);
+    if (!in) throw dangerfield::io::ConfigError(path, 0, "", "cannot open file");
+    text << in.rdbuf();
+  }
+  try {
+    return json::parse(text.str());
+  } catch (const json::exception& e) {  // syntax errors, and numbers out of range (1e999)
+    throw dangerfield::io::ConfigError(*source, 0, "", std::string("invalid JSON: ") + e.what());
+  }
+}
+
+// A robot, its state and the field of its query, evaluated. Members are
+// built in order: the field refers to the model.
+struct Evaluated {
+  Evaluated(dangerfield::io::FieldQuery q, dangerfield::RobotModel m)
+      : query(std::move(q)),
+        model(std::move(m)),
+        data(model),
+        field(model, query.params, static_cast<int>(query.obstacles.size())),
+        result(field.make_result()) {
+    dangerfield::forward_kinematics(model, data, query.q);
+    dangerfield::compute_link_jacobians(model, data);
+    if (field.evaluate(data, query.qd, query.obstacles, result) != dangerfield::FieldStatus::kOk)
+      throw std::runtime_error("field evaluation failed on validated input");
+  }
+  dangerfield::io::FieldQuery query;
+  dangerfield::RobotModel model;
+  dangerfield::RobotData data;
+  dangerfield::DangerField field;
+  dangerfield::FieldResult result;
+};
+
+std::unique_ptr<Evaluated> evaluate_query(const json& doc, const std::string& source) {
+  dangerfield::io::FieldQuery query = dangerfield::io::parse_field_query_header(doc, source);
+  dangerfield::RobotModel model = dangerfield::io::load_robot(query.robot);
+  dangerfield::io::parse_field_query_body(doc, source, model.dof(), query);
+  return std::make_unique<Evaluated>(std::move(query), std::move(model));
+}
+
+// `dangerfield eval`: one query in, one answer out.
+int run_eval(const std::string& input) {
+  std::string source;
+  const json doc = read_json(input, &source);
+  const auto e = evaluate_query(doc, source);
+  std::cout << dangerfield::io::field_result_json(e->model, e->data, e->result).dump(2) << "\n";
+  return 0;
+}
+
+// Runs a plotting script with the system interpreter (where apt puts
+// matplotlib), whatever python3 comes first on PATH. Returns a message.
+std::string run_plot_script(const std::string& script, const std::string& args) {
+  const std::string python = "/usr/bin/python3";
+  if (!std::filesystem::exists(python))
+    return "figures skipped: " + python + " not found (make deps installs python3-matplotlib)";
+  const std::string cmd = python + " " + script + " " + args;
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0)
+    return "figures skipped: '" + cmd + "' failed (is python3-matplotlib installed? make deps)";
+  return "";
+}
+
+// `dangerfield field`: the field of the robot state on a grid: a VTK image for
+// ParaView and three slices through a point as PNG pictures (paper Fig. 1).
+int run_field(const std::string& input, std::vector<double> bounds, double resolution,
+              std::vector<double> through, const std::string& out_dir) {
+  std::string source;
+  const json doc = read_json(input, &source);
+  const auto e = evaluate_query(doc, source);
+  const auto& links = e->data.link_segments;
+  if (!(resolution > 0.0) || !std::isfinite(resolution))
+    throw BadInput("--resolution: expected a grid spacing > 0 (m)");
+  if (bounds.empty()) {
+    // Default: the wire model's bounding box, 0.5 m larger on every side.
+    Eigen::Vector3d lo = links[0].a, hi = links[0].a;
+    for (const auto& l : links) {
+      lo = lo.cwiseMin(l.a).cwiseMin(l.b);
+      hi = hi.cwiseMax(l.a).cwiseMax(l.b);
+    }
+    bounds = {lo.x() - 0.5, hi.x() + 0.5, lo.y() - 0.5, hi.y() + 0.5, lo.z() - 0.5, hi.z() + 0.5};
+  }
+  if (bounds.size() != 6)
+    throw BadInput("--bounds: expected 6 numbers xmin,xmax,ymin,ymax,zmin,zmax (m)");
+  for (int a = 0; a < 3; ++a)
+    if (!(bounds[2 * a] < bounds[2 * a + 1]) || !std::isfinite(bounds[2 * a]) ||
+        !std::isfinite(bounds[2 * a + 1]))
+      throw BadInput("--bounds: expected finite min < max on every axis");
+  int n[3];
+  for (int a = 0; a < 3; ++a) {
+    const double cells = std::floor((bounds[2 * a + 1] - bounds[2 * a]) / resolution + 1e-9);
+    if (cells > 2000)
+      throw BadInput("--resolution: more than 2000 cells along an axis; use a coarser grid");
+    n[a] = static_cast<int>(cells) + 1;
+  }
+  if (static_cast<double>(n[0]) * n[1] * n[2] > 5e7)
+    throw BadInput("--resolution: grid larger than 5e7 points");
+  if (!through.empty() && through.size() != 3)
+    throw BadInput("--through: expected 3 numbers x,y,z (m)");
+  const Eigen::Vector3d centre =
+      through.empty() ? Eigen::Vector3d(dangerfield::tool_pose(e->model, e->data).translation())
+                      : Eigen::Vector3d(through[0], through[1], through[2]);
+
+  std::filesystem::create_directories(out_dir);
+  const std::string vtk_path = out_dir + "/field.vtk";
+  std::vector<float> sdf, ddf;
+  sdf.reserve(static_cast<std::size_t>(n[0]) * n[1] * n[2]);
+  ddf.reserve(sdf.capacity());
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i) {
+        double s = 0, d = 0;
+        e->field.field_at(
+            e->data, e->query.qd,
+            {bounds[0] + i * resolution, bounds[2] + j * resolution, bounds[4] + k * resolution},
+            &s, &d);
+        sdf.push_back(static_cast<float>(s));
+        ddf.push_back(static_cast<float>(d));
+      }
+  {
+    // Legacy VTK structured points: ParaView, VisIt and VTK read it.
+    std::ofstream vtk(vtk_path);
+    vtk << "# vtk DataFile Version 3.0\ndangerfield: danger field of " << e->model.name()
+        << " (SDF, DDF, DF)\nASCII\nDATASET STRUCTURED_POINTS\n"
+        << "DIMENSIONS " << n[0] << " " << n[1] << " " << n[2] << "\n"
+        << "ORIGIN " << bounds[0] << " " << bounds[2] << " " << bounds[4] << "\n"
+        << "SPACING " << resolution << " " << resolution << " " << resolution << "\n"
+        << "POINT_DATA " << sdf.size() << "\n";
+    const auto array = [&](const char* name, auto value) {
+      vtk << "SCALARS " << name << " float 1\nLOOKUP_TABLE default\n";
+      for (std::size_t i = 0; i < sdf.size(); ++i) vtk << value(i) << (i % 8 == 7 ? "\n" : " ");
+      vtk << "\n";
+    };
+    array("sdf", [&](std::size_t i) { return sdf[i]; });
+    array("ddf", [&](std::size_t i) { return ddf[i]; });
+    array("df", [&](std::size_t i) { return sdf[i] + ddf[i]; });
+    if (!vtk) throw std::runtime_error("cannot write " + vtk_path);
+  }
+
+  // Three slices through `centre` at the grid's resolution, for the pictures.
+  json slices = json::array();
+  const char* names[3] = {"yz", "xz", "xy"};  // normal x, y, z
+  for (int normal = 0; normal < 3; ++normal) {
+    const int u = normal == 0 ? 1 : 0, v = normal == 2 ? 1 : 2;
+    json values = json::array();
+    for (int b = 0; b < n[v]; ++b) {
+      json row = json::array();
+      for (int a = 0; a < n[u]; ++a) {
+        Eigen::Vector3d p = centre;
+        p[u] = bounds[2 * u] + a * resolution;
+        p[v] = bounds[2 * v] + b * resolution;
+        double s = 0, d = 0;
+        e->field.field_at(e->data, e->query.qd, p, &s, &d);
+        row.push_back(s + d);
+      }
+      values.push_back(row);
+    }
+    slices.push_back({{"name", names[normal]},
+                      {"normal_axis", normal},
+                      {"offset", centre[normal]},
+                      {"u_axis", u},
+                      {"v_axis", v},
+                      {"u_range", {bounds[2 * u], bounds[2 * u] + (n[u] - 1) * resolution}},
+                      {"v_range", {bounds[2 * v], bounds[2 * v] + (n[v] - 1) * resolution}},
+                      {"df", values}});
+  }
+  json link_list = json::array();
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const Eigen::Vector3d va = e->data.link_jacobian_a[i] * e->query.qd;
+    const Eigen::Vector3d vb = e->data.link_jacobian_b[i] * e->query.qd;
+    link_list.push_back({{"name", e->model.links()[i].name},
+                         {"a", vec_json(links[i].a)},
+                         {"b", vec_json(links[i].b)},
+                         {"va", vec_json(va)},
+                         {"vb", vec_json(vb)}});
+  }
+  const std::string slices_path = out_dir + "/field_slices.json";
+  std::ofstream(slices_path) << json{
+      {"robot", e->model.name()},
+      {"links", link_list},
+      {"slices", slices}}.dump();
+  std::cout << "wrote " << vtk_path << " (" << n[0] << " x " << n[1] << " x " << n[2]
+            << " points; arrays sdf, ddf, df) and " << slices_path << "\n";
+  const std::string note = run_plot_script(std::string(DANGERFIELD_SCRIPTS_DIR) + "/plot_field.py",
+                                           slices_path + " " + out_dir);
+  if (!note.empty()) {
+    std::cerr << "warning: " << note << "\n";
+  } else {
+    std::cout << "wrote " << out_dir << "/field_yz.png, field_xz.png, field_xy.png\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -102,6 +306,28 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   robot_cmd->add_flag("--deg", degrees, "Revolute values of --q are in degrees");
 
+  std::string eval_input;
+  CLI::App* eval_cmd = app.add_subcommand(
+      "eval", "Danger field of a robot state against obstacles: JSON query in, JSON answer out");
+  eval_cmd->add_option("--input", eval_input, "Query file (default: standard input)");
+
+  std::string field_input, field_out = "field_out";
+  std::vector<double> bounds, through;
+  double resolution = 0.02;
+  CLI::App* field_cmd = app.add_subcommand(
+      "field", "The field of a robot state on a 3-D grid: field.vtk (ParaView) and PNG slices");
+  field_cmd->add_option("--input", field_input, "Query file as for eval (default: standard input)");
+  field_cmd
+      ->add_option("--bounds", bounds,
+                   "Grid box xmin,xmax,ymin,ymax,zmin,zmax (m); default: robot +0.5 m")
+      ->delimiter(',');
+  field_cmd->add_option("--resolution", resolution, "Grid spacing (m)")->capture_default_str();
+  field_cmd
+      ->add_option("--through", through,
+                   "Point the slices pass through x,y,z (m); default: the tool")
+      ->delimiter(',');
+  field_cmd->add_option("--out", field_out, "Output directory")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -109,6 +335,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (robot_cmd->parsed()) return run_robot(robot, q, degrees);
+    if (eval_cmd->parsed()) return run_eval(eval_input);
+    if (field_cmd->parsed()) return run_field(field_input, bounds, resolution, through, field_out);
   } catch (const dangerfield::io::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

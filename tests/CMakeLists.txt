@@ -7,7 +7,8 @@ add_library(dangerfield_testing INTERFACE)
 target_include_directories(dangerfield_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(dangerfield_testing INTERFACE
   DANGERFIELD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  DANGERFIELD_CLI="$<TARGET_FILE:dangerfield>")
+  DANGERFIELD_CLI="$<TARGET_FILE:dangerfield>"
+  DANGERFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 function(dangerfield_test name)
   add_executable(${name} ${name}.cpp ${ARGN})

@@ -1,0 +1,44 @@
+// JSON for the danger field: the `dangerfield eval` query and its answer
+// (setup/offline only, not real-time). Schema in README "dangerfield eval".
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dangerfield/danger_field.hpp"
+#include "dangerfield/io/config_error.hpp"
+
+namespace dangerfield::io {
+
+/// A parsed query. The robot is loaded by the caller from `robot`.
+struct FieldQuery {
+  std::string robot = "irb140";
+  VecX q;   ///< rad (m for prismatic); required.
+  VecX qd;  ///< rad/s; default zeros.
+  FieldParams params;
+  std::vector<Obstacle> obstacles;
+};
+
+/// Parses the robot name and field parameters (no robot needed yet); throws
+/// ConfigError(source, 0, key, what was expected).
+FieldQuery parse_field_query_header(const nlohmann::json& doc, const std::string& source);
+
+/// Completes the query for a robot with `dof` joints: q, qd, obstacles.
+void parse_field_query_body(const nlohmann::json& doc, const std::string& source, int dof,
+                            FieldQuery& query);
+
+/// Reads {"k1",...,"d_min","quadrature_order"} over defaults; unknown keys are errors.
+FieldParams parse_field_params(const nlohmann::json& j, const std::string& source,
+                               const std::string& key, FieldParams defaults = {});
+
+/// One obstacle primitive: {"type":"point","p":[..]}, {"type":"segment","a","b"},
+/// {"type":"triangle","a","b","c"}, {"type":"sphere","center","radius"}.
+Obstacle parse_obstacle(const nlohmann::json& j, const std::string& source, const std::string& key);
+
+/// The answer of `dangerfield eval`.
+nlohmann::json field_result_json(const RobotModel& model, const RobotData& data,
+                                 const FieldResult& result);
+
+}  // namespace dangerfield::io

@@ -1,0 +1,173 @@
+#include "dangerfield/io/field_json.hpp"
+
+#include <cmath>
+#include <set>
+
+namespace dangerfield::io {
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& what) {
+  throw ConfigError(source, 0, key, what);
+}
+
+void only_keys(const json& j, const std::string& source, const std::string& key,
+               const std::set<std::string>& allowed) {
+  if (!j.is_object()) fail(source, key.empty() ? "(document)" : key, "expected a JSON object");
+  for (const auto& [k, v] : j.items()) {
+    if (allowed.count(k) != 0) continue;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    fail(source, key.empty() ? k : key + "." + k, "unknown key; expected one of: " + list);
+  }
+}
+
+double number(const json& j, const std::string& source, const std::string& key) {
+  if (!j.is_number()) fail(source, key, "expected a number, got " + std::string(j.type_name()));
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) fail(source, key, "expected a finite number");
+  return v;
+}
+
+VecX numbers(const json& j, const std::string& source, const std::string& key, int size) {
+  const std::string expected = "expected a list of " + std::to_string(size) + " numbers";
+  if (!j.is_array()) fail(source, key, expected + ", got " + std::string(j.type_name()));
+  if (static_cast<int>(j.size()) != size)
+    fail(source, key, expected + ", got " + std::to_string(j.size()));
+  VecX v(size);
+  for (int i = 0; i < size; ++i)
+    v[i] = number(j[static_cast<std::size_t>(i)], source, key + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+Vec3 vec3(const json& j, const std::string& source, const std::string& key) {
+  return numbers(j, source, key, 3);
+}
+
+const json& required(const json& j, const std::string& source, const std::string& parent,
+                     const char* key) {
+  const std::string path = parent.empty() ? key : parent + "." + key;
+  if (!j.contains(key)) fail(source, path, "required key is missing");
+  return j.at(key);
+}
+
+json vec_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec_json(const VecX& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
+
+}  // namespace
+
+FieldParams parse_field_params(const json& j, const std::string& source, const std::string& key,
+                               FieldParams p) {
+  only_keys(j, source, key,
+            {"k1", "k2", "lambda1", "lambda2", "lambda3", "d_min", "quadrature_order"});
+  const auto get = [&](const char* name, double& out) {
+    if (j.contains(name)) out = number(j.at(name), source, key + "." + name);
+  };
+  get("k1", p.k1);
+  get("k2", p.k2);
+  get("lambda1", p.lambda1);
+  get("lambda2", p.lambda2);
+  get("lambda3", p.lambda3);
+  get("d_min", p.d_min);
+  if (j.contains("quadrature_order")) {
+    const json& o = j.at("quadrature_order");
+    if (!o.is_number_integer())
+      fail(source, key + ".quadrature_order", "expected an integer in 1..64");
+    p.quadrature_order = o.get<int>();
+  }
+  try {
+    p.validate();
+  } catch (const std::invalid_argument& e) {
+    fail(source, key + "." + std::string(e.what()).substr(0, std::string(e.what()).find(':')),
+         std::string(e.what()).substr(std::string(e.what()).find(':') + 2));
+  }
+  return p;
+}
+
+Obstacle parse_obstacle(const json& j, const std::string& source, const std::string& key) {
+  if (!j.is_object()) fail(source, key, "expected an obstacle object");
+  const json& type = required(j, source, key, "type");
+  if (!type.is_string()) fail(source, key + ".type", "expected a string");
+  const std::string t = type.get<std::string>();
+  const auto v = [&](const char* name) {
+    return vec3(required(j, source, key, name), source, key + "." + name);
+  };
+  if (t == "point") {
+    only_keys(j, source, key, {"type", "p"});
+    return Point{v("p")};
+  }
+  if (t == "segment") {
+    only_keys(j, source, key, {"type", "a", "b"});
+    return Segment{v("a"), v("b")};
+  }
+  if (t == "triangle") {
+    only_keys(j, source, key, {"type", "a", "b", "c"});
+    return Triangle{v("a"), v("b"), v("c")};
+  }
+  if (t == "sphere") {
+    only_keys(j, source, key, {"type", "center", "radius"});
+    const double r = number(required(j, source, key, "radius"), source, key + ".radius");
+    if (r < 0.0)
+      fail(source, key + ".radius", "expected a radius >= 0 (m), got " + std::to_string(r));
+    return Sphere{v("center"), r};
+  }
+  fail(source, key + ".type",
+       "unknown obstacle type '" + t + "'; expected point, segment, triangle or sphere");
+}
+
+FieldQuery parse_field_query_header(const json& doc, const std::string& source) {
+  only_keys(doc, source, "", {"robot", "q", "qd", "params", "obstacles"});
+  FieldQuery query;
+  if (doc.contains("robot")) {
+    if (!doc.at("robot").is_string())
+      fail(source, "robot", "expected a robot name or a path to its YAML");
+    query.robot = doc.at("robot").get<std::string>();
+  }
+  if (doc.contains("params")) query.params = parse_field_params(doc.at("params"), source, "params");
+  return query;
+}
+
+void parse_field_query_body(const json& doc, const std::string& source, int dof,
+                            FieldQuery& query) {
+  query.q = numbers(required(doc, source, "", "q"), source, "q", dof);
+  query.qd = doc.contains("qd") ? numbers(doc.at("qd"), source, "qd", dof) : VecX::Zero(dof);
+  query.obstacles.clear();
+  if (doc.contains("obstacles")) {
+    const json& list = doc.at("obstacles");
+    if (!list.is_array()) fail(source, "obstacles", "expected a list of obstacles");
+    for (std::size_t i = 0; i < list.size(); ++i)
+      query.obstacles.push_back(
+          parse_obstacle(list[i], source, "obstacles[" + std::to_string(i) + "]"));
+  }
+}
+
+json field_result_json(const RobotModel& model, const RobotData& data, const FieldResult& r) {
+  json out;
+  out["sdf"] = r.sdf;
+  out["ddf"] = r.ddf;
+  out["df"] = r.df;
+  out["grad_sdf_q"] = vec_json(r.grad_sdf_q);
+  out["grad_df_qd"] = vec_json(r.grad_df_qd);
+  out["min_clearance"] = std::isfinite(r.min_clearance) ? json(r.min_clearance) : json(nullptr);
+  json links = json::array();
+  for (std::size_t i = 0; i < model.links().size(); ++i)
+    links.push_back({{"name", model.links()[i].name},
+                     {"a", vec_json(data.link_segments[i].a)},
+                     {"b", vec_json(data.link_segments[i].b)},
+                     {"radius", model.links()[i].radius}});
+  out["links"] = links;
+  json pairs = json::array();
+  for (const PairField& p : r.pairs)
+    pairs.push_back({{"link", model.links()[static_cast<std::size_t>(p.link)].name},
+                     {"obstacle", p.obstacle},
+                     {"point", vec_json(p.point)},
+                     {"distance", p.distance},
+                     {"clearance", p.clearance},
+                     {"sdf", p.sdf},
+                     {"ddf", p.ddf}});
+  out["pairs"] = pairs;
+  return out;
+}
+
+}  // namespace dangerfield::io
