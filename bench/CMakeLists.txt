@@ -5,6 +5,7 @@ find_package(fcl REQUIRED)   # the baseline our closest-point routines are measu
 # between benchmarks of the same run.
 add_executable(dangerfield_bench
   bench_geometry.cpp
-  bench_kinematics.cpp)
+  bench_kinematics.cpp
+  bench_field.cpp)
 target_link_libraries(dangerfield_bench PRIVATE dangerfield::io dangerfield_testing fcl
   benchmark::benchmark_main dangerfield_warnings)

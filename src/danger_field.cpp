@@ -14,6 +14,7 @@ constexpr double kMinLinkLength = 1e-9;
 
 // x^y with the common integer exponents fast.
 inline double power(double x, double y) noexcept {
+  if (y == 0.0) return 1.0;
   if (y == 1.0) return x;
   if (y == 2.0) return x * x;
   if (y == 3.0) return x * x * x;
@@ -210,44 +211,50 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
 
   // Quadrature: the kinetic part always, the static part when not closed.
   const double dmin = prm.d_min;
+  // Kinetic gradient accumulated as sum(w dg) and sum(w s dg): d/dva is the
+  // difference, d/dvb the second (one accumulation fewer per node).
+  Vec3 kin_sum = Vec3::Zero(), kin_s_sum = Vec3::Zero();
   const auto node = [&](double s, double wq) {
     const Vec3 d = p - s * e;
     const double nd = d.norm();
     const bool inside = nd < dmin;
-    const double ndc = inside ? dmin : nd;
+    const double inv_nd = nd > 0.0 ? 1.0 / nd : 0.0;
+    const double inv_ndc = inside ? 1.0 / dmin : inv_nd;
     if (!closed) {
-      out.sdf += wq * prm.k1 / power(ndc, prm.lambda1);
+      out.sdf += wq * prm.k1 * power(inv_ndc, prm.lambda1);
       if (!inside) {
         // d/da of |d|^-l1 = l1 |d|^-(l1+2) (1 - s) d.
-        const Vec3 g = (wq * prm.k1 * prm.lambda1 / power(nd, prm.lambda1 + 2.0)) * d;
+        const Vec3 g = (wq * prm.k1 * prm.lambda1 * power(inv_nd, prm.lambda1 + 2.0)) * d;
         out.dsdf_da += (1.0 - s) * g;
         out.dsdf_db += s * g;
       }
     }
     const Vec3 v = (1.0 - s) * va + s * vb;
     const double nv = v.norm();
-    const Vec3 u = nd > 0.0 ? Vec3(d / nd) : Vec3::Zero();
-    const double wk = wq * prm.k2 / power(ndc, prm.lambda3);
+    const Vec3 u = inv_nd * d;  // 0 on the link itself
+    const double wk = wq * prm.k2 * power(inv_ndc, prm.lambda3);
     if (nv == 0.0) {
       // The kinetic term's limit is 0. Its derivative: for l2 = 1 the part
       // u.v is linear and |v| symmetric (subgradient 0), so take u, the
       // central-difference value; for l2 > 1 it is 0; for l2 < 1 it is
       // unbounded and 0 is used.
       if (prm.lambda2 == 1.0) {
-        out.dddf_dva += (wk * (1.0 - s)) * u;
-        out.dddf_dvb += (wk * s) * u;
+        kin_sum += wk * u;
+        kin_s_sum += (wk * s) * u;
       }
       return;
     }
+    const double inv_nv = 1.0 / nv;
     const double uv = u.dot(v);
     // g(v) = |v|^l2 + |v|^(l2-1) u.v, homogeneous of degree l2 in v.
     const double nv_l2m1 = power(nv, prm.lambda2 - 1.0);
     out.ddf += wk * nv_l2m1 * (nv + uv);
-    const Vec3 dg = (prm.lambda2 * nv_l2m1 / nv) * v +
-                    ((prm.lambda2 - 1.0) * nv_l2m1 * uv / (nv * nv)) * v + nv_l2m1 * u;
-    out.dddf_dva += (wk * (1.0 - s)) * dg;
-    out.dddf_dvb += (wk * s) * dg;
+    const Vec3 dg =
+        (nv_l2m1 * inv_nv * (prm.lambda2 + (prm.lambda2 - 1.0) * uv * inv_nv)) * v + nv_l2m1 * u;
+    kin_sum += wk * dg;
+    kin_s_sum += (wk * s) * dg;
   };
+
   // Each piece is graded geometrically (ratio 4) away from its end nearer the
   // foot, starting at the scale of the point's distance to that end, so that a
   // nearly singular integrand gets as many sub-pieces as log(length/distance).
@@ -277,6 +284,8 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
       width = std::max(width, from) * (kGrading - 1.0);
     }
   }
+  out.dddf_dva = kin_sum - kin_s_sum;
+  out.dddf_dvb = kin_s_sum;
   return out;
 }
 
