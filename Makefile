@@ -36,9 +36,12 @@ release: deps
 	cmake -S . -B $(RELEASE_BUILD) -DCMAKE_BUILD_TYPE=Release -DDANGERFIELD_BUILD_TESTS=ON $(CMAKE_COMMON)
 	cmake --build $(RELEASE_BUILD) -j $(JOBS)
 
-# The main job. Until the simulator exists: the IRB 140's kinematics at a pose.
+# The main job. Until the simulator exists: the danger field of the IRB 140
+# against the paper's person, and the field's pictures.
 demo: release
-	$(DANGERFIELD) robot irb140 --deg --q 30,20,-10,0,45,0
+	$(DANGERFIELD) eval --input examples/eval_person.json
+	$(DANGERFIELD) field --input examples/eval_person.json --out demo_out
+	@echo "demo: the field's pictures and ParaView file are in demo_out/"
 
 # Benchmarks (Release); results in Google Benchmark's JSON format.
 bench: release
