@@ -20,7 +20,8 @@ build: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo $(CMAKE_COMMON)
 	cmake --build $(BUILD) -j $(JOBS)
 
-# All tests, then all tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# All tests, then all tests again under AddressSanitizer + UndefinedBehaviorSanitizer
+# (with a twentieth of the random cases: each is ~50x slower there).
 test: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure
 	$(MAKE) --no-print-directory test-asan
@@ -30,7 +31,7 @@ test-asan: deps
 	  -DDANGERFIELD_BUILD_BENCH=OFF $(CMAKE_COMMON)
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --test-dir $(ASAN_BUILD) -j $(JOBS) --output-on-failure
+	  DANGERFIELD_TEST_SCALE=0.05 ctest --test-dir $(ASAN_BUILD) -j $(JOBS) --output-on-failure
 
 release: deps
 	cmake -S . -B $(RELEASE_BUILD) -DCMAKE_BUILD_TYPE=Release -DDANGERFIELD_BUILD_TESTS=ON $(CMAKE_COMMON)

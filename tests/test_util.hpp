@@ -1,8 +1,9 @@
-// Shared test helpers: a fixed-seed generator and case counts raisable from
-// the environment (DANGERFIELD_TEST_SCALE=10 runs ten times as many cases).
+// Shared test helpers: a fixed-seed generator and case counts set from the
+// environment (DANGERFIELD_TEST_SCALE=10 runs ten times as many cases).
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdlib>
 #include <random>
 #include <string>
@@ -11,10 +12,12 @@
 
 namespace dangerfield::testing {
 
+// DANGERFIELD_TEST_SCALE multiplies every case count (e.g. 10 for a longer
+// run, 0.05 for the sanitizer build, where each case is ~50x slower); at least 1.
 inline int test_count(int base) {
   const char* s = std::getenv("DANGERFIELD_TEST_SCALE");
-  const int scale = s != nullptr ? std::max(1, std::atoi(s)) : 1;
-  return base * scale;
+  const double scale = s != nullptr ? std::atof(s) : 1.0;
+  return std::max(1, static_cast<int>(base * (scale > 0.0 ? scale : 1.0)));
 }
 
 /// Deterministic generator: each test seeds its own.
