@@ -21,7 +21,7 @@ struct BadInput : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-json vec_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+using dangerfield::io::vec_json;
 
 json matrix_json(const Eigen::MatrixXd& m) {
   json rows = json::array();
@@ -75,16 +75,10 @@ int run_robot(const std::string& robot, std::vector<double> q_in, bool degrees) 
   const Eigen::Isometry3d& tool = dangerfield::tool_pose(model, data);
   const Eigen::Quaterniond quat(tool.linear());
   out["tool"] = {{"frame", model.frames()[static_cast<std::size_t>(model.tool_frame())].name},
-                 {"position", vec_json(tool.translation())},
+                 {"position", vec_json(Vec3(tool.translation()))},
                  {"quaternion_wxyz", json::array({quat.w(), quat.x(), quat.y(), quat.z()})}};
   out["tool_jacobian"] = matrix_json(data.tool_jacobian);
-  json links = json::array();
-  for (std::size_t i = 0; i < model.links().size(); ++i)
-    links.push_back({{"name", model.links()[i].name},
-                     {"a", vec_json(data.link_segments[i].a)},
-                     {"b", vec_json(data.link_segments[i].b)},
-                     {"radius", model.links()[i].radius}});
-  out["links"] = links;
+  out["links"] = dangerfield::io::links_json(model, data);
   std::cout << out.dump(2) << "\n";
   return 0;
 }

@@ -207,10 +207,6 @@ TEST(DangerFieldQuadrature, KineticPartMatchesAdaptiveQuadratureAtDefaultOrder) 
 }
 
 // The field of every pair with r_ij held fixed (DESIGN.md sec. 2), for differences.
-struct Scene {
-  std::vector<Obstacle> obstacles;
-};
-
 std::vector<Obstacle> random_person(Rng& rng, const RobotData& data) {
   // Primitives placed around random points of random links, near and far.
   std::vector<Obstacle> obs;

@@ -52,10 +52,20 @@ const json& required(const json& j, const std::string& source, const std::string
   return j.at(key);
 }
 
+}  // namespace
+
 json vec_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 json vec_json(const VecX& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
 
-}  // namespace
+json links_json(const RobotModel& model, const RobotData& data) {
+  json links = json::array();
+  for (std::size_t i = 0; i < model.links().size(); ++i)
+    links.push_back({{"name", model.links()[i].name},
+                     {"a", vec_json(data.link_segments[i].a)},
+                     {"b", vec_json(data.link_segments[i].b)},
+                     {"radius", model.links()[i].radius}});
+  return links;
+}
 
 FieldParams parse_field_params(const json& j, const std::string& source, const std::string& key,
                                FieldParams p) {
@@ -150,13 +160,7 @@ json field_result_json(const RobotModel& model, const RobotData& data, const Fie
   out["grad_sdf_q"] = vec_json(r.grad_sdf_q);
   out["grad_df_qd"] = vec_json(r.grad_df_qd);
   out["min_clearance"] = std::isfinite(r.min_clearance) ? json(r.min_clearance) : json(nullptr);
-  json links = json::array();
-  for (std::size_t i = 0; i < model.links().size(); ++i)
-    links.push_back({{"name", model.links()[i].name},
-                     {"a", vec_json(data.link_segments[i].a)},
-                     {"b", vec_json(data.link_segments[i].b)},
-                     {"radius", model.links()[i].radius}});
-  out["links"] = links;
+  out["links"] = links_json(model, data);
   json pairs = json::array();
   for (const PairField& p : r.pairs)
     pairs.push_back({{"link", model.links()[static_cast<std::size_t>(p.link)].name},

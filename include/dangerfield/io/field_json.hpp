@@ -37,6 +37,13 @@ FieldParams parse_field_params(const nlohmann::json& j, const std::string& sourc
 /// {"type":"triangle","a","b","c"}, {"type":"sphere","center","radius"}.
 Obstacle parse_obstacle(const nlohmann::json& j, const std::string& source, const std::string& key);
 
+/// [x, y, z] and [v0, v1, ...].
+nlohmann::json vec_json(const Vec3& v);
+nlohmann::json vec_json(const VecX& v);
+
+/// The wire model at the current configuration: [{name, a, b, radius}, ...].
+nlohmann::json links_json(const RobotModel& model, const RobotData& data);
+
 /// The answer of `dangerfield eval`.
 nlohmann::json field_result_json(const RobotModel& model, const RobotData& data,
                                  const FieldResult& result);
