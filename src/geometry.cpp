@@ -4,6 +4,13 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__gnu_linux__)
+#define DANGERFIELD_X86_CLONES \
+  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define DANGERFIELD_X86_CLONES
+#endif
+
 namespace dangerfield {
 namespace {
 
@@ -179,6 +186,9 @@ bool segment_crosses_triangle(const Segment& seg, const Triangle& tri, Vec3* hit
   return true;
 }
 
+// Compiled twice on x86-64 and picked at load time (GCC function multi-
+// versioning): AVX2 + FMA where the CPU has them, baseline SSE2 elsewhere.
+DANGERFIELD_X86_CLONES
 ClosestPoints closest_points(const Segment& seg, const Triangle& tri) noexcept {
   const Vec3 ab = tri.b - tri.a, ac = tri.c - tri.a, bc = tri.c - tri.b;
   const Vec3 n = ab.cross(ac);
