@@ -30,11 +30,13 @@ find_package(console_bridge REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# The core: geometry, kinematics (later field, generator, supervisor). No I/O.
+# The core: geometry, kinematics, field, generator, supervisor. No I/O.
 add_library(dangerfield_core
   src/geometry.cpp
   src/robot_model.cpp
-  src/danger_field.cpp)
+  src/danger_field.cpp
+  src/generator.cpp
+  src/supervisor.cpp)
 add_library(dangerfield::core ALIAS dangerfield_core)
 target_include_directories(dangerfield_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -6,6 +6,7 @@ find_package(fcl REQUIRED)   # the baseline our closest-point routines are measu
 add_executable(dangerfield_bench
   bench_geometry.cpp
   bench_kinematics.cpp
-  bench_field.cpp)
+  bench_field.cpp
+  bench_cycle.cpp)
 target_link_libraries(dangerfield_bench PRIVATE dangerfield::io dangerfield_testing fcl
   benchmark::benchmark_main dangerfield_warnings)

@@ -11,15 +11,7 @@ namespace {
 
 using namespace dangerfield;
 
-// The paper's person in front of the IRB 140: 4 arm segments, a torso triangle, a head sphere.
-std::vector<Obstacle> paper_person() {
-  return {Segment{{0.75, 0.45, 1.35}, {0.72, 0.40, 1.08}},
-          Segment{{0.72, 0.40, 1.08}, {0.60, 0.30, 0.95}},
-          Segment{{0.80, 0.05, 1.35}, {0.78, 0.02, 1.08}},
-          Segment{{0.78, 0.02, 1.08}, {0.70, 0.10, 0.95}},
-          Triangle{{0.75, 0.45, 1.35}, {0.80, 0.05, 1.35}, {0.80, 0.25, 0.90}},
-          Sphere{{0.80, 0.25, 1.55}, 0.12}};
-}
+using testing::paper_person;
 
 struct Setup {
   RobotModel model = io::load_robot("irb140");

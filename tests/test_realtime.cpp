@@ -8,6 +8,7 @@
 
 #include "dangerfield/danger_field.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/supervisor.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -56,13 +57,7 @@ TEST(RealTime, KinematicsAndFieldCycleAllocatesNothing) {
     const DangerField field(model, FieldParams{}, 6);
     FieldResult result = field.make_result();
     testing::Rng rng(401);
-    // The paper's person: 4 arm segments, a torso triangle, a head sphere.
-    const std::vector<Obstacle> person{Segment{{0.6, 0.3, 1.4}, {0.6, 0.3, 1.1}},
-                                       Segment{{0.6, 0.3, 1.1}, {0.5, 0.2, 0.9}},
-                                       Segment{{0.6, -0.1, 1.4}, {0.6, -0.1, 1.1}},
-                                       Segment{{0.6, -0.1, 1.1}, {0.5, 0.0, 0.9}},
-                                       Triangle{{0.6, 0.3, 1.4}, {0.6, -0.1, 1.4}, {0.6, 0.1, 0.9}},
-                                       Sphere{{0.6, 0.1, 1.6}, 0.12}};
+    const std::vector<Obstacle> person = testing::paper_person();
     std::vector<VecX> qs, qds;
     for (int i = 0; i < 100; ++i) {
       qs.push_back(rng.config(model));
@@ -84,6 +79,55 @@ TEST(RealTime, KinematicsAndFieldCycleAllocatesNothing) {
     EXPECT_EQ(counter.count(), 0) << robot;
     EXPECT_TRUE(std::isfinite(sink));
   }
+}
+
+TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
+  // Every path of update(): start, running, suspended (hand guiding),
+  // protective stop on NaN and on stale data, recovery, done; and the log.
+  const RobotModel model = io::load_robot("irb140");
+  VecX q0(6);
+  q0 << 0.0, 0.3, -0.3, 0.0, 0.8, 0.0;
+  RobotData data(model);
+  forward_kinematics(model, data, q0);
+  Task task;
+  Eigen::Isometry3d goal = tool_pose(model, data);
+  task.waypoints = {{"a", goal, 0.1, 0.005, 0.02}};
+  goal.translation().y() += 0.1;
+  task.waypoints.push_back({"b", goal, 0.1, 0.005, 0.02});
+  SupervisorParams sp;
+  sp.df_sup = 40.0;
+  sp.df_inf = 20.0;
+  sp.recovery_hold_s = 0.2;
+  sp.min_suspension_s = 0.2;
+  Supervisor sup(model, GeneratorParams{}, sp, task);
+  SupervisorInput in = sup.make_input();
+  SupervisorOutput out = sup.make_output();
+  const std::vector<Obstacle> far = testing::paper_person(Vec3(2.0, 0.0, 0.0));
+  const std::vector<Obstacle> near = testing::paper_person(Vec3(-0.2, -0.1, -0.4));
+  const std::vector<Obstacle> broken{Sphere{Vec3(NAN, 0, 0), 0.1}};
+  in.measured_q = q0;
+  in.has_measured = true;
+  bool seen[5] = {};
+  Transition tr;
+  long popped = 0;
+  AllocationCounter counter;
+  for (int k = 0; k < 4000; ++k) {
+    in.t_s = 0.004 * k;
+    const int phase = k / 500;  // 2 s per phase
+    in.obstacles = phase == 1 ? near : phase == 3 ? broken : far;
+    in.obstacles_age_s = phase == 5 ? 1.0 : 0.0;
+    in.h_ext.setZero();
+    if (phase == 1) in.h_ext[2] = 20.0;
+    const SupervisorState s = sup.update(in, out);
+    seen[static_cast<int>(s)] = true;
+    if (out.reference_valid) in.measured_q = out.generator.q;
+    while (sup.pop_transition(tr)) ++popped;
+  }
+  EXPECT_EQ(counter.count(), 0);
+  for (SupervisorState s : {SupervisorState::kRunning, SupervisorState::kSuspended,
+                            SupervisorState::kProtectiveStop, SupervisorState::kDone})
+    EXPECT_TRUE(seen[static_cast<int>(s)]) << to_string(s) << " not exercised";
+  EXPECT_GE(popped, 6);
 }
 
 }  // namespace

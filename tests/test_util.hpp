@@ -7,7 +7,9 @@
 #include <cstdlib>
 #include <random>
 #include <string>
+#include <vector>
 
+#include "dangerfield/danger_field.hpp"
 #include "dangerfield/robot_model.hpp"
 
 namespace dangerfield::testing {
@@ -53,6 +55,19 @@ class Rng {
  private:
   std::mt19937_64 engine_;
 };
+
+/// The paper's person in front of the IRB 140 (4 arm segments, a torso
+/// triangle, a head sphere), shifted by `offset` (m).
+inline std::vector<Obstacle> paper_person(const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+  const Eigen::Vector3d o = offset;
+  return {
+      Segment{Vec3(0.75, 0.45, 1.35) + o, Vec3(0.72, 0.40, 1.08) + o},
+      Segment{Vec3(0.72, 0.40, 1.08) + o, Vec3(0.60, 0.30, 0.95) + o},
+      Segment{Vec3(0.80, 0.05, 1.35) + o, Vec3(0.78, 0.02, 1.08) + o},
+      Segment{Vec3(0.78, 0.02, 1.08) + o, Vec3(0.70, 0.10, 0.95) + o},
+      Triangle{Vec3(0.75, 0.45, 1.35) + o, Vec3(0.80, 0.05, 1.35) + o, Vec3(0.80, 0.25, 0.90) + o},
+      Sphere{Vec3(0.80, 0.25, 1.55) + o, 0.12}};
+}
 
 inline std::string data_path(const std::string& name) {
   return std::string(DANGERFIELD_TEST_DATA) + "/" + name;

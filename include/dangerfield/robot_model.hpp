@@ -99,6 +99,8 @@ class RobotModel {
   const std::vector<Frame>& frames() const noexcept { return d_.frames; }
   const std::vector<WireLink>& links() const noexcept { return d_.links; }
   int tool_frame() const noexcept { return d_.tool_frame; }
+  /// The validated description (to derive a variant, e.g. other limits).
+  const RobotDescription& description() const noexcept { return d_; }
 
   /// Index of a frame by name, or -1.
   int frame_index(const std::string& name) const noexcept;

@@ -1,0 +1,74 @@
+// One whole control cycle: forward kinematics, closest points, field and
+// gradients, eq. 5-7, the limit stage and the supervisor, for the IRB 140 and
+// the paper's person walking up to the robot and away again (so the cycles
+// include running, slowing down and suspension). Besides Google Benchmark's
+// mean, the per-cycle times give the tail: p50, p99, p99.9 and max (us).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/supervisor.hpp"
+#include "test_util.hpp"
+
+namespace {
+
+using namespace dangerfield;
+
+void BM_FullCycleSkeleton(benchmark::State& state) {
+  const RobotModel model = io::load_robot("irb140");
+  RobotData data(model);
+  VecX qa(6), qb(6);
+  qa << -0.6, 0.3, -0.3, 0.0, 0.8, 0.0;
+  qb << 0.6, 0.5, -0.1, 0.0, 0.8, 0.0;
+  Task task;
+  forward_kinematics(model, data, qa);
+  task.waypoints.push_back({"pick", tool_pose(model, data), 0.3, 0.005, 0.02});
+  forward_kinematics(model, data, qb);
+  task.waypoints.push_back({"place", tool_pose(model, data), 0.3, 0.005, 0.02});
+  task.cycles = 1 << 30;
+  SupervisorParams sp;
+  sp.df_sup = 32.0;
+  sp.df_inf = 22.0;
+  Supervisor sup(model, GeneratorParams{}, sp, task);
+  SupervisorInput in = sup.make_input();
+  SupervisorOutput out = sup.make_output();
+  in.has_measured = true;
+  in.measured_q = qa;
+  std::vector<Obstacle> person = testing::paper_person();
+  std::vector<double> samples;
+  samples.reserve(1 << 22);
+  long k = 0;
+  for (auto _ : state) {
+    // The person walks in from 2.5 m to 0.3 m and back every 20 s.
+    const double t = 0.004 * static_cast<double>(k++);
+    const double phase = std::fmod(t, 20.0) / 20.0;
+    const double x = 0.3 + 2.2 * std::abs(2.0 * phase - 1.0);
+    person = testing::paper_person(Vec3(x - 0.5, 0.0, -0.3));
+    in.t_s = t;
+    in.obstacles = person;
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(sup.update(in, out));
+    const auto t1 = std::chrono::steady_clock::now();
+    if (samples.size() < samples.capacity())
+      samples.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    in.measured_q = out.generator.q;
+    Transition tr;
+    while (sup.pop_transition(tr)) {
+    }
+  }
+  std::sort(samples.begin(), samples.end());
+  const auto pct = [&](double p) {
+    return samples[std::min(samples.size() - 1, static_cast<std::size_t>(p * samples.size()))];
+  };
+  state.counters["p50_us"] = pct(0.5);
+  state.counters["p99_us"] = pct(0.99);
+  state.counters["p999_us"] = pct(0.999);
+  state.counters["max_us"] = samples.back();
+  state.counters["cycles"] = static_cast<double>(samples.size());
+}
+BENCHMARK(BM_FullCycleSkeleton)->MinTime(5.0);
+
+}  // namespace

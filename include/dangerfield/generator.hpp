@@ -1,0 +1,205 @@
+// The sensor-based trajectory generator: one integration step of the dynamic
+// system (paper eqs. 5-7, DESIGN.md sec. 2) per control cycle, followed by a
+// limit stage that keeps the joint references inside the position (braking
+// distance included), velocity and acceleration limits.
+//
+//   qdd = J^T (gamma K_P e + h_ext) - K_D qd + alpha(q) F(mu, qd) mu
+//         - beta(q, qd) (dDF/dqd)^T
+//
+// The generator integrates its own reference state (q, qd): the field, the
+// Jacobians and the attraction are evaluated at the reference, which is the
+// state the passivity argument is about. The measured robot state starts a
+// session (reset) and is checked against the reference every cycle.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <span>
+
+#include "dangerfield/danger_field.hpp"
+#include "dangerfield/robot_model.hpp"
+
+namespace dangerfield {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+/// Gains of eq. 5 and the schedules of alpha(q) and beta(q, qd). Units: the
+/// system is a unit-inertia joint space, so every term is an acceleration
+/// (rad/s^2 for revolute joints). Defaults: docs/generator.md says how they
+/// were chosen.
+struct GeneratorGains {
+  double k_p = 800.0;  ///< Position stiffness of K_P (per s^2; rad/s^2 per m of J per m of error).
+  double k_o = 100.0;  ///< Orientation stiffness of K_P (per s^2).
+  double k_d = 14.0;   ///< Joint damping K_D = k_d I (1/s).
+  /// Errors beyond these get a constant pull: U grows linearly past them
+  /// (a Huber potential, the paper's K_P(q)), so Jᵀ K_P(q) e = -grad U still
+  /// holds exactly and the attraction is bounded far from the goal. Infinity
+  /// gives DESIGN.md's quadratic U.
+  double position_saturation = 0.02;     ///< (m), > 0.
+  double orientation_saturation = 0.15;  ///< (rad), > 0.
+  /// alpha(q) = alpha / (|grad SDF|^2 + alpha_gradient^2): the evasive action
+  /// alpha F mu is then at most `alpha` times the attraction |grad U|, reached
+  /// where |grad SDF| >> alpha_gradient and fading out far from obstacles.
+  double alpha = 1.0;           ///< Dimensionless, >= 0.
+  double alpha_gradient = 5.0;  ///< |grad SDF| scale of the fade-in (1/m per rad), > 0.
+  /// beta(q, qd) = beta min(1, |qd| / beta_speed), reduced further so that
+  /// |beta dDF/dqd| <= max_brake: the brake vanishes at rest (no equilibrium
+  /// away from the goal) and never exceeds a set deceleration.
+  double beta = 2.0;        ///< >= 0 (rad/s^2 per unit of dDF/dqd).
+  double beta_speed = 0.2;  ///< |qd| at which the brake reaches full strength (rad/s), > 0.
+  double max_brake = 20.0;  ///< Largest brake acceleration |beta dDF/dqd| (rad/s^2), > 0.
+
+  /// Throws std::invalid_argument naming the gain and what was expected.
+  void validate() const;
+};
+
+/// Limit stage: the fractions of the model's velocity and acceleration limits
+/// the references may use, and a margin kept inside the position limits.
+struct LimitParams {
+  double velocity_scale = 1.0;      ///< In (0, 1].
+  double acceleration_scale = 1.0;  ///< In (0, 1].
+  double position_margin = 0.0;     ///< Kept inside [lower, upper] (rad or m), >= 0.
+  void validate() const;
+};
+
+struct GeneratorParams {
+  double period_s = 0.004;  ///< Control period (s), > 0.
+  int substeps = 1;         ///< Integration steps per period (field re-evaluated each), >= 1.
+  GeneratorGains gains;
+  FieldParams field;
+  LimitParams limits;
+  int max_obstacles = 16;  ///< Capacity for obstacle primitives (workspace sized once).
+  /// Largest |q_ref - q_measured| on any joint before update() reports
+  /// kTrackingError (rad or m), > 0. The real controller lags 10-20 ms: at
+  /// 200 deg/s that is up to 0.07 rad.
+  double max_tracking_error = 0.25;
+  /// Throws std::invalid_argument naming the parameter and what was expected.
+  void validate() const;
+};
+
+/// Outcome of update() and brake(). Anything but kOk means the output holds a
+/// braking step (never a NaN reference) and the caller should stop the task.
+enum class GeneratorStatus {
+  kOk,
+  kNotInitialised,    ///< No reset() yet and no measured state in the input: no output.
+  kInvalidInput,      ///< NaN/Inf, wrong size, gamma < 0 or a non-rotation in the input.
+  kTooManyObstacles,  ///< More obstacle primitives than max_obstacles.
+  kTrackingError,     ///< The measured joints are further than max_tracking_error from q_ref.
+  kLimitInfeasible,   ///< The state cannot be kept inside the limits (outside at reset).
+};
+const char* to_string(GeneratorStatus status) noexcept;
+
+/// One cycle's input. The measured state is optional (has_measured); it
+/// starts the session when the generator has not been reset.
+struct GeneratorInput {
+  bool has_measured = false;
+  VecX measured_q;   ///< Size dof (rad or m).
+  VecX measured_qd;  ///< Size dof (rad/s or m/s); zero if the robot does not report it.
+  /// Desired tool pose in the base frame; none while suspended (then U = 0).
+  std::optional<Eigen::Isometry3d> target;
+  double gamma = 1.0;         ///< Weight of the attraction, >= 0.
+  Vec6 h_ext = Vec6::Zero();  ///< [force (N); moment (N m)] at the tool point, base frame.
+  std::span<const Obstacle> obstacles;  ///< Obstacle primitives (m), base frame.
+};
+
+/// One cycle's output: the next reference and every term of eq. 5, evaluated
+/// at the reference state the step started from (the last substep's).
+struct GeneratorOutput {
+  VecX q, qd, qdd;                 ///< Next joint reference after the limit stage.
+  VecX qdd_requested;              ///< Sum of the terms of eq. 5, before the limit stage.
+  VecX attraction;                 ///< J^T gamma K_P e = -gamma grad U^T.
+  VecX mu;                         ///< Eq. 6 (with gamma grad U in place of grad U).
+  VecX f_mu;                       ///< F(mu, qd) mu, eq. 7; the evasive term is alpha * f_mu.
+  VecX damping;                    ///< -K_D qd.
+  VecX brake;                      ///< -beta (dDF/dqd)^T.
+  VecX external;                   ///< J^T h_ext.
+  double alpha = 0.0;              ///< alpha(q) used.
+  double beta = 0.0;               ///< beta(q, qd) used.
+  double potential = 0.0;          ///< U(q) (without gamma), 0 without a target.
+  double position_error = 0.0;     ///< |p_d - p| (m), 0 without a target.
+  double orientation_error = 0.0;  ///< theta of R_d R^T (rad), 0 without a target.
+  double sdf = 0.0, ddf = 0.0, df = 0.0;
+  double min_clearance = 0.0;   ///< Link surface to obstacle (m); +inf without obstacles.
+  bool field_valid = false;     ///< False when the field could not be evaluated.
+  bool limited = false;         ///< The limit stage changed qdd on some joint.
+  FieldResult field;            ///< Per-pair detail of the last field evaluation.
+  double compute_time_s = 0.0;  ///< Wall time of the call (the only non-deterministic field).
+};
+
+/// The trajectory generator. Construct and make_input()/make_output() at
+/// setup (they allocate); reset(), update() and brake() are noexcept,
+/// allocation-free and deterministic.
+class TrajectoryGenerator {
+ public:
+  /// Throws std::invalid_argument for invalid parameters. The model must
+  /// outlive the generator.
+  TrajectoryGenerator(const RobotModel& model, GeneratorParams params);
+
+  const RobotModel& model() const noexcept { return *model_; }
+  const GeneratorParams& params() const noexcept { return params_; }
+  const DangerField& danger_field() const noexcept { return field_; }
+  GeneratorInput make_input() const;
+  GeneratorOutput make_output() const;
+
+  /// Starts a session at the measured state: the next update() returns exactly
+  /// (q, qd) with qdd = 0, so the first reference never jumps. Returns
+  /// kInvalidInput for NaN/Inf or wrong sizes, kLimitInfeasible for a state
+  /// outside the position or velocity limits (the state is not taken then).
+  [[nodiscard]] GeneratorStatus reset(const Eigen::Ref<const VecX>& q,
+                                      const Eigen::Ref<const VecX>& qd) noexcept;
+  bool initialised() const noexcept { return initialised_; }
+  const VecX& q() const noexcept { return q_; }
+  const VecX& qd() const noexcept { return qd_; }
+
+  /// One control period. On kOk the output is the integrated step; on any
+  /// other status (except kNotInitialised) it is a braking step.
+  [[nodiscard]] GeneratorStatus update(const GeneratorInput& input, GeneratorOutput& out) noexcept;
+
+  /// One period of braking towards standstill, each joint at its acceleration
+  /// limit, inside the position limits. The field is evaluated for reporting
+  /// when the obstacles are valid. Returns kNotInitialised before reset().
+  [[nodiscard]] GeneratorStatus brake(std::span<const Obstacle> obstacles,
+                                      GeneratorOutput& out) noexcept;
+
+  /// The limit stage for one joint: the acceleration closest to `requested`
+  /// such that after a step h (semi-implicit Euler) the velocity is within
+  /// +-v_max, |a| <= a_max, and braking at a_max stops inside [lower, upper].
+  /// Sets *feasible to false when no such acceleration exists (then it returns
+  /// the hardest braking). Real-time safe.
+  static double limit_acceleration(double q, double qd, double requested, double lower,
+                                   double upper, double v_max, double a_max, double h,
+                                   bool* feasible) noexcept;
+
+ private:
+  // Evaluates kinematics, field and every term at (q_, qd_) into out.
+  GeneratorStatus evaluate_terms(const GeneratorInput& input, GeneratorOutput& out) noexcept;
+  // Limit stage and one semi-implicit Euler step of h seconds from out.qdd_requested.
+  bool integrate(GeneratorOutput& out, double h) noexcept;
+  void emit_state(GeneratorOutput& out) const noexcept;
+
+  const RobotModel* model_;
+  GeneratorParams params_;
+  DangerField field_;
+  RobotData data_;
+  VecX lower_, upper_, v_max_, a_max_;
+  VecX q_, qd_;
+  bool initialised_ = false;
+  bool hold_next_ = false;  // the first update() after reset() emits the reset state
+};
+
+/// Attractive potential and task error of DESIGN.md sec. 2 at a tool pose:
+/// e = [p_d - p; theta n] with R_d R^T = exp(theta [n]x). `pull` = K_P(q) e:
+/// k_p e_p and k_o theta n while the errors are below their saturations,
+/// then of constant length; `potential` is the U with J^T pull = -grad U^T
+/// (1/2 k_p |e_p|^2 + 1/2 k_o theta^2 below the saturations). Real-time safe.
+struct TaskError {
+  Vec6 e;
+  Vec6 pull;
+  double potential;
+  double position_error;
+  double orientation_error;
+};
+TaskError task_error(const Eigen::Isometry3d& tool, const Eigen::Isometry3d& target,
+                     const GeneratorGains& gains) noexcept;
+
+}  // namespace dangerfield

@@ -1,0 +1,159 @@
+// The safety supervisor (paper Fig. 6, DESIGN.md sec. 5): runs a task of
+// Cartesian waypoints through the trajectory generator, suspends it while the
+// danger field is high (the person may guide the arm by hand), resumes it with
+// a smooth ramp of gamma, and brakes to a protective stop on invalid or stale
+// input. Every transition is logged with its time and reason.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "dangerfield/generator.hpp"
+
+namespace dangerfield {
+
+/// One waypoint of a task: reached when the tool is within both tolerances,
+/// then held for dwell_s before the next one.
+struct Waypoint {
+  std::string name;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< Tool pose, base frame.
+  double dwell_s = 0.0;                                    ///< >= 0.
+  double tolerance_m = 0.005;                              ///< > 0.
+  double tolerance_rad = 0.02;                             ///< > 0.
+};
+
+/// Waypoints visited in order, the whole list `cycles` times.
+struct Task {
+  std::vector<Waypoint> waypoints;
+  int cycles = 1;
+  /// Throws std::invalid_argument naming the waypoint and field.
+  void validate() const;
+};
+
+enum class SupervisorState { kStarting, kRunning, kSuspended, kProtectiveStop, kDone };
+const char* to_string(SupervisorState state) noexcept;
+
+enum class TransitionReason {
+  kStarted,           ///< First valid measured state: the session begins.
+  kFieldAboveSup,     ///< DF > DF_sup: task suspended.
+  kFieldBelowInf,     ///< DF < DF_inf (for min_suspension_s): task resumed.
+  kStaleObstacles,    ///< Obstacle data older than max_obstacle_age_s: unknown person.
+  kInvalidInput,      ///< NaN/Inf or malformed input (generator kInvalidInput).
+  kTooManyObstacles,  ///< More primitives than the workspace holds.
+  kTrackingError,     ///< Measured joints too far from the reference.
+  kLimit,             ///< The state could not be kept inside the limits.
+  kRecovered,         ///< Protective stop cleared (see SupervisorParams).
+  kTaskComplete,      ///< Last waypoint of the last cycle reached and dwelt.
+};
+const char* to_string(TransitionReason reason) noexcept;
+
+struct Transition {
+  double t_s;
+  SupervisorState from;
+  SupervisorState to;
+  TransitionReason reason;
+  double df;     ///< Field at the transition.
+  int cycle;     ///< 0-based task cycle.
+  int waypoint;  ///< 0-based waypoint index.
+};
+
+struct SupervisorParams {
+  double df_sup = 0.0;              ///< Suspend above this (required, > df_inf).
+  double df_inf = 0.0;              ///< Resume below this (required, > 0).
+  double min_suspension_s = 1.0;    ///< Shortest suspension before a resume (s), >= 0.
+  double gamma_ramp_s = 1.0;        ///< gamma 0 -> 1 by a C1 smoothstep on start/resume (s), > 0.
+  double max_obstacle_age_s = 0.2;  ///< Older obstacle data is an unknown person (s), > 0.
+  /// Recovery from a protective stop: at standstill, every input valid for
+  /// recovery_hold_s and DF < df_inf; then, if auto_recover (or after
+  /// acknowledge()), the task resumes from the interrupted waypoint.
+  double recovery_hold_s = 1.0;
+  bool auto_recover = true;
+  double standstill_speed = 1e-3;  ///< |qd_ref| (inf-norm) counted as standstill, > 0.
+  int log_capacity = 1024;         ///< Transitions kept until popped (setup allocation).
+  /// Throws std::invalid_argument naming the parameter and what was expected.
+  void validate() const;
+};
+
+/// One cycle's input.
+struct SupervisorInput {
+  double t_s = 0.0;  ///< Monotonic time of this cycle (s).
+  bool has_measured = false;
+  VecX measured_q;   ///< Size dof.
+  VecX measured_qd;  ///< Size dof (zeros if not reported).
+  std::span<const Obstacle> obstacles;
+  double obstacles_age_s = 0.0;  ///< Age of the newest obstacle data (s); +inf if none yet.
+  Vec6 h_ext = Vec6::Zero();     ///< Wrench at the tool, base frame (N, N m).
+};
+
+struct SupervisorOutput {
+  SupervisorState state = SupervisorState::kStarting;
+  double gamma = 0.0;
+  int cycle = 0;
+  int waypoint = 0;
+  bool dwelling = false;
+  GeneratorStatus generator_status = GeneratorStatus::kNotInitialised;
+  bool reference_valid = false;  ///< False until the session starts: send nothing then.
+  GeneratorOutput generator;     ///< The reference (generator.q, .qd, .qdd) and every term.
+};
+
+/// The supervisor owns the generator. update() is noexcept, allocation-free
+/// and deterministic (the log is a preallocated queue).
+class Supervisor {
+ public:
+  /// Throws std::invalid_argument for invalid parameters or task.
+  Supervisor(const RobotModel& model, GeneratorParams generator, SupervisorParams params,
+             Task task);
+
+  SupervisorInput make_input() const;
+  SupervisorOutput make_output() const;
+
+  /// One control period. Returns the state after the cycle. Real-time safe.
+  SupervisorState update(const SupervisorInput& input, SupervisorOutput& out) noexcept;
+
+  /// Operator acknowledgement: with auto_recover off, the next cycle that
+  /// meets the recovery conditions clears the protective stop. Real-time safe.
+  void acknowledge() noexcept { acknowledged_ = true; }
+
+  /// Pops the oldest logged transition; false when none. Real-time safe.
+  bool pop_transition(Transition& out) noexcept;
+  /// Transitions that did not fit in the log (never expected; counted).
+  long transitions_dropped() const noexcept { return dropped_; }
+  long transitions_total() const noexcept { return total_; }
+
+  SupervisorState state() const noexcept { return state_; }
+  const TrajectoryGenerator& generator() const noexcept { return generator_; }
+  const Task& task() const noexcept { return task_; }
+  const SupervisorParams& params() const noexcept { return params_; }
+
+ private:
+  void transition(double t, SupervisorState to, TransitionReason reason, double df) noexcept;
+  void enter_fault(double t, TransitionReason reason, double df) noexcept;
+  void start_ramp(double t) noexcept;
+  double ramp_gamma(double t) const noexcept;
+  void advance_waypoint(double t, const GeneratorOutput& g) noexcept;
+  void fill_generator_input(const SupervisorInput& in) noexcept;
+
+  SupervisorParams params_;
+  Task task_;
+  TrajectoryGenerator generator_;
+  GeneratorInput gin_;
+  SupervisorState state_ = SupervisorState::kStarting;
+  SupervisorState resume_to_ = SupervisorState::kRunning;
+  int cycle_ = 0;
+  int waypoint_ = 0;
+  bool dwelling_ = false;
+  double dwell_start_ = 0.0;
+  double ramp_start_ = 0.0;
+  double suspended_since_ = 0.0;
+  double valid_since_ = 0.0;
+  bool inputs_were_valid_ = false;
+  bool acknowledged_ = false;
+  double last_df_ = 0.0;
+  std::vector<Transition> log_;  // ring buffer
+  std::size_t log_head_ = 0, log_size_ = 0;
+  long dropped_ = 0, total_ = 0;
+};
+
+}  // namespace dangerfield

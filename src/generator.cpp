@@ -1,0 +1,380 @@
+#include "dangerfield/generator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace dangerfield {
+namespace {
+
+void require(bool ok, const char* name, const std::string& expected, double value) {
+  if (!ok)
+    throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) + ": expected " +
+                                expected);
+}
+
+bool all_finite(const Eigen::Ref<const VecX>& v) noexcept { return v.allFinite(); }
+
+bool is_rotation(const Eigen::Matrix3d& r) noexcept {
+  return r.allFinite() && (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+         r.determinant() > 0.0;
+}
+
+bool obstacles_finite(std::span<const Obstacle> obstacles) noexcept {
+  for (const Obstacle& o : obstacles) {
+    const bool ok = std::visit(
+        [](const auto& p) {
+          using T = std::decay_t<decltype(p)>;
+          if constexpr (std::is_same_v<T, Point>) return p.p.allFinite();
+          if constexpr (std::is_same_v<T, Segment>) return p.a.allFinite() && p.b.allFinite();
+          if constexpr (std::is_same_v<T, Triangle>)
+            return p.a.allFinite() && p.b.allFinite() && p.c.allFinite();
+          if constexpr (std::is_same_v<T, Sphere>)
+            return p.center.allFinite() && std::isfinite(p.radius) && p.radius >= 0.0;
+        },
+        o);
+    if (!ok) return false;
+  }
+  return true;
+}
+
+// Largest speed towards a bound `distance` ahead (>= 0) from which braking at
+// a_max in steps of h (semi-implicit Euler) stops before the bound: the root
+// of v^2 + 2 a h v = 2 a distance. Behind the bound (distance < 0) it asks to
+// move back.
+double braking_speed(double distance, double a_max, double h) noexcept {
+  if (distance < 0.0) return distance / h;
+  const double ah = a_max * h;
+  return -ah + std::sqrt(ah * ah + 2.0 * a_max * distance);
+}
+
+}  // namespace
+
+void GeneratorGains::validate() const {
+  require(std::isfinite(k_p) && k_p >= 0.0, "k_p", "a finite value >= 0", k_p);
+  require(std::isfinite(k_o) && k_o >= 0.0, "k_o", "a finite value >= 0", k_o);
+  require(std::isfinite(k_d) && k_d > 0.0, "k_d", "a finite value > 0 (K_D positive definite)",
+          k_d);
+  require(position_saturation > 0.0, "position_saturation", "a value > 0 (m; inf for none)",
+          position_saturation);
+  require(orientation_saturation > 0.0, "orientation_saturation", "a value > 0 (rad; inf for none)",
+          orientation_saturation);
+  require(std::isfinite(alpha) && alpha >= 0.0, "alpha", "a finite value >= 0", alpha);
+  require(std::isfinite(alpha_gradient) && alpha_gradient > 0.0, "alpha_gradient",
+          "a finite value > 0", alpha_gradient);
+  require(std::isfinite(beta) && beta >= 0.0, "beta", "a finite value >= 0", beta);
+  require(std::isfinite(beta_speed) && beta_speed > 0.0, "beta_speed", "a finite value > 0",
+          beta_speed);
+  require(std::isfinite(max_brake) && max_brake > 0.0, "max_brake", "a finite value > 0",
+          max_brake);
+}
+
+void LimitParams::validate() const {
+  require(velocity_scale > 0.0 && velocity_scale <= 1.0, "velocity_scale", "a value in (0, 1]",
+          velocity_scale);
+  require(acceleration_scale > 0.0 && acceleration_scale <= 1.0, "acceleration_scale",
+          "a value in (0, 1]", acceleration_scale);
+  require(std::isfinite(position_margin) && position_margin >= 0.0, "position_margin",
+          "a finite value >= 0", position_margin);
+}
+
+void GeneratorParams::validate() const {
+  require(std::isfinite(period_s) && period_s > 0.0, "period_s", "a finite value > 0 (s)",
+          period_s);
+  require(substeps >= 1 && substeps <= 100, "substeps", "an integer in [1, 100]", substeps);
+  require(max_obstacles >= 0, "max_obstacles", "an integer >= 0", max_obstacles);
+  require(std::isfinite(max_tracking_error) && max_tracking_error > 0.0, "max_tracking_error",
+          "a finite value > 0", max_tracking_error);
+  gains.validate();
+  limits.validate();
+  field.validate();
+}
+
+const char* to_string(GeneratorStatus status) noexcept {
+  switch (status) {
+    case GeneratorStatus::kOk:
+      return "ok";
+    case GeneratorStatus::kNotInitialised:
+      return "not initialised";
+    case GeneratorStatus::kInvalidInput:
+      return "invalid input";
+    case GeneratorStatus::kTooManyObstacles:
+      return "too many obstacles";
+    case GeneratorStatus::kTrackingError:
+      return "tracking error";
+    case GeneratorStatus::kLimitInfeasible:
+      return "limit infeasible";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Huber potential k (1/2 x^2 for x <= c, c x - 1/2 c^2 beyond) and the scale
+// of its gradient, min(1, c / x).
+void huber(double x, double c, double k, double* potential, double* scale) noexcept {
+  if (x <= c) {
+    *potential = 0.5 * k * x * x;
+    *scale = 1.0;
+  } else {
+    *potential = k * (c * x - 0.5 * c * c);
+    *scale = c / x;
+  }
+}
+
+}  // namespace
+
+TaskError task_error(const Eigen::Isometry3d& tool, const Eigen::Isometry3d& target,
+                     const GeneratorGains& gains) noexcept {
+  TaskError out;
+  const Vec3 dp = target.translation() - tool.translation();
+  // Log map of R_d R^T; Eigen goes through the quaternion, so theta in [0, pi]
+  // and the axis stays well defined near pi.
+  const Eigen::AngleAxisd rot(target.linear() * tool.linear().transpose());
+  const double theta = rot.angle();
+  out.e.head<3>() = dp;
+  out.e.tail<3>() = theta * rot.axis();
+  out.position_error = dp.norm();
+  out.orientation_error = theta;
+  double up = 0.0, uo = 0.0, sp = 1.0, so = 1.0;
+  huber(out.position_error, gains.position_saturation, gains.k_p, &up, &sp);
+  huber(theta, gains.orientation_saturation, gains.k_o, &uo, &so);
+  out.pull.head<3>() = (gains.k_p * sp) * out.e.head<3>();
+  out.pull.tail<3>() = (gains.k_o * so) * out.e.tail<3>();
+  out.potential = up + uo;
+  return out;
+}
+
+TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParams params)
+    : model_(&model),
+      params_((params.validate(), params)),
+      field_(model, params.field, params.max_obstacles),
+      data_(model) {
+  const int n = model.dof();
+  lower_ = model.lower_limits().array() + params_.limits.position_margin;
+  upper_ = model.upper_limits().array() - params_.limits.position_margin;
+  for (int k = 0; k < n; ++k)
+    if (!(lower_[k] < upper_[k]))
+      throw std::invalid_argument(
+          "position_margin = " + std::to_string(params_.limits.position_margin) +
+          ": expected less than half the range of joint " +
+          model.joints()[static_cast<std::size_t>(k)].name);
+  v_max_ = model.velocity_limits() * params_.limits.velocity_scale;
+  a_max_ = model.acceleration_limits() * params_.limits.acceleration_scale;
+  q_ = VecX::Zero(n);
+  qd_ = VecX::Zero(n);
+}
+
+GeneratorInput TrajectoryGenerator::make_input() const {
+  GeneratorInput in;
+  in.measured_q = VecX::Zero(model_->dof());
+  in.measured_qd = VecX::Zero(model_->dof());
+  return in;
+}
+
+GeneratorOutput TrajectoryGenerator::make_output() const {
+  const int n = model_->dof();
+  GeneratorOutput out;
+  for (VecX* v : {&out.q, &out.qd, &out.qdd, &out.qdd_requested, &out.attraction, &out.mu,
+                  &out.f_mu, &out.damping, &out.brake, &out.external})
+    *v = VecX::Zero(n);
+  out.field = field_.make_result();
+  return out;
+}
+
+GeneratorStatus TrajectoryGenerator::reset(const Eigen::Ref<const VecX>& q,
+                                           const Eigen::Ref<const VecX>& qd) noexcept {
+  const int n = model_->dof();
+  if (q.size() != n || qd.size() != n || !all_finite(q) || !all_finite(qd))
+    return GeneratorStatus::kInvalidInput;
+  for (int k = 0; k < n; ++k)
+    if (q[k] < lower_[k] || q[k] > upper_[k] || std::abs(qd[k]) > v_max_[k])
+      return GeneratorStatus::kLimitInfeasible;
+  q_ = q;
+  qd_ = qd;
+  initialised_ = true;
+  hold_next_ = true;
+  return GeneratorStatus::kOk;
+}
+
+double TrajectoryGenerator::limit_acceleration(double q, double qd, double requested, double lower,
+                                               double upper, double v_max, double a_max, double h,
+                                               bool* feasible) noexcept {
+  // Velocity after the step must stay within +-v_max and within the speed from
+  // which braking still stops inside [lower, upper] (evaluated at q: the step
+  // itself is included in braking_speed's h term).
+  const double v_hi = std::min(v_max, braking_speed(upper - q, a_max, h));
+  const double v_lo = std::max(-v_max, -braking_speed(q - lower, a_max, h));
+  const double a_hi = std::min(a_max, (v_hi - qd) / h);
+  const double a_lo = std::max(-a_max, (v_lo - qd) / h);
+  if (a_lo <= a_hi + 1e-9 * a_max) {
+    *feasible = true;
+    return std::clamp(requested, std::min(a_lo, a_hi), a_hi);
+  }
+  // Only reachable from a state outside the invariant set: brake hardest.
+  *feasible = false;
+  return std::clamp(-qd / h, -a_max, a_max);
+}
+
+bool TrajectoryGenerator::integrate(GeneratorOutput& out, double h) noexcept {
+  bool feasible_all = true;
+  out.limited = false;
+  for (int k = 0; k < model_->dof(); ++k) {
+    bool feasible = true;
+    const double a = limit_acceleration(q_[k], qd_[k], out.qdd_requested[k], lower_[k], upper_[k],
+                                        v_max_[k], a_max_[k], h, &feasible);
+    feasible_all = feasible_all && feasible;
+    out.limited = out.limited || a != out.qdd_requested[k];
+    out.qdd[k] = a;
+    // Semi-implicit Euler; the clamp only guards against rounding at a bound.
+    qd_[k] += a * h;
+    q_[k] = std::clamp(q_[k] + qd_[k] * h, lower_[k], upper_[k]);
+  }
+  return feasible_all;
+}
+
+void TrajectoryGenerator::emit_state(GeneratorOutput& out) const noexcept {
+  out.q = q_;
+  out.qd = qd_;
+}
+
+GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
+                                                    GeneratorOutput& out) noexcept {
+  const GeneratorGains& g = params_.gains;
+  forward_kinematics(*model_, data_, q_);
+  compute_tool_jacobian(*model_, data_);
+  compute_link_jacobians(*model_, data_);
+  const FieldStatus fs = field_.evaluate(data_, qd_, input.obstacles, out.field);
+  out.field_valid = fs == FieldStatus::kOk;
+  if (fs == FieldStatus::kTooManyObstacles) return GeneratorStatus::kTooManyObstacles;
+  if (fs != FieldStatus::kOk) return GeneratorStatus::kInvalidInput;
+  out.sdf = out.field.sdf;
+  out.ddf = out.field.ddf;
+  out.df = out.field.df;
+  out.min_clearance = out.field.min_clearance;
+
+  const Matrix6X& jac = data_.tool_jacobian;
+  // Attraction and its potential: J^T K_P e = -grad U^T (DESIGN.md sec. 2).
+  if (input.target) {
+    const TaskError te = task_error(tool_pose(*model_, data_), *input.target, g);
+    out.attraction.noalias() = input.gamma * (jac.transpose() * te.pull);
+    out.potential = te.potential;
+    out.position_error = te.position_error;
+    out.orientation_error = te.orientation_error;
+  } else {
+    out.attraction.setZero();
+    out.potential = out.position_error = out.orientation_error = 0.0;
+  }
+
+  // Evasive action (eq. 6) with gamma grad U = -attraction^T, and its weighting (eq. 7).
+  const VecX& grad_sdf = out.field.grad_sdf_q;
+  const double gu_norm = out.attraction.norm();
+  const double gs_norm = grad_sdf.norm();
+  const double gu_dot_gs = -out.attraction.dot(grad_sdf);
+  out.mu = (-0.5 * (gu_norm * gs_norm + gu_dot_gs)) * grad_sdf;
+  const double mu_qd = out.mu.dot(qd_);
+  out.f_mu = out.mu;
+  if (mu_qd > 0.0) out.f_mu -= (mu_qd / qd_.squaredNorm()) * qd_;
+  out.alpha = g.alpha / (gs_norm * gs_norm + g.alpha_gradient * g.alpha_gradient);
+
+  // Kinetic brake, vanishing at rest and bounded.
+  const double speed = qd_.norm();
+  const double dqd_norm = out.field.grad_df_qd.norm();
+  out.beta = g.beta * std::min(1.0, speed / g.beta_speed);
+  if (out.beta * dqd_norm > g.max_brake) out.beta = g.max_brake / dqd_norm;
+  out.brake = -out.beta * out.field.grad_df_qd;
+
+  out.damping = -g.k_d * qd_;
+  out.external.noalias() = jac.transpose() * input.h_ext;
+  out.qdd_requested =
+      out.attraction + out.external + out.damping + out.alpha * out.f_mu + out.brake;
+  if (!out.qdd_requested.allFinite()) return GeneratorStatus::kInvalidInput;
+  return GeneratorStatus::kOk;
+}
+
+GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
+                                            GeneratorOutput& out) noexcept {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = model_->dof();
+  const bool measured_ok = input.has_measured && input.measured_q.size() == n &&
+                           input.measured_qd.size() == n && all_finite(input.measured_q) &&
+                           all_finite(input.measured_qd);
+  GeneratorStatus status = GeneratorStatus::kOk;
+  if (!initialised_) {
+    if (!input.has_measured) return GeneratorStatus::kNotInitialised;
+    if (!measured_ok) return GeneratorStatus::kInvalidInput;
+    status = reset(input.measured_q, input.measured_qd);
+    if (status != GeneratorStatus::kOk) return status;
+  }
+  // Validate everything before using any of it.
+  if (input.has_measured && !measured_ok) status = GeneratorStatus::kInvalidInput;
+  if (!std::isfinite(input.gamma) || input.gamma < 0.0 || !input.h_ext.allFinite() ||
+      (input.target &&
+       (!input.target->translation().allFinite() || !is_rotation(input.target->linear()))) ||
+      !obstacles_finite(input.obstacles))
+    status = GeneratorStatus::kInvalidInput;
+  if (status == GeneratorStatus::kOk && input.has_measured &&
+      (input.measured_q - q_).cwiseAbs().maxCoeff() > params_.max_tracking_error)
+    status = GeneratorStatus::kTrackingError;
+  if (status != GeneratorStatus::kOk) {
+    (void)brake(input.obstacles, out);
+    out.compute_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return status;
+  }
+
+  const double h = params_.period_s / params_.substeps;
+  if (hold_next_) {
+    // First reference of a session: exactly the reset state.
+    status = evaluate_terms(input, out);
+    hold_next_ = false;
+    out.qdd.setZero();
+    out.limited = false;
+    emit_state(out);
+  } else {
+    for (int i = 0; i < params_.substeps && status == GeneratorStatus::kOk; ++i) {
+      status = evaluate_terms(input, out);
+      if (status == GeneratorStatus::kOk && !integrate(out, h))
+        status = GeneratorStatus::kLimitInfeasible;
+    }
+    emit_state(out);
+  }
+  if (status != GeneratorStatus::kOk && status != GeneratorStatus::kLimitInfeasible)
+    (void)brake(input.obstacles, out);
+  out.compute_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return status;
+}
+
+GeneratorStatus TrajectoryGenerator::brake(std::span<const Obstacle> obstacles,
+                                           GeneratorOutput& out) noexcept {
+  if (!initialised_) return GeneratorStatus::kNotInitialised;
+  // Field for reporting only; invalid obstacles leave it marked invalid.
+  forward_kinematics(*model_, data_, q_);
+  compute_link_jacobians(*model_, data_);
+  out.field_valid = obstacles_finite(obstacles) &&
+                    field_.evaluate(data_, qd_, obstacles, out.field) == FieldStatus::kOk;
+  if (out.field_valid) {
+    out.sdf = out.field.sdf;
+    out.ddf = out.field.ddf;
+    out.df = out.field.df;
+    out.min_clearance = out.field.min_clearance;
+  }
+  for (VecX* v : {&out.attraction, &out.mu, &out.f_mu, &out.damping, &out.brake, &out.external})
+    v->setZero();
+  out.alpha = out.beta = 0.0;
+  out.potential = out.position_error = out.orientation_error = 0.0;
+  hold_next_ = false;
+  const double h = params_.period_s / params_.substeps;
+  bool feasible = true;
+  for (int i = 0; i < params_.substeps; ++i) {
+    // Stop within this step where the acceleration limit allows.
+    out.qdd_requested = (-qd_ / h).cwiseMax(-a_max_).cwiseMin(a_max_);
+    feasible = integrate(out, h) && feasible;
+  }
+  emit_state(out);
+  return feasible ? GeneratorStatus::kOk : GeneratorStatus::kLimitInfeasible;
+}
+
+}  // namespace dangerfield

@@ -1,0 +1,318 @@
+#include "dangerfield/supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace dangerfield {
+namespace {
+
+void require(bool ok, const std::string& what, const std::string& expected) {
+  if (!ok) throw std::invalid_argument(what + ": expected " + expected);
+}
+
+std::string value(const char* name, double v) {
+  return std::string(name) + " = " + std::to_string(v);
+}
+
+TransitionReason reason_of(GeneratorStatus s) noexcept {
+  switch (s) {
+    case GeneratorStatus::kTooManyObstacles:
+      return TransitionReason::kTooManyObstacles;
+    case GeneratorStatus::kTrackingError:
+      return TransitionReason::kTrackingError;
+    case GeneratorStatus::kLimitInfeasible:
+      return TransitionReason::kLimit;
+    default:
+      return TransitionReason::kInvalidInput;
+  }
+}
+
+}  // namespace
+
+const char* to_string(SupervisorState state) noexcept {
+  switch (state) {
+    case SupervisorState::kStarting:
+      return "STARTING";
+    case SupervisorState::kRunning:
+      return "RUNNING";
+    case SupervisorState::kSuspended:
+      return "SUSPENDED";
+    case SupervisorState::kProtectiveStop:
+      return "PROTECTIVE_STOP";
+    case SupervisorState::kDone:
+      return "DONE";
+  }
+  return "UNKNOWN";
+}
+
+const char* to_string(TransitionReason reason) noexcept {
+  switch (reason) {
+    case TransitionReason::kStarted:
+      return "started from the measured state";
+    case TransitionReason::kFieldAboveSup:
+      return "danger field above DF_sup";
+    case TransitionReason::kFieldBelowInf:
+      return "danger field below DF_inf";
+    case TransitionReason::kStaleObstacles:
+      return "obstacle data stale (unknown person)";
+    case TransitionReason::kInvalidInput:
+      return "invalid input (NaN, Inf or malformed)";
+    case TransitionReason::kTooManyObstacles:
+      return "too many obstacle primitives";
+    case TransitionReason::kTrackingError:
+      return "measured joints far from the reference";
+    case TransitionReason::kLimit:
+      return "joint limits could not be kept";
+    case TransitionReason::kRecovered:
+      return "recovered: inputs valid, standstill, field low";
+    case TransitionReason::kTaskComplete:
+      return "task complete";
+  }
+  return "unknown";
+}
+
+void Task::validate() const {
+  require(!waypoints.empty(), "task", "at least one waypoint");
+  require(cycles >= 1, "task cycles = " + std::to_string(cycles), "an integer >= 1");
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    const Waypoint& w = waypoints[i];
+    const std::string where = "waypoint " + std::to_string(i) + " (" + w.name + ")";
+    const Eigen::Matrix3d r = w.pose.linear();
+    require(w.pose.translation().allFinite() && r.allFinite() &&
+                (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+                r.determinant() > 0.0,
+            where + " pose", "a finite position and a rotation matrix");
+    require(std::isfinite(w.dwell_s) && w.dwell_s >= 0.0, where + " " + value("dwell_s", w.dwell_s),
+            "a finite value >= 0 (s)");
+    require(std::isfinite(w.tolerance_m) && w.tolerance_m > 0.0,
+            where + " " + value("tolerance_m", w.tolerance_m), "a finite value > 0 (m)");
+    require(std::isfinite(w.tolerance_rad) && w.tolerance_rad > 0.0,
+            where + " " + value("tolerance_rad", w.tolerance_rad), "a finite value > 0 (rad)");
+  }
+}
+
+void SupervisorParams::validate() const {
+  require(std::isfinite(df_inf) && df_inf > 0.0, value("df_inf", df_inf), "a finite value > 0");
+  require(std::isfinite(df_sup) && df_sup > df_inf, value("df_sup", df_sup),
+          "a finite value > df_inf = " + std::to_string(df_inf));
+  require(std::isfinite(min_suspension_s) && min_suspension_s >= 0.0,
+          value("min_suspension_s", min_suspension_s), "a finite value >= 0 (s)");
+  require(std::isfinite(gamma_ramp_s) && gamma_ramp_s > 0.0, value("gamma_ramp_s", gamma_ramp_s),
+          "a finite value > 0 (s)");
+  require(std::isfinite(max_obstacle_age_s) && max_obstacle_age_s > 0.0,
+          value("max_obstacle_age_s", max_obstacle_age_s), "a finite value > 0 (s)");
+  require(std::isfinite(recovery_hold_s) && recovery_hold_s >= 0.0,
+          value("recovery_hold_s", recovery_hold_s), "a finite value >= 0 (s)");
+  require(std::isfinite(standstill_speed) && standstill_speed > 0.0,
+          value("standstill_speed", standstill_speed), "a finite value > 0");
+  require(log_capacity >= 1, value("log_capacity", log_capacity), "an integer >= 1");
+}
+
+Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, SupervisorParams params,
+                       Task task)
+    : params_((params.validate(), params)),
+      task_((task.validate(), std::move(task))),
+      generator_(model, generator),
+      gin_(generator_.make_input()),
+      log_(static_cast<std::size_t>(params.log_capacity)) {}
+
+SupervisorInput Supervisor::make_input() const {
+  SupervisorInput in;
+  in.measured_q = VecX::Zero(generator_.model().dof());
+  in.measured_qd = VecX::Zero(generator_.model().dof());
+  return in;
+}
+
+SupervisorOutput Supervisor::make_output() const {
+  SupervisorOutput out;
+  out.generator = generator_.make_output();
+  return out;
+}
+
+bool Supervisor::pop_transition(Transition& out) noexcept {
+  if (log_size_ == 0) return false;
+  out = log_[log_head_];
+  log_head_ = (log_head_ + 1) % log_.size();
+  --log_size_;
+  return true;
+}
+
+void Supervisor::transition(double t, SupervisorState to, TransitionReason reason,
+                            double df) noexcept {
+  ++total_;
+  if (log_size_ < log_.size())
+    log_[(log_head_ + log_size_++) % log_.size()] = {t, state_, to, reason, df, cycle_, waypoint_};
+  else
+    ++dropped_;
+  state_ = to;
+}
+
+void Supervisor::enter_fault(double t, TransitionReason reason, double df) noexcept {
+  resume_to_ =
+      state_ == SupervisorState::kDone ? SupervisorState::kDone : SupervisorState::kRunning;
+  inputs_were_valid_ = false;
+  acknowledged_ = false;
+  transition(t, SupervisorState::kProtectiveStop, reason, df);
+}
+
+void Supervisor::start_ramp(double t) noexcept {
+  ramp_start_ = t;
+  dwelling_ = false;  // the arm may have moved: approach the waypoint again
+}
+
+double Supervisor::ramp_gamma(double t) const noexcept {
+  // C1 smoothstep: gamma and its rate are continuous, so is qdd.
+  const double tau = std::clamp((t - ramp_start_) / params_.gamma_ramp_s, 0.0, 1.0);
+  return tau * tau * (3.0 - 2.0 * tau);
+}
+
+void Supervisor::advance_waypoint(double t, const GeneratorOutput& g) noexcept {
+  const Waypoint& w = task_.waypoints[static_cast<std::size_t>(waypoint_)];
+  if (!dwelling_ && g.position_error <= w.tolerance_m && g.orientation_error <= w.tolerance_rad) {
+    dwelling_ = true;
+    dwell_start_ = t;
+  }
+  if (!dwelling_ || t - dwell_start_ < w.dwell_s) return;
+  dwelling_ = false;
+  if (++waypoint_ < static_cast<int>(task_.waypoints.size())) return;
+  if (++cycle_ < task_.cycles) {
+    waypoint_ = 0;
+    return;
+  }
+  waypoint_ = static_cast<int>(task_.waypoints.size()) - 1;  // hold the last pose
+  transition(t, SupervisorState::kDone, TransitionReason::kTaskComplete, g.df);
+}
+
+void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
+  gin_.has_measured = in.has_measured;
+  if (in.has_measured && in.measured_q.size() == gin_.measured_q.size() &&
+      in.measured_qd.size() == gin_.measured_qd.size()) {
+    gin_.measured_q = in.measured_q;
+    gin_.measured_qd = in.measured_qd;
+  } else if (in.has_measured) {
+    gin_.measured_q.setConstant(std::numeric_limits<double>::quiet_NaN());  // reported as invalid
+  }
+  gin_.obstacles = in.obstacles;
+  gin_.h_ext = in.h_ext;
+}
+
+SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& out) noexcept {
+  fill_generator_input(in);
+  GeneratorOutput& g = out.generator;
+  const double t = in.t_s;
+  const bool stale = !(in.obstacles_age_s <= params_.max_obstacle_age_s);  // NaN is stale
+
+  if (state_ == SupervisorState::kStarting) {
+    out.reference_valid = false;
+    out.generator_status = GeneratorStatus::kNotInitialised;
+    if (!in.has_measured || !std::isfinite(t)) {
+      out.state = state_;
+      return state_;
+    }
+    out.generator_status = generator_.reset(gin_.measured_q, gin_.measured_qd);
+    if (out.generator_status != GeneratorStatus::kOk) {
+      out.state = state_;
+      return state_;
+    }
+    transition(t, SupervisorState::kRunning, TransitionReason::kStarted, 0.0);
+    start_ramp(t);
+  }
+  out.reference_valid = true;
+
+  // Faults detected on the input itself.
+  if (state_ != SupervisorState::kProtectiveStop) {
+    if (!std::isfinite(t))
+      enter_fault(t, TransitionReason::kInvalidInput, last_df_);
+    else if (stale)
+      enter_fault(t, TransitionReason::kStaleObstacles, last_df_);
+  }
+
+  // One generator step in the mode of the state.
+  GeneratorStatus status = GeneratorStatus::kOk;
+  const auto& waypoints = task_.waypoints;
+  switch (state_) {
+    case SupervisorState::kProtectiveStop:
+      status = generator_.brake(in.obstacles, g);
+      gin_.gamma = 0.0;
+      break;
+    case SupervisorState::kRunning:
+    case SupervisorState::kDone:
+      gin_.target = waypoints[static_cast<std::size_t>(waypoint_)].pose;
+      gin_.gamma = ramp_gamma(t);
+      status = generator_.update(gin_, g);
+      break;
+    case SupervisorState::kSuspended:
+      gin_.target.reset();
+      gin_.gamma = 0.0;
+      status = generator_.update(gin_, g);
+      break;
+    case SupervisorState::kStarting:
+      break;
+  }
+  out.generator_status = status;
+  if (g.field_valid) last_df_ = g.df;
+
+  // Transitions on the outcome.
+  switch (state_) {
+    case SupervisorState::kRunning:
+    case SupervisorState::kDone:
+      if (status != GeneratorStatus::kOk) {
+        enter_fault(t, reason_of(status), g.df);
+      } else if (g.df > params_.df_sup) {
+        resume_to_ = state_;
+        suspended_since_ = t;
+        transition(t, SupervisorState::kSuspended, TransitionReason::kFieldAboveSup, g.df);
+      } else if (state_ == SupervisorState::kRunning) {
+        advance_waypoint(t, g);
+      }
+      break;
+    case SupervisorState::kSuspended:
+      if (status != GeneratorStatus::kOk) {
+        enter_fault(t, reason_of(status), g.df);
+      } else if (g.df < params_.df_inf && t - suspended_since_ >= params_.min_suspension_s) {
+        transition(t, resume_to_, TransitionReason::kFieldBelowInf, g.df);
+        start_ramp(t);
+      }
+      break;
+    case SupervisorState::kProtectiveStop: {
+      const bool valid = std::isfinite(t) && !stale && status == GeneratorStatus::kOk &&
+                         g.field_valid && in.h_ext.allFinite() &&
+                         (!in.has_measured || gin_.measured_q.allFinite()) &&
+                         gin_.measured_qd.allFinite();
+      if (!valid) {
+        inputs_were_valid_ = false;
+      } else if (!inputs_were_valid_) {
+        inputs_were_valid_ = true;
+        valid_since_ = t;
+      }
+      const bool standstill = generator_.qd().cwiseAbs().maxCoeff() <= params_.standstill_speed;
+      if (valid && standstill && t - valid_since_ >= params_.recovery_hold_s &&
+          g.df < params_.df_inf && (params_.auto_recover || acknowledged_)) {
+        // Restart from where the arm is: the measured state if there is one.
+        const GeneratorStatus r = in.has_measured
+                                      ? generator_.reset(gin_.measured_q, gin_.measured_qd)
+                                      : GeneratorStatus::kOk;
+        if (r == GeneratorStatus::kOk) {
+          acknowledged_ = false;
+          transition(t, resume_to_, TransitionReason::kRecovered, g.df);
+          start_ramp(t);
+        }
+      }
+      break;
+    }
+    case SupervisorState::kStarting:
+      break;
+  }
+
+  out.state = state_;
+  out.gamma = gin_.gamma;
+  out.cycle = cycle_;
+  out.waypoint = waypoint_;
+  out.dwelling = dwelling_;
+  return state_;
+}
+
+}  // namespace dangerfield

@@ -1,0 +1,657 @@
+// The trajectory generator (eqs. 5-7) and its limit stage: behaviour tests.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <tuple>
+
+#include "dangerfield/generator.hpp"
+#include "dangerfield/io/robot_loader.hpp"
+#include "test_util.hpp"
+
+namespace dangerfield {
+namespace {
+
+using testing::Rng;
+using testing::test_count;
+
+const RobotModel& irb140() {
+  static const RobotModel model = io::load_robot("irb140");
+  return model;
+}
+
+// One IK branch of the IRB 140 away from its singularities (elbow up, wrist
+// not flipped, wrist centre off axis 1): the region a taught task lives in.
+VecX working_config(Rng& rng) {
+  const double lo[6] = {-2.0, -0.5, -1.2, -1.5, 0.35, -2.0};
+  const double hi[6] = {2.0, 1.0, 0.5, 1.5, 1.8, 2.0};
+  VecX q(6);
+  for (int k = 0; k < 6; ++k) q[k] = rng.uniform(lo[k], hi[k]);
+  return q;
+}
+
+Eigen::Isometry3d tool_at(const RobotModel& model, const VecX& q) {
+  RobotData data(model);
+  forward_kinematics(model, data, q);
+  return tool_pose(model, data);
+}
+
+double potential_at(const RobotModel& model, RobotData& data, const VecX& q,
+                    const Eigen::Isometry3d& target, const GeneratorGains& g) {
+  forward_kinematics(model, data, q);
+  return task_error(tool_pose(model, data), target, g).potential;
+}
+
+Eigen::Isometry3d random_pose(Rng& rng) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = Vec3(0.5, 0.0, 0.6) + rng.vec3(0.4);
+  t.linear() = Eigen::AngleAxisd(rng.uniform(0.0, M_PI), rng.unit()).toRotationMatrix();
+  return t;
+}
+
+bool bit_equal(const VecX& a, const VecX& b) {
+  return a.size() == b.size() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+// Sub-step-free simulation: the robot follows the reference exactly.
+struct Sim {
+  const RobotModel& model;
+  GeneratorParams params;
+  TrajectoryGenerator gen;
+  GeneratorInput in;
+  GeneratorOutput out;
+  explicit Sim(GeneratorParams p = {}, const RobotModel& m = irb140())
+      : model(m), params(p), gen(model, p), in(gen.make_input()), out(gen.make_output()) {}
+};
+
+// The IRB 140 with acceleration limits 50x higher: the limit stage then stays
+// out of the way of the energy audit, which is about eq. 5 alone
+// (docs/generator.md says what the limit stage does to passivity).
+const RobotModel& irb140_unlimited_acceleration() {
+  static const RobotModel model = [] {
+    RobotDescription d = irb140().description();
+    for (Joint& j : d.joints) j.limits.acceleration *= 50.0;
+    return RobotModel(d);
+  }();
+  return model;
+}
+
+TEST(Generator, AttractionIsMinusGradientOfPotential) {
+  // J^T K_P(q) e = -grad U^T exactly, in the quadratic and the saturated
+  // regions and near theta = pi: central differences of U against the term.
+  Sim sim;
+  RobotData data(sim.model);
+  Rng rng(1);
+  const int n = test_count(2000);
+  double worst = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const VecX q = working_config(rng);
+    Eigen::Isometry3d target =
+        i % 3 == 0 ? random_pose(rng) : tool_at(sim.model, working_config(rng));
+    if (i % 7 == 0) {  // rotation error close to pi
+      target = tool_at(sim.model, q);
+      target.linear() =
+          target.linear() * Eigen::AngleAxisd(M_PI - 1e-3, rng.unit()).toRotationMatrix();
+    }
+    sim.in.target = target;
+    ASSERT_EQ(sim.gen.reset(q, VecX::Zero(6)), GeneratorStatus::kOk);
+    ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+    VecX fd(6);
+    const double eps = 1e-6;
+    for (int k = 0; k < 6; ++k) {
+      VecX qp = q, qm = q;
+      qp[k] += eps;
+      qm[k] -= eps;
+      fd[k] = (potential_at(sim.model, data, qp, target, sim.params.gains) -
+               potential_at(sim.model, data, qm, target, sim.params.gains)) /
+              (2 * eps);
+    }
+    const double err = (sim.out.attraction + fd).norm() / std::max(1.0, fd.norm());
+    worst = std::max(worst, err);
+    ASSERT_LT(err, 1e-5) << "case " << i << " attraction " << sim.out.attraction.transpose()
+                         << " -grad U " << -fd.transpose();
+  }
+  RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+TEST(Generator, QuadraticPotentialWithoutSaturationIsDesignU) {
+  // With infinite saturations U is DESIGN.md's 1/2 k_p |p_d - p|^2 + 1/2 k_o theta^2.
+  GeneratorGains g;
+  g.position_saturation = g.orientation_saturation = std::numeric_limits<double>::infinity();
+  Eigen::Isometry3d a = Eigen::Isometry3d::Identity(), b = Eigen::Isometry3d::Identity();
+  b.translation() = Vec3(0.3, -0.4, 1.2);
+  b.linear() = Eigen::AngleAxisd(2.5, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  const TaskError te = task_error(a, b, g);
+  EXPECT_NEAR(te.potential, 0.5 * g.k_p * 1.69 + 0.5 * g.k_o * 2.5 * 2.5, 1e-9);
+  EXPECT_NEAR(te.orientation_error, 2.5, 1e-12);
+  EXPECT_TRUE(te.e.tail<3>().isApprox(2.5 * Vec3(1, 2, 3).normalized(), 1e-12));
+  EXPECT_TRUE(te.pull.head<3>().isApprox(g.k_p * Vec3(0.3, -0.4, 1.2), 1e-12));
+}
+
+// Passivity of the discrete system, with the integration error derived from
+// the scheme. Semi-implicit Euler, a_k from (q_k, qd_k):
+//   V_{k+1} - V_k = h qd_k.a_k + h^2/2 |a_k|^2 + gamma (U_{k+1} - U_k)
+// and qd_k.a_k = -gamma grad U_k qd_k + qd_k.J^T h_ext + (damping, F mu and
+// brake powers, all <= 0). So
+//   V_{k+1} - V_k <= h xd_k^T h_ext + E_k,
+//   E_k = h^2/2 |a_k|^2 + gamma (U_{k+1} - U_k - h grad U_k qd_k),
+// E_k = O(h^2) per step; grad U_k qd_k by central differences along qd_k.
+struct EnergyAudit {
+  double v0 = 0.0, supplied = 0.0, slack = 0.0, v = 0.0, worst_margin = 1e300;
+  double dissipated_evasion = 0.0, dissipated_brake = 0.0;
+  int steps = 0;
+};
+
+EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed) {
+  Sim sim(GeneratorParams{}, irb140_unlimited_acceleration());
+  RobotData data(sim.model);
+  Rng rng(seed);
+  const VecX q0 = working_config(rng);
+  VecX qg = q0;
+  for (int k = 0; k < 6; ++k) qg[k] += rng.uniform(-0.3, 0.3);
+  const Eigen::Isometry3d target = tool_at(sim.model, qg);
+  const auto person =
+      testing::paper_person(Vec3(rng.uniform(-0.2, 0.3), rng.uniform(-0.3, 0.3), -0.3));
+  sim.in.target = target;
+  sim.in.obstacles = person;
+  sim.in.gamma = 1.0;
+  const double h = sim.params.period_s;
+  const auto& gains = sim.params.gains;
+  EXPECT_EQ(sim.gen.reset(q0, VecX::Zero(6)), GeneratorStatus::kOk);
+  EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);  // the hold step
+  EnergyAudit a;
+  VecX q = sim.out.q, qd = sim.out.qd;
+  auto U = [&](const VecX& x) { return potential_at(sim.model, data, x, target, gains); };
+  a.v0 = a.v = 0.5 * qd.squaredNorm() + gamma_in_v * U(q);
+  for (int k = 0; k < 1000; ++k) {
+    if (k % 50 == 0) {
+      sim.in.h_ext.head<3>() = rng.vec3(20.0);
+      sim.in.h_ext.tail<3>() = rng.vec3(2.0);
+    }
+    EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+    if (sim.out.limited) break;  // the audit covers the steps before the limit stage acts
+    ++a.steps;
+    const VecX& acc = sim.out.qdd;
+    const double eps = 1e-6;
+    const double du_dir = (U(q + eps * qd) - U(q - eps * qd)) / (2 * eps);
+    const double u0 = U(q), u1 = U(sim.out.q);
+    a.supplied += h * qd.dot(sim.out.external);
+    a.slack += std::abs(0.5 * h * h * acc.squaredNorm() + 1.0 * (u1 - u0 - h * du_dir));
+    a.dissipated_evasion -= h * sim.out.alpha * qd.dot(sim.out.f_mu);
+    a.dissipated_brake -= h * qd.dot(sim.out.brake);
+    q = sim.out.q;
+    qd = sim.out.qd;
+    a.v = 0.5 * qd.squaredNorm() + gamma_in_v * U(q);
+    a.worst_margin = std::min(a.worst_margin, a.supplied + a.slack - (a.v - a.v0));
+  }
+  return a;
+}
+
+TEST(Generator, PassiveFromExternalWrenchToVelocity) {
+  const int runs = test_count(20);
+  int evasive_runs = 0, brake_runs = 0;
+  double total_slack = 0.0, total_dissipated = 0.0;
+  for (int r = 0; r < runs; ++r) {
+    const EnergyAudit a = audit_run(1.0, 100 + static_cast<std::uint64_t>(r));
+    ASSERT_GE(a.steps, 400) << "run " << r << ": the limit stage acted early; too little audited";
+    EXPECT_GE(a.worst_margin, -1e-9) << "run " << r << ": V(t) - V(0) exceeded the supplied energy";
+    total_slack += a.slack;
+    total_dissipated += a.supplied - (a.v - a.v0);
+    EXPECT_GE(a.dissipated_evasion, -1e-12);
+    EXPECT_GE(a.dissipated_brake, -1e-12);
+    evasive_runs += a.dissipated_evasion > 1e-6;
+    brake_runs += a.dissipated_brake > 1e-6;
+  }
+  // The tolerance is small against what the runs dissipate: an energy leak of
+  // that size would show.
+  EXPECT_LT(total_slack, 0.25 * total_dissipated);
+  RecordProperty("slack_over_dissipated", std::to_string(total_slack / total_dissipated));
+  // The terms were active, so the audit covered them.
+  EXPECT_GT(evasive_runs, 0);
+  EXPECT_GT(brake_runs, runs / 2);
+}
+
+TEST(Generator, PassivityAuditDetectsAWrongPotential) {
+  // The same audit with V built on U/2 must fail: the test can fail.
+  const EnergyAudit a = audit_run(0.5, 100);
+  EXPECT_LT(a.worst_margin, -1e-3);
+}
+
+TEST(Generator, NoSpuriousEquilibria) {
+  Sim sim;
+  Rng rng(3);
+  const int n = test_count(10000);
+  double min_ratio = 1e300;
+  int evading = 0;
+  for (int i = 0; i < n; ++i) {
+    const VecX q = working_config(rng);
+    const auto person = testing::paper_person(
+        Vec3(rng.uniform(-0.5, 0.3), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.0)));
+    sim.in.obstacles = person;
+    sim.in.target = i % 2 == 0 ? random_pose(rng) : tool_at(sim.model, working_config(rng));
+    // At rest: -gamma grad U + alpha mu vanishes only where grad U does.
+    ASSERT_EQ(sim.gen.reset(q, VecX::Zero(6)), GeneratorStatus::kOk);
+    ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+    const double gu = sim.out.attraction.norm();
+    ASSERT_GT(gu, 1e-9);
+    const double ratio = (sim.out.attraction + sim.out.alpha * sim.out.mu).norm() / gu;
+    min_ratio = std::min(min_ratio, ratio);
+    ASSERT_GT(ratio, 1e-6) << "case " << i;
+    evading += sim.out.alpha * sim.out.mu.norm() > 0.01 * gu;
+    // Moving: F mu never accelerates along qd, the brake only dissipates.
+    VecX qd(6);
+    for (int k = 0; k < 6; ++k) qd[k] = rng.uniform(-1.0, 1.0);
+    ASSERT_EQ(sim.gen.reset(q, qd), GeneratorStatus::kOk);
+    ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+    const double scale = qd.norm() * sim.out.mu.norm();
+    ASSERT_LE(qd.dot(sim.out.f_mu), 1e-12 * scale) << "case " << i;
+    const double brake_power = qd.dot(sim.out.brake);
+    ASSERT_LE(brake_power, 0.0) << "case " << i;
+    // Euler: qd . dDF/dqd = lambda2 DDF.
+    const double lambda2 = sim.params.field.lambda2;
+    ASSERT_NEAR(brake_power, -sim.out.beta * lambda2 * sim.out.ddf,
+                1e-9 * (1.0 + sim.out.beta * sim.out.ddf))
+        << "case " << i;
+  }
+  RecordProperty("min_ratio", std::to_string(min_ratio));
+  EXPECT_GT(evading, n / 4) << "the evasive term was rarely active: the test would be vacuous";
+}
+
+// Runs from start to target; returns the time to reach the tolerances or -1.
+double time_to_goal(Sim& sim, const VecX& q0, const Eigen::Isometry3d& target,
+                    std::span<const Obstacle> obstacles, double* min_clearance) {
+  sim.in.target = target;
+  sim.in.obstacles = obstacles;
+  sim.in.h_ext.setZero();
+  EXPECT_EQ(sim.gen.reset(q0, VecX::Zero(6)), GeneratorStatus::kOk);
+  for (int k = 0; k * sim.params.period_s < 20.0; ++k) {
+    if (sim.gen.update(sim.in, sim.out) != GeneratorStatus::kOk) return -1.0;
+    *min_clearance = std::min(*min_clearance, sim.out.min_clearance);
+    if (sim.out.position_error < 0.005 && sim.out.orientation_error < 0.02)
+      return k * sim.params.period_s;
+  }
+  return -1.0;
+}
+
+struct GoalStats {
+  int tried = 0, reached = 0;
+  std::vector<double> times;
+  double min_clearance = std::numeric_limits<double>::infinity();
+  double median() {
+    std::sort(times.begin(), times.end());
+    return times.empty() ? -1.0 : times[times.size() / 2];
+  }
+  double p90() {
+    std::sort(times.begin(), times.end());
+    return times.empty() ? -1.0 : times[times.size() * 9 / 10];
+  }
+};
+
+// A sphere placed away from the goal and clear of the arm at start and goal.
+Sphere obstacle_away_from(Rng& rng, const RobotModel& model, const VecX& q0, const VecX& qg) {
+  RobotData d0(model), dg(model);
+  forward_kinematics(model, d0, q0);
+  forward_kinematics(model, dg, qg);
+  const Vec3 goal = tool_pose(model, dg).translation();
+  for (;;) {
+    const Sphere s{Vec3(rng.uniform(-0.9, 0.9), rng.uniform(-0.9, 0.9), rng.uniform(0.1, 1.3)),
+                   0.15};
+    if ((s.center - goal).norm() < 0.45) continue;
+    bool clear = true;
+    for (const RobotData* d : {&d0, &dg})
+      for (std::size_t l = 0; l < d->link_segments.size(); ++l)
+        clear = clear &&
+                closest_points(d->link_segments[l], s).distance > model.links()[l].radius + 0.15;
+    if (clear) return s;
+  }
+}
+
+TEST(Generator, ReachesGoals) {
+  Sim sim;
+  Rng rng(5);
+  const int n = std::max(40, test_count(200));
+  GoalStats near, far, obstructed;
+  for (int i = 0; i < n; ++i) {
+    const VecX q0 = working_config(rng);
+    // Near: a taught neighbouring waypoint; far: anywhere in the same branch.
+    VecX qn = q0;
+    for (int k = 0; k < 6; ++k) qn[k] += rng.uniform(-0.6, 0.6);
+    VecX qf = working_config(rng);
+    for (auto [stats, qg, obstacle] : {std::tuple{&near, &qn, false}, std::tuple{&far, &qf, false},
+                                       std::tuple{&obstructed, &qn, true}}) {
+      std::vector<Obstacle> obs;
+      if (obstacle) obs.push_back(obstacle_away_from(rng, sim.model, q0, *qg));
+      double clearance = std::numeric_limits<double>::infinity();
+      const double t = time_to_goal(sim, q0, tool_at(sim.model, *qg), obs, &clearance);
+      ++stats->tried;
+      if (t >= 0.0) {
+        ++stats->reached;
+        stats->times.push_back(t);
+      }
+      if (obstacle) stats->min_clearance = std::min(stats->min_clearance, clearance);
+    }
+  }
+  const auto report = [](const char* what, GoalStats& s) {
+    std::printf("%-28s reached %d/%d (%.1f %%), time to goal median %.2f s, p90 %.2f s\n", what,
+                s.reached, s.tried, 100.0 * s.reached / s.tried, s.median(), s.p90());
+  };
+  report("near pairs, no obstacle", near);
+  report("far pairs, no obstacle", far);
+  report("near pairs, static obstacle", obstructed);
+  std::printf("closest approach to the static obstacle: %.3f m\n", obstructed.min_clearance);
+  EXPECT_GE(near.reached, 0.95 * near.tried);
+  EXPECT_GE(far.reached, 0.6 * far.tried);
+  EXPECT_GE(obstructed.reached, 0.9 * obstructed.tried);
+  EXPECT_GT(obstructed.min_clearance, 0.0);
+}
+
+// Every reference inside the limits and consistent with the step before.
+void expect_within_limits(const RobotModel& model, const GeneratorParams& p, const VecX& q_prev,
+                          const VecX& qd_prev, const GeneratorOutput& out, int step) {
+  const double h = p.period_s;
+  for (int k = 0; k < model.dof(); ++k) {
+    const JointLimits& l = model.joints()[static_cast<std::size_t>(k)].limits;
+    ASSERT_TRUE(std::isfinite(out.q[k]) && std::isfinite(out.qd[k]) && std::isfinite(out.qdd[k]));
+    ASSERT_GE(out.q[k], l.lower) << "step " << step << " joint " << k;
+    ASSERT_LE(out.q[k], l.upper) << "step " << step << " joint " << k;
+    ASSERT_LE(std::abs(out.qd[k]), l.velocity * (1 + 1e-12)) << "step " << step << " joint " << k;
+    ASSERT_LE(std::abs(out.qdd[k]), l.acceleration * (1 + 1e-12)) << "step " << step;
+    // No jump: consecutive references differ by what the limits allow.
+    ASSERT_LE(std::abs(out.qd[k] - qd_prev[k]), l.acceleration * h * (1 + 1e-9) + 1e-12);
+    ASSERT_LE(std::abs(out.q[k] - q_prev[k]), l.velocity * h * (1 + 1e-9) + 1e-12);
+  }
+}
+
+TEST(Generator, LimitsHoldUnderAdversarialInput) {
+  Sim sim;
+  Rng rng(7);
+  const int runs = test_count(30);
+  for (int r = 0; r < runs; ++r) {
+    const VecX q0 = rng.config(sim.model);
+    VecX qd0(6);
+    for (int k = 0; k < 6; ++k) qd0[k] = rng.uniform(-0.2, 0.2);
+    std::vector<Obstacle> obs;
+    RobotData d(sim.model);
+    forward_kinematics(sim.model, d, q0);
+    // An obstacle inside the robot: along a link, and a sphere around the wrist.
+    obs.push_back(Segment{d.link_segments[1].a, d.link_segments[1].b});
+    obs.push_back(Sphere{d.link_segments[3].b, 0.3});
+    Eigen::Isometry3d goal = random_pose(rng);
+    goal.translation() = rng.unit() * 5.0;  // outside the workspace
+    sim.in.target = goal;
+    sim.in.obstacles = obs;
+    sim.in.gamma = 1.0;
+    ASSERT_EQ(sim.gen.reset(q0, qd0), GeneratorStatus::kOk);
+    VecX q = q0, qd = qd0;
+    int limited = 0;
+    for (int k = 0; k < 1500; ++k) {
+      if (k % 25 == 0) {  // huge, random pushes
+        sim.in.h_ext.head<3>() = rng.vec3(1e5);
+        sim.in.h_ext.tail<3>() = rng.vec3(1e4);
+      }
+      ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk)
+          << "run " << r << " step " << k;
+      expect_within_limits(sim.model, sim.params, q, qd, sim.out, k);
+      limited += sim.out.limited;
+      q = sim.out.q;
+      qd = sim.out.qd;
+    }
+    EXPECT_GT(limited, 100);  // the stage was exercised
+  }
+}
+
+TEST(Generator, LimitStageKeepsBrakingDistanceAtTheBounds) {
+  // Full speed towards a bound with a request to go on: the stage brakes in
+  // time and stops at the bound, never past it.
+  const double lower = -1.0, upper = 1.0, v_max = 3.0, a_max = 7.0, h = 0.004;
+  Rng rng(8);
+  for (int run = 0; run < test_count(200); ++run) {
+    const double sign = run % 2 == 0 ? 1.0 : -1.0;
+    double q = rng.uniform(-0.5, 0.5), qd = 0.0;
+    double max_q = -1e9, min_q = 1e9;
+    for (int k = 0; k < 2000; ++k) {
+      bool feasible = false;
+      const double requested = sign * rng.uniform(0.0, 1e3);
+      const double a = TrajectoryGenerator::limit_acceleration(q, qd, requested, lower, upper,
+                                                               v_max, a_max, h, &feasible);
+      ASSERT_TRUE(feasible) << "run " << run << " step " << k;
+      ASSERT_LE(std::abs(a), a_max * (1 + 1e-12));
+      qd += a * h;
+      q += qd * h;
+      ASSERT_LE(std::abs(qd), v_max * (1 + 1e-12));
+      max_q = std::max(max_q, q);
+      min_q = std::min(min_q, q);
+    }
+    ASSERT_LE(max_q, upper + 1e-12);
+    ASSERT_GE(min_q, lower - 1e-12);
+    // It does get close: the stage is not over-conservative.
+    if (sign > 0)
+      EXPECT_GT(max_q, upper - 0.01);
+    else
+      EXPECT_LT(min_q, lower + 0.01);
+  }
+}
+
+TEST(Generator, LimitStageReportsAnInfeasibleState) {
+  bool feasible = true;
+  // At the bound with full speed towards it: cannot stop in time.
+  const double a =
+      TrajectoryGenerator::limit_acceleration(0.999, 3.0, 0.0, -1, 1, 3, 7, 0.004, &feasible);
+  EXPECT_FALSE(feasible);
+  EXPECT_DOUBLE_EQ(a, -7.0);  // hardest braking
+}
+
+TEST(Generator, FirstReferenceEqualsMeasuredState) {
+  Sim sim;
+  Rng rng(9);
+  for (int i = 0; i < test_count(50); ++i) {
+    Sim fresh;
+    fresh.in.has_measured = true;
+    fresh.in.measured_q = working_config(rng);
+    for (int k = 0; k < 6; ++k) fresh.in.measured_qd[k] = rng.uniform(-0.5, 0.5);
+    fresh.in.target = random_pose(rng);
+    const auto person = testing::paper_person();
+    fresh.in.obstacles = person;
+    ASSERT_FALSE(fresh.gen.initialised());
+    ASSERT_EQ(fresh.gen.update(fresh.in, fresh.out), GeneratorStatus::kOk);
+    EXPECT_TRUE(bit_equal(fresh.out.q, fresh.in.measured_q));
+    EXPECT_TRUE(bit_equal(fresh.out.qd, fresh.in.measured_qd));
+    EXPECT_EQ(fresh.out.qdd.norm(), 0.0);
+  }
+  // Without a measured state there is nothing to start from.
+  EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kNotInitialised);
+}
+
+TEST(Generator, NonFiniteInputBrakesWithoutNaN) {
+  const double bad[] = {std::numeric_limits<double>::quiet_NaN(),
+                        std::numeric_limits<double>::infinity(),
+                        -std::numeric_limits<double>::infinity()};
+  Rng rng(10);
+  const auto person = testing::paper_person();
+  // Each way an input can be corrupted.
+  const std::vector<std::function<void(GeneratorInput&, std::vector<Obstacle>&, double)>> corrupt =
+      {
+          [](GeneratorInput& in, auto&, double x) { in.measured_q[2] = x; },
+          [](GeneratorInput& in, auto&, double x) { in.measured_qd[4] = x; },
+          [](GeneratorInput& in, auto&, double x) { in.target->translation()[1] = x; },
+          [](GeneratorInput& in, auto&, double x) { in.target->linear()(0, 2) = x; },
+          [](GeneratorInput& in, auto&, double x) { in.gamma = x; },
+          [](GeneratorInput& in, auto&, double x) { in.h_ext[3] = x; },
+          [](GeneratorInput&, auto& obs, double x) { std::get<Segment>(obs[1]).b[0] = x; },
+          [](GeneratorInput&, auto& obs, double x) { std::get<Triangle>(obs[4]).c[2] = x; },
+          [](GeneratorInput&, auto& obs, double x) { std::get<Sphere>(obs[5]).radius = x; },
+          [](GeneratorInput&, auto& obs, double x) { obs.push_back(Point{Vec3(x, 0, 0)}); },
+      };
+  for (std::size_t c = 0; c < corrupt.size(); ++c)
+    for (double x : bad) {
+      Sim sim;
+      std::vector<Obstacle> obs = person;
+      const VecX q0 = working_config(rng);
+      VecX qd0 = VecX::Constant(6, 0.8);
+      ASSERT_EQ(sim.gen.reset(q0, qd0), GeneratorStatus::kOk);
+      sim.in.target = random_pose(rng);
+      sim.in.has_measured = true;
+      sim.in.measured_q = q0;
+      sim.in.obstacles = obs;
+      ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+      corrupt[c](sim.in, obs, x);
+      sim.in.obstacles = obs;
+      VecX q_prev = sim.out.q, qd_prev = sim.out.qd;
+      for (int k = 0; k < 100; ++k) {
+        ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kInvalidInput)
+            << "corruption " << c << " value " << x;
+        expect_within_limits(sim.model, sim.params, q_prev, qd_prev, sim.out, k);
+        // Braking: the speed of every joint only decreases.
+        ASSERT_TRUE((sim.out.qd.cwiseAbs().array() <= qd_prev.cwiseAbs().array() + 1e-15).all());
+        q_prev = sim.out.q;
+        qd_prev = sim.out.qd;
+      }
+      EXPECT_EQ(sim.out.qd.norm(), 0.0) << "not at standstill after 0.4 s of braking";
+    }
+}
+
+TEST(Generator, WrongSizesAndBadStatesAreRejected) {
+  Sim sim;
+  EXPECT_EQ(sim.gen.reset(VecX::Zero(5), VecX::Zero(5)), GeneratorStatus::kInvalidInput);
+  VecX q = VecX::Zero(6);
+  q[1] = 2.5;  // beyond joint 2's upper limit (110 deg)
+  EXPECT_EQ(sim.gen.reset(q, VecX::Zero(6)), GeneratorStatus::kLimitInfeasible);
+  EXPECT_FALSE(sim.gen.initialised());
+  EXPECT_EQ(sim.gen.reset(VecX::Zero(6), VecX::Constant(6, 100.0)),
+            GeneratorStatus::kLimitInfeasible);
+  ASSERT_EQ(sim.gen.reset(VecX::Zero(6), VecX::Zero(6)), GeneratorStatus::kOk);
+  sim.in.has_measured = true;
+  sim.in.measured_q = VecX::Zero(4);
+  EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kInvalidInput);
+  EXPECT_TRUE(sim.out.q.allFinite());
+}
+
+TEST(Generator, TrackingErrorIsReported) {
+  Sim sim;
+  ASSERT_EQ(sim.gen.reset(VecX::Zero(6), VecX::Zero(6)), GeneratorStatus::kOk);
+  sim.in.has_measured = true;
+  sim.in.measured_q = VecX::Zero(6);
+  ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+  sim.in.measured_q[3] = 1.5 * sim.params.max_tracking_error;
+  EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kTrackingError);
+}
+
+TEST(Generator, TooManyObstaclesIsReported) {
+  GeneratorParams p;
+  p.max_obstacles = 2;
+  Sim sim(p);
+  const auto person = testing::paper_person();
+  sim.in.obstacles = person;
+  ASSERT_EQ(sim.gen.reset(VecX::Zero(6), VecX::Zero(6)), GeneratorStatus::kOk);
+  EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kTooManyObstacles);
+  EXPECT_TRUE(sim.out.q.allFinite());
+}
+
+TEST(Generator, DeterministicBitForBit) {
+  Rng rng(11);
+  const VecX q0 = working_config(rng);
+  const Eigen::Isometry3d target = tool_at(irb140(), working_config(rng));
+  auto run = [&](std::vector<VecX>& qs, std::vector<VecX>& qds, std::vector<double>& dfs) {
+    Sim sim;
+    const auto person = testing::paper_person(Vec3(-0.2, 0.0, -0.3));
+    sim.in.obstacles = person;
+    sim.in.target = target;
+    Rng push(12);
+    (void)sim.gen.reset(q0, VecX::Zero(6));
+    for (int k = 0; k < 500; ++k) {
+      if (k % 20 == 0) sim.in.h_ext.head<3>() = push.vec3(50.0);
+      (void)sim.gen.update(sim.in, sim.out);
+      qs.push_back(sim.out.q);
+      qds.push_back(sim.out.qdd_requested);
+      dfs.push_back(sim.out.df);
+    }
+  };
+  std::vector<VecX> q1, q2, r1, r2;
+  std::vector<double> d1, d2;
+  run(q1, r1, d1);
+  run(q2, r2, d2);
+  for (std::size_t k = 0; k < q1.size(); ++k) {
+    ASSERT_TRUE(bit_equal(q1[k], q2[k])) << "step " << k;
+    ASSERT_TRUE(bit_equal(r1[k], r2[k])) << "step " << k;
+    ASSERT_EQ(std::memcmp(&d1[k], &d2[k], sizeof(double)), 0) << "step " << k;
+  }
+}
+
+TEST(Generator, SubstepsConvergeToTheSameTrajectory) {
+  // Halving the step changes the path by O(h): 1, 2 and 4 substeps.
+  Rng rng(13);
+  const VecX q0 = working_config(rng);
+  VecX qg = q0;
+  for (int k = 0; k < 6; ++k) qg[k] += 0.3;
+  const Eigen::Isometry3d target = tool_at(irb140(), qg);
+  std::vector<VecX> finals;
+  for (int substeps : {1, 2, 4}) {
+    GeneratorParams p;
+    p.substeps = substeps;
+    Sim sim(p);
+    sim.in.target = target;
+    (void)sim.gen.reset(q0, VecX::Zero(6));
+    (void)sim.gen.update(sim.in, sim.out);
+    for (int k = 0; k < 100; ++k) ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+    finals.push_back(sim.out.q);
+  }
+  const double d12 = (finals[0] - finals[1]).norm(), d24 = (finals[1] - finals[2]).norm();
+  EXPECT_GT(d12, 0.0);
+  EXPECT_LT(d24, 0.75 * d12);  // first order: about half
+}
+
+TEST(Generator, SuspendedArmYieldsToAPush) {
+  // No target (gamma = 0, U = 0): an admittance. A push along +y moves the tool along +y.
+  Sim sim;
+  VecX q0(6);
+  q0 << 0.0, 0.3, -0.3, 0.0, 0.8, 0.0;
+  ASSERT_EQ(sim.gen.reset(q0, VecX::Zero(6)), GeneratorStatus::kOk);
+  sim.in.target.reset();
+  sim.in.gamma = 0.0;
+  sim.in.h_ext.head<3>() = Vec3(0.0, 40.0, 0.0);
+  const Vec3 p0 = tool_at(sim.model, q0).translation();
+  for (int k = 0; k < 250; ++k) ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+  const Vec3 moved = tool_at(sim.model, sim.out.q).translation() - p0;
+  // Unit joint inertia: the tool moves along J J^T f, within 90 deg of f.
+  EXPECT_GT(moved.y(), 0.05);
+  EXPECT_GT(moved.normalized().y(), 0.7);
+  EXPECT_EQ(sim.out.attraction.norm(), 0.0);
+  EXPECT_EQ(sim.out.mu.norm(), 0.0);
+  // Let go: damping brings it to rest.
+  sim.in.h_ext.setZero();
+  for (int k = 0; k < 500; ++k) ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+  EXPECT_LT(sim.out.qd.norm(), 1e-3);
+}
+
+TEST(Generator, InvalidParametersNameTheParameter) {
+  const auto message = [](auto mutate) {
+    GeneratorParams p;
+    mutate(p);
+    try {
+      p.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([](GeneratorParams& p) { p.period_s = 0; }).find("period_s"),
+            std::string::npos);
+  EXPECT_NE(message([](GeneratorParams& p) { p.gains.k_d = -1; }).find("k_d"), std::string::npos);
+  EXPECT_NE(message([](GeneratorParams& p) { p.gains.alpha = NAN; }).find("alpha"),
+            std::string::npos);
+  EXPECT_NE(
+      message([](GeneratorParams& p) { p.limits.velocity_scale = 1.5; }).find("velocity_scale"),
+      std::string::npos);
+  EXPECT_NE(message([](GeneratorParams& p) { p.substeps = 0; }).find("substeps"),
+            std::string::npos);
+  EXPECT_NE(message([](GeneratorParams& p) { p.field.k1 = -1; }).find("k1"), std::string::npos);
+  EXPECT_EQ(message([](GeneratorParams&) {}), "no error");
+}
+
+}  // namespace
+}  // namespace dangerfield
