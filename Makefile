@@ -38,10 +38,12 @@ release: deps
 	cmake --build $(RELEASE_BUILD) -j $(JOBS)
 
 # The main job. Until the simulator exists: the danger field of the IRB 140
-# against the paper's person, and the field's pictures.
+# against the paper's person, the field's pictures, and the generator and
+# supervisor running a pick-and-place while a person walks up.
 demo: release
 	$(DANGERFIELD) eval --input examples/eval_person.json
 	$(DANGERFIELD) field --input examples/eval_person.json --out demo_out
+	$(RELEASE_BUILD)/examples/embed_loop
 	@echo "demo: the field's pictures and ParaView file are in demo_out/"
 
 # Benchmarks (Release); results in Google Benchmark's JSON format.

@@ -10,3 +10,7 @@ add_executable(dangerfield_bench
   bench_cycle.cpp)
 target_link_libraries(dangerfield_bench PRIVATE dangerfield::io dangerfield_testing fcl
   benchmark::benchmark_main dangerfield_warnings)
+
+# Goal achievement for chosen gains (docs/generator.md).
+add_executable(goal_sweep goal_sweep.cpp)
+target_link_libraries(goal_sweep PRIVATE dangerfield::io dangerfield_testing dangerfield_warnings)

@@ -150,9 +150,31 @@ void Supervisor::transition(double t, SupervisorState to, TransitionReason reaso
   state_ = to;
 }
 
+void Supervisor::count_fault(TransitionReason reason) noexcept {
+  switch (reason) {
+    case TransitionReason::kStaleObstacles:
+      ++faults_.stale_obstacles;
+      break;
+    case TransitionReason::kTooManyObstacles:
+      ++faults_.too_many_obstacles;
+      break;
+    case TransitionReason::kTrackingError:
+      ++faults_.tracking_error;
+      break;
+    case TransitionReason::kLimit:
+      ++faults_.limit;
+      break;
+    default:
+      ++faults_.invalid_input;
+      break;
+  }
+}
+
 void Supervisor::enter_fault(double t, TransitionReason reason, double df) noexcept {
-  resume_to_ =
-      state_ == SupervisorState::kDone ? SupervisorState::kDone : SupervisorState::kRunning;
+  // Where to return after recovery; a suspension keeps the state it interrupted.
+  if (state_ != SupervisorState::kSuspended)
+    resume_to_ =
+        state_ == SupervisorState::kDone ? SupervisorState::kDone : SupervisorState::kRunning;
   inputs_were_valid_ = false;
   acknowledged_ = false;
   transition(t, SupervisorState::kProtectiveStop, reason, df);
@@ -177,13 +199,17 @@ void Supervisor::advance_waypoint(double t, const GeneratorOutput& g) noexcept {
   }
   if (!dwelling_ || t - dwell_start_ < w.dwell_s) return;
   dwelling_ = false;
-  if (++waypoint_ < static_cast<int>(task_.waypoints.size())) return;
-  if (++cycle_ < task_.cycles) {
+  if (waypoint_ + 1 < static_cast<int>(task_.waypoints.size())) {
+    ++waypoint_;
+    return;
+  }
+  if (++cycles_completed_ < task_.cycles) {
+    ++cycle_;
     waypoint_ = 0;
     return;
   }
-  waypoint_ = static_cast<int>(task_.waypoints.size()) - 1;  // hold the last pose
-  transition(t, SupervisorState::kDone, TransitionReason::kTaskComplete, g.df);
+  transition(t, SupervisorState::kDone, TransitionReason::kTaskComplete,
+             g.df);  // hold the last pose
 }
 
 void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
@@ -214,6 +240,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
     }
     out.generator_status = generator_.reset(gin_.measured_q, gin_.measured_qd);
     if (out.generator_status != GeneratorStatus::kOk) {
+      count_fault(reason_of(out.generator_status));
       out.state = state_;
       return state_;
     }
@@ -223,6 +250,8 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   out.reference_valid = true;
 
   // Faults detected on the input itself.
+  if (!std::isfinite(t)) count_fault(TransitionReason::kInvalidInput);
+  if (stale) count_fault(TransitionReason::kStaleObstacles);
   if (state_ != SupervisorState::kProtectiveStop) {
     if (!std::isfinite(t))
       enter_fault(t, TransitionReason::kInvalidInput, last_df_);
@@ -253,7 +282,13 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
       break;
   }
   out.generator_status = status;
+  if (status != GeneratorStatus::kOk) count_fault(reason_of(status));
   if (g.field_valid) last_df_ = g.df;
+  // In a protective stop the generator only brakes: check the input here.
+  if (state_ == SupervisorState::kProtectiveStop &&
+      (!g.field_valid || !in.h_ext.allFinite() ||
+       (in.has_measured && !(gin_.measured_q.allFinite() && gin_.measured_qd.allFinite()))))
+    count_fault(TransitionReason::kInvalidInput);
 
   // Transitions on the outcome.
   switch (state_) {
@@ -278,10 +313,10 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
       }
       break;
     case SupervisorState::kProtectiveStop: {
-      const bool valid = std::isfinite(t) && !stale && status == GeneratorStatus::kOk &&
-                         g.field_valid && in.h_ext.allFinite() &&
-                         (!in.has_measured || gin_.measured_q.allFinite()) &&
-                         gin_.measured_qd.allFinite();
+      const bool valid =
+          std::isfinite(t) && !stale && status == GeneratorStatus::kOk && g.field_valid &&
+          in.h_ext.allFinite() &&
+          (!in.has_measured || (gin_.measured_q.allFinite() && gin_.measured_qd.allFinite()));
       if (!valid) {
         inputs_were_valid_ = false;
       } else if (!inputs_were_valid_) {
@@ -310,6 +345,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   out.state = state_;
   out.gamma = gin_.gamma;
   out.cycle = cycle_;
+  out.cycles_completed = cycles_completed_;
   out.waypoint = waypoint_;
   out.dwelling = dwelling_;
   return state_;

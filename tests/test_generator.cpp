@@ -11,6 +11,7 @@
 
 #include "dangerfield/generator.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "goal_trials.hpp"
 #include "test_util.hpp"
 
 namespace dangerfield {
@@ -18,26 +19,12 @@ namespace {
 
 using testing::Rng;
 using testing::test_count;
+using testing::tool_at;
+using testing::working_config;
 
 const RobotModel& irb140() {
   static const RobotModel model = io::load_robot("irb140");
   return model;
-}
-
-// One IK branch of the IRB 140 away from its singularities (elbow up, wrist
-// not flipped, wrist centre off axis 1): the region a taught task lives in.
-VecX working_config(Rng& rng) {
-  const double lo[6] = {-2.0, -0.5, -1.2, -1.5, 0.35, -2.0};
-  const double hi[6] = {2.0, 1.0, 0.5, 1.5, 1.8, 2.0};
-  VecX q(6);
-  for (int k = 0; k < 6; ++k) q[k] = rng.uniform(lo[k], hi[k]);
-  return q;
-}
-
-Eigen::Isometry3d tool_at(const RobotModel& model, const VecX& q) {
-  RobotData data(model);
-  forward_kinematics(model, data, q);
-  return tool_pose(model, data);
 }
 
 double potential_at(const RobotModel& model, RobotData& data, const VecX& q,
@@ -147,8 +134,18 @@ struct EnergyAudit {
   int steps = 0;
 };
 
+// Softer gains than the defaults, so that the velocity limits are not reached
+// either: the property holds for any gains, the audit needs the stage idle.
+GeneratorParams audit_params() {
+  GeneratorParams p;
+  p.gains.k_p = 200.0;
+  p.gains.k_o = 40.0;
+  p.gains.k_d = 10.0;
+  return p;
+}
+
 EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed) {
-  Sim sim(GeneratorParams{}, irb140_unlimited_acceleration());
+  Sim sim(audit_params(), irb140_unlimited_acceleration());
   RobotData data(sim.model);
   Rng rng(seed);
   const VecX q0 = working_config(rng);
@@ -262,92 +259,15 @@ TEST(Generator, NoSpuriousEquilibria) {
   EXPECT_GT(evading, n / 4) << "the evasive term was rarely active: the test would be vacuous";
 }
 
-// Runs from start to target; returns the time to reach the tolerances or -1.
-double time_to_goal(Sim& sim, const VecX& q0, const Eigen::Isometry3d& target,
-                    std::span<const Obstacle> obstacles, double* min_clearance) {
-  sim.in.target = target;
-  sim.in.obstacles = obstacles;
-  sim.in.h_ext.setZero();
-  EXPECT_EQ(sim.gen.reset(q0, VecX::Zero(6)), GeneratorStatus::kOk);
-  for (int k = 0; k * sim.params.period_s < 20.0; ++k) {
-    if (sim.gen.update(sim.in, sim.out) != GeneratorStatus::kOk) return -1.0;
-    *min_clearance = std::min(*min_clearance, sim.out.min_clearance);
-    if (sim.out.position_error < 0.005 && sim.out.orientation_error < 0.02)
-      return k * sim.params.period_s;
-  }
-  return -1.0;
-}
-
-struct GoalStats {
-  int tried = 0, reached = 0;
-  std::vector<double> times;
-  double min_clearance = std::numeric_limits<double>::infinity();
-  double median() {
-    std::sort(times.begin(), times.end());
-    return times.empty() ? -1.0 : times[times.size() / 2];
-  }
-  double p90() {
-    std::sort(times.begin(), times.end());
-    return times.empty() ? -1.0 : times[times.size() * 9 / 10];
-  }
-};
-
-// A sphere placed away from the goal and clear of the arm at start and goal.
-Sphere obstacle_away_from(Rng& rng, const RobotModel& model, const VecX& q0, const VecX& qg) {
-  RobotData d0(model), dg(model);
-  forward_kinematics(model, d0, q0);
-  forward_kinematics(model, dg, qg);
-  const Vec3 goal = tool_pose(model, dg).translation();
-  for (;;) {
-    const Sphere s{Vec3(rng.uniform(-0.9, 0.9), rng.uniform(-0.9, 0.9), rng.uniform(0.1, 1.3)),
-                   0.15};
-    if ((s.center - goal).norm() < 0.45) continue;
-    bool clear = true;
-    for (const RobotData* d : {&d0, &dg})
-      for (std::size_t l = 0; l < d->link_segments.size(); ++l)
-        clear = clear &&
-                closest_points(d->link_segments[l], s).distance > model.links()[l].radius + 0.15;
-    if (clear) return s;
-  }
-}
-
 TEST(Generator, ReachesGoals) {
-  Sim sim;
-  Rng rng(5);
-  const int n = std::max(40, test_count(200));
-  GoalStats near, far, obstructed;
-  for (int i = 0; i < n; ++i) {
-    const VecX q0 = working_config(rng);
-    // Near: a taught neighbouring waypoint; far: anywhere in the same branch.
-    VecX qn = q0;
-    for (int k = 0; k < 6; ++k) qn[k] += rng.uniform(-0.6, 0.6);
-    VecX qf = working_config(rng);
-    for (auto [stats, qg, obstacle] : {std::tuple{&near, &qn, false}, std::tuple{&far, &qf, false},
-                                       std::tuple{&obstructed, &qn, true}}) {
-      std::vector<Obstacle> obs;
-      if (obstacle) obs.push_back(obstacle_away_from(rng, sim.model, q0, *qg));
-      double clearance = std::numeric_limits<double>::infinity();
-      const double t = time_to_goal(sim, q0, tool_at(sim.model, *qg), obs, &clearance);
-      ++stats->tried;
-      if (t >= 0.0) {
-        ++stats->reached;
-        stats->times.push_back(t);
-      }
-      if (obstacle) stats->min_clearance = std::min(stats->min_clearance, clearance);
-    }
-  }
-  const auto report = [](const char* what, GoalStats& s) {
-    std::printf("%-28s reached %d/%d (%.1f %%), time to goal median %.2f s, p90 %.2f s\n", what,
-                s.reached, s.tried, 100.0 * s.reached / s.tried, s.median(), s.p90());
-  };
-  report("near pairs, no obstacle", near);
-  report("far pairs, no obstacle", far);
-  report("near pairs, static obstacle", obstructed);
-  std::printf("closest approach to the static obstacle: %.3f m\n", obstructed.min_clearance);
-  EXPECT_GE(near.reached, 0.95 * near.tried);
-  EXPECT_GE(far.reached, 0.6 * far.tried);
-  EXPECT_GE(obstructed.reached, 0.9 * obstructed.tried);
-  EXPECT_GT(obstructed.min_clearance, 0.0);
+  // Default gains; the numbers are reported (bench/goal_sweep compares gains).
+  const testing::GoalTrials r =
+      testing::run_goal_trials(irb140(), GeneratorParams{}, std::max(40, test_count(200)), 5);
+  r.print();
+  EXPECT_GE(r.near.reached, 0.95 * r.near.tried);
+  EXPECT_GE(r.far.reached, 0.75 * r.far.tried);
+  EXPECT_GE(r.obstructed.reached, 0.9 * r.obstructed.tried);
+  EXPECT_GT(r.obstructed.min_clearance, 0.0);
 }
 
 // Every reference inside the limits and consistent with the step before.

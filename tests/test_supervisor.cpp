@@ -158,7 +158,9 @@ TEST(Supervisor, CompletesTheTaskAndLogsEveryTransition) {
     last_waypoint = cell.out.waypoint;
   }
   ASSERT_EQ(cell.out.state, SupervisorState::kDone) << "not done after 30 s";
-  EXPECT_EQ(cell.out.cycle, 2);
+  EXPECT_EQ(cell.out.cycles_completed, 2);
+  EXPECT_EQ(cell.out.cycle, 1);
+  EXPECT_EQ(cell.log.back().cycle, 1);
   EXPECT_EQ(waypoint_changes, 4);  // pick, place, pick, place
   ASSERT_EQ(cell.log.size(), 2u);
   EXPECT_EQ(cell.log[0].reason, TransitionReason::kStarted);
@@ -270,10 +272,10 @@ TEST(Supervisor, GammaRampsUpWithoutAJumpInAcceleration) {
 TEST(Supervisor, StaleObstacleDataBrakesToAProtectiveStopAndRecovers) {
   SupervisorParams p = thresholds();
   Cell cell(two_waypoints(1, 1.0), p);
-  cell.run_for(1.0);
+  while (cell.t < 10.0 && cell.out.generator.qd.norm() < 0.3) cell.step();
   ASSERT_EQ(cell.out.state, SupervisorState::kRunning);
-  ASSERT_GT(cell.out.generator.qd.norm(), 0.05);  // moving
-  cell.in.obstacles_age_s = 1.0;                  // the tracker went silent
+  ASSERT_GT(cell.out.generator.qd.norm(), 0.3);  // moving
+  cell.in.obstacles_age_s = 1.0;                 // the tracker went silent
   cell.step();
   EXPECT_EQ(cell.out.state, SupervisorState::kProtectiveStop);
   EXPECT_EQ(cell.log.back().reason, TransitionReason::kStaleObstacles);
@@ -341,6 +343,9 @@ TEST(Supervisor, NonFiniteInputStopsTheTask) {
       cell.step();
       ASSERT_EQ(cell.out.state, SupervisorState::kProtectiveStop) << "corruption " << what;
     }
+    // Counted every cycle, under the right heading.
+    const FaultCounters& f = cell.sup.faults();
+    EXPECT_EQ(what == 3 ? f.stale_obstacles : f.invalid_input, 50) << "corruption " << what;
     EXPECT_TRUE(cell.out.generator.q.allFinite());
     // Repaired: recovers, and the task completes.
     cell.q_meas = cell.out.generator.q;

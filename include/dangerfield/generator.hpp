@@ -28,15 +28,15 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 /// (rad/s^2 for revolute joints). Defaults: docs/generator.md says how they
 /// were chosen.
 struct GeneratorGains {
-  double k_p = 800.0;  ///< Position stiffness of K_P (per s^2; rad/s^2 per m of J per m of error).
-  double k_o = 100.0;  ///< Orientation stiffness of K_P (per s^2).
-  double k_d = 14.0;   ///< Joint damping K_D = k_d I (1/s).
+  double k_p = 1600.0;  ///< Position stiffness of K_P (per s^2; rad/s^2 per m of J per m of error).
+  double k_o = 200.0;   ///< Orientation stiffness of K_P (per s^2).
+  double k_d = 30.0;    ///< Joint damping K_D = k_d I (1/s).
   /// Errors beyond these get a constant pull: U grows linearly past them
   /// (a Huber potential, the paper's K_P(q)), so Jᵀ K_P(q) e = -grad U still
   /// holds exactly and the attraction is bounded far from the goal. Infinity
   /// gives DESIGN.md's quadratic U.
-  double position_saturation = 0.02;     ///< (m), > 0.
-  double orientation_saturation = 0.15;  ///< (rad), > 0.
+  double position_saturation = 0.1;     ///< (m), > 0.
+  double orientation_saturation = 0.5;  ///< (rad), > 0.
   /// alpha(q) = alpha / (|grad SDF|^2 + alpha_gradient^2): the evasive action
   /// alpha F mu is then at most `alpha` times the attraction |grad U|, reached
   /// where |grad SDF| >> alpha_gradient and fading out far from obstacles.

@@ -87,11 +87,22 @@ struct SupervisorInput {
   Vec6 h_ext = Vec6::Zero();     ///< Wrench at the tool, base frame (N, N m).
 };
 
+/// Cycles in which each fault was seen (every such cycle counts, also while
+/// already stopped), so that rejected input is never silent.
+struct FaultCounters {
+  long invalid_input = 0;    ///< NaN/Inf or malformed input (incl. the time).
+  long stale_obstacles = 0;  ///< Obstacle data older than max_obstacle_age_s.
+  long too_many_obstacles = 0;
+  long tracking_error = 0;
+  long limit = 0;
+};
+
 struct SupervisorOutput {
   SupervisorState state = SupervisorState::kStarting;
   double gamma = 0.0;
-  int cycle = 0;
-  int waypoint = 0;
+  int cycle = 0;  ///< 0-based cycle being run (the last one once done).
+  int cycles_completed = 0;
+  int waypoint = 0;  ///< 0-based waypoint being approached or dwelt at.
   bool dwelling = false;
   GeneratorStatus generator_status = GeneratorStatus::kNotInitialised;
   bool reference_valid = false;  ///< False until the session starts: send nothing then.
@@ -121,6 +132,7 @@ class Supervisor {
   /// Transitions that did not fit in the log (never expected; counted).
   long transitions_dropped() const noexcept { return dropped_; }
   long transitions_total() const noexcept { return total_; }
+  const FaultCounters& faults() const noexcept { return faults_; }
 
   SupervisorState state() const noexcept { return state_; }
   const TrajectoryGenerator& generator() const noexcept { return generator_; }
@@ -134,6 +146,7 @@ class Supervisor {
   double ramp_gamma(double t) const noexcept;
   void advance_waypoint(double t, const GeneratorOutput& g) noexcept;
   void fill_generator_input(const SupervisorInput& in) noexcept;
+  void count_fault(TransitionReason reason) noexcept;
 
   SupervisorParams params_;
   Task task_;
@@ -142,6 +155,7 @@ class Supervisor {
   SupervisorState state_ = SupervisorState::kStarting;
   SupervisorState resume_to_ = SupervisorState::kRunning;
   int cycle_ = 0;
+  int cycles_completed_ = 0;
   int waypoint_ = 0;
   bool dwelling_ = false;
   double dwell_start_ = 0.0;
@@ -154,6 +168,7 @@ class Supervisor {
   std::vector<Transition> log_;  // ring buffer
   std::size_t log_head_ = 0, log_size_ = 0;
   long dropped_ = 0, total_ = 0;
+  FaultCounters faults_;
 };
 
 }  // namespace dangerfield
