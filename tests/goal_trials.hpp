@@ -138,4 +138,50 @@ inline GoalTrials run_goal_trials(const RobotModel& model, const GeneratorParams
   return r;
 }
 
+/// One pick-to-place motion of the IRB 140, optionally with the paper's
+/// person standing in its path (no supervisor).
+struct PassBy {
+  double peak_tool_speed = 0.0;  ///< (m/s)
+  double time_to_goal = -1.0;    ///< (s), -1 if not reached in 12 s.
+  double min_clearance = std::numeric_limits<double>::infinity();
+  double max_df = 0.0;
+  void print(const PassBy& alone) const {
+    std::printf(
+        "pick to place: peak tool speed %.2f m/s alone, %.2f m/s past the person (%.0f %%); "
+        "time to goal %.2f s / %.2f s; closest approach %.3f m, max DF %.1f\n",
+        alone.peak_tool_speed, peak_tool_speed, 100.0 * peak_tool_speed / alone.peak_tool_speed,
+        alone.time_to_goal, time_to_goal, min_clearance, max_df);
+  }
+};
+
+inline PassBy pass_by_person(const RobotModel& model, const GeneratorParams& params,
+                             bool with_person) {
+  VecX q0(6), qg(6);
+  q0 << -0.8, 0.4, -0.2, 0.0, 0.9, 0.0;
+  qg << 0.8, 0.3, -0.1, 0.0, 0.8, 0.0;
+  TrajectoryGenerator gen(model, params);
+  GeneratorInput in = gen.make_input();
+  GeneratorOutput out = gen.make_output();
+  RobotData data(model);
+  const std::vector<Obstacle> person =
+      with_person ? paper_person(Vec3(0.0, -0.25, -0.3)) : std::vector<Obstacle>{};
+  in.target = tool_at(model, qg);
+  in.obstacles = person;
+  PassBy r;
+  if (gen.reset(q0, VecX::Zero(6)) != GeneratorStatus::kOk) return r;
+  const double h = params.period_s;
+  for (int k = 0; k * h < 12.0; ++k) {
+    if (gen.update(in, out) != GeneratorStatus::kOk) return r;
+    forward_kinematics(model, data, out.q);
+    compute_tool_jacobian(model, data);
+    r.peak_tool_speed =
+        std::max(r.peak_tool_speed, (data.tool_jacobian.topRows<3>() * out.qd).norm());
+    r.min_clearance = std::min(r.min_clearance, out.min_clearance);
+    r.max_df = std::max(r.max_df, out.df);
+    if (r.time_to_goal < 0.0 && out.position_error < 0.005 && out.orientation_error < 0.02)
+      r.time_to_goal = k * h;
+  }
+  return r;
+}
+
 }  // namespace dangerfield::testing

@@ -525,6 +525,19 @@ TEST(Generator, SubstepsConvergeToTheSameTrajectory) {
   EXPECT_LT(d24, 0.75 * d12);  // first order: about half
 }
 
+TEST(Generator, SlowsDownNearAPerson) {
+  // The same motion with and without the paper's person in its path (the
+  // supervisor is not involved): the kinetic brake and the evasion lower the speed.
+  const testing::PassBy alone = testing::pass_by_person(irb140(), GeneratorParams{}, false);
+  const testing::PassBy near = testing::pass_by_person(irb140(), GeneratorParams{}, true);
+  near.print(alone);
+  EXPECT_GT(alone.time_to_goal, 0.0);
+  EXPECT_GT(near.time_to_goal, 0.0);  // and still gets there
+  EXPECT_LT(near.peak_tool_speed, 0.75 * alone.peak_tool_speed);
+  EXPECT_GT(near.min_clearance,
+            0.0);  // keeping clear of a person in the path is the supervisor's job
+}
+
 TEST(Generator, SuspendedArmYieldsToAPush) {
   // No target (gamma = 0, U = 0): an admittance. A push along +y moves the tool along +y.
   Sim sim;

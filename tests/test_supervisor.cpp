@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "dangerfield/io/robot_loader.hpp"
@@ -380,6 +381,46 @@ TEST(Supervisor, ArmCanBeGuidedByHandWhileSuspended) {
   cell.run_for(6.0);
   EXPECT_EQ(cell.out.state, SupervisorState::kRunning);
   EXPECT_LT(cell.out.generator.position_error, 0.005);
+}
+
+TEST(Supervisor, KeepsClearOfAPersonWalkingIntoTheCell) {
+  // The paper's person walks up to the arm during a pick-and-place and leaves
+  // again; thresholds of docs/generator.md. The task suspends before anyone is
+  // touched and completes afterwards.
+  SupervisorParams p;
+  p.df_sup = 32.0;
+  p.df_inf = 22.0;
+  VecX qa(6), qb(6);
+  qa << -0.8, 0.4, -0.2, 0.0, 0.9, 0.0;
+  qb << 0.8, 0.3, -0.1, 0.0, 0.8, 0.0;
+  Task task;
+  task.waypoints = {{"pick", tool_at(qa), 0.5, 0.005, 0.02},
+                    {"place", tool_at(qb), 0.5, 0.005, 0.02}};
+  task.cycles = 3;
+  Cell cell(task, p);
+  cell.q_meas = qa;
+  double min_clearance = 1e9;
+  while (cell.t < 60.0 && cell.out.state != SupervisorState::kDone) {
+    // Walks in from 2.5 m to 0.6 m in front of the base between t = 5 s and 9 s, stays 3 s, leaves.
+    const double t = cell.t;
+    const double x = t < 5    ? 2.5
+                     : t < 9  ? 2.5 - 1.9 * (t - 5) / 4
+                     : t < 12 ? 0.6
+                     : t < 16 ? 0.6 + 1.9 * (t - 12) / 4
+                              : 2.5;
+    const auto person = testing::paper_person(Vec3(x - 0.6, -0.2, -0.3));
+    cell.obstacles.assign(person.begin(), person.end());
+    cell.step();
+    if (cell.out.generator.field_valid)
+      min_clearance = std::min(min_clearance, cell.out.generator.min_clearance);
+  }
+  std::printf("done at t = %.1f s, %d suspension(s), closest approach %.3f m\n", cell.t,
+              cell.count(SupervisorState::kSuspended), min_clearance);
+  EXPECT_EQ(cell.out.state, SupervisorState::kDone);
+  EXPECT_GE(cell.count(SupervisorState::kSuspended), 1);
+  EXPECT_GT(min_clearance, 0.15);
+  EXPECT_LE(cell.max_dq_ratio, 1.0 + 1e-9);
+  EXPECT_LE(cell.max_dqd_ratio, 1.0 + 1e-9);
 }
 
 TEST(Supervisor, InvalidParametersAndTasksAreNamed) {

@@ -35,8 +35,8 @@ struct GeneratorGains {
   /// (a Huber potential, the paper's K_P(q)), so Jᵀ K_P(q) e = -grad U still
   /// holds exactly and the attraction is bounded far from the goal. Infinity
   /// gives DESIGN.md's quadratic U.
-  double position_saturation = 0.1;     ///< (m), > 0.
-  double orientation_saturation = 0.5;  ///< (rad), > 0.
+  double position_saturation = 0.05;    ///< (m), > 0.
+  double orientation_saturation = 0.3;  ///< (rad), > 0.
   /// alpha(q) = alpha / (|grad SDF|^2 + alpha_gradient^2): the evasive action
   /// alpha F mu is then at most `alpha` times the attraction |grad U|, reached
   /// where |grad SDF| >> alpha_gradient and fading out far from obstacles.
@@ -45,9 +45,9 @@ struct GeneratorGains {
   /// beta(q, qd) = beta min(1, |qd| / beta_speed), reduced further so that
   /// |beta dDF/dqd| <= max_brake: the brake vanishes at rest (no equilibrium
   /// away from the goal) and never exceeds a set deceleration.
-  double beta = 2.0;        ///< >= 0 (rad/s^2 per unit of dDF/dqd).
-  double beta_speed = 0.2;  ///< |qd| at which the brake reaches full strength (rad/s), > 0.
-  double max_brake = 20.0;  ///< Largest brake acceleration |beta dDF/dqd| (rad/s^2), > 0.
+  double beta = 3.0;        ///< >= 0 (rad/s^2 per unit of dDF/dqd).
+  double beta_speed = 1.0;  ///< |qd| at which the brake reaches full strength (rad/s), > 0.
+  double max_brake = 40.0;  ///< Largest brake acceleration |beta dDF/dqd| (rad/s^2), > 0.
 
   /// Throws std::invalid_argument naming the gain and what was expected.
   void validate() const;
@@ -58,7 +58,9 @@ struct GeneratorGains {
 struct LimitParams {
   double velocity_scale = 1.0;      ///< In (0, 1].
   double acceleration_scale = 1.0;  ///< In (0, 1].
-  double position_margin = 0.0;     ///< Kept inside [lower, upper] (rad or m), >= 0.
+  /// Kept inside [lower, upper] (rad or m), >= 0. reset() refuses a state
+  /// inside the margin band (kLimitInfeasible): move the arm out first.
+  double position_margin = 0.0;
   void validate() const;
 };
 
@@ -96,6 +98,7 @@ struct GeneratorInput {
   VecX measured_q;   ///< Size dof (rad or m).
   VecX measured_qd;  ///< Size dof (rad/s or m/s); zero if the robot does not report it.
   /// Desired tool pose in the base frame; none while suspended (then U = 0).
+  /// Its rotation must be orthonormal to 1e-6 (else kInvalidInput).
   std::optional<Eigen::Isometry3d> target;
   double gamma = 1.0;         ///< Weight of the attraction, >= 0.
   Vec6 h_ext = Vec6::Zero();  ///< [force (N); moment (N m)] at the tool point, base frame.
