@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "require.hpp"
+
 namespace dangerfield {
 namespace {
 
@@ -93,20 +95,12 @@ ClosedForm static_closed_form_2(const Vec3& a, const Vec3& b, const Vec3& r) noe
 }  // namespace
 
 void FieldParams::validate() const {
-  const auto positive = [](double v, const char* name) {
-    if (!std::isfinite(v) || !(v > 0.0))
-      throw std::invalid_argument(std::string(name) + ": expected a finite number > 0, got " +
-                                  std::to_string(v));
-  };
-  positive(k1, "k1");
-  positive(k2, "k2");
-  positive(lambda1, "lambda1");
-  positive(lambda2, "lambda2");
-  positive(lambda3, "lambda3");
-  positive(d_min, "d_min");
-  if (quadrature_order < 1 || quadrature_order > 64)
-    throw std::invalid_argument("quadrature_order: expected an integer in 1..64, got " +
-                                std::to_string(quadrature_order));
+  for (const auto& [value, name] :
+       {std::pair{k1, "k1"}, std::pair{k2, "k2"}, std::pair{lambda1, "lambda1"},
+        std::pair{lambda2, "lambda2"}, std::pair{lambda3, "lambda3"}, std::pair{d_min, "d_min"}})
+    detail::require(std::isfinite(value) && value > 0.0, name, "a finite number > 0", value);
+  detail::require(quadrature_order >= 1 && quadrature_order <= 64, "quadrature_order",
+                  "an integer in 1..64", quadrature_order);
 }
 
 GaussLegendre::GaussLegendre(int order)
@@ -301,8 +295,7 @@ ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noex
       obstacle);
 }
 
-namespace {
-bool finite(const Obstacle& o) noexcept {
+bool is_valid(const Obstacle& o) noexcept {
   return std::visit(
       [](const auto& x) -> bool {
         using T = std::decay_t<decltype(x)>;
@@ -315,7 +308,6 @@ bool finite(const Obstacle& o) noexcept {
       },
       o);
 }
-}  // namespace
 
 DangerField::DangerField(const RobotModel& model, FieldParams params, int max_obstacles)
     : model_(&model),
@@ -323,7 +315,7 @@ DangerField::DangerField(const RobotModel& model, FieldParams params, int max_ob
       max_obstacles_(max_obstacles),
       rule_(std::clamp(params.quadrature_order, 1, 64)) {
   params_.validate();
-  if (max_obstacles < 0) throw std::invalid_argument("max_obstacles: expected >= 0");
+  detail::require(max_obstacles >= 0, "max_obstacles", "an integer >= 0", max_obstacles);
 }
 
 FieldResult DangerField::make_result() const {
@@ -346,7 +338,7 @@ FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const 
   if (static_cast<int>(obstacles.size()) > max_obstacles_) return FieldStatus::kTooManyObstacles;
   if (!qd.allFinite()) return FieldStatus::kNonFiniteInput;
   for (const Obstacle& o : obstacles)
-    if (!finite(o)) return FieldStatus::kNonFiniteInput;
+    if (!is_valid(o)) return FieldStatus::kNonFiniteInput;
 
   const auto& links = model_->links();
   for (std::size_t i = 0; i < links.size(); ++i) {

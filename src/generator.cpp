@@ -6,14 +6,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "require.hpp"
+
 namespace dangerfield {
 namespace {
 
-void require(bool ok, const char* name, const std::string& expected, double value) {
-  if (!ok)
-    throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) + ": expected " +
-                                expected);
-}
+using detail::require;
 
 bool all_finite(const Eigen::Ref<const VecX>& v) noexcept { return v.allFinite(); }
 
@@ -23,21 +21,8 @@ bool is_rotation(const Eigen::Matrix3d& r) noexcept {
 }
 
 bool obstacles_finite(std::span<const Obstacle> obstacles) noexcept {
-  for (const Obstacle& o : obstacles) {
-    const bool ok = std::visit(
-        [](const auto& p) {
-          using T = std::decay_t<decltype(p)>;
-          if constexpr (std::is_same_v<T, Point>) return p.p.allFinite();
-          if constexpr (std::is_same_v<T, Segment>) return p.a.allFinite() && p.b.allFinite();
-          if constexpr (std::is_same_v<T, Triangle>)
-            return p.a.allFinite() && p.b.allFinite() && p.c.allFinite();
-          if constexpr (std::is_same_v<T, Sphere>)
-            return p.center.allFinite() && std::isfinite(p.radius) && p.radius >= 0.0;
-        },
-        o);
-    if (!ok) return false;
-  }
-  return true;
+  return std::all_of(obstacles.begin(), obstacles.end(),
+                     [](const Obstacle& o) { return is_valid(o); });
 }
 
 // Largest speed towards a bound `distance` ahead (>= 0) from which braking at

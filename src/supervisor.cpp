@@ -6,16 +6,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "require.hpp"
+
 namespace dangerfield {
 namespace {
 
-void require(bool ok, const std::string& what, const std::string& expected) {
-  if (!ok) throw std::invalid_argument(what + ": expected " + expected);
-}
-
-std::string value(const char* name, double v) {
-  return std::string(name) + " = " + std::to_string(v);
-}
+using detail::require;
 
 TransitionReason reason_of(GeneratorStatus s) noexcept {
   switch (s) {
@@ -76,7 +72,7 @@ const char* to_string(TransitionReason reason) noexcept {
 
 void Task::validate() const {
   require(!waypoints.empty(), "task", "at least one waypoint");
-  require(cycles >= 1, "task cycles = " + std::to_string(cycles), "an integer >= 1");
+  require(cycles >= 1, "task cycles", "an integer >= 1", cycles);
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
     const Waypoint& w = waypoints[i];
     const std::string where = "waypoint " + std::to_string(i) + " (" + w.name + ")";
@@ -85,30 +81,30 @@ void Task::validate() const {
                 (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
                 r.determinant() > 0.0,
             where + " pose", "a finite position and a rotation matrix");
-    require(std::isfinite(w.dwell_s) && w.dwell_s >= 0.0, where + " " + value("dwell_s", w.dwell_s),
-            "a finite value >= 0 (s)");
-    require(std::isfinite(w.tolerance_m) && w.tolerance_m > 0.0,
-            where + " " + value("tolerance_m", w.tolerance_m), "a finite value > 0 (m)");
-    require(std::isfinite(w.tolerance_rad) && w.tolerance_rad > 0.0,
-            where + " " + value("tolerance_rad", w.tolerance_rad), "a finite value > 0 (rad)");
+    require(std::isfinite(w.dwell_s) && w.dwell_s >= 0.0, where + " dwell_s",
+            "a finite value >= 0 (s)", w.dwell_s);
+    require(std::isfinite(w.tolerance_m) && w.tolerance_m > 0.0, where + " tolerance_m",
+            "a finite value > 0 (m)", w.tolerance_m);
+    require(std::isfinite(w.tolerance_rad) && w.tolerance_rad > 0.0, where + " tolerance_rad",
+            "a finite value > 0 (rad)", w.tolerance_rad);
   }
 }
 
 void SupervisorParams::validate() const {
-  require(std::isfinite(df_inf) && df_inf > 0.0, value("df_inf", df_inf), "a finite value > 0");
-  require(std::isfinite(df_sup) && df_sup > df_inf, value("df_sup", df_sup),
-          "a finite value > df_inf = " + std::to_string(df_inf));
-  require(std::isfinite(min_suspension_s) && min_suspension_s >= 0.0,
-          value("min_suspension_s", min_suspension_s), "a finite value >= 0 (s)");
-  require(std::isfinite(gamma_ramp_s) && gamma_ramp_s > 0.0, value("gamma_ramp_s", gamma_ramp_s),
-          "a finite value > 0 (s)");
-  require(std::isfinite(max_obstacle_age_s) && max_obstacle_age_s > 0.0,
-          value("max_obstacle_age_s", max_obstacle_age_s), "a finite value > 0 (s)");
-  require(std::isfinite(recovery_hold_s) && recovery_hold_s >= 0.0,
-          value("recovery_hold_s", recovery_hold_s), "a finite value >= 0 (s)");
-  require(std::isfinite(standstill_speed) && standstill_speed > 0.0,
-          value("standstill_speed", standstill_speed), "a finite value > 0");
-  require(log_capacity >= 1, value("log_capacity", log_capacity), "an integer >= 1");
+  require(std::isfinite(df_inf) && df_inf > 0.0, "df_inf", "a finite value > 0", df_inf);
+  require(std::isfinite(df_sup) && df_sup > df_inf, "df_sup",
+          "a finite value > df_inf = " + std::to_string(df_inf), df_sup);
+  require(std::isfinite(min_suspension_s) && min_suspension_s >= 0.0, "min_suspension_s",
+          "a finite value >= 0 (s)", min_suspension_s);
+  require(std::isfinite(gamma_ramp_s) && gamma_ramp_s > 0.0, "gamma_ramp_s",
+          "a finite value > 0 (s)", gamma_ramp_s);
+  require(std::isfinite(max_obstacle_age_s) && max_obstacle_age_s > 0.0, "max_obstacle_age_s",
+          "a finite value > 0 (s)", max_obstacle_age_s);
+  require(std::isfinite(recovery_hold_s) && recovery_hold_s >= 0.0, "recovery_hold_s",
+          "a finite value >= 0 (s)", recovery_hold_s);
+  require(std::isfinite(standstill_speed) && standstill_speed > 0.0, "standstill_speed",
+          "a finite value > 0", standstill_speed);
+  require(log_capacity >= 1, "log_capacity", "an integer >= 1", log_capacity);
 }
 
 Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, SupervisorParams params,

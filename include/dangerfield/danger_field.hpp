@@ -49,6 +49,9 @@ struct Point {
 };
 using Obstacle = std::variant<Point, Segment, Triangle, Sphere>;
 
+/// True if every coordinate is finite and a sphere's radius is >= 0. Real-time safe.
+bool is_valid(const Obstacle& obstacle) noexcept;
+
 /// Closest points of one robot link to one obstacle primitive.
 ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noexcept;
 
