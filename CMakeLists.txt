@@ -36,7 +36,8 @@ add_library(dangerfield_core
   src/robot_model.cpp
   src/danger_field.cpp
   src/generator.cpp
-  src/supervisor.cpp)
+  src/supervisor.cpp
+  src/person.cpp)
 add_library(dangerfield::core ALIAS dangerfield_core)
 target_include_directories(dangerfield_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -54,6 +55,15 @@ target_link_libraries(dangerfield_io PUBLIC dangerfield_core yaml-cpp nlohmann_j
   PRIVATE urdfdom::urdfdom_model ${console_bridge_LIBRARIES} dangerfield_warnings)
 target_compile_definitions(dangerfield_io PRIVATE
   DANGERFIELD_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
+
+# The simulator: synthetic person, tracker, arm and hand models, scenarios.
+add_library(dangerfield_sim
+  src/sim/synthetic_person.cpp
+  src/sim/scenario.cpp
+  src/sim/simulator.cpp)
+add_library(dangerfield::sim ALIAS dangerfield_sim)
+target_include_directories(dangerfield_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(dangerfield_sim PUBLIC dangerfield_io PRIVATE dangerfield_warnings)
 
 add_subdirectory(apps)
 

@@ -305,6 +305,9 @@ bool is_valid(const Obstacle& o) noexcept {
           return x.a.allFinite() && x.b.allFinite() && x.c.allFinite();
         if constexpr (std::is_same_v<T, Sphere>)
           return x.center.allFinite() && std::isfinite(x.radius) && x.radius >= 0.0;
+        if constexpr (std::is_same_v<T, Capsule>)
+          return x.axis.a.allFinite() && x.axis.b.allFinite() && std::isfinite(x.radius) &&
+                 x.radius >= 0.0;
       },
       o);
 }

@@ -59,6 +59,14 @@ ClosestPoints inflate(const ClosestPoints& c, double radius) noexcept {
   return {c.distance - radius, c.on_first + radius * towards, c.on_second, c.s};
 }
 
+// Grow the second shape of a query by `radius` (a ball around a point, a
+// capsule around a segment): its witness moves towards the first shape.
+ClosestPoints inflate_second(const ClosestPoints& c, double radius) noexcept {
+  if (c.distance <= radius) return {0.0, c.on_first, c.on_first, c.s};
+  const Vec3 towards = (c.on_first - c.on_second) / c.distance;
+  return {c.distance - radius, c.on_first, c.on_second + radius * towards, c.s};
+}
+
 // Parameters (s, t) of a closest pair of the segments p1 + s d1 and p2 + t d2
 // (a = |d1|^2, e = |d2|^2 given). Ericson Sec. 5.1.9 with explicit
 // zero-length and parallel branches.
@@ -280,10 +288,11 @@ ClosestPoints closest_points(const Segment& seg, const Triangle& tri) noexcept {
 }
 
 ClosestPoints closest_points(const Segment& seg, const Sphere& sphere) noexcept {
-  const ClosestPoints c = closest_points(seg, sphere.center);
-  if (c.distance <= sphere.radius) return {0.0, c.on_first, c.on_first, c.s};
-  const Vec3 surface = sphere.center + sphere.radius * (c.on_first - sphere.center) / c.distance;
-  return {c.distance - sphere.radius, c.on_first, surface, c.s};
+  return inflate_second(closest_points(seg, sphere.center), sphere.radius);
+}
+
+ClosestPoints closest_points(const Segment& segment, const Capsule& capsule) noexcept {
+  return inflate_second(closest_points(segment, capsule.axis), capsule.radius);
 }
 
 ClosestPoints closest_points(const Capsule& capsule, const Vec3& point) noexcept {

@@ -8,6 +8,8 @@
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/sphere_capsule.h>
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/triangle_distance.h>
 
+#include <algorithm>
+
 #include "dangerfield/geometry.hpp"
 
 namespace dangerfield::testing {
@@ -34,6 +36,17 @@ inline FclResult fcl_segment_segment(const Segment& s1, const Segment& s2) {
   FclResult r{};
   fcl::detail::capsuleCapsuleDistance(c1, capsule_pose(s1), c2, capsule_pose(s2), &r.distance,
                                       &r.on_first, &r.on_second);
+  return r;
+}
+
+/// Segment-capsule: FCL's capsule-capsule distance with radii 0 and r (FCL
+/// reports overlap as a negative distance: clamped to 0).
+inline FclResult fcl_segment_capsule(const Segment& s, const Capsule& cap) {
+  const fcl::Capsuled c1(0.0, (s.b - s.a).norm()), c2(cap.radius, (cap.axis.b - cap.axis.a).norm());
+  FclResult r{};
+  fcl::detail::capsuleCapsuleDistance(c1, capsule_pose(s), c2, capsule_pose(cap.axis), &r.distance,
+                                      &r.on_first, &r.on_second);
+  r.distance = std::max(0.0, r.distance);
   return r;
 }
 

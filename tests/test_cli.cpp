@@ -114,8 +114,9 @@ TEST(CliEval, BadInputExitsWithTwoAndNamesTheKey) {
   expect_bad(R"({"q": [0, 0, 0, 0, 0, "x"]})", "q[5]: expected a number, got string");
   expect_bad(R"({"qd": [0, 0, 0, 0, 0, 0]})", "q: required key is missing");
   expect_bad(R"({"q": [0,0,0,0,0,0], "obstacles": [{"type": "cube", "p": [0,0,0]}]})",
-             "obstacles[0].type: unknown obstacle type 'cube'; expected point, segment, triangle "
-             "or sphere");
+             "obstacles[0].type: unknown obstacle type 'cube'; expected point, segment, triangle, "
+             "sphere or "
+             "capsule");
   expect_bad(
       R"({"q": [0,0,0,0,0,0], "obstacles": [{"type": "sphere", "center": [0,0,1], "radius": -0.1}]})",
       "obstacles[0].radius: expected a radius >= 0 (m)");

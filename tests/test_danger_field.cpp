@@ -221,6 +221,8 @@ std::vector<Obstacle> random_person(Rng& rng, const RobotData& data) {
   const Vec3 t0 = near_link();
   obs.push_back(Triangle{t0, t0 + rng.vec3(0.3), t0 + rng.vec3(0.3)});
   obs.push_back(Sphere{near_link(), rng.uniform(0.0, 0.15)});
+  const Vec3 c0 = near_link();
+  obs.push_back(Capsule{{c0, c0 + rng.vec3(0.3)}, rng.uniform(0.0, 0.1)});
   return obs;
 }
 
@@ -327,6 +329,8 @@ TEST(FieldInvariants, RigidMotionSdfIndependentOfQdNonNegativeAndEuler) {
             if constexpr (std::is_same_v<T, Segment>) return Segment{t * x.a, t * x.b};
             if constexpr (std::is_same_v<T, Triangle>) return Triangle{t * x.a, t * x.b, t * x.c};
             if constexpr (std::is_same_v<T, Sphere>) return Sphere{t * x.center, x.radius};
+            if constexpr (std::is_same_v<T, Capsule>)
+              return Capsule{{t * x.axis.a, t * x.axis.b}, x.radius};
           },
           o));
     ASSERT_EQ(f1.evaluate(d1, qd, obs, r1), FieldStatus::kOk);

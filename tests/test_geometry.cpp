@@ -223,6 +223,37 @@ TEST(ClosestPointsSegmentSphere, MatchesBruteForceAndFcl) {
   }
 }
 
+TEST(ClosestPointsSegmentCapsule, MatchesBruteForceAndFcl) {
+  Rng rng(106);
+  const int n = test_count(10000);
+  for (int i = 0; i < n; ++i) {
+    const Segment s = random_segment(rng);
+    const Capsule cap{rng.chance(0.05) ? Segment{s.a, s.a} : random_segment(rng),
+                      rng.chance(0.05) ? 0.0 : rng.uniform(0.0, 0.4)};
+    const ClosestPoints c = closest_points(s, cap);
+    expect_on_segment(s, c);
+    expect_consistent(c);
+    // The obstacle-side witness lies in the capsule.
+    EXPECT_LE(ref_point_segment(c.on_second, cap.axis.a, cap.axis.b), cap.radius + kExact);
+    const double brute = std::max(0.0, brute_min([&](double t) {
+                                         return ref_point_segment(at(s, t), cap.axis.a, cap.axis.b);
+                                       }) - cap.radius);
+    EXPECT_NEAR(c.distance, brute, kTol);
+    EXPECT_NEAR(c.distance, testing::fcl_segment_capsule(s, cap).distance, kTol);
+    if (::testing::Test::HasFailure()) FAIL() << "case " << i;
+  }
+}
+
+TEST(ClosestPointsDegenerate, SegmentThroughACapsule) {
+  const Capsule cap{{{0, 0, 0}, {1, 0, 0}}, 0.1};
+  const ClosestPoints c = closest_points(Segment{{0.5, -1, 0}, {0.5, 1, 0}}, cap);
+  EXPECT_EQ(c.distance, 0.0);
+  EXPECT_EQ(c.on_first, c.on_second);
+  const ClosestPoints d = closest_points(Segment{{0.5, 0.3, 0}, {0.5, 1, 0}}, cap);
+  EXPECT_NEAR(d.distance, 0.2, 1e-15);
+  EXPECT_TRUE(d.on_second.isApprox(Vec3(0.5, 0.1, 0), 1e-15));
+}
+
 TEST(ClosestPointsCapsule, IsTheAxisQueryShrunkByTheRadius) {
   Rng rng(105);
   const int n = test_count(10000);

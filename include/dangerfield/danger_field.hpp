@@ -43,11 +43,13 @@ struct FieldParams {
   void validate() const;
 };
 
-/// Obstacle primitives: a point, a segment, a triangle, a sphere (m).
+/// Obstacle primitives (m): a point, a segment, a triangle, a sphere, a
+/// capsule (a limb with its radius). For a solid the field is evaluated at its
+/// surface point closest to the link.
 struct Point {
   Vec3 p;
 };
-using Obstacle = std::variant<Point, Segment, Triangle, Sphere>;
+using Obstacle = std::variant<Point, Segment, Triangle, Sphere, Capsule>;
 
 /// True if every coordinate is finite and a sphere's radius is >= 0. Real-time safe.
 bool is_valid(const Obstacle& obstacle) noexcept;

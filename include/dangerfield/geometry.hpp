@@ -70,6 +70,11 @@ ClosestPoints closest_points(const Segment& segment, const Triangle& triangle) n
 /// at the segment point inside the ball.
 ClosestPoints closest_points(const Segment& segment, const Sphere& sphere) noexcept;
 
+/// Segment-capsule (a limb of the person): segment against the capsule's
+/// axis, then the capsule's surface point towards the segment. Intersecting
+/// shapes: distance 0, both witnesses at the segment point.
+ClosestPoints closest_points(const Segment& segment, const Capsule& capsule) noexcept;
+
 /// Capsule against any of the shapes above: the axis query, shrunk by the
 /// radius (distance 0 and coincident witnesses when the shapes overlap).
 ClosestPoints closest_points(const Capsule& capsule, const Vec3& point) noexcept;

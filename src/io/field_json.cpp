@@ -115,15 +115,22 @@ Obstacle parse_obstacle(const json& j, const std::string& source, const std::str
     only_keys(j, source, key, {"type", "a", "b", "c"});
     return Triangle{v("a"), v("b"), v("c")};
   }
-  if (t == "sphere") {
-    only_keys(j, source, key, {"type", "center", "radius"});
+  const auto radius = [&] {
     const double r = number(required(j, source, key, "radius"), source, key + ".radius");
     if (r < 0.0)
       fail(source, key + ".radius", "expected a radius >= 0 (m), got " + std::to_string(r));
-    return Sphere{v("center"), r};
+    return r;
+  };
+  if (t == "sphere") {
+    only_keys(j, source, key, {"type", "center", "radius"});
+    return Sphere{v("center"), radius()};
+  }
+  if (t == "capsule") {
+    only_keys(j, source, key, {"type", "a", "b", "radius"});
+    return Capsule{Segment{v("a"), v("b")}, radius()};
   }
   fail(source, key + ".type",
-       "unknown obstacle type '" + t + "'; expected point, segment, triangle or sphere");
+       "unknown obstacle type '" + t + "'; expected point, segment, triangle, sphere or capsule");
 }
 
 FieldQuery parse_field_query_header(const json& doc, const std::string& source) {

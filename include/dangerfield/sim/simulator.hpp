@@ -1,0 +1,118 @@
+// The simulator behind `dangerfield sim`: a scenario (robot, gains, field,
+// thresholds, task, person timeline, tracker, arm and hand models) run
+// faster than real time through the same Supervisor a real cell uses.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dangerfield/person.hpp"
+#include "dangerfield/sim/synthetic_person.hpp"
+#include "dangerfield/supervisor.hpp"
+
+namespace dangerfield::sim {
+
+/// The simulated arm: tracks the joint references like the robot controller
+/// does, with a pure delay and a second-order lag, inside its own limits.
+struct ArmParams {
+  double delay_s = 0.012;             ///< 10-20 ms on an IRC5.
+  double natural_frequency_hz = 8.0;  ///< Of the lag.
+  double damping_ratio = 0.9;
+};
+
+class SimulatedArm {
+ public:
+  SimulatedArm(const RobotModel& model, ArmParams params, double period_s, const VecX& q0);
+  /// One period with the reference just sent.
+  void step(const VecX& q_ref);
+  const VecX& q() const noexcept { return q_; }
+  const VecX& qd() const noexcept { return qd_; }
+
+ private:
+  const RobotModel* model_;
+  ArmParams params_;
+  double period_;
+  std::vector<VecX> delay_line_;
+  std::size_t head_ = 0;
+  VecX q_, qd_;
+};
+
+/// The guiding hand: a spring-damper from the hand's anchor to the tool.
+struct HandParams {
+  double stiffness = 300.0;  ///< N/m.
+  double damping = 40.0;     ///< N s/m.
+  double max_force = 150.0;  ///< N: a person lets go beyond this.
+};
+
+struct Scenario {
+  std::string file;  ///< Where it was read from (for messages and the summary).
+  std::string name;
+  std::string robot = "irb140";
+  double duration_s = 0.0;
+  std::uint64_t seed = 1;
+  GeneratorParams generator;
+  SupervisorParams supervisor;
+  Task task;
+  VecX start_q;
+  ArmParams arm;
+  HandParams hand;
+  std::optional<PersonParams> person;  ///< None: an empty cell.
+  TrackerParams tracker;
+  BodyRadii radii;
+  double min_confidence = 0.5;
+};
+
+/// Loads and validates a scenario; io::ConfigError names the file, line and
+/// key of anything wrong (unknown keys, wrong types, missing required keys).
+Scenario load_scenario(const std::string& path);
+
+/// One row of log.csv.
+struct CycleRecord {
+  double t;
+  SupervisorState state;
+  double gamma;
+  int cycle, waypoint;
+  VecX q, qd, q_ref;
+  Vec3 tool;
+  double tool_speed;
+  double sdf, ddf, df;
+  double clearance;          ///< True: the arm (actual q) to the true person's surface (m).
+  double tracked_clearance;  ///< What the generator saw (reference q, tracked person).
+  double person_age_s;       ///< Age of the person data the supervisor used.
+  Vec3 force;                ///< Hand force on the tool (N).
+  double compute_us;  ///< Wall time of Supervisor::update (not in log.csv: not deterministic).
+};
+
+struct SimSummary {
+  int cycles_completed = 0;
+  std::vector<double> cycle_times_s;
+  std::vector<std::pair<double, double>> suspensions;  ///< [t_start, t_end]; end = -1 if open.
+  double max_df = 0.0;
+  double min_clearance_m = 0.0;
+  long contacts = 0;
+  long limit_violations = 0;
+  int protective_stops = 0;
+  double compute_median_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;
+  bool done = false;
+  double duration_s = 0.0;
+  std::vector<Transition> transitions;
+};
+
+struct SimResult {
+  std::vector<CycleRecord> records;
+  SimSummary summary;
+};
+
+/// Runs a scenario to its duration (or until the task is done and the person
+/// has finished their timeline). `progress(fraction)` is called now and then.
+SimResult run_scenario(const Scenario& scenario,
+                       const std::function<void(double)>& progress = nullptr);
+
+/// Writes DIR/log.csv and DIR/summary.json (columns and keys: README).
+void write_log_csv(const std::string& path, const RobotModel& model, const SimResult& result);
+void write_summary_json(const std::string& path, const Scenario& scenario, const SimResult& result);
+
+}  // namespace dangerfield::sim

@@ -1,0 +1,260 @@
+#include "dangerfield/sim/simulator.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "dangerfield/io/robot_loader.hpp"
+
+namespace dangerfield::sim {
+
+SimulatedArm::SimulatedArm(const RobotModel& model, ArmParams params, double period_s,
+                           const VecX& q0)
+    : model_(&model),
+      params_(params),
+      period_(period_s),
+      delay_line_(static_cast<std::size_t>(std::lround(params.delay_s / period_s)) + 1, q0),
+      q_(q0),
+      qd_(VecX::Zero(q0.size())) {}
+
+void SimulatedArm::step(const VecX& q_ref) {
+  // Pure delay, then q'' = w^2 (q_ref - q) - 2 zeta w q', inside the arm's limits.
+  delay_line_[head_] = q_ref;
+  head_ = (head_ + 1) % delay_line_.size();
+  const VecX& delayed = delay_line_[head_];
+  const double w = 2.0 * M_PI * params_.natural_frequency_hz;
+  const int substeps = 4;  // the lag is stiff against the 4 ms period
+  const double h = period_ / substeps;
+  const VecX lo = model_->lower_limits(), hi = model_->upper_limits();
+  const VecX vmax = model_->velocity_limits();
+  for (int i = 0; i < substeps; ++i) {
+    const VecX acc = w * w * (delayed - q_) - 2.0 * params_.damping_ratio * w * qd_;
+    qd_ = (qd_ + h * acc).cwiseMax(-vmax).cwiseMin(vmax);
+    q_ = (q_ + h * qd_).cwiseMax(lo).cwiseMin(hi);
+  }
+}
+
+namespace {
+
+double min_clearance(const RobotModel& model, const RobotData& data,
+                     std::span<const Obstacle> obstacles) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t l = 0; l < data.link_segments.size(); ++l)
+    for (const Obstacle& o : obstacles)
+      best = std::min(best,
+                      closest_points(data.link_segments[l], o).distance - model.links()[l].radius);
+  return best;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
+}
+
+}  // namespace
+
+SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& progress) {
+  const RobotModel model = io::load_robot(sc.robot);
+  const int n = model.dof();
+  const double period = sc.generator.period_s;
+  GeneratorParams gp = sc.generator;
+  gp.max_obstacles = std::max(gp.max_obstacles, PersonModel::kPrimitives);
+  Supervisor supervisor(model, gp, sc.supervisor, sc.task);
+  SupervisorInput in = supervisor.make_input();
+  SupervisorOutput out = supervisor.make_output();
+  SimulatedArm arm(model, sc.arm, period, sc.start_q);
+  RobotData data(model);
+
+  std::optional<SyntheticPerson> person;
+  if (sc.person) person.emplace(*sc.person);
+  Tracker tracker(sc.tracker, sc.seed);
+  const PersonModel person_model(SyntheticPerson::layout(), PrimitiveJoints::nite15(), sc.radii,
+                                 sc.min_confidence);
+  std::array<Obstacle, PersonModel::kPrimitives> truth{}, tracked{}, candidate{};
+  double last_capture = -std::numeric_limits<double>::infinity();
+
+  const auto tool_state = [&](const VecX& q, const VecX& qd, Vec3* v) {
+    forward_kinematics(model, data, q);
+    compute_tool_jacobian(model, data);
+    *v = data.tool_jacobian.topRows<3>() * qd;
+    return tool_pose(model, data).translation();
+  };
+  // The tracker runs for a second before the robot starts: the cell is
+  // watched before anything moves.
+  Vec3 tool_v;
+  Vec3 tool = tool_state(arm.q(), arm.qd(), &tool_v);
+  if (person)
+    for (long k = -static_cast<long>(std::lround(1.0 / period)); k < 0; ++k) {
+      const double t = static_cast<double>(k) * period;
+      if (const Skeleton* f = tracker.update(t, person->update(t, tool));
+          f != nullptr && person_model.to_primitives(*f, candidate)) {
+        tracked = candidate;
+        last_capture = f->t_s;
+      }
+    }
+
+  SimResult result;
+  SimSummary& sum = result.summary;
+  const long steps = static_cast<long>(std::ceil(sc.duration_s / period));
+  result.records.reserve(static_cast<std::size_t>(steps));
+  std::vector<double> compute;
+  compute.reserve(static_cast<std::size_t>(steps));
+  double cycle_start = 0.0;
+  int completed = 0;
+  sum.min_clearance_m = std::numeric_limits<double>::infinity();
+  for (long k = 0; k < steps; ++k) {
+    const double t = static_cast<double>(k) * period;
+    tool = tool_state(arm.q(), arm.qd(), &tool_v);
+
+    // The person, what the camera delivers, and the hand on the tool.
+    Vec3 force = Vec3::Zero();
+    std::span<const Obstacle> obstacles;
+    double age = 0.0;
+    if (person) {
+      const Skeleton& s = person->update(t, tool);
+      if (!person_model.to_primitives(s, truth))
+        throw std::logic_error("synthetic person produced an invalid skeleton");
+      if (const Skeleton* f = tracker.update(t, s);
+          f != nullptr && f->t_s > last_capture && person_model.to_primitives(*f, candidate)) {
+        tracked = candidate;
+        last_capture = f->t_s;
+      }
+      age = t - last_capture;
+      obstacles = tracked;
+      if (const auto& anchor = person->guide_anchor()) {
+        force = sc.hand.stiffness * (*anchor - tool) - sc.hand.damping * tool_v;
+        if (force.norm() > sc.hand.max_force) force *= sc.hand.max_force / force.norm();
+      }
+    }
+
+    in.t_s = t;
+    in.has_measured = true;
+    in.measured_q = arm.q();
+    in.measured_qd = arm.qd();
+    in.obstacles = obstacles;
+    in.obstacles_age_s = age;
+    in.h_ext.head<3>() = force;
+    in.h_ext.tail<3>().setZero();
+    const auto t0 = std::chrono::steady_clock::now();
+    const SupervisorState state = supervisor.update(in, out);
+    const double us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    compute.push_back(us);
+
+    const GeneratorOutput& g = out.generator;
+    if (out.reference_valid) {
+      if (!check_limits(model, g.q, g.qd, g.qdd, 1e-9).ok()) ++sum.limit_violations;
+      arm.step(g.q);
+    } else {
+      arm.step(arm.q());
+    }
+
+    // The truth: the arm where it is against the person where they are.
+    forward_kinematics(model, data, arm.q());
+    const double clearance =
+        person ? min_clearance(model, data, truth) : std::numeric_limits<double>::infinity();
+    sum.min_clearance_m = std::min(sum.min_clearance_m, clearance);
+    if (clearance <= 0.0) ++sum.contacts;
+    if (g.field_valid) sum.max_df = std::max(sum.max_df, g.df);
+
+    CycleRecord r{t,       state,    out.gamma, out.cycle, out.waypoint,
+                  arm.q(), arm.qd(), g.q,       tool,      tool_v.norm(),
+                  g.sdf,   g.ddf,    g.df,      clearance, g.min_clearance,
+                  age,     force,    us};
+    result.records.push_back(std::move(r));
+
+    if (out.cycles_completed > completed) {
+      completed = out.cycles_completed;
+      sum.cycle_times_s.push_back(t - cycle_start);
+      cycle_start = t;
+    }
+    Transition tr;
+    while (supervisor.pop_transition(tr)) {
+      sum.transitions.push_back(tr);
+      if (tr.to == SupervisorState::kSuspended) sum.suspensions.push_back({tr.t_s, -1.0});
+      if (tr.from == SupervisorState::kSuspended && !sum.suspensions.empty())
+        sum.suspensions.back().second = tr.t_s;
+      if (tr.to == SupervisorState::kProtectiveStop) ++sum.protective_stops;
+    }
+    if (progress && k % 2500 == 0) progress(static_cast<double>(k) / static_cast<double>(steps));
+  }
+  if (progress) progress(1.0);
+  sum.cycles_completed = completed;
+  sum.done = supervisor.state() == SupervisorState::kDone;
+  sum.duration_s = static_cast<double>(steps) * period;
+  sum.compute_median_us = percentile(compute, 0.5);
+  sum.compute_p99_us = percentile(compute, 0.99);
+  sum.compute_max_us = percentile(compute, 1.0);
+  (void)n;
+  return result;
+}
+
+void write_log_csv(const std::string& path, const RobotModel& model, const SimResult& result) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error(path + ": cannot write");
+  const int n = model.dof();
+  std::fprintf(f, "t,state,gamma,cycle,waypoint");
+  for (const char* what : {"q", "qd", "q_ref"})
+    for (int k = 1; k <= n; ++k) std::fprintf(f, ",%s%d", what, k);
+  std::fprintf(f,
+               ",tool_x,tool_y,tool_z,tool_speed,sdf,ddf,df,clearance,tracked_clearance,"
+               "person_age,force_x,force_y,force_z\n");
+  for (const CycleRecord& r : result.records) {
+    std::fprintf(f, "%.3f,%s,%.6g,%d,%d", r.t, to_string(r.state), r.gamma, r.cycle + 1,
+                 r.waypoint + 1);
+    for (const VecX* v : {&r.q, &r.qd, &r.q_ref})
+      for (int k = 0; k < n; ++k) std::fprintf(f, ",%.9g", (*v)[k]);
+    std::fprintf(f, ",%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+                 r.tool.x(), r.tool.y(), r.tool.z(), r.tool_speed, r.sdf, r.ddf, r.df, r.clearance,
+                 r.tracked_clearance, r.person_age_s, r.force.x(), r.force.y(), r.force.z());
+  }
+  if (std::fclose(f) != 0) throw std::runtime_error(path + ": write failed");
+}
+
+void write_summary_json(const std::string& path, const Scenario& sc, const SimResult& result) {
+  const SimSummary& s = result.summary;
+  using nlohmann::json;
+  const auto finite_or_null = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json suspensions = json::array();
+  for (const auto& [a, b] : s.suspensions)
+    suspensions.push_back({a, b >= 0.0 ? json(b) : json(nullptr)});
+  json transitions = json::array();
+  for (const Transition& t : s.transitions)
+    transitions.push_back({{"t_s", t.t_s},
+                           {"from", to_string(t.from)},
+                           {"to", to_string(t.to)},
+                           {"reason", to_string(t.reason)},
+                           {"df", t.df},
+                           {"cycle", t.cycle + 1},
+                           {"waypoint", t.waypoint + 1}});
+  const json doc = {
+      {"scenario", sc.name},
+      {"file", sc.file},
+      {"duration_s", s.duration_s},
+      {"task_done", s.done},
+      {"cycles_completed", s.cycles_completed},
+      {"cycle_times_s", s.cycle_times_s},
+      {"suspensions", suspensions},
+      {"max_df", s.max_df},
+      {"df_sup", sc.supervisor.df_sup},
+      {"df_inf", sc.supervisor.df_inf},
+      {"min_clearance_m", finite_or_null(s.min_clearance_m)},
+      {"contacts", s.contacts},
+      {"limit_violations", s.limit_violations},
+      {"protective_stops", s.protective_stops},
+      {"compute_us",
+       {{"median", s.compute_median_us}, {"p99", s.compute_p99_us}, {"max", s.compute_max_us}}},
+      {"transitions", transitions}};
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(path + ": cannot write");
+  out << doc.dump(2) << "\n";
+}
+
+}  // namespace dangerfield::sim

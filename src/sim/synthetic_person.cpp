@@ -1,0 +1,222 @@
+#include "dangerfield/sim/synthetic_person.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dangerfield::sim {
+namespace {
+
+constexpr double kStride = 1.4;    // m per gait cycle
+constexpr double kTurnRate = 4.0;  // rad/s
+constexpr double kGaitRamp = 3.0;  // 1/s: gait amplitude in and out
+constexpr double kGrabTime = 0.5;  // s: hand to the tool before guiding
+
+double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3.0 - 2.0 * x);
+}
+
+double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+// Elbow of a two-link arm (upper a, fore b) from shoulder s to hand h, bent
+// downwards and outwards; the hand is pulled in to the arm's reach.
+void arm_ik(const Vec3& s, Vec3* h, double a, double b, const Vec3& outward, Vec3* elbow) {
+  Vec3 d = *h - s;
+  double len = d.norm();
+  const double reach = 0.999 * (a + b);
+  if (len > reach) {
+    *h = s + d * (reach / len);
+    d = *h - s;
+    len = reach;
+  }
+  if (len < 1e-6) {
+    *elbow = s - Vec3(0, 0, a);
+    return;
+  }
+  const Vec3 u = d / len;
+  const double x = (a * a - b * b + len * len) / (2.0 * len);
+  const double r = std::sqrt(std::max(0.0, a * a - x * x));
+  Vec3 w = (Vec3(0, 0, -1) + 0.3 * outward);
+  w -= w.dot(u) * u;
+  if (w.norm() < 1e-9) w = outward - outward.dot(u) * u;
+  *elbow = s + x * u + r * w.normalized();
+}
+
+}  // namespace
+
+const SkeletonLayout& SyntheticPerson::layout() {
+  static const SkeletonLayout l = SkeletonLayout::nite15();
+  return l;
+}
+
+SyntheticPerson::SyntheticPerson(PersonParams params)
+    : params_(std::move(params)),
+      position_(params_.start.x(), params_.start.y(), 0.0),
+      heading_(params_.heading_deg * M_PI / 180.0),
+      skeleton_(Skeleton::for_layout(layout())) {
+  std::stable_sort(params_.timeline.begin(), params_.timeline.end(),
+                   [](const PersonAction& a, const PersonAction& b) { return a.at_s < b.at_s; });
+}
+
+Vec3 SyntheticPerson::shoulder(bool right) const {
+  const double k = params_.height / 1.75;
+  const Vec3 left(-std::sin(heading_), std::cos(heading_), 0.0);
+  const double sway = 0.02 * k * gait_amplitude_ * std::sin(phase_);
+  return position_ + Vec3(0, 0, 1.45 * k) + ((right ? -0.2 : 0.2) * k + sway) * left;
+}
+
+Vec3 SyntheticPerson::rest_hand(bool right) const {
+  const double k = params_.height / 1.75;
+  const Vec3 fwd(std::cos(heading_), std::sin(heading_), 0.0);
+  // Arm swing, opposite to the leg on the same side.
+  const double swing = (right ? 1.0 : -1.0) * 0.22 * k * gait_amplitude_ * std::sin(phase_);
+  return shoulder(right) + Vec3(0, 0, -0.56 * k) + (0.06 * k + swing) * fwd;
+}
+
+void SyntheticPerson::start(const PersonAction& a, double t, const Vec3& tool) {
+  const int side = a.right_arm ? 1 : 0;
+  Arm& arm = arms_[side];
+  const Vec3 hand = skeleton_.position[static_cast<std::size_t>(
+      layout().index(a.right_arm ? "right_hand" : "left_hand"))];
+  switch (a.kind) {
+    case PersonAction::Kind::kWalkTo:
+      walk_target_ = Vec3(a.point.x(), a.point.y(), 0.0);
+      walk_speed_ = a.speed;
+      face_after_ = a.face_deg;
+      break;
+    case PersonAction::Kind::kReach:
+      arm = {Arm::Mode::kMoving, hand, a.point, t, a.duration_s, false};
+      break;
+    case PersonAction::Kind::kLowerArm:
+    case PersonAction::Kind::kRelease:
+      if (a.kind == PersonAction::Kind::kRelease) {
+        anchor_.reset();
+        guiding_arm_ = -1;
+      }
+      arm = {Arm::Mode::kMoving, hand, hand, t, a.duration_s, true};
+      break;
+    case PersonAction::Kind::kGuide:
+      arm = {Arm::Mode::kMoving, hand, tool, t, kGrabTime, false};
+      guiding_arm_ = side;
+      guide_from_ = tool;
+      guide_to_ = a.point;
+      guide_t0_ = t + kGrabTime;
+      guide_duration_ = a.duration_s;
+      anchor_.reset();
+      break;
+  }
+}
+
+const Skeleton& SyntheticPerson::update(double t, const Vec3& tool) {
+  const double dt = std::max(0.0, t - t_);
+  t_ = t;
+  while (next_ < params_.timeline.size() && params_.timeline[next_].at_s <= t)
+    start(params_.timeline[next_++], t, tool);
+
+  // Walking: turn towards the target, step at the walking speed.
+  bool walking = false;
+  if (walk_target_) {
+    const Vec3 d = *walk_target_ - position_;
+    const double dist = d.head<2>().norm();
+    if (dist <= walk_speed_ * dt || dist < 1e-6) {
+      position_ = *walk_target_;
+      walk_target_.reset();
+    } else {
+      walking = true;
+      const double want = std::atan2(d.y(), d.x());
+      heading_ += std::clamp(wrap(want - heading_), -kTurnRate * dt, kTurnRate * dt);
+      const double step = walk_speed_ * dt;
+      position_ += Vec3(d.x(), d.y(), 0.0) * (step / dist);
+      phase_ += 2.0 * M_PI * step / kStride;
+    }
+  }
+  if (!walking && face_after_) {
+    const double want = *face_after_ * M_PI / 180.0;
+    heading_ += std::clamp(wrap(want - heading_), -kTurnRate * dt, kTurnRate * dt);
+  }
+  gait_amplitude_ = std::clamp(gait_amplitude_ + (walking ? 1.0 : -1.0) * kGaitRamp * dt, 0.0, 1.0);
+
+  // Guiding: once the hand is on the tool, the anchor carries it to the goal.
+  if (guiding_arm_ >= 0 && t >= guide_t0_)
+    anchor_ =
+        guide_from_ + smoothstep((t - guide_t0_) / guide_duration_) * (guide_to_ - guide_from_);
+
+  const double k = params_.height / 1.75;
+  const Vec3 fwd(std::cos(heading_), std::sin(heading_), 0.0);
+  const Vec3 left(-fwd.y(), fwd.x(), 0.0);
+  const auto set = [&](const char* name, const Vec3& p) {
+    const auto i = static_cast<std::size_t>(layout().index(name));
+    skeleton_.position[i] = p;
+    skeleton_.confidence[i] = 1.0;
+  };
+  const double sway = 0.02 * k * gait_amplitude_ * std::sin(phase_);
+  const Vec3 up = position_ + sway * left;
+  set("head", up + Vec3(0, 0, 1.65 * k));
+  set("neck", up + Vec3(0, 0, 1.50 * k));
+  set("torso", up + Vec3(0, 0, 1.20 * k));
+  for (int side = 0; side < 2; ++side) {
+    const bool right = side == 1;
+    const double lat = right ? -1.0 : 1.0;
+    // Legs: the feet swing along the walking direction, in antiphase.
+    const double leg = lat * 0.25 * k * gait_amplitude_ * std::sin(phase_);
+    const Vec3 hip = position_ + Vec3(0, 0, 0.93 * k) + lat * 0.1 * k * left;
+    set(right ? "right_hip" : "left_hip", hip);
+    set(right ? "right_knee" : "left_knee",
+        position_ + Vec3(0, 0, 0.5 * k) + lat * 0.1 * k * left + (0.5 * leg + 0.03 * k) * fwd);
+    set(right ? "right_foot" : "left_foot",
+        position_ + Vec3(0, 0, 0.05 * k) + lat * 0.1 * k * left + leg * fwd);
+    // Arms.
+    Arm& arm = arms_[side];
+    Vec3 hand = rest_hand(right);
+    if (arm.mode == Arm::Mode::kMoving) {
+      const double s = smoothstep((t - arm.t0) / arm.duration);
+      const Vec3 to = arm.to_rest ? rest_hand(right) : arm.to;
+      hand = arm.from + s * (to - arm.from);
+      if (s >= 1.0) arm.mode = arm.to_rest ? Arm::Mode::kRest : Arm::Mode::kHolding;
+    } else if (arm.mode == Arm::Mode::kHolding) {
+      hand = arm.to;
+    }
+    if (guiding_arm_ == side && anchor_) hand = *anchor_;
+    const Vec3 sh = shoulder(right);
+    Vec3 elbow;
+    arm_ik(sh, &hand, 0.30 * k, 0.28 * k, lat * left, &elbow);
+    set(right ? "right_shoulder" : "left_shoulder", sh);
+    set(right ? "right_elbow" : "left_elbow", elbow);
+    set(right ? "right_hand" : "left_hand", hand);
+  }
+  skeleton_.t_s = t;
+  return skeleton_;
+}
+
+Tracker::Tracker(TrackerParams params, std::uint64_t seed) : params_(params), rng_(seed) {}
+
+const Skeleton* Tracker::update(double t, const Skeleton& truth) {
+  if (!started_) {
+    started_ = true;
+    next_capture_ = t;
+  }
+  // Capture at the frame rate.
+  while (next_capture_ <= t + 1e-12) {
+    Skeleton frame = truth;
+    frame.t_s = next_capture_;
+    frame.frame = frame_++;
+    std::normal_distribution<double> noise(0.0, params_.noise_m);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (std::size_t i = 0; i < frame.position.size(); ++i) {
+      if (params_.noise_m > 0.0) frame.position[i] += Vec3(noise(rng_), noise(rng_), noise(rng_));
+      if (params_.low_confidence > 0.0 && u(rng_) < params_.low_confidence)
+        frame.confidence[i] = 0.2;
+    }
+    const bool lost = params_.dropout > 0.0 && u(rng_) < params_.dropout;
+    if (!lost) in_flight_.push_back(std::move(frame));
+    next_capture_ += 1.0 / params_.rate_hz;
+  }
+  // Deliver what has arrived.
+  while (!in_flight_.empty() && in_flight_.front().t_s + params_.latency_s <= t + 1e-12) {
+    delivered_ = std::move(in_flight_.front());
+    in_flight_.pop_front();
+  }
+  return delivered_ ? &*delivered_ : nullptr;
+}
+
+}  // namespace dangerfield::sim
