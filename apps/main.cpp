@@ -11,6 +11,7 @@
 
 #include "dangerfield/io/field_json.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "sim_command.hpp"
 
 namespace {
 
@@ -322,6 +323,13 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   field_cmd->add_option("--out", field_out, "Output directory")->capture_default_str();
 
+  std::string sim_scenario = dangerfield::app::default_scenario(), sim_out = "sim_out";
+  CLI::App* sim_cmd = app.add_subcommand(
+      "sim", "Run a scenario (default: the paper's machine-tending experiment) faster than real "
+             "time: log.csv, summary.json and figures");
+  sim_cmd->add_option("scenario", sim_scenario, "Scenario YAML")->capture_default_str();
+  sim_cmd->add_option("--out", sim_out, "Output directory")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -331,6 +339,7 @@ int main(int argc, char** argv) {
     if (robot_cmd->parsed()) return run_robot(robot, q, degrees);
     if (eval_cmd->parsed()) return run_eval(eval_input);
     if (field_cmd->parsed()) return run_field(field_input, bounds, resolution, through, field_out);
+    if (sim_cmd->parsed()) return dangerfield::app::run_sim(sim_scenario, sim_out, run_plot_script);
   } catch (const dangerfield::io::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

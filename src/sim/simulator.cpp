@@ -218,9 +218,16 @@ void write_log_csv(const std::string& path, const RobotModel& model, const SimRe
   if (std::fclose(f) != 0) throw std::runtime_error(path + ": write failed");
 }
 
-void write_summary_json(const std::string& path, const Scenario& sc, const SimResult& result) {
+void write_summary_json(const std::string& path, const RobotModel& model, const Scenario& sc,
+                        const SimResult& result) {
   const SimSummary& s = result.summary;
   using nlohmann::json;
+  json limits = json::array();
+  for (const Joint& j : model.joints())
+    limits.push_back({{"name", j.name},
+                      {"lower", j.limits.lower},
+                      {"upper", j.limits.upper},
+                      {"velocity", j.limits.velocity}});
   const auto finite_or_null = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   json suspensions = json::array();
   for (const auto& [a, b] : s.suspensions)

@@ -113,6 +113,7 @@ SimResult run_scenario(const Scenario& scenario,
 
 /// Writes DIR/log.csv and DIR/summary.json (columns and keys: README).
 void write_log_csv(const std::string& path, const RobotModel& model, const SimResult& result);
-void write_summary_json(const std::string& path, const Scenario& scenario, const SimResult& result);
+void write_summary_json(const std::string& path, const RobotModel& model, const Scenario& scenario,
+                        const SimResult& result);
 
 }  // namespace dangerfield::sim

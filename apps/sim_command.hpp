@@ -1,0 +1,16 @@
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace dangerfield::app {
+
+/// The shipped default scenario (the paper's experiment).
+std::string default_scenario();
+
+/// `dangerfield sim`; `plot(script, args)` runs a figure script and returns
+/// an empty string or why it could not.
+int run_sim(const std::string& scenario_path, const std::string& out_dir,
+            const std::function<std::string(const std::string&, const std::string&)>& plot);
+
+}  // namespace dangerfield::app
