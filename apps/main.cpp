@@ -325,8 +325,9 @@ int main(int argc, char** argv) {
 
   std::string sim_scenario = dangerfield::app::default_scenario(), sim_out = "sim_out";
   CLI::App* sim_cmd = app.add_subcommand(
-      "sim", "Run a scenario (default: the paper's machine-tending experiment) faster than real "
-             "time: log.csv, summary.json and figures");
+      "sim",
+      "Run a scenario (default: the paper's machine-tending experiment) faster than real "
+      "time: log.csv, summary.json and figures");
   sim_cmd->add_option("scenario", sim_scenario, "Scenario YAML")->capture_default_str();
   sim_cmd->add_option("--out", sim_out, "Output directory")->capture_default_str();
 

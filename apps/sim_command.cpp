@@ -13,19 +13,22 @@
 
 namespace dangerfield::app {
 
-std::string default_scenario() { return std::string(DANGERFIELD_SCENARIOS_DIR) + "/machine_tending.yaml"; }
+std::string default_scenario() {
+  return std::string(DANGERFIELD_SCENARIOS_DIR) + "/machine_tending.yaml";
+}
 
 int run_sim(const std::string& scenario_path, const std::string& out_dir,
             const std::function<std::string(const std::string&, const std::string&)>& plot) {
   const sim::Scenario sc = sim::load_scenario(scenario_path);
   const bool tty = isatty(fileno(stderr)) != 0;
-  std::fprintf(stderr, "sim: %s (%s), %.0f s of simulated time\n", sc.name.c_str(),
-               sc.file.c_str(), sc.duration_s);
+  std::fprintf(stderr, "sim: %s (%s), %.0f s of simulated time\n", sc.name.c_str(), sc.file.c_str(),
+               sc.duration_s);
   int last_decile = -1;
   const auto progress = [&](double f) {
     if (tty) {
       const int width = 40, filled = static_cast<int>(f * width);
-      std::fprintf(stderr, "\r[%s%s] %3.0f %%", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+      std::fprintf(stderr, "\r[%s%s] %3.0f %%",
+                   std::string(static_cast<std::size_t>(filled), '#').c_str(),
                    std::string(static_cast<std::size_t>(width - filled), ' ').c_str(), 100.0 * f);
       if (f >= 1.0) std::fprintf(stderr, "\n");
     } else if (static_cast<int>(f * 10) > last_decile) {
@@ -44,7 +47,8 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
   std::printf("%-28s %s after %.1f s\n", "task", s.done ? "done" : "not done", s.duration_s);
   std::printf("%-28s %d of %d\n", "cycles completed", s.cycles_completed, sc.task.cycles);
   std::string times;
-  for (double t : s.cycle_times_s) times += (times.empty() ? "" : ", ") + std::to_string(t).substr(0, 5);
+  for (double t : s.cycle_times_s)
+    times += (times.empty() ? "" : ", ") + std::to_string(t).substr(0, 5);
   std::printf("%-28s %s\n", "cycle times (s)", times.empty() ? "-" : times.c_str());
   std::string bands;
   for (const auto& [a, b] : s.suspensions) {
@@ -61,13 +65,14 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
   else
     std::printf("%-28s -\n", "min clearance to the person");
   std::printf("%-28s %ld\n", "contacts (cycles)", s.contacts);
+  if (s.guided_contact_cycles > 0)
+    std::printf("%-28s %ld\n", "hand on the tool (cycles)", s.guided_contact_cycles);
   std::printf("%-28s %ld\n", "limit violations", s.limit_violations);
   std::printf("%-28s %d\n", "protective stops", s.protective_stops);
   std::printf("%-28s median %.1f us, p99 %.1f us, max %.1f us\n", "compute per cycle",
               s.compute_median_us, s.compute_p99_us, s.compute_max_us);
   std::printf("\nwrote %s/log.csv and %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
-  const std::string note =
-      plot(std::string(DANGERFIELD_SCRIPTS_DIR) + "/plot_sim.py", out_dir);
+  const std::string note = plot(std::string(DANGERFIELD_SCRIPTS_DIR) + "/plot_sim.py", out_dir);
   if (!note.empty())
     std::fprintf(stderr, "warning: %s; the data are written\n", note.c_str());
   else

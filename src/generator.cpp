@@ -261,7 +261,10 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   out.mu = (-0.5 * (gu_norm * gs_norm + gu_dot_gs)) * grad_sdf;
   const double mu_qd = out.mu.dot(qd_);
   out.f_mu = out.mu;
-  if (mu_qd > 0.0) out.f_mu -= (mu_qd / qd_.squaredNorm()) * qd_;
+  // P(qd) mu without squaring |qd| (a tiny qd would underflow to 0). Below
+  // 1e-150 rad/s, F = I: the power q̇ᵀμ left is below 1e-150 |μ|.
+  const double qd_norm = qd_.stableNorm();
+  if (mu_qd > 0.0 && qd_norm > 1e-150) out.f_mu -= ((mu_qd / qd_norm) / qd_norm) * qd_;
   out.alpha = g.alpha / (gs_norm * gs_norm + g.alpha_gradient * g.alpha_gradient);
 
   // Kinetic brake, vanishing at rest and bounded.
@@ -269,6 +272,7 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   const double dqd_norm = out.field.grad_df_qd.norm();
   out.beta = g.beta * std::min(1.0, speed / g.beta_speed);
   if (out.beta * dqd_norm > g.max_brake) out.beta = g.max_brake / dqd_norm;
+  out.beta *= input.brake_scale;
   out.brake = -out.beta * out.field.grad_df_qd;
 
   out.damping = -g.k_d * qd_;
@@ -295,7 +299,8 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
   }
   // Validate everything before using any of it.
   if (input.has_measured && !measured_ok) status = GeneratorStatus::kInvalidInput;
-  if (!std::isfinite(input.gamma) || input.gamma < 0.0 || !input.h_ext.allFinite() ||
+  if (!std::isfinite(input.gamma) || input.gamma < 0.0 || !(input.brake_scale >= 0.0) ||
+      !(input.brake_scale <= 1.0) || !input.h_ext.allFinite() ||
       (input.target &&
        (!input.target->translation().allFinite() || !is_rotation(input.target->linear()))) ||
       !obstacles_finite(input.obstacles))

@@ -435,6 +435,32 @@ TEST(Generator, NonFiniteInputBrakesWithoutNaN) {
     }
 }
 
+TEST(Generator, WeightingIsFiniteForAnAlmostStillArm) {
+  // Found in the head_on scenario: after a suspension q̇ ~ 1e-170, |q̇|^2
+  // underflows to 0 and P(q̇) mu was NaN. Now finite and still q̇ᵀFμ <= 0.
+  Sim sim;
+  const auto person = testing::paper_person(Vec3(-0.2, 0.0, -0.3));
+  sim.in.obstacles = person;
+  Rng rng(14);
+  int positive = 0;
+  for (int i = 0; i < 200; ++i) {
+    sim.in.target = random_pose(rng);
+    for (double scale : {1e-170, 1e-160, 1e-300, 1e-320}) {
+      VecX qd(6);
+      for (int k = 0; k < 6; ++k) qd[k] = scale * rng.uniform(-1.0, 1.0);
+      ASSERT_EQ(sim.gen.reset(working_config(rng), qd), GeneratorStatus::kOk);
+      ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk) << "scale " << scale;
+      ASSERT_TRUE(sim.out.f_mu.allFinite());
+      positive += sim.out.mu.dot(qd) > 0.0;
+      // stableNorm: |q̇| itself would underflow here.
+      const double nq = qd.stableNorm(), power_scale = nq * sim.out.mu.stableNorm();
+      ASSERT_LE(qd.dot(sim.out.f_mu), (nq > 1e-150 ? 1e-12 : 1.0) * power_scale)
+          << "scale " << scale;
+    }
+  }
+  EXPECT_GT(positive, 100);  // the projected branch was taken
+}
+
 TEST(Generator, WrongSizesAndBadStatesAreRejected) {
   Sim sim;
   EXPECT_EQ(sim.gen.reset(VecX::Zero(5), VecX::Zero(5)), GeneratorStatus::kInvalidInput);

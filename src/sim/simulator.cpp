@@ -160,8 +160,13 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
     forward_kinematics(model, data, arm.q());
     const double clearance =
         person ? min_clearance(model, data, truth) : std::numeric_limits<double>::infinity();
-    sum.min_clearance_m = std::min(sum.min_clearance_m, clearance);
-    if (clearance <= 0.0) ++sum.contacts;
+    // Touching the tool on purpose (guiding it) is not a collision.
+    if (person && person->touching_tool()) {
+      if (clearance <= 0.0) ++sum.guided_contact_cycles;
+    } else {
+      sum.min_clearance_m = std::min(sum.min_clearance_m, clearance);
+      if (clearance <= 0.0) ++sum.contacts;
+    }
     if (g.field_valid) sum.max_df = std::max(sum.max_df, g.df);
 
     CycleRecord r{t,       state,    out.gamma, out.cycle, out.waypoint,

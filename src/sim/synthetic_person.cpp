@@ -90,6 +90,7 @@ void SyntheticPerson::start(const PersonAction& a, double t, const Vec3& tool) {
     case PersonAction::Kind::kLowerArm:
     case PersonAction::Kind::kRelease:
       if (a.kind == PersonAction::Kind::kRelease) {
+        if (guiding_arm_ >= 0) released_until_ = t + a.duration_s;
         anchor_.reset();
         guiding_arm_ = -1;
       }

@@ -92,7 +92,8 @@ struct SimSummary {
   std::vector<std::pair<double, double>> suspensions;  ///< [t_start, t_end]; end = -1 if open.
   double max_df = 0.0;
   double min_clearance_m = 0.0;
-  long contacts = 0;
+  long contacts = 0;               ///< Cycles with true clearance <= 0, except while guiding.
+  long guided_contact_cycles = 0;  ///< Cycles with the guiding hand on the tool.
   long limit_violations = 0;
   int protective_stops = 0;
   double compute_median_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;

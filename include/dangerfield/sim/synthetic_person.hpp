@@ -59,6 +59,9 @@ class SyntheticPerson {
   const Skeleton& update(double t, const Vec3& tool);
   /// Where the guiding hand holds the tool, while guiding.
   const std::optional<Vec3>& guide_anchor() const noexcept { return anchor_; }
+  /// A hand is on the tool on purpose: from the start of a guide action to the
+  /// end of the release that follows it.
+  bool touching_tool() const noexcept { return guiding_arm_ >= 0 || t_ < released_until_; }
   static const SkeletonLayout& layout();
 
  private:
@@ -87,6 +90,7 @@ class SyntheticPerson {
   Vec3 guide_from_ = Vec3::Zero(), guide_to_ = Vec3::Zero();
   double guide_t0_ = 0.0, guide_duration_ = 1.0;
   std::optional<Vec3> anchor_;
+  double released_until_ = -1e300;
   Skeleton skeleton_;
 };
 
