@@ -95,6 +95,7 @@ YamlMap::YamlMap(std::string file, YAML::Node node, std::string path)
 }
 
 std::string YamlMap::child(const std::string& key) const {
+  if (key.empty()) return path_;  // the mapping itself
   return path_.empty() ? key : path_ + "." + key;
 }
 

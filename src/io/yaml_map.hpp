@@ -55,11 +55,12 @@ class YamlMap {
   YamlMap map(const std::string& key);
   std::vector<YAML::Node> seq(const std::string& key);
 
-  /// Path of a child key, for messages ("links[2].from").
+  /// Path of a child key, for messages ("links[2].from"); "" is the mapping.
   std::string child(const std::string& key) const;
   const std::string& file() const noexcept { return file_; }
   const YAML::Node& node() const noexcept { return node_; }
   int line() const { return line_of(node_); }
+  /// Throws ConfigError at the key's line ("" for the mapping itself).
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 
   void finish() const;

@@ -1,0 +1,258 @@
+// The simulator: scenario files, the person and tracker models, the arm model,
+// and the acceptance of every shipped scenario on a shortened copy.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cli_util.hpp"
+#include "dangerfield/io/config_error.hpp"
+#include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/sim/simulator.hpp"
+#include "test_util.hpp"
+
+namespace dangerfield::sim {
+namespace {
+
+std::string scenario_path(const std::string& name) {
+  return std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
+}
+std::string short_path(const std::string& name) {
+  return testing::data_path("scenarios/" + name + ".yaml");
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// Mean tool speed over [a, b) of time since the start of `waypoint` (1-based)
+// in `cycle` (1-based), until `until` (absolute time).
+double mean_speed_in_leg(const SimResult& r, int cycle, int waypoint, double a, double b,
+                         double until) {
+  double t0 = -1.0, sum = 0.0;
+  int n = 0;
+  for (const CycleRecord& c : r.records) {
+    if (c.cycle + 1 != cycle || c.waypoint + 1 != waypoint) continue;
+    if (t0 < 0.0) t0 = c.t;
+    const double phase = c.t - t0;
+    if (phase >= a && phase < b && c.t < until) {
+      sum += c.tool_speed;
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : -1.0;
+}
+
+TEST(Sim, MachineTendingShortenedMeetsThePapersOutcome) {
+  const Scenario sc = load_scenario(short_path("machine_tending_short"));
+  const SimResult r = run_scenario(sc);
+  const SimSummary& s = r.summary;
+  ASSERT_TRUE(s.done);
+  EXPECT_EQ(s.cycles_completed, 3);
+  ASSERT_EQ(s.cycle_times_s.size(), 3u);
+  // Suspended during each visit (cycles 2 and 3), never in cycle 1.
+  ASSERT_EQ(s.suspensions.size(), 2u);
+  const double end1 = s.cycle_times_s[0], end2 = end1 + s.cycle_times_s[1];
+  const double end3 = end2 + s.cycle_times_s[2];
+  EXPECT_GT(s.suspensions[0].first, end1);
+  EXPECT_LT(s.suspensions[0].second, end2);
+  EXPECT_GT(s.suspensions[1].first, end2);
+  EXPECT_LT(s.suspensions[1].second, end3);
+  // Visits start at 13 s and 40 s (walk-in) and end by 28 s and 55 s.
+  EXPECT_GT(s.suspensions[0].first, 13.0);
+  EXPECT_LT(s.suspensions[0].second, 28.0);
+  EXPECT_GT(s.suspensions[1].first, 40.0);
+  EXPECT_LT(s.suspensions[1].second, 55.0);
+  EXPECT_GT(s.min_clearance_m, 0.10);
+  EXPECT_EQ(s.contacts, 0);
+  EXPECT_EQ(s.limit_violations, 0);
+  EXPECT_EQ(s.protective_stops, 0);
+  // It slows before it suspends: the leg to the pick-up in cycle 2 (person
+  // approaching) against the same phase of cycle 1 (no one there).
+  const double t_susp = s.suspensions[0].first;
+  double first_leg_start = -1.0;
+  for (const CycleRecord& c : r.records)
+    if (c.cycle == 1 && c.waypoint == 1) {
+      first_leg_start = c.t;
+      break;
+    }
+  ASSERT_GT(first_leg_start, 0.0);
+  const double window_end = t_susp - first_leg_start;
+  ASSERT_GT(window_end, 1.0) << "suspended before the leg got going";
+  const double v1 = mean_speed_in_leg(r, 1, 2, 0.9, window_end, 1e9);
+  const double v2 = mean_speed_in_leg(r, 2, 2, 0.9, window_end, t_susp);
+  std::printf(
+      "leg to the pick-up, %.2f..%.2f s into it: mean tool speed %.3f m/s in cycle 1, "
+      "%.3f m/s in cycle 2 with the person approaching (%.0f %%)\n",
+      0.9, window_end, v1, v2, 100.0 * v2 / v1);
+  EXPECT_LT(v2, 0.9 * v1);
+  // And it resumes once the person has left.
+  for (const Transition& t : s.transitions) {
+    if (t.from == SupervisorState::kSuspended) {
+      EXPECT_EQ(t.reason, TransitionReason::kFieldBelowInf);
+    }
+  }
+}
+
+TEST(Sim, NoPersonNeverSuspendsAndReportsCycleTimes) {
+  Scenario sc = load_scenario(scenario_path("no_person"));
+  sc.task.cycles = 1;
+  sc.duration_s = 35.0;
+  const SimResult r = run_scenario(sc);
+  EXPECT_TRUE(r.summary.done);
+  EXPECT_TRUE(r.summary.suspensions.empty());
+  ASSERT_EQ(r.summary.cycle_times_s.size(), 1u);
+  EXPECT_GT(r.summary.cycle_times_s[0], 5.0);
+  EXPECT_EQ(r.summary.max_df, 0.0);
+  EXPECT_FALSE(std::isfinite(r.summary.min_clearance_m));
+  EXPECT_EQ(r.summary.limit_violations, 0);
+}
+
+TEST(Sim, HandGuidingMovesTheToolWhereThePersonPutsIt) {
+  Scenario sc = load_scenario(scenario_path("hand_guiding"));
+  sc.task.cycles = 1;
+  sc.duration_s = 35.0;
+  const SimResult r = run_scenario(sc);
+  const SimSummary& s = r.summary;
+  ASSERT_EQ(s.suspensions.size(), 1u);
+  // The timeline: guide from 10 s (hand on the tool at 10.5 s) to 14 s, release at 17 s.
+  const auto at = [&](double t) -> const CycleRecord& {
+    return r.records[static_cast<std::size_t>(std::lround(t / sc.generator.period_s))];
+  };
+  const Vec3 before = at(10.0).tool, released = at(17.5).tool;
+  const Vec3 target(0.45, 0.45, 1.0);
+  std::printf(
+      "tool before guiding (%.3f, %.3f, %.3f), after release (%.3f, %.3f, %.3f), "
+      "the hand's target (%.2f, %.2f, %.2f)\n",
+      before.x(), before.y(), before.z(), released.x(), released.y(), released.z(), target.x(),
+      target.y(), target.z());
+  EXPECT_GT((released - before).norm(), 0.12);                          // it really moved
+  EXPECT_LT((released - target).norm(), (before - target).norm() / 2);  // towards the hand
+  // Suspended, it stays where it was let go until the task resumes.
+  const double resume = s.suspensions[0].second;
+  ASSERT_GT(resume, 18.0);
+  EXPECT_LT((at(resume - 0.05).tool - released).norm(), 0.003);
+  EXPECT_EQ(at(resume - 0.05).state, SupervisorState::kSuspended);
+  EXPECT_GT(s.guided_contact_cycles, 0);
+  EXPECT_EQ(s.contacts, 0);
+  EXPECT_TRUE(s.done);  // then the task resumed and completed
+  EXPECT_EQ(s.limit_violations, 0);
+}
+
+TEST(Sim, HeadOnWaitsWithoutContact) {
+  Scenario sc = load_scenario(scenario_path("head_on"));
+  sc.task.cycles = 1;
+  sc.duration_s = 32.0;
+  const SimResult r = run_scenario(sc);
+  const SimSummary& s = r.summary;
+  std::printf("head on: %zu suspension(s)", s.suspensions.size());
+  for (const auto& [a, b] : s.suspensions) std::printf(" [%.2f, %.2f] s", a, b);
+  std::printf(", min clearance %.3f m, task %s at %.1f s\n", s.min_clearance_m,
+              s.done ? "done" : "not done", s.cycle_times_s.empty() ? -1.0 : s.cycle_times_s[0]);
+  EXPECT_EQ(s.contacts, 0);
+  EXPECT_GT(s.min_clearance_m, 0.10);
+  ASSERT_GE(s.suspensions.size(), 1u);
+  EXPECT_GT(s.suspensions[0].second, 18.0);  // waits while the person stands in the way
+  EXPECT_TRUE(s.done);
+  EXPECT_EQ(s.limit_violations, 0);
+}
+
+TEST(Sim, SameSeedSameLogDifferentSeedDifferentLog) {
+  Scenario sc = load_scenario(scenario_path("head_on"));
+  sc.duration_s = 10.0;
+  const RobotModel model = io::load_robot(sc.robot);
+  const auto dir = std::filesystem::temp_directory_path() / "dangerfield_test_sim_seed";
+  std::filesystem::create_directories(dir);
+  const auto log = [&](std::uint64_t seed, const char* name) {
+    Scenario s = sc;
+    s.seed = seed;
+    const std::string path = (dir / name).string();
+    write_log_csv(path, model, run_scenario(s));
+    return read_file(path);
+  };
+  const std::string a = log(5, "a.csv"), b = log(5, "b.csv"), c = log(6, "c.csv");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);  // the tracker's noise differs
+  std::filesystem::remove_all(dir);
+}
+
+// Writes a scenario with one line changed and returns load_scenario's message.
+std::string error_of(const std::string& from, const std::string& to) {
+  std::string text = read_file(scenario_path("head_on"));
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  text.replace(pos, from.size(), to);
+  const auto path = std::filesystem::temp_directory_path() / "dangerfield_bad_scenario.yaml";
+  std::ofstream(path) << text;
+  try {
+    (void)load_scenario(path.string());
+  } catch (const io::ConfigError& e) {
+    std::filesystem::remove(path);
+    return e.what();
+  }
+  std::filesystem::remove(path);
+  return "no error";
+}
+
+TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
+  const std::string f =
+      (std::filesystem::temp_directory_path() / "dangerfield_bad_scenario.yaml").string();
+  EXPECT_EQ(error_of("seed: 5", "seed: 5"), "no error");
+  const auto expect = [&](const std::string& from, const std::string& to, const std::string& what) {
+    const std::string e = error_of(from, to);
+    EXPECT_NE(e.find(f + ":"), std::string::npos) << e;
+    EXPECT_NE(e.find(what), std::string::npos) << "got: " << e << "\nwanted: " << what;
+  };
+  expect("seed: 5", "seed: 5\nspeed_up: 2", ":7: speed_up: unknown key");
+  expect("duration_s: 70", "duration_s: long", ":5: duration_s: expected a number");
+  expect("duration_s: 70\n", "", "duration_s: required key is missing");
+  expect("  df_sup: 25.0\n", "", "supervisor.df_sup: required key is missing");
+  expect("  df_inf: 18.0", "  df_inf: 30.0", "supervisor.df_inf: expected a value below df_sup");
+  expect("dwell_s: 1.0}", "dwell_s: -1}",
+         "task.waypoints[0].dwell_s: expected a finite value >= 0");
+  expect("{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]",
+         "{name: above_pick, q_deg: [-60, 20, -10, 0, 70]",
+         ":26: task.waypoints[0].q_deg: expected a list of 6 numbers");
+  expect("{at: 4, walk_to: [0.75, 0.05]", "{at: 4, reach: [0, 0, 1], walk_to: [0.75, 0.05]",
+         "person.timeline[0]: expected exactly one action");
+  expect("{at: 18, walk_to", "{at: 2, walk_to",
+         "person.timeline[1].at: expected a time (s) not before");
+  expect("dropout: 0.02", "dropout: 2", "person.tracker.dropout: expected a probability in [0, 1]");
+  expect("robot: irb140", "robot: irb999", "robot:");
+  expect("start_q_deg: [-60, 20, -10, 0, 70, 0]", "start_q_deg: [-60, 200, -10, 0, 70, 0]",
+         "start_q_deg: joint 2 is outside its limits");
+  expect("  beta: 10.0", "  beta: ten", "generator.beta: expected a number");
+}
+
+TEST(Sim, CommandWritesTheLogTheSummaryAndTheFigures) {
+  const auto dir = std::filesystem::temp_directory_path() / "dangerfield_test_sim_cli";
+  std::filesystem::remove_all(dir);
+  const auto r =
+      testing::run_cli("sim " + short_path("machine_tending_short") + " --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("cycles completed             3 of 3"), std::string::npos) << r.out;
+  for (const char* f : {"log.csv", "summary.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  // Figures need matplotlib; without it the command says so and still succeeds.
+  if (r.err.find("figures skipped") == std::string::npos) {
+    for (const char* f : {"danger_field.png", "clearance.png", "joints.png", "speed.png"}) {
+      EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+    }
+  }
+  const std::string header = read_file((dir / "log.csv").string()).substr(0, 200);
+  EXPECT_EQ(header.rfind("t,state,gamma,cycle,waypoint,q1,", 0), 0u) << header;
+  std::filesystem::remove_all(dir);
+  const auto bad = testing::run_cli("sim /nonexistent.yaml");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("/nonexistent.yaml"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace dangerfield::sim
