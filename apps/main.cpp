@@ -330,6 +330,10 @@ int main(int argc, char** argv) {
       "time: log.csv, summary.json and figures");
   sim_cmd->add_option("scenario", sim_scenario, "Scenario YAML")->capture_default_str();
   sim_cmd->add_option("--out", sim_out, "Output directory")->capture_default_str();
+  std::string record_person;
+  sim_cmd->add_option("--record-person", record_person,
+                      "Also write the person's tracker frames to this file (skeleton stream "
+                      "format, JSON lines)");
 
   try {
     app.parse(argc, argv);
@@ -340,7 +344,8 @@ int main(int argc, char** argv) {
     if (robot_cmd->parsed()) return run_robot(robot, q, degrees);
     if (eval_cmd->parsed()) return run_eval(eval_input);
     if (field_cmd->parsed()) return run_field(field_input, bounds, resolution, through, field_out);
-    if (sim_cmd->parsed()) return dangerfield::app::run_sim(sim_scenario, sim_out, run_plot_script);
+    if (sim_cmd->parsed())
+      return dangerfield::app::run_sim(sim_scenario, sim_out, record_person, run_plot_script);
   } catch (const dangerfield::io::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -6,9 +6,11 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/io/skeleton_json.hpp"
 #include "dangerfield/sim/simulator.hpp"
 
 namespace dangerfield::app {
@@ -18,6 +20,7 @@ std::string default_scenario() {
 }
 
 int run_sim(const std::string& scenario_path, const std::string& out_dir,
+            const std::string& record_person,
             const std::function<std::string(const std::string&, const std::string&)>& plot) {
   const sim::Scenario sc = sim::load_scenario(scenario_path);
   const bool tty = isatty(fileno(stderr)) != 0;
@@ -36,7 +39,22 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
       std::fprintf(stderr, "sim: %3.0f %%\n", 100.0 * last_decile / 10.0);
     }
   };
-  const sim::SimResult result = sim::run_scenario(sc, progress);
+  // Optionally, the person as the tracker delivered them, in the stream format.
+  std::ofstream record;
+  if (!record_person.empty()) {
+    record.open(record_person);
+    if (!record) throw std::runtime_error(record_person + ": cannot write");
+  }
+  const SkeletonLayout layout =
+      sc.replay.empty() ? sim::SyntheticPerson::layout() : sc.replay_layout;
+  const auto on_frame = [&](const Skeleton& f) { record << io::skeleton_json(f, layout) << "\n"; };
+  const sim::SimResult result =
+      sim::run_scenario(sc, progress, record_person.empty() ? nullptr : std::function(on_frame));
+  if (!record_person.empty()) {
+    record.close();
+    if (!record) throw std::runtime_error(record_person + ": write failed");
+    std::printf("wrote the person's frames to %s\n", record_person.c_str());
+  }
   std::filesystem::create_directories(out_dir);
   const RobotModel model = io::load_robot(sc.robot);
   sim::write_log_csv(out_dir + "/log.csv", model, result);

@@ -2,7 +2,7 @@
 # place station and stands there for 10 s before leaving.
 name: head_on
 robot: irb140
-duration_s: 70
+duration_s: 35
 seed: 5
 period_s: 0.004
 start_q_deg: [-60, 20, -10, 0, 70, 0]

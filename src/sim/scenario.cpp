@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/io/skeleton_json.hpp"
 #include "dangerfield/sim/simulator.hpp"
 #include "io/yaml_map.hpp"
 
@@ -141,13 +142,7 @@ bool read_arm_side(YamlMap& e) {
   return side == "right";
 }
 
-void read_person(YamlMap m, Scenario& s) {
-  PersonParams p;
-  const auto start = io::as_doubles(m.file(), m.required("start"), m.child("start"), 2);
-  p.start = Vec3(start[0], start[1], 0.0);
-  p.heading_deg = m.get_double("heading_deg", p.heading_deg);
-  p.height = positive(m, "height", p.height);
-  check(p.height > 1.0 && p.height < 2.3, m, "height", "a standing height in (1, 2.3) m");
+void read_body(YamlMap& m, Scenario& s) {
   if (m.has("radii")) {
     YamlMap r = m.map("radii");
     s.radii.upper_arm = non_negative(r, "upper_arm", s.radii.upper_arm);
@@ -156,6 +151,37 @@ void read_person(YamlMap m, Scenario& s) {
     r.finish();
   }
   s.min_confidence = probability(m, "min_confidence", s.min_confidence);
+}
+
+// A recorded person: person: {replay: FILE, layout: nite15, latency_s: 0}.
+void read_replay(YamlMap m, Scenario& s) {
+  namespace fs = std::filesystem;
+  fs::path file = m.get_string("replay");
+  if (file.is_relative()) file = fs::path(m.file()).parent_path() / file;
+  const YAML::Node layout = m.optional("layout");
+  s.replay_layout =
+      io::skeleton_layout(layout ? io::as_string(m.file(), layout, m.child("layout")) : "nite15",
+                          m.file(), layout ? io::line_of(layout) : m.line());
+  s.replay_latency_s = non_negative(m, "latency_s", 0.0);
+  read_body(m, s);
+  m.finish();
+  s.replay = io::read_skeleton_file(file.string(), s.replay_layout);
+}
+
+void read_person(YamlMap m, Scenario& s) {
+  if (m.has("replay")) {
+    for (const char* k : {"start", "timeline", "tracker", "heading_deg", "height"})
+      if (m.node()[k]) m.fail(k, "not with replay: a recorded person has no timeline or tracker");
+    read_replay(m, s);
+    return;
+  }
+  PersonParams p;
+  const auto start = io::as_doubles(m.file(), m.required("start"), m.child("start"), 2);
+  p.start = Vec3(start[0], start[1], 0.0);
+  p.heading_deg = m.get_double("heading_deg", p.heading_deg);
+  p.height = positive(m, "height", p.height);
+  check(p.height > 1.0 && p.height < 2.3, m, "height", "a standing height in (1, 2.3) m");
+  read_body(m, s);
   if (m.has("tracker")) {
     YamlMap t = m.map("tracker");
     s.tracker.rate_hz = positive(t, "rate_hz", s.tracker.rate_hz);

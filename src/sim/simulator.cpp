@@ -60,7 +60,8 @@ double percentile(std::vector<double> v, double p) {
 
 }  // namespace
 
-SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& progress) {
+SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& progress,
+                       const std::function<void(const Skeleton&)>& on_frame) {
   const RobotModel model = io::load_robot(sc.robot);
   const int n = model.dof();
   const double period = sc.generator.period_s;
@@ -75,8 +76,14 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
   std::optional<SyntheticPerson> person;
   if (sc.person) person.emplace(*sc.person);
   Tracker tracker(sc.tracker, sc.seed);
-  const PersonModel person_model(SyntheticPerson::layout(), PrimitiveJoints::nite15(), sc.radii,
-                                 sc.min_confidence);
+  const bool replaying = !sc.replay.empty();
+  const SkeletonLayout& layout = replaying ? sc.replay_layout : SyntheticPerson::layout();
+  const PersonModel person_model(layout,
+                                 layout.name == "azure_kinect32" ? PrimitiveJoints::azure_kinect32()
+                                                                 : PrimitiveJoints::nite15(),
+                                 sc.radii, sc.min_confidence);
+  std::size_t next_frame = 0;
+  bool seen_person = false;  // a replayed person is known once a valid frame arrived
   std::array<Obstacle, PersonModel::kPrimitives> truth{}, tracked{}, candidate{};
   double last_capture = -std::numeric_limits<double>::infinity();
 
@@ -90,14 +97,23 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
   // watched before anything moves.
   Vec3 tool_v;
   Vec3 tool = tool_state(arm.q(), arm.qd(), &tool_v);
+  // A frame from the tracker: the newest valid one is what the supervisor sees.
+  double last_recorded = -std::numeric_limits<double>::infinity();
+  const auto deliver = [&](const Skeleton* f) {
+    if (f == nullptr) return;
+    if (f->t_s > last_capture && person_model.to_primitives(*f, candidate)) {
+      tracked = candidate;
+      last_capture = f->t_s;
+    }
+    if (on_frame && f->t_s > last_recorded) {
+      on_frame(*f);
+      last_recorded = f->t_s;
+    }
+  };
   if (person)
     for (long k = -static_cast<long>(std::lround(1.0 / period)); k < 0; ++k) {
       const double t = static_cast<double>(k) * period;
-      if (const Skeleton* f = tracker.update(t, person->update(t, tool));
-          f != nullptr && person_model.to_primitives(*f, candidate)) {
-        tracked = candidate;
-        last_capture = f->t_s;
-      }
+      deliver(tracker.update(t, person->update(t, tool)));
     }
 
   SimResult result;
@@ -121,17 +137,28 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
       const Skeleton& s = person->update(t, tool);
       if (!person_model.to_primitives(s, truth))
         throw std::logic_error("synthetic person produced an invalid skeleton");
-      if (const Skeleton* f = tracker.update(t, s);
-          f != nullptr && f->t_s > last_capture && person_model.to_primitives(*f, candidate)) {
-        tracked = candidate;
-        last_capture = f->t_s;
-      }
+      deliver(tracker.update(t, s));
       age = t - last_capture;
       obstacles = tracked;
       if (const auto& anchor = person->guide_anchor()) {
         force = sc.hand.stiffness * (*anchor - tool) - sc.hand.damping * tool_v;
         if (force.norm() > sc.hand.max_force) force *= sc.hand.max_force / force.norm();
       }
+    } else if (replaying) {
+      // Recorded frames arrive at their capture time plus the latency; the
+      // recording is also the best truth there is.
+      while (next_frame < sc.replay.size() &&
+             sc.replay[next_frame].t_s + sc.replay_latency_s <= t + 1e-12) {
+        const Skeleton& f = sc.replay[next_frame++];
+        if (person_model.to_primitives(f, candidate)) {
+          tracked = truth = candidate;
+          last_capture = f.t_s;
+          seen_person = true;
+        }
+        if (on_frame) on_frame(f);
+      }
+      age = t - last_capture;
+      if (seen_person) obstacles = tracked;
     }
 
     in.t_s = t;
@@ -158,8 +185,8 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
 
     // The truth: the arm where it is against the person where they are.
     forward_kinematics(model, data, arm.q());
-    const double clearance =
-        person ? min_clearance(model, data, truth) : std::numeric_limits<double>::infinity();
+    const double clearance = person || seen_person ? min_clearance(model, data, truth)
+                                                   : std::numeric_limits<double>::infinity();
     // Touching the tool on purpose (guiding it) is not a collision.
     if (person && person->touching_tool()) {
       if (clearance <= 0.0) ++sum.guided_contact_cycles;

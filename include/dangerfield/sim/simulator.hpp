@@ -59,7 +59,10 @@ struct Scenario {
   VecX start_q;
   ArmParams arm;
   HandParams hand;
-  std::optional<PersonParams> person;  ///< None: an empty cell.
+  std::optional<PersonParams> person;  ///< A synthetic person; none and no replay: an empty cell.
+  std::vector<Skeleton> replay;        ///< Or a recorded person (frames of replay_layout).
+  SkeletonLayout replay_layout;
+  double replay_latency_s = 0.0;       ///< Added to each recorded frame's time.
   TrackerParams tracker;
   BodyRadii radii;
   double min_confidence = 0.5;
@@ -107,10 +110,12 @@ struct SimResult {
   SimSummary summary;
 };
 
-/// Runs a scenario to its duration (or until the task is done and the person
-/// has finished their timeline). `progress(fraction)` is called now and then.
+/// Runs a scenario to its duration. `progress(fraction)` is called now and
+/// then; `on_frame` gets every tracker frame delivered to the supervisor (to
+/// record the person in the skeleton stream format).
 SimResult run_scenario(const Scenario& scenario,
-                       const std::function<void(double)>& progress = nullptr);
+                       const std::function<void(double)>& progress = nullptr,
+                       const std::function<void(const Skeleton&)>& on_frame = nullptr);
 
 /// Writes DIR/log.csv and DIR/summary.json (columns and keys: README).
 void write_log_csv(const std::string& path, const RobotModel& model, const SimResult& result);

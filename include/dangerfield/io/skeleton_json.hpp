@@ -1,0 +1,31 @@
+// The skeleton stream format (docs/skeleton_stream.md): one JSON object per
+// frame, one UDP datagram per frame on the network and one line per frame in
+// a recording (JSON lines). Setup/offline code: allocates and throws.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dangerfield/io/config_error.hpp"
+#include "dangerfield/person.hpp"
+
+namespace dangerfield::io {
+
+/// The layout of a name: "nite15" or "azure_kinect32"; throws ConfigError.
+SkeletonLayout skeleton_layout(const std::string& name, const std::string& source = "",
+                               int line = 0);
+
+/// One frame as a single line of JSON (no newline). Positions to 1 mm,
+/// confidences to 2 significant digits; joints with confidence 0 are left out.
+std::string skeleton_json(const Skeleton& frame, const SkeletonLayout& layout);
+
+/// Parses one frame of `layout`. Throws ConfigError(source, line, key, what
+/// was expected) for malformed JSON, unknown keys or joints, another layout,
+/// non-finite or out-of-range values. Joints not in the frame get confidence 0.
+Skeleton parse_skeleton_json(const std::string& text, const SkeletonLayout& layout,
+                             const std::string& source, int line);
+
+/// A recording: every non-blank line a frame, times strictly increasing.
+std::vector<Skeleton> read_skeleton_file(const std::string& path, const SkeletonLayout& layout);
+
+}  // namespace dangerfield::io
