@@ -187,7 +187,7 @@ TEST(Sim, SameSeedSameLogDifferentSeedDifferentLog) {
 std::string error_of(const std::string& from, const std::string& to) {
   std::string text = read_file(scenario_path("head_on"));
   const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos == std::string::npos) return "the test's pattern is not in the file: " + from;
   text.replace(pos, from.size(), to);
   const auto path = std::filesystem::temp_directory_path() / "dangerfield_bad_scenario.yaml";
   std::ofstream(path) << text;
@@ -211,8 +211,8 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
     EXPECT_NE(e.find(what), std::string::npos) << "got: " << e << "\nwanted: " << what;
   };
   expect("seed: 5", "seed: 5\nspeed_up: 2", ":7: speed_up: unknown key");
-  expect("duration_s: 70", "duration_s: long", ":5: duration_s: expected a number");
-  expect("duration_s: 70\n", "", "duration_s: required key is missing");
+  expect("duration_s: 35", "duration_s: long", ":5: duration_s: expected a number");
+  expect("duration_s: 35\n", "", "duration_s: required key is missing");
   expect("  df_sup: 25.0\n", "", "supervisor.df_sup: required key is missing");
   expect("  df_inf: 18.0", "  df_inf: 30.0", "supervisor.df_inf: expected a value below df_sup");
   expect("dwell_s: 1.0}", "dwell_s: -1}",
