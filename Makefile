@@ -37,14 +37,15 @@ release: deps
 	cmake -S . -B $(RELEASE_BUILD) -DCMAKE_BUILD_TYPE=Release -DDANGERFIELD_BUILD_TESTS=ON $(CMAKE_COMMON)
 	cmake --build $(RELEASE_BUILD) -j $(JOBS)
 
-# The main job. Until the simulator exists: the danger field of the IRB 140
-# against the paper's person, the field's pictures, and the generator and
-# supervisor running a pick-and-place while a person walks up.
+# The main job: the paper's experiment in simulation, then the field of the
+# IRB 140 against the paper's person, its pictures, and the embedding example.
 demo: release
-	$(DANGERFIELD) eval --input examples/eval_person.json
+	$(DANGERFIELD) sim --out demo_out/sim
+	$(DANGERFIELD) eval --input examples/eval_person.json > demo_out/eval.json
 	$(DANGERFIELD) field --input examples/eval_person.json --out demo_out
 	$(RELEASE_BUILD)/examples/embed_loop
-	@echo "demo: the field's pictures and ParaView file are in demo_out/"
+	@echo "demo: the simulation's log.csv, summary.json and figures are in demo_out/sim/;"
+	@echo "      the field's answer, pictures and ParaView file are in demo_out/"
 
 # Benchmarks (Release); results in Google Benchmark's JSON format.
 bench: release
