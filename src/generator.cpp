@@ -272,7 +272,6 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   const double dqd_norm = out.field.grad_df_qd.norm();
   out.beta = g.beta * std::min(1.0, speed / g.beta_speed);
   if (out.beta * dqd_norm > g.max_brake) out.beta = g.max_brake / dqd_norm;
-  out.beta *= input.brake_scale;
   out.brake = -out.beta * out.field.grad_df_qd;
 
   out.damping = -g.k_d * qd_;
@@ -299,8 +298,7 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
   }
   // Validate everything before using any of it.
   if (input.has_measured && !measured_ok) status = GeneratorStatus::kInvalidInput;
-  if (!std::isfinite(input.gamma) || input.gamma < 0.0 || !(input.brake_scale >= 0.0) ||
-      !(input.brake_scale <= 1.0) || !input.h_ext.allFinite() ||
+  if (!std::isfinite(input.gamma) || input.gamma < 0.0 || !input.h_ext.allFinite() ||
       (input.target &&
        (!input.target->translation().allFinite() || !is_rotation(input.target->linear()))) ||
       !obstacles_finite(input.obstacles))

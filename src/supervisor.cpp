@@ -105,8 +105,6 @@ void SupervisorParams::validate() const {
   require(std::isfinite(standstill_speed) && standstill_speed > 0.0, "standstill_speed",
           "a finite value > 0", standstill_speed);
   require(log_capacity >= 1, "log_capacity", "an integer >= 1", log_capacity);
-  require(suspended_brake_scale >= 0.0 && suspended_brake_scale <= 1.0, "suspended_brake_scale",
-          "a value in [0, 1]", suspended_brake_scale);
 }
 
 Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, SupervisorParams params,
@@ -269,13 +267,11 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
     case SupervisorState::kDone:
       gin_.target = waypoints[static_cast<std::size_t>(waypoint_)].pose;
       gin_.gamma = ramp_gamma(t);
-      gin_.brake_scale = 1.0;
       status = generator_.update(gin_, g);
       break;
     case SupervisorState::kSuspended:
       gin_.target.reset();
       gin_.gamma = 0.0;
-      gin_.brake_scale = params_.suspended_brake_scale;
       status = generator_.update(gin_, g);
       break;
     case SupervisorState::kStarting:

@@ -100,9 +100,7 @@ struct GeneratorInput {
   /// Desired tool pose in the base frame; none while suspended (then U = 0).
   /// Its rotation must be orthonormal to 1e-6 (else kInvalidInput).
   std::optional<Eigen::Isometry3d> target;
-  double gamma = 1.0;  ///< Weight of the attraction, >= 0.
-  double brake_scale =
-      1.0;  ///< Multiplies beta(q, qd), in [0, 1] (the Supervisor lowers it while suspended).
+  double gamma = 1.0;         ///< Weight of the attraction, >= 0.
   Vec6 h_ext = Vec6::Zero();  ///< [force (N); moment (N m)] at the tool point, base frame.
   std::span<const Obstacle> obstacles;  ///< Obstacle primitives (m), base frame.
 };

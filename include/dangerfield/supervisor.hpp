@@ -71,11 +71,7 @@ struct SupervisorParams {
   double recovery_hold_s = 1.0;
   bool auto_recover = true;
   double standstill_speed = 1e-3;  ///< |qd_ref| (inf-norm) counted as standstill, > 0.
-  /// beta(q, qd) is multiplied by this while suspended: the person guiding the
-  /// arm holds the tool, so the kinetic brake (which grows without bound as
-  /// their hand reaches the tool) would otherwise stop the guiding. In [0, 1].
-  double suspended_brake_scale = 0.1;
-  int log_capacity = 1024;  ///< Transitions kept until popped (setup allocation).
+  int log_capacity = 1024;         ///< Transitions kept until popped (setup allocation).
   /// Throws std::invalid_argument naming the parameter and what was expected.
   void validate() const;
 };
