@@ -214,7 +214,8 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
   expect("duration_s: 35", "duration_s: long", ":5: duration_s: expected a number");
   expect("duration_s: 35\n", "", "duration_s: required key is missing");
   expect("  df_sup: 25.0\n", "", "supervisor.df_sup: required key is missing");
-  expect("  df_inf: 18.0", "  df_inf: 30.0", "supervisor.df_inf: expected a value below df_sup");
+  expect("  df_inf: 18.0", "  df_inf: 30.0",
+         "supervisor.df_sup: expected a finite value > df_inf = 30");
   expect("dwell_s: 1.0}", "dwell_s: -1}",
          "task.waypoints[0].dwell_s: expected a finite value >= 0");
   expect("{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]",
@@ -229,6 +230,8 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
   expect("start_q_deg: [-60, 20, -10, 0, 70, 0]", "start_q_deg: [-60, 200, -10, 0, 70, 0]",
          "start_q_deg: joint 2 is outside its limits");
   expect("  beta: 10.0", "  beta: ten", "generator.beta: expected a number");
+  expect("  beta: 10.0", "  beta: 10.0\n  k_d: -1",
+         ":13: generator.k_d: expected a finite value > 0 (K_D positive definite), got -1");
 }
 
 TEST(Sim, CommandWritesTheLogTheSummaryAndTheFigures) {

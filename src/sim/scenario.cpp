@@ -45,52 +45,62 @@ double probability(YamlMap& m, const std::string& key, double fallback) {
   return v;
 }
 
+// Runs the library's own validation and reports its complaint ("NAME:
+// expected ..., got ...") at the line of the key it names: one set of rules
+// for the library and the files.
+template <class Validate>
+void validated(YamlMap& m, Validate&& validate) {
+  try {
+    validate();
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    const auto colon = msg.find(": ");
+    std::string name = colon == std::string::npos ? "" : msg.substr(0, colon);
+    name = name.substr(name.find_last_of(' ') + 1);  // "waypoint 0 (a) dwell_s" -> "dwell_s"
+    if (!name.empty() && m.node()[name]) m.fail(name, msg.substr(colon + 2));
+    m.fail("", msg);
+  }
+}
+
 void read_generator(YamlMap m, GeneratorParams& p) {
   GeneratorGains& g = p.gains;
-  g.k_p = non_negative(m, "k_p", g.k_p);
-  g.k_o = non_negative(m, "k_o", g.k_o);
-  g.k_d = positive(m, "k_d", g.k_d);
-  g.position_saturation = positive(m, "position_saturation", g.position_saturation);
-  g.orientation_saturation = positive(m, "orientation_saturation", g.orientation_saturation);
-  g.alpha = non_negative(m, "alpha", g.alpha);
-  g.alpha_gradient = positive(m, "alpha_gradient", g.alpha_gradient);
-  g.beta = non_negative(m, "beta", g.beta);
-  g.beta_speed = positive(m, "beta_speed", g.beta_speed);
-  g.max_brake = positive(m, "max_brake", g.max_brake);
+  for (auto [key, value] :
+       {std::pair{"k_p", &g.k_p}, std::pair{"k_o", &g.k_o}, std::pair{"k_d", &g.k_d},
+        std::pair{"position_saturation", &g.position_saturation},
+        std::pair{"orientation_saturation", &g.orientation_saturation},
+        std::pair{"alpha", &g.alpha}, std::pair{"alpha_gradient", &g.alpha_gradient},
+        std::pair{"beta", &g.beta}, std::pair{"beta_speed", &g.beta_speed},
+        std::pair{"max_brake", &g.max_brake}, std::pair{"velocity_scale", &p.limits.velocity_scale},
+        std::pair{"acceleration_scale", &p.limits.acceleration_scale},
+        std::pair{"position_margin", &p.limits.position_margin},
+        std::pair{"max_tracking_error", &p.max_tracking_error}})
+    *value = m.get_double(key, *value);
   p.substeps = m.get_int("substeps", p.substeps);
-  check(p.substeps >= 1 && p.substeps <= 100, m, "substeps", "an integer in [1, 100]");
-  p.limits.velocity_scale = positive(m, "velocity_scale", p.limits.velocity_scale);
-  check(p.limits.velocity_scale <= 1.0, m, "velocity_scale", "a value in (0, 1]");
-  p.limits.acceleration_scale = positive(m, "acceleration_scale", p.limits.acceleration_scale);
-  check(p.limits.acceleration_scale <= 1.0, m, "acceleration_scale", "a value in (0, 1]");
-  p.limits.position_margin = non_negative(m, "position_margin", p.limits.position_margin);
-  p.max_tracking_error = positive(m, "max_tracking_error", p.max_tracking_error);
   m.finish();
+  validated(m, [&] { p.validate(); });
 }
 
 void read_field(YamlMap m, FieldParams& f) {
-  f.k1 = positive(m, "k1", f.k1);
-  f.k2 = positive(m, "k2", f.k2);
-  f.lambda1 = positive(m, "lambda1", f.lambda1);
-  f.lambda2 = positive(m, "lambda2", f.lambda2);
-  f.lambda3 = positive(m, "lambda3", f.lambda3);
-  f.d_min = positive(m, "d_min", f.d_min);
+  for (auto [key, value] : {std::pair{"k1", &f.k1}, std::pair{"k2", &f.k2},
+                            std::pair{"lambda1", &f.lambda1}, std::pair{"lambda2", &f.lambda2},
+                            std::pair{"lambda3", &f.lambda3}, std::pair{"d_min", &f.d_min}})
+    *value = m.get_double(key, *value);
   f.quadrature_order = m.get_int("quadrature_order", f.quadrature_order);
-  check(f.quadrature_order >= 1 && f.quadrature_order <= 64, m, "quadrature_order",
-        "an integer in [1, 64]");
   m.finish();
+  validated(m, [&] { f.validate(); });
 }
 
 void read_supervisor(YamlMap m, SupervisorParams& s) {
-  s.df_sup = positive(m, "df_sup");  // required: no default
-  s.df_inf = positive(m, "df_inf");
-  check(s.df_inf < s.df_sup, m, "df_inf", "a value below df_sup = " + std::to_string(s.df_sup));
-  s.min_suspension_s = non_negative(m, "min_suspension_s", s.min_suspension_s);
-  s.gamma_ramp_s = positive(m, "gamma_ramp_s", s.gamma_ramp_s);
-  s.max_obstacle_age_s = positive(m, "max_obstacle_age_s", s.max_obstacle_age_s);
-  s.recovery_hold_s = non_negative(m, "recovery_hold_s", s.recovery_hold_s);
+  s.df_sup = m.get_double("df_sup");  // required: no default
+  s.df_inf = m.get_double("df_inf");
+  for (auto [key, value] : {std::pair{"min_suspension_s", &s.min_suspension_s},
+                            std::pair{"gamma_ramp_s", &s.gamma_ramp_s},
+                            std::pair{"max_obstacle_age_s", &s.max_obstacle_age_s},
+                            std::pair{"recovery_hold_s", &s.recovery_hold_s}})
+    *value = m.get_double(key, *value);
   s.auto_recover = m.get_bool("auto_recover", s.auto_recover);
   m.finish();
+  validated(m, [&] { s.validate(); });
 }
 
 Eigen::Isometry3d pose_from(const RobotModel& model, YamlMap& w) {
@@ -118,7 +128,7 @@ Eigen::Isometry3d pose_from(const RobotModel& model, YamlMap& w) {
 
 void read_task(YamlMap m, const RobotModel& model, Task& task) {
   task.cycles = m.get_int("cycles", 1);
-  check(task.cycles >= 1, m, "cycles", "an integer >= 1");
+  if (task.cycles < 1) m.fail("cycles", "expected an integer >= 1");
   const auto nodes = m.seq("waypoints");
   if (nodes.empty()) m.fail("waypoints", "expected at least one waypoint");
   for (std::size_t i = 0; i < nodes.size(); ++i) {
@@ -126,10 +136,11 @@ void read_task(YamlMap m, const RobotModel& model, Task& task) {
     Waypoint wp;
     wp.name = w.get_string("name", "waypoint " + std::to_string(i));
     wp.pose = pose_from(model, w);
-    wp.dwell_s = non_negative(w, "dwell_s", 0.0);
-    wp.tolerance_m = positive(w, "tolerance_m", wp.tolerance_m);
-    wp.tolerance_rad = positive(w, "tolerance_rad", wp.tolerance_rad);
+    wp.dwell_s = w.get_double("dwell_s", 0.0);
+    wp.tolerance_m = w.get_double("tolerance_m", wp.tolerance_m);
+    wp.tolerance_rad = w.get_double("tolerance_rad", wp.tolerance_rad);
     w.finish();
+    validated(w, [&] { Task{{wp}, 1}.validate(); });
     task.waypoints.push_back(wp);
   }
   m.finish();
@@ -281,14 +292,8 @@ Scenario load_scenario(const std::string& path) {
   }
   if (root.has("person")) read_person(root.map("person"), s);
   root.finish();
-  // Cross-checks with the library's own validation, reported against the file.
-  try {
-    s.generator.validate();
-    s.supervisor.validate();
-    s.task.validate();
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(path, 0, "", e.what());
-  }
+  // The period and anything not in a map above.
+  validated(root, [&] { s.generator.validate(); });
   const LimitCheck lc = check_limits(model, s.start_q, VecX::Zero(model.dof()), VecX());
   if (!lc.ok())
     throw ConfigError(path, io::line_of(root.node()["start_q_deg"]), "start_q_deg",
