@@ -66,6 +66,19 @@ add_library(dangerfield::sim ALIAS dangerfield_sim)
 target_include_directories(dangerfield_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dangerfield_sim PUBLIC dangerfield_io PRIVATE dangerfield_warnings)
 
+# Device drivers: ABB EGM (protobuf), later ATI Net F/T and the skeleton stream.
+find_package(Protobuf REQUIRED)
+protobuf_generate_cpp(EGM_PROTO_SRCS EGM_PROTO_HDRS proto/egm.proto)
+add_library(dangerfield_drivers
+  src/drivers/egm.cpp
+  ${EGM_PROTO_SRCS})
+add_library(dangerfield::drivers ALIAS dangerfield_drivers)
+target_include_directories(dangerfield_drivers PUBLIC ${CMAKE_CURRENT_BINARY_DIR}
+  PRIVATE ${Protobuf_INCLUDE_DIRS})
+target_link_libraries(dangerfield_drivers PUBLIC dangerfield_core protobuf::libprotobuf)
+set_source_files_properties(src/drivers/egm.cpp PROPERTIES COMPILE_OPTIONS
+  "-Wall;-Wextra;-Wpedantic;$<$<BOOL:${DANGERFIELD_WERROR}>:-Werror>")
+
 add_subdirectory(apps)
 
 if(DANGERFIELD_BUILD_TESTS)

@@ -8,6 +8,8 @@ packages=(
   g++ make cmake pkg-config
   # core and tools
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  # device drivers (EGM is protobuf)
+  libprotobuf-dev protobuf-compiler
   # tests and benchmarks (FCL and KDL are test-only references)
   libgtest-dev libgmock-dev libbenchmark-dev libfcl-dev liborocos-kdl-dev
   # figures (run with the system interpreter /usr/bin/python3)

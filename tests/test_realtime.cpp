@@ -7,8 +7,10 @@
 #include <new>
 
 #include "dangerfield/danger_field.hpp"
+#include "dangerfield/drivers/egm.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/supervisor.hpp"
+#include "egm.pb.h"
 #include "test_util.hpp"
 
 namespace {
@@ -128,6 +130,36 @@ TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
                             SupervisorState::kProtectiveStop, SupervisorState::kDone})
     EXPECT_TRUE(seen[static_cast<int>(s)]) << to_string(s) << " not exercised";
   EXPECT_GE(popped, 6);
+}
+
+TEST(RealTime, EgmCodecAllocatesNothingAfterWarmUp) {
+  // The reused protobuf messages keep their capacity: after the first
+  // messages, parsing a datagram and writing a reply allocate nothing.
+  std::vector<std::string> datagrams;
+  for (std::uint32_t seq = 0; seq < 50; ++seq) {
+    abb::egm::EgmRobot r;
+    r.mutable_header()->set_seqno(seq);
+    for (int k = 0; k < 6; ++k) r.mutable_feedback()->mutable_joints()->add_joints(0.1 * seq + k);
+    r.mutable_motorstate()->set_state(abb::egm::EgmMotorState::MOTORS_ON);
+    r.mutable_mcistate()->set_state(abb::egm::EgmMCIState::MCI_RUNNING);
+    r.set_utilizationrate(40.0);
+    datagrams.push_back(r.SerializeAsString());
+  }
+  drivers::EgmCodec codec;
+  drivers::EgmRobotState state;
+  std::uint8_t reply[512];
+  VecX q = VecX::Zero(6);
+  const auto cycle = [&](const std::string& d, std::uint32_t seq) {
+    const auto p = codec.parse(reinterpret_cast<const std::uint8_t*>(d.data()), d.size(), state);
+    for (int k = 0; k < 6; ++k) q[k] = state.q_rad[static_cast<std::size_t>(k)];
+    return p == drivers::EgmParse::kOk && codec.write_reply(seq, 0, q, reply, sizeof reply) > 0;
+  };
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(cycle(datagrams[static_cast<std::size_t>(i)], 0));
+  int ok = 0;
+  AllocationCounter counter;
+  for (std::uint32_t i = 0; i < datagrams.size(); ++i) ok += cycle(datagrams[i], i);
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_EQ(ok, 50);
 }
 
 }  // namespace
