@@ -1,0 +1,75 @@
+// ATI Net F/T, Raw Data Transfer (RDT) over UDP (DESIGN.md sec. 7): the
+// request we send and the records it streams, big-endian, plus the software
+// bias and the tool's gravity compensation that turn counts into the person's
+// wrench in the base frame.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "dangerfield/geometry.hpp"
+
+namespace dangerfield::drivers {
+
+enum class RdtCommand : std::uint16_t {
+  kStop = 0x0000,
+  kStartRealTime = 0x0002,
+  kResetLatch = 0x0041,
+  kSetSoftwareBias = 0x0042,
+};
+
+constexpr std::size_t kRdtRequestSize = 8;
+constexpr std::size_t kRdtRecordSize = 36;
+
+/// The 8-byte request: uint16 0x1234, uint16 command, uint32 sample count
+/// (0 = endless), big-endian. Real-time safe.
+std::array<std::uint8_t, kRdtRequestSize> rdt_request(RdtCommand command,
+                                                      std::uint32_t samples = 0) noexcept;
+
+struct RdtRecord {
+  std::uint32_t rdt_sequence = 0;
+  std::uint32_t ft_sequence = 0;
+  std::uint32_t status = 0;              ///< 0 is healthy; anything else is a sensor fault.
+  std::array<std::int32_t, 6> counts{};  ///< Fx Fy Fz Tx Ty Tz.
+};
+
+/// Parses one 36-byte record; false for any other size. Real-time safe.
+bool parse_rdt_record(const std::uint8_t* data, std::size_t size, RdtRecord& out) noexcept;
+
+/// Counts to SI, in the sensor frame: force (N), torque (N m).
+struct FtCalibration {
+  double counts_per_force = 1e6;
+  double counts_per_torque = 1e6;
+  void validate() const;  ///< Throws std::invalid_argument naming the value.
+};
+using Wrench = Eigen::Matrix<double, 6, 1>;
+Wrench rdt_wrench(const RdtRecord& record, const FtCalibration& calibration) noexcept;
+
+/// The tool hanging on the sensor: its mass and centre of gravity (sensor
+/// frame), and the base-frame gravity vector.
+struct ToolLoad {
+  double mass_kg = 0.0;
+  Vec3 center_of_gravity = Vec3::Zero();  ///< (m), sensor frame.
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);   ///< (m/s^2), base frame.
+};
+
+/// The tool's weight as the sensor measures it (sensor frame, moment about
+/// the sensor origin) with the sensor at orientation R_sensor (base frame).
+/// Real-time safe.
+Wrench tool_weight(const ToolLoad& load, const Eigen::Matrix3d& R_sensor) noexcept;
+
+/// The sensor's own offset, to subtract from every reading: a reading taken
+/// with the tool at rest and nobody touching it, minus the tool's weight at
+/// that orientation. Real-time safe.
+Wrench sensor_offset(const Wrench& at_rest, const ToolLoad& load,
+                     const Eigen::Matrix3d& R_sensor) noexcept;
+
+/// The person's wrench at the tool point in the base frame: the reading minus
+/// the offset and the tool's weight, rotated into the base frame, its moment
+/// moved from the sensor origin to the tool point (tool_offset, sensor frame,
+/// m). Real-time safe.
+Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolLoad& load,
+                       const Eigen::Matrix3d& R_sensor, const Vec3& tool_offset) noexcept;
+
+}  // namespace dangerfield::drivers

@@ -1,0 +1,80 @@
+#include "dangerfield/drivers/netft.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace dangerfield::drivers {
+namespace {
+
+std::uint32_t be32(const std::uint8_t* p) noexcept {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+         std::uint32_t{p[3]};
+}
+
+}  // namespace
+
+std::array<std::uint8_t, kRdtRequestSize> rdt_request(RdtCommand command,
+                                                      std::uint32_t samples) noexcept {
+  const auto c = static_cast<std::uint16_t>(command);
+  return {0x12,
+          0x34,
+          static_cast<std::uint8_t>(c >> 8),
+          static_cast<std::uint8_t>(c & 0xff),
+          static_cast<std::uint8_t>(samples >> 24),
+          static_cast<std::uint8_t>((samples >> 16) & 0xff),
+          static_cast<std::uint8_t>((samples >> 8) & 0xff),
+          static_cast<std::uint8_t>(samples & 0xff)};
+}
+
+bool parse_rdt_record(const std::uint8_t* data, std::size_t size, RdtRecord& out) noexcept {
+  if (data == nullptr || size != kRdtRecordSize) return false;
+  out.rdt_sequence = be32(data);
+  out.ft_sequence = be32(data + 4);
+  out.status = be32(data + 8);
+  for (std::size_t k = 0; k < 6; ++k)
+    out.counts[k] = static_cast<std::int32_t>(be32(data + 12 + 4 * k));
+  return true;
+}
+
+void FtCalibration::validate() const {
+  if (!(std::isfinite(counts_per_force) && counts_per_force > 0.0))
+    throw std::invalid_argument("counts_per_force: expected a finite value > 0, got " +
+                                std::to_string(counts_per_force));
+  if (!(std::isfinite(counts_per_torque) && counts_per_torque > 0.0))
+    throw std::invalid_argument("counts_per_torque: expected a finite value > 0, got " +
+                                std::to_string(counts_per_torque));
+}
+
+Wrench rdt_wrench(const RdtRecord& r, const FtCalibration& c) noexcept {
+  Wrench w;
+  for (int k = 0; k < 3; ++k) {
+    w[k] = r.counts[static_cast<std::size_t>(k)] / c.counts_per_force;
+    w[k + 3] = r.counts[static_cast<std::size_t>(k + 3)] / c.counts_per_torque;
+  }
+  return w;
+}
+
+Wrench tool_weight(const ToolLoad& load, const Eigen::Matrix3d& R_sensor) noexcept {
+  Wrench w;
+  w.head<3>() = R_sensor.transpose() * (load.mass_kg * load.gravity);
+  w.tail<3>() = load.center_of_gravity.cross(Vec3(w.head<3>()));
+  return w;
+}
+
+Wrench sensor_offset(const Wrench& at_rest, const ToolLoad& load,
+                     const Eigen::Matrix3d& R_sensor) noexcept {
+  return at_rest - tool_weight(load, R_sensor);
+}
+
+Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolLoad& load,
+                       const Eigen::Matrix3d& R_sensor, const Vec3& tool_offset) noexcept {
+  const Wrench h = measured - offset - tool_weight(load, R_sensor);  // sensor frame, at its origin
+  const Vec3 f = h.head<3>();
+  Wrench out;
+  out.head<3>() = R_sensor * f;
+  out.tail<3>() = R_sensor * (Vec3(h.tail<3>()) - tool_offset.cross(f));
+  return out;
+}
+
+}  // namespace dangerfield::drivers
