@@ -1,0 +1,61 @@
+// A non-blocking IPv4 UDP socket (POSIX) and a sender allowlist: the
+// transport of the EGM, Net F/T and skeleton stream drivers.
+#pragma once
+
+#include <netinet/in.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace dangerfield::drivers {
+
+/// An IPv4 address and port ("127.0.0.1", 6511).
+struct UdpEndpoint {
+  std::string address = "127.0.0.1";
+  std::uint16_t port = 0;  ///< 0: any free port (for binding).
+};
+
+/// Parses "a.b.c.d" and a port; throws std::invalid_argument naming the address.
+sockaddr_in to_sockaddr(const UdpEndpoint& endpoint);
+std::string to_string(const sockaddr_in& address);
+
+/// Who may send to a driver: datagrams from anyone else are ignored and counted.
+class Allowlist {
+ public:
+  /// Throws std::invalid_argument for an address that does not parse.
+  explicit Allowlist(const std::vector<std::string>& addresses);
+  bool allows(const sockaddr_in& sender) const noexcept;
+
+ private:
+  std::vector<std::uint32_t> addresses_;  // network byte order
+};
+
+class UdpSocket {
+ public:
+  /// Binds to `local` (setup: throws std::system_error naming the address).
+  explicit UdpSocket(const UdpEndpoint& local);
+  ~UdpSocket();
+  UdpSocket(const UdpSocket&) = delete;
+  UdpSocket& operator=(const UdpSocket&) = delete;
+
+  std::uint16_t port() const noexcept { return port_; }
+  int fd() const noexcept { return fd_; }
+
+  enum class Receive { kNone, kOk, kOversized, kError };
+  /// One datagram if there is one (never blocks). A datagram longer than
+  /// `capacity` is consumed and reported as kOversized. Real-time safe.
+  Receive receive(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
+                  sockaddr_in* sender) noexcept;
+  /// Real-time safe; false if the datagram was not sent whole.
+  bool send_to(const std::uint8_t* data, std::size_t size, const sockaddr_in& to) noexcept;
+  /// Waits until a datagram is readable or the timeout (s) passes.
+  bool wait_readable(double timeout_s) noexcept;
+
+ private:
+  int fd_ = -1;
+  std::uint16_t port_ = 0;
+};
+
+}  // namespace dangerfield::drivers

@@ -1,0 +1,47 @@
+#include "dangerfield/drivers/skeleton_receiver.hpp"
+
+#include "dangerfield/io/skeleton_json.hpp"
+
+namespace dangerfield::drivers {
+
+SkeletonReceiver::SkeletonReceiver(const UdpEndpoint& local,
+                                   const std::vector<std::string>& allowed_senders,
+                                   SkeletonLayout layout, std::size_t max_datagram)
+    : socket_(local), allow_(allowed_senders), layout_(std::move(layout)), buffer_(max_datagram) {}
+
+int SkeletonReceiver::poll() {
+  int accepted = 0;
+  for (;;) {
+    std::size_t size = 0;
+    sockaddr_in from{};
+    const UdpSocket::Receive r = socket_.receive(buffer_.data(), buffer_.size(), &size, &from);
+    if (r == UdpSocket::Receive::kNone || r == UdpSocket::Receive::kError) break;
+    ++counters_.received;
+    if (!allow_.allows(from)) {
+      ++counters_.foreign;
+      continue;
+    }
+    if (r == UdpSocket::Receive::kOversized) {
+      ++counters_.oversized;
+      continue;
+    }
+    try {
+      Skeleton s =
+          io::parse_skeleton_json(std::string(reinterpret_cast<const char*>(buffer_.data()), size),
+                                  layout_, to_string(from), 0);
+      if (newest_ && !(s.t_s > newest_->t_s)) {
+        ++counters_.reordered;
+        continue;
+      }
+      newest_ = std::move(s);
+      ++counters_.accepted;
+      ++accepted;
+    } catch (const io::ConfigError& e) {
+      ++counters_.malformed;
+      last_error_ = e.what();
+    }
+  }
+  return accepted;
+}
+
+}  // namespace dangerfield::drivers

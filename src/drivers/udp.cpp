@@ -1,0 +1,84 @@
+#include "dangerfield/drivers/udp.hpp"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <stdexcept>
+#include <system_error>
+
+namespace dangerfield::drivers {
+
+sockaddr_in to_sockaddr(const UdpEndpoint& e) {
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(e.port);
+  if (inet_pton(AF_INET, e.address.c_str(), &a.sin_addr) != 1)
+    throw std::invalid_argument("address '" + e.address +
+                                "': expected an IPv4 address like 192.168.125.1");
+  return a;
+}
+
+std::string to_string(const sockaddr_in& a) {
+  char buf[INET_ADDRSTRLEN] = {};
+  inet_ntop(AF_INET, &a.sin_addr, buf, sizeof buf);
+  return std::string(buf) + ":" + std::to_string(ntohs(a.sin_port));
+}
+
+Allowlist::Allowlist(const std::vector<std::string>& addresses) {
+  for (const std::string& s : addresses) addresses_.push_back(to_sockaddr({s, 0}).sin_addr.s_addr);
+}
+
+bool Allowlist::allows(const sockaddr_in& sender) const noexcept {
+  for (const std::uint32_t a : addresses_)
+    if (a == sender.sin_addr.s_addr) return true;
+  return false;
+}
+
+UdpSocket::UdpSocket(const UdpEndpoint& local) {
+  const sockaddr_in addr = to_sockaddr(local);
+  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) throw std::system_error(errno, std::generic_category(), "socket");
+  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    const int err = errno;
+    ::close(fd_);
+    throw std::system_error(err, std::generic_category(),
+                            "bind " + local.address + ":" + std::to_string(local.port));
+  }
+  sockaddr_in bound{};
+  socklen_t len = sizeof bound;
+  ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &len);
+  port_ = ntohs(bound.sin_port);
+}
+
+UdpSocket::~UdpSocket() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+UdpSocket::Receive UdpSocket::receive(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
+                                      sockaddr_in* sender) noexcept {
+  socklen_t len = sizeof(sockaddr_in);
+  // MSG_TRUNC: the return value is the datagram's real length.
+  const ssize_t n =
+      ::recvfrom(fd_, buffer, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(sender), &len);
+  if (n < 0) return errno == EAGAIN || errno == EWOULDBLOCK ? Receive::kNone : Receive::kError;
+  *size = static_cast<std::size_t>(n);
+  return *size > capacity ? Receive::kOversized : Receive::kOk;
+}
+
+bool UdpSocket::send_to(const std::uint8_t* data, std::size_t size,
+                        const sockaddr_in& to) noexcept {
+  const ssize_t n = ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  return n == static_cast<ssize_t>(size);
+}
+
+bool UdpSocket::wait_readable(double timeout_s) noexcept {
+  pollfd p{fd_, POLLIN, 0};
+  return ::poll(&p, 1, static_cast<int>(std::ceil(timeout_s * 1000.0))) > 0;
+}
+
+}  // namespace dangerfield::drivers
