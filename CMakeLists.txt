@@ -74,12 +74,14 @@ add_library(dangerfield_drivers
   src/drivers/netft.cpp
   src/drivers/udp.cpp
   src/drivers/skeleton_receiver.cpp
+  src/drivers/egm_session.cpp
   ${EGM_PROTO_SRCS})
 add_library(dangerfield::drivers ALIAS dangerfield_drivers)
 target_include_directories(dangerfield_drivers PUBLIC ${CMAKE_CURRENT_BINARY_DIR}
   PRIVATE ${Protobuf_INCLUDE_DIRS})
 target_link_libraries(dangerfield_drivers PUBLIC dangerfield_io protobuf::libprotobuf)
-set_source_files_properties(src/drivers/egm.cpp src/drivers/netft.cpp src/drivers/udp.cpp src/drivers/skeleton_receiver.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(src/drivers/egm.cpp src/drivers/netft.cpp src/drivers/udp.cpp src/drivers/skeleton_receiver.cpp
+  src/drivers/egm_session.cpp PROPERTIES COMPILE_OPTIONS
   "-Wall;-Wextra;-Wpedantic;$<$<BOOL:${DANGERFIELD_WERROR}>:-Werror>")
 
 add_subdirectory(apps)
