@@ -66,23 +66,23 @@ add_library(dangerfield::sim ALIAS dangerfield_sim)
 target_include_directories(dangerfield_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dangerfield_sim PUBLIC dangerfield_io PRIVATE dangerfield_warnings)
 
-# Device drivers: ABB EGM (protobuf), later ATI Net F/T and the skeleton stream.
+# Device drivers: ABB EGM (protobuf), ATI Net F/T, the skeleton stream, UDP.
+# The generated protobuf code is its own library, built without our warnings.
 find_package(Protobuf REQUIRED)
 protobuf_generate_cpp(EGM_PROTO_SRCS EGM_PROTO_HDRS proto/egm.proto)
+add_library(dangerfield_egm_proto ${EGM_PROTO_SRCS})
+target_include_directories(dangerfield_egm_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR}
+  ${Protobuf_INCLUDE_DIRS})
+target_link_libraries(dangerfield_egm_proto PUBLIC protobuf::libprotobuf)
 add_library(dangerfield_drivers
   src/drivers/egm.cpp
-  src/drivers/netft.cpp
-  src/drivers/udp.cpp
-  src/drivers/skeleton_receiver.cpp
   src/drivers/egm_session.cpp
-  ${EGM_PROTO_SRCS})
+  src/drivers/netft.cpp
+  src/drivers/skeleton_receiver.cpp
+  src/drivers/udp.cpp)
 add_library(dangerfield::drivers ALIAS dangerfield_drivers)
-target_include_directories(dangerfield_drivers PUBLIC ${CMAKE_CURRENT_BINARY_DIR}
-  PRIVATE ${Protobuf_INCLUDE_DIRS})
-target_link_libraries(dangerfield_drivers PUBLIC dangerfield_io protobuf::libprotobuf)
-set_source_files_properties(src/drivers/egm.cpp src/drivers/netft.cpp src/drivers/udp.cpp src/drivers/skeleton_receiver.cpp
-  src/drivers/egm_session.cpp PROPERTIES COMPILE_OPTIONS
-  "-Wall;-Wextra;-Wpedantic;$<$<BOOL:${DANGERFIELD_WERROR}>:-Werror>")
+target_link_libraries(dangerfield_drivers PUBLIC dangerfield_io dangerfield_egm_proto
+  PRIVATE dangerfield_warnings)
 
 add_subdirectory(apps)
 
