@@ -76,6 +76,7 @@ target_include_directories(dangerfield_egm_proto PUBLIC ${CMAKE_CURRENT_BINARY_D
 target_link_libraries(dangerfield_egm_proto PUBLIC protobuf::libprotobuf)
 add_library(dangerfield_drivers
   src/drivers/egm.cpp
+  src/drivers/egm_server.cpp
   src/drivers/egm_session.cpp
   src/drivers/netft.cpp
   src/drivers/skeleton_receiver.cpp

@@ -1,0 +1,68 @@
+// The PC side of EGM over UDP: receives EgmRobot from the controller (on the
+// allowlist), classifies it by the session rules, and answers each accepted
+// message with one EgmSensor to its sender. No allocation per message after
+// warm-up; the socket never blocks longer than the wait asked for.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dangerfield/drivers/egm.hpp"
+#include "dangerfield/drivers/egm_session.hpp"
+#include "dangerfield/drivers/udp.hpp"
+
+namespace dangerfield::drivers {
+
+struct EgmServerParams {
+  UdpEndpoint bind{"127.0.0.1", 6511};  ///< 6511 by convention; loopback for tests.
+  std::vector<std::string> allowed;     ///< Controller addresses; others are ignored and counted.
+  EgmForceLayout force = EgmForceLayout::kIgnore;
+  EgmSessionParams session;
+};
+
+struct EgmServerCounters {
+  long datagrams = 0;
+  long foreign = 0;
+  long oversized = 0;
+  long malformed = 0;  ///< Not a valid EgmRobot (see EgmParse).
+  long replies = 0;
+  long send_errors = 0;
+};
+
+class EgmServer {
+ public:
+  /// Setup: binds the socket (throws naming the address).
+  explicit EgmServer(const EgmServerParams& params);
+
+  struct Incoming {
+    EgmRobotState state;
+    EgmSession::Event event;
+    sockaddr_in from;
+  };
+  /// Waits up to timeout_s for the next message to act on (a new session or
+  /// the next of the session); duplicates, reordered, foreign, oversized and
+  /// malformed datagrams are counted and skipped. `now_s` is the monotonic
+  /// time of arrival. Real-time safe after warm-up.
+  bool receive(Incoming& out, double timeout_s, double now_s) noexcept;
+
+  /// One EgmSensor with the joint references (rad) to the sender of the last
+  /// message received. Real-time safe after warm-up.
+  bool reply(const Eigen::Ref<const VecX>& q_ref_rad, std::uint32_t tm_ms) noexcept;
+
+  std::uint16_t port() const noexcept { return socket_.port(); }
+  const EgmServerCounters& counters() const noexcept { return counters_; }
+  const EgmSessionCounters& session_counters() const noexcept { return session_.counters(); }
+
+ private:
+  UdpSocket socket_;
+  Allowlist allow_;
+  EgmCodec codec_;
+  EgmSession session_;
+  std::array<std::uint8_t, 4096> in_{};
+  std::array<std::uint8_t, 1024> out_{};
+  sockaddr_in peer_{};
+  bool have_peer_ = false;
+  EgmServerCounters counters_;
+};
+
+}  // namespace dangerfield::drivers
