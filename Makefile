@@ -6,10 +6,12 @@ JOBS ?= $(shell nproc)
 BUILD := build
 ASAN_BUILD := build-asan
 RELEASE_BUILD := build-release
+FUZZ_BUILD := build-fuzz
+FUZZ_SECONDS ?= 15
 CMAKE_COMMON := -DDANGERFIELD_WERROR=$(WERROR)
 DANGERFIELD := $(RELEASE_BUILD)/apps/dangerfield
 
-.PHONY: all deps build test test-asan release demo bench format clean
+.PHONY: all deps build test test-asan fuzz release demo bench format clean
 
 all: build
 
@@ -25,6 +27,7 @@ build: deps
 test: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure
 	$(MAKE) --no-print-directory test-asan
+	$(MAKE) --no-print-directory fuzz
 
 test-asan: deps
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DDANGERFIELD_SANITIZE=ON \
@@ -32,6 +35,20 @@ test-asan: deps
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  DANGERFIELD_TEST_SCALE=0.05 ctest --test-dir $(ASAN_BUILD) -j $(JOBS) --output-on-failure
+
+# libFuzzer (clang) on the three device parsers, under ASan + UBSan, for
+# FUZZ_SECONDS each (make fuzz FUZZ_SECONDS=600 for a longer run).
+fuzz: deps
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DDANGERFIELD_FUZZ=ON -DDANGERFIELD_BUILD_TESTS=OFF -DDANGERFIELD_BUILD_BENCH=OFF \
+	  -DDANGERFIELD_WERROR=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_egm fuzz_rdt fuzz_skeleton
+	set -e; for t in egm rdt skeleton; do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$t; cp -n fuzz/corpus/$$t/* $(FUZZ_BUILD)/corpus/$$t/ 2>/dev/null || true; \
+	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -print_final_stats=1 \
+	    $(FUZZ_BUILD)/corpus/$$t > $(FUZZ_BUILD)/fuzz_$$t.log 2>&1 || { tail -60 $(FUZZ_BUILD)/fuzz_$$t.log; exit 1; }; \
+	  grep -E "^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))" $(FUZZ_BUILD)/fuzz_$$t.log; done
 
 release: deps
 	cmake -S . -B $(RELEASE_BUILD) -DCMAKE_BUILD_TYPE=Release -DDANGERFIELD_BUILD_TESTS=ON $(CMAKE_COMMON)
@@ -57,4 +74,4 @@ format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(RELEASE_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(RELEASE_BUILD) $(FUZZ_BUILD)

@@ -10,6 +10,8 @@ packages=(
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   # device drivers (EGM is protobuf)
   libprotobuf-dev protobuf-compiler
+  # fuzzing (libFuzzer comes with clang)
+  clang
   # tests and benchmarks (FCL and KDL are test-only references)
   libgtest-dev libgmock-dev libbenchmark-dev libfcl-dev liborocos-kdl-dev
   # figures (run with the system interpreter /usr/bin/python3)
