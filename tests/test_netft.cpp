@@ -94,3 +94,75 @@ TEST(NetFt, CompensationLeavesThePersonsWrench) {
 
 }  // namespace
 }  // namespace dangerfield::drivers
+
+namespace dangerfield::drivers {
+namespace {
+
+std::array<std::uint8_t, 36> record(std::uint32_t seq, std::uint32_t status, std::int32_t fx) {
+  std::array<std::uint8_t, 36> b{};
+  const auto put = [&](std::size_t at, std::uint32_t v) {
+    b[at] = static_cast<std::uint8_t>(v >> 24);
+    b[at + 1] = static_cast<std::uint8_t>(v >> 16);
+    b[at + 2] = static_cast<std::uint8_t>(v >> 8);
+    b[at + 3] = static_cast<std::uint8_t>(v);
+  };
+  put(0, seq);
+  put(4, seq * 10);
+  put(8, status);
+  put(12, static_cast<std::uint32_t>(fx));
+  return b;
+}
+
+TEST(NetFtClient, AsksToStreamAndKeepsTheNewestHealthyRecord) {
+  UdpSocket sensor({"127.0.0.1", 0});
+  NetFtParams p;
+  p.sensor = {"127.0.0.1", sensor.port()};
+  p.bind = {"127.0.0.1", 0};
+  NetFtClient client(p);
+  ASSERT_TRUE(client.start());
+  // The sensor sees the start request, from the client.
+  std::uint8_t req[16];
+  std::size_t n = 0;
+  sockaddr_in from{};
+  ASSERT_TRUE(sensor.wait_readable(1.0));
+  ASSERT_EQ(sensor.receive(req, sizeof req, &n, &from), UdpSocket::Receive::kOk);
+  ASSERT_EQ(n, 8u);
+  EXPECT_EQ(req[0], 0x12);
+  EXPECT_EQ(req[3], 0x02);
+  const auto to_client = to_sockaddr({"127.0.0.1", client.port()});
+  const auto send = [&](const std::uint8_t* d, std::size_t size) {
+    ASSERT_TRUE(sensor.send_to(d, size, to_client));
+  };
+  auto r1 = record(1, 0, 1000000), r2 = record(2, 0, 2000000), r4 = record(4, 0, 4000000);
+  auto r3 = record(3, 0, 3000000), r5 = record(5, 0x80000000u, 5000000);
+  send(r1.data(), 36);
+  send(r2.data(), 36);
+  send(r4.data(), 36);  // 3 lost
+  send(r3.data(), 36);  // late: reordered
+  send(r5.data(), 36);  // a sensor fault: not used
+  send(r1.data(), 35);  // truncated
+  UdpSocket stranger({"127.0.0.2", 0});
+  ASSERT_TRUE(stranger.send_to(r4.data(), 36, to_client));
+  for (int i = 0; i < 100 && client.counters().datagrams < 7; ++i) {
+    (void)client.poll(0.0);
+    if (client.counters().datagrams < 7) (void)sensor.wait_readable(0.01);
+  }
+  const auto& c = client.counters();
+  EXPECT_EQ(c.datagrams, 7);
+  EXPECT_EQ(c.records, 3);
+  EXPECT_EQ(c.lost, 1);
+  EXPECT_EQ(c.reordered, 1);
+  EXPECT_EQ(c.status_errors, 1);
+  EXPECT_EQ(c.malformed, 1);
+  EXPECT_EQ(c.foreign, 1);
+  EXPECT_EQ(client.record().rdt_sequence, 4u);
+  EXPECT_DOUBLE_EQ(client.wrench()[0], 4.0);
+  EXPECT_TRUE(client.fresh(0.04));
+  EXPECT_FALSE(client.fresh(0.06));  // older than max_age_s: stale
+  NetFtParams bad = p;
+  bad.max_age_s = 0.0;
+  EXPECT_THROW(NetFtClient{bad}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace dangerfield::drivers

@@ -78,3 +78,62 @@ Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolL
 }
 
 }  // namespace dangerfield::drivers
+
+namespace dangerfield::drivers {
+
+NetFtClient::NetFtClient(const NetFtParams& p)
+    : params_(p), sensor_(to_sockaddr(p.sensor)), socket_(p.bind) {
+  p.calibration.validate();
+  if (!(std::isfinite(p.max_age_s) && p.max_age_s > 0.0))
+    throw std::invalid_argument("max_age_s: expected a finite value > 0, got " +
+                                std::to_string(p.max_age_s));
+}
+
+bool NetFtClient::send(RdtCommand command) noexcept {
+  const auto request = rdt_request(command);
+  return socket_.send_to(request.data(), request.size(), sensor_);
+}
+
+int NetFtClient::poll(double now_s) noexcept {
+  int accepted = 0;
+  std::uint8_t buf[64];
+  for (;;) {
+    std::size_t size = 0;
+    sockaddr_in from{};
+    const UdpSocket::Receive r = socket_.receive(buf, sizeof buf, &size, &from);
+    if (r == UdpSocket::Receive::kNone || r == UdpSocket::Receive::kError) break;
+    ++counters_.datagrams;
+    if (from.sin_addr.s_addr != sensor_.sin_addr.s_addr) {
+      ++counters_.foreign;
+      continue;
+    }
+    RdtRecord rec;
+    if (r == UdpSocket::Receive::kOversized || !parse_rdt_record(buf, size, rec)) {
+      ++counters_.malformed;
+      continue;
+    }
+    if (have_sequence_) {
+      const auto ahead = static_cast<std::int32_t>(rec.rdt_sequence - last_sequence_);
+      if (ahead <= 0) {
+        ++counters_.reordered;
+        continue;
+      }
+      counters_.lost += ahead - 1;
+    }
+    have_sequence_ = true;
+    last_sequence_ = rec.rdt_sequence;
+    if (rec.status != 0) {  // a sensor fault: keep the order, not the reading
+      ++counters_.status_errors;
+      continue;
+    }
+    record_ = rec;
+    wrench_ = rdt_wrench(rec, params_.calibration);
+    have_ = true;
+    received_s_ = now_s;
+    ++counters_.records;
+    ++accepted;
+  }
+  return accepted;
+}
+
+}  // namespace dangerfield::drivers

@@ -73,3 +73,62 @@ Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolL
                        const Eigen::Matrix3d& R_sensor, const Vec3& tool_offset) noexcept;
 
 }  // namespace dangerfield::drivers
+
+#include "dangerfield/drivers/udp.hpp"
+
+namespace dangerfield::drivers {
+
+struct NetFtParams {
+  UdpEndpoint sensor{"192.168.1.1", 49152};  ///< The Net F/T box (RDT port 49152).
+  UdpEndpoint bind{"0.0.0.0", 0};            ///< Our side.
+  FtCalibration calibration;
+  double max_age_s = 0.05;  ///< A reading older than this is stale (s), > 0.
+};
+
+struct NetFtCounters {
+  long datagrams = 0;
+  long records = 0;        ///< Accepted as the newest reading.
+  long foreign = 0;        ///< Not from the sensor's address.
+  long malformed = 0;      ///< Not 36 bytes.
+  long reordered = 0;      ///< rdt_sequence not newer than the newest.
+  long lost = 0;           ///< rdt_sequence gaps.
+  long status_errors = 0;  ///< status != 0: the sensor reports a fault; reading not used.
+};
+
+/// The RDT client: asks the sensor to stream, reads its records, keeps the
+/// newest healthy one. start(), stop(), bias() send one request each.
+class NetFtClient {
+ public:
+  /// Setup: binds our socket (throws naming the address).
+  explicit NetFtClient(const NetFtParams& params);
+  bool start() noexcept { return send(RdtCommand::kStartRealTime); }
+  bool stop() noexcept { return send(RdtCommand::kStop); }
+  bool bias() noexcept { return send(RdtCommand::kSetSoftwareBias); }
+
+  /// Reads every waiting record at now_s (monotonic); returns how many were
+  /// accepted. Real-time safe.
+  int poll(double now_s) noexcept;
+  /// A healthy reading younger than max_age_s exists.
+  bool fresh(double now_s) const noexcept {
+    return have_ && now_s - received_s_ <= params_.max_age_s;
+  }
+  const Wrench& wrench() const noexcept { return wrench_; }  ///< Sensor frame, SI.
+  const RdtRecord& record() const noexcept { return record_; }
+  const NetFtCounters& counters() const noexcept { return counters_; }
+  std::uint16_t port() const noexcept { return socket_.port(); }
+
+ private:
+  bool send(RdtCommand command) noexcept;
+  NetFtParams params_;
+  sockaddr_in sensor_;
+  UdpSocket socket_;
+  RdtRecord record_;
+  Wrench wrench_ = Wrench::Zero();
+  bool have_ = false;  // a healthy record
+  double received_s_ = 0.0;
+  bool have_sequence_ = false;  // any record, for the order
+  std::uint32_t last_sequence_ = 0;
+  NetFtCounters counters_;
+};
+
+}  // namespace dangerfield::drivers
