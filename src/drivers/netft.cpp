@@ -77,9 +77,6 @@ Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolL
   return out;
 }
 
-}  // namespace dangerfield::drivers
-
-namespace dangerfield::drivers {
 
 NetFtClient::NetFtClient(const NetFtParams& p)
     : params_(p), sensor_(to_sockaddr(p.sensor)), socket_(p.bind) {

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "dangerfield/drivers/udp.hpp"
 #include "dangerfield/geometry.hpp"
 
 namespace dangerfield::drivers {
@@ -74,7 +75,6 @@ Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolL
 
 }  // namespace dangerfield::drivers
 
-#include "dangerfield/drivers/udp.hpp"
 
 namespace dangerfield::drivers {
 
