@@ -73,11 +73,6 @@ Wrench sensor_offset(const Wrench& at_rest, const ToolLoad& load,
 Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolLoad& load,
                        const Eigen::Matrix3d& R_sensor, const Vec3& tool_offset) noexcept;
 
-}  // namespace dangerfield::drivers
-
-
-namespace dangerfield::drivers {
-
 struct NetFtParams {
   UdpEndpoint sensor{"192.168.1.1", 49152};  ///< The Net F/T box (RDT port 49152).
   UdpEndpoint bind{"0.0.0.0", 0};            ///< Our side.
