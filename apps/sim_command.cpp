@@ -1,5 +1,6 @@
-// `dangerfield sim [SCENARIO] [--out DIR]`: run a scenario faster than real
-// time, write log.csv, summary.json and the figures, print a summary table.
+// `dangerfield sim [SCENARIO] [--out DIR] [--record-person FILE]`: run a
+// scenario faster than real time, write log.csv, summary.json and the
+// figures, print a summary table.
 #include "sim_command.hpp"
 
 #include <unistd.h>
@@ -62,17 +63,26 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
 
   const sim::SimSummary& s = result.summary;
   std::printf("\n%-28s %s\n", "scenario", sc.name.c_str());
-  std::printf("%-28s %s after %.1f s\n", "task", s.done ? "done" : "not done", s.duration_s);
+  double done_at = -1.0;
+  for (const Transition& t : s.transitions)
+    if (t.to == SupervisorState::kDone) done_at = t.t_s;
+  if (s.done)
+    std::printf("%-28s done at t = %.2f s (run of %.1f s)\n", "task", done_at, s.duration_s);
+  else
+    std::printf("%-28s not done after %.1f s\n", "task", s.duration_s);
   std::printf("%-28s %d of %d\n", "cycles completed", s.cycles_completed, sc.task.cycles);
-  std::string times;
-  for (double t : s.cycle_times_s)
-    times += (times.empty() ? "" : ", ") + std::to_string(t).substr(0, 5);
+  std::string times, bands;
+  char buf[64];
+  for (double t : s.cycle_times_s) {
+    std::snprintf(buf, sizeof buf, "%s%.2f", times.empty() ? "" : ", ", t);
+    times += buf;
+  }
   std::printf("%-28s %s\n", "cycle times (s)", times.empty() ? "-" : times.c_str());
-  std::string bands;
   for (const auto& [a, b] : s.suspensions) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%s[%.1f, %s]", bands.empty() ? "" : ", ", a,
-                  b >= 0 ? std::to_string(b).substr(0, 5).c_str() : "end");
+    if (b >= 0.0)
+      std::snprintf(buf, sizeof buf, "%s[%.2f, %.2f]", bands.empty() ? "" : ", ", a, b);
+    else
+      std::snprintf(buf, sizeof buf, "%s[%.2f, end]", bands.empty() ? "" : ", ", a);
     bands += buf;
   }
   std::printf("%-28s %zu %s\n", "suspensions (s)", s.suspensions.size(), bands.c_str());
