@@ -90,6 +90,12 @@ add_library(dangerfield::drivers ALIAS dangerfield_drivers)
 target_link_libraries(dangerfield_drivers PUBLIC dangerfield_io dangerfield_egm_proto
   PRIVATE dangerfield_warnings)
 
+# Simulated peers (fake robot, later fake sensor and person) for tests and demos.
+add_library(dangerfield_peers src/peers/fake_robot.cpp)
+add_library(dangerfield::peers ALIAS dangerfield_peers)
+target_link_libraries(dangerfield_peers PUBLIC dangerfield_drivers dangerfield_sim
+  PRIVATE dangerfield_warnings)
+
 add_subdirectory(apps)
 
 if(DANGERFIELD_BUILD_TESTS)

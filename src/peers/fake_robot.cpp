@@ -1,0 +1,122 @@
+#include "dangerfield/peers/fake_robot.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <thread>
+
+#include "egm.pb.h"
+
+namespace dangerfield::peers {
+
+std::string FakeRobotReport::to_json() const {
+  return nlohmann::json{
+      {"packets_sent", packets_sent},           {"replies_received", replies_received},
+      {"malformed_replies", malformed_replies}, {"limit_violations", limit_violations},
+      {"max_step_rad", max_step_rad},           {"max_speed_ratio", max_speed_ratio}}
+      .dump(2);
+}
+
+FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p,
+                               const std::atomic<bool>* stop) {
+  using clock = std::chrono::steady_clock;
+  const int n = model.dof();
+  const VecX q0 = p.q0.size() == n ? p.q0 : VecX::Zero(n);
+  sim::SimulatedArm arm(model, p.arm, p.period_s, q0);
+  drivers::UdpSocket socket(p.bind);
+  const sockaddr_in pc = drivers::to_sockaddr(p.pc);
+  std::mt19937_64 rng(p.seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const VecX lo = model.lower_limits(), hi = model.upper_limits(), vmax = model.velocity_limits();
+
+  FakeRobotReport report;
+  VecX q_ref = q0, last_ref = q0;
+  bool have_ref = false;
+  double last_reply_t = 0.0;
+  std::optional<std::string> held;  // a message held back to be sent late
+  abb::egm::EgmRobot msg;
+  abb::egm::EgmSensor reply;
+  std::uint8_t buf[2048];
+  const auto send = [&](const std::string& bytes) {
+    if (socket.send_to(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), pc))
+      ++report.packets_sent;
+  };
+
+  const auto start = clock::now();
+  const long steps = static_cast<long>(std::ceil(p.duration_s / p.period_s));
+  for (long k = 0; k < steps && !(stop != nullptr && stop->load()); ++k) {
+    const double t = static_cast<double>(k) * p.period_s;
+    // The controller's message: header, measured joints (deg), states.
+    msg.Clear();
+    msg.mutable_header()->set_seqno(static_cast<std::uint32_t>(k));
+    msg.mutable_header()->set_tm(static_cast<std::uint32_t>(std::lround(t * 1000.0)));
+    msg.mutable_header()->set_mtype(abb::egm::EgmHeader::MSGTYPE_DATA);
+    for (int j = 0; j < n; ++j)
+      msg.mutable_feedback()->mutable_joints()->add_joints(arm.q()[j] * 180.0 / M_PI);
+    msg.mutable_motorstate()->set_state(abb::egm::EgmMotorState::MOTORS_ON);
+    msg.mutable_mcistate()->set_state(abb::egm::EgmMCIState::MCI_RUNNING);
+    msg.mutable_rapidexecstate()->set_state(abb::egm::EgmRapidCtrlExecState::RAPID_RUNNING);
+    msg.set_utilizationrate(20.0);
+    std::string bytes = msg.SerializeAsString();
+
+    const bool silent = p.silence_every_s > 0.0 &&
+                        std::fmod(t, p.silence_every_s) > p.silence_every_s - p.silence_s;
+    if (!silent && !(u(rng) < p.loss)) {
+      if (u(rng) < p.corrupt)
+        for (int i = 0; i < 3; ++i)
+          bytes[static_cast<std::size_t>(rng() % bytes.size())] = static_cast<char>(rng());
+      if (!held && u(rng) < p.reorder) {
+        held = bytes;  // goes out after the next message
+      } else {
+        send(bytes);
+        if (held) {
+          send(*held);
+          held.reset();
+        }
+        if (u(rng) < p.duplicate) send(bytes);
+      }
+    }
+
+    // Replies until the end of this period; the newest reference is used.
+    const auto deadline = start + std::chrono::duration_cast<clock::duration>(
+                                      std::chrono::duration<double>((k + 1) * p.period_s));
+    for (;;) {
+      const double left = std::chrono::duration<double>(deadline - clock::now()).count();
+      if (left <= 0.0) break;
+      if (!socket.wait_readable(left)) continue;
+      std::size_t size = 0;
+      sockaddr_in from{};
+      while (socket.receive(buf, sizeof buf, &size, &from) == drivers::UdpSocket::Receive::kOk) {
+        reply.Clear();
+        if (!reply.ParseFromArray(buf, static_cast<int>(size)) ||
+            reply.planned().joints().joints_size() != n) {
+          ++report.malformed_replies;
+          continue;
+        }
+        ++report.replies_received;
+        for (int j = 0; j < n; ++j) q_ref[j] = reply.planned().joints().joints(j) * M_PI / 180.0;
+        const double now = std::chrono::duration<double>(clock::now() - start).count();
+        if (have_ref) {
+          // dt: at least one period (replies may arrive back to back after a burst).
+          const double dt = std::max(p.period_s, now - last_reply_t);
+          for (int j = 0; j < n; ++j) {
+            const double step = std::abs(q_ref[j] - last_ref[j]);
+            report.max_step_rad = std::max(report.max_step_rad, step);
+            report.max_speed_ratio = std::max(report.max_speed_ratio, step / (vmax[j] * dt));
+          }
+        }
+        for (int j = 0; j < n; ++j)
+          if (q_ref[j] < lo[j] || q_ref[j] > hi[j]) ++report.limit_violations;
+        last_ref = q_ref;
+        last_reply_t = now;
+        have_ref = true;
+      }
+    }
+    arm.step(have_ref ? q_ref : arm.q());
+  }
+  return report;
+}
+
+}  // namespace dangerfield::peers
