@@ -57,8 +57,10 @@ PcSide run_pc(const RobotModel& model, drivers::EgmServer& server, std::atomic<b
 
 std::pair<peers::FakeRobotReport, PcSide> run_cell(peers::FakeRobotParams p) {
   const RobotModel model = io::load_robot("irb140");
+  // A generous session timeout: a shared CI machine may starve the PC thread
+  // for a while; timeouts have their own test (test_egm_session.cpp).
   drivers::EgmServer server(
-      {{"127.0.0.1", 0}, {"127.0.0.1"}, drivers::EgmForceLayout::kIgnore, {}});
+      {{"127.0.0.1", 0}, {"127.0.0.1"}, drivers::EgmForceLayout::kIgnore, {0.5, 90.0}});
   p.pc = {"127.0.0.1", server.port()};
   std::atomic<bool> stop{false};
   PcSide pc;
