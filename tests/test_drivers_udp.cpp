@@ -58,12 +58,12 @@ TEST(SkeletonReceiver, NewestValidFrameWinsAndEverythingElseIsCounted) {
   send(tx, rx.port(), R"({"t":5,"layout":"azure_kinect32","joints":{}})");  // other layout
   send(tx, rx.port(), std::string(5000, '{'));                              // oversized
   ASSERT_TRUE(rx.port() > 0);
-  for (int i = 0; i < 100 && rx.counters().received < 6; ++i) {
+  for (int i = 0; i < 100 && rx.counters().datagrams < 6; ++i) {
     (void)rx.poll();
-    if (rx.counters().received < 6) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (rx.counters().datagrams < 6) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   const auto& c = rx.counters();
-  EXPECT_EQ(c.received, 6);
+  EXPECT_EQ(c.datagrams, 6);
   EXPECT_EQ(c.accepted, 2);
   EXPECT_EQ(c.reordered, 1);
   EXPECT_EQ(c.malformed, 2);
@@ -77,9 +77,9 @@ TEST(SkeletonReceiver, IgnoresSendersNotOnTheAllowlist) {
   SkeletonReceiver rx({"127.0.0.1", 0}, {"10.1.2.3"}, SkeletonLayout::nite15());
   UdpSocket tx({"127.0.0.1", 0});
   send(tx, rx.port(), frame(1.0));
-  for (int i = 0; i < 100 && rx.counters().received < 1; ++i) {
+  for (int i = 0; i < 100 && rx.counters().datagrams < 1; ++i) {
     (void)rx.poll();
-    if (rx.counters().received < 1) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (rx.counters().datagrams < 1) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   EXPECT_EQ(rx.counters().foreign, 1);
   EXPECT_FALSE(rx.newest().has_value());

@@ -10,20 +10,10 @@ bool EgmServer::receive(Incoming& out, double timeout_s, double now_s) noexcept 
   for (;;) {
     std::size_t size = 0;
     sockaddr_in from{};
-    const UdpSocket::Receive r = socket_.receive(in_.data(), in_.size(), &size, &from);
-    if (r == UdpSocket::Receive::kNone || r == UdpSocket::Receive::kError) {
+    if (!next_allowed_datagram(socket_, allow_, in_.data(), in_.size(), &size, &from, counters_)) {
       // Wait once for the next datagram, then give up.
       if (waited || timeout_s <= 0.0 || !socket_.wait_readable(timeout_s)) return false;
       waited = true;
-      continue;
-    }
-    ++counters_.datagrams;
-    if (!allow_.allows(from)) {
-      ++counters_.foreign;
-      continue;
-    }
-    if (r == UdpSocket::Receive::kOversized) {
-      ++counters_.oversized;
       continue;
     }
     if (codec_.parse(in_.data(), size, out.state) != EgmParse::kOk) {

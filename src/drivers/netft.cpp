@@ -77,9 +77,8 @@ Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolL
   return out;
 }
 
-
 NetFtClient::NetFtClient(const NetFtParams& p)
-    : params_(p), sensor_(to_sockaddr(p.sensor)), socket_(p.bind) {
+    : params_(p), sensor_(to_sockaddr(p.sensor)), socket_(p.bind), allow_({p.sensor.address}) {
   p.calibration.validate();
   if (!(std::isfinite(p.max_age_s) && p.max_age_s > 0.0))
     throw std::invalid_argument("max_age_s: expected a finite value > 0, got " +
@@ -94,18 +93,11 @@ bool NetFtClient::send(RdtCommand command) noexcept {
 int NetFtClient::poll(double now_s) noexcept {
   int accepted = 0;
   std::uint8_t buf[64];
-  for (;;) {
-    std::size_t size = 0;
-    sockaddr_in from{};
-    const UdpSocket::Receive r = socket_.receive(buf, sizeof buf, &size, &from);
-    if (r == UdpSocket::Receive::kNone || r == UdpSocket::Receive::kError) break;
-    ++counters_.datagrams;
-    if (from.sin_addr.s_addr != sensor_.sin_addr.s_addr) {
-      ++counters_.foreign;
-      continue;
-    }
+  std::size_t size = 0;
+  sockaddr_in from{};
+  while (next_allowed_datagram(socket_, allow_, buf, sizeof buf, &size, &from, counters_)) {
     RdtRecord rec;
-    if (r == UdpSocket::Receive::kOversized || !parse_rdt_record(buf, size, rec)) {
+    if (!parse_rdt_record(buf, size, rec)) {
       ++counters_.malformed;
       continue;
     }

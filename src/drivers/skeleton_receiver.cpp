@@ -11,20 +11,10 @@ SkeletonReceiver::SkeletonReceiver(const UdpEndpoint& local,
 
 int SkeletonReceiver::poll() {
   int accepted = 0;
-  for (;;) {
-    std::size_t size = 0;
-    sockaddr_in from{};
-    const UdpSocket::Receive r = socket_.receive(buffer_.data(), buffer_.size(), &size, &from);
-    if (r == UdpSocket::Receive::kNone || r == UdpSocket::Receive::kError) break;
-    ++counters_.received;
-    if (!allow_.allows(from)) {
-      ++counters_.foreign;
-      continue;
-    }
-    if (r == UdpSocket::Receive::kOversized) {
-      ++counters_.oversized;
-      continue;
-    }
+  std::size_t size = 0;
+  sockaddr_in from{};
+  while (next_allowed_datagram(socket_, allow_, buffer_.data(), buffer_.size(), &size, &from,
+                               counters_)) {
     try {
       Skeleton s =
           io::parse_skeleton_json(std::string(reinterpret_cast<const char*>(buffer_.data()), size),

@@ -76,6 +76,23 @@ bool UdpSocket::send_to(const std::uint8_t* data, std::size_t size,
   return n == static_cast<ssize_t>(size);
 }
 
+bool next_allowed_datagram(UdpSocket& socket, const Allowlist& allow, std::uint8_t* buffer,
+                           std::size_t capacity, std::size_t* size, sockaddr_in* from,
+                           DatagramCounters& counters) noexcept {
+  for (;;) {
+    const UdpSocket::Receive r = socket.receive(buffer, capacity, size, from);
+    if (r == UdpSocket::Receive::kNone || r == UdpSocket::Receive::kError) return false;
+    ++counters.datagrams;
+    if (!allow.allows(*from)) {
+      ++counters.foreign;
+    } else if (r == UdpSocket::Receive::kOversized) {
+      ++counters.oversized;
+    } else {
+      return true;
+    }
+  }
+}
+
 bool UdpSocket::wait_readable(double timeout_s) noexcept {
   pollfd p{fd_, POLLIN, 0};
   return ::poll(&p, 1, static_cast<int>(std::ceil(timeout_s * 1000.0))) > 0;

@@ -20,10 +20,7 @@ struct EgmServerParams {
   EgmSessionParams session;
 };
 
-struct EgmServerCounters {
-  long datagrams = 0;
-  long foreign = 0;
-  long oversized = 0;
+struct EgmServerCounters : DatagramCounters {
   long malformed = 0;  ///< Not a valid EgmRobot (see EgmParse).
   long replies = 0;
   long send_errors = 0;

@@ -80,10 +80,9 @@ struct NetFtParams {
   double max_age_s = 0.05;  ///< A reading older than this is stale (s), > 0.
 };
 
-struct NetFtCounters {
-  long datagrams = 0;
+/// `foreign` counts datagrams not from the sensor's address.
+struct NetFtCounters : DatagramCounters {
   long records = 0;        ///< Accepted as the newest reading.
-  long foreign = 0;        ///< Not from the sensor's address.
   long malformed = 0;      ///< Not 36 bytes.
   long reordered = 0;      ///< rdt_sequence not newer than the newest.
   long lost = 0;           ///< rdt_sequence gaps.
@@ -117,6 +116,7 @@ class NetFtClient {
   NetFtParams params_;
   sockaddr_in sensor_;
   UdpSocket socket_;
+  Allowlist allow_;
   RdtRecord record_;
   Wrench wrench_ = Wrench::Zero();
   bool have_ = false;  // a healthy record

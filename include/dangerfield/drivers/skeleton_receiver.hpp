@@ -14,12 +14,9 @@
 
 namespace dangerfield::drivers {
 
-struct SkeletonReceiverCounters {
-  long received = 0;   ///< Datagrams read.
+struct SkeletonReceiverCounters : DatagramCounters {
   long accepted = 0;   ///< Became the newest frame.
-  long foreign = 0;    ///< From an address not on the allowlist.
   long malformed = 0;  ///< Not a valid frame of the layout (JSON, keys, values).
-  long oversized = 0;  ///< Longer than the receive buffer.
   long reordered = 0;  ///< Not newer than the newest frame.
 };
 

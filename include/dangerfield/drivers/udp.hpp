@@ -58,4 +58,18 @@ class UdpSocket {
   std::uint16_t port_ = 0;
 };
 
+/// What next_allowed_datagram() read and dropped.
+struct DatagramCounters {
+  long datagrams = 0;  ///< Read from the socket.
+  long foreign = 0;    ///< From a sender not on the allowlist: ignored.
+  long oversized = 0;  ///< Longer than the buffer: dropped.
+};
+
+/// The next datagram from an allowed sender that fits the buffer, if one is
+/// waiting (never blocks). Datagrams from others and oversized ones are
+/// consumed and counted. Real-time safe.
+bool next_allowed_datagram(UdpSocket& socket, const Allowlist& allow, std::uint8_t* buffer,
+                           std::size_t capacity, std::size_t* size, sockaddr_in* from,
+                           DatagramCounters& counters) noexcept;
+
 }  // namespace dangerfield::drivers
