@@ -15,11 +15,6 @@ using detail::require;
 
 bool all_finite(const Eigen::Ref<const VecX>& v) noexcept { return v.allFinite(); }
 
-bool is_rotation(const Eigen::Matrix3d& r) noexcept {
-  return r.allFinite() && (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-         r.determinant() > 0.0;
-}
-
 bool obstacles_finite(std::span<const Obstacle> obstacles) noexcept {
   return std::all_of(obstacles.begin(), obstacles.end(),
                      [](const Obstacle& o) { return is_valid(o); });
@@ -110,6 +105,11 @@ void huber(double x, double c, double k, double* potential, double* scale) noexc
 }
 
 }  // namespace
+
+bool is_rotation(const Eigen::Matrix3d& r) noexcept {
+  return r.allFinite() && (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+         r.determinant() > 0.0;
+}
 
 TaskError task_error(const Eigen::Isometry3d& tool, const Eigen::Isometry3d& target,
                      const GeneratorGains& gains) noexcept {

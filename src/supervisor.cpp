@@ -76,11 +76,8 @@ void Task::validate() const {
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
     const Waypoint& w = waypoints[i];
     const std::string where = "waypoint " + std::to_string(i) + " (" + w.name + ")";
-    const Eigen::Matrix3d r = w.pose.linear();
-    require(w.pose.translation().allFinite() && r.allFinite() &&
-                (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-                r.determinant() > 0.0,
-            where + " pose", "a finite position and a rotation matrix");
+    require(w.pose.translation().allFinite() && is_rotation(w.pose.linear()), where + " pose",
+            "a finite position and a rotation matrix");
     require(std::isfinite(w.dwell_s) && w.dwell_s >= 0.0, where + " dwell_s",
             "a finite value >= 0 (s)", w.dwell_s);
     require(std::isfinite(w.tolerance_m) && w.tolerance_m > 0.0, where + " tolerance_m",

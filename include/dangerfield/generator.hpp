@@ -205,4 +205,8 @@ struct TaskError {
 TaskError task_error(const Eigen::Isometry3d& tool, const Eigen::Isometry3d& target,
                      const GeneratorGains& gains) noexcept;
 
+/// A finite proper rotation: R R^T = I to 1e-6 and det R > 0. The check the
+/// generator applies to targets and the supervisor to waypoints. Real-time safe.
+bool is_rotation(const Eigen::Matrix3d& r) noexcept;
+
 }  // namespace dangerfield

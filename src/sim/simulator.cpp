@@ -16,12 +16,14 @@ namespace dangerfield::sim {
 
 SimulatedArm::SimulatedArm(const RobotModel& model, ArmParams params, double period_s,
                            const VecX& q0)
-    : model_(&model),
-      params_(params),
+    : params_(params),
       period_(period_s),
       delay_line_(static_cast<std::size_t>(std::lround(params.delay_s / period_s)) + 1, q0),
       q_(q0),
-      qd_(VecX::Zero(q0.size())) {}
+      qd_(VecX::Zero(q0.size())),
+      lower_(model.lower_limits()),
+      upper_(model.upper_limits()),
+      v_max_(model.velocity_limits()) {}
 
 void SimulatedArm::step(const VecX& q_ref) {
   // Pure delay, then q'' = w^2 (q_ref - q) - 2 zeta w q', inside the arm's limits.
@@ -31,12 +33,10 @@ void SimulatedArm::step(const VecX& q_ref) {
   const double w = 2.0 * M_PI * params_.natural_frequency_hz;
   const int substeps = 4;  // the lag is stiff against the 4 ms period
   const double h = period_ / substeps;
-  const VecX lo = model_->lower_limits(), hi = model_->upper_limits();
-  const VecX vmax = model_->velocity_limits();
   for (int i = 0; i < substeps; ++i) {
     const VecX acc = w * w * (delayed - q_) - 2.0 * params_.damping_ratio * w * qd_;
-    qd_ = (qd_ + h * acc).cwiseMax(-vmax).cwiseMin(vmax);
-    q_ = (q_ + h * qd_).cwiseMax(lo).cwiseMin(hi);
+    qd_ = (qd_ + h * acc).cwiseMax(-v_max_).cwiseMin(v_max_);
+    q_ = (q_ + h * qd_).cwiseMax(lower_).cwiseMin(upper_);
   }
 }
 

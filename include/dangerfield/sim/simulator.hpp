@@ -32,12 +32,12 @@ class SimulatedArm {
   const VecX& qd() const noexcept { return qd_; }
 
  private:
-  const RobotModel* model_;
   ArmParams params_;
   double period_;
   std::vector<VecX> delay_line_;
   std::size_t head_ = 0;
   VecX q_, qd_;
+  VecX lower_, upper_, v_max_;  // the arm's own limits
 };
 
 /// The guiding hand: a spring-damper from the hand's anchor to the tool.
@@ -62,7 +62,7 @@ struct Scenario {
   std::optional<PersonParams> person;  ///< A synthetic person; none and no replay: an empty cell.
   std::vector<Skeleton> replay;        ///< Or a recorded person (frames of replay_layout).
   SkeletonLayout replay_layout;
-  double replay_latency_s = 0.0;       ///< Added to each recorded frame's time.
+  double replay_latency_s = 0.0;  ///< Added to each recorded frame's time.
   TrackerParams tracker;
   BodyRadii radii;
   double min_confidence = 0.5;
