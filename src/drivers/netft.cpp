@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "../require.hpp"
+
 namespace dangerfield::drivers {
 namespace {
 
@@ -38,12 +40,10 @@ bool parse_rdt_record(const std::uint8_t* data, std::size_t size, RdtRecord& out
 }
 
 void FtCalibration::validate() const {
-  if (!(std::isfinite(counts_per_force) && counts_per_force > 0.0))
-    throw std::invalid_argument("counts_per_force: expected a finite value > 0, got " +
-                                std::to_string(counts_per_force));
-  if (!(std::isfinite(counts_per_torque) && counts_per_torque > 0.0))
-    throw std::invalid_argument("counts_per_torque: expected a finite value > 0, got " +
-                                std::to_string(counts_per_torque));
+  detail::require(std::isfinite(counts_per_force) && counts_per_force > 0.0, "counts_per_force",
+                  "a finite value > 0", counts_per_force);
+  detail::require(std::isfinite(counts_per_torque) && counts_per_torque > 0.0, "counts_per_torque",
+                  "a finite value > 0", counts_per_torque);
 }
 
 Wrench rdt_wrench(const RdtRecord& r, const FtCalibration& c) noexcept {
@@ -80,9 +80,8 @@ Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolL
 NetFtClient::NetFtClient(const NetFtParams& p)
     : params_(p), sensor_(to_sockaddr(p.sensor)), socket_(p.bind), allow_({p.sensor.address}) {
   p.calibration.validate();
-  if (!(std::isfinite(p.max_age_s) && p.max_age_s > 0.0))
-    throw std::invalid_argument("max_age_s: expected a finite value > 0, got " +
-                                std::to_string(p.max_age_s));
+  detail::require(std::isfinite(p.max_age_s) && p.max_age_s > 0.0, "max_age_s",
+                  "a finite value > 0", p.max_age_s);
 }
 
 bool NetFtClient::send(RdtCommand command) noexcept {
