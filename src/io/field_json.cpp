@@ -3,6 +3,8 @@
 #include <cmath>
 #include <set>
 
+#include "json_checks.hpp"
+
 namespace dangerfield::io {
 namespace {
 
@@ -24,10 +26,7 @@ void only_keys(const json& j, const std::string& source, const std::string& key,
 }
 
 double number(const json& j, const std::string& source, const std::string& key) {
-  if (!j.is_number()) fail(source, key, "expected a number, got " + std::string(j.type_name()));
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) fail(source, key, "expected a finite number");
-  return v;
+  return json_number(j, source, 0, key);
 }
 
 VecX numbers(const json& j, const std::string& source, const std::string& key, int size) {

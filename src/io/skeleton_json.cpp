@@ -5,6 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "json_checks.hpp"
+
 namespace dangerfield::io {
 namespace {
 
@@ -13,14 +15,6 @@ using nlohmann::json;
 [[noreturn]] void fail(const std::string& source, int line, const std::string& key,
                        const std::string& what) {
   throw ConfigError(source, line, key, what);
-}
-
-double number(const json& j, const std::string& source, int line, const std::string& key) {
-  if (!j.is_number())
-    fail(source, line, key, "expected a number, got " + std::string(j.type_name()));
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) fail(source, line, key, "expected a finite number");
-  return v;
 }
 
 }  // namespace
@@ -65,7 +59,7 @@ Skeleton parse_skeleton_json(const std::string& text, const SkeletonLayout& layo
   for (const char* key : {"t", "layout", "joints"})
     if (!doc.contains(key)) fail(source, line, key, "required key is missing");
   Skeleton s = Skeleton::for_layout(layout);
-  s.t_s = number(doc["t"], source, line, "t");
+  s.t_s = json_number(doc["t"], source, line, "t");
   if (doc.contains("frame")) {
     if (!doc["frame"].is_number_integer()) fail(source, line, "frame", "expected an integer");
     s.frame = doc["frame"].get<long>();
@@ -86,10 +80,10 @@ Skeleton parse_skeleton_json(const std::string& text, const SkeletonLayout& layo
     if (i < 0) fail(source, line, key, "unknown joint of the " + layout.name + " layout");
     if (!v.is_array() || v.size() != 4) fail(source, line, key, "expected [x, y, z, confidence]");
     const auto k = static_cast<std::size_t>(i);
-    s.position[k] =
-        Vec3(number(v[0], source, line, key + "[0]"), number(v[1], source, line, key + "[1]"),
-             number(v[2], source, line, key + "[2]"));
-    const double c = number(v[3], source, line, key + "[3]");
+    s.position[k] = Vec3(json_number(v[0], source, line, key + "[0]"),
+                         json_number(v[1], source, line, key + "[1]"),
+                         json_number(v[2], source, line, key + "[2]"));
+    const double c = json_number(v[3], source, line, key + "[3]");
     if (c < 0.0 || c > 1.0) fail(source, line, key + "[3]", "expected a confidence in [0, 1]");
     s.confidence[k] = c;
   }
