@@ -53,7 +53,8 @@ add_library(dangerfield_io
   src/io/yaml_map.cpp
   src/io/robot_loader.cpp
   src/io/field_json.cpp
-  src/io/skeleton_json.cpp)
+  src/io/skeleton_json.cpp
+  src/io/control_yaml.cpp)
 add_library(dangerfield::io ALIAS dangerfield_io)
 target_include_directories(dangerfield_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
   ${urdfdom_INCLUDE_DIRS})

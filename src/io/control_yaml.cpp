@@ -1,0 +1,166 @@
+#include "io/control_yaml.hpp"
+
+#include <cmath>
+
+#include "dangerfield/io/robot_loader.hpp"
+
+namespace dangerfield::io {
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+}  // namespace
+
+void check(bool ok, YamlMap& m, const std::string& key, const std::string& expected) {
+  if (!ok) m.fail(key, "expected " + expected);
+}
+
+double positive(YamlMap& m, const std::string& key, double fallback) {
+  const double v = m.get_double(key, fallback);
+  check(std::isfinite(v) && v > 0.0, m, key, "a finite value > 0");
+  return v;
+}
+
+double positive(YamlMap& m, const std::string& key) {
+  const double v = m.get_double(key);
+  check(std::isfinite(v) && v > 0.0, m, key, "a finite value > 0");
+  return v;
+}
+
+double non_negative(YamlMap& m, const std::string& key, double fallback) {
+  const double v = m.get_double(key, fallback);
+  check(std::isfinite(v) && v >= 0.0, m, key, "a finite value >= 0");
+  return v;
+}
+
+double probability(YamlMap& m, const std::string& key, double fallback) {
+  const double v = m.get_double(key, fallback);
+  check(v >= 0.0 && v <= 1.0, m, key, "a probability in [0, 1]");
+  return v;
+}
+
+void validated(YamlMap& m, const std::function<void()>& validate) {
+  try {
+    validate();
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    const auto colon = msg.find(": ");
+    std::string name = colon == std::string::npos ? "" : msg.substr(0, colon);
+    name = name.substr(name.find_last_of(' ') + 1);  // "waypoint 0 (a) dwell_s" -> "dwell_s"
+    if (!name.empty() && m.node()[name]) m.fail(name, msg.substr(colon + 2));
+    m.fail("", msg);
+  }
+}
+
+void read_generator(YamlMap m, GeneratorParams& p) {
+  GeneratorGains& g = p.gains;
+  for (auto [key, value] :
+       {std::pair{"k_p", &g.k_p}, std::pair{"k_o", &g.k_o}, std::pair{"k_d", &g.k_d},
+        std::pair{"position_saturation", &g.position_saturation},
+        std::pair{"orientation_saturation", &g.orientation_saturation},
+        std::pair{"alpha", &g.alpha}, std::pair{"alpha_gradient", &g.alpha_gradient},
+        std::pair{"beta", &g.beta}, std::pair{"beta_speed", &g.beta_speed},
+        std::pair{"max_brake", &g.max_brake}, std::pair{"velocity_scale", &p.limits.velocity_scale},
+        std::pair{"acceleration_scale", &p.limits.acceleration_scale},
+        std::pair{"position_margin", &p.limits.position_margin},
+        std::pair{"max_tracking_error", &p.max_tracking_error}})
+    *value = m.get_double(key, *value);
+  p.substeps = m.get_int("substeps", p.substeps);
+  m.finish();
+  validated(m, [&] { p.validate(); });
+}
+
+void read_field(YamlMap m, FieldParams& f) {
+  for (auto [key, value] : {std::pair{"k1", &f.k1}, std::pair{"k2", &f.k2},
+                            std::pair{"lambda1", &f.lambda1}, std::pair{"lambda2", &f.lambda2},
+                            std::pair{"lambda3", &f.lambda3}, std::pair{"d_min", &f.d_min}})
+    *value = m.get_double(key, *value);
+  f.quadrature_order = m.get_int("quadrature_order", f.quadrature_order);
+  m.finish();
+  validated(m, [&] { f.validate(); });
+}
+
+void read_supervisor(YamlMap m, SupervisorParams& s) {
+  s.df_sup = m.get_double("df_sup");  // required: no default
+  s.df_inf = m.get_double("df_inf");
+  for (auto [key, value] : {std::pair{"min_suspension_s", &s.min_suspension_s},
+                            std::pair{"gamma_ramp_s", &s.gamma_ramp_s},
+                            std::pair{"max_obstacle_age_s", &s.max_obstacle_age_s},
+                            std::pair{"recovery_hold_s", &s.recovery_hold_s}})
+    *value = m.get_double(key, *value);
+  s.auto_recover = m.get_bool("auto_recover", s.auto_recover);
+  m.finish();
+  validated(m, [&] { s.validate(); });
+}
+
+Eigen::Isometry3d pose_from(const RobotModel& model, YamlMap& w) {
+  const bool by_joints = w.has("q_deg");
+  const bool by_pose = w.has("position");
+  if (by_joints == by_pose)
+    w.fail("", "expected either q_deg (joint angles) or position (+ rpy_deg)");
+  if (by_joints) {
+    const auto q = as_doubles(w.file(), w.optional("q_deg"), w.child("q_deg"), model.dof());
+    VecX qr(model.dof());
+    for (int k = 0; k < model.dof(); ++k) qr[k] = q[static_cast<std::size_t>(k)] * kDeg;
+    RobotData data(model);
+    forward_kinematics(model, data, qr);
+    return tool_pose(model, data);
+  }
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = w.get_vec3("position");
+  const Vec3 rpy = w.get_vec3("rpy_deg", Vec3::Zero()) * kDeg;
+  pose.linear() =
+      (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+       Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+          .toRotationMatrix();
+  return pose;
+}
+
+void read_task(YamlMap m, const RobotModel& model, Task& task) {
+  task.cycles = m.get_int("cycles", 1);
+  if (task.cycles < 1) m.fail("cycles", "expected an integer >= 1");
+  const auto nodes = m.seq("waypoints");
+  if (nodes.empty()) m.fail("waypoints", "expected at least one waypoint");
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    YamlMap w(m.file(), nodes[i], m.child("waypoints") + "[" + std::to_string(i) + "]");
+    Waypoint wp;
+    wp.name = w.get_string("name", "waypoint " + std::to_string(i));
+    wp.pose = pose_from(model, w);
+    wp.dwell_s = w.get_double("dwell_s", 0.0);
+    wp.tolerance_m = w.get_double("tolerance_m", wp.tolerance_m);
+    wp.tolerance_rad = w.get_double("tolerance_rad", wp.tolerance_rad);
+    w.finish();
+    validated(w, [&] { Task{{wp}, 1}.validate(); });
+    task.waypoints.push_back(wp);
+  }
+  m.finish();
+}
+
+void read_body(YamlMap& m, BodyRadii& radii, double& min_confidence) {
+  if (m.has("radii")) {
+    YamlMap r = m.map("radii");
+    radii.upper_arm = non_negative(r, "upper_arm", radii.upper_arm);
+    radii.forearm = non_negative(r, "forearm", radii.forearm);
+    radii.head = non_negative(r, "head", radii.head);
+    r.finish();
+  }
+  min_confidence = probability(m, "min_confidence", min_confidence);
+}
+
+RobotModel read_robot(YamlMap& m, const std::string& key) {
+  const std::string name = m.get_string(key);
+  try {
+    return load_robot(name);
+  } catch (const std::exception& e) {
+    m.fail(key, e.what());
+  }
+}
+
+VecX read_joints_deg(YamlMap& m, const RobotModel& model, const std::string& key) {
+  const auto deg = as_doubles(m.file(), m.required(key), m.child(key), model.dof());
+  VecX q(model.dof());
+  for (int k = 0; k < model.dof(); ++k) q[k] = deg[static_cast<std::size_t>(k)] * kDeg;
+  const LimitCheck lc = check_limits(model, q, VecX::Zero(model.dof()), VecX());
+  if (!lc.ok()) m.fail(key, "joint " + std::to_string(lc.joint + 1) + " is outside its limits");
+  return q;
+}
+
+}  // namespace dangerfield::io

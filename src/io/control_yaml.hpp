@@ -1,0 +1,40 @@
+// Readers for the YAML sections shared by scenarios (`dangerfield sim`) and
+// cell files (`dangerfield run`): generator, field, supervisor, task and body.
+// Strict: unknown keys, wrong types and out-of-range values are ConfigErrors
+// naming the file, line and key. Keys: README.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "dangerfield/person.hpp"
+#include "dangerfield/supervisor.hpp"
+#include "io/yaml_map.hpp"
+
+namespace dangerfield::io {
+
+/// Fails at `key` with "expected EXPECTED" unless ok.
+void check(bool ok, YamlMap& m, const std::string& key, const std::string& expected);
+double positive(YamlMap& m, const std::string& key);
+double positive(YamlMap& m, const std::string& key, double fallback);
+double non_negative(YamlMap& m, const std::string& key, double fallback);
+double probability(YamlMap& m, const std::string& key, double fallback);
+
+/// Runs the library's own validation and reports its complaint ("NAME:
+/// expected ..., got ...") at the line of the key it names: one set of rules
+/// for the library and the files.
+void validated(YamlMap& m, const std::function<void()>& validate);
+
+void read_generator(YamlMap m, GeneratorParams& p);
+void read_field(YamlMap m, FieldParams& f);
+void read_supervisor(YamlMap m, SupervisorParams& s);
+/// Waypoints by q_deg (joint angles) or position + rpy_deg.
+void read_task(YamlMap m, const RobotModel& model, Task& task);
+/// The optional radii mapping and min_confidence of a person section.
+void read_body(YamlMap& m, BodyRadii& radii, double& min_confidence);
+/// The robot named by `key`, its loader's complaint at that key's line.
+RobotModel read_robot(YamlMap& m, const std::string& key);
+/// Joint angles in degrees of `key`, as radians, checked against the limits.
+VecX read_joints_deg(YamlMap& m, const RobotModel& model, const std::string& key);
+
+}  // namespace dangerfield::io
