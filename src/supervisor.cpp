@@ -66,6 +66,8 @@ const char* to_string(TransitionReason reason) noexcept {
       return "recovered: inputs valid, standstill, field low";
     case TransitionReason::kTaskComplete:
       return "task complete";
+    case TransitionReason::kNewSession:
+      return "new robot session: restarted from the measured state";
   }
   return "unknown";
 }
@@ -223,6 +225,22 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   GeneratorOutput& g = out.generator;
   const double t = in.t_s;
   const bool stale = !(in.obstacles_age_s <= params_.max_obstacle_age_s);  // NaN is stale
+
+  if (state_ == SupervisorState::kStarting) restart_pending_ = false;  // starting resets anyway
+  if (restart_pending_ && in.has_measured && std::isfinite(t)) {
+    restart_pending_ = false;
+    const GeneratorStatus r = generator_.reset(gin_.measured_q, gin_.measured_qd);
+    if (r != GeneratorStatus::kOk) {
+      count_fault(reason_of(r));
+      if (state_ != SupervisorState::kProtectiveStop) enter_fault(t, reason_of(r), last_df_);
+    } else {
+      transition(t, state_, TransitionReason::kNewSession, last_df_);
+      if (state_ == SupervisorState::kProtectiveStop)
+        inputs_were_valid_ = false;  // the recovery hold starts again
+      else
+        start_ramp(t);
+    }
+  }
 
   if (state_ == SupervisorState::kStarting) {
     out.reference_valid = false;

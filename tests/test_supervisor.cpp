@@ -301,6 +301,47 @@ TEST(Supervisor, StaleObstacleDataBrakesToAProtectiveStopAndRecovers) {
   EXPECT_LE(cell.max_dqd_ratio, 1.0 + 1e-9);
 }
 
+TEST(Supervisor, NewSessionRestartsFromTheMeasuredStateAndKeepsTheTask) {
+  Cell cell(two_waypoints(1, 0.5));
+  while (cell.t < 10.0 && cell.out.generator.qd.norm() < 0.3) cell.step();
+  ASSERT_EQ(cell.out.state, SupervisorState::kRunning);
+  const int waypoint = cell.out.waypoint;
+  // The robot went silent and stopped short of the last reference.
+  VecX q_robot = cell.out.generator.q;
+  q_robot[0] -= 0.01;
+  cell.q_meas = q_robot;
+  cell.sup.restart();
+  cell.step();
+  EXPECT_EQ(cell.out.state, SupervisorState::kRunning);
+  EXPECT_EQ(cell.log.back().reason, TransitionReason::kNewSession);
+  EXPECT_EQ(cell.out.generator.q, q_robot);  // exactly the measured joints, at rest
+  EXPECT_EQ(cell.out.generator.qd.norm(), 0.0);
+  EXPECT_EQ(cell.out.waypoint, waypoint);
+  EXPECT_EQ(cell.out.gamma, 0.0);  // the attraction ramps up again
+  cell.max_dq_ratio = 0.0;
+  while (cell.t < 30.0 && cell.step() != SupervisorState::kDone) {
+  }
+  EXPECT_EQ(cell.out.state, SupervisorState::kDone) << "t " << cell.t;
+  std::printf("restarted at waypoint %d, done at t = %.3f s\n", waypoint, cell.t);
+  EXPECT_LE(cell.max_dq_ratio, 1.0 + 1e-9);
+  EXPECT_EQ(cell.count(SupervisorState::kProtectiveStop), 0);
+}
+
+TEST(Supervisor, NewSessionOutsideTheLimitsIsAProtectiveStop) {
+  Cell cell(hold_home());
+  cell.run_for(0.2);
+  VecX q_robot = home();
+  q_robot[1] = 3.0;  // beyond joint 2's upper limit
+  cell.q_meas = q_robot;
+  cell.sup.restart();
+  cell.in.t_s = cell.t;
+  cell.in.measured_q = q_robot;
+  cell.in.has_measured = true;
+  (void)cell.sup.update(cell.in, cell.out);
+  EXPECT_EQ(cell.out.state, SupervisorState::kProtectiveStop);
+  EXPECT_EQ(cell.sup.faults().limit, 1);
+}
+
 TEST(Supervisor, ManualRecoveryWaitsForAcknowledge) {
   SupervisorParams p = thresholds();
   p.auto_recover = false;

@@ -46,6 +46,7 @@ enum class TransitionReason {
   kLimit,             ///< The state could not be kept inside the limits.
   kRecovered,         ///< Protective stop cleared (see SupervisorParams).
   kTaskComplete,      ///< Last waypoint of the last cycle reached and dwelt.
+  kNewSession,        ///< The robot began a new session: restarted from the measured state.
 };
 const char* to_string(TransitionReason reason) noexcept;
 
@@ -127,6 +128,13 @@ class Supervisor {
   /// meets the recovery conditions clears the protective stop. Real-time safe.
   void acknowledge() noexcept { acknowledged_ = true; }
 
+  /// The robot began a new session (e.g. a new EGM session after silence):
+  /// the references no longer describe it. The next update() with a measured
+  /// state restarts the generator from that state, keeps the state and the
+  /// task's progress (a running task ramps gamma up again) and logs
+  /// kNewSession; a state outside the limits is a protective stop. Real-time safe.
+  void restart() noexcept { restart_pending_ = true; }
+
   /// Pops the oldest logged transition; false when none. Real-time safe.
   bool pop_transition(Transition& out) noexcept;
   /// Transitions that did not fit in the log (never expected; counted).
@@ -164,6 +172,7 @@ class Supervisor {
   double valid_since_ = 0.0;
   bool inputs_were_valid_ = false;
   bool acknowledged_ = false;
+  bool restart_pending_ = false;
   double last_df_ = 0.0;
   std::vector<Transition> log_;  // ring buffer
   std::size_t log_head_ = 0, log_size_ = 0;
