@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <thread>
+
+#include <chrono>
 #include <string>
 
 #include "dangerfield/drivers/egm_server.hpp"
@@ -70,11 +73,11 @@ TEST(EgmServer, SkipsForeignMalformedDuplicateAndReorderedDatagrams) {
   send(robot, server.port(), std::string(5000, 'x'));  // oversized
   send(robot, server.port(), robot_message(12, 3.0));  // 11 lost
   EgmServer::Incoming in;
+  // All were waiting: the newest is acted on, as the start of the session.
   ASSERT_TRUE(server.receive(in, 1.0, 0.0));
-  EXPECT_EQ(in.state.seqno, 10u);
-  ASSERT_TRUE(server.receive(in, 1.0, 0.004));
   EXPECT_EQ(in.state.seqno, 12u);
-  EXPECT_EQ(in.event, EgmSession::Event::kContinue);
+  EXPECT_EQ(in.event, EgmSession::Event::kNewSession);
+  EXPECT_EQ(server.counters().superseded, 1);
   EXPECT_FALSE(server.receive(in, 0.02, 0.01));  // nothing more: returns after the wait
   const auto& c = server.counters();
   EXPECT_EQ(c.datagrams, 7);
@@ -87,6 +90,27 @@ TEST(EgmServer, SkipsForeignMalformedDuplicateAndReorderedDatagrams) {
   // No reply before any controller has spoken, and none to a stranger.
   EgmServer quiet({{"127.0.0.1", 0}, {"127.0.0.1"}, EgmForceLayout::kIgnore, {}});
   EXPECT_FALSE(quiet.reply(VecX::Zero(6), 0));
+}
+
+TEST(EgmServer, AfterAStallOnlyTheNewestMessageIsAnsweredAndItsAgeIsKnown) {
+  EgmServer server({{"127.0.0.1", 0}, {"127.0.0.1"}, EgmForceLayout::kIgnore, {}});
+  UdpSocket robot({"127.0.0.1", 0});
+  EgmServer::Incoming in;
+  send(robot, server.port(), robot_message(0, 0.0));
+  ASSERT_TRUE(server.receive(in, 1.0, 0.0));
+  EXPECT_LT(in.age_s, 0.5);
+  // The loop stalls while the robot keeps sending.
+  for (std::uint32_t seq = 1; seq <= 5; ++seq) send(robot, server.port(), robot_message(seq, 1.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  ASSERT_TRUE(server.receive(in, 1.0, 0.05));
+  EXPECT_EQ(in.state.seqno, 5u);
+  EXPECT_EQ(in.event, EgmSession::Event::kContinue);
+  EXPECT_GE(in.age_s, 0.025);  // it waited through the stall
+  EXPECT_LT(in.age_s, 5.0);
+  EXPECT_EQ(server.counters().superseded, 4);
+  EXPECT_EQ(server.session_counters().lost, 0);
+  ASSERT_TRUE(server.reply(VecX::Zero(6), in.state.tm_ms));
+  EXPECT_EQ(server.counters().replies, 1);
 }
 
 }  // namespace

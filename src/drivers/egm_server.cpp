@@ -6,27 +6,35 @@ EgmServer::EgmServer(const EgmServerParams& p)
     : socket_(p.bind), allow_(p.allowed), codec_(p.force), session_(p.session) {}
 
 bool EgmServer::receive(Incoming& out, double timeout_s, double now_s) noexcept {
-  bool waited = false;
+  bool have = false, waited = false;
   for (;;) {
     std::size_t size = 0;
     sockaddr_in from{};
     if (!next_allowed_datagram(socket_, allow_, in_.data(), in_.size(), &size, &from, counters_)) {
+      if (have) return true;
       // Wait once for the next datagram, then give up.
       if (waited || timeout_s <= 0.0 || !socket_.wait_readable(timeout_s)) return false;
       waited = true;
       continue;
     }
-    if (codec_.parse(in_.data(), size, out.state) != EgmParse::kOk) {
+    const double age_s = socket_.last_age_s();
+    if (codec_.parse(in_.data(), size, scratch_) != EgmParse::kOk) {
       ++counters_.malformed;
       continue;
     }
-    out.event = session_.on_message(out.state, now_s);
-    if (out.event == EgmSession::Event::kDuplicate || out.event == EgmSession::Event::kReordered)
-      continue;
+    EgmSession::Event event = session_.on_message(scratch_, now_s);
+    if (event == EgmSession::Event::kDuplicate || event == EgmSession::Event::kReordered) continue;
+    if (have) {
+      ++counters_.superseded;
+      if (out.event == EgmSession::Event::kNewSession) event = EgmSession::Event::kNewSession;
+    }
+    out.state = scratch_;
+    out.event = event;
     out.from = from;
+    out.age_s = age_s;
     peer_ = from;
     have_peer_ = true;
-    return true;
+    have = true;
   }
 }
 

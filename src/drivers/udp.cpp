@@ -6,8 +6,11 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <time.h>
+
 #include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <system_error>
 
@@ -49,6 +52,9 @@ UdpSocket::UdpSocket(const UdpEndpoint& local) {
     throw std::system_error(err, std::generic_category(),
                             "bind " + local.address + ":" + std::to_string(local.port));
   }
+  // Kernel arrival stamps (CLOCK_REALTIME), for the age of each datagram.
+  const int on = 1;
+  ::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
   sockaddr_in bound{};
   socklen_t len = sizeof bound;
   ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &len);
@@ -61,12 +67,29 @@ UdpSocket::~UdpSocket() {
 
 UdpSocket::Receive UdpSocket::receive(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
                                       sockaddr_in* sender) noexcept {
-  socklen_t len = sizeof(sockaddr_in);
+  iovec iov{buffer, capacity};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+  msghdr msg{};
+  msg.msg_name = sender;
+  msg.msg_namelen = sizeof(sockaddr_in);
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = control;
+  msg.msg_controllen = sizeof control;
   // MSG_TRUNC: the return value is the datagram's real length.
-  const ssize_t n =
-      ::recvfrom(fd_, buffer, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(sender), &len);
+  const ssize_t n = ::recvmsg(fd_, &msg, MSG_TRUNC);
   if (n < 0) return errno == EAGAIN || errno == EWOULDBLOCK ? Receive::kNone : Receive::kError;
   *size = static_cast<std::size_t>(n);
+  last_age_s_ = 0.0;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMPNS) continue;
+    timespec stamp{}, now{};
+    std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
+    ::clock_gettime(CLOCK_REALTIME, &now);
+    const double age = static_cast<double>(now.tv_sec - stamp.tv_sec) +
+                       1e-9 * static_cast<double>(now.tv_nsec - stamp.tv_nsec);
+    last_age_s_ = age > 0.0 ? age : 0.0;  // a clock step backwards reads as fresh
+  }
   return *size > capacity ? Receive::kOversized : Receive::kOk;
 }
 
@@ -95,7 +118,11 @@ bool next_allowed_datagram(UdpSocket& socket, const Allowlist& allow, std::uint8
 
 bool UdpSocket::wait_readable(double timeout_s) noexcept {
   pollfd p{fd_, POLLIN, 0};
-  return ::poll(&p, 1, static_cast<int>(std::ceil(timeout_s * 1000.0))) > 0;
+  const double t = timeout_s > 0.0 ? timeout_s : 0.0;
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t);
+  ts.tv_nsec = static_cast<long>((t - static_cast<double>(ts.tv_sec)) * 1e9);
+  return ::ppoll(&p, 1, &ts, nullptr) > 0;
 }
 
 }  // namespace dangerfield::drivers

@@ -21,7 +21,8 @@ struct EgmServerParams {
 };
 
 struct EgmServerCounters : DatagramCounters {
-  long malformed = 0;  ///< Not a valid EgmRobot (see EgmParse).
+  long malformed = 0;   ///< Not a valid EgmRobot (see EgmParse).
+  long superseded = 0;  ///< A newer message was already waiting: only the newest is acted on.
   long replies = 0;
   long send_errors = 0;
 };
@@ -35,11 +36,14 @@ class EgmServer {
     EgmRobotState state;
     EgmSession::Event event;
     sockaddr_in from;
+    double age_s;  ///< Time it waited in the kernel before it was read (s).
   };
-  /// Waits up to timeout_s for the next message to act on (a new session or
-  /// the next of the session); duplicates, reordered, foreign, oversized and
-  /// malformed datagrams are counted and skipped. `now_s` is the monotonic
-  /// time of arrival. Real-time safe after warm-up.
+  /// Waits up to timeout_s for a message to act on (a new session or the next
+  /// of the session): the newest one waiting, so that after a stall of the
+  /// loop the backlog is not answered (older ones are counted as superseded;
+  /// a new session among them is reported). Duplicates, reordered, foreign,
+  /// oversized and malformed datagrams are counted and skipped. `now_s` is
+  /// the monotonic time. Real-time safe after warm-up.
   bool receive(Incoming& out, double timeout_s, double now_s) noexcept;
 
   /// One EgmSensor with the joint references (rad) to the sender of the last
@@ -55,6 +59,7 @@ class EgmServer {
   Allowlist allow_;
   EgmCodec codec_;
   EgmSession session_;
+  EgmRobotState scratch_;
   std::array<std::uint8_t, 4096> in_{};
   std::array<std::uint8_t, 1024> out_{};
   sockaddr_in peer_{};

@@ -48,14 +48,18 @@ class UdpSocket {
   /// `capacity` is consumed and reported as kOversized. Real-time safe.
   Receive receive(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
                   sockaddr_in* sender) noexcept;
+  /// How long the last datagram received had waited in the kernel (s), from
+  /// its arrival stamp; 0 when the kernel gave none.
+  double last_age_s() const noexcept { return last_age_s_; }
   /// Real-time safe; false if the datagram was not sent whole.
   bool send_to(const std::uint8_t* data, std::size_t size, const sockaddr_in& to) noexcept;
-  /// Waits until a datagram is readable or the timeout (s) passes.
+  /// Waits until a datagram is readable or the timeout (s, to 1 ns) passes.
   bool wait_readable(double timeout_s) noexcept;
 
  private:
   int fd_ = -1;
   std::uint16_t port_ = 0;
+  double last_age_s_ = 0.0;
 };
 
 /// What next_allowed_datagram() read and dropped.
