@@ -68,6 +68,8 @@ const char* to_string(TransitionReason reason) noexcept {
       return "task complete";
     case TransitionReason::kNewSession:
       return "new robot session: restarted from the measured state";
+    case TransitionReason::kStopRequested:
+      return "stop requested";
   }
   return "unknown";
 }
@@ -125,6 +127,12 @@ SupervisorOutput Supervisor::make_output() const {
   SupervisorOutput out;
   out.generator = generator_.make_output();
   return out;
+}
+
+bool Supervisor::stopped() const noexcept {
+  return stop_requested_ && state_ == SupervisorState::kProtectiveStop &&
+         (!generator_.initialised() ||
+          generator_.qd().cwiseAbs().maxCoeff() <= params_.standstill_speed);
 }
 
 bool Supervisor::pop_transition(Transition& out) noexcept {
@@ -260,6 +268,11 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   }
   out.reference_valid = true;
 
+  if (stop_requested_ && state_ != SupervisorState::kProtectiveStop) {
+    resume_to_ = SupervisorState::kDone;
+    transition(t, SupervisorState::kProtectiveStop, TransitionReason::kStopRequested, last_df_);
+  }
+
   // Faults detected on the input itself.
   if (!std::isfinite(t)) count_fault(TransitionReason::kInvalidInput);
   if (stale) count_fault(TransitionReason::kStaleObstacles);
@@ -335,7 +348,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
         valid_since_ = t;
       }
       const bool standstill = generator_.qd().cwiseAbs().maxCoeff() <= params_.standstill_speed;
-      if (valid && standstill && t - valid_since_ >= params_.recovery_hold_s &&
+      if (valid && standstill && !stop_requested_ && t - valid_since_ >= params_.recovery_hold_s &&
           g.df < params_.df_inf && (params_.auto_recover || acknowledged_)) {
         // Restart from where the arm is: the measured state if there is one.
         const GeneratorStatus r = in.has_measured

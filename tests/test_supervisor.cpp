@@ -342,6 +342,31 @@ TEST(Supervisor, NewSessionOutsideTheLimitsIsAProtectiveStop) {
   EXPECT_EQ(cell.sup.faults().limit, 1);
 }
 
+TEST(Supervisor, RequestedStopBrakesWithinTheLimitsAndIsNeverRecovered) {
+  Cell cell(two_waypoints(3, 0.5));
+  while (cell.t < 10.0 && cell.out.generator.qd.norm() < 0.5) cell.step();
+  ASSERT_EQ(cell.out.state, SupervisorState::kRunning);
+  EXPECT_FALSE(cell.sup.stopped());
+  cell.sup.request_stop();
+  cell.max_dq_ratio = cell.max_dqd_ratio = 0.0;
+  cell.step();
+  EXPECT_EQ(cell.out.state, SupervisorState::kProtectiveStop);
+  EXPECT_EQ(cell.log.back().reason, TransitionReason::kStopRequested);
+  int cycles = 1;
+  while (!cell.sup.stopped() && cycles < 1000) {
+    cell.step();
+    ++cycles;
+  }
+  EXPECT_TRUE(cell.sup.stopped());
+  std::printf("standstill %d cycles after the stop request\n", cycles);
+  EXPECT_LE(cell.max_dq_ratio, 1.0 + 1e-9);
+  EXPECT_LE(cell.max_dqd_ratio, 1.0 + 1e-9);  // braking at most at the acceleration limits
+  cell.run_for(3.0);  // valid input, field low: still stopped
+  EXPECT_EQ(cell.out.state, SupervisorState::kProtectiveStop);
+  const FaultCounters& f = cell.sup.faults();
+  EXPECT_EQ(f.invalid_input + f.stale_obstacles + f.limit + f.tracking_error, 0);
+}
+
 TEST(Supervisor, ManualRecoveryWaitsForAcknowledge) {
   SupervisorParams p = thresholds();
   p.auto_recover = false;

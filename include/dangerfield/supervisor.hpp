@@ -47,6 +47,7 @@ enum class TransitionReason {
   kRecovered,         ///< Protective stop cleared (see SupervisorParams).
   kTaskComplete,      ///< Last waypoint of the last cycle reached and dwelt.
   kNewSession,        ///< The robot began a new session: restarted from the measured state.
+  kStopRequested,     ///< The operator asked to stop (e.g. SIGINT): brake, no recovery.
 };
 const char* to_string(TransitionReason reason) noexcept;
 
@@ -135,6 +136,13 @@ class Supervisor {
   /// kNewSession; a state outside the limits is a protective stop. Real-time safe.
   void restart() noexcept { restart_pending_ = true; }
 
+  /// Ends the run: the next update() brakes to standstill inside the limits
+  /// (PROTECTIVE_STOP, logged as kStopRequested, not counted as a fault) and
+  /// the stop is never recovered from. Real-time safe.
+  void request_stop() noexcept { stop_requested_ = true; }
+  /// A stop was requested and the reference is at standstill.
+  bool stopped() const noexcept;
+
   /// Pops the oldest logged transition; false when none. Real-time safe.
   bool pop_transition(Transition& out) noexcept;
   /// Transitions that did not fit in the log (never expected; counted).
@@ -173,6 +181,7 @@ class Supervisor {
   bool inputs_were_valid_ = false;
   bool acknowledged_ = false;
   bool restart_pending_ = false;
+  bool stop_requested_ = false;
   double last_df_ = 0.0;
   std::vector<Transition> log_;  // ring buffer
   std::size_t log_head_ = 0, log_size_ = 0;
