@@ -48,6 +48,22 @@ TEST(Udp, SendsAndReceivesOnLoopbackAndReportsOversizedDatagrams) {
   EXPECT_THROW(UdpSocket({"127.0.0.1", b.port()}), std::system_error);  // in use
 }
 
+TEST(Udp, EndpointsParseAndBadOnesAreNamed) {
+  const UdpEndpoint e = parse_endpoint("192.168.125.1:6511");
+  EXPECT_EQ(e.address, "192.168.125.1");
+  EXPECT_EQ(e.port, 6511);
+  EXPECT_EQ(parse_endpoint("0.0.0.0:0").port, 0);
+  for (const char* bad : {"192.168.125.1", "192.168.125.1:", ":6511", "host:6511", "1.2.3.4:65536",
+                          "1.2.3.4:-1", "1.2.3.4:6a", "1.2.3.4:123456"}) {
+    try {
+      parse_endpoint(bad);
+      ADD_FAILURE() << bad;
+    } catch (const std::invalid_argument& err) {
+      EXPECT_NE(std::string(err.what()).find(bad), std::string::npos) << err.what();
+    }
+  }
+}
+
 TEST(SkeletonReceiver, NewestValidFrameWinsAndEverythingElseIsCounted) {
   SkeletonReceiver rx({"127.0.0.1", 0}, {"127.0.0.1"}, SkeletonLayout::nite15(), 4096);
   UdpSocket tx({"127.0.0.1", 0});

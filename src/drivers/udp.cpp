@@ -26,6 +26,25 @@ sockaddr_in to_sockaddr(const UdpEndpoint& e) {
   return a;
 }
 
+UdpEndpoint parse_endpoint(const std::string& text) {
+  const auto fail = [&] [[noreturn]] {
+    throw std::invalid_argument("'" + text + "': expected ADDRESS:PORT, like 127.0.0.1:6511");
+  };
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon + 1 == text.size()) fail();
+  const std::string port = text.substr(colon + 1);
+  if (port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos) fail();
+  const long value = std::stol(port);
+  if (value > 65535) fail();
+  UdpEndpoint e{text.substr(0, colon), static_cast<std::uint16_t>(value)};
+  try {
+    to_sockaddr(e);  // the address must parse
+  } catch (const std::invalid_argument&) {
+    fail();
+  }
+  return e;
+}
+
 std::string to_string(const sockaddr_in& a) {
   char buf[INET_ADDRSTRLEN] = {};
   inet_ntop(AF_INET, &a.sin_addr, buf, sizeof buf);

@@ -28,6 +28,8 @@ class SkeletonReceiver {
 
   /// Reads every datagram waiting; returns how many became the newest frame.
   int poll();
+  /// Waits until a datagram is waiting or timeout_s passes.
+  bool wait(double timeout_s) noexcept { return socket_.wait_readable(timeout_s); }
   const std::optional<Skeleton>& newest() const noexcept { return newest_; }
   const SkeletonReceiverCounters& counters() const noexcept { return counters_; }
   const std::string& last_error() const noexcept { return last_error_; }

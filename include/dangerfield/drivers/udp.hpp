@@ -17,6 +17,10 @@ struct UdpEndpoint {
   std::uint16_t port = 0;  ///< 0: any free port (for binding).
 };
 
+/// Parses "a.b.c.d:port" (port 0-65535); throws std::invalid_argument naming
+/// the text and what was expected.
+UdpEndpoint parse_endpoint(const std::string& text);
+
 /// Parses "a.b.c.d" and a port; throws std::invalid_argument naming the address.
 sockaddr_in to_sockaddr(const UdpEndpoint& endpoint);
 std::string to_string(const sockaddr_in& address);
