@@ -92,9 +92,20 @@ target_link_libraries(dangerfield_drivers PUBLIC dangerfield_io dangerfield_egm_
   PRIVATE dangerfield_warnings)
 
 # Simulated peers (fake robot, later fake sensor and person) for tests and demos.
-add_library(dangerfield_peers src/peers/fake_robot.cpp)
+add_library(dangerfield_peers src/peers/fake_robot.cpp src/peers/fake_sensors.cpp)
 add_library(dangerfield::peers ALIAS dangerfield_peers)
 target_link_libraries(dangerfield_peers PUBLIC dangerfield_drivers dangerfield_sim
+  PRIVATE dangerfield_warnings)
+
+# The cell: the real-time loop of `dangerfield run` over the drivers.
+add_library(dangerfield_cell
+  src/cell/cell_config.cpp
+  src/cell/cell_runner.cpp
+  src/cell/stats.cpp)
+add_library(dangerfield::cell ALIAS dangerfield_cell)
+target_include_directories(dangerfield_cell PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+find_package(Threads REQUIRED)
+target_link_libraries(dangerfield_cell PUBLIC dangerfield_drivers Threads::Threads
   PRIVATE dangerfield_warnings)
 
 add_subdirectory(apps)

@@ -27,6 +27,15 @@ std::string frame(double t) {
   return io::skeleton_json(s, SkeletonLayout::nite15());
 }
 
+// Polls until `datagrams` have been read (or 1 s has passed).
+void poll_until(SkeletonReceiver& rx, long datagrams) {
+  for (int i = 0; i < 100 && rx.counters().datagrams < datagrams; ++i) {
+    (void)rx.poll();
+    if (rx.counters().datagrams < datagrams)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
 TEST(Udp, SendsAndReceivesOnLoopbackAndReportsOversizedDatagrams) {
   UdpSocket a({"127.0.0.1", 0}), b({"127.0.0.1", 0});
   ASSERT_GT(b.port(), 0);
@@ -74,10 +83,7 @@ TEST(SkeletonReceiver, NewestValidFrameWinsAndEverythingElseIsCounted) {
   send(tx, rx.port(), R"({"t":5,"layout":"azure_kinect32","joints":{}})");  // other layout
   send(tx, rx.port(), std::string(5000, '{'));                              // oversized
   ASSERT_TRUE(rx.port() > 0);
-  for (int i = 0; i < 100 && rx.counters().datagrams < 6; ++i) {
-    (void)rx.poll();
-    if (rx.counters().datagrams < 6) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  poll_until(rx, 6);
   const auto& c = rx.counters();
   EXPECT_EQ(c.datagrams, 6);
   EXPECT_EQ(c.accepted, 2);
@@ -89,14 +95,25 @@ TEST(SkeletonReceiver, NewestValidFrameWinsAndEverythingElseIsCounted) {
   EXPECT_NE(rx.last_error().find("layout"), std::string::npos) << rx.last_error();
 }
 
+TEST(SkeletonReceiver, FollowsATrackerThatRestartsItsClock) {
+  SkeletonReceiver rx({"127.0.0.1", 0}, {"127.0.0.1"}, SkeletonLayout::nite15());
+  UdpSocket tx({"127.0.0.1", 0});
+  for (const double t : {10.0, 11.0, 1.0, 0.5, 2.0, 3.0, 4.0, 3.5})
+    send(tx, rx.port(), frame(t));
+  poll_until(rx, 8);
+  // 1 and 0.5: reordered; 0.5, 2, 3: three increasing older frames, a
+  // restart at 3; then 4 is newer, 3.5 reordered.
+  EXPECT_EQ(rx.counters().restarts, 1);
+  EXPECT_EQ(rx.counters().reordered, 4);
+  ASSERT_TRUE(rx.newest().has_value());
+  EXPECT_EQ(rx.newest()->t_s, 4.0);
+}
+
 TEST(SkeletonReceiver, IgnoresSendersNotOnTheAllowlist) {
   SkeletonReceiver rx({"127.0.0.1", 0}, {"10.1.2.3"}, SkeletonLayout::nite15());
   UdpSocket tx({"127.0.0.1", 0});
   send(tx, rx.port(), frame(1.0));
-  for (int i = 0; i < 100 && rx.counters().datagrams < 1; ++i) {
-    (void)rx.poll();
-    if (rx.counters().datagrams < 1) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  poll_until(rx, 1);
   EXPECT_EQ(rx.counters().foreign, 1);
   EXPECT_FALSE(rx.newest().has_value());
   EXPECT_THROW(SkeletonReceiver({"127.0.0.1", 0}, {"10.1.2"}, SkeletonLayout::nite15()),

@@ -20,9 +20,16 @@ int SkeletonReceiver::poll() {
           io::parse_skeleton_json(std::string(reinterpret_cast<const char*>(buffer_.data()), size),
                                   layout_, to_string(from), 0);
       if (newest_ && !(s.t_s > newest_->t_s)) {
-        ++counters_.reordered;
-        continue;
+        // Older: reordered, unless it is the third increasing one in a row.
+        older_in_a_row_ = older_in_a_row_ > 0 && s.t_s > older_t_ ? older_in_a_row_ + 1 : 1;
+        older_t_ = s.t_s;
+        if (older_in_a_row_ < kRestartFrames) {
+          ++counters_.reordered;
+          continue;
+        }
+        ++counters_.restarts;
       }
+      older_in_a_row_ = 0;
       newest_ = std::move(s);
       ++counters_.accepted;
       ++accepted;

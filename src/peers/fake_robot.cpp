@@ -15,7 +15,10 @@ std::string FakeRobotReport::to_json() const {
   return nlohmann::json{
       {"packets_sent", packets_sent},           {"replies_received", replies_received},
       {"malformed_replies", malformed_replies}, {"limit_violations", limit_violations},
-      {"max_step_rad", max_step_rad},           {"max_speed_ratio", max_speed_ratio}}
+      {"max_step_rad", max_step_rad},           {"max_speed_ratio", max_speed_ratio},
+      {"max_reply_latency_s", max_reply_latency_s},
+      {"moved_while_not_ready", moved_while_not_ready},
+      {"final_q", std::vector<double>(final_q.data(), final_q.data() + final_q.size())}}
       .dump(2);
 }
 
@@ -35,7 +38,8 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
   VecX q_ref = q0, last_ref = q0;
   bool have_ref = false;
   double last_reply_t = 0.0;
-  std::optional<std::string> held;  // a message held back to be sent late
+  std::vector<std::pair<long, std::string>> pending;  // (period due, bytes): held back
+  VecX q_sent = q0;                                     // joints in the last message sent
   abb::egm::EgmRobot msg;
   abb::egm::EgmSensor reply;
   std::uint8_t buf[2048];
@@ -48,6 +52,8 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
   const long steps = static_cast<long>(std::ceil(p.duration_s / p.period_s));
   for (long k = 0; k < steps && !(stop != nullptr && stop->load()); ++k) {
     const double t = static_cast<double>(k) * p.period_s;
+    const bool ready = !(p.not_ready_from_s >= 0.0 && t >= p.not_ready_from_s &&
+                         t < p.not_ready_from_s + p.not_ready_s);
     // The controller's message: header, measured joints (deg), states.
     msg.Clear();
     msg.mutable_header()->set_seqno(static_cast<std::uint32_t>(k));
@@ -55,7 +61,8 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
     msg.mutable_header()->set_mtype(abb::egm::EgmHeader::MSGTYPE_DATA);
     for (int j = 0; j < n; ++j)
       msg.mutable_feedback()->mutable_joints()->add_joints(arm.q()[j] * 180.0 / M_PI);
-    msg.mutable_motorstate()->set_state(abb::egm::EgmMotorState::MOTORS_ON);
+    msg.mutable_motorstate()->set_state(ready ? abb::egm::EgmMotorState::MOTORS_ON
+                                              : abb::egm::EgmMotorState::MOTORS_OFF);
     msg.mutable_mcistate()->set_state(abb::egm::EgmMCIState::MCI_RUNNING);
     msg.mutable_rapidexecstate()->set_state(abb::egm::EgmRapidCtrlExecState::RAPID_RUNNING);
     msg.set_utilizationrate(20.0);
@@ -67,15 +74,22 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
       if (u(rng) < p.corrupt)
         for (int i = 0; i < 3; ++i)
           bytes[static_cast<std::size_t>(rng() % bytes.size())] = static_cast<char>(rng());
-      if (!held && u(rng) < p.reorder) {
-        held = bytes;  // goes out after the next message
+      q_sent = arm.q();
+      if (u(rng) < p.reorder) {
+        pending.emplace_back(k + 1, bytes);  // goes out after the next message
+      } else if (u(rng) < p.delay) {
+        pending.emplace_back(k + std::max(1L, std::lround(p.delay_s / p.period_s)), bytes);
       } else {
         send(bytes);
-        if (held) {
-          send(*held);
-          held.reset();
-        }
         if (u(rng) < p.duplicate) send(bytes);
+      }
+    }
+    for (auto it = pending.begin(); it != pending.end();) {
+      if (it->first <= k) {
+        send(it->second);
+        it = pending.erase(it);
+      } else {
+        ++it;
       }
     }
 
@@ -98,6 +112,9 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
         ++report.replies_received;
         for (int j = 0; j < n; ++j) q_ref[j] = reply.planned().joints().joints(j) * M_PI / 180.0;
         const double now = std::chrono::duration<double>(clock::now() - start).count();
+        report.max_reply_latency_s = std::max(
+            report.max_reply_latency_s, now - static_cast<double>(reply.header().tm()) / 1000.0);
+        if (!ready && (q_ref - q_sent).cwiseAbs().maxCoeff() > 1e-9) ++report.moved_while_not_ready;
         if (have_ref) {
           // dt: at least one period (replies may arrive back to back after a burst).
           const double dt = std::max(p.period_s, now - last_reply_t);
@@ -114,8 +131,10 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
         have_ref = true;
       }
     }
-    arm.step(have_ref ? q_ref : arm.q());
+    // Motors off: the arm holds where it is.
+    arm.step(have_ref && ready ? q_ref : arm.q());
   }
+  report.final_q = arm.q();
   return report;
 }
 

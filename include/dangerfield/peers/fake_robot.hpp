@@ -27,6 +27,12 @@ struct FakeRobotParams {
   double corrupt = 0.0;          ///< ... sent with random bytes changed.
   double silence_every_s = 0.0;  ///< A burst of silence every this many seconds (0: never).
   double silence_s = 0.0;        ///< Its length.
+  double delay = 0.0;            ///< Probability that a message is delayed by delay_s.
+  double delay_s = 0.0;
+  /// Motors off (the arm holds, whatever the references) from this time for
+  /// not_ready_s; negative: never.
+  double not_ready_from_s = -1.0;
+  double not_ready_s = 0.0;
   std::uint64_t seed = 1;
 };
 
@@ -37,10 +43,16 @@ struct FakeRobotReport {
   long limit_violations = 0;  ///< References outside the joint position limits.
   double max_step_rad = 0.0;  ///< Largest change of a joint reference between consecutive replies.
   double max_speed_ratio = 0.0;  ///< Largest |dq_ref| / (v_max dt); <= 1 means no jump.
+  /// Largest time from sending a message to receiving the reply that echoes
+  /// its tm: no stale reference arrives later than this (s).
+  double max_reply_latency_s = 0.0;
+  long moved_while_not_ready = 0;  ///< Replies, motors off, that differ from the joints sent.
+  VecX final_q;                    ///< The arm's joints at the end (rad).
   std::string to_json() const;
 };
 
 /// Runs in real time (sleeps to the period) for duration_s, or until *stop.
+/// Setup errors (socket, address) throw.
 FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& params,
                                const std::atomic<bool>* stop = nullptr);
 

@@ -1,0 +1,171 @@
+// The real-time loop of `dangerfield run` (DESIGN.md sec. 7 and 8): the robot
+// controller clocks it (one EgmRobot every 4 ms); each message is answered
+// with one EgmSensor whose joint references come from the supervisor and the
+// trajectory generator, fed with the newest force/torque reading and the
+// newest tracked person. Setup (config, sockets, threads) allocates and
+// throws; the cycle does neither.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dangerfield/drivers/egm_server.hpp"
+#include "dangerfield/drivers/netft.hpp"
+#include "dangerfield/drivers/skeleton_receiver.hpp"
+#include "dangerfield/supervisor.hpp"
+
+namespace dangerfield::cell {
+
+struct EgmConfig {
+  drivers::EgmServerParams server;
+  /// A message that waited longer than this in the kernel before the loop
+  /// read it is not answered: a reference for a state that old is stale (s).
+  double reply_deadline_s = 0.002;
+  /// Measured joints further than this outside the joint limits, or that moved
+  /// by more than twice the speed limit allows plus this since the last
+  /// plausible message (a corrupted value), are rejected (rad).
+  double joint_tolerance_rad = 1.0 * M_PI / 180.0;
+  /// Rejected robot messages in a row (malformed, non-finite, out of range)
+  /// that make a protective stop; fewer are skipped and counted.
+  int max_consecutive_invalid = 3;
+};
+
+struct ForceSensorConfig {
+  drivers::NetFtParams netft;
+  drivers::ToolLoad tool;
+  /// The sensor frame in the robot model's tool frame.
+  Eigen::Isometry3d sensor_in_tool = Eigen::Isometry3d::Identity();
+  double max_force_n = 0.0;    ///< The sensor's rated range: larger readings are rejected.
+  double max_torque_nm = 0.0;  ///< Likewise for the torque.
+  double bias_s = 0.2;         ///< Readings averaged at start, arm at rest, nobody touching.
+};
+
+struct TrackerConfig {
+  drivers::UdpEndpoint bind{"0.0.0.0", 5005};
+  std::vector<std::string> allowed;
+  SkeletonLayout layout;
+  PrimitiveJoints joints;
+  BodyRadii radii;
+  double min_confidence = 0.5;
+  double latency_s = 0.0;  ///< Added to each frame's age: the tracker's own delay (s).
+};
+
+struct RealtimeConfig {
+  int fifo_priority = 0;     ///< 1-99: SCHED_FIFO for the loop thread; 0: normal scheduling.
+  bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE).
+  int cpu = -1;              ///< Pin the loop thread to this CPU; -1: no pinning.
+};
+
+struct CellConfig {
+  std::string file;
+  std::string robot;
+  GeneratorParams generator;
+  SupervisorParams supervisor;
+  Task task;
+  EgmConfig egm;
+  std::optional<ForceSensorConfig> force;
+  std::optional<TrackerConfig> tracker;  ///< None: nobody is tracked (an empty cell).
+  RealtimeConfig realtime;
+  double duration_s = 0.0;      ///< Stop (braking) after this long; 0: no limit.
+  bool stop_when_done = true;   ///< Stop once the task is complete.
+  double robot_silence_s = 2.0; ///< Exit a stop request if the robot stays silent this long.
+};
+
+/// Loads and validates a cell file; io::ConfigError names the file, line and
+/// key of anything wrong. Keys: README, "Running a cell".
+CellConfig load_cell_config(const std::string& path);
+
+/// Percentiles of a quantity recorded every cycle, in microseconds.
+struct LatencyStats {
+  long count = 0;
+  double p50_us = 0.0, p99_us = 0.0, p999_us = 0.0, max_us = 0.0;
+};
+
+/// A fixed-resolution histogram (1 us bins up to a bound; beyond it the
+/// exact maximum is still kept). add() is real-time safe.
+class LatencyHistogram {
+ public:
+  explicit LatencyHistogram(double max_us = 200000.0);
+  void add(double us) noexcept;
+  LatencyStats stats() const;
+
+ private:
+  std::vector<long> bins_;
+  long count_ = 0, over_ = 0;
+  double max_ = 0.0;
+};
+
+/// What SCHED_FIFO, mlockall and pinning did (a warning for each refused).
+struct RealtimeReport {
+  bool fifo = false, locked = false, pinned = false;
+  std::vector<std::string> warnings;
+};
+/// Applies the real-time settings to the calling thread. Never throws: a
+/// setting that is not permitted is a warning that says how to permit it.
+RealtimeReport apply_realtime(const RealtimeConfig& config);
+
+struct RunStats {
+  double duration_s = 0.0;
+  long cycles = 0;               ///< Replies with a reference of the supervisor.
+  long hold_replies = 0;         ///< Replies holding the arm (bias, not ready, rejected input).
+  long late = 0;                 ///< Messages older than reply_deadline_s: not answered.
+  long missed_cycles = 0;        ///< Robot messages not answered: lost, superseded, late, rejected.
+  long robot_rejected = 0;  ///< Joints of the wrong count, out of range, or implausibly fast.
+  long not_ready = 0;            ///< Motors off, MCI or RAPID not running: held.
+  long force_out_of_range = 0;   ///< F/T readings beyond the rated range.
+  long person_unknown = 0;       ///< Frames giving no primitives (confidence, non-finite).
+  long log_dropped = 0;          ///< Cycle rows the log writer could not keep up with.
+  LatencyStats compute;          ///< Message read to reply sent.
+  LatencyStats jitter;  ///< |interval between replies - the robot's (seqno spacing x period)|.
+  LatencyStats message_age;      ///< Kernel arrival to read.
+  drivers::EgmServerCounters egm;
+  drivers::EgmSessionCounters session;
+  std::optional<drivers::NetFtCounters> force;
+  std::optional<drivers::SkeletonReceiverCounters> tracker;
+  FaultCounters faults;
+  long transitions = 0;
+  SupervisorState final_state = SupervisorState::kStarting;
+  int cycles_completed = 0;
+  RealtimeReport realtime;
+  std::string to_json() const;  ///< Keys: README, "Running a cell".
+  std::string to_text() const;  ///< The table printed at exit.
+};
+
+/// Hooks for the caller (all called from the loop thread, outside the timed
+/// part of the cycle). For tests and tools; may allocate.
+struct CellHooks {
+  std::function<void(const Transition&)> on_transition;
+  /// After each reply; the argument counts replies from 1.
+  std::function<void(long)> after_cycle;
+};
+
+/// The loop. The constructor binds every socket, starts the tracker thread
+/// and opens the cycle log (setup: throws). run() returns when stopped.
+class CellRunner {
+ public:
+  /// log_path: a CSV of every cycle (columns: README), or empty.
+  CellRunner(const CellConfig& config, const std::string& log_path = "");
+  ~CellRunner();
+  CellRunner(const CellRunner&) = delete;
+  CellRunner& operator=(const CellRunner&) = delete;
+
+  /// Runs until *stop (SIGINT) is set, the duration passes or the task is
+  /// done: then brakes to standstill inside the limits while still answering
+  /// the robot, and returns. Throws only for setup failures (e.g. no F/T
+  /// reading for the bias).
+  RunStats run(const std::atomic<bool>& stop, const CellHooks& hooks = {});
+
+  std::uint16_t egm_port() const noexcept;
+  std::uint16_t tracker_port() const noexcept;  ///< 0 without a tracker.
+  std::uint16_t force_port() const noexcept;    ///< Our F/T socket; 0 without a sensor.
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dangerfield::cell

@@ -1,0 +1,155 @@
+// Cell files (`dangerfield run --config CELL.yaml`): strict YAML, the same
+// generator/field/supervisor/task sections as scenarios, plus the devices.
+#include <cmath>
+#include <filesystem>
+
+#include "dangerfield/cell/cell.hpp"
+#include "dangerfield/io/skeleton_json.hpp"
+#include "io/control_yaml.hpp"
+
+namespace dangerfield::cell {
+namespace {
+
+using io::check;
+using io::non_negative;
+using io::positive;
+using io::YamlMap;
+
+constexpr double kDeg = M_PI / 180.0;
+
+drivers::UdpEndpoint endpoint(YamlMap& m, const std::string& key,
+                              const drivers::UdpEndpoint& fallback) {
+  if (!m.has(key)) return fallback;
+  try {
+    return drivers::parse_endpoint(m.get_string(key));
+  } catch (const std::invalid_argument& e) {
+    m.fail(key, e.what());
+  }
+}
+
+drivers::UdpEndpoint endpoint(YamlMap& m, const std::string& key) {
+  if (!m.has(key)) m.fail(key, "missing; expected ADDRESS:PORT");
+  return endpoint(m, key, {});
+}
+
+std::vector<std::string> addresses(YamlMap& m, const std::string& key) {
+  std::vector<std::string> out;
+  for (const YAML::Node& n : m.seq(key)) {
+    out.push_back(io::as_string(m.file(), n, m.child(key)));
+    try {
+      drivers::to_sockaddr({out.back(), 0});
+    } catch (const std::invalid_argument& e) {
+      throw io::ConfigError(m.file(), io::line_of(n), m.child(key), e.what());
+    }
+  }
+  if (out.empty()) m.fail(key, "expected at least one IPv4 address");
+  return out;
+}
+
+Eigen::Isometry3d pose(YamlMap m) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.translation() = m.get_vec3("position", Vec3::Zero());
+  const Vec3 rpy = m.get_vec3("rpy_deg", Vec3::Zero()) * kDeg;
+  p.linear() = (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) *
+                Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+                Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+                   .toRotationMatrix();
+  m.finish();
+  check(p.matrix().allFinite(), m, "", "a finite position and rpy_deg");
+  return p;
+}
+
+void read_egm(YamlMap m, EgmConfig& e) {
+  e.server.bind = endpoint(m, "bind", e.server.bind);
+  e.server.allowed = addresses(m, "allowed");
+  const std::string layout = m.get_string("force_layout", "ignore");
+  if (layout == "ignore")
+    e.server.force = drivers::EgmForceLayout::kIgnore;
+  else if (layout == "current")
+    e.server.force = drivers::EgmForceLayout::kCurrent;
+  else if (layout == "legacy")
+    e.server.force = drivers::EgmForceLayout::kLegacy;
+  else
+    m.fail("force_layout", "expected ignore, current or legacy, got '" + layout + "'");
+  e.server.session.timeout_s = positive(m, "session_timeout_s", e.server.session.timeout_s);
+  e.server.session.utilization_warning =
+      positive(m, "utilization_warning", e.server.session.utilization_warning);
+  e.reply_deadline_s = positive(m, "reply_deadline_s", e.reply_deadline_s);
+  e.joint_tolerance_rad = non_negative(m, "joint_tolerance_deg", e.joint_tolerance_rad / kDeg) * kDeg;
+  e.max_consecutive_invalid = m.get_int("max_consecutive_invalid", e.max_consecutive_invalid);
+  check(e.max_consecutive_invalid >= 1, m, "max_consecutive_invalid", "an integer >= 1");
+  m.finish();
+}
+
+void read_netft(YamlMap m, ForceSensorConfig& f) {
+  f.netft.sensor = endpoint(m, "sensor");
+  f.netft.bind = endpoint(m, "bind", f.netft.bind);
+  f.netft.calibration.counts_per_force =
+      positive(m, "counts_per_force", f.netft.calibration.counts_per_force);
+  f.netft.calibration.counts_per_torque =
+      positive(m, "counts_per_torque", f.netft.calibration.counts_per_torque);
+  f.netft.max_age_s = positive(m, "max_age_s", f.netft.max_age_s);
+  f.max_force_n = positive(m, "max_force_n");  // the sensor's rated range: no default
+  f.max_torque_nm = positive(m, "max_torque_nm");
+  f.bias_s = positive(m, "bias_s", f.bias_s);
+  if (m.has("tool")) {
+    YamlMap t = m.map("tool");
+    f.tool.mass_kg = non_negative(t, "mass_kg", 0.0);
+    f.tool.center_of_gravity = t.get_vec3("center_of_gravity", Vec3::Zero());
+    check(f.tool.center_of_gravity.allFinite(), t, "center_of_gravity", "finite values (m)");
+    t.finish();
+  }
+  f.tool.gravity = m.get_vec3("gravity", f.tool.gravity);
+  check(f.tool.gravity.allFinite(), m, "gravity", "finite values (m/s^2)");
+  if (m.has("sensor_in_tool")) f.sensor_in_tool = pose(m.map("sensor_in_tool"));
+  m.finish();
+}
+
+void read_tracker(YamlMap m, TrackerConfig& t) {
+  t.bind = endpoint(m, "bind", t.bind);
+  t.allowed = addresses(m, "allowed");
+  const YAML::Node layout = m.optional("layout");
+  const std::string name = layout ? io::as_string(m.file(), layout, m.child("layout")) : "nite15";
+  t.layout = io::skeleton_layout(name, m.file(), layout ? io::line_of(layout) : m.line());
+  t.joints = name == "nite15" ? PrimitiveJoints::nite15() : PrimitiveJoints::azure_kinect32();
+  t.latency_s = non_negative(m, "latency_s", t.latency_s);
+  io::read_body(m, t.radii, t.min_confidence);
+  m.finish();
+}
+
+void read_realtime(YamlMap m, RealtimeConfig& r) {
+  r.fifo_priority = m.get_int("fifo_priority", r.fifo_priority);
+  check(r.fifo_priority >= 0 && r.fifo_priority <= 99, m, "fifo_priority",
+        "0 (normal scheduling) or a SCHED_FIFO priority 1-99");
+  r.lock_memory = m.get_bool("lock_memory", r.lock_memory);
+  r.cpu = m.get_int("cpu", r.cpu);
+  check(r.cpu >= -1, m, "cpu", "a CPU number, or -1 for no pinning");
+  m.finish();
+}
+
+}  // namespace
+
+CellConfig load_cell_config(const std::string& path) {
+  CellConfig c;
+  c.file = path;
+  YamlMap root(path, io::load_yaml_file(path), "");
+  c.robot = root.get_string("robot");
+  const RobotModel model = io::read_robot(root, "robot");
+  c.generator.period_s = positive(root, "period_s", c.generator.period_s);
+  c.duration_s = non_negative(root, "duration_s", 0.0);
+  c.stop_when_done = root.get_bool("stop_when_done", c.stop_when_done);
+  c.robot_silence_s = positive(root, "robot_silence_s", c.robot_silence_s);
+  if (root.has("generator")) io::read_generator(root.map("generator"), c.generator);
+  if (root.has("field")) io::read_field(root.map("field"), c.generator.field);
+  io::read_supervisor(root.map("supervisor"), c.supervisor);
+  io::read_task(root.map("task"), model, c.task);
+  read_egm(root.map("egm"), c.egm);
+  if (root.has("netft")) read_netft(root.map("netft"), c.force.emplace());
+  if (root.has("tracker")) read_tracker(root.map("tracker"), c.tracker.emplace());
+  if (root.has("realtime")) read_realtime(root.map("realtime"), c.realtime);
+  root.finish();
+  io::validated(root, [&] { c.generator.validate(); });
+  return c;
+}
+
+}  // namespace dangerfield::cell

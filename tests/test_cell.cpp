@@ -1,0 +1,345 @@
+// `dangerfield run`'s loop end to end over real loopback sockets, against the
+// fake robot, the fake F/T sensor and the fake tracker: references never
+// jump, faults of every device are counted and stop the arm when they
+// persist, a stalled loop answers no stale message, SIGINT brakes.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "dangerfield/cell/cell.hpp"
+#include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/peers/fake_robot.hpp"
+#include "dangerfield/peers/fake_sensors.hpp"
+#include "egm.pb.h"
+
+namespace dangerfield {
+namespace {
+
+using namespace std::chrono_literals;
+constexpr double kDeg = M_PI / 180.0;
+
+const RobotModel& irb140() {
+  static const RobotModel model = io::load_robot("irb140");
+  return model;
+}
+
+cell::CellConfig loopback() {
+  return cell::load_cell_config(DANGERFIELD_TEST_DATA "/cells/loopback.yaml");
+}
+
+VecX start_q() {
+  VecX q(6);
+  q << 0.0, 20.0, -10.0, 0.0, 70.0, 0.0;
+  return q * kDeg;
+}
+
+struct CellRun {
+  cell::RunStats stats;
+  peers::FakeRobotReport robot;
+  std::vector<Transition> transitions;
+  double returned_after_s = 0.0;  ///< When run() returned, from its start.
+  int count(TransitionReason reason) const {
+    int n = 0;
+    for (const Transition& t : transitions) n += t.reason == reason;
+    return n;
+  }
+};
+
+// Runs the cell against the fake robot; SIGINT (the stop flag) at stop_at_s.
+CellRun run_cell(const cell::CellConfig& config, peers::FakeRobotParams robot, double stop_at_s,
+                 const std::function<void(cell::CellRunner&)>& peers = nullptr,
+                 std::function<void(long)> after_cycle = nullptr,
+                 const std::string& log_path = "") {
+  cell::CellRunner runner(config, log_path);
+  if (peers) peers(runner);
+  robot.pc = {"127.0.0.1", runner.egm_port()};
+  if (robot.q0.size() == 0) robot.q0 = start_q();
+  CellRun run;
+  std::atomic<bool> stop{false};
+  std::thread robot_thread([&] { run.robot = peers::run_fake_robot(irb140(), robot); });
+  std::thread timer([&] {
+    std::this_thread::sleep_for(std::chrono::duration<double>(stop_at_s));
+    stop = true;
+  });
+  std::mutex m;
+  cell::CellHooks hooks;
+  hooks.on_transition = [&](const Transition& t) {
+    const std::lock_guard<std::mutex> lock(m);
+    run.transitions.push_back(t);
+  };
+  hooks.after_cycle = std::move(after_cycle);
+  const auto t0 = std::chrono::steady_clock::now();
+  run.stats = runner.run(stop, hooks);
+  run.returned_after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  timer.join();
+  robot_thread.join();
+  std::printf("%s%s\n", run.stats.to_text().c_str(), run.robot.to_json().c_str());
+  return run;
+}
+
+void expect_no_jump(const CellRun& r) {
+  EXPECT_LE(r.robot.max_speed_ratio, 1.0 + 1e-9);
+  EXPECT_EQ(r.robot.limit_violations, 0);
+  EXPECT_EQ(r.robot.malformed_replies, 0);
+}
+
+TEST(Cell, RunsTheTaskAndBrakesToStandstillOnSigint) {
+  peers::FakeRobotParams robot;
+  robot.duration_s = 4.0;
+  const CellRun r = run_cell(loopback(), robot, 2.5);
+  expect_no_jump(r);
+  EXPECT_GT(r.stats.cycles, 300);
+  EXPECT_GT(r.robot.max_step_rad, 0.0);  // it moved
+  EXPECT_EQ(r.stats.session.sessions, 1);
+  // SIGINT: braked while answering, then returned well before the robot left.
+  ASSERT_FALSE(r.transitions.empty());
+  EXPECT_EQ(r.transitions.back().reason, TransitionReason::kStopRequested);
+  EXPECT_EQ(r.stats.final_state, SupervisorState::kProtectiveStop);
+  EXPECT_LT(r.returned_after_s, 3.5);
+  EXPECT_EQ(r.stats.faults.invalid_input + r.stats.faults.tracking_error + r.stats.faults.limit,
+            0);
+  EXPECT_GT(r.stats.compute.count, 0);
+  EXPECT_GT(r.stats.compute.p50_us, 0.0);
+  EXPECT_LE(r.stats.compute.p50_us, r.stats.compute.p99_us);
+  EXPECT_LE(r.stats.compute.p99_us, r.stats.compute.max_us);
+}
+
+TEST(Cell, EgmLossSilenceDuplicatesReorderingDelayAndCorruptionNeverJump) {
+  peers::FakeRobotParams robot;
+  robot.duration_s = 4.0;
+  robot.loss = 0.3;
+  robot.duplicate = 0.05;
+  robot.reorder = 0.05;
+  robot.delay = 0.02;
+  robot.delay_s = 0.012;
+  robot.corrupt = 0.02;
+  robot.silence_every_s = 1.0;
+  robot.silence_s = 0.05;
+  const CellRun r = run_cell(loopback(), robot, 3.5);
+  expect_no_jump(r);
+  EXPECT_EQ(r.stats.session.sessions, 1);  // the session survives 50 ms of silence
+  EXPECT_GT(r.stats.session.lost, 0);
+  EXPECT_GT(r.stats.session.duplicates, 0);
+  EXPECT_GT(r.stats.session.reordered, 0);
+  EXPECT_GT(r.stats.egm.malformed, 0);
+  EXPECT_GT(r.stats.missed_cycles, 0.2 * robot.duration_s / 0.004);
+  EXPECT_GT(r.robot.max_step_rad, 0.0);
+}
+
+TEST(Cell, StalledLoopAnswersNoStaleMessageAndRestartsFromTheMeasuredJoints) {
+  cell::CellConfig config = loopback();
+  config.egm.server.session.timeout_s = 0.1;
+  peers::FakeRobotParams robot;
+  robot.duration_s = 3.0;
+  // The loop stalls for 300 ms once, moving.
+  const CellRun r = run_cell(config, robot, 2.5, nullptr, [](long cycle) {
+    if (cycle == 250) std::this_thread::sleep_for(300ms);
+  });
+  expect_no_jump(r);
+  // Replies arrived within a few periods of their message, never 300 ms late.
+  EXPECT_LT(r.robot.max_reply_latency_s, 0.1);
+  EXPECT_GT(r.stats.egm.superseded, 0);  // the backlog was not answered
+  EXPECT_EQ(r.stats.session.sessions, 2);
+  EXPECT_EQ(r.count(TransitionReason::kNewSession), 1);
+}
+
+TEST(Cell, RobotNotReadyHoldsTheArmAndRestartsFromItsJoints) {
+  peers::FakeRobotParams robot;
+  robot.duration_s = 3.5;
+  robot.not_ready_from_s = 1.0;
+  robot.not_ready_s = 0.5;
+  const CellRun r = run_cell(loopback(), robot, 3.0);
+  expect_no_jump(r);
+  EXPECT_GT(r.stats.not_ready, 100);
+  EXPECT_EQ(r.robot.moved_while_not_ready, 0);
+  EXPECT_GE(r.count(TransitionReason::kNewSession), 1);
+}
+
+// The tracker: a cell where nobody is in view, then the stream stops.
+TEST(Cell, SkeletonStreamStoppingIsAProtectiveStopAndRecoversWhenItReturns) {
+  cell::CellConfig config = loopback();
+  config.tracker.emplace();
+  config.tracker->bind = {"127.0.0.1", 0};
+  config.tracker->allowed = {"127.0.0.1"};
+  config.tracker->layout = SkeletonLayout::nite15();
+  config.tracker->joints = PrimitiveJoints::nite15();
+  peers::FakeRobotParams robot;
+  robot.duration_s = 5.5;
+  std::thread person;
+  const CellRun r = run_cell(
+      config, robot, 5.0,
+      [&](cell::CellRunner& runner) {
+        const std::uint16_t port = runner.tracker_port();
+        person = std::thread([port] {
+          peers::FakePersonParams p;
+          p.to = {"127.0.0.1", port};
+          p.duration_s = 2.0;
+          (void)peers::run_fake_person(p);  // 2 s of "nobody in view"
+          std::this_thread::sleep_for(600ms);  // the tracker falls silent
+          p.duration_s = 2.5;
+          (void)peers::run_fake_person(p);
+        });
+        std::this_thread::sleep_for(100ms);  // the first frames arrive before the robot
+      });
+  person.join();
+  expect_no_jump(r);
+  ASSERT_GE(r.count(TransitionReason::kStaleObstacles), 1);
+  ASSERT_GE(r.count(TransitionReason::kRecovered), 1);
+  // The stop came with the silence, the recovery after the stream returned.
+  double stale_t = -1.0, recovered_t = -1.0;
+  for (const Transition& t : r.transitions) {
+    if (t.reason == TransitionReason::kStaleObstacles && stale_t < 0.0 && t.t_s > 1.5)
+      stale_t = t.t_s;
+    if (t.reason == TransitionReason::kRecovered && stale_t > 0.0 && recovered_t < 0.0)
+      recovered_t = t.t_s;
+  }
+  EXPECT_GT(stale_t, 0.0);
+  EXPECT_GE(recovered_t - stale_t, 0.6 + 0.5 - 0.2 - 0.1);  // silence + hold - max age - slack
+  ASSERT_TRUE(r.stats.tracker.has_value());
+  EXPECT_GT(r.stats.tracker->accepted, 100);
+  EXPECT_GT(r.stats.faults.stale_obstacles, 0);
+}
+
+// A hand-made controller, to send what the fake robot never would.
+struct ScriptedRobot {
+  drivers::UdpSocket socket;
+  sockaddr_in pc;
+  std::uint32_t seqno = 0;
+  explicit ScriptedRobot(std::uint16_t port, const std::string& address = "127.0.0.1")
+      : socket({address, 0}), pc(drivers::to_sockaddr({"127.0.0.1", port})) {}
+  void send_bytes(const std::string& bytes) {
+    socket.send_to(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), pc);
+  }
+  void send(const VecX& q_rad) {
+    abb::egm::EgmRobot msg;
+    msg.mutable_header()->set_seqno(seqno);
+    msg.mutable_header()->set_tm(seqno * 4);
+    ++seqno;
+    for (int k = 0; k < q_rad.size(); ++k)
+      msg.mutable_feedback()->mutable_joints()->add_joints(q_rad[k] / kDeg);
+    msg.mutable_motorstate()->set_state(abb::egm::EgmMotorState::MOTORS_ON);
+    msg.mutable_mcistate()->set_state(abb::egm::EgmMCIState::MCI_RUNNING);
+    msg.mutable_rapidexecstate()->set_state(abb::egm::EgmRapidCtrlExecState::RAPID_RUNNING);
+    send_bytes(msg.SerializeAsString());
+  }
+  // Lock-step: waits for the reply (up to 0.2 s); false if none came.
+  bool exchange(const VecX& q_rad) {
+    send(q_rad);
+    std::uint8_t buf[2048];
+    std::size_t size = 0;
+    sockaddr_in from{};
+    if (!socket.wait_readable(0.2)) return false;
+    while (socket.receive(buf, sizeof buf, &size, &from) == drivers::UdpSocket::Receive::kOk) {
+    }
+    return true;
+  }
+};
+
+TEST(Cell, BadRobotInputIsRejectedCountedAndStopsTheArmWhenItPersists) {
+  cell::CellConfig config = loopback();
+  config.egm.reply_deadline_s = 0.1;  // lock-step: a slow machine must not make messages late
+  cell::CellRunner runner(config);
+  std::atomic<bool> stop{false}, done{false};
+  std::mutex m;
+  std::vector<Transition> transitions;
+  const auto invalid_stops = [&] {
+    const std::lock_guard<std::mutex> lock(m);
+    int n = 0;
+    for (const Transition& t : transitions) n += t.reason == TransitionReason::kInvalidInput;
+    return n;
+  };
+  cell::CellHooks hooks;
+  hooks.on_transition = [&](const Transition& t) {
+    const std::lock_guard<std::mutex> lock(m);
+    transitions.push_back(t);
+  };
+  cell::RunStats stats;
+  std::thread loop([&] {
+    stats = runner.run(stop, hooks);
+    done = true;
+  });
+  ScriptedRobot robot(runner.egm_port());
+  ScriptedRobot stranger(runner.egm_port(), "127.0.0.2");
+  const VecX q = start_q();
+  VecX far = q;
+  far[1] = 3.0;  // 172 deg: beyond joint 2's limit
+  VecX nan = q;
+  nan[0] = std::numeric_limits<double>::quiet_NaN();
+  const auto good = [&](int count) {
+    for (int i = 0; i < count; ++i) {
+      (void)robot.exchange(q);
+      std::this_thread::sleep_for(1ms);
+    }
+  };
+  good(50);
+  // Single bad inputs, each followed by good ones: skipped and counted, no stop.
+  const std::function<void()> singles[] = {
+      [&] { EXPECT_TRUE(robot.exchange(far)); },  // answered: the last reference, held
+      [&] { robot.send(nan); },
+      [&] { robot.send_bytes("\x0a\x05garbage"); },        // truncated protobuf
+      [&] { robot.send_bytes(std::string(5000, '\x01')); },  // oversized
+      [&] { stranger.send(q); },                            // not on the allowlist
+  };
+  for (const auto& bad : singles) {
+    bad();
+    good(10);
+  }
+  std::this_thread::sleep_for(100ms);  // the log writer hands the transitions over
+  EXPECT_EQ(invalid_stops(), 0);
+  // Persistent: out of range in a row.
+  for (int i = 0; i < 5; ++i) EXPECT_TRUE(robot.exchange(far));
+  good(50);
+  stop = true;
+  for (int i = 0; i < 1000 && !done; ++i) good(1);
+  loop.join();
+  std::printf("%s\n", stats.to_text().c_str());
+  EXPECT_EQ(stats.robot_rejected, 6);
+  EXPECT_EQ(stats.egm.malformed, 2);  // the NaN message and the truncated one
+  EXPECT_EQ(stats.egm.oversized, 1);
+  EXPECT_EQ(stats.egm.foreign, 1);
+  EXPECT_GE(stats.faults.invalid_input, 1);
+  EXPECT_EQ(invalid_stops(), 1);
+}
+
+TEST(Cell, ForceSensorFaultsAreCountedAndItsSilenceStopsTheArm) {
+  cell::CellConfig config = loopback();
+  peers::FakeFtParams ft;
+  ft.bind = {"127.0.0.1", 0};
+  ft.duration_s = 2.5;  // then the sensor falls silent
+  ft.out_of_range = 0.05;
+  ft.status_error = 0.05;
+  ft.truncate = 0.05;
+  ft.offset << 3.0, -2.0, 5.0, 0.1, 0.2, -0.1;
+  peers::FakeFtSensor sensor_peer(ft);  // binds first: the cell needs its port
+  config.force.emplace();
+  config.force->netft.sensor = {"127.0.0.1", sensor_peer.port()};
+  config.force->netft.bind = {"127.0.0.1", 0};
+  config.force->max_force_n = 500.0;
+  config.force->max_torque_nm = 50.0;
+  std::thread sensor([&] { (void)sensor_peer.run(); });
+  std::this_thread::sleep_for(50ms);
+  peers::FakeRobotParams robot;
+  robot.duration_s = 4.0;
+  const CellRun r = run_cell(config, robot, 3.5);
+  sensor.join();
+  expect_no_jump(r);
+  ASSERT_TRUE(r.stats.force.has_value());
+  EXPECT_GT(r.stats.force->records, 1000);
+  EXPECT_GT(r.stats.force->status_errors, 0);
+  EXPECT_GT(r.stats.force->malformed, 0);
+  EXPECT_GT(r.stats.force_out_of_range, 0);
+  EXPECT_EQ(r.stats.faults.invalid_input > 0, true);  // the silence after 2.5 s
+  double first_invalid = -1.0;
+  for (const Transition& t : r.transitions)
+    if (t.reason == TransitionReason::kInvalidInput && first_invalid < 0.0) first_invalid = t.t_s;
+  EXPECT_GT(first_invalid, 2.0);  // not before the sensor fell silent: single faults are skipped
+}
+
+}  // namespace
+}  // namespace dangerfield
