@@ -11,6 +11,7 @@
 
 #include "dangerfield/io/field_json.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "cell_commands.hpp"
 #include "sim_command.hpp"
 
 namespace {
@@ -335,6 +336,8 @@ int main(int argc, char** argv) {
                       "Also write the person's tracker frames to this file (skeleton stream "
                       "format, JSON lines)");
 
+  const dangerfield::app::CellCommands cell_commands(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -346,6 +349,11 @@ int main(int argc, char** argv) {
     if (field_cmd->parsed()) return run_field(field_input, bounds, resolution, through, field_out);
     if (sim_cmd->parsed())
       return dangerfield::app::run_sim(sim_scenario, sim_out, record_person, run_plot_script);
+    const int code = cell_commands.run();
+    if (code >= 0) return code;
+  } catch (const CLI::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
   } catch (const dangerfield::io::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -14,6 +14,7 @@
 
 #include "dangerfield/cell/cell.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/io/skeleton_json.hpp"
 #include "dangerfield/peers/fake_robot.hpp"
 #include "dangerfield/peers/fake_sensors.hpp"
 #include "egm.pb.h"
@@ -161,8 +162,26 @@ TEST(Cell, RobotNotReadyHoldsTheArmAndRestartsFromItsJoints) {
   EXPECT_GE(r.count(TransitionReason::kNewSession), 1);
 }
 
-// The tracker: a cell where nobody is in view, then the stream stops.
-TEST(Cell, SkeletonStreamStoppingIsAProtectiveStopAndRecoversWhenItReturns) {
+// Datagrams a tracker should never send, and one the receiver cannot use.
+std::vector<std::string> bad_skeleton_datagrams() {
+  Skeleton dim = Skeleton::for_layout(SkeletonLayout::nite15());
+  dim.t_s = 1e6;  // newest of all, but no joint confident enough: an unknown person
+  for (std::size_t i = 0; i < dim.position.size(); ++i) {
+    dim.position[i] = Vec3(2.0, 0.1 * static_cast<double>(i), 1.0);
+    dim.confidence[i] = 0.1;
+  }
+  return {R"({"t":1,"layout":"nite15","joints":{"head":[NaN,0,1,1]}})",  // not JSON
+          R"({"t":1,"layout":"nite15","joints":{"head":[1e999,0,1,1]}})",
+          R"({"t":1,"layout":"nite15","joints":{"head":[1,0,1,2.0]}})",  // confidence > 1
+          R"({"t":1,"layout":"nite15","joints":{"head":[1,0]}})",        // truncated joint
+          "{\"t\":1,\"layout\":",                                       // truncated
+          std::string(9000, '['),                                        // oversized
+          io::skeleton_json(dim, SkeletonLayout::nite15())};
+}
+
+// The tracker: nobody in view with now and then a bad datagram; then only
+// bad datagrams for 0.6 s; then good frames again from a restarted clock.
+TEST(Cell, SkeletonStreamFaultsAreCountedAndItsLossIsAProtectiveStopUntilItReturns) {
   cell::CellConfig config = loopback();
   config.tracker.emplace();
   config.tracker->bind = {"127.0.0.1", 0};
@@ -171,7 +190,7 @@ TEST(Cell, SkeletonStreamStoppingIsAProtectiveStopAndRecoversWhenItReturns) {
   config.tracker->joints = PrimitiveJoints::nite15();
   peers::FakeRobotParams robot;
   robot.duration_s = 5.5;
-  std::thread person;
+  std::thread person, junk;
   const CellRun r = run_cell(
       config, robot, 5.0,
       [&](cell::CellRunner& runner) {
@@ -181,28 +200,49 @@ TEST(Cell, SkeletonStreamStoppingIsAProtectiveStopAndRecoversWhenItReturns) {
           p.to = {"127.0.0.1", port};
           p.duration_s = 2.0;
           (void)peers::run_fake_person(p);  // 2 s of "nobody in view"
-          std::this_thread::sleep_for(600ms);  // the tracker falls silent
+          std::this_thread::sleep_for(600ms);
           p.duration_s = 2.5;
           (void)peers::run_fake_person(p);
+        });
+        junk = std::thread([port] {
+          drivers::UdpSocket tx({"127.0.0.1", 0}), stranger({"127.0.0.2", 0});
+          const sockaddr_in to = drivers::to_sockaddr({"127.0.0.1", port});
+          const auto bad = bad_skeleton_datagrams();
+          const auto send = [&](drivers::UdpSocket& s, const std::string& d) {
+            s.send_to(reinterpret_cast<const std::uint8_t*>(d.data()), d.size(), to);
+          };
+          for (int i = 0; i < 19; ++i) {  // 1.9 s: one now and then
+            std::this_thread::sleep_for(100ms);
+            send(i % 8 == 7 ? stranger : tx, bad[static_cast<std::size_t>(i) % bad.size()]);
+          }
+          for (int i = 0; i < 30; ++i) {  // 0.6 s: nothing else
+            std::this_thread::sleep_for(20ms);
+            send(tx, bad[static_cast<std::size_t>(i) % bad.size()]);
+          }
         });
         std::this_thread::sleep_for(100ms);  // the first frames arrive before the robot
       });
   person.join();
+  junk.join();
   expect_no_jump(r);
-  ASSERT_GE(r.count(TransitionReason::kStaleObstacles), 1);
-  ASSERT_GE(r.count(TransitionReason::kRecovered), 1);
-  // The stop came with the silence, the recovery after the stream returned.
+  // The stop came with the loss of good frames, the recovery after they returned.
   double stale_t = -1.0, recovered_t = -1.0;
   for (const Transition& t : r.transitions) {
-    if (t.reason == TransitionReason::kStaleObstacles && stale_t < 0.0 && t.t_s > 1.5)
-      stale_t = t.t_s;
+    if (t.reason == TransitionReason::kStaleObstacles && stale_t < 0.0) stale_t = t.t_s;
     if (t.reason == TransitionReason::kRecovered && stale_t > 0.0 && recovered_t < 0.0)
       recovered_t = t.t_s;
   }
-  EXPECT_GT(stale_t, 0.0);
-  EXPECT_GE(recovered_t - stale_t, 0.6 + 0.5 - 0.2 - 0.1);  // silence + hold - max age - slack
+  EXPECT_GT(stale_t, 1.9);  // not before: single bad datagrams are skipped
+  EXPECT_GT(recovered_t, stale_t);
+  EXPECT_GE(recovered_t - stale_t, 0.6 + 0.5 - 0.2 - 0.1);  // loss + hold - max age - slack
   ASSERT_TRUE(r.stats.tracker.has_value());
-  EXPECT_GT(r.stats.tracker->accepted, 100);
+  const drivers::SkeletonReceiverCounters& c = *r.stats.tracker;
+  EXPECT_GT(c.accepted, 100);
+  EXPECT_GE(c.malformed, 20);
+  EXPECT_GE(c.oversized, 4);
+  EXPECT_GE(c.foreign, 2);
+  EXPECT_GE(c.restarts, 1);  // the second stream; and each far-future dim frame
+  EXPECT_GE(r.stats.person_unknown, 1);
   EXPECT_GT(r.stats.faults.stale_obstacles, 0);
 }
 

@@ -6,9 +6,15 @@
 #include <cstdlib>
 #include <new>
 
+#include <chrono>
+#include <thread>
+
+#include "dangerfield/cell/cell.hpp"
 #include "dangerfield/danger_field.hpp"
 #include "dangerfield/drivers/egm.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/peers/fake_robot.hpp"
+#include "dangerfield/peers/fake_sensors.hpp"
 #include "dangerfield/supervisor.hpp"
 #include "egm.pb.h"
 #include "test_util.hpp"
@@ -16,6 +22,7 @@
 namespace {
 std::atomic<long> g_allocations{0};
 std::atomic<bool> g_counting{false};
+thread_local bool t_counted = false;  // only the threads being audited count
 }  // namespace
 
 // A replacement allocator on malloc/free: GCC's pairing check does not know
@@ -23,7 +30,7 @@ std::atomic<bool> g_counting{false};
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed))
+  if (t_counted && g_counting.load(std::memory_order_relaxed))
     g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
@@ -39,9 +46,13 @@ namespace {
 struct AllocationCounter {
   AllocationCounter() {
     g_allocations = 0;
+    t_counted = true;
     g_counting = true;
   }
-  ~AllocationCounter() { g_counting = false; }
+  ~AllocationCounter() {
+    g_counting = false;
+    t_counted = false;
+  }
   long count() const { return g_allocations.load(); }
 };
 
@@ -160,6 +171,81 @@ TEST(RealTime, EgmCodecAllocatesNothingAfterWarmUp) {
   for (std::uint32_t i = 0; i < datagrams.size(); ++i) ok += cycle(datagrams[i], i);
   EXPECT_EQ(counter.count(), 0);
   EXPECT_EQ(ok, 50);
+}
+
+// The whole cycle of `dangerfield run` (EGM in and out, F/T, the tracker's
+// newest person, supervisor, statistics, the cycle log) in steady state,
+// against the fake devices on loopback: only the loop thread is audited.
+TEST(RealTime, CellLoopAllocatesNothingInSteadyState) {
+  cell::CellConfig config = cell::load_cell_config(DANGERFIELD_TEST_DATA "/cells/loopback.yaml");
+  config.egm.server.session.timeout_s = 1.0;
+  peers::FakeFtParams ft;
+  ft.bind = {"127.0.0.1", 0};
+  ft.duration_s = 6.0;
+  peers::FakeFtSensor sensor(ft);
+  config.force.emplace();
+  config.force->netft.sensor = {"127.0.0.1", sensor.port()};
+  config.force->netft.bind = {"127.0.0.1", 0};
+  config.force->netft.max_age_s = 0.5;
+  config.force->max_force_n = 500.0;
+  config.force->max_torque_nm = 50.0;
+  config.tracker.emplace();
+  config.tracker->bind = {"127.0.0.1", 0};
+  config.tracker->allowed = {"127.0.0.1"};
+  config.tracker->layout = SkeletonLayout::nite15();
+  config.tracker->joints = PrimitiveJoints::nite15();
+  config.supervisor.max_obstacle_age_s = 1.0;
+  const std::string log = ::testing::TempDir() + "/realtime_cycles.csv";
+  cell::CellRunner runner(config, log);
+
+  const RobotModel model = io::load_robot("irb140");
+  std::atomic<bool> stop{false};
+  std::thread sensor_thread([&] { (void)sensor.run(&stop); });
+  std::thread person_thread([&] {
+    peers::FakePersonParams p;
+    p.to = {"127.0.0.1", runner.tracker_port()};
+    p.duration_s = 6.0;
+    (void)peers::run_fake_person(p, &stop);
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::thread robot_thread([&] {
+    peers::FakeRobotParams p;
+    p.pc = {"127.0.0.1", runner.egm_port()};
+    p.duration_s = 6.0;
+    p.q0 = VecX(6);
+    p.q0 << 0.0, 20.0, -10.0, 0.0, 70.0, 0.0;
+    p.q0 *= M_PI / 180.0;
+    (void)peers::run_fake_robot(model, p, &stop);
+  });
+  long audited = 0, allocations = -1;
+  cell::CellHooks hooks;
+  hooks.after_cycle = [&](long cycle) {
+    if (cycle == 300) {  // warmed up: every code path of a moving cycle has run
+      g_allocations = 0;
+      t_counted = true;
+      g_counting = true;
+    } else if (cycle == 500) {
+      // One deliberate allocation (kept by the volatile): the counter is live here.
+      static int* volatile sink = nullptr;
+      sink = new int(1);
+      delete sink;
+    } else if (cycle == 1000 && t_counted) {
+      g_counting = false;
+      t_counted = false;
+      allocations = g_allocations.load();
+      audited = 700;
+      stop = true;
+    }
+  };
+  const cell::RunStats stats = runner.run(stop, hooks);
+  robot_thread.join();
+  person_thread.join();
+  sensor_thread.join();
+  std::printf("%s", stats.to_text().c_str());
+  ASSERT_EQ(audited, 700) << "the loop did not reach 1000 cycles";
+  EXPECT_EQ(allocations, 1);  // the deliberate one; the cycles made none
+  EXPECT_GT(stats.force->records, 1000);
+  EXPECT_GT(stats.tracker->accepted, 50);
 }
 
 }  // namespace

@@ -1,0 +1,295 @@
+// `dangerfield run --config CELL.yaml` and the simulated devices:
+// `fake-robot`, `fake-ft`, `fake-person`. SIGINT/SIGTERM stop each of them;
+// `run` then brakes to standstill while still answering the robot.
+#include "cell_commands.hpp"
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <cmath>
+
+#include "dangerfield/cell/cell.hpp"
+#include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/io/skeleton_json.hpp"
+#include "dangerfield/peers/fake_robot.hpp"
+#include "dangerfield/peers/fake_sensors.hpp"
+#include "dangerfield/sim/simulator.hpp"
+
+namespace dangerfield::app {
+namespace {
+
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+
+extern "C" void on_signal(int) { g_stop = true; }
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+// An ADDRESS:PORT option, or a CLI error naming it.
+drivers::UdpEndpoint endpoint(const std::string& option, const std::string& text) {
+  try {
+    return drivers::parse_endpoint(text);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError(option, e.what());
+  }
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text << "\n";
+  if (!f) throw std::runtime_error(path + ": cannot write");
+}
+
+int run_cell(const std::string& config_path, const std::string& log_dir, double duration_s) {
+  cell::CellConfig config = cell::load_cell_config(config_path);
+  if (duration_s >= 0.0) config.duration_s = duration_s;
+  std::string cycles_csv;
+  std::ofstream transitions;
+  if (!log_dir.empty()) {
+    std::filesystem::create_directories(log_dir);
+    cycles_csv = log_dir + "/cycles.csv";
+    transitions.open(log_dir + "/transitions.csv");
+    if (!transitions) throw std::runtime_error(log_dir + "/transitions.csv: cannot write");
+    transitions << "t_s,from,to,reason,df,cycle,waypoint\n";
+  }
+  cell::CellRunner runner(config, cycles_csv);
+  std::fprintf(stderr, "run: %s, EGM on %s:%u (allowed: %zu address(es))", config.file.c_str(),
+               config.egm.server.bind.address.c_str(), runner.egm_port(),
+               config.egm.server.allowed.size());
+  if (config.tracker)
+    std::fprintf(stderr, ", tracker on %s:%u", config.tracker->bind.address.c_str(),
+                 runner.tracker_port());
+  if (config.force)
+    std::fprintf(stderr, ", Net F/T %s:%u", config.force->netft.sensor.address.c_str(),
+                 config.force->netft.sensor.port);
+  std::fprintf(stderr, "\nrun: waiting for the robot; Ctrl-C brakes to standstill and stops\n");
+  install_signal_handlers();
+  cell::CellHooks hooks;
+  hooks.on_transition = [&](const Transition& t) {
+    std::fprintf(stderr, "run: t = %8.3f s  %s -> %s: %s (DF %.2f, cycle %d, waypoint %d)\n",
+                 t.t_s, to_string(t.from), to_string(t.to), to_string(t.reason), t.df, t.cycle + 1,
+                 t.waypoint + 1);
+    if (transitions.is_open())
+      transitions << t.t_s << "," << to_string(t.from) << "," << to_string(t.to) << ",\""
+                  << to_string(t.reason) << "\"," << t.df << "," << t.cycle << "," << t.waypoint
+                  << "\n";
+  };
+  const cell::RunStats stats = runner.run(g_stop, hooks);
+  for (const std::string& w : stats.realtime.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  std::printf("%s", stats.to_text().c_str());
+  if (!log_dir.empty()) {
+    write_file(log_dir + "/run_stats.json", stats.to_json());
+    std::printf("wrote %s/run_stats.json, cycles.csv, transitions.csv\n", log_dir.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+CellCommands::CellCommands(CLI::App& app) {
+  run_ = app.add_subcommand(
+      "run", "The real-time loop against a robot (ABB EGM), a Net F/T and a body tracker");
+  run_->add_option("--config", config_, "Cell file (YAML; keys: README)")->required();
+  run_->add_option("--log", log_dir_,
+                   "Directory for run_stats.json, cycles.csv (every cycle) and transitions.csv");
+  run_->add_option("--duration", duration_s_, "Stop (braking) after this many seconds")
+      ->check(CLI::NonNegativeNumber);
+
+  const auto probability = [](CLI::App* cmd, const std::string& name, double& value,
+                              const std::string& what) {
+    cmd->add_option(name, value, what)->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  };
+  fake_robot_ = app.add_subcommand(
+      "fake-robot",
+      "A simulated IRC5 on EGM: sends EgmRobot every 4 ms, follows the references with a lag, "
+      "injects faults, reports what it received");
+  fake_robot_->add_option("--robot", robot_, "Robot name or YAML")->capture_default_str();
+  fake_robot_->add_option("--pc", pc_, "The EGM server (ADDRESS:PORT)")->capture_default_str();
+  fake_robot_->add_option("--bind", robot_bind_, "Our address (ADDRESS:PORT)")
+      ->capture_default_str();
+  fake_robot_->add_option("--duration", robot_duration_s_, "Seconds to run")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  fake_robot_->add_option("--q0-deg", q0_deg_, "Start joints (deg, comma separated)")
+      ->delimiter(',');
+  probability(fake_robot_, "--loss", loss_, "Probability that a message is not sent");
+  probability(fake_robot_, "--duplicate", duplicate_, "... that it is sent twice");
+  probability(fake_robot_, "--reorder", reorder_, "... that it is sent after the next one");
+  probability(fake_robot_, "--corrupt", corrupt_, "... that 3 of its bytes are changed");
+  probability(fake_robot_, "--delay", delay_, "... that it is delayed by --delay-s");
+  fake_robot_->add_option("--delay-s", delay_s_, "Delay of a delayed message (s)")
+      ->check(CLI::NonNegativeNumber);
+  fake_robot_->add_option("--silence-every", silence_every_s_, "A burst of silence every S s")
+      ->check(CLI::NonNegativeNumber);
+  fake_robot_->add_option("--silence", silence_s_, "Length of a burst of silence (s)")
+      ->check(CLI::NonNegativeNumber);
+  fake_robot_->add_option("--not-ready-from", not_ready_from_s_, "Motors off from this time (s)");
+  fake_robot_->add_option("--not-ready", not_ready_s_, "... for this long (s)")
+      ->check(CLI::NonNegativeNumber);
+  fake_robot_->add_option("--lag-delay", lag_delay_s_, "The arm's pure delay (s)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  fake_robot_->add_option("--lag-hz", lag_hz_, "Natural frequency of the arm's lag (Hz)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  fake_robot_->add_option("--seed", seed_, "Random seed")->check(CLI::NonNegativeNumber);
+  fake_robot_->add_option("--report", report_, "Write the report (JSON) to this file");
+
+  fake_ft_ = app.add_subcommand(
+      "fake-ft", "A simulated ATI Net F/T: answers RDT requests and streams records");
+  fake_ft_->add_option("--bind", ft_bind_, "Our address (ADDRESS:PORT)")->capture_default_str();
+  fake_ft_->add_option("--rate", ft_rate_hz_, "Records per second")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  fake_ft_->add_option("--duration", ft_duration_s_, "Seconds to run")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  fake_ft_->add_option("--offset", ft_offset_, "The sensor's offset fx,fy,fz,tx,ty,tz (N, N m)")
+      ->delimiter(',')
+      ->expected(6);
+  fake_ft_
+      ->add_option("--push", pushes_,
+                   "A push FROM_S,TO_S,fx,fy,fz (N, sensor frame; time from the start of "
+                   "streaming); repeatable")
+      ->take_all();
+  fake_ft_->add_option("--counts-per-force", counts_per_force_)->check(CLI::PositiveNumber);
+  fake_ft_->add_option("--counts-per-torque", counts_per_torque_)->check(CLI::PositiveNumber);
+  probability(fake_ft_, "--loss", ft_loss_, "Probability that a record is not sent");
+  probability(fake_ft_, "--truncate", ft_truncate_, "... that it is cut short");
+  probability(fake_ft_, "--status-error", ft_status_error_, "... that it reports a fault");
+  probability(fake_ft_, "--out-of-range", ft_out_of_range_, "... that it reads 100 kN");
+
+  fake_person_ = app.add_subcommand(
+      "fake-person",
+      "A simulated body tracker: streams a scenario's person, a recording, or nobody in view");
+  fake_person_->add_option("source", person_source_,
+                           "Scenario YAML (its person) or recording (.jsonl); none: nobody");
+  fake_person_->add_option("--to", person_to_, "The tracker port of `run` (ADDRESS:PORT)")
+      ->capture_default_str();
+  fake_person_->add_option("--layout", person_layout_, "Layout of a recording")
+      ->capture_default_str();
+  fake_person_->add_flag("--loop", person_loop_, "Start again after the last frame");
+  fake_person_->add_option("--duration", person_duration_s_, "Seconds to stream (0: all frames)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+int CellCommands::run() const {
+  if (run_->parsed()) return run_cell(config_, log_dir_, duration_s_);
+  if (fake_robot_->parsed()) {
+    const RobotModel model = io::load_robot(robot_);
+    peers::FakeRobotParams p;
+    p.pc = endpoint("--pc", pc_);
+    p.bind = endpoint("--bind", robot_bind_);
+    p.duration_s = robot_duration_s_;
+    if (!q0_deg_.empty()) {
+      if (static_cast<int>(q0_deg_.size()) != model.dof())
+        throw CLI::ValidationError("--q0-deg", "expected " + std::to_string(model.dof()) +
+                                                   " values, got " +
+                                                   std::to_string(q0_deg_.size()));
+      p.q0 = Eigen::Map<const VecX>(q0_deg_.data(), model.dof()) * (M_PI / 180.0);
+    }
+    p.loss = loss_;
+    p.duplicate = duplicate_;
+    p.reorder = reorder_;
+    p.corrupt = corrupt_;
+    p.delay = delay_;
+    p.delay_s = delay_s_;
+    p.silence_every_s = silence_every_s_;
+    p.silence_s = silence_s_;
+    p.not_ready_from_s = not_ready_from_s_;
+    p.not_ready_s = not_ready_s_;
+    p.arm.delay_s = lag_delay_s_;
+    p.arm.natural_frequency_hz = lag_hz_;
+    p.seed = static_cast<std::uint64_t>(seed_);
+    install_signal_handlers();
+    std::fprintf(stderr, "fake-robot: %s, sending to %s:%u for %.1f s\n", model.name().c_str(),
+                 p.pc.address.c_str(), p.pc.port, p.duration_s);
+    const peers::FakeRobotReport r = peers::run_fake_robot(model, p, &g_stop);
+    std::printf("%s\n", r.to_json().c_str());
+    if (!report_.empty()) write_file(report_, r.to_json());
+    return 0;
+  }
+  if (fake_ft_->parsed()) {
+    peers::FakeFtParams p;
+    p.bind = endpoint("--bind", ft_bind_);
+    p.rate_hz = ft_rate_hz_;
+    p.duration_s = ft_duration_s_;
+    p.calibration = {counts_per_force_, counts_per_torque_};
+    if (!ft_offset_.empty()) p.offset = Eigen::Map<const drivers::Wrench>(ft_offset_.data());
+    for (const std::string& text : pushes_) {
+      std::vector<double> v;
+      std::stringstream in(text);
+      for (std::string item; std::getline(in, item, ',');) {
+        std::size_t used = 0;
+        try {
+          v.push_back(std::stod(item, &used));
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != item.size() || !std::isfinite(v.back()))
+          throw CLI::ValidationError("--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz");
+      }
+      if (v.size() != 5 || !(v[1] > v[0]))
+        throw CLI::ValidationError("--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz with TO_S > FROM_S");
+      peers::FtPush push;
+      push.from_s = v[0];
+      push.to_s = v[1];
+      push.wrench.head<3>() = Vec3(v[2], v[3], v[4]);
+      p.pushes.push_back(push);
+    }
+    p.loss = ft_loss_;
+    p.truncate = ft_truncate_;
+    p.status_error = ft_status_error_;
+    p.out_of_range = ft_out_of_range_;
+    peers::FakeFtSensor sensor(p);
+    install_signal_handlers();
+    std::fprintf(stderr, "fake-ft: RDT on %s:%u for %.1f s\n", p.bind.address.c_str(),
+                 sensor.port(), p.duration_s);
+    std::printf("%s\n", sensor.run(&g_stop).to_json().c_str());
+    return 0;
+  }
+  if (fake_person_->parsed()) {
+    peers::FakePersonParams p;
+    p.to = endpoint("--to", person_to_);
+    p.loop = person_loop_;
+    p.duration_s = person_duration_s_;
+    const std::filesystem::path source = person_source_;
+    if (source.empty()) {
+      if (person_duration_s_ <= 0.0 && !person_loop_)
+        std::fprintf(stderr, "fake-person: nobody in view, until Ctrl-C\n");
+    } else if (source.extension() == ".yaml" || source.extension() == ".yml") {
+      const sim::Scenario sc = sim::load_scenario(source.string());
+      if (!sc.replay.empty()) {
+        p.layout = sc.replay_layout;
+        p.frames = sc.replay;
+      } else if (sc.person) {
+        // The scenario's person as its tracker delivers them (the whole run, simulated once).
+        p.layout = sim::SyntheticPerson::layout();
+        (void)sim::run_scenario(sc, nullptr, [&](const Skeleton& f) { p.frames.push_back(f); });
+      } else {
+        throw CLI::ValidationError("source", source.string() + ": the scenario has no person");
+      }
+    } else {
+      p.layout = io::skeleton_layout(person_layout_);
+      p.frames = io::read_skeleton_file(source.string(), p.layout);
+    }
+    install_signal_handlers();
+    std::fprintf(stderr, "fake-person: %zu frames to %s:%u\n", p.frames.size(),
+                 p.to.address.c_str(), p.to.port);
+    const peers::FakePersonReport r = peers::run_fake_person(p, &g_stop);
+    std::printf("%s\n", r.to_json().c_str());
+    return 0;
+  }
+  return -1;
+}
+
+}  // namespace dangerfield::app
