@@ -3,13 +3,13 @@
 // `run` then brakes to standstill while still answering the robot.
 #include "cell_commands.hpp"
 
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
-#include <cmath>
 
 #include "dangerfield/cell/cell.hpp"
 #include "dangerfield/io/robot_loader.hpp"
@@ -75,8 +75,8 @@ int run_cell(const std::string& config_path, const std::string& log_dir, double 
   install_signal_handlers();
   cell::CellHooks hooks;
   hooks.on_transition = [&](const Transition& t) {
-    std::fprintf(stderr, "run: t = %8.3f s  %s -> %s: %s (DF %.2f, cycle %d, waypoint %d)\n",
-                 t.t_s, to_string(t.from), to_string(t.to), to_string(t.reason), t.df, t.cycle + 1,
+    std::fprintf(stderr, "run: t = %8.3f s  %s -> %s: %s (DF %.2f, cycle %d, waypoint %d)\n", t.t_s,
+                 to_string(t.from), to_string(t.to), to_string(t.reason), t.df, t.cycle + 1,
                  t.waypoint + 1);
     if (transitions.is_open())
       transitions << t.t_s << "," << to_string(t.from) << "," << to_string(t.to) << ",\""
@@ -84,7 +84,8 @@ int run_cell(const std::string& config_path, const std::string& log_dir, double 
                   << "\n";
   };
   const cell::RunStats stats = runner.run(g_stop, hooks);
-  for (const std::string& w : stats.realtime.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& w : stats.realtime.warnings)
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
   std::printf("%s", stats.to_text().c_str());
   if (!log_dir.empty()) {
     write_file(log_dir + "/run_stats.json", stats.to_json());
@@ -239,7 +240,8 @@ int CellCommands::run() const {
           throw CLI::ValidationError("--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz");
       }
       if (v.size() != 5 || !(v[1] > v[0]))
-        throw CLI::ValidationError("--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz with TO_S > FROM_S");
+        throw CLI::ValidationError(
+            "--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz with TO_S > FROM_S");
       peers::FtPush push;
       push.from_s = v[0];
       push.to_s = v[1];

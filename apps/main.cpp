@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cell_commands.hpp"
 #include "dangerfield/io/field_json.hpp"
 #include "dangerfield/io/robot_loader.hpp"
-#include "cell_commands.hpp"
 #include "sim_command.hpp"
 
 namespace {

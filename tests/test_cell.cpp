@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -18,6 +19,7 @@
 #include "dangerfield/peers/fake_robot.hpp"
 #include "dangerfield/peers/fake_sensors.hpp"
 #include "egm.pb.h"
+#include "test_util.hpp"
 
 namespace dangerfield {
 namespace {
@@ -77,7 +79,8 @@ CellRun run_cell(const cell::CellConfig& config, peers::FakeRobotParams robot, d
   hooks.after_cycle = std::move(after_cycle);
   const auto t0 = std::chrono::steady_clock::now();
   run.stats = runner.run(stop, hooks);
-  run.returned_after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.returned_after_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   timer.join();
   robot_thread.join();
   std::printf("%s%s\n", run.stats.to_text().c_str(), run.robot.to_json().c_str());
@@ -103,8 +106,7 @@ TEST(Cell, RunsTheTaskAndBrakesToStandstillOnSigint) {
   EXPECT_EQ(r.transitions.back().reason, TransitionReason::kStopRequested);
   EXPECT_EQ(r.stats.final_state, SupervisorState::kProtectiveStop);
   EXPECT_LT(r.returned_after_s, 3.5);
-  EXPECT_EQ(r.stats.faults.invalid_input + r.stats.faults.tracking_error + r.stats.faults.limit,
-            0);
+  EXPECT_EQ(r.stats.faults.invalid_input + r.stats.faults.tracking_error + r.stats.faults.limit, 0);
   EXPECT_GT(r.stats.compute.count, 0);
   EXPECT_GT(r.stats.compute.p50_us, 0.0);
   EXPECT_LE(r.stats.compute.p50_us, r.stats.compute.p99_us);
@@ -174,7 +176,7 @@ std::vector<std::string> bad_skeleton_datagrams() {
           R"({"t":1,"layout":"nite15","joints":{"head":[1e999,0,1,1]}})",
           R"({"t":1,"layout":"nite15","joints":{"head":[1,0,1,2.0]}})",  // confidence > 1
           R"({"t":1,"layout":"nite15","joints":{"head":[1,0]}})",        // truncated joint
-          "{\"t\":1,\"layout\":",                                       // truncated
+          "{\"t\":1,\"layout\":",                                        // truncated
           std::string(9000, '['),                                        // oversized
           io::skeleton_json(dim, SkeletonLayout::nite15())};
 }
@@ -191,37 +193,35 @@ TEST(Cell, SkeletonStreamFaultsAreCountedAndItsLossIsAProtectiveStopUntilItRetur
   peers::FakeRobotParams robot;
   robot.duration_s = 5.5;
   std::thread person, junk;
-  const CellRun r = run_cell(
-      config, robot, 5.0,
-      [&](cell::CellRunner& runner) {
-        const std::uint16_t port = runner.tracker_port();
-        person = std::thread([port] {
-          peers::FakePersonParams p;
-          p.to = {"127.0.0.1", port};
-          p.duration_s = 2.0;
-          (void)peers::run_fake_person(p);  // 2 s of "nobody in view"
-          std::this_thread::sleep_for(600ms);
-          p.duration_s = 2.5;
-          (void)peers::run_fake_person(p);
-        });
-        junk = std::thread([port] {
-          drivers::UdpSocket tx({"127.0.0.1", 0}), stranger({"127.0.0.2", 0});
-          const sockaddr_in to = drivers::to_sockaddr({"127.0.0.1", port});
-          const auto bad = bad_skeleton_datagrams();
-          const auto send = [&](drivers::UdpSocket& s, const std::string& d) {
-            s.send_to(reinterpret_cast<const std::uint8_t*>(d.data()), d.size(), to);
-          };
-          for (int i = 0; i < 19; ++i) {  // 1.9 s: one now and then
-            std::this_thread::sleep_for(100ms);
-            send(i % 8 == 7 ? stranger : tx, bad[static_cast<std::size_t>(i) % bad.size()]);
-          }
-          for (int i = 0; i < 30; ++i) {  // 0.6 s: nothing else
-            std::this_thread::sleep_for(20ms);
-            send(tx, bad[static_cast<std::size_t>(i) % bad.size()]);
-          }
-        });
-        std::this_thread::sleep_for(100ms);  // the first frames arrive before the robot
-      });
+  const CellRun r = run_cell(config, robot, 5.0, [&](cell::CellRunner& runner) {
+    const std::uint16_t port = runner.tracker_port();
+    person = std::thread([port] {
+      peers::FakePersonParams p;
+      p.to = {"127.0.0.1", port};
+      p.duration_s = 2.0;
+      (void)peers::run_fake_person(p);  // 2 s of "nobody in view"
+      std::this_thread::sleep_for(600ms);
+      p.duration_s = 2.5;
+      (void)peers::run_fake_person(p);
+    });
+    junk = std::thread([port] {
+      drivers::UdpSocket tx({"127.0.0.1", 0}), stranger({"127.0.0.2", 0});
+      const sockaddr_in to = drivers::to_sockaddr({"127.0.0.1", port});
+      const auto bad = bad_skeleton_datagrams();
+      const auto send = [&](drivers::UdpSocket& s, const std::string& d) {
+        s.send_to(reinterpret_cast<const std::uint8_t*>(d.data()), d.size(), to);
+      };
+      for (int i = 0; i < 19; ++i) {  // 1.9 s: one now and then
+        std::this_thread::sleep_for(100ms);
+        send(i % 8 == 7 ? stranger : tx, bad[static_cast<std::size_t>(i) % bad.size()]);
+      }
+      for (int i = 0; i < 30; ++i) {  // 0.6 s: nothing else
+        std::this_thread::sleep_for(20ms);
+        send(tx, bad[static_cast<std::size_t>(i) % bad.size()]);
+      }
+    });
+    std::this_thread::sleep_for(100ms);  // the first frames arrive before the robot
+  });
   person.join();
   junk.join();
   expect_no_jump(r);
@@ -322,9 +322,9 @@ TEST(Cell, BadRobotInputIsRejectedCountedAndStopsTheArmWhenItPersists) {
   const std::function<void()> singles[] = {
       [&] { EXPECT_TRUE(robot.exchange(far)); },  // answered: the last reference, held
       [&] { robot.send(nan); },
-      [&] { robot.send_bytes("\x0a\x05garbage"); },        // truncated protobuf
+      [&] { robot.send_bytes("\x0a\x05garbage"); },          // truncated protobuf
       [&] { robot.send_bytes(std::string(5000, '\x01')); },  // oversized
-      [&] { stranger.send(q); },                            // not on the allowlist
+      [&] { stranger.send(q); },                             // not on the allowlist
   };
   for (const auto& bad : singles) {
     bad();
@@ -379,6 +379,53 @@ TEST(Cell, ForceSensorFaultsAreCountedAndItsSilenceStopsTheArm) {
   for (const Transition& t : r.transitions)
     if (t.reason == TransitionReason::kInvalidInput && first_invalid < 0.0) first_invalid = t.t_s;
   EXPECT_GT(first_invalid, 2.0);  // not before the sensor fell silent: single faults are skipped
+}
+
+// load_cell_config's message for the shipped cells/fake_cell.yaml with one text changed.
+std::string cell_error_of(const std::string& from, const std::string& to) {
+  return testing::config_error_of(
+      DANGERFIELD_SOURCE_DIR "/cells/fake_cell.yaml", from, to, "dangerfield_bad_cell.yaml",
+      [](const std::string& path) { (void)cell::load_cell_config(path); });
+}
+
+TEST(CellConfig, TheShippedCellLoads) {
+  const cell::CellConfig c = cell::load_cell_config(DANGERFIELD_SOURCE_DIR "/cells/fake_cell.yaml");
+  EXPECT_EQ(c.egm.server.bind.port, 6511);
+  ASSERT_TRUE(c.force && c.tracker);
+  EXPECT_EQ(c.force->max_force_n, 580.0);
+  EXPECT_EQ(c.tracker->layout.name, "nite15");
+  EXPECT_EQ(c.task.waypoints.size(), 6u);
+  EXPECT_EQ(c.realtime.fifo_priority, 80);
+}
+
+TEST(CellConfig, ErrorsNameFileLineAndKey) {
+  const std::string f =
+      (std::filesystem::temp_directory_path() / "dangerfield_bad_cell.yaml").string();
+  const auto expect = [&](const std::string& from, const std::string& to, const std::string& what) {
+    const std::string e = cell_error_of(from, to);
+    EXPECT_NE(e.find(f + ":"), std::string::npos) << e;
+    EXPECT_NE(e.find(what), std::string::npos) << "got: " << e << "\nwanted: " << what;
+  };
+  EXPECT_EQ(cell_error_of("period_s: 0.004", "period_s: 0.004"), "no error");
+  expect("  bind: 127.0.0.1:6511", "  bind: 127.0.0.1",
+         ":11: egm.bind: '127.0.0.1': expected ADDRESS:PORT");
+  expect("  allowed: [127.0.0.1]\n  force_layout", "  allowed: [10.0.0.300]\n  force_layout",
+         "egm.allowed: address '10.0.0.300': expected an IPv4 address");
+  expect("  allowed: [127.0.0.1]\n  force_layout", "  force_layout",
+         "egm.allowed: required key is missing");
+  expect("force_layout: ignore", "force_layout: newest",
+         "egm.force_layout: expected ignore, current or legacy, got 'newest'");
+  expect("  max_force_n: 580", "", "netft.max_force_n: required key is missing");
+  expect("  max_torque_nm: 20", "  max_torque_nm: -20",
+         "netft.max_torque_nm: expected a finite value > 0");
+  expect("  layout: nite15", "  layout: coco17", "layout");
+  expect("  latency_s: 0.05", "  latency_s: 0.05\n  colour: red", "tracker.colour: unknown key");
+  expect("fifo_priority: 80", "fifo_priority: 120",
+         "realtime.fifo_priority: expected 0 (normal scheduling) or a SCHED_FIFO priority 1-99");
+  expect("  df_inf: 18.0", "  df_inf: 30.0", "supervisor.df_sup: expected a finite value > df_inf");
+  expect("egm:", "egmm:", "egm: required key is missing");
+  expect("  reply_deadline_s: 0.002", "  reply_deadline_s: 0",
+         "egm.reply_deadline_s: expected a finite value > 0");
 }
 
 }  // namespace

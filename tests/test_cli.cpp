@@ -1,10 +1,16 @@
 // The command-line tool, run as a user would.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli_util.hpp"
 
@@ -172,6 +178,97 @@ TEST(CliField, BadOptions) {
   r = run_cli("field --input " + kQuery + " --through 1,2 --out /tmp/df_bad");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--through: expected 3 numbers"), std::string::npos) << r.err;
+}
+
+// `dangerfield fake-robot` and `dangerfield run`, two processes on loopback,
+// as the README shows them.
+TEST(CliRun, FakeRobotAndRunEndToEnd) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "dangerfield_test_run";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A free port for the cell (the test's cell binds port 0).
+  std::uint16_t port = 0;
+  {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    socklen_t len = sizeof a;
+    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+    port = ntohs(a.sin_port);
+    ::close(fd);
+  }
+  std::ifstream in(std::string(DANGERFIELD_TEST_DATA) + "/cells/loopback.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string cell = text.str();
+  cell.replace(cell.find("127.0.0.1:0"), 11, "127.0.0.1:" + std::to_string(port));
+  std::ofstream((dir / "cell.yaml").string()) << cell;
+
+  const std::string cli = DANGERFIELD_CLI, d = dir.string();
+  const std::string cmd =
+      "(sleep 0.5; " + cli + " fake-robot --pc 127.0.0.1:" + std::to_string(port) +
+      " --q0-deg 0,20,-10,0,70,0 --duration 3 " + "--loss 0.1 --report " + d + "/report.json > " +
+      d + "/robot.out 2>&1) & " + cli + " run --config " + d + "/cell.yaml --duration 2 --log " +
+      d + "/log > " + d + "/run.out 2> " + d + "/run.err; echo $? > " + d + "/run.rc; wait";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const auto slurp = [&](const std::string& name) {
+    std::ifstream f(d + "/" + name);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  EXPECT_EQ(slurp("run.rc"), "0\n") << slurp("run.err");
+  const std::string out = slurp("run.out");
+  std::printf("%s%s", slurp("run.err").c_str(), out.c_str());
+  for (const char* row : {"compute", "jitter", "missed cycles", "egm:", "faults:"})
+    EXPECT_NE(out.find(row), std::string::npos) << row;
+  const auto report = nlohmann::json::parse(slurp("report.json"));
+  for (const char* key : {"packets_sent", "replies_received", "max_step_rad", "max_speed_ratio",
+                          "limit_violations", "malformed_replies"})
+    EXPECT_TRUE(report.contains(key)) << key;
+  EXPECT_GT(report["replies_received"].get<long>(), 300);
+  EXPECT_GT(report["max_step_rad"].get<double>(), 0.0);
+  EXPECT_LE(report["max_speed_ratio"].get<double>(), 1.0 + 1e-9);
+  EXPECT_EQ(report["limit_violations"].get<long>(), 0);
+  EXPECT_EQ(report["malformed_replies"].get<long>(), 0);
+  const auto stats = nlohmann::json::parse(slurp("log/run_stats.json"));
+  EXPECT_GT(stats["cycles"].get<long>(), 300);
+  EXPECT_GT(stats["egm"]["lost"].get<long>(), 0);
+  EXPECT_EQ(stats["final_state"], "PROTECTIVE_STOP");  // braked on the end of --duration
+  EXPECT_GT(stats["compute"]["p99_us"].get<double>(), 0.0);
+  const std::string cycles = slurp("log/cycles.csv");
+  EXPECT_EQ(cycles.rfind("t_s,seqno,state,gamma,waypoint,df,", 0), 0u);
+  EXPECT_GT(std::count(cycles.begin(), cycles.end(), '\n'), 300);
+  EXPECT_NE(slurp("log/transitions.csv").find("stop requested"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(CliRun, BadConfigAndOptionsExitWithTwoAndNameTheProblem) {
+  const auto missing = run_cli("run --config /nonexistent/cell.yaml");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("/nonexistent/cell.yaml"), std::string::npos) << missing.err;
+  const auto no_config = run_cli("run");
+  EXPECT_EQ(no_config.exit_code, 2);
+  EXPECT_NE(no_config.err.find("--config"), std::string::npos) << no_config.err;
+  const auto loss = run_cli("fake-robot --loss 2");
+  EXPECT_EQ(loss.exit_code, 2);
+  EXPECT_NE(loss.err.find("--loss"), std::string::npos) << loss.err;
+  const auto pc = run_cli("fake-robot --pc localhost");
+  EXPECT_EQ(pc.exit_code, 2);
+  EXPECT_NE(pc.err.find("--pc"), std::string::npos) << pc.err;
+  EXPECT_NE(pc.err.find("ADDRESS:PORT"), std::string::npos) << pc.err;
+  const auto q0 = run_cli("fake-robot --q0-deg 1,2,3");
+  EXPECT_EQ(q0.exit_code, 2);
+  EXPECT_NE(q0.err.find("expected 6 values, got 3"), std::string::npos) << q0.err;
+  const auto push = run_cli("fake-ft --push 1,2,3");
+  EXPECT_EQ(push.exit_code, 2);
+  EXPECT_NE(push.err.find("FROM_S,TO_S,fx,fy,fz"), std::string::npos) << push.err;
+  const auto person = run_cli("fake-person /nonexistent.jsonl");
+  EXPECT_EQ(person.exit_code, 2);
+  EXPECT_NE(person.err.find("/nonexistent.jsonl"), std::string::npos) << person.err;
 }
 
 }  // namespace

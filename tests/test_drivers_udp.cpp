@@ -98,8 +98,7 @@ TEST(SkeletonReceiver, NewestValidFrameWinsAndEverythingElseIsCounted) {
 TEST(SkeletonReceiver, FollowsATrackerThatRestartsItsClock) {
   SkeletonReceiver rx({"127.0.0.1", 0}, {"127.0.0.1"}, SkeletonLayout::nite15());
   UdpSocket tx({"127.0.0.1", 0});
-  for (const double t : {10.0, 11.0, 1.0, 0.5, 2.0, 3.0, 4.0, 3.5})
-    send(tx, rx.port(), frame(t));
+  for (const double t : {10.0, 11.0, 1.0, 0.5, 2.0, 3.0, 4.0, 3.5}) send(tx, rx.port(), frame(t));
   poll_until(rx, 8);
   // 1 and 0.5: reordered; 0.5, 2, 3: three increasing older frames, a
   // restart at 3; then 4 is newer, 3.5 reordered.

@@ -2,10 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <thread>
-
-#include <chrono>
 #include <string>
+#include <thread>
 
 #include "dangerfield/drivers/egm_server.hpp"
 #include "egm.pb.h"

@@ -3,10 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <new>
-
-#include <chrono>
 #include <thread>
 
 #include "dangerfield/cell/cell.hpp"

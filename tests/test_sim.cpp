@@ -23,13 +23,7 @@ std::string scenario_path(const std::string& name) {
 std::string short_path(const std::string& name) {
   return testing::data_path("scenarios/" + name + ".yaml");
 }
-
-std::string read_file(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using testing::read_file;
 
 // Mean tool speed over [a, b) of time since the start of `waypoint` (1-based)
 // in `cycle` (1-based), until `until` (absolute time).
@@ -183,22 +177,11 @@ TEST(Sim, SameSeedSameLogDifferentSeedDifferentLog) {
   std::filesystem::remove_all(dir);
 }
 
-// Writes a scenario with one line changed and returns load_scenario's message.
+// load_scenario's message for head_on.yaml with one text changed.
 std::string error_of(const std::string& from, const std::string& to) {
-  std::string text = read_file(scenario_path("head_on"));
-  const auto pos = text.find(from);
-  if (pos == std::string::npos) return "the test's pattern is not in the file: " + from;
-  text.replace(pos, from.size(), to);
-  const auto path = std::filesystem::temp_directory_path() / "dangerfield_bad_scenario.yaml";
-  std::ofstream(path) << text;
-  try {
-    (void)load_scenario(path.string());
-  } catch (const io::ConfigError& e) {
-    std::filesystem::remove(path);
-    return e.what();
-  }
-  std::filesystem::remove(path);
-  return "no error";
+  return testing::config_error_of(scenario_path("head_on"), from, to,
+                                  "dangerfield_bad_scenario.yaml",
+                                  [](const std::string& path) { (void)load_scenario(path); });
 }
 
 TEST(Sim, ScenarioErrorsNameFileLineAndKey) {

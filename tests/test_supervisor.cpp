@@ -361,7 +361,7 @@ TEST(Supervisor, RequestedStopBrakesWithinTheLimitsAndIsNeverRecovered) {
   std::printf("standstill %d cycles after the stop request\n", cycles);
   EXPECT_LE(cell.max_dq_ratio, 1.0 + 1e-9);
   EXPECT_LE(cell.max_dqd_ratio, 1.0 + 1e-9);  // braking at most at the acceleration limits
-  cell.run_for(3.0);  // valid input, field low: still stopped
+  cell.run_for(3.0);                          // valid input, field low: still stopped
   EXPECT_EQ(cell.out.state, SupervisorState::kProtectiveStop);
   const FaultCounters& f = cell.sup.faults();
   EXPECT_EQ(f.invalid_input + f.stale_obstacles + f.limit + f.tracking_error, 0);

@@ -50,10 +50,10 @@ Eigen::Isometry3d pose(YamlMap m) {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
   p.translation() = m.get_vec3("position", Vec3::Zero());
   const Vec3 rpy = m.get_vec3("rpy_deg", Vec3::Zero()) * kDeg;
-  p.linear() = (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) *
-                Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
-                   .toRotationMatrix();
+  p.linear() =
+      (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+       Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+          .toRotationMatrix();
   m.finish();
   check(p.matrix().allFinite(), m, "", "a finite position and rpy_deg");
   return p;
@@ -75,7 +75,8 @@ void read_egm(YamlMap m, EgmConfig& e) {
   e.server.session.utilization_warning =
       positive(m, "utilization_warning", e.server.session.utilization_warning);
   e.reply_deadline_s = positive(m, "reply_deadline_s", e.reply_deadline_s);
-  e.joint_tolerance_rad = non_negative(m, "joint_tolerance_deg", e.joint_tolerance_rad / kDeg) * kDeg;
+  e.joint_tolerance_rad =
+      non_negative(m, "joint_tolerance_deg", e.joint_tolerance_rad / kDeg) * kDeg;
   e.max_consecutive_invalid = m.get_int("max_consecutive_invalid", e.max_consecutive_invalid);
   check(e.max_consecutive_invalid >= 1, m, "max_consecutive_invalid", "an integer >= 1");
   m.finish();

@@ -23,9 +23,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // The newest person as primitives, handed from the tracker thread.
 struct PersonSlot {
   std::array<Obstacle, PersonModel::kPrimitives> primitives{};
-  int count = 0;          // 0: nobody in view
-  double stamp_s = -kInf; // arrival minus the tracker's latency (loop clock)
-  bool any = false;       // a frame has arrived
+  int count = 0;           // 0: nobody in view
+  double stamp_s = -kInf;  // arrival minus the tracker's latency (loop clock)
+  bool any = false;        // a frame has arrived
   drivers::SkeletonReceiverCounters counters;
   long unknown = 0;
 };
@@ -189,9 +189,7 @@ std::uint16_t CellRunner::egm_port() const noexcept { return impl_->server.port(
 std::uint16_t CellRunner::tracker_port() const noexcept {
   return impl_->person ? impl_->person->port() : 0;
 }
-std::uint16_t CellRunner::force_port() const noexcept {
-  return impl_->ft ? impl_->ft->port() : 0;
-}
+std::uint16_t CellRunner::force_port() const noexcept { return impl_->ft ? impl_->ft->port() : 0; }
 
 RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) {
   Impl& m = *impl_;
@@ -284,17 +282,16 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
     // Within a session, no joint may have moved faster than twice its
     // speed limit since the last plausible message (a corrupted value).
     if (msg.event == drivers::EgmSession::Event::kNewSession) have_ok = false;
-    const double since = static_cast<double>(static_cast<std::int32_t>(msg.state.seqno -
-                                                                       last_ok_seqno)) *
-                         period;
+    const double since =
+        static_cast<double>(static_cast<std::int32_t>(msg.state.seqno - last_ok_seqno)) * period;
     bool robot_ok = msg.state.joints == n;
     for (int k = 0; k < n && robot_ok; ++k) {
       q_meas[k] = msg.state.q_rad[static_cast<std::size_t>(k)];
-      robot_ok = q_meas[k] >= lower[k] - c.egm.joint_tolerance_rad &&
-                 q_meas[k] <= upper[k] + c.egm.joint_tolerance_rad &&
-                 (!have_ok ||
-                  std::abs(q_meas[k] - q_last_ok[k]) <=
-                      2.0 * v_max[k] * std::max(since, period) + c.egm.joint_tolerance_rad);
+      robot_ok =
+          q_meas[k] >= lower[k] - c.egm.joint_tolerance_rad &&
+          q_meas[k] <= upper[k] + c.egm.joint_tolerance_rad &&
+          (!have_ok || std::abs(q_meas[k] - q_last_ok[k]) <=
+                           2.0 * v_max[k] * std::max(since, period) + c.egm.joint_tolerance_rad);
     }
     if (robot_ok) {
       q_last_ok = q_meas;
@@ -350,8 +347,8 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
         throw std::runtime_error("netft: no reading from " + c.force->netft.sensor.address + ":" +
                                  std::to_string(c.force->netft.sensor.port) + " within " +
                                  std::to_string(c.force->bias_s) + " s; is it streaming to us?");
-      offset = drivers::sensor_offset(bias_sum / bias_samples, c.force->tool,
-                                      sensor_rotation(q_meas));
+      offset =
+          drivers::sensor_offset(bias_sum / bias_samples, c.force->tool, sensor_rotation(q_meas));
       biasing = false;
       continue;
     }

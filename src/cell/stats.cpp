@@ -77,8 +77,8 @@ RealtimeReport apply_realtime(const RealtimeConfig& c) {
     if (err == 0)
       r.fifo = true;
     else
-      r.warnings.push_back("SCHED_FIFO priority " + std::to_string(c.fifo_priority) +
-                           " refused (" + std::strerror(err) +
+      r.warnings.push_back("SCHED_FIFO priority " + std::to_string(c.fifo_priority) + " refused (" +
+                           std::strerror(err) +
                            "): the loop runs with normal scheduling and may miss cycles under "
                            "load. Run as root, grant CAP_SYS_NICE (setcap cap_sys_nice+ep), or "
                            "set rtprio in /etc/security/limits.conf.");
@@ -116,32 +116,31 @@ std::string RunStats::to_json() const {
                    {"not_ready", session.not_ready},
                    {"high_utilization", session.high_utilization},
                    {"rejected", robot_rejected}});
-  nlohmann::json j = {
-      {"duration_s", duration_s},
-      {"cycles", cycles},
-      {"hold_replies", hold_replies},
-      {"late", late},
-      {"missed_cycles", missed_cycles},
-      {"not_ready", not_ready},
-      {"log_dropped", log_dropped},
-      {"compute", latency_json(compute)},
-      {"jitter", latency_json(jitter)},
-      {"message_age", latency_json(message_age)},
-      {"egm", egm_json},
-      {"faults",
-       {{"invalid_input", faults.invalid_input},
-        {"stale_obstacles", faults.stale_obstacles},
-        {"too_many_obstacles", faults.too_many_obstacles},
-        {"tracking_error", faults.tracking_error},
-        {"limit", faults.limit}}},
-      {"transitions", transitions},
-      {"final_state", to_string(final_state)},
-      {"cycles_completed", cycles_completed},
-      {"realtime",
-       {{"fifo", realtime.fifo},
-        {"locked", realtime.locked},
-        {"pinned", realtime.pinned},
-        {"warnings", realtime.warnings}}}};
+  nlohmann::json j = {{"duration_s", duration_s},
+                      {"cycles", cycles},
+                      {"hold_replies", hold_replies},
+                      {"late", late},
+                      {"missed_cycles", missed_cycles},
+                      {"not_ready", not_ready},
+                      {"log_dropped", log_dropped},
+                      {"compute", latency_json(compute)},
+                      {"jitter", latency_json(jitter)},
+                      {"message_age", latency_json(message_age)},
+                      {"egm", egm_json},
+                      {"faults",
+                       {{"invalid_input", faults.invalid_input},
+                        {"stale_obstacles", faults.stale_obstacles},
+                        {"too_many_obstacles", faults.too_many_obstacles},
+                        {"tracking_error", faults.tracking_error},
+                        {"limit", faults.limit}}},
+                      {"transitions", transitions},
+                      {"final_state", to_string(final_state)},
+                      {"cycles_completed", cycles_completed},
+                      {"realtime",
+                       {{"fifo", realtime.fifo},
+                        {"locked", realtime.locked},
+                        {"pinned", realtime.pinned},
+                        {"warnings", realtime.warnings}}}};
   if (force) {
     nlohmann::json f = datagram_json(*force);
     f.update({{"records", force->records},
@@ -187,8 +186,8 @@ std::string RunStats::to_text() const {
   std::snprintf(line, sizeof line,
                 "  egm: %ld datagrams, %ld replies, %ld sessions, %ld duplicates, %ld reordered, "
                 "%ld foreign, %ld oversized, %ld not ready\n",
-                egm.datagrams, egm.replies, session.sessions, session.duplicates,
-                session.reordered, egm.foreign, egm.oversized, session.not_ready);
+                egm.datagrams, egm.replies, session.sessions, session.duplicates, session.reordered,
+                egm.foreign, egm.oversized, session.not_ready);
   o << line;
   if (force) {
     std::snprintf(line, sizeof line,

@@ -13,9 +13,12 @@ namespace dangerfield::peers {
 
 std::string FakeRobotReport::to_json() const {
   return nlohmann::json{
-      {"packets_sent", packets_sent},           {"replies_received", replies_received},
-      {"malformed_replies", malformed_replies}, {"limit_violations", limit_violations},
-      {"max_step_rad", max_step_rad},           {"max_speed_ratio", max_speed_ratio},
+      {"packets_sent", packets_sent},
+      {"replies_received", replies_received},
+      {"malformed_replies", malformed_replies},
+      {"limit_violations", limit_violations},
+      {"max_step_rad", max_step_rad},
+      {"max_speed_ratio", max_speed_ratio},
       {"max_reply_latency_s", max_reply_latency_s},
       {"moved_while_not_ready", moved_while_not_ready},
       {"final_q", std::vector<double>(final_q.data(), final_q.data() + final_q.size())}}
@@ -39,7 +42,7 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
   bool have_ref = false;
   double last_reply_t = 0.0;
   std::vector<std::pair<long, std::string>> pending;  // (period due, bytes): held back
-  VecX q_sent = q0;                                     // joints in the last message sent
+  VecX q_sent = q0;                                   // joints in the last message sent
   abb::egm::EgmRobot msg;
   abb::egm::EgmSensor reply;
   std::uint8_t buf[2048];

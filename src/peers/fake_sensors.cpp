@@ -14,7 +14,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 Clock::time_point at(Clock::time_point start, double seconds) {
-  return start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  return start +
+         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
 }
 
 void put_u32(std::uint8_t* p, std::uint32_t v) {

@@ -11,13 +11,13 @@
 namespace dangerfield::sim {
 namespace {
 
-using io::ConfigError;
-using io::YamlMap;
 using io::check;
+using io::ConfigError;
 using io::non_negative;
 using io::positive;
 using io::probability;
 using io::validated;
+using io::YamlMap;
 
 bool read_arm_side(YamlMap& e) {
   const std::string side = e.get_string("arm", "right");

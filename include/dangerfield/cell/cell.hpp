@@ -70,9 +70,9 @@ struct CellConfig {
   std::optional<ForceSensorConfig> force;
   std::optional<TrackerConfig> tracker;  ///< None: nobody is tracked (an empty cell).
   RealtimeConfig realtime;
-  double duration_s = 0.0;      ///< Stop (braking) after this long; 0: no limit.
-  bool stop_when_done = true;   ///< Stop once the task is complete.
-  double robot_silence_s = 2.0; ///< Exit a stop request if the robot stays silent this long.
+  double duration_s = 0.0;       ///< Stop (braking) after this long; 0: no limit.
+  bool stop_when_done = true;    ///< Stop once the task is complete.
+  double robot_silence_s = 2.0;  ///< Exit a stop request if the robot stays silent this long.
 };
 
 /// Loads and validates a cell file; io::ConfigError names the file, line and
@@ -110,18 +110,18 @@ RealtimeReport apply_realtime(const RealtimeConfig& config);
 
 struct RunStats {
   double duration_s = 0.0;
-  long cycles = 0;               ///< Replies with a reference of the supervisor.
-  long hold_replies = 0;         ///< Replies holding the arm (bias, not ready, rejected input).
-  long late = 0;                 ///< Messages older than reply_deadline_s: not answered.
-  long missed_cycles = 0;        ///< Robot messages not answered: lost, superseded, late, rejected.
-  long robot_rejected = 0;  ///< Joints of the wrong count, out of range, or implausibly fast.
-  long not_ready = 0;            ///< Motors off, MCI or RAPID not running: held.
-  long force_out_of_range = 0;   ///< F/T readings beyond the rated range.
-  long person_unknown = 0;       ///< Frames giving no primitives (confidence, non-finite).
-  long log_dropped = 0;          ///< Cycle rows the log writer could not keep up with.
-  LatencyStats compute;          ///< Message read to reply sent.
-  LatencyStats jitter;  ///< |interval between replies - the robot's (seqno spacing x period)|.
-  LatencyStats message_age;      ///< Kernel arrival to read.
+  long cycles = 0;              ///< Replies with a reference of the supervisor.
+  long hold_replies = 0;        ///< Replies holding the arm (bias, not ready, rejected input).
+  long late = 0;                ///< Messages older than reply_deadline_s: not answered.
+  long missed_cycles = 0;       ///< Robot messages not answered: lost, superseded, late, rejected.
+  long robot_rejected = 0;      ///< Joints of the wrong count, out of range, or implausibly fast.
+  long not_ready = 0;           ///< Motors off, MCI or RAPID not running: held.
+  long force_out_of_range = 0;  ///< F/T readings beyond the rated range.
+  long person_unknown = 0;      ///< Frames giving no primitives (confidence, non-finite).
+  long log_dropped = 0;         ///< Cycle rows the log writer could not keep up with.
+  LatencyStats compute;         ///< Message read to reply sent.
+  LatencyStats jitter;       ///< |interval between replies - the robot's (seqno spacing x period)|.
+  LatencyStats message_age;  ///< Kernel arrival to read.
   drivers::EgmServerCounters egm;
   drivers::EgmSessionCounters session;
   std::optional<drivers::NetFtCounters> force;

@@ -2,8 +2,8 @@
 // datagram. Frames from senders not on the allowlist, malformed, oversized,
 // of another layout or older than the newest are dropped and counted; the
 // newest valid frame wins; a tracker that restarts its clock is followed once
-// it sends kRestartFrames increasing frames older than the newest. JSON parsing allocates: poll() belongs in a thread
-// beside the 4 ms loop, or in the loop's slack, not in its hard part.
+// it sends kRestartFrames increasing frames older than the newest. JSON parsing allocates: poll()
+// belongs in a thread beside the 4 ms loop, or in the loop's slack, not in its hard part.
 #pragma once
 
 #include <optional>

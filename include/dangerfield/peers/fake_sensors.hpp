@@ -60,9 +60,9 @@ struct FakePersonParams {
   /// Frames sent at their times (relative to the first). Empty: frames saying
   /// that nobody is in view (person -1), at nobody_rate_hz.
   std::vector<Skeleton> frames;
-  bool loop = false;            ///< Start again after the last frame.
+  bool loop = false;  ///< Start again after the last frame.
   double nobody_rate_hz = 30.0;
-  double duration_s = 0.0;      ///< 0: until the last frame (or *stop when looping / nobody).
+  double duration_s = 0.0;  ///< 0: until the last frame (or *stop when looping / nobody).
 };
 
 struct FakePersonReport {
