@@ -11,7 +11,7 @@ FUZZ_SECONDS ?= 15
 CMAKE_COMMON := -DDANGERFIELD_WERROR=$(WERROR)
 DANGERFIELD := $(RELEASE_BUILD)/apps/dangerfield
 
-.PHONY: all deps build test test-asan fuzz release demo bench format clean
+.PHONY: all deps build test test-asan fuzz release demo cell-demo bench format clean
 
 all: build
 
@@ -65,6 +65,10 @@ demo: release
 	@echo "      the field's answer, pictures and ParaView file are in demo_out/"
 
 # Benchmarks (Release); results in Google Benchmark's JSON format.
+# `dangerfield run` against the simulated robot, F/T sensor and tracker (about 2 minutes).
+cell-demo: release
+	DANGERFIELD=$(DANGERFIELD) ./scripts/run_fake_cell.sh demo_out/cell
+
 bench: release
 	$(RELEASE_BUILD)/bench/dangerfield_bench --benchmark_repetitions=5 \
 	  --benchmark_report_aggregates_only=true \

@@ -273,6 +273,9 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
     const long malformed = m.server.counters().malformed;
     bad_in_a_row += static_cast<int>(malformed - last_malformed);
     last_malformed = malformed;
+    // A new session restarts the references from the measured joints, at the
+    // supervisor's next cycle (whatever happens to this message).
+    if (msg.event == drivers::EgmSession::Event::kNewSession) sup.restart();
     if (msg.age_s > c.egm.reply_deadline_s) {
       ++stats.late;  // a reference for a state this old is stale: no answer
       continue;
@@ -310,8 +313,7 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
       continue;
     }
 
-    // A new session, or a robot that may not move: restart from its joints.
-    if (msg.event == drivers::EgmSession::Event::kNewSession) sup.restart();
+    // A robot that may not move: hold, and restart from its joints later.
     if (robot_ok && !msg.state.may_move()) {
       ++stats.not_ready;
       sup.restart();
@@ -340,6 +342,7 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
       }
     }
     if (biasing) {
+      if (stopping) break;  // nothing has moved yet
       if (bias_start < 0.0) bias_start = t;
       reply(q_meas, true);
       if (t - bias_start < c.force->bias_s) continue;
