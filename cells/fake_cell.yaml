@@ -1,5 +1,5 @@
-# A cell on one machine, against the simulated devices (README, "Running a
-# cell"): `dangerfield fake-robot`, `fake-ft` and `fake-person` on loopback.
+# A cell on one machine, against the simulated devices (README, `dangerfield
+# run`): `dangerfield fake-robot`, `fake-ft` and `fake-person` on loopback.
 # The task is the paper's machine tending (scenarios/machine_tending.yaml);
 # start the fake robot at its first waypoint: --q0-deg 70,20,-10,0,70,0.
 robot: irb140

@@ -1,6 +1,6 @@
 #!/bin/sh
 # `dangerfield run` against the simulated robot, force sensor and tracker, all
-# on this machine (README, "Running a cell"): the task of cells/fake_cell.yaml
+# on this machine (README, `dangerfield run`): the task of cells/fake_cell.yaml
 # (the paper's machine tending) with the person of scenarios/machine_tending.yaml.
 # Usage: scripts/run_fake_cell.sh [OUT_DIR] [SECONDS]
 set -eu

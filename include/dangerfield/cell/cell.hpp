@@ -76,7 +76,7 @@ struct CellConfig {
 };
 
 /// Loads and validates a cell file; io::ConfigError names the file, line and
-/// key of anything wrong. Keys: README, "Running a cell".
+/// key of anything wrong. Keys: README, `dangerfield run`.
 CellConfig load_cell_config(const std::string& path);
 
 /// Percentiles of a quantity recorded every cycle, in microseconds.
@@ -131,7 +131,7 @@ struct RunStats {
   SupervisorState final_state = SupervisorState::kStarting;
   int cycles_completed = 0;
   RealtimeReport realtime;
-  std::string to_json() const;  ///< Keys: README, "Running a cell".
+  std::string to_json() const;  ///< Keys: README, `dangerfield run`.
   std::string to_text() const;  ///< The table printed at exit.
 };
 

@@ -23,10 +23,12 @@ class ConfigError : public std::runtime_error {
  private:
   static std::string format(const std::string& file, int line, const std::string& element,
                             const std::string& message) {
+    // Appends only: GCC 12 warns falsely (-Wrestrict) on chains of operator+.
     std::string s = file;
-    if (line > 0) s += ":" + std::to_string(line);
-    if (!element.empty()) s += ": " + element;
-    return s + ": " + message;
+    if (line > 0) s.append(":").append(std::to_string(line));
+    if (!element.empty()) s.append(": ").append(element);
+    s.append(": ").append(message);
+    return s;
   }
   std::string file_;
   int line_;
