@@ -19,6 +19,7 @@
 #include "dangerfield/peers/fake_robot.hpp"
 #include "dangerfield/peers/fake_sensors.hpp"
 #include "egm.pb.h"
+#include "config_edits.hpp"
 #include "test_util.hpp"
 
 namespace dangerfield {
@@ -381,12 +382,10 @@ TEST(Cell, ForceSensorFaultsAreCountedAndItsSilenceStopsTheArm) {
   EXPECT_GT(first_invalid, 2.0);  // not before the sensor fell silent: single faults are skipped
 }
 
-// load_cell_config's message for the shipped cells/fake_cell.yaml with one text changed.
-std::string cell_error_of(const std::string& from, const std::string& to) {
-  return testing::config_error_of(
-      DANGERFIELD_SOURCE_DIR "/cells/fake_cell.yaml", from, to, "dangerfield_bad_cell.yaml",
-      [](const std::string& path) { (void)cell::load_cell_config(path); });
-}
+// Edits of the shipped cells/fake_cell.yaml, loaded as a cell.
+const testing::ConfigEdits kCellEdits{
+    DANGERFIELD_SOURCE_DIR "/cells/fake_cell.yaml", "dangerfield_bad_cell.yaml",
+    [](const std::string& path) { (void)cell::load_cell_config(path); }};
 
 TEST(CellConfig, TheShippedCellLoads) {
   const cell::CellConfig c = cell::load_cell_config(DANGERFIELD_SOURCE_DIR "/cells/fake_cell.yaml");
@@ -399,14 +398,10 @@ TEST(CellConfig, TheShippedCellLoads) {
 }
 
 TEST(CellConfig, ErrorsNameFileLineAndKey) {
-  const std::string f =
-      (std::filesystem::temp_directory_path() / "dangerfield_bad_cell.yaml").string();
-  const auto expect = [&](const std::string& from, const std::string& to, const std::string& what) {
-    const std::string e = cell_error_of(from, to);
-    EXPECT_NE(e.find(f + ":"), std::string::npos) << e;
-    EXPECT_NE(e.find(what), std::string::npos) << "got: " << e << "\nwanted: " << what;
+  EXPECT_EQ(kCellEdits.error_of("period_s: 0.004", "period_s: 0.004"), "no error");
+  const auto expect = [](const std::string& from, const std::string& to, const std::string& what) {
+    kCellEdits.expect(from, to, what);
   };
-  EXPECT_EQ(cell_error_of("period_s: 0.004", "period_s: 0.004"), "no error");
   expect("  bind: 127.0.0.1:6511", "  bind: 127.0.0.1",
          ":11: egm.bind: '127.0.0.1': expected ADDRESS:PORT");
   expect("  allowed: [127.0.0.1]\n  force_layout", "  allowed: [10.0.0.300]\n  force_layout",

@@ -12,6 +12,7 @@
 #include "dangerfield/io/config_error.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/sim/simulator.hpp"
+#include "config_edits.hpp"
 #include "test_util.hpp"
 
 namespace dangerfield::sim {
@@ -177,21 +178,15 @@ TEST(Sim, SameSeedSameLogDifferentSeedDifferentLog) {
   std::filesystem::remove_all(dir);
 }
 
-// load_scenario's message for head_on.yaml with one text changed.
-std::string error_of(const std::string& from, const std::string& to) {
-  return testing::config_error_of(scenario_path("head_on"), from, to,
-                                  "dangerfield_bad_scenario.yaml",
-                                  [](const std::string& path) { (void)load_scenario(path); });
-}
+// Edits of head_on.yaml, loaded as a scenario.
+const testing::ConfigEdits kScenarioEdits{
+    scenario_path("head_on"), "dangerfield_bad_scenario.yaml",
+    [](const std::string& path) { (void)load_scenario(path); }};
 
 TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
-  const std::string f =
-      (std::filesystem::temp_directory_path() / "dangerfield_bad_scenario.yaml").string();
-  EXPECT_EQ(error_of("seed: 5", "seed: 5"), "no error");
-  const auto expect = [&](const std::string& from, const std::string& to, const std::string& what) {
-    const std::string e = error_of(from, to);
-    EXPECT_NE(e.find(f + ":"), std::string::npos) << e;
-    EXPECT_NE(e.find(what), std::string::npos) << "got: " << e << "\nwanted: " << what;
+  EXPECT_EQ(kScenarioEdits.error_of("seed: 5", "seed: 5"), "no error");
+  const auto expect = [](const std::string& from, const std::string& to, const std::string& what) {
+    kScenarioEdits.expect(from, to, what);
   };
   expect("seed: 5", "seed: 5\nspeed_up: 2", ":7: speed_up: unknown key");
   expect("duration_s: 35", "duration_s: long", ":5: duration_s: expected a number");

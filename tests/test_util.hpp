@@ -5,16 +5,13 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstdlib>
-#include <filesystem>
 #include <fstream>
-#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "dangerfield/danger_field.hpp"
-#include "dangerfield/io/config_error.hpp"
 #include "dangerfield/robot_model.hpp"
 
 namespace dangerfield::testing {
@@ -79,28 +76,6 @@ inline std::string read_file(const std::string& path) {
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
-}
-
-/// Writes `file` with its first `from` replaced by `to` to a temporary
-/// file, loads it with `load(path)` and returns the ConfigError's message
-/// ("no error" if there was none).
-inline std::string config_error_of(const std::string& file, const std::string& from,
-                                   const std::string& to, const std::string& temp_name,
-                                   const std::function<void(const std::string&)>& load) {
-  std::string text = read_file(file);
-  const auto pos = text.find(from);
-  if (pos == std::string::npos) return "the test's pattern is not in the file: " + from;
-  text.replace(pos, from.size(), to);
-  const auto path = std::filesystem::temp_directory_path() / temp_name;
-  std::ofstream(path) << text;
-  std::string message = "no error";
-  try {
-    load(path.string());
-  } catch (const io::ConfigError& e) {
-    message = e.what();
-  }
-  std::filesystem::remove(path);
-  return message;
 }
 
 inline std::string data_path(const std::string& name) {
