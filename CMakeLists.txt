@@ -67,7 +67,8 @@ target_compile_definitions(dangerfield_io PRIVATE
 add_library(dangerfield_sim
   src/sim/synthetic_person.cpp
   src/sim/scenario.cpp
-  src/sim/simulator.cpp)
+  src/sim/simulator.cpp
+  src/sim/replay.cpp)
 add_library(dangerfield::sim ALIAS dangerfield_sim)
 target_include_directories(dangerfield_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dangerfield_sim PUBLIC dangerfield_io PRIVATE dangerfield_warnings)
@@ -107,6 +108,27 @@ target_include_directories(dangerfield_cell PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/
 find_package(Threads REQUIRED)
 target_link_libraries(dangerfield_cell PUBLIC dangerfield_drivers Threads::Threads
   PRIVATE dangerfield_warnings)
+
+# The replay viewer (viewer/): three.js and our code bundled by esbuild (npm
+# packages of viewer/package-lock.json, installed by scripts/install-deps.sh)
+# into one HTML template that `dangerfield sim` fills with a run's data.
+find_program(DANGERFIELD_NODE node)
+set(DANGERFIELD_VIEWER_TEMPLATE ${CMAKE_BINARY_DIR}/viewer/replay_template.html)
+if(DANGERFIELD_NODE AND EXISTS ${CMAKE_SOURCE_DIR}/viewer/node_modules/three/package.json
+   AND EXISTS ${CMAKE_SOURCE_DIR}/viewer/node_modules/esbuild/package.json)
+  file(GLOB DANGERFIELD_VIEWER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viewer/src/*)
+  add_custom_command(OUTPUT ${DANGERFIELD_VIEWER_TEMPLATE}
+    COMMAND ${DANGERFIELD_NODE} ${CMAKE_SOURCE_DIR}/viewer/build.mjs ${DANGERFIELD_VIEWER_TEMPLATE}
+    DEPENDS ${DANGERFIELD_VIEWER_SOURCES} ${CMAKE_SOURCE_DIR}/viewer/build.mjs
+            ${CMAKE_SOURCE_DIR}/viewer/package-lock.json
+    COMMENT "Bundling the replay viewer (three.js, esbuild)")
+  add_custom_target(dangerfield_viewer ALL DEPENDS ${DANGERFIELD_VIEWER_TEMPLATE})
+  set(DANGERFIELD_HAVE_VIEWER ON)
+else()
+  message(WARNING "The replay viewer is not built: node or viewer/node_modules is missing "
+                  "(run scripts/install-deps.sh). `dangerfield sim` will skip replay.html.")
+  set(DANGERFIELD_HAVE_VIEWER OFF)
+endif()
 
 add_subdirectory(apps)
 

@@ -12,6 +12,7 @@
 
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/io/skeleton_json.hpp"
+#include "dangerfield/sim/replay.hpp"
 #include "dangerfield/sim/simulator.hpp"
 
 namespace dangerfield::app {
@@ -49,15 +50,18 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
   const SkeletonLayout layout =
       sc.replay.empty() ? sim::SyntheticPerson::layout() : sc.replay_layout;
   const auto on_frame = [&](const Skeleton& f) { record << io::skeleton_json(f, layout) << "\n"; };
+  // The replay page records 25 frames per second as the run goes.
+  const RobotModel model = io::load_robot(sc.robot);
+  sim::ReplayRecorder replay(model, sc);
   const sim::SimResult result =
-      sim::run_scenario(sc, progress, record_person.empty() ? nullptr : std::function(on_frame));
+      sim::run_scenario(sc, progress, record_person.empty() ? nullptr : std::function(on_frame),
+                        [&](const sim::CycleView& c) { replay.observe(c); });
   if (!record_person.empty()) {
     record.close();
     if (!record) throw std::runtime_error(record_person + ": write failed");
     std::printf("wrote the person's frames to %s\n", record_person.c_str());
   }
   std::filesystem::create_directories(out_dir);
-  const RobotModel model = io::load_robot(sc.robot);
   sim::write_log_csv(out_dir + "/log.csv", model, result);
   sim::write_summary_json(out_dir + "/summary.json", model, sc, result);
 
@@ -100,6 +104,19 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
   std::printf("%-28s median %.1f us, p99 %.1f us, max %.1f us\n", "compute per cycle",
               s.compute_median_us, s.compute_p99_us, s.compute_max_us);
   std::printf("\nwrote %s/log.csv and %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
+  const std::string viewer = DANGERFIELD_VIEWER_TEMPLATE;
+  if (std::filesystem::exists(viewer)) {
+    const std::string page = out_dir + "/replay.html";
+    replay.write_html(page, viewer, s);
+    std::printf("wrote %s (%zu frames, %zu field slices, %.1f MB; open it in a browser)\n",
+                page.c_str(), replay.frames(), replay.slices(),
+                static_cast<double>(std::filesystem::file_size(page)) / 1e6);
+  } else {
+    std::fprintf(stderr,
+                 "warning: replay.html skipped: the viewer was not built (%s is missing; it "
+                 "needs node and npm: run scripts/install-deps.sh, then build again)\n",
+                 viewer.c_str());
+  }
   const std::string note = plot(std::string(DANGERFIELD_SCRIPTS_DIR) + "/plot_sim.py", out_dir);
   if (!note.empty())
     std::fprintf(stderr, "warning: %s; the data are written\n", note.c_str());

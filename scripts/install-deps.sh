@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages dangerfield needs, only those missing.
+# Installs the Debian 12 packages dangerfield needs, only those missing, and
+# the replay viewer's npm packages (viewer/package-lock.json, with npm ci).
 # Runs apt-get as root, or through sudo; prints what to run otherwise.
 set -euo pipefail
 
@@ -16,6 +17,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libfcl-dev liborocos-kdl-dev
   # figures (run with the system interpreter /usr/bin/python3)
   python3-matplotlib
+  # the replay viewer's browser test (headless)
+  chromium
 )
 
 missing=()
@@ -24,21 +27,35 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "deps: all ${#packages[@]} Debian packages present"
-  exit 0
+# Node.js and npm (the viewer's bundler): any install will do, Debian's or another.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  missing+=(nodejs npm)
 fi
 
-echo "deps: installing ${missing[*]}"
-if [ "$(id -u)" -eq 0 ]; then
-  sudo=()
-elif command -v sudo >/dev/null 2>&1; then
-  sudo=(sudo)
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "deps: all ${#packages[@]} Debian packages present"
 else
-  echo "deps: not root and no sudo; as root run:" >&2
-  echo "  apt-get update && apt-get install -y --no-install-recommends ${missing[*]}" >&2
-  exit 1
+  echo "deps: installing ${missing[*]}"
+  if [ "$(id -u)" -eq 0 ]; then
+    sudo=()
+  elif command -v sudo >/dev/null 2>&1; then
+    sudo=(sudo)
+  else
+    echo "deps: not root and no sudo; as root run:" >&2
+    echo "  apt-get update && apt-get install -y --no-install-recommends ${missing[*]}" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo[@]}" apt-get update
+  "${sudo[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
 fi
-export DEBIAN_FRONTEND=noninteractive
-"${sudo[@]}" apt-get update
-"${sudo[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
+
+# The viewer's packages, exactly as locked, when the lock changed.
+viewer="$(dirname "$0")/../viewer"
+stamp="$viewer/node_modules/.package-lock.json"
+if [ ! -f "$stamp" ] || [ "$viewer/package-lock.json" -nt "$stamp" ]; then
+  echo "deps: npm ci in viewer/"
+  (cd "$viewer" && npm ci --no-audit --no-fund)
+else
+  echo "deps: viewer/node_modules up to date"
+fi

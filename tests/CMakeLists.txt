@@ -49,3 +49,20 @@ dangerfield_test(test_fake_robot)
 target_link_libraries(test_fake_robot PRIVATE dangerfield::peers)
 dangerfield_test(test_cell)
 target_link_libraries(test_cell PRIVATE dangerfield::cell dangerfield::peers)
+
+# The replay viewer in headless Chromium (playwright-core from viewer/node_modules).
+# Not in sanitizer builds: it tests the page, and the simulation it needs is tested above.
+if(NOT DANGERFIELD_SANITIZE)
+  if(DANGERFIELD_HAVE_VIEWER)
+    add_test(NAME Viewer.ReplayInChromium
+      COMMAND ${DANGERFIELD_NODE} ${PROJECT_SOURCE_DIR}/viewer/test/replay_test.mjs
+              --cli $<TARGET_FILE:dangerfield>
+              --scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/scenarios/machine_tending_short.yaml
+              --out ${CMAKE_CURRENT_BINARY_DIR}/viewer_test
+              --screenshot ${CMAKE_CURRENT_BINARY_DIR}/viewer_test/replay.png)
+  else()
+    add_test(NAME Viewer.ReplayInChromium
+      COMMAND sh -c "echo 'SKIP: the viewer was not built (node or viewer/node_modules missing; run scripts/install-deps.sh)'; exit 77")
+  endif()
+  set_tests_properties(Viewer.ReplayInChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

@@ -4,15 +4,18 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli_util.hpp"
+#include "config_edits.hpp"
 #include "dangerfield/io/config_error.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/sim/replay.hpp"
 #include "dangerfield/sim/simulator.hpp"
-#include "config_edits.hpp"
 #include "test_util.hpp"
 
 namespace dangerfield::sim {
@@ -233,6 +236,87 @@ TEST(Sim, CommandWritesTheLogTheSummaryAndTheFigures) {
   const auto bad = testing::run_cli("sim /nonexistent.yaml");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("/nonexistent.yaml"), std::string::npos) << bad.err;
+}
+
+std::vector<std::uint8_t> from_base64(const std::string& text) {
+  const std::string abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::vector<std::uint8_t> out;
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (const char c : text) {
+    if (c == '=') break;
+    acc = (acc << 6) | static_cast<std::uint32_t>(abc.find(c));
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<std::uint8_t>(acc >> bits));
+    }
+  }
+  return out;
+}
+
+// The replay's data, decoded here independently of the viewer, against the run.
+TEST(Replay, PageHoldsTheRunDecimatedAndItsArraysDecodeToTheArmsPose) {
+  const Scenario sc = load_scenario(short_path("machine_tending_short"));
+  const RobotModel model = io::load_robot(sc.robot);
+  ReplayRecorder replay(model, sc);
+  const SimResult result =
+      run_scenario(sc, nullptr, nullptr, [&](const CycleView& c) { replay.observe(c); });
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string tmpl = (dir / "dangerfield_test_template.html").string();
+  const std::string page = (dir / "dangerfield_test_replay.html").string();
+  std::ofstream(tmpl) << "<html><script>/*@@REPLAY_DATA@@*/</script></html>";
+  replay.write_html(page, tmpl, result.summary);
+  const std::string html = read_file(page);
+  const std::string prefix = "<html><script>window.DANGERFIELD_REPLAY = ";
+  ASSERT_EQ(html.rfind(prefix, 0), 0u);
+  const std::string body = html.substr(prefix.size(), html.rfind(";</script>") - prefix.size());
+  const auto j = nlohmann::json::parse(body);
+  const long frames = j["frames"];
+  EXPECT_NEAR(static_cast<double>(frames), sc.duration_s / 0.04, 2.0);
+  const int L = static_cast<int>(model.links().size());
+  const auto raw = [&](const char* name) {
+    return from_base64(j["arrays"][name]["data"].get<std::string>());
+  };
+  const auto t_bytes = raw("t");
+  const auto link_bytes = raw("links_mm");
+  ASSERT_EQ(t_bytes.size(), static_cast<std::size_t>(frames) * 4);
+  ASSERT_EQ(link_bytes.size(), static_cast<std::size_t>(frames * L * 6) * 2);
+  EXPECT_EQ(raw("share").size(), static_cast<std::size_t>(frames * L));
+  EXPECT_EQ(raw("person_mm").size(), static_cast<std::size_t>(frames * 36) * 2);
+  EXPECT_EQ(raw("slices").size(),
+            static_cast<std::size_t>(j["slice"]["count"].get<long>() * 48 * 48));
+  // Frame k's links are the arm's at that time, to the millimetre.
+  RobotData data(model);
+  for (const long k : {0L, frames / 3, frames - 1}) {
+    float t = 0.0f;
+    std::memcpy(&t, &t_bytes[static_cast<std::size_t>(k) * 4], 4);
+    const auto& rec = result.records[static_cast<std::size_t>(std::lround(t / 0.004))];
+    ASSERT_NEAR(rec.t, t, 1e-4);
+    forward_kinematics(model, data, rec.q);
+    for (int l = 0; l < L; ++l)
+      for (int e = 0; e < 6; ++e) {
+        std::int16_t v = 0;
+        std::memcpy(&v, &link_bytes[static_cast<std::size_t>(((k * L + l) * 6 + e) * 2)], 2);
+        const Segment& s = data.link_segments[static_cast<std::size_t>(l)];
+        const double want = e < 3 ? s.a[e] : s.b[e - 3];
+        EXPECT_NEAR(v / 1000.0, want, 0.0006) << "frame " << k << " link " << l;
+      }
+  }
+  // The suspensions are the bands.
+  int suspended = 0;
+  for (const auto& b : j["bands"]) suspended += b["kind"] == "SUSPENDED";
+  EXPECT_EQ(suspended, static_cast<int>(result.summary.suspensions.size()));
+  EXPECT_GT(suspended, 0);
+  // A missing template is named.
+  try {
+    replay.write_html(page, "/nonexistent/template.html", result.summary);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/template.html"), std::string::npos);
+  }
+  std::filesystem::remove(tmpl);
+  std::filesystem::remove(page);
 }
 
 }  // namespace

@@ -61,7 +61,8 @@ double percentile(std::vector<double> v, double p) {
 }  // namespace
 
 SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& progress,
-                       const std::function<void(const Skeleton&)>& on_frame) {
+                       const std::function<void(const Skeleton&)>& on_frame,
+                       const std::function<void(const CycleView&)>& on_cycle) {
   const RobotModel model = io::load_robot(sc.robot);
   const int n = model.dof();
   const double period = sc.generator.period_s;
@@ -201,6 +202,12 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
                   g.sdf,   g.ddf,    g.df,      clearance, g.min_clearance,
                   age,     force,    us};
     result.records.push_back(std::move(r));
+    if (on_cycle) {
+      const bool someone = person || seen_person;
+      on_cycle(CycleView{result.records.back(), obstacles,
+                         someone ? std::span<const Obstacle>(truth) : std::span<const Obstacle>(),
+                         out, sc.task.waypoints[static_cast<std::size_t>(out.waypoint)].pose});
+    }
 
     if (out.cycles_completed > completed) {
       completed = out.cycles_completed;

@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -110,12 +111,22 @@ struct SimResult {
   SimSummary summary;
 };
 
+/// What one cycle of the simulation saw, for observers such as the replay.
+struct CycleView {
+  const CycleRecord& record;
+  std::span<const Obstacle> tracked;  ///< What the supervisor was given.
+  std::span<const Obstacle> truth;    ///< The person where they are (empty: nobody).
+  const SupervisorOutput& output;     ///< Incl. the field's per-pair detail.
+  const Eigen::Isometry3d& target;    ///< The waypoint of output.waypoint.
+};
+
 /// Runs a scenario to its duration. `progress(fraction)` is called now and
 /// then; `on_frame` gets every tracker frame delivered to the supervisor (to
-/// record the person in the skeleton stream format).
+/// record the person in the skeleton stream format); `on_cycle` every cycle.
 SimResult run_scenario(const Scenario& scenario,
                        const std::function<void(double)>& progress = nullptr,
-                       const std::function<void(const Skeleton&)>& on_frame = nullptr);
+                       const std::function<void(const Skeleton&)>& on_frame = nullptr,
+                       const std::function<void(const CycleView&)>& on_cycle = nullptr);
 
 /// Writes DIR/log.csv and DIR/summary.json (columns and keys: README).
 void write_log_csv(const std::string& path, const RobotModel& model, const SimResult& result);

@@ -1,0 +1,229 @@
+#include "dangerfield/sim/replay.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace dangerfield::sim {
+namespace {
+
+constexpr const char* kDataMarker = "/*@@REPLAY_DATA@@*/";
+
+std::int16_t mm(double metres) {
+  return static_cast<std::int16_t>(std::clamp(std::lround(metres * 1000.0), -32767L, 32767L));
+}
+
+void put_point(std::vector<std::int16_t>& out, const Vec3& p) {
+  for (int k = 0; k < 3; ++k) out.push_back(mm(p[k]));
+}
+
+// RFC 4648 base64 of raw bytes.
+std::string base64(const void* data, std::size_t size) {
+  static const char* abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* b = static_cast<const std::uint8_t*>(data);
+  std::string out;
+  out.reserve((size + 2) / 3 * 4);
+  for (std::size_t i = 0; i < size; i += 3) {
+    const std::uint32_t v = (static_cast<std::uint32_t>(b[i]) << 16) |
+                            (i + 1 < size ? static_cast<std::uint32_t>(b[i + 1]) << 8 : 0u) |
+                            (i + 2 < size ? static_cast<std::uint32_t>(b[i + 2]) : 0u);
+    out += abc[(v >> 18) & 63];
+    out += abc[(v >> 12) & 63];
+    out += i + 1 < size ? abc[(v >> 6) & 63] : '=';
+    out += i + 2 < size ? abc[v & 63] : '=';
+  }
+  return out;
+}
+
+// Typed arrays travel little-endian, as the browser's views read them.
+static_assert(std::endian::native == std::endian::little, "the replay's arrays are little-endian");
+
+template <class T>
+nlohmann::json array_json(const std::vector<T>& v, const char* type) {
+  return {{"type", type}, {"data", base64(v.data(), v.size() * sizeof(T))}};
+}
+
+}  // namespace
+
+ReplayRecorder::ReplayRecorder(const RobotModel& model, const Scenario& scenario,
+                               ReplayParams params)
+    : model_(model),
+      scenario_(scenario),
+      p_(params),
+      field_(model, scenario.generator.field, PersonModel::kPrimitives),
+      data_(model) {
+  if (p_.slice_df_min <= 0.0) p_.slice_df_min = 0.25 * scenario.supervisor.df_inf;
+  if (p_.slice_df_max <= p_.slice_df_min) p_.slice_df_max = 2.0 * scenario.supervisor.df_sup;
+}
+
+void ReplayRecorder::observe(const CycleView& c) {
+  const CycleRecord& r = c.record;
+  if (r.t + 1e-9 < next_frame_t_) return;
+  next_frame_t_ += p_.frame_dt_s;
+  const int L = static_cast<int>(model_.links().size());
+
+  // The arm where it is, and its links.
+  forward_kinematics(model_, data_, r.q);
+  t_.push_back(static_cast<float>(r.t));
+  for (const Segment& s : data_.link_segments) {
+    put_point(links_mm_, s.a);
+    put_point(links_mm_, s.b);
+  }
+  // The person where they are: 4 capsules (2 points), the torso, the head.
+  const bool person = c.truth.size() == PersonModel::kPrimitives;
+  person_valid_.push_back(person ? 1 : 0);
+  for (std::size_t k = 0; k < PersonModel::kPrimitives; ++k) {
+    if (!person) {
+      const int points = k < 4 ? 2 : k == 4 ? 3 : 1;
+      for (int i = 0; i < 3 * points; ++i) person_mm_.push_back(0);
+      continue;
+    }
+    std::visit(
+        [&](const auto& o) {
+          using T = std::decay_t<decltype(o)>;
+          if constexpr (std::is_same_v<T, Capsule>) {
+            put_point(person_mm_, o.axis.a);
+            put_point(person_mm_, o.axis.b);
+          } else if constexpr (std::is_same_v<T, Triangle>) {
+            put_point(person_mm_, o.a);
+            put_point(person_mm_, o.b);
+            put_point(person_mm_, o.c);
+          } else if constexpr (std::is_same_v<T, Sphere>) {
+            put_point(person_mm_, o.center);
+          } else {
+            throw std::logic_error("replay: unexpected person primitive");
+          }
+        },
+        c.truth[k]);
+  }
+  // The field the generator saw, and each link's share of it.
+  const GeneratorOutput& g = c.output.generator;
+  df_.push_back(g.field_valid ? static_cast<float>(g.df) : std::numeric_limits<float>::quiet_NaN());
+  state_.push_back(static_cast<std::uint8_t>(r.state));
+  waypoint_.push_back(static_cast<std::uint8_t>(std::min(r.waypoint, 255)));
+  std::vector<double> share(static_cast<std::size_t>(L), 0.0);
+  if (g.field_valid && g.df > 0.0)
+    for (const PairField& pair : g.field.pairs)
+      share[static_cast<std::size_t>(pair.link)] += (pair.sdf + pair.ddf) / g.df;
+  for (const double s : share)
+    share_.push_back(static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(s, 0.0, 1.0))));
+
+  // The slice of the arm's field at the person's height.
+  if (r.t + 1e-9 < next_slice_t_) return;
+  next_slice_t_ += p_.slice_dt_s;
+  compute_link_jacobians(model_, data_);
+  const double span = std::log(p_.slice_df_max / p_.slice_df_min);
+  for (int j = 0; j < p_.slice_ny; ++j)
+    for (int i = 0; i < p_.slice_nx; ++i) {
+      const Vec3 point(p_.slice_x0 + (i + 0.5) * (p_.slice_x1 - p_.slice_x0) / p_.slice_nx,
+                       p_.slice_y0 + (j + 0.5) * (p_.slice_y1 - p_.slice_y0) / p_.slice_ny,
+                       p_.slice_z_m);
+      double sdf = 0.0, ddf = 0.0;
+      field_.field_at(data_, r.qd, point, &sdf, &ddf);
+      const double x = std::log(std::max(sdf + ddf, p_.slice_df_min) / p_.slice_df_min) / span;
+      slices_.push_back(static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(x, 0.0, 1.0))));
+    }
+  ++slice_count_;
+}
+
+void ReplayRecorder::write_html(const std::string& path, const std::string& template_path,
+                                const SimSummary& summary) const {
+  std::ifstream in(template_path);
+  if (!in) throw std::runtime_error(template_path + ": the viewer template cannot be read");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  std::string page = buffer.str();
+  const auto marker = page.find(kDataMarker);
+  if (marker == std::string::npos)
+    throw std::runtime_error(template_path + ": not a viewer template (no data marker)");
+
+  using nlohmann::json;
+  json links = json::array();
+  for (const WireLink& l : model_.links())
+    links.push_back({{"name", l.name}, {"radius", l.radius}});
+  json waypoints = json::array();
+  for (const Waypoint& w : scenario_.task.waypoints) {
+    const Vec3 p = w.pose.translation();
+    waypoints.push_back({{"name", w.name}, {"position", {p.x(), p.y(), p.z()}}});
+  }
+  // Suspensions and protective stops, from the transitions.
+  json bands = json::array();
+  double from = -1.0;
+  SupervisorState in_state = SupervisorState::kStarting;
+  for (const Transition& tr : summary.transitions) {
+    const bool band_state =
+        tr.to == SupervisorState::kSuspended || tr.to == SupervisorState::kProtectiveStop;
+    if (from >= 0.0)
+      bands.push_back({{"kind", to_string(in_state)}, {"from", from}, {"to", tr.t_s}});
+    from = band_state ? tr.t_s : -1.0;
+    in_state = tr.to;
+  }
+  if (from >= 0.0) bands.push_back({{"kind", to_string(in_state)}, {"from", from}, {"to", -1.0}});
+  const BodyRadii& radii = scenario_.radii;
+  json states = json::array();  // indexed by the state bytes
+  for (const SupervisorState st :
+       {SupervisorState::kStarting, SupervisorState::kRunning, SupervisorState::kSuspended,
+        SupervisorState::kProtectiveStop, SupervisorState::kDone}) {
+    if (static_cast<std::size_t>(st) != states.size())
+      throw std::logic_error("replay: SupervisorState values are not 0, 1, 2, ...");
+    states.push_back(to_string(st));
+  }
+  const json data = {
+      {"version", 1},
+      {"scenario", scenario_.name},
+      {"robot", model_.name()},
+      {"duration_s", summary.duration_s},
+      {"frame_dt", p_.frame_dt_s},
+      {"frames", t_.size()},
+      {"links", links},
+      {"person_radii",
+       {radii.upper_arm, radii.forearm, radii.upper_arm, radii.forearm, 0.0, radii.head}},
+      {"df_sup", scenario_.supervisor.df_sup},
+      {"df_inf", scenario_.supervisor.df_inf},
+      {"states", states},
+      {"waypoints", waypoints},
+      {"bands", bands},
+      {"slice",
+       {{"z", p_.slice_z_m},
+        {"x0", p_.slice_x0},
+        {"x1", p_.slice_x1},
+        {"y0", p_.slice_y0},
+        {"y1", p_.slice_y1},
+        {"nx", p_.slice_nx},
+        {"ny", p_.slice_ny},
+        {"dt", p_.slice_dt_s},
+        {"count", slice_count_},
+        {"df_min", p_.slice_df_min},
+        {"df_max", p_.slice_df_max}}},
+      {"summary",
+       {{"cycles_completed", summary.cycles_completed},
+        {"min_clearance_m", summary.min_clearance_m},
+        {"max_df", summary.max_df},
+        {"contacts", summary.contacts}}},
+      {"arrays",
+       {{"t", array_json(t_, "f32")},
+        {"links_mm", array_json(links_mm_, "i16")},
+        {"person_mm", array_json(person_mm_, "i16")},
+        {"person_valid", array_json(person_valid_, "u8")},
+        {"df", array_json(df_, "f32")},
+        {"state", array_json(state_, "u8")},
+        {"waypoint", array_json(waypoint_, "u8")},
+        {"share", array_json(share_, "u8")},
+        {"slices", array_json(slices_, "u8")}}}};
+  // Inside a script element: "</" must not appear (a name could hold it).
+  std::string text = data.dump();
+  for (std::size_t i = text.find("</"); i != std::string::npos; i = text.find("</", i + 3))
+    text.replace(i, 2, "<\\/");
+  page.replace(marker, std::char_traits<char>::length(kDataMarker),
+               "window.DANGERFIELD_REPLAY = " + text + ";");
+  std::ofstream out(path);
+  out << page;
+  if (!out) throw std::runtime_error(path + ": cannot write");
+}
+
+}  // namespace dangerfield::sim
