@@ -57,7 +57,7 @@ ReplayRecorder::ReplayRecorder(const RobotModel& model, const Scenario& scenario
       p_(params),
       field_(model, scenario.generator.field, PersonModel::kPrimitives),
       data_(model) {
-  if (p_.slice_df_min <= 0.0) p_.slice_df_min = 0.25 * scenario.supervisor.df_inf;
+  if (p_.slice_df_min <= 0.0) p_.slice_df_min = 0.15 * scenario.supervisor.df_inf;
   if (p_.slice_df_max <= p_.slice_df_min) p_.slice_df_max = 2.0 * scenario.supervisor.df_sup;
 }
 

@@ -48,7 +48,7 @@ function heat(v) {
   const r = Math.min(1, 3 * x);
   const g = Math.min(1, Math.max(0, 3 * x - 1));
   const b = Math.min(1, Math.max(0, 3 * x - 2));
-  return [r * 255, g * 255, b * 255, x < 0.02 ? 0 : 40 + 190 * x];
+  return [r * 255, g * 255, b * 255, x < 0.02 ? 0 : 70 + 180 * x];
 }
 
 function main() {

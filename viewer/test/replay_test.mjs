@@ -4,7 +4,8 @@
 // robot, the person and the plot are there, moving the time slider moves the
 // robot and the plot's cursor, play advances time. Saves a screenshot.
 //   node replay_test.mjs --cli DANGERFIELD --scenario S.yaml --out DIR
-//        [--chromium /usr/bin/chromium] [--screenshot FILE]
+//        [--chromium /usr/bin/chromium] [--screenshot FILE] [--shot-time S]
+//   node replay_test.mjs --page DIR/replay.html [...]   (a page already written)
 // Exit codes: 0 pass, 1 fail, 77 skipped (no Chromium).
 import { spawnSync } from 'node:child_process';
 import { accessSync, constants, existsSync, mkdirSync, statSync } from 'node:fs';
@@ -21,7 +22,7 @@ try {
   console.log(`SKIP: no Chromium at ${browserPath}; install Debian's chromium (scripts/install-deps.sh)`);
   process.exit(77);
 }
-for (const need of ['cli', 'scenario', 'out'])
+for (const need of args.page ? [] : ['cli', 'scenario', 'out'])
   if (!args[need]) {
     console.error(`usage: missing --${need}`);
     process.exit(2);
@@ -34,15 +35,17 @@ const check = (ok, what) => {
 };
 
 // The run.
-mkdirSync(args.out, { recursive: true });
-const sim = spawnSync(args.cli, ['sim', args.scenario, '--out', args.out], { encoding: 'utf8' });
-if (sim.status !== 0) {
-  console.error(sim.stdout, sim.stderr);
-  console.error(`FAIL dangerfield sim exited with ${sim.status}`);
-  process.exit(1);
+if (!args.page) {
+  mkdirSync(args.out, { recursive: true });
+  const sim = spawnSync(args.cli, ['sim', args.scenario, '--out', args.out], { encoding: 'utf8' });
+  if (sim.status !== 0) {
+    console.error(sim.stdout, sim.stderr);
+    console.error(`FAIL dangerfield sim exited with ${sim.status}`);
+    process.exit(1);
+  }
 }
-const page_path = resolve(join(args.out, 'replay.html'));
-check(existsSync(page_path), `dangerfield sim wrote ${page_path}`);
+const page_path = resolve(args.page || join(args.out, 'replay.html'));
+check(existsSync(page_path), `the page ${page_path} exists`);
 if (!existsSync(page_path)) process.exit(1);
 console.log(`     ${(statSync(page_path).size / 1e6).toFixed(2)} MB`);
 

@@ -21,7 +21,7 @@ struct ReplayParams {
   double slice_x0 = -1.8, slice_x1 = 1.8, slice_y0 = -1.8, slice_y1 = 1.8;  ///< (m)
   int slice_nx = 48, slice_ny = 48;
   /// The slice's colours: log scale from df_min (transparent) to df_max;
-  /// 0: a quarter of the scenario's DF_inf and twice its DF_sup.
+  /// 0: 0.15 DF_inf and 2 DF_sup of the scenario.
   double slice_df_min = 0.0, slice_df_max = 0.0;
 };
 
