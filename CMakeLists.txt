@@ -40,10 +40,15 @@ add_library(dangerfield_core
   src/geometry.cpp
   src/robot_model.cpp
   src/danger_field.cpp
+  src/point_cloud.cpp
   src/generator.cpp
   src/supervisor.cpp
   src/person.cpp)
 add_library(dangerfield::core ALIAS dangerfield_core)
+# The cloud kernel vectorises: its reductions with `omp simd` (no OpenMP
+# runtime), its square roots once errno need not be set.
+set_source_files_properties(src/point_cloud.cpp PROPERTIES COMPILE_OPTIONS
+  "-fopenmp-simd;-fno-math-errno")
 target_include_directories(dangerfield_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(dangerfield_core PUBLIC Eigen3::Eigen PRIVATE dangerfield_warnings)

@@ -96,12 +96,49 @@ void BM_StaticClosedForm(benchmark::State& state) { static_part(state, true); }
 void BM_StaticQuadrature(benchmark::State& state) { static_part(state, false); }
 
 // N points around the robot, each an obstacle point for every link.
+// A cloud around the arm: each point an obstacle point for every link.
+std::vector<Vec3> cloud_points(int n) {
+  testing::Rng rng(24);
+  std::vector<Vec3> points;
+  for (int i = 0; i < n; ++i) points.push_back(Vec3(0.8, 0.0, 0.8) + rng.vec3(0.4));
+  return points;
+}
+
+void set_pair_counters(benchmark::State& state, const RobotModel& model, int n) {
+  state.SetItemsProcessed(state.iterations() * n * static_cast<long>(model.links().size()));
+  state.counters["ns_per_pair"] = benchmark::Counter(
+      static_cast<double>(n) * static_cast<double>(model.links().size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+// The cloud through evaluate_cloud(): the vectorised fixed rule, the graded
+// integration near the links.
 void BM_FieldCloud(benchmark::State& state) {
   Setup s(23);
   const int n = static_cast<int>(state.range(0));
-  testing::Rng rng(24);
+  PointCloud cloud;
+  for (const Vec3& p : cloud_points(n)) cloud.push_back(p);
+  const DangerField field(s.model, FieldParams{}, 0);
+  CloudWorkspace ws(cloud.size());
+  FieldResult r = field.make_result();
+  forward_kinematics(s.model, s.data, s.qs[0]);
+  compute_link_jacobians(s.model, s.data);
+  CloudStats st;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(field.evaluate_cloud(s.data, s.qds[0], cloud, {}, ws, r, false, &st));
+    benchmark::DoNotOptimize(r.grad_df_qd.data());
+  }
+  set_pair_counters(state, s.model, n);
+  state.counters["exact_share"] =
+      static_cast<double>(st.exact) / static_cast<double>(st.exact + st.fast + st.cut);
+}
+
+// Baseline: the same points as Point primitives through evaluate().
+void BM_FieldCloudAsPrimitives(benchmark::State& state) {
+  Setup s(23);
+  const int n = static_cast<int>(state.range(0));
   std::vector<Obstacle> cloud;
-  for (int i = 0; i < n; ++i) cloud.push_back(Point{Vec3(0.8, 0.0, 0.8) + rng.vec3(0.4)});
+  for (const Vec3& p : cloud_points(n)) cloud.push_back(Point{p});
   const DangerField field(s.model, FieldParams{}, n);
   FieldResult r = field.make_result();
   forward_kinematics(s.model, s.data, s.qs[0]);
@@ -110,10 +147,7 @@ void BM_FieldCloud(benchmark::State& state) {
     benchmark::DoNotOptimize(field.evaluate(s.data, s.qds[0], cloud, r));
     benchmark::DoNotOptimize(r.grad_df_qd.data());
   }
-  state.SetItemsProcessed(state.iterations() * n * static_cast<long>(s.model.links().size()));
-  state.counters["ns_per_pair"] = benchmark::Counter(
-      static_cast<double>(n) * static_cast<double>(s.model.links().size()),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  set_pair_counters(state, s.model, n);
 }
 
 BENCHMARK(BM_FieldSkeleton);
@@ -121,11 +155,15 @@ BENCHMARK(BM_FieldNaive);
 BENCHMARK(BM_StaticClosedForm);
 BENCHMARK(BM_StaticQuadrature);
 BENCHMARK(BM_FieldCloud)
-    ->Arg(10)
     ->Arg(100)
     ->Arg(1000)
     ->Arg(10000)
     ->Arg(100000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FieldCloudAsPrimitives)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

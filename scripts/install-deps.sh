@@ -55,7 +55,8 @@ viewer="$(dirname "$0")/../viewer"
 stamp="$viewer/node_modules/.package-lock.json"
 if [ ! -f "$stamp" ] || [ "$viewer/package-lock.json" -nt "$stamp" ]; then
   echo "deps: npm ci in viewer/"
-  (cd "$viewer" && npm ci --no-audit --no-fund)
+  # esbuild needs no install script: its binary is the optional @esbuild/* package.
+  (cd "$viewer" && npm ci --no-audit --no-fund --ignore-scripts)
 else
   echo "deps: viewer/node_modules up to date"
 fi

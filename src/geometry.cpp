@@ -4,12 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__gnu_linux__)
-#define DANGERFIELD_X86_CLONES \
-  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define DANGERFIELD_X86_CLONES
-#endif
+#include "target_clones.hpp"
 
 namespace dangerfield {
 namespace {

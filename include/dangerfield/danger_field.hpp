@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "dangerfield/geometry.hpp"
+#include "dangerfield/point_cloud.hpp"
 #include "dangerfield/robot_model.hpp"
 
 namespace dangerfield {
@@ -123,6 +124,18 @@ class DangerField {
                                      std::span<const Obstacle> obstacles,
                                      FieldResult& out) const noexcept;
 
+  /// The field of a point cloud (each point an obstacle point for every link,
+  /// weighted), with dSDF/dq, dDF/dqd and the minimum clearance; no per-pair
+  /// detail. Adds to `out` if `accumulate` (after evaluate() for the
+  /// primitives), else resets it first. Preconditions as for evaluate(); the
+  /// workspace holds cloud.size() points. Returns kTooManyObstacles beyond the
+  /// workspace, kNonFiniteInput for NaN/Inf (out then unspecified). Real-time safe.
+  [[nodiscard]] FieldStatus evaluate_cloud(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                           const PointCloud& cloud, const CloudParams& params,
+                                           CloudWorkspace& workspace, FieldResult& out,
+                                           bool accumulate = false,
+                                           CloudStats* stats = nullptr) const noexcept;
+
   /// Static and kinetic field of the whole robot at a point of space (for the
   /// volumetric view), after forward_kinematics() and compute_link_jacobians().
   /// Real-time safe.
@@ -134,6 +147,7 @@ class DangerField {
   FieldParams params_;
   int max_obstacles_;
   GaussLegendre rule_;
+  GaussLegendre cloud_rule_{16};  // the fixed rule of evaluate_cloud()'s fast points
 };
 
 }  // namespace dangerfield
