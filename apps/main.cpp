@@ -112,10 +112,13 @@ struct Evaluated {
         model(std::move(m)),
         data(model),
         field(model, query.params, static_cast<int>(query.obstacles.size())),
-        result(field.make_result()) {
+        result(field.make_result()),
+        cloud_workspace(query.cloud.size()) {
     dangerfield::forward_kinematics(model, data, query.q);
     dangerfield::compute_link_jacobians(model, data);
-    if (field.evaluate(data, query.qd, query.obstacles, result) != dangerfield::FieldStatus::kOk)
+    if (field.evaluate(data, query.qd, query.obstacles, result) != dangerfield::FieldStatus::kOk ||
+        field.evaluate_cloud(data, query.qd, query.cloud, query.cloud_params, cloud_workspace,
+                             result, true, &cloud_stats) != dangerfield::FieldStatus::kOk)
       throw std::runtime_error("field evaluation failed on validated input");
   }
   dangerfield::io::FieldQuery query;
@@ -123,6 +126,8 @@ struct Evaluated {
   dangerfield::RobotData data;
   dangerfield::DangerField field;
   dangerfield::FieldResult result;
+  dangerfield::CloudWorkspace cloud_workspace;
+  dangerfield::CloudStats cloud_stats;
 };
 
 std::unique_ptr<Evaluated> evaluate_query(const json& doc, const std::string& source) {
@@ -137,7 +142,10 @@ int run_eval(const std::string& input) {
   std::string source;
   const json doc = read_json(input, &source);
   const auto e = evaluate_query(doc, source);
-  std::cout << dangerfield::io::field_result_json(e->model, e->data, e->result).dump(2) << "\n";
+  std::cout << dangerfield::io::field_result_json(e->model, e->data, e->result, &e->query.cloud,
+                                                  &e->cloud_stats)
+                   .dump(2)
+            << "\n";
   return 0;
 }
 

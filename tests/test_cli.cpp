@@ -112,7 +112,61 @@ void expect_bad(const std::string& input, const std::string& message) {
   EXPECT_NE(r.err.find(message), std::string::npos) << "stderr: " << r.err << "\ninput: " << input;
 }
 
+// A cloud through the CLI: the same field as its points given one by one
+// (all exact), and close to it with the fast rule.
+TEST(CliEval, CloudsAnswerLikeTheirPointsAndAreCounted) {
+  std::string points, singles;
+  for (int i = 0; i < 50; ++i) {
+    const double x = 0.5 + 0.02 * i, y = -0.4 + 0.017 * i, z = 0.9 - 0.01 * i;
+    const std::string p =
+        "[" + std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(z) + "]";
+    points += (i ? "," : "") + p;
+    singles += std::string(i ? "," : "") + R"({"type":"point","p":)" + p + "}";
+  }
+  const std::string head = R"({"q":[0.2,0.3,-0.2,0.1,0.6,0],"qd":[0.5,-0.3,0.4,0.2,0.1,0.3],)";
+  const auto cloud =
+      run_cli("eval", head + R"("obstacles":[{"type":"cloud","points":[)" + points + "]}]}");
+  const auto exact =
+      run_cli("eval", head + R"("cloud_params":{"exact_ratio":1e9},)" +
+                          R"("obstacles":[{"type":"cloud","points":[)" + points + "]}]}");
+  const auto one_by_one = run_cli("eval", head + R"("obstacles":[)" + singles + "]}");
+  ASSERT_EQ(cloud.exit_code, 0) << cloud.err;
+  ASSERT_EQ(exact.exit_code, 0) << exact.err;
+  ASSERT_EQ(one_by_one.exit_code, 0) << one_by_one.err;
+  const auto c = nlohmann::json::parse(cloud.out), e = nlohmann::json::parse(exact.out),
+             o = nlohmann::json::parse(one_by_one.out);
+  EXPECT_EQ(c["cloud"]["points"], 50);
+  EXPECT_EQ(c["cloud"]["pairs_fast"].get<long>() + c["cloud"]["pairs_exact"].get<long>() +
+                c["cloud"]["pairs_cut"].get<long>(),
+            200);
+  EXPECT_GT(c["cloud"]["pairs_fast"].get<long>(), 0);
+  EXPECT_EQ(e["cloud"]["pairs_fast"], 0);
+  EXPECT_TRUE(c["pairs"].empty());  // no per-pair detail for clouds
+  const double df = o["df"].get<double>();
+  EXPECT_NEAR(e["df"].get<double>(), df, 1e-12 * df);
+  EXPECT_NEAR(c["df"].get<double>(), df, 2e-3 * df);
+  EXPECT_NEAR(e["min_clearance"].get<double>(), o["min_clearance"].get<double>(), 1e-12);
+  // A voxel filter merges them: the weight is kept.
+  const auto voxel = run_cli(
+      "eval", head + R"("obstacles":[{"type":"cloud","voxel_m":0.1,"points":[)" + points + "]}]}");
+  ASSERT_EQ(voxel.exit_code, 0) << voxel.err;
+  const auto v = nlohmann::json::parse(voxel.out);
+  EXPECT_LT(v["cloud"]["points"].get<int>(), 50);
+  EXPECT_DOUBLE_EQ(v["cloud"]["weight"].get<double>(), 50.0);
+}
+
 TEST(CliEval, BadInputExitsWithTwoAndNamesTheKey) {
+  expect_bad(R"({"q":[0,0,0,0,0,0],"obstacles":[{"type":"cloud","points":[[0,0,1],[0,1]]}]})",
+             "obstacles[0].points[1]: expected a list of 3 numbers, got 2");
+  expect_bad(
+      R"({"q":[0,0,0,0,0,0],"obstacles":[{"type":"cloud","points":[[0,0,1]],"weights":[-1]}]})",
+      "obstacles[0].weights[0]: expected a weight >= 0");
+  expect_bad(R"({"q":[0,0,0,0,0,0],"obstacles":[{"type":"cloud","points":[[0,0,1]],"voxel_m":0}]})",
+             "obstacles[0].voxel_m: expected a voxel edge > 0 (m)");
+  expect_bad(R"({"q":[0,0,0,0,0,0],"obstacles":[{"type":"cloud","points":{}}]})",
+             "obstacles[0].points: expected a list of [x, y, z] (m)");
+  expect_bad(R"({"q":[0,0,0,0,0,0],"cloud_params":{"cutoff_m":-1}})",
+             "cloud_params.cutoff_m: expected a distance > 0 (m)");
   expect_bad(R"({"q": [0, 0, 0]})", "stdin: q: expected a list of 6 numbers, got 3");
   // JSON has no NaN or Inf; a number that overflows is how they arrive.
   expect_bad(R"({"q": [0, 0, 0, 0, 0, 1e999]})",
@@ -121,8 +175,7 @@ TEST(CliEval, BadInputExitsWithTwoAndNamesTheKey) {
   expect_bad(R"({"qd": [0, 0, 0, 0, 0, 0]})", "q: required key is missing");
   expect_bad(R"({"q": [0,0,0,0,0,0], "obstacles": [{"type": "cube", "p": [0,0,0]}]})",
              "obstacles[0].type: unknown obstacle type 'cube'; expected point, segment, triangle, "
-             "sphere or "
-             "capsule");
+             "sphere, capsule or cloud");
   expect_bad(
       R"({"q": [0,0,0,0,0,0], "obstacles": [{"type": "sphere", "center": [0,0,1], "radius": -0.1}]})",
       "obstacles[0].radius: expected a radius >= 0 (m)");

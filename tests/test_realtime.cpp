@@ -93,6 +93,35 @@ TEST(RealTime, KinematicsAndFieldCycleAllocatesNothing) {
   }
 }
 
+TEST(RealTime, CloudFieldAndVoxelFilterAllocateNothing) {
+  const RobotModel model = io::load_robot("irb140");
+  RobotData data(model);
+  const DangerField field(model, FieldParams{}, 6);
+  FieldResult result = field.make_result();
+  testing::Rng rng(402);
+  PointCloud cloud, filtered;
+  for (int i = 0; i < 3000; ++i) cloud.push_back(Vec3(0.4, 0.0, 0.6) + rng.vec3(0.6));
+  filtered.reserve(cloud.size());
+  CloudWorkspace ws(cloud.size());
+  VoxelFilter voxels(0.03, cloud.size());
+  const std::vector<Obstacle> person = testing::paper_person();
+  double sink = 0.0;
+  AllocationCounter counter;
+  for (int i = 0; i < 20; ++i) {
+    const VecX q = rng.config(model), qd = VecX::Constant(6, rng.uniform(-1, 1));
+    forward_kinematics(model, data, q);
+    compute_link_jacobians(model, data);
+    if (!voxels.filter(cloud, filtered)) sink += 1e9;
+    CloudStats st;
+    if (field.evaluate(data, qd, person, result) != FieldStatus::kOk ||
+        field.evaluate_cloud(data, qd, filtered, {}, ws, result, true, &st) != FieldStatus::kOk)
+      sink += 1e9;
+    sink += result.df + static_cast<double>(st.exact);
+  }
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_TRUE(std::isfinite(sink) && sink < 1e9);
+}
+
 TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
   // Every path of update(): start, running, suspended (hand guiding),
   // protective stop on NaN and on stale data, recovery, done; and the log.

@@ -129,11 +129,48 @@ Obstacle parse_obstacle(const json& j, const std::string& source, const std::str
     return Capsule{Segment{v("a"), v("b")}, radius()};
   }
   fail(source, key + ".type",
-       "unknown obstacle type '" + t + "'; expected point, segment, triangle, sphere or capsule");
+       "unknown obstacle type '" + t +
+           "'; expected point, segment, triangle, sphere, capsule or cloud");
 }
 
+namespace {
+
+// {"type":"cloud","points":[[x,y,z],...],"weights":[...],"voxel_m":v} into `cloud`.
+void parse_cloud(const json& j, const std::string& source, const std::string& key,
+                 PointCloud& cloud) {
+  only_keys(j, source, key, {"type", "points", "weights", "voxel_m"});
+  const json& points = required(j, source, key, "points");
+  if (!points.is_array()) fail(source, key + ".points", "expected a list of [x, y, z] (m)");
+  PointCloud own;
+  own.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    own.push_back(vec3(points[i], source, key + ".points[" + std::to_string(i) + "]"));
+  if (j.contains("weights")) {
+    const VecX w =
+        numbers(j.at("weights"), source, key + ".weights", static_cast<int>(points.size()));
+    for (int i = 0; i < w.size(); ++i) {
+      if (w[i] < 0.0)
+        fail(source, key + ".weights[" + std::to_string(i) + "]", "expected a weight >= 0");
+      own.w[static_cast<std::size_t>(i)] = w[i];
+    }
+  }
+  if (j.contains("voxel_m")) {
+    const double v = number(j.at("voxel_m"), source, key + ".voxel_m");
+    if (!(v > 0.0)) fail(source, key + ".voxel_m", "expected a voxel edge > 0 (m)");
+    VoxelFilter filter(v, own.size());
+    PointCloud filtered;
+    filtered.reserve(own.size());
+    if (!filter.filter(own, filtered))
+      fail(source, key + ".points", "expected points within 2^20 voxels of the origin");
+    own = std::move(filtered);
+  }
+  for (std::size_t i = 0; i < own.size(); ++i) cloud.push_back(own.point(i), own.w[i]);
+}
+
+}  // namespace
+
 FieldQuery parse_field_query_header(const json& doc, const std::string& source) {
-  only_keys(doc, source, "", {"robot", "q", "qd", "params", "obstacles"});
+  only_keys(doc, source, "", {"robot", "q", "qd", "params", "cloud_params", "obstacles"});
   FieldQuery query;
   if (doc.contains("robot")) {
     if (!doc.at("robot").is_string())
@@ -141,6 +178,21 @@ FieldQuery parse_field_query_header(const json& doc, const std::string& source) 
     query.robot = doc.at("robot").get<std::string>();
   }
   if (doc.contains("params")) query.params = parse_field_params(doc.at("params"), source, "params");
+  if (doc.contains("cloud_params")) {
+    const json& c = doc.at("cloud_params");
+    only_keys(c, source, "cloud_params", {"cutoff_m", "exact_ratio"});
+    if (c.contains("cutoff_m")) {
+      query.cloud_params.cutoff_m = number(c.at("cutoff_m"), source, "cloud_params.cutoff_m");
+      if (!(query.cloud_params.cutoff_m > 0.0))
+        fail(source, "cloud_params.cutoff_m", "expected a distance > 0 (m)");
+    }
+    if (c.contains("exact_ratio")) {
+      query.cloud_params.exact_ratio =
+          number(c.at("exact_ratio"), source, "cloud_params.exact_ratio");
+      if (!(query.cloud_params.exact_ratio >= 0.0))
+        fail(source, "cloud_params.exact_ratio", "expected a value >= 0");
+    }
+  }
   return query;
 }
 
@@ -152,13 +204,18 @@ void parse_field_query_body(const json& doc, const std::string& source, int dof,
   if (doc.contains("obstacles")) {
     const json& list = doc.at("obstacles");
     if (!list.is_array()) fail(source, "obstacles", "expected a list of obstacles");
-    for (std::size_t i = 0; i < list.size(); ++i)
-      query.obstacles.push_back(
-          parse_obstacle(list[i], source, "obstacles[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string key = "obstacles[" + std::to_string(i) + "]";
+      if (list[i].is_object() && list[i].contains("type") && list[i].at("type") == "cloud")
+        parse_cloud(list[i], source, key, query.cloud);
+      else
+        query.obstacles.push_back(parse_obstacle(list[i], source, key));
+    }
   }
 }
 
-json field_result_json(const RobotModel& model, const RobotData& data, const FieldResult& r) {
+json field_result_json(const RobotModel& model, const RobotData& data, const FieldResult& r,
+                       const PointCloud* cloud, const CloudStats* cloud_stats) {
   json out;
   out["sdf"] = r.sdf;
   out["ddf"] = r.ddf;
@@ -177,6 +234,16 @@ json field_result_json(const RobotModel& model, const RobotData& data, const Fie
                      {"sdf", p.sdf},
                      {"ddf", p.ddf}});
   out["pairs"] = pairs;
+  if (cloud != nullptr && !cloud->empty()) {
+    double weight = 0.0;
+    for (const double w : cloud->w) weight += w;
+    json c = {{"points", cloud->size()}, {"weight", weight}};
+    if (cloud_stats != nullptr)
+      c.update({{"pairs_fast", cloud_stats->fast},
+                {"pairs_exact", cloud_stats->exact},
+                {"pairs_cut", cloud_stats->cut}});
+    out["cloud"] = c;
+  }
   return out;
 }
 

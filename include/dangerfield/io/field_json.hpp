@@ -19,6 +19,8 @@ struct FieldQuery {
   VecX qd;  ///< rad/s; default zeros.
   FieldParams params;
   std::vector<Obstacle> obstacles;
+  PointCloud cloud;          ///< Every {"type":"cloud"} obstacle, merged (after its voxel filter).
+  CloudParams cloud_params;  ///< "cloud_params": {"cutoff_m", "exact_ratio"}.
 };
 
 /// Parses the robot name and field parameters (no robot needed yet); throws
@@ -34,7 +36,8 @@ FieldParams parse_field_params(const nlohmann::json& j, const std::string& sourc
                                const std::string& key, FieldParams defaults = {});
 
 /// One obstacle primitive: {"type":"point","p":[..]}, {"type":"segment","a","b"},
-/// {"type":"triangle","a","b","c"}, {"type":"sphere","center","radius"}.
+/// {"type":"triangle","a","b","c"}, {"type":"sphere","center","radius"},
+/// {"type":"capsule","a","b","radius"}. (Clouds are read by parse_field_query_body.)
 Obstacle parse_obstacle(const nlohmann::json& j, const std::string& source, const std::string& key);
 
 /// [x, y, z] and [v0, v1, ...].
@@ -44,8 +47,10 @@ nlohmann::json vec_json(const VecX& v);
 /// The wire model at the current configuration: [{name, a, b, radius}, ...].
 nlohmann::json links_json(const RobotModel& model, const RobotData& data);
 
-/// The answer of `dangerfield eval`.
+/// The answer of `dangerfield eval`; `cloud` (the points and how their pairs
+/// were integrated) when the query had a cloud.
 nlohmann::json field_result_json(const RobotModel& model, const RobotData& data,
-                                 const FieldResult& result);
+                                 const FieldResult& result, const PointCloud* cloud = nullptr,
+                                 const CloudStats* cloud_stats = nullptr);
 
 }  // namespace dangerfield::io
