@@ -65,6 +65,8 @@ void GeneratorParams::validate() const {
           period_s);
   require(substeps >= 1 && substeps <= 100, "substeps", "an integer in [1, 100]", substeps);
   require(max_obstacles >= 0, "max_obstacles", "an integer >= 0", max_obstacles);
+  require(max_cloud_points >= 0, "max_cloud_points", "an integer >= 0", max_cloud_points);
+  cloud.validate();
   require(std::isfinite(max_tracking_error) && max_tracking_error > 0.0, "max_tracking_error",
           "a finite value > 0", max_tracking_error);
   gains.validate();
@@ -136,6 +138,7 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
     : model_(&model),
       params_((params.validate(), params)),
       field_(model, params.field, params.max_obstacles),
+      cloud_ws_(static_cast<std::size_t>(std::max(params.max_cloud_points, 0))),
       data_(model) {
   const int n = model.dof();
   lower_ = model.lower_limits().array() + params_.limits.position_margin;
@@ -231,7 +234,9 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   forward_kinematics(*model_, data_, q_);
   compute_tool_jacobian(*model_, data_);
   compute_link_jacobians(*model_, data_);
-  const FieldStatus fs = field_.evaluate(data_, qd_, input.obstacles, out.field);
+  FieldStatus fs = field_.evaluate(data_, qd_, input.obstacles, out.field);
+  if (fs == FieldStatus::kOk && input.cloud != nullptr)
+    fs = field_.evaluate_cloud(data_, qd_, *input.cloud, params_.cloud, cloud_ws_, out.field, true);
   out.field_valid = fs == FieldStatus::kOk;
   if (fs == FieldStatus::kTooManyObstacles) return GeneratorStatus::kTooManyObstacles;
   if (fs != FieldStatus::kOk) return GeneratorStatus::kInvalidInput;
@@ -301,13 +306,13 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
   if (!std::isfinite(input.gamma) || input.gamma < 0.0 || !input.h_ext.allFinite() ||
       (input.target &&
        (!input.target->translation().allFinite() || !is_rotation(input.target->linear()))) ||
-      !obstacles_finite(input.obstacles))
+      !obstacles_finite(input.obstacles) || (input.cloud != nullptr && !input.cloud->valid()))
     status = GeneratorStatus::kInvalidInput;
   if (status == GeneratorStatus::kOk && input.has_measured &&
       (input.measured_q - q_).cwiseAbs().maxCoeff() > params_.max_tracking_error)
     status = GeneratorStatus::kTrackingError;
   if (status != GeneratorStatus::kOk) {
-    (void)brake(input.obstacles, out);
+    (void)brake(input.obstacles, input.cloud, out);
     out.compute_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return status;
@@ -330,19 +335,22 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
     emit_state(out);
   }
   if (status != GeneratorStatus::kOk && status != GeneratorStatus::kLimitInfeasible)
-    (void)brake(input.obstacles, out);
+    (void)brake(input.obstacles, input.cloud, out);
   out.compute_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return status;
 }
 
 GeneratorStatus TrajectoryGenerator::brake(std::span<const Obstacle> obstacles,
-                                           GeneratorOutput& out) noexcept {
+                                           const PointCloud* cloud, GeneratorOutput& out) noexcept {
   if (!initialised_) return GeneratorStatus::kNotInitialised;
   // Field for reporting only; invalid obstacles leave it marked invalid.
   forward_kinematics(*model_, data_, q_);
   compute_link_jacobians(*model_, data_);
-  out.field_valid = obstacles_finite(obstacles) &&
-                    field_.evaluate(data_, qd_, obstacles, out.field) == FieldStatus::kOk;
+  out.field_valid =
+      obstacles_finite(obstacles) &&
+      field_.evaluate(data_, qd_, obstacles, out.field) == FieldStatus::kOk &&
+      (cloud == nullptr || field_.evaluate_cloud(data_, qd_, *cloud, params_.cloud, cloud_ws_,
+                                                 out.field, true) == FieldStatus::kOk);
   if (out.field_valid) {
     out.sdf = out.field.sdf;
     out.ddf = out.field.ddf;

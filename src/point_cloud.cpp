@@ -129,6 +129,79 @@ bool VoxelFilter::filter(const PointCloud& in, PointCloud& out) noexcept {
   return true;
 }
 
+void sample_surfaces(std::span<const Obstacle> obstacles, double spacing, PointCloud& out,
+                     double weight) {
+  const auto count = [&](double extent) {
+    return std::max(1, static_cast<int>(std::ceil(extent / spacing)));
+  };
+  // Unit vectors perpendicular to a unit axis.
+  const auto basis = [](const Vec3& axis, Vec3& u, Vec3& v) {
+    u = axis.unitOrthogonal();
+    v = axis.cross(u);
+  };
+  // n points of a sphere (Fibonacci lattice), the upper half (z . axis >= 0) if half.
+  const auto sphere = [&](const Vec3& c, double r, const Vec3& axis, bool half, double w_each,
+                          int n) {
+    Vec3 u, v;
+    basis(axis, u, v);
+    const double golden = M_PI * (3.0 - std::sqrt(5.0));
+    for (int i = 0; i < n; ++i) {
+      const double z = half ? 1.0 - (i + 0.5) / n : 1.0 - 2.0 * (i + 0.5) / n;
+      const double rho = std::sqrt(std::max(0.0, 1.0 - z * z)), phi = golden * i;
+      out.push_back(c + r * (z * axis + rho * (std::cos(phi) * u + std::sin(phi) * v)), w_each);
+    }
+  };
+  for (const Obstacle& o : obstacles) {
+    std::visit(
+        [&](const auto& x) {
+          using T = std::decay_t<decltype(x)>;
+          if constexpr (std::is_same_v<T, Point>) {
+            out.push_back(x.p, weight);
+          } else if constexpr (std::is_same_v<T, Segment>) {
+            const int n = count((x.b - x.a).norm()) + 1;
+            for (int i = 0; i < n; ++i)
+              out.push_back(x.a + (n > 1 ? static_cast<double>(i) / (n - 1) : 0.0) * (x.b - x.a),
+                            weight / n);
+          } else if constexpr (std::is_same_v<T, Triangle>) {
+            // A grid in barycentric coordinates, m steps per edge.
+            const int m =
+                count(std::max({(x.b - x.a).norm(), (x.c - x.a).norm(), (x.c - x.b).norm()}));
+            const int n = (m + 1) * (m + 2) / 2;
+            for (int i = 0; i <= m; ++i)
+              for (int j = 0; i + j <= m; ++j)
+                out.push_back(x.a + (static_cast<double>(i) / m) * (x.b - x.a) +
+                                  (static_cast<double>(j) / m) * (x.c - x.a),
+                              weight / n);
+          } else if constexpr (std::is_same_v<T, Sphere>) {
+            const int n = std::max(1, static_cast<int>(std::ceil(4.0 * M_PI * x.radius * x.radius /
+                                                                 (spacing * spacing))));
+            sphere(x.center, x.radius, Vec3::UnitZ(), false, weight / n, n);
+          } else if constexpr (std::is_same_v<T, Capsule>) {
+            const Vec3 e = x.axis.b - x.axis.a;
+            const double len = e.norm(), r = x.radius;
+            const Vec3 axis = len > 0.0 ? Vec3(e / len) : Vec3::UnitZ();
+            Vec3 u, v;
+            basis(axis, u, v);
+            const int rings = len > 0.0 ? count(len) + 1 : 0, around = count(2.0 * M_PI * r);
+            const int cap =
+                std::max(1, static_cast<int>(std::ceil(2.0 * M_PI * r * r / (spacing * spacing))));
+            const int n = rings * around + 2 * cap;
+            for (int i = 0; i < rings; ++i) {
+              const Vec3 c =
+                  x.axis.a + (rings > 1 ? static_cast<double>(i) / (rings - 1) : 0.0) * e;
+              for (int k = 0; k < around; ++k) {
+                const double phi = 2.0 * M_PI * k / around;
+                out.push_back(c + r * (std::cos(phi) * u + std::sin(phi) * v), weight / n);
+              }
+            }
+            sphere(x.axis.b, r, axis, true, weight / n, cap);
+            sphere(x.axis.a, r, Vec3(-axis), true, weight / n, cap);
+          }
+        },
+        o);
+  }
+}
+
 FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                                         const PointCloud& cloud, const CloudParams& cp,
                                         CloudWorkspace& ws, FieldResult& out, bool accumulate,
@@ -204,8 +277,8 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
       // |v(s)| = sqrt(vmin^2 + (s - kink)^2 |dv|^2) is as smooth for the rule
       // as a point at vmin/|dv| of the link is: split only when that is near.
       const double vmin = ((1.0 - kink) * va + kink * vb).norm();
-      const bool split = kink > 1e-6 && kink < 1.0 - 1e-6 &&
-                         vmin < std::max(cp.exact_ratio, 0.2) * std::sqrt(dv2);
+      const bool split =
+          kink > 1e-6 && kink < 1.0 - 1e-6 && vmin < std::max(cp.exact_ratio, 0.2) * std::sqrt(dv2);
       const double pieces[2][2] = {{0.0, split ? kink : 1.0}, {kink, 1.0}};
       for (int piece = 0; piece < (split ? 2 : 1); ++piece) {
         const double lo = pieces[piece][0], width = pieces[piece][1] - lo;

@@ -225,6 +225,7 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
     gin_.measured_q.setConstant(std::numeric_limits<double>::quiet_NaN());  // reported as invalid
   }
   gin_.obstacles = in.obstacles;
+  gin_.cloud = in.cloud;
   gin_.h_ext = in.h_ext;
 }
 
@@ -288,7 +289,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   const auto& waypoints = task_.waypoints;
   switch (state_) {
     case SupervisorState::kProtectiveStop:
-      status = generator_.brake(in.obstacles, g);
+      status = generator_.brake(in.obstacles, in.cloud, g);
       gin_.gamma = 0.0;
       break;
     case SupervisorState::kRunning:

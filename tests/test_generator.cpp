@@ -68,6 +68,52 @@ const RobotModel& irb140_unlimited_acceleration() {
   return model;
 }
 
+// A cloud in the input acts like the same points as primitives (all pairs
+// integrated exactly), and a bad or oversized cloud stops the step.
+TEST(Generator, CloudInputActsLikeItsPointsAndBadCloudsAreRefused) {
+  GeneratorParams p;
+  p.max_cloud_points = 40;
+  p.cloud.exact_ratio = 1e9;  // every pair by link_field: the same as Point primitives
+  Sim with_cloud(p), with_points(p);
+  Rng rng(91);
+  const VecX q = working_config(rng);
+  VecX qd = VecX::Constant(6, 0.2);
+  PointCloud cloud;
+  std::vector<Obstacle> points;
+  for (int i = 0; i < 12; ++i) {
+    const Vec3 r = Vec3(0.6, 0.1, 0.7) + rng.vec3(0.3);
+    cloud.push_back(r);
+    points.push_back(Point{r});
+  }
+  for (Sim* s : {&with_cloud, &with_points}) {
+    ASSERT_EQ(s->gen.reset(q, qd), GeneratorStatus::kOk);
+    s->in.target = tool_at(irb140(), q);
+  }
+  with_cloud.in.cloud = &cloud;
+  with_points.in.obstacles = points;
+  for (int k = 0; k < 50; ++k) {
+    ASSERT_EQ(with_cloud.gen.update(with_cloud.in, with_cloud.out), GeneratorStatus::kOk);
+    ASSERT_EQ(with_points.gen.update(with_points.in, with_points.out), GeneratorStatus::kOk);
+    EXPECT_NEAR(with_cloud.out.df, with_points.out.df, 1e-9 * with_points.out.df);
+    EXPECT_LT((with_cloud.out.q - with_points.out.q).norm(), 1e-12);
+  }
+  EXPECT_GT(with_cloud.out.df, 0.0);
+  // NaN: invalid, braking; too many points: refused.
+  PointCloud bad = cloud;
+  bad.y[3] = std::numeric_limits<double>::quiet_NaN();
+  with_cloud.in.cloud = &bad;
+  EXPECT_EQ(with_cloud.gen.update(with_cloud.in, with_cloud.out), GeneratorStatus::kInvalidInput);
+  EXPECT_TRUE(with_cloud.out.q.allFinite());
+  PointCloud big;
+  for (int i = 0; i < 41; ++i) big.push_back(Vec3(1.0, 0.0, 1.0) + rng.vec3(0.1));
+  with_cloud.in.cloud = &big;
+  EXPECT_EQ(with_cloud.gen.update(with_cloud.in, with_cloud.out),
+            GeneratorStatus::kTooManyObstacles);
+  GeneratorParams negative;
+  negative.max_cloud_points = -1;
+  EXPECT_THROW(TrajectoryGenerator(irb140(), negative), std::invalid_argument);
+}
+
 TEST(Generator, AttractionIsMinusGradientOfPotential) {
   // J^T K_P(q) e = -grad U^T exactly, in the quadratic and the saturated
   // regions and near theta = pi: central differences of U against the term.

@@ -352,5 +352,37 @@ TEST(PointCloud, DegenerateInputs) {
   EXPECT_THROW((CloudParams{0.0, 0.15}).validate(), std::invalid_argument);
 }
 
+TEST(SampleSurfaces, PointsLieOnTheSurfacesWithTheWeightOfOnePrimitiveEach) {
+  const Capsule arm{{Vec3(0.2, 0.1, 1.0), Vec3(0.5, 0.3, 0.8)}, 0.05};
+  const Sphere head{Vec3(0.1, 0.2, 1.6), 0.12};
+  const Triangle torso{Vec3(0, 0, 1.4), Vec3(0.4, 0, 1.4), Vec3(0.2, 0.05, 0.9)};
+  const Segment stick{Vec3(0, 0, 0), Vec3(0, 0, 0.3)};
+  const std::vector<Obstacle> prims{arm, head, torso, stick, Point{Vec3(1, 1, 1)}};
+  PointCloud cloud;
+  sample_surfaces(prims, 0.02, cloud, 2.0);
+  ASSERT_TRUE(cloud.valid());
+  std::vector<double> weight(prims.size(), 0.0);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Vec3 p = cloud.point(i);
+    // Which primitive: the one it lies on.
+    const double on_arm = std::abs(closest_points(arm.axis, p).distance - arm.radius);
+    const double on_head = std::abs((p - head.center).norm() - head.radius);
+    const double on_torso = closest_points(Segment{p, p}, torso).distance;
+    const double on_stick = closest_points(stick, p).distance;
+    const double on_point = (p - Vec3(1, 1, 1)).norm();
+    const double d[] = {on_arm, on_head, on_torso, on_stick, on_point};
+    const auto k = static_cast<std::size_t>(std::min_element(d, d + 5) - d);
+    EXPECT_LT(d[k], 1e-12) << "point " << i << " " << p.transpose();
+    weight[k] += cloud.w[i];
+  }
+  for (std::size_t k = 0; k < prims.size(); ++k) EXPECT_NEAR(weight[k], 2.0, 1e-9) << k;
+  // Finer spacing, more points: about 1/spacing^2 on surfaces.
+  PointCloud fine;
+  sample_surfaces(std::vector<Obstacle>{head}, 0.01, fine);
+  PointCloud coarse;
+  sample_surfaces(std::vector<Obstacle>{head}, 0.02, coarse);
+  EXPECT_NEAR(static_cast<double>(fine.size()) / static_cast<double>(coarse.size()), 4.0, 0.1);
+}
+
 }  // namespace
 }  // namespace dangerfield

@@ -255,6 +255,23 @@ std::vector<std::uint8_t> from_base64(const std::string& text) {
   return out;
 }
 
+// The person as a sampled surface cloud reaches the generator and the
+// supervisor: the arm keeps clear, the field sees the person.
+TEST(Sim, PersonAsASurfaceCloudIsKeptClearOf) {
+  Scenario sc = load_scenario(short_path("machine_tending_short"));
+  sc.surface_cloud_m = 0.03;
+  const SimResult r = run_scenario(sc);
+  const SimSummary& s = r.summary;
+  std::printf("surface cloud: max DF %.1f, min clearance %.3f m, %d cycles, %d stops\n", s.max_df,
+              s.min_clearance_m, s.cycles_completed, s.protective_stops);
+  EXPECT_EQ(s.contacts, 0);
+  EXPECT_EQ(s.protective_stops, 0);  // never too many points, never invalid
+  EXPECT_EQ(s.cycles_completed, 3);
+  EXPECT_GT(s.min_clearance_m, 0.2);
+  sc.person.reset();  // the same cell without anybody
+  EXPECT_GT(s.max_df, run_scenario(sc).summary.max_df + 5.0);
+}
+
 // The replay's data, decoded here independently of the viewer, against the run.
 TEST(Replay, PageHoldsTheRunDecimatedAndItsArraysDecodeToTheArmsPose) {
   const Scenario sc = load_scenario(short_path("machine_tending_short"));

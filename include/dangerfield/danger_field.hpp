@@ -52,6 +52,15 @@ struct Point {
 };
 using Obstacle = std::variant<Point, Segment, Triangle, Sphere, Capsule>;
 
+/// Samples the surfaces of obstacle primitives about `spacing_m` apart and
+/// appends the points to `out`, each primitive's points weighing
+/// `weight_per_primitive` in all: points as themselves, segments along their
+/// length, triangles on a grid over the face, spheres on a Fibonacci lattice,
+/// capsules in rings over the cylinder and both caps. Real-time safe within
+/// out's reserved capacity (it allocates beyond it). spacing_m > 0.
+void sample_surfaces(std::span<const Obstacle> obstacles, double spacing_m, PointCloud& out,
+                     double weight_per_primitive = 1.0);
+
 /// True if every coordinate is finite and a sphere's radius is >= 0. Real-time safe.
 bool is_valid(const Obstacle& obstacle) noexcept;
 

@@ -71,6 +71,9 @@ struct GeneratorParams {
   FieldParams field;
   LimitParams limits;
   int max_obstacles = 16;  ///< Capacity for obstacle primitives (workspace sized once).
+  /// Capacity for point-cloud points (GeneratorInput::cloud; workspace sized once), >= 0.
+  int max_cloud_points = 0;
+  CloudParams cloud;  ///< How the cloud's pairs are integrated.
   /// Largest |q_ref - q_measured| on any joint before update() reports
   /// kTrackingError (rad or m), > 0. The real controller lags 10-20 ms: at
   /// 200 deg/s that is up to 0.07 rad.
@@ -85,7 +88,8 @@ enum class GeneratorStatus {
   kOk,
   kNotInitialised,    ///< No reset() yet and no measured state in the input: no output.
   kInvalidInput,      ///< NaN/Inf, wrong size, gamma < 0 or a non-rotation in the input.
-  kTooManyObstacles,  ///< More obstacle primitives than max_obstacles.
+  kTooManyObstacles,  ///< More obstacle primitives than max_obstacles (or points than
+                      ///< max_cloud_points).
   kTrackingError,     ///< The measured joints are further than max_tracking_error from q_ref.
   kLimitInfeasible,   ///< The state cannot be kept inside the limits (outside at reset).
 };
@@ -103,6 +107,7 @@ struct GeneratorInput {
   double gamma = 1.0;         ///< Weight of the attraction, >= 0.
   Vec6 h_ext = Vec6::Zero();  ///< [force (N); moment (N m)] at the tool point, base frame.
   std::span<const Obstacle> obstacles;  ///< Obstacle primitives (m), base frame.
+  const PointCloud* cloud = nullptr;    ///< Obstacle points (m), base frame; none if null.
 };
 
 /// One cycle's output: the next reference and every term of eq. 5, evaluated
@@ -162,6 +167,11 @@ class TrajectoryGenerator {
   /// limit, inside the position limits. The field is evaluated for reporting
   /// when the obstacles are valid. Returns kNotInitialised before reset().
   [[nodiscard]] GeneratorStatus brake(std::span<const Obstacle> obstacles,
+                                      GeneratorOutput& out) noexcept {
+    return brake(obstacles, nullptr, out);
+  }
+  /// The same with a point cloud (or null) in the reported field.
+  [[nodiscard]] GeneratorStatus brake(std::span<const Obstacle> obstacles, const PointCloud* cloud,
                                       GeneratorOutput& out) noexcept;
 
   /// The limit stage for one joint: the acceleration closest to `requested`
@@ -183,6 +193,7 @@ class TrajectoryGenerator {
   const RobotModel* model_;
   GeneratorParams params_;
   DangerField field_;
+  CloudWorkspace cloud_ws_;
   RobotData data_;
   VecX lower_, upper_, v_max_, a_max_;
   VecX q_, qd_;

@@ -85,8 +85,9 @@ struct SupervisorInput {
   VecX measured_q;   ///< Size dof.
   VecX measured_qd;  ///< Size dof (zeros if not reported).
   std::span<const Obstacle> obstacles;
-  double obstacles_age_s = 0.0;  ///< Age of the newest obstacle data (s); +inf if none yet.
-  Vec6 h_ext = Vec6::Zero();     ///< Wrench at the tool, base frame (N, N m).
+  const PointCloud* cloud = nullptr;  ///< Obstacle points; none if null (same age as obstacles).
+  double obstacles_age_s = 0.0;       ///< Age of the newest obstacle data (s); +inf if none yet.
+  Vec6 h_ext = Vec6::Zero();          ///< Wrench at the tool, base frame (N, N m).
 };
 
 /// Cycles in which each fault was seen (every such cycle counts, also while

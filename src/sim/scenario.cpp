@@ -37,6 +37,7 @@ void read_replay(YamlMap m, Scenario& s) {
                           m.file(), layout ? io::line_of(layout) : m.line());
   s.replay_latency_s = non_negative(m, "latency_s", 0.0);
   io::read_body(m, s.radii, s.min_confidence);
+  s.surface_cloud_m = non_negative(m, "surface_cloud_m", 0.0);
   m.finish();
   s.replay = io::read_skeleton_file(file.string(), s.replay_layout);
 }
@@ -55,6 +56,7 @@ void read_person(YamlMap m, Scenario& s) {
   p.height = positive(m, "height", p.height);
   check(p.height > 1.0 && p.height < 2.3, m, "height", "a standing height in (1, 2.3) m");
   io::read_body(m, s.radii, s.min_confidence);
+  s.surface_cloud_m = non_negative(m, "surface_cloud_m", 0.0);
   if (m.has("tracker")) {
     YamlMap t = m.map("tracker");
     s.tracker.rate_hz = positive(t, "rate_hz", s.tracker.rate_hz);

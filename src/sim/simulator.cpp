@@ -68,6 +68,15 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
   const double period = sc.generator.period_s;
   GeneratorParams gp = sc.generator;
   gp.max_obstacles = std::max(gp.max_obstacles, PersonModel::kPrimitives);
+  // The person as a sampled surface: room for far more points than a person
+  // of these radii gives at this spacing (a frame with more is refused).
+  PointCloud cloud;
+  if (sc.surface_cloud_m > 0.0) {
+    const double s = sc.surface_cloud_m;
+    gp.max_cloud_points =
+        std::max(gp.max_cloud_points, static_cast<int>(std::min(2e6, 60.0 / (s * s))));
+    cloud.reserve(static_cast<std::size_t>(gp.max_cloud_points));
+  }
   Supervisor supervisor(model, gp, sc.supervisor, sc.task);
   SupervisorInput in = supervisor.make_input();
   SupervisorOutput out = supervisor.make_output();
@@ -167,6 +176,13 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
     in.measured_q = arm.q();
     in.measured_qd = arm.qd();
     in.obstacles = obstacles;
+    in.cloud = nullptr;
+    if (sc.surface_cloud_m > 0.0 && !obstacles.empty()) {
+      cloud.clear();
+      sample_surfaces(obstacles, sc.surface_cloud_m, cloud);
+      in.obstacles = {};
+      in.cloud = &cloud;
+    }
     in.obstacles_age_s = age;
     in.h_ext.head<3>() = force;
     in.h_ext.tail<3>().setZero();

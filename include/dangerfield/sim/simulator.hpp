@@ -67,6 +67,10 @@ struct Scenario {
   TrackerParams tracker;
   BodyRadii radii;
   double min_confidence = 0.5;
+  /// > 0: the tracked person reaches the generator as a cloud sampled over the
+  /// primitives' surfaces this far apart (m), each primitive weighing 1; 0:
+  /// as the six primitives.
+  double surface_cloud_m = 0.0;
 };
 
 /// Loads and validates a scenario; io::ConfigError names the file, line and
