@@ -329,15 +329,19 @@ FieldResult DangerField::make_result() const {
   return r;
 }
 
-FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
-                                  std::span<const Obstacle> obstacles,
-                                  FieldResult& out) const noexcept {
+void reset_field(FieldResult& out) noexcept {
   out.sdf = out.ddf = out.df = 0.0;
   out.grad_sdf_q.setZero();
   out.grad_df_qd.setZero();
   out.min_clearance = std::numeric_limits<double>::infinity();
   out.min_clearance_pair = -1;
   out.pairs.clear();
+}
+
+FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                  std::span<const Obstacle> obstacles,
+                                  FieldResult& out) const noexcept {
+  reset_field(out);
   if (static_cast<int>(obstacles.size()) > max_obstacles_) return FieldStatus::kTooManyObstacles;
   if (!qd.allFinite()) return FieldStatus::kNonFiniteInput;
   for (const Obstacle& o : obstacles)

@@ -206,14 +206,7 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
                                         const PointCloud& cloud, const CloudParams& cp,
                                         CloudWorkspace& ws, FieldResult& out, bool accumulate,
                                         CloudStats* stats) const noexcept {
-  if (!accumulate) {
-    out.sdf = out.ddf = out.df = 0.0;
-    out.grad_sdf_q.setZero();
-    out.grad_df_qd.setZero();
-    out.min_clearance = std::numeric_limits<double>::infinity();
-    out.min_clearance_pair = -1;
-    out.pairs.clear();
-  }
+  if (!accumulate) reset_field(out);
   CloudStats local;
   CloudStats& st = stats != nullptr ? *stats : local;
   st = {};

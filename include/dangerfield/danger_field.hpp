@@ -113,6 +113,10 @@ struct FieldResult {
   std::vector<PairField> pairs;  ///< Capacity links x max_obstacles; size = used pairs.
 };
 
+/// Resets a result to the field of no obstacle (zeros, infinite clearance,
+/// no pairs). Real-time safe.
+void reset_field(FieldResult& result) noexcept;
+
 enum class FieldStatus { kOk, kTooManyObstacles, kNonFiniteInput };
 
 /// The danger field of a robot. Immutable after construction; evaluate() is
