@@ -339,6 +339,8 @@ int main(int argc, char** argv) {
       "time: log.csv, summary.json and figures");
   sim_cmd->add_option("scenario", sim_scenario, "Scenario YAML")->capture_default_str();
   sim_cmd->add_option("--out", sim_out, "Output directory")->capture_default_str();
+  bool no_replay = false;
+  sim_cmd->add_flag("--no-replay", no_replay, "Do not record and write replay.html (faster)");
   std::string record_person;
   sim_cmd->add_option("--record-person", record_person,
                       "Also write the person's tracker frames to this file (skeleton stream "
@@ -356,7 +358,8 @@ int main(int argc, char** argv) {
     if (eval_cmd->parsed()) return run_eval(eval_input);
     if (field_cmd->parsed()) return run_field(field_input, bounds, resolution, through, field_out);
     if (sim_cmd->parsed())
-      return dangerfield::app::run_sim(sim_scenario, sim_out, record_person, run_plot_script);
+      return dangerfield::app::run_sim(sim_scenario, sim_out, record_person, !no_replay,
+                                       run_plot_script);
     const int code = cell_commands.run();
     if (code >= 0) return code;
   } catch (const CLI::Error& e) {

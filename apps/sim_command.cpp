@@ -22,7 +22,7 @@ std::string default_scenario() {
 }
 
 int run_sim(const std::string& scenario_path, const std::string& out_dir,
-            const std::string& record_person,
+            const std::string& record_person, bool with_replay,
             const std::function<std::string(const std::string&, const std::string&)>& plot) {
   const sim::Scenario sc = sim::load_scenario(scenario_path);
   const bool tty = isatty(fileno(stderr)) != 0;
@@ -53,9 +53,9 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
   // The replay page records 25 frames per second as the run goes.
   const RobotModel model = io::load_robot(sc.robot);
   sim::ReplayRecorder replay(model, sc);
-  const sim::SimResult result =
-      sim::run_scenario(sc, progress, record_person.empty() ? nullptr : std::function(on_frame),
-                        [&](const sim::CycleView& c) { replay.observe(c); });
+  const sim::SimResult result = sim::run_scenario(
+      sc, progress, record_person.empty() ? nullptr : std::function(on_frame),
+      with_replay ? std::function([&](const sim::CycleView& c) { replay.observe(c); }) : nullptr);
   if (!record_person.empty()) {
     record.close();
     if (!record) throw std::runtime_error(record_person + ": write failed");
@@ -105,7 +105,9 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
               s.compute_median_us, s.compute_p99_us, s.compute_max_us);
   std::printf("\nwrote %s/log.csv and %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
   const std::string viewer = DANGERFIELD_VIEWER_TEMPLATE;
-  if (std::filesystem::exists(viewer)) {
+  if (!with_replay) {
+    // --no-replay: nothing recorded, nothing to write.
+  } else if (std::filesystem::exists(viewer)) {
     const std::string page = out_dir + "/replay.html";
     replay.write_html(page, viewer, s);
     std::printf("wrote %s (%zu frames, %zu field slices, %.1f MB; open it in a browser)\n",

@@ -218,8 +218,8 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
 TEST(Sim, CommandWritesTheLogTheSummaryAndTheFigures) {
   const auto dir = std::filesystem::temp_directory_path() / "dangerfield_test_sim_cli";
   std::filesystem::remove_all(dir);
-  const auto r =
-      testing::run_cli("sim " + short_path("machine_tending_short") + " --out " + dir.string());
+  const auto r = testing::run_cli("sim " + short_path("machine_tending_short") + " --out " +
+                                  dir.string() + " --no-replay");  // the replay has its own tests
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("cycles completed             3 of 3"), std::string::npos) << r.out;
   for (const char* f : {"log.csv", "summary.json"})
@@ -259,7 +259,7 @@ std::vector<std::uint8_t> from_base64(const std::string& text) {
 // supervisor: the arm keeps clear, the field sees the person.
 TEST(Sim, PersonAsASurfaceCloudIsKeptClearOf) {
   Scenario sc = load_scenario(short_path("machine_tending_short"));
-  sc.surface_cloud_m = 0.03;
+  sc.surface_cloud_m = 0.05;  // coarse: the sanitizer build runs this too
   const SimResult r = run_scenario(sc);
   const SimSummary& s = r.summary;
   std::printf("surface cloud: max DF %.1f, min clearance %.3f m, %d cycles, %d stops\n", s.max_df,
@@ -274,9 +274,13 @@ TEST(Sim, PersonAsASurfaceCloudIsKeptClearOf) {
 
 // The replay's data, decoded here independently of the viewer, against the run.
 TEST(Replay, PageHoldsTheRunDecimatedAndItsArraysDecodeToTheArmsPose) {
-  const Scenario sc = load_scenario(short_path("machine_tending_short"));
+  Scenario sc = load_scenario(short_path("machine_tending_short"));
+  sc.duration_s = 30.0;  // through the first suspension, [19.3, 26.4] s
   const RobotModel model = io::load_robot(sc.robot);
-  ReplayRecorder replay(model, sc);
+  ReplayParams coarse;  // few slices: the sanitizer build runs this too
+  coarse.slice_dt_s = 2.0;
+  coarse.slice_nx = coarse.slice_ny = 12;
+  ReplayRecorder replay(model, sc, coarse);
   const SimResult result =
       run_scenario(sc, nullptr, nullptr, [&](const CycleView& c) { replay.observe(c); });
   const auto dir = std::filesystem::temp_directory_path();
@@ -302,7 +306,8 @@ TEST(Replay, PageHoldsTheRunDecimatedAndItsArraysDecodeToTheArmsPose) {
   EXPECT_EQ(raw("share").size(), static_cast<std::size_t>(frames * L));
   EXPECT_EQ(raw("person_mm").size(), static_cast<std::size_t>(frames * 36) * 2);
   EXPECT_EQ(raw("slices").size(),
-            static_cast<std::size_t>(j["slice"]["count"].get<long>() * 48 * 48));
+            static_cast<std::size_t>(j["slice"]["count"].get<long>() * 12 * 12));
+  EXPECT_EQ(j["slice"]["count"], 15);
   // Frame k's links are the arm's at that time, to the millimetre.
   RobotData data(model);
   for (const long k : {0L, frames / 3, frames - 1}) {
