@@ -13,13 +13,13 @@
 #include <sstream>
 #include <thread>
 
+#include "config_edits.hpp"
 #include "dangerfield/cell/cell.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/io/skeleton_json.hpp"
 #include "dangerfield/peers/fake_robot.hpp"
 #include "dangerfield/peers/fake_sensors.hpp"
 #include "egm.pb.h"
-#include "config_edits.hpp"
 #include "test_util.hpp"
 
 namespace dangerfield {
