@@ -49,11 +49,7 @@ std::vector<std::string> addresses(YamlMap& m, const std::string& key) {
 Eigen::Isometry3d pose(YamlMap m) {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
   p.translation() = m.get_vec3("position", Vec3::Zero());
-  const Vec3 rpy = m.get_vec3("rpy_deg", Vec3::Zero()) * kDeg;
-  p.linear() =
-      (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-       Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
-          .toRotationMatrix();
+  p.linear() = io::rotation_rpy_deg(m, "rpy_deg");
   m.finish();
   check(p.matrix().allFinite(), m, "", "a finite position and rpy_deg");
   return p;

@@ -106,12 +106,15 @@ Eigen::Isometry3d pose_from(const RobotModel& model, YamlMap& w) {
   }
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = w.get_vec3("position");
-  const Vec3 rpy = w.get_vec3("rpy_deg", Vec3::Zero()) * kDeg;
-  pose.linear() =
-      (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-       Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
-          .toRotationMatrix();
+  pose.linear() = rotation_rpy_deg(w, "rpy_deg");
   return pose;
+}
+
+Eigen::Matrix3d rotation_rpy_deg(YamlMap& m, const std::string& key) {
+  const Vec3 rpy = m.get_vec3(key, Vec3::Zero()) * kDeg;
+  return (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+      .toRotationMatrix();
 }
 
 void read_task(YamlMap m, const RobotModel& model, Task& task) {

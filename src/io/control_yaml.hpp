@@ -28,6 +28,9 @@ void validated(YamlMap& m, const std::function<void()>& validate);
 void read_generator(YamlMap m, GeneratorParams& p);
 void read_field(YamlMap m, FieldParams& f);
 void read_supervisor(YamlMap m, SupervisorParams& s);
+/// Roll, pitch, yaw (deg, applied x then y then z in the fixed frame) of
+/// `key`, identity if absent.
+Eigen::Matrix3d rotation_rpy_deg(YamlMap& m, const std::string& key);
 /// Waypoints by q_deg (joint angles) or position + rpy_deg.
 void read_task(YamlMap m, const RobotModel& model, Task& task);
 /// The optional radii mapping and min_confidence of a person section.
