@@ -34,10 +34,12 @@ find_package(urdfdom REQUIRED)
 find_package(console_bridge REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(assimp REQUIRED)   # mesh files (STL, OBJ, ...) for static obstacles
 
 # The core: geometry, kinematics, field, generator, supervisor. No I/O.
 add_library(dangerfield_core
   src/geometry.cpp
+  src/mesh.cpp
   src/robot_model.cpp
   src/danger_field.cpp
   src/point_cloud.cpp
@@ -59,12 +61,13 @@ add_library(dangerfield_io
   src/io/robot_loader.cpp
   src/io/field_json.cpp
   src/io/skeleton_json.cpp
-  src/io/control_yaml.cpp)
+  src/io/control_yaml.cpp
+  src/io/mesh_loader.cpp)
 add_library(dangerfield::io ALIAS dangerfield_io)
 target_include_directories(dangerfield_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
   ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(dangerfield_io PUBLIC dangerfield_core yaml-cpp nlohmann_json::nlohmann_json
-  PRIVATE urdfdom::urdfdom_model ${console_bridge_LIBRARIES} dangerfield_warnings)
+  PRIVATE urdfdom::urdfdom_model ${console_bridge_LIBRARIES} assimp::assimp dangerfield_warnings)
 target_compile_definitions(dangerfield_io PRIVATE
   DANGERFIELD_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
 

@@ -9,6 +9,8 @@ packages=(
   g++ make cmake pkg-config
   # core and tools
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  # mesh files of static obstacles (STL, OBJ, ...)
+  libassimp-dev
   # device drivers (EGM is protobuf)
   libprotobuf-dev protobuf-compiler
   # fuzzing (libFuzzer comes with clang)

@@ -289,6 +289,8 @@ ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noex
         using T = std::decay_t<decltype(o)>;
         if constexpr (std::is_same_v<T, Point>)
           return closest_points(link, o.p);
+        else if constexpr (std::is_same_v<T, MeshRef>)
+          return closest_points(link, *o.mesh);
         else
           return closest_points(link, o);
       },
@@ -308,6 +310,13 @@ bool is_valid(const Obstacle& o) noexcept {
         if constexpr (std::is_same_v<T, Capsule>)
           return x.axis.a.allFinite() && x.axis.b.allFinite() && std::isfinite(x.radius) &&
                  x.radius >= 0.0;
+        if constexpr (std::is_same_v<T, Box>)
+          return x.center.allFinite() && x.half_extents.allFinite() &&
+                 (x.half_extents.array() >= 0.0).all() && x.rotation.allFinite() &&
+                 (x.rotation.transpose() * x.rotation - Eigen::Matrix3d::Identity())
+                         .cwiseAbs()
+                         .maxCoeff() <= 1e-6;
+        if constexpr (std::is_same_v<T, MeshRef>) return x.mesh != nullptr;
       },
       o);
 }

@@ -47,13 +47,6 @@ bool is_degenerate(const Triangle& t) noexcept {
   return is_degenerate(ab.cross(ac).squaredNorm(), ab.squaredNorm(), ac.squaredNorm());
 }
 
-// Shrink an axis query by the capsule radius.
-ClosestPoints inflate(const ClosestPoints& c, double radius) noexcept {
-  if (c.distance <= radius) return {0.0, c.on_second, c.on_second, c.s};
-  const Vec3 towards = (c.on_second - c.on_first) / c.distance;
-  return {c.distance - radius, c.on_first + radius * towards, c.on_second, c.s};
-}
-
 // Grow the second shape of a query by `radius` (a ball around a point, a
 // capsule around a segment): its witness moves towards the first shape.
 ClosestPoints inflate_second(const ClosestPoints& c, double radius) noexcept {
@@ -290,6 +283,82 @@ ClosestPoints closest_points(const Segment& segment, const Capsule& capsule) noe
   return inflate_second(closest_points(segment, capsule.axis), capsule.radius);
 }
 
+ClosestPoints closest_points(const Segment& seg, const Aabb& box) noexcept {
+  const Vec3 d = seg.b - seg.a;
+  // Intersecting: the middle of the segment's part in the box (slab
+  // clipping), a witness that moves continuously with the shapes.
+  double t0 = 0.0, t1 = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] == 0.0) {
+      if (seg.a[k] < box.lo[k] || seg.a[k] > box.hi[k]) t0 = 2.0;  // outside this slab
+      continue;
+    }
+    double u0 = (box.lo[k] - seg.a[k]) / d[k], u1 = (box.hi[k] - seg.a[k]) / d[k];
+    if (u0 > u1) std::swap(u0, u1);
+    t0 = std::max(t0, u0);
+    t1 = std::min(t1, u1);
+  }
+  if (t0 <= t1) {
+    const double s = 0.5 * (t0 + t1);
+    const Vec3 mid = seg.a + s * d;
+    return {0.0, mid, mid, s};
+  }
+  // Half the slope of the squared distance at s: sum_k d_k (x_k - clamp(x_k)).
+  const auto slope = [&](double s) {
+    double g = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double x = seg.a[k] + s * d[k];
+      g += d[k] * (x - std::clamp(x, box.lo[k], box.hi[k]));
+    }
+    return g;
+  };
+  // Break points inside (0, 1), then 1; sorted (at most 7: insertion sort).
+  double breaks[7];
+  int n = 0;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] == 0.0) continue;
+    for (const double plane : {box.lo[k], box.hi[k]}) {
+      const double t = (plane - seg.a[k]) / d[k];
+      if (t > 0.0 && t < 1.0) breaks[n++] = t;
+    }
+  }
+  breaks[n++] = 1.0;
+  for (int i = 1; i < n; ++i)
+    for (int j = i; j > 0 && breaks[j - 1] > breaks[j]; --j) std::swap(breaks[j - 1], breaks[j]);
+  // The first sign change of the slope; it is linear between break points.
+  double s = 0.0, s_prev = 0.0, g_prev = slope(0.0);
+  if (g_prev < 0.0) {
+    s = 1.0;
+    for (int i = 0; i < n; ++i) {
+      const double g = slope(breaks[i]);
+      if (g >= 0.0) {
+        s = s_prev + (breaks[i] - s_prev) * (-g_prev / (g - g_prev));
+        break;
+      }
+      s_prev = breaks[i];
+      g_prev = g;
+    }
+  }
+  const Vec3 p = seg.a + s * d;
+  return make(p, p.cwiseMax(box.lo).cwiseMin(box.hi), s);
+}
+
+ClosestPoints closest_points(const Segment& seg, const Box& box) noexcept {
+  // In the box frame the box is the AABB [-h, h]; witnesses mapped back.
+  const Eigen::Matrix3d rt = box.rotation.transpose();
+  const Segment local{rt * (seg.a - box.center), rt * (seg.b - box.center)};
+  const ClosestPoints c = closest_points(local, Aabb{-box.half_extents, box.half_extents});
+  const Vec3 on_first = seg.a + c.s * (seg.b - seg.a);
+  if (c.distance == 0.0) return {0.0, on_first, on_first, c.s};
+  return make(on_first, box.center + box.rotation * c.on_second, c.s);
+}
+
+ClosestPoints inflate(const ClosestPoints& c, double radius) noexcept {
+  if (c.distance <= radius) return {0.0, c.on_second, c.on_second, c.s};
+  const Vec3 towards = (c.on_second - c.on_first) / c.distance;
+  return {c.distance - radius, c.on_first + radius * towards, c.on_second, c.s};
+}
+
 ClosestPoints closest_points(const Capsule& capsule, const Vec3& point) noexcept {
   return inflate(closest_points(capsule.axis, point), capsule.radius);
 }
@@ -301,6 +370,9 @@ ClosestPoints closest_points(const Capsule& capsule, const Triangle& triangle) n
 }
 ClosestPoints closest_points(const Capsule& capsule, const Sphere& sphere) noexcept {
   return inflate(closest_points(capsule.axis, sphere), capsule.radius);
+}
+ClosestPoints closest_points(const Capsule& capsule, const Box& box) noexcept {
+  return inflate(closest_points(capsule.axis, box), capsule.radius);
 }
 
 }  // namespace dangerfield

@@ -151,6 +151,25 @@ void sample_surfaces(std::span<const Obstacle> obstacles, double spacing, PointC
       out.push_back(c + r * (z * axis + rho * (std::cos(phi) * u + std::sin(phi) * v)), w_each);
     }
   };
+  // A grid in barycentric coordinates, m steps per edge.
+  const auto triangle = [&](const Triangle& x, double w) {
+    const int m = count(std::max({(x.b - x.a).norm(), (x.c - x.a).norm(), (x.c - x.b).norm()}));
+    const int n = (m + 1) * (m + 2) / 2;
+    for (int i = 0; i <= m; ++i)
+      for (int j = 0; i + j <= m; ++j)
+        out.push_back(x.a + (static_cast<double>(i) / m) * (x.b - x.a) +
+                          (static_cast<double>(j) / m) * (x.c - x.a),
+                      w / n);
+  };
+  // A surface triangle by triangle, each its share of the weight by area.
+  const auto surface = [&](std::span<const Triangle> tris) {
+    double total = 0.0;
+    for (const Triangle& t : tris) total += (t.b - t.a).cross(t.c - t.a).norm();
+    for (const Triangle& t : tris) {
+      const double area = (t.b - t.a).cross(t.c - t.a).norm();
+      triangle(t, total > 0.0 ? weight * area / total : weight / static_cast<double>(tris.size()));
+    }
+  };
   for (const Obstacle& o : obstacles) {
     std::visit(
         [&](const auto& x) {
@@ -163,15 +182,11 @@ void sample_surfaces(std::span<const Obstacle> obstacles, double spacing, PointC
               out.push_back(x.a + (n > 1 ? static_cast<double>(i) / (n - 1) : 0.0) * (x.b - x.a),
                             weight / n);
           } else if constexpr (std::is_same_v<T, Triangle>) {
-            // A grid in barycentric coordinates, m steps per edge.
-            const int m =
-                count(std::max({(x.b - x.a).norm(), (x.c - x.a).norm(), (x.c - x.b).norm()}));
-            const int n = (m + 1) * (m + 2) / 2;
-            for (int i = 0; i <= m; ++i)
-              for (int j = 0; i + j <= m; ++j)
-                out.push_back(x.a + (static_cast<double>(i) / m) * (x.b - x.a) +
-                                  (static_cast<double>(j) / m) * (x.c - x.a),
-                              weight / n);
+            triangle(x, weight);
+          } else if constexpr (std::is_same_v<T, Box>) {
+            surface(box_triangles(x));
+          } else if constexpr (std::is_same_v<T, MeshRef>) {
+            surface(x.mesh->triangles());
           } else if constexpr (std::is_same_v<T, Sphere>) {
             const int n = std::max(1, static_cast<int>(std::ceil(4.0 * M_PI * x.radius * x.radius /
                                                                  (spacing * spacing))));

@@ -19,6 +19,8 @@ endfunction()
 
 dangerfield_test(test_geometry)
 target_link_libraries(test_geometry PRIVATE fcl)
+dangerfield_test(test_mesh)
+target_link_libraries(test_mesh PRIVATE fcl)
 dangerfield_test(test_kinematics)
 target_include_directories(test_kinematics PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(test_kinematics PRIVATE ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)

@@ -2,13 +2,20 @@
 // tests and as the baseline in benchmarks (the same calls in both places).
 #pragma once
 
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/capsule_capsule.h>
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/sphere_capsule.h>
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/triangle_distance.h>
+#include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
+#include <limits>
+#include <memory>
+#include <span>
+#include <vector>
 
 #include "dangerfield/geometry.hpp"
 
@@ -72,5 +79,74 @@ inline FclResult fcl_segment_triangle(const Segment& s, const Triangle& t) {
                                                                   r.on_first, r.on_second);
   return r;
 }
+
+/// Segment-box: FCL's GJK distance (libccd, tolerance 1e-13) between a
+/// capsule of radius 0 and the box. (FCL's own GJK, GST_INDEP, erred by
+/// 3.5e-4 m in 1 of 100 random cases; libccd agrees with us to 2e-13.)
+inline FclResult fcl_segment_box(const Segment& s, const Box& box) {
+  const auto seg = std::make_shared<fcl::Capsuled>(0.0, std::max((s.b - s.a).norm(), 1e-300));
+  const auto b = std::make_shared<fcl::Boxd>(2.0 * box.half_extents);
+  fcl::Transform3d tb = fcl::Transform3d::Identity();
+  tb.translation() = box.center;
+  tb.linear() = box.rotation;
+  const fcl::CollisionObjectd o1(seg, capsule_pose(s)), o2(b, tb);
+  fcl::DistanceRequestd request(true);
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  request.distance_tolerance = 1e-13;
+  fcl::DistanceResultd result;
+  fcl::distance(&o1, &o2, request, result);
+  return {std::max(0.0, result.min_distance), result.nearest_points[0], result.nearest_points[1]};
+}
+
+/// Segment to a set of triangles by FCL's triangle distance over every one
+/// (the tests' reference for meshes). With the segment as the degenerate
+/// triangle (a, b, b) PQP's routine is not always right: against a box's
+/// triangles it missed the minimum once in 100 000 cases and reported a
+/// false contact once in 300 000; the fixed-seed cases of the tests are clear.
+inline FclResult fcl_segment_triangles(const Segment& s, std::span<const Triangle> tris) {
+  FclResult best{std::numeric_limits<double>::infinity(), s.a, s.a};
+  for (const Triangle& t : tris) {
+    const FclResult r = fcl_segment_triangle(s, t);
+    if (r.distance < best.distance) best = r;
+  }
+  return best;
+}
+
+/// A triangle mesh in FCL: an OBBRSS hierarchy over the triangles, queried
+/// with FCL's mesh-mesh distance (PQP triangle distances) against the segment
+/// as a one-triangle mesh (a, b, b); distance to the surface. The benchmarks'
+/// baseline (the same degenerate-triangle caveat).
+class FclMesh {
+ public:
+  explicit FclMesh(std::span<const Triangle> tris) : model_(make(tris)), object_(model_) {}
+
+  FclResult distance(const Segment& s) const {
+    const Triangle as_triangle{s.a, s.b, s.b};
+    const auto seg = make(std::span<const Triangle>(&as_triangle, 1));
+    const fcl::CollisionObjectd seg_object(seg);
+    fcl::DistanceRequestd request(true);
+    fcl::DistanceResultd result;
+    fcl::distance(&seg_object, &object_, request, result);
+    return {std::max(0.0, result.min_distance), result.nearest_points[0], result.nearest_points[1]};
+  }
+
+ private:
+  static std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> make(std::span<const Triangle> tris) {
+    std::vector<fcl::Vector3d> points;
+    std::vector<fcl::Triangle> faces;
+    for (const Triangle& t : tris) {
+      const auto k = points.size();
+      points.insert(points.end(), {t.a, t.b, t.c});
+      faces.emplace_back(k, k + 1, k + 2);
+    }
+    auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+    model->beginModel();
+    model->addSubModel(points, faces);
+    model->endModel();
+    return model;
+  }
+  std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> model_;
+  fcl::CollisionObjectd object_;
+};
 
 }  // namespace dangerfield::testing

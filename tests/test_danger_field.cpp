@@ -135,6 +135,7 @@ std::vector<Obstacle> random_person(Rng& rng, const RobotData& data) {
   obs.push_back(Sphere{near_link(), rng.uniform(0.0, 0.15)});
   const Vec3 c0 = near_link();
   obs.push_back(Capsule{{c0, c0 + rng.vec3(0.3)}, rng.uniform(0.0, 0.1)});
+  obs.push_back(Box{near_link(), rng.rotation(), rng.vec3(0.15).cwiseAbs()});
   return obs;
 }
 
@@ -243,6 +244,12 @@ TEST(FieldInvariants, RigidMotionSdfIndependentOfQdNonNegativeAndEuler) {
             if constexpr (std::is_same_v<T, Sphere>) return Sphere{t * x.center, x.radius};
             if constexpr (std::is_same_v<T, Capsule>)
               return Capsule{{t * x.axis.a, t * x.axis.b}, x.radius};
+            if constexpr (std::is_same_v<T, Box>)
+              return Box{t * x.center, t.linear() * x.rotation, x.half_extents};
+            if constexpr (std::is_same_v<T, MeshRef>) {
+              ADD_FAILURE() << "random_person() has no mesh";
+              return x;
+            }
           },
           o));
     ASSERT_EQ(f1.evaluate(d1, qd, obs, r1), FieldStatus::kOk);

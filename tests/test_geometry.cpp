@@ -9,7 +9,9 @@
 #include <functional>
 
 #include "dangerfield/geometry.hpp"
+#include "dangerfield/mesh.hpp"
 #include "fcl_reference.hpp"
+#include "mesh_shapes.hpp"
 #include "test_util.hpp"
 
 namespace dangerfield {
@@ -403,6 +405,148 @@ TEST(SegmentCrossesTriangle, CoplanarAndMissesAreNotCrossings) {
   double s = -1;
   EXPECT_TRUE(segment_crosses_triangle(Segment{{0.1, 0.1, 0}, {0.1, 0.1, 1}}, kTri, nullptr, &s));
   EXPECT_EQ(s, 0.0);
+}
+
+// --- Boxes -------------------------------------------------------------------
+
+// Distance of p to the solid box, in the box's frame (independent of the library).
+double ref_point_box(const Vec3& p, const Box& b) {
+  const Vec3 x = b.rotation.transpose() * (p - b.center);
+  return (x - x.cwiseMax(-b.half_extents).cwiseMin(b.half_extents)).norm();
+}
+
+Box random_box(Rng& rng) {
+  Vec3 h = rng.vec3(0.5).cwiseAbs();
+  if (rng.chance(0.05)) h[rng.integer(0, 2)] = 0.0;  // a rectangle
+  if (rng.chance(0.02)) h.setZero();                 // a point
+  return {rng.vec3(0.5), rng.chance(0.2) ? Eigen::Matrix3d::Identity() : rng.rotation(), h};
+}
+
+Segment random_segment_near(Rng& rng, const Box& b) {
+  const Vec3 inside = b.center + b.rotation * rng.vec3().cwiseProduct(b.half_extents);
+  const Vec3 axis = b.rotation.col(rng.integer(0, 2));
+  switch (rng.integer(0, 9)) {
+    case 0:  // through the box
+      return {inside - rng.vec3(), inside + rng.vec3()};
+    case 1:  // inside
+      return {inside, b.center + b.rotation * rng.vec3().cwiseProduct(b.half_extents)};
+    case 2: {  // parallel to a face axis, outside
+      const Vec3 o = b.center + b.rotation * rng.vec3(1.0);
+      return {o, o + rng.uniform(-1, 1) * axis};
+    }
+    case 3: {  // zero length
+      const Vec3 p = rng.vec3();
+      return {p, p};
+    }
+    case 4:  // an end point on the surface's neighbourhood
+      return {inside + 1e-9 * rng.unit(), inside + rng.vec3()};
+    default:
+      return random_segment(rng);
+  }
+}
+
+TEST(ClosestPointsSegmentBox, MatchesBruteForceAndFcl) {
+  Rng rng(107);
+  const int n = test_count(10000);
+  double worst_fcl = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Box b = random_box(rng);
+    const Segment s = random_segment_near(rng, b);
+    const ClosestPoints c = closest_points(s, b);
+    expect_on_segment(s, c);
+    expect_consistent(c);
+    EXPECT_LE(ref_point_box(c.on_second, b), kExact);
+    const double brute = brute_min([&](double t) { return ref_point_box(at(s, t), b); });
+    EXPECT_NEAR(c.distance, brute, kTol);
+    // FCL reports overlap as a penetration depth: compared outside only.
+    if (brute > 1e-6) {
+      const double fcl = testing::fcl_segment_box(s, b).distance;
+      worst_fcl = std::max(worst_fcl, std::abs(c.distance - fcl));
+      EXPECT_NEAR(c.distance, fcl, kTol);
+    }
+    if (::testing::Test::HasFailure()) FAIL() << "case " << i;
+  }
+  std::printf("worst difference to FCL: %.3g m\n", worst_fcl);
+  RecordProperty("worst_difference_to_fcl_m", std::to_string(worst_fcl));
+}
+
+TEST(ClosestPointsSegmentBox, AxisAlignedMatchesTheOrientedBox) {
+  Rng rng(108);
+  for (int i = 0; i < test_count(2000); ++i) {
+    const Vec3 lo = rng.vec3(), hi = lo + rng.vec3(0.5).cwiseAbs();
+    const Segment s = random_segment(rng);
+    const ClosestPoints a = closest_points(s, Aabb{lo, hi});
+    const ClosestPoints o =
+        closest_points(s, Box{0.5 * (lo + hi), Eigen::Matrix3d::Identity(), 0.5 * (hi - lo)});
+    EXPECT_NEAR(a.distance, o.distance, 1e-12) << i;
+    EXPECT_LE(ref_point_box(a.on_second,
+                            Box{0.5 * (lo + hi), Eigen::Matrix3d::Identity(), 0.5 * (hi - lo)}),
+              kExact);
+  }
+}
+
+TEST(ClosestPointsDegenerate, SegmentInsideAndThroughABox) {
+  const Box b{{0, 0, 0}, Eigen::Matrix3d::Identity(), {1, 0.5, 0.25}};
+  ClosestPoints c = closest_points(Segment{{-0.5, 0, 0}, {0.5, 0.1, 0.1}}, b);
+  EXPECT_EQ(c.distance, 0.0);
+  EXPECT_EQ(c.on_first, c.on_second);
+  c = closest_points(Segment{{-3, 0.2, 0.1}, {3, 0.2, 0.1}}, b);  // through two faces
+  EXPECT_EQ(c.distance, 0.0);
+  EXPECT_LE(ref_point_box(c.on_first, b), 0.0);
+}
+
+TEST(ClosestPointsDegenerate, SegmentParallelToABoxFaceAndAlongAnAxis) {
+  const Box b{{0, 0, 0}, Eigen::Matrix3d::Identity(), {1, 0.5, 0.25}};
+  // Above the top face, parallel to it: every point of the overlap is a minimiser.
+  ClosestPoints c = closest_points(Segment{{-0.5, 0, 0.75}, {0.5, 0, 0.75}}, b);
+  EXPECT_NEAR(c.distance, 0.5, 1e-15);
+  // Beside an edge, along the axis (d_y = d_z = 0).
+  c = closest_points(Segment{{-3, 1.5, 1.25}, {3, 1.5, 1.25}}, b);
+  EXPECT_NEAR(c.distance, std::sqrt(2.0), 1e-15);
+  // A point segment near a corner.
+  c = closest_points(Segment{{2, 1.5, 1.25}, {2, 1.5, 1.25}}, b);
+  EXPECT_NEAR(c.distance, std::sqrt(3.0), 1e-15);
+  EXPECT_NEAR((c.on_second - Vec3(1, 0.5, 0.25)).norm(), 0.0, 1e-15);
+}
+
+TEST(ClosestPointsDegenerate, FlatAndPointBoxes) {
+  Rng rng(109);
+  for (int i = 0; i < 500; ++i) {
+    const Segment s = random_segment(rng);
+    const Vec3 c = rng.vec3(0.5);
+    // A point box is the point.
+    EXPECT_NEAR(closest_points(s, Box{c, rng.rotation(), Vec3::Zero()}).distance,
+                closest_points(s, c).distance, 1e-12);
+    // A flat box is its rectangle: two triangles.
+    const Eigen::Matrix3d r = rng.rotation();
+    const Box flat{c, r, Vec3(0.4, 0.3, 0.0)};
+    const Vec3 u = r.col(0) * 0.4, v = r.col(1) * 0.3;
+    const double tri =
+        std::min(closest_points(s, Triangle{c - u - v, c + u - v, c + u + v}).distance,
+                 closest_points(s, Triangle{c - u - v, c + u + v, c - u + v}).distance);
+    EXPECT_NEAR(closest_points(s, flat).distance, tri, 1e-12) << i;
+  }
+}
+
+TEST(BoxTriangles, CoverTheSurfaceWithOutwardNormals) {
+  Rng rng(110);
+  for (int i = 0; i < 200; ++i) {
+    const Box b{rng.vec3(), rng.rotation(), rng.vec3(0.5).cwiseAbs() + Vec3::Constant(0.01)};
+    const auto tris = box_triangles(b);
+    double area = 0.0;
+    for (const Triangle& t : tris) {
+      const Vec3 n = (t.b - t.a).cross(t.c - t.a);
+      area += 0.5 * n.norm();
+      EXPECT_GT(n.dot((t.a + t.b + t.c) / 3.0 - b.center), 0.0);
+      for (const Vec3* v : {&t.a, &t.b, &t.c}) EXPECT_LE(ref_point_box(*v, b), 1e-12);
+    }
+    const Vec3& h = b.half_extents;
+    EXPECT_NEAR(area, 8.0 * (h.x() * h.y() + h.y() * h.z() + h.z() * h.x()), 1e-12);
+    // Outside the box its surface is as far as the solid.
+    const Segment s{b.center + 3.0 * rng.unit(), b.center + 3.0 * rng.unit() + rng.vec3(0.2)};
+    EXPECT_NEAR(testing::brute_force_closest(s, tris).distance, closest_points(s, b).distance,
+                1e-12);
+  }
 }
 
 }  // namespace

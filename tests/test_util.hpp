@@ -44,6 +44,13 @@ class Rng {
     return v.normalized();
   }
   /// Uniform in the joint limits.
+  /// A uniformly random rotation (normalised Gaussian quaternion).
+  Eigen::Matrix3d rotation() {
+    std::normal_distribution<double> n;
+    return Eigen::Quaterniond(n(engine_), n(engine_), n(engine_), n(engine_))
+        .normalized()
+        .toRotationMatrix();
+  }
   Eigen::VectorXd config(const RobotModel& model) {
     Eigen::VectorXd q(model.dof());
     for (int k = 0; k < model.dof(); ++k) {

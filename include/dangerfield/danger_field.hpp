@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "dangerfield/geometry.hpp"
+#include "dangerfield/mesh.hpp"
 #include "dangerfield/point_cloud.hpp"
 #include "dangerfield/robot_model.hpp"
 
@@ -45,23 +46,32 @@ struct FieldParams {
 };
 
 /// Obstacle primitives (m): a point, a segment, a triangle, a sphere, a
-/// capsule (a limb with its radius). For a solid the field is evaluated at its
-/// surface point closest to the link.
+/// capsule (a limb with its radius), an oriented box, a triangle mesh. For a
+/// solid the field is evaluated at its surface point closest to the link, for
+/// a mesh at its point closest to the link.
 struct Point {
   Vec3 p;
 };
-using Obstacle = std::variant<Point, Segment, Triangle, Sphere, Capsule>;
+/// A triangle mesh by reference: the mesh must outlive every use of the obstacle.
+struct MeshRef {
+  const TriangleMesh* mesh = nullptr;
+};
+using Obstacle = std::variant<Point, Segment, Triangle, Sphere, Capsule, Box, MeshRef>;
 
 /// Samples the surfaces of obstacle primitives about `spacing_m` apart and
 /// appends the points to `out`, each primitive's points weighing
 /// `weight_per_primitive` in all: points as themselves, segments along their
 /// length, triangles on a grid over the face, spheres on a Fibonacci lattice,
-/// capsules in rings over the cylinder and both caps. Real-time safe within
+/// capsules in rings over the cylinder and both caps, boxes and meshes
+/// triangle by triangle (each its share of the weight by area; shared edges
+/// are sampled by both of their triangles). Real-time safe within
 /// out's reserved capacity (it allocates beyond it). spacing_m > 0.
 void sample_surfaces(std::span<const Obstacle> obstacles, double spacing_m, PointCloud& out,
                      double weight_per_primitive = 1.0);
 
-/// True if every coordinate is finite and a sphere's radius is >= 0. Real-time safe.
+/// True if every coordinate is finite, radii and box extents are >= 0, a
+/// box's rotation is orthonormal (to 1e-6) and a mesh reference is set (a
+/// mesh is checked when it is built). Real-time safe.
 bool is_valid(const Obstacle& obstacle) noexcept;
 
 /// Closest points of one robot link to one obstacle primitive.

@@ -40,6 +40,21 @@ struct Capsule {
   double radius;
 };
 
+/// Axis-aligned box {x : lo <= x <= hi} (component-wise; lo <= hi), solid.
+struct Aabb {
+  Vec3 lo;
+  Vec3 hi;
+};
+
+/// Solid oriented box: the points c + R x with |x_k| <= half_extents_k, for
+/// a rotation R (columns: the box axes in the common frame) and half extents
+/// >= 0 (metres). Zero extents are valid (a face, an edge, a point).
+struct Box {
+  Vec3 center;
+  Eigen::Matrix3d rotation;
+  Vec3 half_extents;
+};
+
 /// Result of a closest-point query between a first shape (the link) and a
 /// second shape (the obstacle).
 struct ClosestPoints {
@@ -75,12 +90,28 @@ ClosestPoints closest_points(const Segment& segment, const Sphere& sphere) noexc
 /// shapes: distance 0, both witnesses at the segment point.
 ClosestPoints closest_points(const Segment& segment, const Capsule& capsule) noexcept;
 
-/// Capsule against any of the shapes above: the axis query, shrunk by the
-/// radius (distance 0 and coincident witnesses when the shapes overlap).
+/// Segment-box, exact. Intersecting shapes (slab clipping, Ericson Sec.
+/// 5.3.3): distance 0, both witnesses at the middle of the segment's part
+/// inside the box (continuous under motion). Otherwise the squared distance of the segment point at
+/// s to the box is a convex, C1, piecewise quadratic function of s with at most 6 break points
+/// (where a coordinate crosses a face plane): its slope is piecewise linear and monotone, so the
+/// minimiser is found by walking the sorted break points to the sign change of the slope and
+/// interpolating.
+ClosestPoints closest_points(const Segment& segment, const Aabb& box) noexcept;
+/// The same in the box's frame (the rotation must be orthonormal).
+ClosestPoints closest_points(const Segment& segment, const Box& box) noexcept;
+
+/// A capsule's query from its axis query: the distance shrunk by the radius
+/// and the first witness moved onto the capsule's surface (distance 0 and
+/// coincident witnesses when the shapes overlap).
+ClosestPoints inflate(const ClosestPoints& axis_query, double radius) noexcept;
+
+/// Capsule against any of the shapes above: the axis query, inflated.
 ClosestPoints closest_points(const Capsule& capsule, const Vec3& point) noexcept;
 ClosestPoints closest_points(const Capsule& capsule, const Segment& segment) noexcept;
 ClosestPoints closest_points(const Capsule& capsule, const Triangle& triangle) noexcept;
 ClosestPoints closest_points(const Capsule& capsule, const Sphere& sphere) noexcept;
+ClosestPoints closest_points(const Capsule& capsule, const Box& box) noexcept;
 
 /// Point of a triangle closest to p (Ericson Sec. 5.1.5, Voronoi regions);
 /// degenerate triangles fall back to their longest edge.

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "dangerfield/io/mesh_loader.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 
 namespace dangerfield::io {
@@ -111,10 +112,7 @@ Eigen::Isometry3d pose_from(const RobotModel& model, YamlMap& w) {
 }
 
 Eigen::Matrix3d rotation_rpy_deg(YamlMap& m, const std::string& key) {
-  const Vec3 rpy = m.get_vec3(key, Vec3::Zero()) * kDeg;
-  return (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-          Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
-      .toRotationMatrix();
+  return rotation_rpy(m.get_vec3(key, Vec3::Zero()) * kDeg);
 }
 
 void read_task(YamlMap m, const RobotModel& model, Task& task) {

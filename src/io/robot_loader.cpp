@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "dangerfield/io/mesh_loader.hpp"
 #include "io/yaml_map.hpp"
 
 #ifndef DANGERFIELD_ROBOTS_DIR
@@ -78,10 +79,7 @@ Eigen::Isometry3d xyz_rpy(const Vec3& xyz, const Vec3& rpy) {
   // URDF convention: fixed-axis roll (x), pitch (y), yaw (z): R = Rz Ry Rx.
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translation() = xyz;
-  t.linear() =
-      (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-       Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
-          .toRotationMatrix();
+  t.linear() = rotation_rpy(rpy);
   return t;
 }
 

@@ -1,0 +1,81 @@
+// Triangle meshes as obstacles (the paper's "generic triangular meshed
+// surface"): an immutable mesh with a bounding-volume hierarchy of axis-aligned
+// boxes, and the closest point of the mesh to a robot link.
+//
+// Conventions: metres, the frame of the robot's base (place the mesh when it
+// is built; it does not move). The mesh is a surface: a link inside a closed
+// mesh is at the distance of the nearest face, not in contact.
+#pragma once
+
+#include <array>
+#include <span>
+#include <vector>
+
+#include "dangerfield/geometry.hpp"
+
+namespace dangerfield {
+
+/// A triangle mesh with its bounding-volume hierarchy, built once (setup:
+/// allocates, throws) and read-only afterwards.
+///
+/// The hierarchy is a binary tree of AABBs, split at the median centroid along
+/// the longest axis of the centroids' bounds, at most kLeafSize triangles per
+/// leaf. Median splits keep it balanced: depth <= ceil(log2(T / kLeafSize)) + 1,
+/// which bounds the query's fixed-size stack.
+class TriangleMesh {
+ public:
+  static constexpr int kLeafSize = 4;
+  static constexpr int kMaxDepth = 48;
+
+  /// One node in depth-first order: an inner node's children are the next
+  /// node and `right`; a leaf holds triangles [first, first + count).
+  struct Node {
+    Aabb box;
+    int first = 0;
+    int count = 0;  ///< > 0 for a leaf.
+    int right = -1;
+  };
+
+  /// From vertices and faces (indices into vertices). Throws
+  /// std::invalid_argument for no faces, a non-finite vertex or an index out
+  /// of range (naming the face). Degenerate faces are kept (closest_points
+  /// handles them).
+  TriangleMesh(std::span<const Vec3> vertices, std::span<const std::array<int, 3>> faces);
+  /// From triangles; throws for none or a non-finite coordinate.
+  explicit TriangleMesh(std::vector<Triangle> triangles);
+
+  /// The triangles in the hierarchy's order.
+  std::span<const Triangle> triangles() const noexcept { return triangles_; }
+  std::span<const Node> nodes() const noexcept { return nodes_; }
+  const Aabb& bounds() const noexcept { return nodes_.front().box; }
+  int depth() const noexcept { return depth_; }
+
+ private:
+  void build();
+  int build_node(int first, int count, int depth, std::vector<Vec3>& centroids);
+
+  std::vector<Triangle> triangles_;
+  std::vector<Node> nodes_;
+  int depth_ = 0;
+};
+
+/// Work done by one mesh query.
+struct MeshQueryStats {
+  int nodes_visited = 0;     ///< Hierarchy nodes whose box was reached.
+  int triangles_tested = 0;  ///< Segment-triangle queries.
+};
+
+/// The mesh's point closest to the segment (witnesses and s as for the
+/// primitives). Branch and bound over the hierarchy: the exact segment-AABB
+/// distance of each child is its lower bound, the nearer child first, pruned
+/// against the best triangle so far; stops at contact. The result is the
+/// exact minimum over all triangles (a tie may pick another minimiser).
+/// Real-time safe.
+ClosestPoints closest_points(const Segment& segment, const TriangleMesh& mesh,
+                             MeshQueryStats* stats = nullptr) noexcept;
+ClosestPoints closest_points(const Capsule& capsule, const TriangleMesh& mesh) noexcept;
+
+/// The 12 triangles of a box's surface (2 per face, outward winding).
+std::array<Triangle, 12> box_triangles(const Box& box) noexcept;
+
+}  // namespace dangerfield

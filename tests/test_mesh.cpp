@@ -1,0 +1,276 @@
+// Triangle meshes: the hierarchy's closest point against brute force over
+// every triangle, ours and FCL's triangle distance, on soups (with
+// degenerate triangles), closed spheres and height fields; the work a query
+// does as the mesh grows; construction errors; meshes from files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "dangerfield/danger_field.hpp"
+#include "dangerfield/io/config_error.hpp"
+#include "dangerfield/io/mesh_loader.hpp"
+#include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/mesh.hpp"
+#include "fcl_reference.hpp"
+#include "mesh_shapes.hpp"
+#include "test_util.hpp"
+
+namespace dangerfield {
+namespace {
+
+using testing::brute_force_closest;
+using testing::Rng;
+using testing::test_count;
+
+// A segment near, through, inside or far from a mesh's bounds.
+Segment random_query(Rng& rng, const TriangleMesh& mesh) {
+  const Aabb& b = mesh.bounds();
+  const Vec3 c = 0.5 * (b.lo + b.hi), h = 0.5 * (b.hi - b.lo);
+  const Vec3 p = c + rng.vec3(1.5).cwiseProduct(h + Vec3::Constant(0.05));
+  switch (rng.integer(0, 9)) {
+    case 0:
+      return {p, p};  // a point
+    case 1: {         // on a triangle
+      const Triangle& t =
+          mesh.triangles()[rng.integer(0, static_cast<int>(mesh.triangles().size()) - 1)];
+      return {t.a + 0.3 * (t.b - t.a) + 0.3 * (t.c - t.a), p};
+    }
+    default:
+      return {p, p + rng.vec3(0.5)};
+  }
+}
+
+void expect_matches_references(const std::vector<Triangle>& tris, Rng& rng, int queries) {
+  const TriangleMesh mesh(tris);
+  for (int i = 0; i < queries; ++i) {
+    const Segment s = random_query(rng, mesh);
+    MeshQueryStats stats;
+    const ClosestPoints c = closest_points(s, mesh, &stats);
+    const ClosestPoints brute = brute_force_closest(s, tris);
+    // The same routine on the same triangle: equal up to a tie.
+    EXPECT_NEAR(c.distance, brute.distance, 1e-12) << i;
+    EXPECT_NEAR(c.distance, testing::fcl_segment_triangles(s, tris).distance, 1e-9) << i;
+    EXPECT_NEAR(c.distance, (c.on_first - c.on_second).norm(), 1e-12);
+    EXPECT_LE((s.a + c.s * (s.b - s.a) - c.on_first).norm(), 1e-12);
+    EXPECT_LE(stats.triangles_tested, static_cast<int>(tris.size()));
+    if (::testing::Test::HasFailure()) FAIL() << "query " << i;
+  }
+}
+
+TEST(MeshClosest, MatchesBruteForceAndFclOnTriangleSoups) {
+  Rng rng(401);
+  for (const int t : {1, 2, 5, 37, 300}) {
+    SCOPED_TRACE(t);
+    expect_matches_references(testing::triangle_soup(rng, t), rng, test_count(400));
+  }
+}
+
+TEST(MeshClosest, MatchesBruteForceAndFclOnClosedAndOpenSurfaces) {
+  Rng rng(402);
+  expect_matches_references(testing::sphere_triangles(Vec3(0.3, -0.2, 0.5), 0.4, 12, 24), rng,
+                            test_count(1000));
+  expect_matches_references(testing::height_field(20, 0.8, 0.1, 0.2), rng, test_count(1000));
+}
+
+TEST(MeshClosest, WorkGrowsFarSlowerThanTheTriangleCount) {
+  // A segment 5 cm outside a sphere: the triangles tested stay a few dozen
+  // while the mesh grows 1000x (the query cost is about log T plus the
+  // triangles within reach of the nearest one).
+  const Segment s{{0.0, 0.0, 0.65}, {0.3, 0.0, 0.7}};
+  double first = 0.0;
+  for (const int t : {100, 1000, 10000, 100000}) {
+    const auto tris = testing::sphere_of_about(t, Vec3::Zero(), 0.6);
+    const TriangleMesh mesh(tris);
+    MeshQueryStats stats;
+    const ClosestPoints c = closest_points(s, mesh, &stats);
+    EXPECT_NEAR(c.distance, brute_force_closest(s, tris).distance, 1e-12);
+    std::printf("T = %6zu: %4d nodes, %3d triangles tested, depth %d\n", tris.size(),
+                stats.nodes_visited, stats.triangles_tested, mesh.depth());
+    if (t == 100) first = stats.nodes_visited + stats.triangles_tested;
+    EXPECT_LT(stats.triangles_tested, 100);
+    EXPECT_LT(stats.nodes_visited + stats.triangles_tested, 8.0 * first);
+    EXPECT_LE(
+        mesh.depth(),
+        static_cast<int>(std::ceil(std::log2(tris.size() / double(TriangleMesh::kLeafSize)))) + 2);
+  }
+}
+
+TEST(MeshClosest, StopsAtContact) {
+  const auto tris = testing::sphere_triangles(Vec3::Zero(), 0.5, 16, 32);
+  const TriangleMesh mesh(tris);
+  MeshQueryStats stats;
+  const ClosestPoints c = closest_points(Segment{{0, 0, 0}, {0, 0, 1}}, mesh, &stats);
+  EXPECT_EQ(c.distance, 0.0);
+  EXPECT_NEAR(c.on_second.norm(), 0.5, 0.01);
+  // A link inside the closed surface is at the distance of the nearest face.
+  const ClosestPoints inside = closest_points(Segment{{0, 0, 0}, {0.1, 0, 0}}, mesh);
+  EXPECT_NEAR(inside.distance, brute_force_closest(Segment{{0, 0, 0}, {0.1, 0, 0}}, tris).distance,
+              1e-12);
+  EXPECT_GT(inside.distance, 0.35);
+}
+
+TEST(MeshClosest, CapsuleIsTheAxisQueryShrunk) {
+  const TriangleMesh mesh(testing::height_field(10, 1.0, 0.0, 0.0));  // the plane z = 0
+  ClosestPoints c = closest_points(Capsule{{{0, 0, 0.3}, {0.2, 0, 0.5}}, 0.1}, mesh);
+  EXPECT_NEAR(c.distance, 0.2, 1e-12);
+  EXPECT_NEAR(c.on_first.z(), 0.2, 1e-12);  // the axis end 0.3 up, moved by the radius
+  c = closest_points(Capsule{{{0, 0, 0.3}, {0.2, 0, 0.5}}, 0.4}, mesh);
+  EXPECT_EQ(c.distance, 0.0);
+}
+
+TEST(MeshBuild, DegenerateMeshesAreValid) {
+  // One triangle, one point-triangle, all triangles identical, all coplanar.
+  for (const std::vector<Triangle>& tris :
+       {std::vector<Triangle>{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}},
+        std::vector<Triangle>{{{1, 1, 1}, {1, 1, 1}, {1, 1, 1}}},
+        std::vector<Triangle>(50, Triangle{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}),
+        testing::height_field(8, 1.0, 0.0, 0.0)}) {
+    const TriangleMesh mesh(tris);
+    Rng rng(403);
+    for (int i = 0; i < 100; ++i) {
+      const Segment s{rng.vec3(2.0), rng.vec3(2.0)};
+      EXPECT_NEAR(closest_points(s, mesh).distance, brute_force_closest(s, tris).distance, 1e-12);
+    }
+  }
+}
+
+TEST(MeshBuild, RejectsEmptyNonFiniteAndOutOfRange) {
+  EXPECT_THROW(TriangleMesh(std::vector<Triangle>{}), std::invalid_argument);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(TriangleMesh(std::vector<Triangle>{{{0, 0, 0}, {1, 0, 0}, {0, nan, 0}}}),
+               std::invalid_argument);
+  const std::vector<Vec3> v{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  const std::vector<std::array<int, 3>> ok{{0, 1, 2}}, bad{{0, 1, 2}, {0, 3, 1}};
+  EXPECT_EQ(TriangleMesh(v, ok).triangles().size(), 1u);
+  try {
+    TriangleMesh m(v, bad);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("mesh face 1: vertex index 3"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(MeshField, OneClosestPointPerLinkAsForAPrimitive) {
+  // A mesh obstacle is evaluated at its point closest to each link: the same
+  // field as Point obstacles at those points, link by link; a box equals its
+  // 12-triangle mesh when the arm is outside.
+  const RobotModel model = io::load_robot("irb140");
+  RobotData data(model);
+  Rng rng(404);
+  const TriangleMesh mesh(testing::sphere_triangles(Vec3(0.6, 0.3, 0.4), 0.15, 10, 20));
+  const Box box{{0.5, -0.4, 0.3}, rng.rotation(), {0.1, 0.2, 0.15}};
+  const auto box_tris = box_triangles(box);
+  const TriangleMesh box_mesh(std::vector<Triangle>(box_tris.begin(), box_tris.end()));
+  const DangerField field(model, FieldParams{}, 4);
+  FieldResult r = field.make_result(), rp = field.make_result(), rb = field.make_result();
+  int compared = 0;
+  for (int i = 0; i < test_count(300); ++i) {
+    const VecX q = rng.config(model);
+    VecX qd(model.dof());
+    for (int k = 0; k < model.dof(); ++k) qd[k] = rng.uniform(-1, 1);
+    forward_kinematics(model, data, q);
+    compute_link_jacobians(model, data);
+    const std::vector<Obstacle> obs{MeshRef{&mesh}, box};
+    ASSERT_EQ(field.evaluate(data, qd, obs, r), FieldStatus::kOk);
+    double sdf = 0.0;
+    for (const PairField& p : r.pairs) {
+      const Segment& l = data.link_segments[static_cast<std::size_t>(p.link)];
+      if (p.obstacle == 0)
+        EXPECT_NEAR(p.distance, brute_force_closest(l, mesh.triangles()).distance, 1e-12);
+      else
+        EXPECT_NEAR(p.distance, closest_points(l, box).distance, 1e-12);
+      sdf += p.sdf;
+    }
+    EXPECT_NEAR(sdf, r.sdf, 1e-12 * r.sdf);
+    if (r.pairs.empty()) continue;
+    // The box alone and its mesh alone, when every link is outside the box.
+    bool outside = true;
+    for (const Segment& l : data.link_segments)
+      outside = outside && closest_points(l, box).distance > 0.0;
+    if (!outside) continue;
+    ASSERT_EQ(field.evaluate(data, qd, std::vector<Obstacle>{box}, rp), FieldStatus::kOk);
+    ASSERT_EQ(field.evaluate(data, qd, std::vector<Obstacle>{MeshRef{&box_mesh}}, rb),
+              FieldStatus::kOk);
+    EXPECT_NEAR(rp.sdf, rb.sdf, 1e-9 * rp.sdf);
+    EXPECT_NEAR(rp.ddf, rb.ddf, 1e-9 * rp.ddf + 1e-12);
+    ++compared;
+  }
+  EXPECT_GT(compared, 10);
+}
+
+TEST(MeshField, InvalidBoxesAndMissingMeshesAreRejected) {
+  const RobotModel model = io::load_robot("irb140");
+  RobotData data(model);
+  forward_kinematics(model, data, VecX::Zero(model.dof()));
+  compute_link_jacobians(model, data);
+  const DangerField field(model, FieldParams{}, 1);
+  FieldResult r = field.make_result();
+  const VecX qd = VecX::Zero(model.dof());
+  const auto status = [&](const Obstacle& o) {
+    return field.evaluate(data, qd, std::vector<Obstacle>{o}, r);
+  };
+  EXPECT_EQ(status(Box{{1, 0, 0}, Eigen::Matrix3d::Identity(), {0.1, -0.1, 0.1}}),
+            FieldStatus::kNonFiniteInput);
+  EXPECT_EQ(status(Box{{1, 0, 0}, 2.0 * Eigen::Matrix3d::Identity(), {0.1, 0.1, 0.1}}),
+            FieldStatus::kNonFiniteInput);
+  EXPECT_EQ(status(Box{{1, 0, NAN}, Eigen::Matrix3d::Identity(), {0.1, 0.1, 0.1}}),
+            FieldStatus::kNonFiniteInput);
+  EXPECT_EQ(status(MeshRef{nullptr}), FieldStatus::kNonFiniteInput);
+  EXPECT_EQ(status(Box{{1, 0, 0}, Eigen::Matrix3d::Identity(), {0.1, 0.1, 0.1}}), FieldStatus::kOk);
+}
+
+// --- Files -------------------------------------------------------------------
+
+std::filesystem::path write_temp(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("dangerfield_test_" + name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(MeshLoader, ReadsObjAndStlScaledAndPlaced) {
+  // A unit square in millimetres as two OBJ triangles, and one quad face.
+  const auto obj = write_temp("square.obj",
+                              "v 0 0 0\nv 1000 0 0\nv 1000 1000 0\nv 0 1000 0\n"
+                              "f 1 2 3\nf 1 3 4\n");
+  const auto quad = write_temp("quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
+  const auto stl = write_temp("tri.stl",
+                              "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                              "vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Vec3(0.5, 0.0, 0.2);
+  pose.linear() = io::rotation_rpy(Vec3(0.0, 0.0, M_PI / 2));
+  const TriangleMesh m = io::load_mesh(obj, 0.001, pose);
+  ASSERT_EQ(m.triangles().size(), 2u);
+  EXPECT_NEAR((m.bounds().lo - Vec3(-0.5, 0.0, 0.2)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((m.bounds().hi - Vec3(0.5, 1.0, 0.2)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(io::load_mesh(quad, 1.0, Eigen::Isometry3d::Identity()).triangles().size(), 2u);
+  const TriangleMesh t = io::load_mesh(stl, 1.0, Eigen::Isometry3d::Identity());
+  ASSERT_EQ(t.triangles().size(), 1u);
+  EXPECT_NEAR(closest_points(Segment{{0.2, 0.2, 1}, {0.2, 0.2, 2}}, t).distance, 1.0, 1e-12);
+}
+
+TEST(MeshLoader, NamesTheFileAndTheProblem) {
+  const auto expect_error = [](const std::filesystem::path& p, double scale, const char* what) {
+    try {
+      (void)io::load_mesh(p, scale, Eigen::Isometry3d::Identity());
+      ADD_FAILURE() << "expected an error for " << p;
+    } catch (const io::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  expect_error("/nonexistent/part.stl", 1.0, "no such mesh file");
+  expect_error(write_temp("garbage.stl", "this is not a mesh\n"), 1.0, "cannot read the mesh");
+  expect_error(write_temp("points.obj", "v 0 0 0\nv 1 0 0\np 1\np 2\n"), 1.0,
+               "got a face of 1 vertices");
+  expect_error(write_temp("lines.obj", "v 0 0 0\nv 1 0 0\nl 1 2\n"), 1.0,
+               "got a face of 2 vertices");
+  expect_error(write_temp("ok.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), 0.0,
+               "expected a finite scale > 0");
+}
+
+}  // namespace
+}  // namespace dangerfield
