@@ -97,6 +97,9 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
   else
     std::printf("%-28s -\n", "min clearance to the person");
   std::printf("%-28s %ld\n", "contacts (cycles)", s.contacts);
+  if (std::isfinite(s.min_static_clearance_m))
+    std::printf("%-28s %.3f m, %ld contact cycles\n", "min clearance to the cell",
+                s.min_static_clearance_m, s.static_contacts);
   if (s.guided_contact_cycles > 0)
     std::printf("%-28s %ld\n", "hand on the tool (cycles)", s.guided_contact_cycles);
   std::printf("%-28s %ld\n", "limit violations", s.limit_violations);

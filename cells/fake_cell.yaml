@@ -51,6 +51,10 @@ generator:
   beta: 10.0
   max_brake: 60.0
 
+# The fixed obstacles of the cell (the storage station, the machine and its
+# table), shared with the machine-tending scenarios.
+static_obstacles: ../scenarios/cell/machine_tending_cell.yaml
+
 task:
   cycles: 3
   waypoints:

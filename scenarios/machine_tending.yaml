@@ -32,6 +32,8 @@ generator:
   beta: 10.0            # a stronger kinetic brake than the default (docs/generator.md)
   max_brake: 60.0
 
+static_obstacles: cell/machine_tending_cell.yaml   # the storage station, the machine and its table
+
 arm: {delay_s: 0.012, natural_frequency_hz: 8.0, damping_ratio: 0.9}
 
 person:

@@ -66,6 +66,8 @@ void GeneratorParams::validate() const {
   require(substeps >= 1 && substeps <= 100, "substeps", "an integer in [1, 100]", substeps);
   require(max_obstacles >= 0, "max_obstacles", "an integer >= 0", max_obstacles);
   require(max_cloud_points >= 0, "max_cloud_points", "an integer >= 0", max_cloud_points);
+  require(max_static_obstacles >= 0, "max_static_obstacles", "an integer >= 0",
+          max_static_obstacles);
   cloud.validate();
   require(std::isfinite(max_tracking_error) && max_tracking_error > 0.0, "max_tracking_error",
           "a finite value > 0", max_tracking_error);
@@ -138,6 +140,7 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
     : model_(&model),
       params_((params.validate(), params)),
       field_(model, params.field, params.max_obstacles),
+      static_field_(model, params.field, params.max_static_obstacles),
       cloud_ws_(static_cast<std::size_t>(std::max(params.max_cloud_points, 0))),
       data_(model) {
   const int n = model.dof();
@@ -169,6 +172,8 @@ GeneratorOutput TrajectoryGenerator::make_output() const {
                   &out.f_mu, &out.damping, &out.brake, &out.external})
     *v = VecX::Zero(n);
   out.field = field_.make_result();
+  out.static_field = static_field_.make_result();
+  out.grad_sdf_total = VecX::Zero(n);
   return out;
 }
 
@@ -237,6 +242,8 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   FieldStatus fs = field_.evaluate(data_, qd_, input.obstacles, out.field);
   if (fs == FieldStatus::kOk && input.cloud != nullptr)
     fs = field_.evaluate_cloud(data_, qd_, *input.cloud, params_.cloud, cloud_ws_, out.field, true);
+  if (fs == FieldStatus::kOk)
+    fs = static_field_.evaluate(data_, qd_, input.static_obstacles, out.static_field);
   out.field_valid = fs == FieldStatus::kOk;
   if (fs == FieldStatus::kTooManyObstacles) return GeneratorStatus::kTooManyObstacles;
   if (fs != FieldStatus::kOk) return GeneratorStatus::kInvalidInput;
@@ -244,6 +251,7 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   out.ddf = out.field.ddf;
   out.df = out.field.df;
   out.min_clearance = out.field.min_clearance;
+  out.static_min_clearance = out.static_field.min_clearance;
 
   const Matrix6X& jac = data_.tool_jacobian;
   // Attraction and its potential: J^T K_P e = -grad U^T (DESIGN.md sec. 2).
@@ -259,7 +267,8 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   }
 
   // Evasive action (eq. 6) with gamma grad U = -attraction^T, and its weighting (eq. 7).
-  const VecX& grad_sdf = out.field.grad_sdf_q;
+  out.grad_sdf_total = out.field.grad_sdf_q + out.static_field.grad_sdf_q;
+  const VecX& grad_sdf = out.grad_sdf_total;
   const double gu_norm = out.attraction.norm();
   const double gs_norm = grad_sdf.norm();
   const double gu_dot_gs = -out.attraction.dot(grad_sdf);
@@ -306,13 +315,14 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
   if (!std::isfinite(input.gamma) || input.gamma < 0.0 || !input.h_ext.allFinite() ||
       (input.target &&
        (!input.target->translation().allFinite() || !is_rotation(input.target->linear()))) ||
-      !obstacles_finite(input.obstacles) || (input.cloud != nullptr && !input.cloud->valid()))
+      !obstacles_finite(input.obstacles) || !obstacles_finite(input.static_obstacles) ||
+      (input.cloud != nullptr && !input.cloud->valid()))
     status = GeneratorStatus::kInvalidInput;
   if (status == GeneratorStatus::kOk && input.has_measured &&
       (input.measured_q - q_).cwiseAbs().maxCoeff() > params_.max_tracking_error)
     status = GeneratorStatus::kTrackingError;
   if (status != GeneratorStatus::kOk) {
-    (void)brake(input.obstacles, input.cloud, out);
+    (void)brake(input.obstacles, input.cloud, out, input.static_obstacles);
     out.compute_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return status;
@@ -335,27 +345,30 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
     emit_state(out);
   }
   if (status != GeneratorStatus::kOk && status != GeneratorStatus::kLimitInfeasible)
-    (void)brake(input.obstacles, input.cloud, out);
+    (void)brake(input.obstacles, input.cloud, out, input.static_obstacles);
   out.compute_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return status;
 }
 
 GeneratorStatus TrajectoryGenerator::brake(std::span<const Obstacle> obstacles,
-                                           const PointCloud* cloud, GeneratorOutput& out) noexcept {
+                                           const PointCloud* cloud, GeneratorOutput& out,
+                                           std::span<const Obstacle> static_obstacles) noexcept {
   if (!initialised_) return GeneratorStatus::kNotInitialised;
   // Field for reporting only; invalid obstacles leave it marked invalid.
   forward_kinematics(*model_, data_, q_);
   compute_link_jacobians(*model_, data_);
   out.field_valid =
-      obstacles_finite(obstacles) &&
+      obstacles_finite(obstacles) && obstacles_finite(static_obstacles) &&
       field_.evaluate(data_, qd_, obstacles, out.field) == FieldStatus::kOk &&
       (cloud == nullptr || field_.evaluate_cloud(data_, qd_, *cloud, params_.cloud, cloud_ws_,
-                                                 out.field, true) == FieldStatus::kOk);
+                                                 out.field, true) == FieldStatus::kOk) &&
+      static_field_.evaluate(data_, qd_, static_obstacles, out.static_field) == FieldStatus::kOk;
   if (out.field_valid) {
     out.sdf = out.field.sdf;
     out.ddf = out.field.ddf;
     out.df = out.field.df;
     out.min_clearance = out.field.min_clearance;
+    out.static_min_clearance = out.static_field.min_clearance;
   }
   for (VecX* v : {&out.attraction, &out.mu, &out.f_mu, &out.damping, &out.brake, &out.external})
     v->setZero();

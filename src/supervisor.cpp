@@ -226,6 +226,7 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
   }
   gin_.obstacles = in.obstacles;
   gin_.cloud = in.cloud;
+  gin_.static_obstacles = in.static_obstacles;
   gin_.h_ext = in.h_ext;
 }
 
@@ -289,7 +290,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   const auto& waypoints = task_.waypoints;
   switch (state_) {
     case SupervisorState::kProtectiveStop:
-      status = generator_.brake(in.obstacles, in.cloud, g);
+      status = generator_.brake(in.obstacles, in.cloud, g, in.static_obstacles);
       gin_.gamma = 0.0;
       break;
     case SupervisorState::kRunning:

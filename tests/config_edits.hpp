@@ -17,11 +17,11 @@ namespace dangerfield::testing {
 /// ConfigError's message must name that copy and say `what`.
 struct ConfigEdits {
   std::string file;       ///< The file edited.
-  std::string temp_name;  ///< Its copy, in the temporary directory.
+  std::string temp_name;  ///< Its copy, next to it (paths relative to the file still resolve).
   std::function<void(const std::string&)> load;
 
   std::string temp_path() const {
-    return (std::filesystem::temp_directory_path() / temp_name).string();
+    return (std::filesystem::path(file).parent_path() / ("." + temp_name)).string();
   }
   /// The message for `file` with its first `from` replaced by `to` ("no error" if none).
   std::string error_of(const std::string& from, const std::string& to) const {

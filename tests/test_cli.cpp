@@ -112,6 +112,59 @@ void expect_bad(const std::string& input, const std::string& message) {
   EXPECT_NE(r.err.find(message), std::string::npos) << "stderr: " << r.err << "\ninput: " << input;
 }
 
+// Boxes and meshes through the CLI: a box equals its 12-triangle mesh from an
+// OBJ file (placed by position and rpy_deg), and the pairs name the closest
+// points; file errors name the key and the file.
+TEST(CliEval, BoxesAndMeshFilesAnswerAlike) {
+  const auto dir = std::filesystem::temp_directory_path() / "dangerfield_test_eval_mesh";
+  std::filesystem::create_directories(dir);
+  // A 0.2 x 0.3 x 0.4 m box about the origin, as an OBJ (12 triangles).
+  std::ofstream obj(dir / "box.obj");
+  for (int k = 0; k < 8; ++k)
+    obj << "v " << ((k & 1) ? 0.1 : -0.1) << " " << ((k & 2) ? 0.15 : -0.15) << " "
+        << ((k & 4) ? 0.2 : -0.2) << "\n";
+  for (const char* f : {"1 5 7 3", "2 4 8 6", "1 2 6 5", "3 7 8 4", "1 3 4 2", "5 6 8 7"})
+    obj << "f " << f << "\n";
+  obj.close();
+  const std::string head = R"({"q":[0.2,0.3,-0.2,0.1,0.6,0],"qd":[0.5,-0.3,0.4,0.2,0.1,0.3],)";
+  const std::string pose = R"("rpy_deg":[10,-20,30])";
+  const auto with_box = run_cli(
+      "eval", head + R"("obstacles":[{"type":"box","center":[0.7,0.1,0.4],"size":[0.2,0.3,0.4],)" +
+                  pose + "}]}");
+  ASSERT_EQ(with_box.exit_code, 0) << with_box.err;
+  std::ofstream(dir / "query.json")
+      << head + R"("obstacles":[{"type":"mesh","file":"box.obj","position":[0.7,0.1,0.4],)" + pose +
+             "}]}";
+  const auto with_mesh = run_cli("eval --input " + (dir / "query.json").string());
+  ASSERT_EQ(with_mesh.exit_code, 0) << with_mesh.err;
+  const auto b = nlohmann::json::parse(with_box.out), m = nlohmann::json::parse(with_mesh.out);
+  for (const auto& p : b["pairs"])  // the links' axes outside the box: the surface is as near
+    ASSERT_GT(p["distance"].get<double>(), 0.0);
+  // The mesh's vertices pass through assimp in single precision (~1e-8 m here).
+  EXPECT_NEAR(b["sdf"].get<double>(), m["sdf"].get<double>(), 1e-6 * b["sdf"].get<double>());
+  EXPECT_NEAR(b["ddf"].get<double>(), m["ddf"].get<double>(), 1e-6 * b["ddf"].get<double>());
+  EXPECT_NEAR(b["min_clearance"].get<double>(), m["min_clearance"].get<double>(), 1e-7);
+  ASSERT_EQ(b["pairs"].size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i)
+    for (std::size_t k = 0; k < 3; ++k)
+      EXPECT_NEAR(b["pairs"][i]["point"][k].get<double>(), m["pairs"][i]["point"][k].get<double>(),
+                  1e-7);
+  // Errors: the file relative to the query, a bad scale, a box of negative size.
+  std::ofstream(dir / "missing.json") << head + R"("obstacles":[{"type":"mesh","file":"no.stl"}]})";
+  const auto missing = run_cli("eval --input " + (dir / "missing.json").string());
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(
+      missing.err.find("obstacles[0].file: " + (dir / "no.stl").string() + ": no such mesh file"),
+      std::string::npos)
+      << missing.err;
+  expect_bad(head + R"("obstacles":[{"type":"mesh","file":"x.obj","scale":-1}]})",
+             "obstacles[0].scale: expected a scale > 0");
+  expect_bad(head + R"("obstacles":[{"type":"box","center":[1,0,0],"size":[1,-1,1]}]})",
+             "obstacles[0].size: expected edge lengths >= 0 (m)");
+  expect_bad(head + R"("obstacles":[{"type":"box","center":[1,0,0]}]})", "obstacles[0]");
+  std::filesystem::remove_all(dir);
+}
+
 // A cloud through the CLI: the same field as its points given one by one
 // (all exact), and close to it with the fast rule.
 TEST(CliEval, CloudsAnswerLikeTheirPointsAndAreCounted) {
@@ -175,7 +228,7 @@ TEST(CliEval, BadInputExitsWithTwoAndNamesTheKey) {
   expect_bad(R"({"qd": [0, 0, 0, 0, 0, 0]})", "q: required key is missing");
   expect_bad(R"({"q": [0,0,0,0,0,0], "obstacles": [{"type": "cube", "p": [0,0,0]}]})",
              "obstacles[0].type: unknown obstacle type 'cube'; expected point, segment, triangle, "
-             "sphere, capsule or cloud");
+             "sphere, capsule, box, mesh or cloud");
   expect_bad(
       R"({"q": [0,0,0,0,0,0], "obstacles": [{"type": "sphere", "center": [0,0,1], "radius": -0.1}]})",
       "obstacles[0].radius: expected a radius >= 0 (m)");

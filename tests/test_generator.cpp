@@ -190,8 +190,10 @@ GeneratorParams audit_params() {
   return p;
 }
 
-EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed) {
-  Sim sim(audit_params(), irb140_unlimited_acceleration());
+EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = false) {
+  GeneratorParams params = audit_params();
+  params.max_static_obstacles = 2;
+  Sim sim(params, irb140_unlimited_acceleration());
   RobotData data(sim.model);
   Rng rng(seed);
   const VecX q0 = working_config(rng);
@@ -203,6 +205,12 @@ EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed) {
   sim.in.target = target;
   sim.in.obstacles = person;
   sim.in.gamma = 1.0;
+  // A table under the tool and a pillar beside the arm, as static obstacles.
+  const std::vector<Obstacle> cell{Box{tool_at(sim.model, q0).translation() - Vec3(0, 0, 0.25),
+                                       rng.rotation(), Vec3(0.3, 0.3, 0.05)},
+                                   Box{Vec3(rng.uniform(-0.3, 0.3), rng.uniform(0.4, 0.6), 0.5),
+                                       Eigen::Matrix3d::Identity(), Vec3(0.1, 0.1, 0.5)}};
+  if (with_static) sim.in.static_obstacles = cell;
   const double h = sim.params.period_s;
   const auto& gains = sim.params.gains;
   EXPECT_EQ(sim.gen.reset(q0, VecX::Zero(6)), GeneratorStatus::kOk);
@@ -257,6 +265,62 @@ TEST(Generator, PassiveFromExternalWrenchToVelocity) {
   // The terms were active, so the audit covered them.
   EXPECT_GT(evasive_runs, 0);
   EXPECT_GT(brake_runs, runs / 2);
+}
+
+// Static obstacles add to grad SDF in mu: F(mu, qd) still removes its power.
+TEST(Generator, PassiveWithStaticObstacles) {
+  const int runs = test_count(20);
+  int evasive_runs = 0;
+  for (int r = 0; r < runs; ++r) {
+    const EnergyAudit a = audit_run(1.0, 200 + static_cast<std::uint64_t>(r), true);
+    ASSERT_GE(a.steps, 400) << "run " << r;
+    EXPECT_GE(a.worst_margin, -1e-9) << "run " << r;
+    EXPECT_GE(a.dissipated_evasion, -1e-12);
+    evasive_runs += a.dissipated_evasion > 1e-6;
+  }
+  EXPECT_GT(evasive_runs, 0);
+}
+
+// Static obstacles shape the evasive term only: DF, the brake and the
+// person's clearance are those of the person; grad SDF is the sum.
+TEST(Generator, StaticObstaclesEnterTheEvasionNotDfNorTheBrake) {
+  GeneratorParams p;
+  p.max_static_obstacles = 1;
+  Sim a(p), b(p);
+  Rng rng(41);
+  const VecX q0 = working_config(rng);
+  VecX qd0(6);
+  for (int k = 0; k < 6; ++k) qd0[k] = rng.uniform(-0.5, 0.5);
+  const auto person = testing::paper_person();
+  const std::vector<Obstacle> table{Box{tool_at(a.model, q0).translation() - Vec3(0, 0, 0.2),
+                                        Eigen::Matrix3d::Identity(), Vec3(0.4, 0.4, 0.05)}};
+  for (Sim* s : {&a, &b}) {
+    s->in.target = tool_at(s->model, working_config(rng));
+    s->in.obstacles = person;
+    ASSERT_EQ(s->gen.reset(q0, qd0), GeneratorStatus::kOk);
+    ASSERT_EQ(s->gen.update(s->in, s->out), GeneratorStatus::kOk);  // the hold step
+  }
+  b.in.target = a.in.target;
+  b.in.static_obstacles = table;
+  ASSERT_EQ(a.gen.update(a.in, a.out), GeneratorStatus::kOk);
+  ASSERT_EQ(b.gen.update(b.in, b.out), GeneratorStatus::kOk);
+  EXPECT_EQ(a.out.df, b.out.df);
+  EXPECT_EQ(a.out.min_clearance, b.out.min_clearance);
+  EXPECT_TRUE(bit_equal(a.out.brake, b.out.brake));
+  EXPECT_GT(b.out.static_field.sdf, 0.0);
+  EXPECT_TRUE(std::isfinite(b.out.static_min_clearance));
+  EXPECT_FALSE(std::isfinite(a.out.static_min_clearance));
+  EXPECT_LT((b.out.grad_sdf_total - b.out.field.grad_sdf_q - b.out.static_field.grad_sdf_q).norm(),
+            1e-12);
+  EXPECT_GT((b.out.mu - a.out.mu).norm(), 0.0);
+  // Invalid or too many static obstacles stop the step like any bad input.
+  const std::vector<Obstacle> bad{Box{Vec3(0, 0, NAN), Eigen::Matrix3d::Identity(), Vec3::Ones()}};
+  b.in.static_obstacles = bad;
+  EXPECT_EQ(b.gen.update(b.in, b.out), GeneratorStatus::kInvalidInput);
+  EXPECT_TRUE(b.out.q.allFinite());
+  const std::vector<Obstacle> two{table[0], table[0]};
+  b.in.static_obstacles = two;
+  EXPECT_EQ(b.gen.update(b.in, b.out), GeneratorStatus::kTooManyObstacles);
 }
 
 TEST(Generator, PassivityAuditDetectsAWrongPotential) {

@@ -16,6 +16,7 @@
 #include "dangerfield/peers/fake_sensors.hpp"
 #include "dangerfield/supervisor.hpp"
 #include "egm.pb.h"
+#include "mesh_shapes.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -70,6 +71,8 @@ TEST(RealTime, KinematicsAndFieldCycleAllocatesNothing) {
     FieldResult result = field.make_result();
     testing::Rng rng(401);
     const std::vector<Obstacle> person = testing::paper_person();
+    const TriangleMesh mesh(testing::sphere_of_about(5000, Vec3(0.5, 0.0, 0.5), 0.3));
+    const Box box{Vec3(0.4, 0.4, 0.2), Eigen::Matrix3d::Identity(), Vec3(0.2, 0.2, 0.2)};
     std::vector<VecX> qs, qds;
     for (int i = 0; i < 100; ++i) {
       qs.push_back(rng.config(model));
@@ -87,6 +90,8 @@ TEST(RealTime, KinematicsAndFieldCycleAllocatesNothing) {
       sink += result.df + s + k + check_limits(model, qs[i], qds[i], VecX()).joint;
       sink +=
           closest_points(data.link_segments[0], Triangle{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}).distance;
+      sink += closest_points(data.link_segments[1], mesh).distance +
+              closest_points(data.link_segments[2], box).distance;
     }
     EXPECT_EQ(counter.count(), 0) << robot;
     EXPECT_TRUE(std::isfinite(sink));
@@ -140,9 +145,17 @@ TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
   sp.df_inf = 20.0;
   sp.recovery_hold_s = 0.2;
   sp.min_suspension_s = 0.2;
-  Supervisor sup(model, GeneratorParams{}, sp, task);
+  GeneratorParams gp;
+  gp.max_static_obstacles = 2;
+  Supervisor sup(model, gp, sp, task);
   SupervisorInput in = sup.make_input();
   SupervisorOutput out = sup.make_output();
+  // The cell: a table (box) and a machine (a 1000-triangle mesh).
+  const TriangleMesh machine(testing::sphere_of_about(1000, Vec3(0.3, 0.6, 0.4), 0.25));
+  const std::vector<Obstacle> cell{
+      Box{Vec3(0.5, 0.0, 0.1), Eigen::Matrix3d::Identity(), Vec3(0.3, 0.4, 0.1)},
+      MeshRef{&machine}};
+  in.static_obstacles = cell;
   const std::vector<Obstacle> far = testing::paper_person(Vec3(2.0, 0.0, 0.0));
   const std::vector<Obstacle> near = testing::paper_person(Vec3(-0.2, -0.1, -0.4));
   const std::vector<Obstacle> broken{Sphere{Vec3(NAN, 0, 0), 0.1}};

@@ -110,6 +110,69 @@ TEST(Sim, NoPersonNeverSuspendsAndReportsCycleTimes) {
   EXPECT_EQ(r.summary.max_df, 0.0);
   EXPECT_FALSE(std::isfinite(r.summary.min_clearance_m));
   EXPECT_EQ(r.summary.limit_violations, 0);
+  // The cell's fixed obstacles: worked next to, never touched.
+  EXPECT_EQ(sc.static_names,
+            (std::vector<std::string>{"storage_station", "loading_table", "machine"}));
+  EXPECT_EQ(r.summary.static_contacts, 0);
+  EXPECT_GT(r.summary.min_static_clearance_m, 0.04);
+  EXPECT_LT(r.summary.min_static_clearance_m, 0.10);
+}
+
+// Why the static obstacles are kept out of the DF the supervisor compares with
+// df_sup: at the pick-up their field alone exceeds it, so the task would stop
+// there for ever, with nobody in the cell.
+TEST(Sim, CellObstaclesAloneWouldExceedDfSupAtThePickUp) {
+  const Scenario sc = load_scenario(scenario_path("no_person"));
+  const RobotModel model = io::load_robot(sc.robot);
+  RobotData data(model);
+  const DangerField field(model, sc.generator.field, static_cast<int>(sc.static_obstacles.size()));
+  FieldResult f = field.make_result();
+  const Waypoint& pick = sc.task.waypoints[2];
+  ASSERT_EQ(pick.name, "pick");
+  VecX q(6);
+  q << -60, 38, -8, 0, 60, 0;  // the q_deg of `pick` in the scenario
+  q *= M_PI / 180.0;
+  forward_kinematics(model, data, q);
+  compute_link_jacobians(model, data);
+  ASSERT_LT((tool_pose(model, data).translation() - pick.pose.translation()).norm(), 1e-9);
+  ASSERT_EQ(field.evaluate(data, VecX::Zero(model.dof()), sc.static_obstacles, f),
+            FieldStatus::kOk);
+  std::printf("static DF at the pick-up: %.1f (df_sup %.1f)\n", f.df, sc.supervisor.df_sup);
+  EXPECT_GT(f.df, sc.supervisor.df_sup);
+}
+
+// A box across the transit between the stations: as a static obstacle it
+// deflects the arm (more clearance than the same run blind to it) without
+// suspending the task or costing much time.
+TEST(Sim, StaticObstacleOnThePathDeflectsTheArm) {
+  Scenario sc = load_scenario(scenario_path("no_person"));
+  sc.task.cycles = 1;
+  sc.duration_s = 32.0;
+  const Box box{{0.55, 0.0, 0.24}, Eigen::Matrix3d::Identity(), {0.15, 0.15, 0.24}};
+  const RobotModel model = io::load_robot(sc.robot);
+  RobotData data(model);
+  const auto min_clearance_to_box = [&](const SimResult& r) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const CycleRecord& c : r.records) {
+      forward_kinematics(model, data, c.q);
+      for (std::size_t l = 0; l < data.link_segments.size(); ++l)
+        best = std::min(
+            best, closest_points(data.link_segments[l], box).distance - model.links()[l].radius);
+    }
+    return best;
+  };
+  sc.static_obstacles = {box};
+  sc.generator.max_static_obstacles = 1;
+  const SimResult with = run_scenario(sc);
+  sc.static_obstacles.clear();
+  const SimResult blind = run_scenario(sc);
+  const double c_with = min_clearance_to_box(with), c_blind = min_clearance_to_box(blind);
+  std::printf("clearance to the box: %.3f m seen, %.3f m blind; cycle %.2f s vs %.2f s\n", c_with,
+              c_blind, with.summary.cycle_times_s.at(0), blind.summary.cycle_times_s.at(0));
+  EXPECT_TRUE(with.summary.done);
+  EXPECT_TRUE(with.summary.suspensions.empty());
+  EXPECT_EQ(with.summary.static_contacts, 0);
+  EXPECT_GT(c_with, c_blind + 0.01);
 }
 
 TEST(Sim, HandGuidingMovesTheToolWhereThePersonPutsIt) {
@@ -213,6 +276,26 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
   expect("  beta: 10.0", "  beta: ten", "generator.beta: expected a number");
   expect("  beta: 10.0", "  beta: 10.0\n  k_d: -1",
          ":13: generator.k_d: expected a finite value > 0 (K_D positive definite), got -1");
+  // The cell's static obstacles.
+  const auto cell = [](const std::string& list) { return "seed: 5\nstatic_obstacles:\n" + list; };
+  const std::string box = "  - {name: t, type: box, center: [1, 0, 0], size: [1, 1, 1]}\n";
+  expect("seed: 5", cell("  - {name: t, type: cone, size: [1, 1, 1]}"),
+         ":8: static_obstacles[0].type: expected box or mesh, got 'cone'");
+  expect("seed: 5", cell("  - {name: t, type: box, center: [1, 0, 0], size: [1, -1, 1]}"),
+         "static_obstacles[0].size: expected edge lengths >= 0 (m)");
+  expect("seed: 5", cell("  - {name: t, type: box, size: [1, 1, 1]}"),
+         "static_obstacles[0].center: required key is missing");
+  expect("seed: 5", cell(box + box), ":9: static_obstacles[1].name: expected a name not used");
+  expect("seed: 5", cell("  - {name: t, type: box, center: [1, 0, 0], size: [1, 1, 1], c: 1}"),
+         "static_obstacles[0].c: unknown key");
+  expect("seed: 5", cell("  - {name: m, type: mesh, file: /nonexistent/machine.stl}"),
+         "static_obstacles[0].file: /nonexistent/machine.stl: no such mesh file");
+  expect("seed: 5",
+         cell("  - {name: m, type: mesh, file: " + std::string(DANGERFIELD_SOURCE_DIR) +
+              "/scenarios/cell/machine.obj, scale: 0}"),
+         "static_obstacles[0].scale: expected a finite value > 0");
+  expect("seed: 5", "seed: 5\nstatic_obstacles: /nonexistent/cell.yaml",
+         "static_obstacles: expected a list of obstacles or a YAML file with one");
 }
 
 TEST(Sim, CommandWritesTheLogTheSummaryAndTheFigures) {

@@ -71,6 +71,8 @@ struct GeneratorParams {
   FieldParams field;
   LimitParams limits;
   int max_obstacles = 16;  ///< Capacity for obstacle primitives (workspace sized once).
+  /// Capacity for the cell's static obstacles (GeneratorInput::static_obstacles), >= 0.
+  int max_static_obstacles = 0;
   /// Capacity for point-cloud points (GeneratorInput::cloud; workspace sized once), >= 0.
   int max_cloud_points = 0;
   CloudParams cloud;  ///< How the cloud's pairs are integrated.
@@ -108,6 +110,14 @@ struct GeneratorInput {
   Vec6 h_ext = Vec6::Zero();  ///< [force (N); moment (N m)] at the tool point, base frame.
   std::span<const Obstacle> obstacles;  ///< Obstacle primitives (m), base frame.
   const PointCloud* cloud = nullptr;    ///< Obstacle points (m), base frame; none if null.
+  /// The cell's fixed obstacles (the machine, a table; boxes, meshes, any
+  /// primitive). Their static field adds to grad SDF in the evasive term
+  /// (eq. 6 and alpha(q)), so the arm is deflected from them as from the
+  /// person; they are kept out of DF (what the supervisor compares with its
+  /// thresholds: a table next to the task would otherwise suspend it for
+  /// ever) and out of the kinetic brake (it would slow every pass by a
+  /// fixture). Passivity is unchanged: F(mu, qd) removes any power of mu.
+  std::span<const Obstacle> static_obstacles;
 };
 
 /// One cycle's output: the next reference and every term of eq. 5, evaluated
@@ -127,10 +137,14 @@ struct GeneratorOutput {
   double position_error = 0.0;     ///< |p_d - p| (m), 0 without a target.
   double orientation_error = 0.0;  ///< theta of R_d R^T (rad), 0 without a target.
   double sdf = 0.0, ddf = 0.0, df = 0.0;
-  double min_clearance = 0.0;   ///< Link surface to obstacle (m); +inf without obstacles.
+  double min_clearance = 0.0;  ///< Link surface to obstacle (m); +inf without obstacles.
+  /// Link surface to the nearest static obstacle (m); +inf without any.
+  double static_min_clearance = 0.0;
+  VecX grad_sdf_total;          ///< grad SDF of the person and the static obstacles (eq. 6).
   bool field_valid = false;     ///< False when the field could not be evaluated.
   bool limited = false;         ///< The limit stage changed qdd on some joint.
   FieldResult field;            ///< Per-pair detail of the last field evaluation.
+  FieldResult static_field;     ///< The static obstacles' field (per pair).
   double compute_time_s = 0.0;  ///< Wall time of the call (the only non-deterministic field).
 };
 
@@ -170,9 +184,11 @@ class TrajectoryGenerator {
                                       GeneratorOutput& out) noexcept {
     return brake(obstacles, nullptr, out);
   }
-  /// The same with a point cloud (or null) in the reported field.
+  /// The same with a point cloud (or null) and the static obstacles in the
+  /// reported field.
   [[nodiscard]] GeneratorStatus brake(std::span<const Obstacle> obstacles, const PointCloud* cloud,
-                                      GeneratorOutput& out) noexcept;
+                                      GeneratorOutput& out,
+                                      std::span<const Obstacle> static_obstacles = {}) noexcept;
 
   /// The limit stage for one joint: the acceleration closest to `requested`
   /// such that after a step h (semi-implicit Euler) the velocity is within
@@ -193,6 +209,7 @@ class TrajectoryGenerator {
   const RobotModel* model_;
   GeneratorParams params_;
   DangerField field_;
+  DangerField static_field_;
   CloudWorkspace cloud_ws_;
   RobotData data_;
   VecX lower_, upper_, v_max_, a_max_;

@@ -87,7 +87,10 @@ struct SupervisorInput {
   std::span<const Obstacle> obstacles;
   const PointCloud* cloud = nullptr;  ///< Obstacle points; none if null (same age as obstacles).
   double obstacles_age_s = 0.0;       ///< Age of the newest obstacle data (s); +inf if none yet.
-  Vec6 h_ext = Vec6::Zero();          ///< Wrench at the tool, base frame (N, N m).
+  /// The cell's fixed obstacles (GeneratorInput::static_obstacles): never
+  /// stale, not in the DF compared with the thresholds.
+  std::span<const Obstacle> static_obstacles;
+  Vec6 h_ext = Vec6::Zero();  ///< Wrench at the tool, base frame (N, N m).
 };
 
 /// Cycles in which each fault was seen (every such cycle counts, also while

@@ -1,6 +1,7 @@
 #include "io/control_yaml.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 #include "dangerfield/io/mesh_loader.hpp"
 #include "dangerfield/io/robot_loader.hpp"
@@ -162,6 +163,51 @@ VecX read_joints_deg(YamlMap& m, const RobotModel& model, const std::string& key
   const LimitCheck lc = check_limits(model, q, VecX::Zero(model.dof()), VecX());
   if (!lc.ok()) m.fail(key, "joint " + std::to_string(lc.joint + 1) + " is outside its limits");
   return q;
+}
+
+void read_static_obstacles(YamlMap& m, const std::string& key, StaticObstacles& out) {
+  const std::filesystem::path dir = std::filesystem::path(m.file()).parent_path();
+  // A file name: the cell is described once and shared by several files.
+  const YAML::Node node = m.optional(key);
+  if (node.IsScalar()) {
+    std::filesystem::path file = as_string(m.file(), node, m.child(key));
+    if (file.is_relative()) file = dir / file;
+    if (!std::filesystem::is_regular_file(file))
+      m.fail(key, "expected a list of obstacles or a YAML file with one; no file " + file.string());
+    YamlMap cell(file.string(), load_yaml_file(file.string()), "");
+    read_static_obstacles(cell, key, out);
+    cell.finish();
+    return;
+  }
+  for (const YAML::Node& n : m.seq(key)) {
+    YamlMap e(m.file(), n, m.child(key) + "[" + std::to_string(out.obstacles.size()) + "]");
+    const std::string name = e.get_string("name");
+    for (const std::string& other : out.names)
+      check(other != name, e, "name", "a name not used by another static obstacle");
+    const std::string type = e.get_string("type");
+    if (type == "box") {
+      const Vec3 size = e.get_vec3("size");
+      check((size.array() >= 0.0).all(), e, "size", "edge lengths >= 0 (m)");
+      out.obstacles.push_back(
+          Box{e.get_vec3("center"), rotation_rpy_deg(e, "rpy_deg"), 0.5 * size});
+    } else if (type == "mesh") {
+      std::filesystem::path file = e.get_string("file");
+      if (file.is_relative()) file = dir / file;
+      const double scale = positive(e, "scale", 1.0);
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.translation() = e.get_vec3("position", Vec3::Zero());
+      pose.linear() = rotation_rpy_deg(e, "rpy_deg");
+      try {
+        out.obstacles.push_back(MeshRef{&out.meshes->add(load_mesh(file, scale, pose))});
+      } catch (const ConfigError& err) {
+        e.fail("file", err.what());
+      }
+    } else {
+      e.fail("type", "expected box or mesh, got '" + type + "'");
+    }
+    e.finish();
+    out.names.push_back(name);
+  }
 }
 
 }  // namespace dangerfield::io

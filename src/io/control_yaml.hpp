@@ -5,8 +5,10 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 
+#include "dangerfield/io/mesh_loader.hpp"
 #include "dangerfield/person.hpp"
 #include "dangerfield/supervisor.hpp"
 #include "io/yaml_map.hpp"
@@ -39,5 +41,17 @@ void read_body(YamlMap& m, BodyRadii& radii, double& min_confidence);
 RobotModel read_robot(YamlMap& m, const std::string& key);
 /// Joint angles in degrees of `key`, as radians, checked against the limits.
 VecX read_joints_deg(YamlMap& m, const RobotModel& model, const std::string& key);
+
+/// The cell's fixed obstacles, in the base frame.
+struct StaticObstacles {
+  std::vector<Obstacle> obstacles;
+  std::vector<std::string> names;
+  std::shared_ptr<MeshStore> meshes = std::make_shared<MeshStore>();  ///< What MeshRefs point to.
+};
+/// The list `key`: {name, type: box, center, size[, rpy_deg]} and {name,
+/// type: mesh, file[, scale, position, rpy_deg]}, mesh files relative to the
+/// directory of the YAML file; or the name of a YAML file whose `key` holds
+/// the list (relative to this file), so that several files share one cell.
+void read_static_obstacles(YamlMap& m, const std::string& key, StaticObstacles& out);
 
 }  // namespace dangerfield::io

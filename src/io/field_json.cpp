@@ -94,7 +94,8 @@ FieldParams parse_field_params(const json& j, const std::string& source, const s
   return p;
 }
 
-Obstacle parse_obstacle(const json& j, const std::string& source, const std::string& key) {
+Obstacle parse_obstacle(const json& j, const std::string& source, const std::string& key,
+                        MeshStore* meshes, const std::filesystem::path& base_dir) {
   if (!j.is_object()) fail(source, key, "expected an obstacle object");
   const json& type = required(j, source, key, "type");
   if (!type.is_string()) fail(source, key + ".type", "expected a string");
@@ -128,9 +129,38 @@ Obstacle parse_obstacle(const json& j, const std::string& source, const std::str
     only_keys(j, source, key, {"type", "a", "b", "radius"});
     return Capsule{Segment{v("a"), v("b")}, radius()};
   }
+  const auto rotation = [&] {
+    return j.contains("rpy_deg")
+               ? rotation_rpy(vec3(j.at("rpy_deg"), source, key + ".rpy_deg") * (M_PI / 180.0))
+               : Eigen::Matrix3d::Identity();
+  };
+  if (t == "box") {
+    only_keys(j, source, key, {"type", "center", "size", "rpy_deg"});
+    const Vec3 size = v("size");
+    if ((size.array() < 0.0).any()) fail(source, key + ".size", "expected edge lengths >= 0 (m)");
+    return Box{v("center"), rotation(), 0.5 * size};
+  }
+  if (t == "mesh") {
+    only_keys(j, source, key, {"type", "file", "scale", "position", "rpy_deg"});
+    const json& file = required(j, source, key, "file");
+    if (!file.is_string()) fail(source, key + ".file", "expected a path to an STL/OBJ file");
+    if (meshes == nullptr) fail(source, key, "meshes are not accepted here");
+    const double scale = j.contains("scale") ? number(j.at("scale"), source, key + ".scale") : 1.0;
+    if (!(scale > 0.0)) fail(source, key + ".scale", "expected a scale > 0 (0.001 for mm)");
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    if (j.contains("position")) pose.translation() = v("position");
+    pose.linear() = rotation();
+    std::filesystem::path path = file.get<std::string>();
+    if (path.is_relative()) path = base_dir / path;
+    try {
+      return MeshRef{&meshes->add(load_mesh(path, scale, pose))};
+    } catch (const ConfigError& e) {
+      fail(source, key + ".file", e.what());
+    }
+  }
   fail(source, key + ".type",
        "unknown obstacle type '" + t +
-           "'; expected point, segment, triangle, sphere, capsule or cloud");
+           "'; expected point, segment, triangle, sphere, capsule, box, mesh or cloud");
 }
 
 namespace {
@@ -209,7 +239,10 @@ void parse_field_query_body(const json& doc, const std::string& source, int dof,
       if (list[i].is_object() && list[i].contains("type") && list[i].at("type") == "cloud")
         parse_cloud(list[i], source, key, query.cloud);
       else
-        query.obstacles.push_back(parse_obstacle(list[i], source, key));
+        query.obstacles.push_back(parse_obstacle(list[i], source, key, query.meshes.get(),
+                                                 std::filesystem::is_regular_file(source)
+                                                     ? std::filesystem::path(source).parent_path()
+                                                     : std::filesystem::path()));
     }
   }
 }

@@ -135,6 +135,7 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
   double cycle_start = 0.0;
   int completed = 0;
   sum.min_clearance_m = std::numeric_limits<double>::infinity();
+  sum.min_static_clearance_m = std::numeric_limits<double>::infinity();
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * period;
     tool = tool_state(arm.q(), arm.qd(), &tool_v);
@@ -183,6 +184,7 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
       in.obstacles = {};
       in.cloud = &cloud;
     }
+    in.static_obstacles = sc.static_obstacles;
     in.obstacles_age_s = age;
     in.h_ext.head<3>() = force;
     in.h_ext.tail<3>().setZero();
@@ -212,11 +214,29 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
       if (clearance <= 0.0) ++sum.contacts;
     }
     if (g.field_valid) sum.max_df = std::max(sum.max_df, g.df);
+    const double static_clearance = min_clearance(model, data, sc.static_obstacles);
+    sum.min_static_clearance_m = std::min(sum.min_static_clearance_m, static_clearance);
+    if (static_clearance <= 0.0) ++sum.static_contacts;
 
-    CycleRecord r{t,       state,    out.gamma, out.cycle, out.waypoint,
-                  arm.q(), arm.qd(), g.q,       tool,      tool_v.norm(),
-                  g.sdf,   g.ddf,    g.df,      clearance, g.min_clearance,
-                  age,     force,    us};
+    CycleRecord r{t,
+                  state,
+                  out.gamma,
+                  out.cycle,
+                  out.waypoint,
+                  arm.q(),
+                  arm.qd(),
+                  g.q,
+                  tool,
+                  tool_v.norm(),
+                  g.sdf,
+                  g.ddf,
+                  g.df,
+                  clearance,
+                  g.min_clearance,
+                  age,
+                  static_clearance,
+                  force,
+                  us};
     result.records.push_back(std::move(r));
     if (on_cycle) {
       const bool someone = person || seen_person;
@@ -260,15 +280,16 @@ void write_log_csv(const std::string& path, const RobotModel& model, const SimRe
     for (int k = 1; k <= n; ++k) std::fprintf(f, ",%s%d", what, k);
   std::fprintf(f,
                ",tool_x,tool_y,tool_z,tool_speed,sdf,ddf,df,clearance,tracked_clearance,"
-               "person_age,force_x,force_y,force_z\n");
+               "person_age,force_x,force_y,force_z,static_clearance\n");
   for (const CycleRecord& r : result.records) {
     std::fprintf(f, "%.3f,%s,%.6g,%d,%d", r.t, to_string(r.state), r.gamma, r.cycle + 1,
                  r.waypoint + 1);
     for (const VecX* v : {&r.q, &r.qd, &r.q_ref})
       for (int k = 0; k < n; ++k) std::fprintf(f, ",%.9g", (*v)[k]);
-    std::fprintf(f, ",%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+    std::fprintf(f, ",%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
                  r.tool.x(), r.tool.y(), r.tool.z(), r.tool_speed, r.sdf, r.ddf, r.df, r.clearance,
-                 r.tracked_clearance, r.person_age_s, r.force.x(), r.force.y(), r.force.z());
+                 r.tracked_clearance, r.person_age_s, r.force.x(), r.force.y(), r.force.z(),
+                 r.static_clearance);
   }
   if (std::fclose(f) != 0) throw std::runtime_error(path + ": write failed");
 }
@@ -309,6 +330,9 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
       {"df_inf", sc.supervisor.df_inf},
       {"min_clearance_m", finite_or_null(s.min_clearance_m)},
       {"contacts", s.contacts},
+      {"static_obstacles", sc.static_names},
+      {"min_static_clearance_m", finite_or_null(s.min_static_clearance_m)},
+      {"static_contacts", s.static_contacts},
       {"limit_violations", s.limit_violations},
       {"protective_stops", s.protective_stops},
       {"compute_us",

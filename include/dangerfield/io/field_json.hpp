@@ -2,6 +2,8 @@
 // (setup/offline only, not real-time). Schema in README "dangerfield eval".
 #pragma once
 
+#include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -9,6 +11,7 @@
 
 #include "dangerfield/danger_field.hpp"
 #include "dangerfield/io/config_error.hpp"
+#include "dangerfield/io/mesh_loader.hpp"
 
 namespace dangerfield::io {
 
@@ -21,13 +24,16 @@ struct FieldQuery {
   std::vector<Obstacle> obstacles;
   PointCloud cloud;          ///< Every {"type":"cloud"} obstacle, merged (after its voxel filter).
   CloudParams cloud_params;  ///< "cloud_params": {"cutoff_m", "exact_ratio"}.
+  /// The meshes of {"type":"mesh"} obstacles (shared: the obstacles point into it).
+  std::shared_ptr<MeshStore> meshes = std::make_shared<MeshStore>();
 };
 
 /// Parses the robot name and field parameters (no robot needed yet); throws
 /// ConfigError(source, 0, key, what was expected).
 FieldQuery parse_field_query_header(const nlohmann::json& doc, const std::string& source);
 
-/// Completes the query for a robot with `dof` joints: q, qd, obstacles.
+/// Completes the query for a robot with `dof` joints: q, qd, obstacles (mesh
+/// files relative to the directory of `source`, or the working directory).
 void parse_field_query_body(const nlohmann::json& doc, const std::string& source, int dof,
                             FieldQuery& query);
 
@@ -37,8 +43,12 @@ FieldParams parse_field_params(const nlohmann::json& j, const std::string& sourc
 
 /// One obstacle primitive: {"type":"point","p":[..]}, {"type":"segment","a","b"},
 /// {"type":"triangle","a","b","c"}, {"type":"sphere","center","radius"},
-/// {"type":"capsule","a","b","radius"}. (Clouds are read by parse_field_query_body.)
-Obstacle parse_obstacle(const nlohmann::json& j, const std::string& source, const std::string& key);
+/// {"type":"capsule","a","b","radius"}, {"type":"box","center","size"[,"rpy_deg"]},
+/// {"type":"mesh","file"[,"scale","position","rpy_deg"]} (the file relative to
+/// `base_dir`, loaded into `meshes`; without a store a mesh is an error).
+/// (Clouds are read by parse_field_query_body.)
+Obstacle parse_obstacle(const nlohmann::json& j, const std::string& source, const std::string& key,
+                        MeshStore* meshes = nullptr, const std::filesystem::path& base_dir = {});
 
 /// [x, y, z] and [v0, v1, ...].
 nlohmann::json vec_json(const Vec3& v);

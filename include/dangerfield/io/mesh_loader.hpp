@@ -17,7 +17,9 @@ namespace dangerfield::io {
 /// by `scale` (> 0; 0.001 for a file in millimetres) and then placed by
 /// `pose` in the robot's base frame. Throws ConfigError(file, 0, "", what)
 /// for an unreadable file, no triangles, or faces that are not triangles
-/// (points, lines: the file is rejected rather than partly used).
+/// (points, lines: the file is rejected rather than partly used). assimp
+/// holds vertices in single precision: coordinates are exact to about 1e-7
+/// of their magnitude in the file's units (0.1 um at 1 m).
 TriangleMesh load_mesh(const std::filesystem::path& file, double scale,
                        const Eigen::Isometry3d& pose);
 

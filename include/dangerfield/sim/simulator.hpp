@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "dangerfield/io/mesh_loader.hpp"
 #include "dangerfield/person.hpp"
 #include "dangerfield/sim/synthetic_person.hpp"
 #include "dangerfield/supervisor.hpp"
@@ -71,6 +72,11 @@ struct Scenario {
   /// primitives' surfaces this far apart (m), each primitive weighing 1; 0:
   /// as the six primitives.
   double surface_cloud_m = 0.0;
+  /// The cell's fixed obstacles (base frame; `static_obstacles:`), their
+  /// names, and the meshes they refer to (shared: copies stay valid).
+  std::vector<Obstacle> static_obstacles;
+  std::vector<std::string> static_names;
+  std::shared_ptr<io::MeshStore> static_meshes;
 };
 
 /// Loads and validates a scenario; io::ConfigError names the file, line and
@@ -90,6 +96,7 @@ struct CycleRecord {
   double clearance;          ///< True: the arm (actual q) to the true person's surface (m).
   double tracked_clearance;  ///< What the generator saw (reference q, tracked person).
   double person_age_s;       ///< Age of the person data the supervisor used.
+  double static_clearance;   ///< True: the arm to the nearest static obstacle (m); +inf if none.
   Vec3 force;                ///< Hand force on the tool (N).
   double compute_us;  ///< Wall time of Supervisor::update (not in log.csv: not deterministic).
 };
@@ -100,8 +107,10 @@ struct SimSummary {
   std::vector<std::pair<double, double>> suspensions;  ///< [t_start, t_end]; end = -1 if open.
   double max_df = 0.0;
   double min_clearance_m = 0.0;
-  long contacts = 0;               ///< Cycles with true clearance <= 0, except while guiding.
-  long guided_contact_cycles = 0;  ///< Cycles with the guiding hand on the tool.
+  long contacts = 0;                    ///< Cycles with true clearance <= 0, except while guiding.
+  double min_static_clearance_m = 0.0;  ///< The arm to the static obstacles (m); +inf if none.
+  long static_contacts = 0;             ///< Cycles with a link touching a static obstacle.
+  long guided_contact_cycles = 0;       ///< Cycles with the guiding hand on the tool.
   long limit_violations = 0;
   int protective_stops = 0;
   double compute_median_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;
