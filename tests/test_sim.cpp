@@ -408,6 +408,19 @@ TEST(Replay, PageHoldsTheRunDecimatedAndItsArraysDecodeToTheArmsPose) {
         EXPECT_NEAR(v / 1000.0, want, 0.0006) << "frame " << k << " link " << l;
       }
   }
+  // The cell: every static triangle, to the millimetre (the station's first).
+  EXPECT_EQ(j["cell"]["names"].size(), 3u);
+  const auto cell_bytes = raw("cell_mm");
+  ASSERT_EQ(j["cell"]["triangles"].get<std::size_t>(), 132u);
+  ASSERT_EQ(cell_bytes.size(), 132u * 9 * 2);
+  const auto station = box_triangles(std::get<Box>(sc.static_obstacles.at(0)));
+  for (std::size_t v = 0; v < 36; ++v) {
+    std::int16_t mm = 0;
+    std::memcpy(&mm, &cell_bytes[v * 2], 2);
+    const Triangle& tri = station[v / 9];
+    const Vec3& corner = (v % 9) < 3 ? tri.a : (v % 9) < 6 ? tri.b : tri.c;
+    EXPECT_NEAR(mm / 1000.0, corner[static_cast<int>(v % 3)], 0.0006) << v;
+  }
   // The suspensions are the bands.
   int suspended = 0;
   for (const auto& b : j["bands"]) suspended += b["kind"] == "SUSPENDED";

@@ -173,8 +173,27 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
       throw std::logic_error("replay: SupervisorState values are not 0, 1, 2, ...");
     states.push_back(to_string(st));
   }
+  // The cell's fixed obstacles as one triangle soup (mm), drawn once.
+  std::vector<std::int16_t> cell_mm;
+  const auto put_triangle = [&](const Triangle& t) {
+    for (const Vec3* v : {&t.a, &t.b, &t.c}) put_point(cell_mm, *v);
+  };
+  for (const Obstacle& o : scenario_.static_obstacles)
+    std::visit(
+        [&](const auto& x) {
+          using T = std::decay_t<decltype(x)>;
+          if constexpr (std::is_same_v<T, Box>) {
+            for (const Triangle& t : box_triangles(x)) put_triangle(t);
+          } else if constexpr (std::is_same_v<T, MeshRef>) {
+            for (const Triangle& t : x.mesh->triangles()) put_triangle(t);
+          } else if constexpr (std::is_same_v<T, Triangle>) {
+            put_triangle(x);
+          }  // (scenario files declare boxes and meshes only)
+        },
+        o);
   const json data = {
       {"version", 1},
+      {"cell", {{"names", scenario_.static_names}, {"triangles", cell_mm.size() / 9}}},
       {"scenario", scenario_.name},
       {"robot", model_.name()},
       {"duration_s", summary.duration_s},
@@ -214,7 +233,8 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
         {"state", array_json(state_, "u8")},
         {"waypoint", array_json(waypoint_, "u8")},
         {"share", array_json(share_, "u8")},
-        {"slices", array_json(slices_, "u8")}}}};
+        {"slices", array_json(slices_, "u8")},
+        {"cell_mm", array_json(cell_mm, "i16")}}}};
   // Inside a script element: "</" must not appear (a name could hold it).
   std::string text = data.dump();
   for (std::size_t i = text.find("</"); i != std::string::npos; i = text.find("</", i + 3))

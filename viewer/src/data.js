@@ -41,6 +41,8 @@ export function loadReplay(raw) {
   check('state', 1);
   check('waypoint', 1);
   check('share', L);
+  if (arrays.cell_mm.length !== raw.cell.triangles * 9)
+    throw new Error(`array cell_mm: ${arrays.cell_mm.length} values, expected ${raw.cell.triangles * 9}`);
   return { ...raw, arrays };
 }
 

@@ -1,6 +1,7 @@
 // The replay of a `dangerfield sim` run: the robot's links as capsules
 // coloured by their share of the danger field, the person's primitives, the
-// target waypoint, the floor and a heat-coloured slice of the field; below,
+// target waypoint, the cell's fixed obstacles, the floor and a heat-coloured
+// slice of the field; below,
 // DF over time with the thresholds and the suspensions, its cursor following
 // the 3-D view. Everything is in the page: no network at view time.
 import * as THREE from 'three';
@@ -124,6 +125,24 @@ function main() {
   head.name = 'person-head';
   person.add(head);
   scene.add(person);
+
+  // The cell's fixed obstacles (the machine, tables), drawn once.
+  const cell = new THREE.Mesh(
+    new THREE.BufferGeometry(),
+    new THREE.MeshStandardMaterial({
+      color: '#8a929c',
+      roughness: 0.8,
+      side: THREE.DoubleSide,
+      transparent: true,
+      opacity: 0.85,
+    }),
+  );
+  cell.name = 'cell';
+  const cellPositions = Float32Array.from(replay.arrays.cell_mm, (v) => v / 1000);
+  cell.geometry.setAttribute('position', new THREE.BufferAttribute(cellPositions, 3));
+  cell.geometry.computeVertexNormals();
+  cell.visible = replay.cell.triangles > 0;
+  scene.add(cell);
 
   // The target waypoint.
   const target = new THREE.Mesh(
@@ -265,6 +284,7 @@ function main() {
       robotLinks: robot.children.length,
       personParts: person.children.length,
       personVisible: person.visible,
+      cellTriangles: cell.geometry.getAttribute('position').count / 3,
       target: target.visible,
       slice: slice.visible,
       plotWidth: document.getElementById('plot-canvas').width,

@@ -76,10 +76,16 @@ try {
     links: window.DANGERFIELD_REPLAY.links.length,
     frames: window.DANGERFIELD_REPLAY.frames,
     duration: window.DANGERFIELD_REPLAY.duration_s,
+    cellTriangles: window.DANGERFIELD_REPLAY.cell.triangles,
   }));
   check(scene.robotLinks === replay.links && replay.links > 0, `the robot's ${replay.links} links are in the scene`);
   check(scene.personParts === 6, 'the person: 4 arm capsules, torso, head');
   check(scene.target && scene.slice, 'the target waypoint and the field slice');
+  // The machine-tending cell: two boxes (12 triangles each) and the machine (108).
+  check(
+    scene.cellTriangles === replay.cellTriangles && replay.cellTriangles === 132,
+    `the cell: ${scene.cellTriangles} of ${replay.cellTriangles} triangles drawn (132 expected)`,
+  );
   check(scene.plotWidth > 100, 'the DF plot is drawn');
   check(replay.frames > 100, `${replay.frames} frames`);
 
