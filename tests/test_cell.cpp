@@ -395,7 +395,7 @@ TEST(CellConfig, TheShippedCellLoads) {
   EXPECT_EQ(c.tracker->layout.name, "nite15");
   EXPECT_EQ(c.task.waypoints.size(), 6u);
   EXPECT_EQ(c.realtime.fifo_priority, 80);
-  EXPECT_EQ(c.static_names,
+  EXPECT_EQ(c.statics.names,
             (std::vector<std::string>{"storage_station", "loading_table", "machine"}));
   EXPECT_EQ(c.generator.max_static_obstacles, 3);
 }

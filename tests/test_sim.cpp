@@ -111,7 +111,7 @@ TEST(Sim, NoPersonNeverSuspendsAndReportsCycleTimes) {
   EXPECT_FALSE(std::isfinite(r.summary.min_clearance_m));
   EXPECT_EQ(r.summary.limit_violations, 0);
   // The cell's fixed obstacles: worked next to, never touched.
-  EXPECT_EQ(sc.static_names,
+  EXPECT_EQ(sc.statics.names,
             (std::vector<std::string>{"storage_station", "loading_table", "machine"}));
   EXPECT_EQ(r.summary.static_contacts, 0);
   EXPECT_GT(r.summary.min_static_clearance_m, 0.04);
@@ -125,7 +125,7 @@ TEST(Sim, CellObstaclesAloneWouldExceedDfSupAtThePickUp) {
   const Scenario sc = load_scenario(scenario_path("no_person"));
   const RobotModel model = io::load_robot(sc.robot);
   RobotData data(model);
-  const DangerField field(model, sc.generator.field, static_cast<int>(sc.static_obstacles.size()));
+  const DangerField field(model, sc.generator.field, static_cast<int>(sc.statics.obstacles.size()));
   FieldResult f = field.make_result();
   const Waypoint& pick = sc.task.waypoints[2];
   ASSERT_EQ(pick.name, "pick");
@@ -135,7 +135,7 @@ TEST(Sim, CellObstaclesAloneWouldExceedDfSupAtThePickUp) {
   forward_kinematics(model, data, q);
   compute_link_jacobians(model, data);
   ASSERT_LT((tool_pose(model, data).translation() - pick.pose.translation()).norm(), 1e-9);
-  ASSERT_EQ(field.evaluate(data, VecX::Zero(model.dof()), sc.static_obstacles, f),
+  ASSERT_EQ(field.evaluate(data, VecX::Zero(model.dof()), sc.statics.obstacles, f),
             FieldStatus::kOk);
   std::printf("static DF at the pick-up: %.1f (df_sup %.1f)\n", f.df, sc.supervisor.df_sup);
   EXPECT_GT(f.df, sc.supervisor.df_sup);
@@ -161,10 +161,10 @@ TEST(Sim, StaticObstacleOnThePathDeflectsTheArm) {
     }
     return best;
   };
-  sc.static_obstacles = {box};
+  sc.statics.obstacles = {box};
   sc.generator.max_static_obstacles = 1;
   const SimResult with = run_scenario(sc);
-  sc.static_obstacles.clear();
+  sc.statics.obstacles.clear();
   const SimResult blind = run_scenario(sc);
   const double c_with = min_clearance_to_box(with), c_blind = min_clearance_to_box(blind);
   std::printf("clearance to the box: %.3f m seen, %.3f m blind; cycle %.2f s vs %.2f s\n", c_with,
@@ -413,7 +413,7 @@ TEST(Replay, PageHoldsTheRunDecimatedAndItsArraysDecodeToTheArmsPose) {
   const auto cell_bytes = raw("cell_mm");
   ASSERT_EQ(j["cell"]["triangles"].get<std::size_t>(), 132u);
   ASSERT_EQ(cell_bytes.size(), 132u * 9 * 2);
-  const auto station = box_triangles(std::get<Box>(sc.static_obstacles.at(0)));
+  const auto station = box_triangles(std::get<Box>(sc.statics.obstacles.at(0)));
   for (std::size_t v = 0; v < 36; ++v) {
     std::int16_t mm = 0;
     std::memcpy(&mm, &cell_bytes[v * 2], 2);

@@ -144,15 +144,7 @@ CellConfig load_cell_config(const std::string& path) {
   if (root.has("netft")) read_netft(root.map("netft"), c.force.emplace());
   if (root.has("tracker")) read_tracker(root.map("tracker"), c.tracker.emplace());
   if (root.has("realtime")) read_realtime(root.map("realtime"), c.realtime);
-  if (root.has("static_obstacles")) {
-    io::StaticObstacles cell;
-    io::read_static_obstacles(root, "static_obstacles", cell);
-    c.static_obstacles = std::move(cell.obstacles);
-    c.static_names = std::move(cell.names);
-    c.static_meshes = std::move(cell.meshes);
-    c.generator.max_static_obstacles =
-        std::max(c.generator.max_static_obstacles, static_cast<int>(c.static_obstacles.size()));
-  }
+  io::read_static_obstacles(root, c.statics, c.generator);
   root.finish();
   io::validated(root, [&] { c.generator.validate(); });
   return c;

@@ -202,7 +202,7 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
   // Setup: everything the cycle touches is allocated here.
   Supervisor sup(model, c.generator, c.supervisor, c.task);
   SupervisorInput in = sup.make_input();
-  in.static_obstacles = c.static_obstacles;
+  in.static_obstacles = c.statics.obstacles;
   SupervisorOutput out = sup.make_output();
   RobotData data(model);
   const VecX lower = model.lower_limits(), upper = model.upper_limits();

@@ -165,6 +165,13 @@ VecX read_joints_deg(YamlMap& m, const RobotModel& model, const std::string& key
   return q;
 }
 
+void read_static_obstacles(YamlMap& root, StaticObstacles& out, GeneratorParams& generator) {
+  if (!root.has("static_obstacles")) return;
+  read_static_obstacles(root, "static_obstacles", out);
+  generator.max_static_obstacles =
+      std::max(generator.max_static_obstacles, static_cast<int>(out.obstacles.size()));
+}
+
 void read_static_obstacles(YamlMap& m, const std::string& key, StaticObstacles& out) {
   const std::filesystem::path dir = std::filesystem::path(m.file()).parent_path();
   // A file name: the cell is described once and shared by several files.

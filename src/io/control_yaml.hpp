@@ -42,16 +42,13 @@ RobotModel read_robot(YamlMap& m, const std::string& key);
 /// Joint angles in degrees of `key`, as radians, checked against the limits.
 VecX read_joints_deg(YamlMap& m, const RobotModel& model, const std::string& key);
 
-/// The cell's fixed obstacles, in the base frame.
-struct StaticObstacles {
-  std::vector<Obstacle> obstacles;
-  std::vector<std::string> names;
-  std::shared_ptr<MeshStore> meshes = std::make_shared<MeshStore>();  ///< What MeshRefs point to.
-};
 /// The list `key`: {name, type: box, center, size[, rpy_deg]} and {name,
 /// type: mesh, file[, scale, position, rpy_deg]}, mesh files relative to the
 /// directory of the YAML file; or the name of a YAML file whose `key` holds
 /// the list (relative to this file), so that several files share one cell.
 void read_static_obstacles(YamlMap& m, const std::string& key, StaticObstacles& out);
+/// `static_obstacles` of a scenario or cell file, if present, with the
+/// generator's capacity raised to hold them.
+void read_static_obstacles(YamlMap& root, StaticObstacles& out, GeneratorParams& generator);
 
 }  // namespace dangerfield::io

@@ -178,7 +178,7 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
   const auto put_triangle = [&](const Triangle& t) {
     for (const Vec3* v : {&t.a, &t.b, &t.c}) put_point(cell_mm, *v);
   };
-  for (const Obstacle& o : scenario_.static_obstacles)
+  for (const Obstacle& o : scenario_.statics.obstacles)
     std::visit(
         [&](const auto& x) {
           using T = std::decay_t<decltype(x)>;
@@ -193,7 +193,7 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
         o);
   const json data = {
       {"version", 1},
-      {"cell", {{"names", scenario_.static_names}, {"triangles", cell_mm.size() / 9}}},
+      {"cell", {{"names", scenario_.statics.names}, {"triangles", cell_mm.size() / 9}}},
       {"scenario", scenario_.name},
       {"robot", model_.name()},
       {"duration_s", summary.duration_s},

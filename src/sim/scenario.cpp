@@ -147,15 +147,7 @@ Scenario load_scenario(const std::string& path) {
     h.finish();
   }
   if (root.has("person")) read_person(root.map("person"), s);
-  if (root.has("static_obstacles")) {
-    io::StaticObstacles cell;
-    io::read_static_obstacles(root, "static_obstacles", cell);
-    s.static_obstacles = std::move(cell.obstacles);
-    s.static_names = std::move(cell.names);
-    s.static_meshes = std::move(cell.meshes);
-    s.generator.max_static_obstacles =
-        std::max(s.generator.max_static_obstacles, static_cast<int>(s.static_obstacles.size()));
-  }
+  io::read_static_obstacles(root, s.statics, s.generator);
   root.finish();
   // The period and anything not in a map above.
   validated(root, [&] { s.generator.validate(); });

@@ -184,7 +184,7 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
       in.obstacles = {};
       in.cloud = &cloud;
     }
-    in.static_obstacles = sc.static_obstacles;
+    in.static_obstacles = sc.statics.obstacles;
     in.obstacles_age_s = age;
     in.h_ext.head<3>() = force;
     in.h_ext.tail<3>().setZero();
@@ -214,7 +214,7 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
       if (clearance <= 0.0) ++sum.contacts;
     }
     if (g.field_valid) sum.max_df = std::max(sum.max_df, g.df);
-    const double static_clearance = min_clearance(model, data, sc.static_obstacles);
+    const double static_clearance = min_clearance(model, data, sc.statics.obstacles);
     sum.min_static_clearance_m = std::min(sum.min_static_clearance_m, static_clearance);
     if (static_clearance <= 0.0) ++sum.static_contacts;
 
@@ -330,7 +330,7 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
       {"df_inf", sc.supervisor.df_inf},
       {"min_clearance_m", finite_or_null(s.min_clearance_m)},
       {"contacts", s.contacts},
-      {"static_obstacles", sc.static_names},
+      {"static_obstacles", sc.statics.names},
       {"min_static_clearance_m", finite_or_null(s.min_static_clearance_m)},
       {"static_contacts", s.static_contacts},
       {"limit_violations", s.limit_violations},

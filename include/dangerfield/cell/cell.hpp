@@ -71,11 +71,7 @@ struct CellConfig {
   std::optional<ForceSensorConfig> force;
   std::optional<TrackerConfig> tracker;  ///< None: nobody is tracked (an empty cell).
   RealtimeConfig realtime;
-  /// The cell's fixed obstacles (`static_obstacles:`, as in scenarios), their
-  /// names, and the meshes they refer to (shared: copies stay valid).
-  std::vector<Obstacle> static_obstacles;
-  std::vector<std::string> static_names;
-  std::shared_ptr<io::MeshStore> static_meshes;
+  io::StaticObstacles statics;   ///< The cell's fixed obstacles (`static_obstacles:`).
   double duration_s = 0.0;       ///< Stop (braking) after this long; 0: no limit.
   bool stop_when_done = true;    ///< Stop once the task is complete.
   double robot_silence_s = 2.0;  ///< Exit a stop request if the robot stays silent this long.

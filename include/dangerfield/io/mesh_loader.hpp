@@ -6,7 +6,9 @@
 #include <Eigen/Geometry>
 #include <deque>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "dangerfield/danger_field.hpp"
 #include "dangerfield/mesh.hpp"
@@ -32,6 +34,14 @@ class MeshStore {
 
  private:
   std::deque<TriangleMesh> meshes_;
+};
+
+/// The cell's fixed obstacles (base frame), their names, and the meshes the
+/// MeshRefs among them point to (shared: copies stay valid).
+struct StaticObstacles {
+  std::vector<Obstacle> obstacles;
+  std::vector<std::string> names;
+  std::shared_ptr<MeshStore> meshes = std::make_shared<MeshStore>();
 };
 
 /// R = Rz(yaw) Ry(pitch) Rx(roll) from roll, pitch, yaw (rad): fixed axes x,

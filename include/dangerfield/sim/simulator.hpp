@@ -72,11 +72,7 @@ struct Scenario {
   /// primitives' surfaces this far apart (m), each primitive weighing 1; 0:
   /// as the six primitives.
   double surface_cloud_m = 0.0;
-  /// The cell's fixed obstacles (base frame; `static_obstacles:`), their
-  /// names, and the meshes they refer to (shared: copies stay valid).
-  std::vector<Obstacle> static_obstacles;
-  std::vector<std::string> static_names;
-  std::shared_ptr<io::MeshStore> static_meshes;
+  io::StaticObstacles statics;  ///< The cell's fixed obstacles (`static_obstacles:`).
 };
 
 /// Loads and validates a scenario; io::ConfigError names the file, line and
