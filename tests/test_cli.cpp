@@ -171,10 +171,12 @@ TEST(CliEval, CloudsAnswerLikeTheirPointsAndAreCounted) {
   std::string points, singles;
   for (int i = 0; i < 50; ++i) {
     const double x = 0.5 + 0.02 * i, y = -0.4 + 0.017 * i, z = 0.9 - 0.01 * i;
-    const std::string p =
-        "[" + std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(z) + "]";
-    points += (i ? "," : "") + p;
-    singles += std::string(i ? "," : "") + R"({"type":"point","p":)" + p + "}";
+    // Appends only: GCC 12 at -O3 warns falsely (-Wrestrict) on chains of operator+.
+    std::string p = "[";
+    p.append(std::to_string(x)).append(",").append(std::to_string(y)).append(",");
+    p.append(std::to_string(z)).append("]");
+    points.append(i ? "," : "").append(p);
+    singles.append(i ? "," : "").append(R"({"type":"point","p":)").append(p).append("}");
   }
   const std::string head = R"({"q":[0.2,0.3,-0.2,0.1,0.6,0],"qd":[0.5,-0.3,0.4,0.2,0.1,0.3],)";
   const auto cloud =

@@ -11,6 +11,15 @@
 namespace dangerfield::drivers {
 namespace {
 
+// The server on an ephemeral loopback port. (Built member by member: GCC 12
+// at -O3 warns falsely, -Wmaybe-uninitialized, about the nested braced form.)
+EgmServerParams loopback_params() {
+  EgmServerParams p;
+  p.bind = {"127.0.0.1", 0};
+  p.allowed = {"127.0.0.1"};
+  return p;
+}
+
 std::string robot_message(std::uint32_t seqno, double j1_deg) {
   abb::egm::EgmRobot r;
   r.mutable_header()->set_seqno(seqno);
@@ -38,7 +47,7 @@ bool read_reply(UdpSocket& s, abb::egm::EgmSensor& out) {
 }
 
 TEST(EgmServer, AnswersEachMessageWithOneReplyToItsSender) {
-  EgmServer server({{"127.0.0.1", 0}, {"127.0.0.1"}, EgmForceLayout::kIgnore, {}});
+  EgmServer server(loopback_params());
   UdpSocket robot({"127.0.0.1", 0});
   EgmServer::Incoming in;
   VecX q = VecX::Zero(6);
@@ -60,7 +69,7 @@ TEST(EgmServer, AnswersEachMessageWithOneReplyToItsSender) {
 }
 
 TEST(EgmServer, SkipsForeignMalformedDuplicateAndReorderedDatagrams) {
-  EgmServer server({{"127.0.0.1", 0}, {"127.0.0.1"}, EgmForceLayout::kIgnore, {}});
+  EgmServer server(loopback_params());
   UdpSocket robot({"127.0.0.1", 0});
   UdpSocket stranger({"127.0.0.2", 0});  // another loopback address: not on the allowlist
   send(robot, server.port(), robot_message(10, 1.0));
@@ -86,12 +95,12 @@ TEST(EgmServer, SkipsForeignMalformedDuplicateAndReorderedDatagrams) {
   EXPECT_EQ(server.session_counters().reordered, 1);
   EXPECT_EQ(server.session_counters().lost, 1);
   // No reply before any controller has spoken, and none to a stranger.
-  EgmServer quiet({{"127.0.0.1", 0}, {"127.0.0.1"}, EgmForceLayout::kIgnore, {}});
+  EgmServer quiet(loopback_params());
   EXPECT_FALSE(quiet.reply(VecX::Zero(6), 0));
 }
 
 TEST(EgmServer, AfterAStallOnlyTheNewestMessageIsAnsweredAndItsAgeIsKnown) {
-  EgmServer server({{"127.0.0.1", 0}, {"127.0.0.1"}, EgmForceLayout::kIgnore, {}});
+  EgmServer server(loopback_params());
   UdpSocket robot({"127.0.0.1", 0});
   EgmServer::Incoming in;
   send(robot, server.port(), robot_message(0, 0.0));

@@ -59,8 +59,12 @@ std::pair<peers::FakeRobotReport, PcSide> run_cell(peers::FakeRobotParams p) {
   const RobotModel model = io::load_robot("irb140");
   // A generous session timeout: a shared CI machine may starve the PC thread
   // for a while; timeouts have their own test (test_egm_session.cpp).
-  drivers::EgmServer server(
-      {{"127.0.0.1", 0}, {"127.0.0.1"}, drivers::EgmForceLayout::kIgnore, {0.5, 90.0}});
+  // (Member by member: GCC 12 at -O3 warns falsely about the nested braced form.)
+  drivers::EgmServerParams params;
+  params.bind = {"127.0.0.1", 0};
+  params.allowed = {"127.0.0.1"};
+  params.session = {0.5, 90.0};
+  drivers::EgmServer server(params);
   p.pc = {"127.0.0.1", server.port()};
   std::atomic<bool> stop{false};
   PcSide pc;
