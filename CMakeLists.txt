@@ -25,6 +25,12 @@ endif()
 if(DANGERFIELD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
+  # GCC's flow analysis under the sanitizers' instrumentation reports false
+  # -Wmaybe-uninitialized in libstdc++ (std::regex's std::function at -O1);
+  # the other builds keep the warning.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -23,14 +23,17 @@ build: deps
 	cmake --build $(BUILD) -j $(JOBS)
 
 # All tests, then all tests again under AddressSanitizer + UndefinedBehaviorSanitizer
-# (with a twentieth of the random cases: each is ~50x slower there).
+# (with a twentieth of the random cases: each is ~50x slower there). The
+# sanitizer build keeps its assertions (Debug) but is optimised at -O1, as
+# ASan's documentation recommends: unoptimised Eigen code is ~10x slower still.
 test: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure
 	$(MAKE) --no-print-directory test-asan
 	$(MAKE) --no-print-directory fuzz
 
 test-asan: deps
-	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DDANGERFIELD_SANITIZE=ON \
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \
+	  -DDANGERFIELD_SANITIZE=ON \
 	  -DDANGERFIELD_BUILD_BENCH=OFF $(CMAKE_COMMON)
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

@@ -58,6 +58,9 @@ void TriangleMesh::build() {
     centroids[i] = (triangles_[i].a + triangles_[i].b + triangles_[i].c) / 3.0;
   nodes_.reserve(2 * (triangles_.size() / kLeafSize + 1));
   build_node(0, static_cast<int>(triangles_.size()), 1, centroids);
+  // Median splits bound the depth by ceil(log2(T / kLeafSize)) + 1 (~30 for
+  // 2^31 triangles): the query's stack holds kMaxDepth + 1 entries.
+  if (depth_ > kMaxDepth) throw std::logic_error("mesh: hierarchy deeper than kMaxDepth");
 }
 
 // Builds the subtree of triangles [first, first + count) and returns its index.
