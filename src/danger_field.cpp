@@ -312,10 +312,7 @@ bool is_valid(const Obstacle& o) noexcept {
                  x.radius >= 0.0;
         if constexpr (std::is_same_v<T, Box>)
           return x.center.allFinite() && x.half_extents.allFinite() &&
-                 (x.half_extents.array() >= 0.0).all() && x.rotation.allFinite() &&
-                 (x.rotation.transpose() * x.rotation - Eigen::Matrix3d::Identity())
-                         .cwiseAbs()
-                         .maxCoeff() <= 1e-6;
+                 (x.half_extents.array() >= 0.0).all() && is_rotation(x.rotation);
         if constexpr (std::is_same_v<T, MeshRef>) return x.mesh != nullptr;
       },
       o);

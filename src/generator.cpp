@@ -110,11 +110,6 @@ void huber(double x, double c, double k, double* potential, double* scale) noexc
 
 }  // namespace
 
-bool is_rotation(const Eigen::Matrix3d& r) noexcept {
-  return r.allFinite() && (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-         r.determinant() > 0.0;
-}
-
 TaskError task_error(const Eigen::Isometry3d& tool, const Eigen::Isometry3d& target,
                      const GeneratorGains& gains) noexcept {
   TaskError out;
@@ -233,25 +228,36 @@ void TrajectoryGenerator::emit_state(GeneratorOutput& out) const noexcept {
   out.qd = qd_;
 }
 
+FieldStatus TrajectoryGenerator::evaluate_fields(std::span<const Obstacle> obstacles,
+                                                 const PointCloud* cloud,
+                                                 std::span<const Obstacle> static_obstacles,
+                                                 GeneratorOutput& out) noexcept {
+  // The person (primitives, then the cloud added), then the cell apart.
+  FieldStatus fs = field_.evaluate(data_, qd_, obstacles, out.field);
+  if (fs == FieldStatus::kOk && cloud != nullptr)
+    fs = field_.evaluate_cloud(data_, qd_, *cloud, params_.cloud, cloud_ws_, out.field, true);
+  if (fs == FieldStatus::kOk)
+    fs = static_field_.evaluate(data_, qd_, static_obstacles, out.static_field);
+  out.field_valid = fs == FieldStatus::kOk;
+  if (out.field_valid) {
+    out.sdf = out.field.sdf;
+    out.ddf = out.field.ddf;
+    out.df = out.field.df;
+    out.min_clearance = out.field.min_clearance;
+    out.static_min_clearance = out.static_field.min_clearance;
+  }
+  return fs;
+}
+
 GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
                                                     GeneratorOutput& out) noexcept {
   const GeneratorGains& g = params_.gains;
   forward_kinematics(*model_, data_, q_);
   compute_tool_jacobian(*model_, data_);
   compute_link_jacobians(*model_, data_);
-  FieldStatus fs = field_.evaluate(data_, qd_, input.obstacles, out.field);
-  if (fs == FieldStatus::kOk && input.cloud != nullptr)
-    fs = field_.evaluate_cloud(data_, qd_, *input.cloud, params_.cloud, cloud_ws_, out.field, true);
-  if (fs == FieldStatus::kOk)
-    fs = static_field_.evaluate(data_, qd_, input.static_obstacles, out.static_field);
-  out.field_valid = fs == FieldStatus::kOk;
+  const FieldStatus fs = evaluate_fields(input.obstacles, input.cloud, input.static_obstacles, out);
   if (fs == FieldStatus::kTooManyObstacles) return GeneratorStatus::kTooManyObstacles;
   if (fs != FieldStatus::kOk) return GeneratorStatus::kInvalidInput;
-  out.sdf = out.field.sdf;
-  out.ddf = out.field.ddf;
-  out.df = out.field.df;
-  out.min_clearance = out.field.min_clearance;
-  out.static_min_clearance = out.static_field.min_clearance;
 
   const Matrix6X& jac = data_.tool_jacobian;
   // Attraction and its potential: J^T K_P e = -grad U^T (DESIGN.md sec. 2).
@@ -354,22 +360,11 @@ GeneratorStatus TrajectoryGenerator::brake(std::span<const Obstacle> obstacles,
                                            const PointCloud* cloud, GeneratorOutput& out,
                                            std::span<const Obstacle> static_obstacles) noexcept {
   if (!initialised_) return GeneratorStatus::kNotInitialised;
-  // Field for reporting only; invalid obstacles leave it marked invalid.
+  // Field for reporting only; invalid obstacles leave it marked invalid
+  // (DangerField::evaluate checks every obstacle).
   forward_kinematics(*model_, data_, q_);
   compute_link_jacobians(*model_, data_);
-  out.field_valid =
-      obstacles_finite(obstacles) && obstacles_finite(static_obstacles) &&
-      field_.evaluate(data_, qd_, obstacles, out.field) == FieldStatus::kOk &&
-      (cloud == nullptr || field_.evaluate_cloud(data_, qd_, *cloud, params_.cloud, cloud_ws_,
-                                                 out.field, true) == FieldStatus::kOk) &&
-      static_field_.evaluate(data_, qd_, static_obstacles, out.static_field) == FieldStatus::kOk;
-  if (out.field_valid) {
-    out.sdf = out.field.sdf;
-    out.ddf = out.field.ddf;
-    out.df = out.field.df;
-    out.min_clearance = out.field.min_clearance;
-    out.static_min_clearance = out.static_field.min_clearance;
-  }
+  (void)evaluate_fields(obstacles, cloud, static_obstacles, out);
   for (VecX* v : {&out.attraction, &out.mu, &out.f_mu, &out.damping, &out.brake, &out.external})
     v->setZero();
   out.alpha = out.beta = 0.0;

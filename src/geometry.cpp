@@ -353,6 +353,11 @@ ClosestPoints closest_points(const Segment& seg, const Box& box) noexcept {
   return make(on_first, box.center + box.rotation * c.on_second, c.s);
 }
 
+bool is_rotation(const Eigen::Matrix3d& r) noexcept {
+  return r.allFinite() && (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+         r.determinant() > 0.0;
+}
+
 ClosestPoints inflate(const ClosestPoints& c, double radius) noexcept {
   if (c.distance <= radius) return {0.0, c.on_second, c.on_second, c.s};
   const Vec3 towards = (c.on_second - c.on_first) / c.distance;

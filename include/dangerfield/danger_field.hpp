@@ -70,8 +70,8 @@ void sample_surfaces(std::span<const Obstacle> obstacles, double spacing_m, Poin
                      double weight_per_primitive = 1.0);
 
 /// True if every coordinate is finite, radii and box extents are >= 0, a
-/// box's rotation is orthonormal (to 1e-6) and a mesh reference is set (a
-/// mesh is checked when it is built). Real-time safe.
+/// box's rotation is a rotation (is_rotation()) and a mesh reference is set
+/// (a mesh is checked when it is built). Real-time safe.
 bool is_valid(const Obstacle& obstacle) noexcept;
 
 /// Closest points of one robot link to one obstacle primitive.

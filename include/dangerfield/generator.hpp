@@ -200,6 +200,11 @@ class TrajectoryGenerator {
                                    bool* feasible) noexcept;
 
  private:
+  // The person's field (primitives and cloud) and the static one at (q_, qd_),
+  // after the kinematics; sets field_valid and the summary fields when kOk.
+  FieldStatus evaluate_fields(std::span<const Obstacle> obstacles, const PointCloud* cloud,
+                              std::span<const Obstacle> static_obstacles,
+                              GeneratorOutput& out) noexcept;
   // Evaluates kinematics, field and every term at (q_, qd_) into out.
   GeneratorStatus evaluate_terms(const GeneratorInput& input, GeneratorOutput& out) noexcept;
   // Limit stage and one semi-implicit Euler step of h seconds from out.qdd_requested.
@@ -232,9 +237,5 @@ struct TaskError {
 };
 TaskError task_error(const Eigen::Isometry3d& tool, const Eigen::Isometry3d& target,
                      const GeneratorGains& gains) noexcept;
-
-/// A finite proper rotation: R R^T = I to 1e-6 and det R > 0. The check the
-/// generator applies to targets and the supervisor to waypoints. Real-time safe.
-bool is_rotation(const Eigen::Matrix3d& r) noexcept;
 
 }  // namespace dangerfield

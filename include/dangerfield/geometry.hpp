@@ -113,6 +113,10 @@ ClosestPoints closest_points(const Capsule& capsule, const Triangle& triangle) n
 ClosestPoints closest_points(const Capsule& capsule, const Sphere& sphere) noexcept;
 ClosestPoints closest_points(const Capsule& capsule, const Box& box) noexcept;
 
+/// A finite proper rotation: R R^T = I to 1e-6 (Frobenius) and det R > 0. The
+/// one check for targets, waypoints and box orientations. Real-time safe.
+bool is_rotation(const Eigen::Matrix3d& r) noexcept;
+
 /// Point of a triangle closest to p (Ericson Sec. 5.1.5, Voronoi regions);
 /// degenerate triangles fall back to their longest edge.
 Vec3 closest_point_on_triangle(const Triangle& triangle, const Vec3& p) noexcept;

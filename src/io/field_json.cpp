@@ -234,15 +234,16 @@ void parse_field_query_body(const json& doc, const std::string& source, int dof,
   if (doc.contains("obstacles")) {
     const json& list = doc.at("obstacles");
     if (!list.is_array()) fail(source, "obstacles", "expected a list of obstacles");
+    // Mesh files are relative to the query's file (standard input: the working directory).
+    const std::filesystem::path base = std::filesystem::is_regular_file(source)
+                                           ? std::filesystem::path(source).parent_path()
+                                           : std::filesystem::path();
     for (std::size_t i = 0; i < list.size(); ++i) {
       const std::string key = "obstacles[" + std::to_string(i) + "]";
       if (list[i].is_object() && list[i].contains("type") && list[i].at("type") == "cloud")
         parse_cloud(list[i], source, key, query.cloud);
       else
-        query.obstacles.push_back(parse_obstacle(list[i], source, key, query.meshes.get(),
-                                                 std::filesystem::is_regular_file(source)
-                                                     ? std::filesystem::path(source).parent_path()
-                                                     : std::filesystem::path()));
+        query.obstacles.push_back(parse_obstacle(list[i], source, key, query.meshes.get(), base));
     }
   }
 }

@@ -79,6 +79,7 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
   }
   Supervisor supervisor(model, gp, sc.supervisor, sc.task);
   SupervisorInput in = supervisor.make_input();
+  in.static_obstacles = sc.statics.obstacles;  // the cell does not move
   SupervisorOutput out = supervisor.make_output();
   SimulatedArm arm(model, sc.arm, period, sc.start_q);
   RobotData data(model);
@@ -184,7 +185,6 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
       in.obstacles = {};
       in.cloud = &cloud;
     }
-    in.static_obstacles = sc.statics.obstacles;
     in.obstacles_age_s = age;
     in.h_ext.head<3>() = force;
     in.h_ext.tail<3>().setZero();
