@@ -11,8 +11,10 @@ DF=${DANGERFIELD:-build-release/apps/dangerfield}
 OUT=${1:-load_out}
 SECONDS_RUN=${2:-405}
 mkdir -p "$OUT"
-# The cell: the task repeats; scheduling as asked.
+# The cell: the task repeats; scheduling as asked; its static obstacles
+# file, relative to cells/, found from the copy too.
 sed -e 's/^stop_when_done: true/stop_when_done: false/' -e 's/^  cycles: 3/  cycles: 1000/' \
+  -e "s|^static_obstacles: \.\./|static_obstacles: $PWD/|" \
   cells/fake_cell.yaml > "$OUT/cell.yaml"
 if [ "${FIFO:-1}" = 0 ]; then
   sed -i -e 's/^  fifo_priority: .*/  fifo_priority: 0/' -e 's/^  lock_memory: .*/  lock_memory: false/' \
