@@ -115,7 +115,9 @@ CellCommands::CellCommands(CLI::App& app) {
       "injects faults, reports what it received");
   fake_robot_->add_option("--robot", robot_, "Robot name or YAML")->capture_default_str();
   fake_robot_->add_option("--pc", pc_, "The EGM server (ADDRESS:PORT)")->capture_default_str();
-  fake_robot_->add_option("--bind", robot_bind_, "Our address (ADDRESS:PORT)")
+  fake_robot_
+      ->add_option("--bind", robot_bind_,
+                   "Our address (ADDRESS:PORT; the cell's egm.allowed names it)")
       ->capture_default_str();
   fake_robot_->add_option("--duration", robot_duration_s_, "Seconds to run")
       ->check(CLI::PositiveNumber)
@@ -175,6 +177,10 @@ CellCommands::CellCommands(CLI::App& app) {
   fake_person_->add_option("source", person_source_,
                            "Scenario YAML (its person) or recording (.jsonl); none: nobody");
   fake_person_->add_option("--to", person_to_, "The tracker port of `run` (ADDRESS:PORT)")
+      ->capture_default_str();
+  fake_person_
+      ->add_option("--bind", person_bind_,
+                   "Our address (ADDRESS:PORT; the cell's tracker.allowed names it)")
       ->capture_default_str();
   fake_person_->add_option("--layout", person_layout_, "Layout of a recording")
       ->capture_default_str();
@@ -262,6 +268,7 @@ int CellCommands::run() const {
   if (fake_person_->parsed()) {
     peers::FakePersonParams p;
     p.to = endpoint("--to", person_to_);
+    p.bind = endpoint("--bind", person_bind_);
     p.loop = person_loop_;
     p.duration_s = person_duration_s_;
     const std::filesystem::path source = person_source_;

@@ -22,7 +22,7 @@ class CellCommands {
   std::string config_, log_dir_;
   double duration_s_ = -1.0;
   // fake-robot
-  std::string robot_ = "irb140", pc_ = "127.0.0.1:6511", robot_bind_ = "127.0.0.1:0", report_;
+  std::string robot_ = "irb140", pc_ = "127.0.0.1:6511", robot_bind_ = "127.0.0.1:6510", report_;
   std::vector<double> q0_deg_;
   double robot_duration_s_ = 10.0, loss_ = 0.0, duplicate_ = 0.0, reorder_ = 0.0, corrupt_ = 0.0,
          delay_ = 0.0, delay_s_ = 0.0, silence_every_s_ = 0.0, silence_s_ = 0.0,
@@ -36,7 +36,8 @@ class CellCommands {
   std::vector<double> ft_offset_;
   std::vector<std::string> pushes_;
   // fake-person
-  std::string person_to_ = "127.0.0.1:5005", person_source_, person_layout_ = "nite15";
+  std::string person_to_ = "127.0.0.1:5005", person_bind_ = "127.0.0.1:5006", person_source_,
+              person_layout_ = "nite15";
   bool person_loop_ = false;
   double person_duration_s_ = 0.0;
 };

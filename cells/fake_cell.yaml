@@ -9,7 +9,7 @@ stop_when_done: true
 
 egm:
   bind: 127.0.0.1:6511
-  allowed: [127.0.0.1]
+  allowed: [127.0.0.1:6510]   # fake-robot's default --bind; a real controller: its ADDRESS:PORT
   force_layout: ignore
   session_timeout_s: 0.1
   reply_deadline_s: 0.002
@@ -28,7 +28,7 @@ netft:
 
 tracker:
   bind: 127.0.0.1:5005
-  allowed: [127.0.0.1]
+  allowed: [127.0.0.1:5006]   # fake-person's default --bind
   layout: nite15
   latency_s: 0.05
   radii: {upper_arm: 0.06, forearm: 0.05, head: 0.12}

@@ -139,7 +139,7 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
   // foot of the perpendicular, where the integrand peaks.
   const double pe = p.dot(e);
   const double disc = pe * pe - l2 * (p.squaredNorm() - prm.d_min * prm.d_min);
-  std::array<double, 5> brk{};
+  std::array<double, 6> brk{};
   int n_brk = 0;
   brk[n_brk++] = 0.0;
   double s1 = 0.0, s2 = 0.0;
@@ -166,11 +166,6 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
   }
   brk[n_brk++] = 1.0;
   const double len = std::sqrt(l2);
-
-  // No break point depends on the velocities: the kinetic nodes are then
-  // fixed in qd and dDF/dqd is the exact derivative of the computed DDF. The
-  // price: where |v(s)| passes near 0 inside a link (its kink), the kinetic
-  // part is accurate to ~1e-4 instead of ~1e-8 (tests/test_danger_field.cpp).
 
   const double clamp_sdf = prm.k1 / power(prm.d_min, prm.lambda1);
   const bool closed = prm.use_closed_forms && (prm.lambda1 == 1.0 || prm.lambda1 == 2.0);
@@ -202,6 +197,45 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
       out.dsdf_db += scale * (s0 * f.d_da + s1p * f.d_db);
     }
   }
+
+  // The speed along the link, |v(s)| = |va + s dv|, is least at s_v (a break
+  // of the quadrature only: the closed forms above do not depend on qd). Where
+  // that least speed is small against |dv|, |v| is nearly |s - s_v| |dv|: a
+  // kink of the kinetic integrand (l2 = 1), or a near-singularity of its
+  // derivatives (other l2), at complex distance delta_v = v_min / |dv| from
+  // the real axis. Gauss-Legendre straddling it converges slowly (~1e-4 at
+  // 16 nodes), so s_v becomes a break point and the pieces are graded towards
+  // it as towards the foot. The break moves with qd, but the integral does
+  // not depend on where it is split: dDF/dqd at fixed nodes is the derivative
+  // of the computed DDF to within the quadrature's error.
+  constexpr double kVelocityBreak = 0.5;  // delta_v beyond which one rule is accurate
+  const Vec3 dv = vb - va;
+  const double dv2 = dv.squaredNorm();
+  double s_v = -1.0, delta_v = 0.0;
+  if (dv2 > 0.0) {
+    const double s = -va.dot(dv) / dv2;
+    if (s > kEdge && s < 1.0 - kEdge) {
+      const double delta = (va + s * dv).norm() / std::sqrt(dv2);
+      if (delta < kVelocityBreak) {
+        s_v = s;
+        delta_v = delta;
+        int k = n_brk;
+        while (k > 0 && brk[static_cast<std::size_t>(k - 1)] > s) {
+          brk[static_cast<std::size_t>(k)] = brk[static_cast<std::size_t>(k - 1)];
+          --k;
+        }
+        brk[static_cast<std::size_t>(k)] = s;
+        ++n_brk;
+      }
+    }
+  }
+  // The distance (normalised s) from x to the nearest singularity of the
+  // integrands' continuation: the foot's (the point's distance) and the kink's.
+  const auto singularity_scale = [&](double x) {
+    double scale = (p - x * e).norm() / len;
+    if (s_v >= 0.0) scale = std::min(scale, std::hypot(x - s_v, delta_v));
+    return std::max(scale, 1e-9);
+  };
 
   // Quadrature: the kinetic part always, the static part when not closed.
   const double dmin = prm.d_min;
@@ -249,33 +283,40 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
     kin_s_sum += (wk * s) * dg;
   };
 
-  // Each piece is graded geometrically (ratio 4) away from its end nearer the
-  // foot, starting at the scale of the point's distance to that end, so that a
-  // nearly singular integrand gets as many sub-pieces as log(length/distance).
+  // One Gauss-Legendre rule on [lo, hi].
   const auto gauss = [&](double lo, double hi) {
     const double w = hi - lo;
     for (std::size_t q = 0; q < rule.nodes.size(); ++q)
       node(lo + w * rule.nodes[q], w * rule.weights[q]);
   };
-  // Each piece is graded geometrically (ratio 4) away from its end nearer the
-  // foot, starting at the scale of the point's distance to that end, so that a
-  // nearly singular integrand gets as many sub-pieces as log(length/distance).
+  // Each piece is graded geometrically (ratio 4) away from an end near a
+  // singularity, starting at that end's distance to it, so that a nearly
+  // singular integrand gets as many sub-pieces as log(length/distance). An end
+  // whose singularity is further than the piece is long needs no grading; a
+  // piece with two near ends (the foot and the kink) is halved.
   constexpr double kGrading = 4.0;
-  for (int k = 0; k + 1 < n_brk; ++k) {
-    const double lo = brk[static_cast<std::size_t>(k)], hi = brk[static_cast<std::size_t>(k + 1)];
-    if (hi <= lo) continue;
-    const bool peak_at_lo = std::abs(foot - lo) <= std::abs(hi - foot);
-    const double peak = peak_at_lo ? lo : hi;
-    const double scale = std::max((p - peak * e).norm() / len, 1e-9);
-    double from = 0.0, width = scale;  // offsets from the peak end
+  const auto graded = [&](double lo, double hi, bool from_lo, double scale) {
+    double from = 0.0, width = scale;  // offsets from the graded end
     while (from < hi - lo) {
       const double to = std::min(hi - lo, from + width);
-      if (peak_at_lo)
+      if (from_lo)
         gauss(lo + from, lo + to);
       else
         gauss(hi - to, hi - from);
       from = to;
       width = std::max(width, from) * (kGrading - 1.0);
+    }
+  };
+  for (int k = 0; k + 1 < n_brk; ++k) {
+    const double lo = brk[static_cast<std::size_t>(k)], hi = brk[static_cast<std::size_t>(k + 1)];
+    if (hi <= lo) continue;
+    const double w = hi - lo, scale_lo = singularity_scale(lo), scale_hi = singularity_scale(hi);
+    if (scale_lo < w && scale_hi < w) {
+      const double mid = 0.5 * (lo + hi);
+      graded(lo, mid, true, scale_lo);
+      graded(mid, hi, false, scale_hi);
+    } else {
+      graded(lo, hi, scale_lo <= scale_hi, std::min(scale_lo, scale_hi));
     }
   }
   out.dddf_dva = kin_sum - kin_s_sum;

@@ -70,6 +70,10 @@ const char* to_string(TransitionReason reason) noexcept {
       return "new robot session: restarted from the measured state";
     case TransitionReason::kStopRequested:
       return "stop requested";
+    case TransitionReason::kStaleForce:
+      return "force reading stale (silent sensor)";
+    case TransitionReason::kSessionMismatch:
+      return "new robot session: measured joints far from the last reference";
   }
   return "unknown";
 }
@@ -167,6 +171,12 @@ void Supervisor::count_fault(TransitionReason reason) noexcept {
     case TransitionReason::kLimit:
       ++faults_.limit;
       break;
+    case TransitionReason::kStaleForce:
+      ++faults_.stale_force;
+      break;
+    case TransitionReason::kSessionMismatch:
+      ++faults_.session_mismatch;
+      break;
     default:
       ++faults_.invalid_input;
       break;
@@ -227,7 +237,7 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
   gin_.obstacles = in.obstacles;
   gin_.cloud = in.cloud;
   gin_.static_obstacles = in.static_obstacles;
-  gin_.h_ext = in.h_ext;
+  gin_.h_ext = in.h_ext_stale ? Vec6::Zero() : in.h_ext;  // a stale reading is not used
 }
 
 SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& out) noexcept {
@@ -275,15 +285,24 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
     transition(t, SupervisorState::kProtectiveStop, TransitionReason::kStopRequested, last_df_);
   }
 
-  // Faults detected on the input itself.
+  // Faults detected on the input itself, and the caller's.
   if (!std::isfinite(t)) count_fault(TransitionReason::kInvalidInput);
   if (stale) count_fault(TransitionReason::kStaleObstacles);
+  if (in.h_ext_stale) count_fault(TransitionReason::kStaleForce);
+  if (fault_pending_) count_fault(pending_fault_);
   if (state_ != SupervisorState::kProtectiveStop) {
     if (!std::isfinite(t))
       enter_fault(t, TransitionReason::kInvalidInput, last_df_);
+    else if (fault_pending_)
+      enter_fault(t, pending_fault_, last_df_);
     else if (stale)
       enter_fault(t, TransitionReason::kStaleObstacles, last_df_);
+    else if (in.h_ext_stale)
+      enter_fault(t, TransitionReason::kStaleForce, last_df_);
+  } else if (fault_pending_) {
+    inputs_were_valid_ = false;  // the recovery hold starts again
   }
+  fault_pending_ = false;
 
   // One generator step in the mode of the state.
   GeneratorStatus status = GeneratorStatus::kOk;
@@ -312,7 +331,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   if (g.field_valid) last_df_ = g.df;
   // In a protective stop the generator only brakes: check the input here.
   if (state_ == SupervisorState::kProtectiveStop &&
-      (!g.field_valid || !in.h_ext.allFinite() ||
+      (!g.field_valid || !gin_.h_ext.allFinite() ||
        (in.has_measured && !(gin_.measured_q.allFinite() && gin_.measured_qd.allFinite()))))
     count_fault(TransitionReason::kInvalidInput);
 
@@ -340,8 +359,8 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
       break;
     case SupervisorState::kProtectiveStop: {
       const bool valid =
-          std::isfinite(t) && !stale && status == GeneratorStatus::kOk && g.field_valid &&
-          in.h_ext.allFinite() &&
+          std::isfinite(t) && !stale && !in.h_ext_stale && status == GeneratorStatus::kOk &&
+          g.field_valid && gin_.h_ext.allFinite() &&
           (!in.has_measured || (gin_.measured_q.allFinite() && gin_.measured_qd.allFinite()));
       if (!valid) {
         inputs_were_valid_ = false;

@@ -269,18 +269,122 @@ struct ScriptedRobot {
     msg.mutable_rapidexecstate()->set_state(abb::egm::EgmRapidCtrlExecState::RAPID_RUNNING);
     send_bytes(msg.SerializeAsString());
   }
-  // Lock-step: waits for the reply (up to 0.2 s); false if none came.
-  bool exchange(const VecX& q_rad) {
+  // Lock-step: waits for the reply (up to 0.2 s); false if none came. The
+  // reply's joint references (rad) into *reference if given.
+  bool exchange(const VecX& q_rad, VecX* reference = nullptr) {
     send(q_rad);
+    if (!socket.wait_readable(0.2)) return false;
+    return drain(reference) > 0;
+  }
+  // Reads every reply waiting; returns how many, the last one's joints in *reference.
+  int drain(VecX* reference = nullptr) {
     std::uint8_t buf[2048];
     std::size_t size = 0;
     sockaddr_in from{};
-    if (!socket.wait_readable(0.2)) return false;
+    int n = 0;
     while (socket.receive(buf, sizeof buf, &size, &from) == drivers::UdpSocket::Receive::kOk) {
+      ++n;
+      abb::egm::EgmSensor reply;
+      if (reference != nullptr && reply.ParseFromArray(buf, static_cast<int>(size))) {
+        const auto& j = reply.planned().joints().joints();
+        reference->resize(j.size());
+        for (int k = 0; k < j.size(); ++k) (*reference)[k] = j[k] * kDeg;
+      }
     }
-    return true;
+    return n;
   }
 };
+
+// Attack 1: while the robot streams from 127.0.0.1:P, another process on the
+// same host (127.0.0.1:Q) sends EgmRobot messages that would start a new
+// session at another pose. None is parsed, used or answered; the robot's
+// session is unbroken and its references never jump.
+TEST(CellSecurity, AStrangerOnTheRobotsAddressCannotTakeOverTheEgmSession) {
+  peers::FakeRobotParams robot;
+  robot.duration_s = 3.0;
+  std::thread attacker;
+  std::atomic<int> answered{0}, sent{0};
+  VecX spoof(6);
+  spoof << 0.0, 0.0, 0.0, 0.0, 30.0 * kDeg, 0.0;
+  const CellRun r = run_cell(loopback(), robot, 2.5, [&](cell::CellRunner& runner) {
+    attacker = std::thread([&, port = runner.egm_port()] {
+      ScriptedRobot stranger(port);  // 127.0.0.1, another port
+      std::this_thread::sleep_for(1s);
+      for (int i = 0; i < 200; ++i) {
+        stranger.seqno = 0;  // "a new session"
+        stranger.send(spoof);
+        ++sent;
+        std::this_thread::sleep_for(4ms);
+        answered += stranger.drain();
+      }
+    });
+  });
+  attacker.join();
+  expect_no_jump(r);
+  EXPECT_EQ(r.stats.session.sessions, 1);
+  EXPECT_EQ(r.count(TransitionReason::kNewSession), 0);
+  EXPECT_EQ(r.stats.egm.other_peer, sent.load());
+  EXPECT_EQ(answered.load(), 0);
+  EXPECT_EQ(r.stats.faults.tracking_error + r.stats.faults.invalid_input, 0);
+}
+
+// Once the robot's session has timed out another peer may start one: its
+// first reference is its own measured joints, and since they are far from
+// the last reference sent, the arm makes a protective stop (kSessionMismatch).
+// The old peer is then the stranger.
+TEST(CellSecurity, ANewPeerAfterTheTimeoutStartsFromItsJointsInAProtectiveStop) {
+  cell::CellConfig config = loopback();
+  config.egm.reply_deadline_s = 0.1;  // lock-step on a shared machine
+  cell::CellRunner runner(config);
+  std::atomic<bool> stop{false}, done{false};
+  std::mutex m;
+  std::vector<Transition> transitions;
+  cell::CellHooks hooks;
+  hooks.on_transition = [&](const Transition& t) {
+    const std::lock_guard<std::mutex> lock(m);
+    transitions.push_back(t);
+  };
+  cell::RunStats stats;
+  std::thread loop([&] {
+    stats = runner.run(stop, hooks);
+    done = true;
+  });
+  ScriptedRobot first(runner.egm_port()), second(runner.egm_port());
+  VecX q = start_q();
+  q[0] = -170.0 * kDeg;
+  VecX far = q;
+  far[0] = 170.0 * kDeg;  // 340 deg away: joint 1 (200 deg/s) needs 1.7 s for that
+  VecX ref;
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(first.exchange(q));
+  std::this_thread::sleep_for(550ms);  // longer than session_timeout_s (0.5 s)
+  second.seqno = 0;
+  ASSERT_TRUE(second.exchange(far, &ref));
+  ASSERT_EQ(ref.size(), 6);
+  EXPECT_LT((ref - far).lpNorm<Eigen::Infinity>(), 1e-9);  // its own joints
+  first.send(q);  // the old peer is now a stranger: not answered
+  std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(first.drain(), 0);
+  const VecX v_max = irb140().velocity_limits();
+  VecX last = ref;
+  for (int i = 0; i < 100; ++i) {
+    ASSERT_TRUE(second.exchange(far, &ref));
+    for (int k = 0; k < 6; ++k) EXPECT_LE(std::abs(ref[k] - last[k]), v_max[k] * 0.004 + 1e-9);
+    last = ref;
+  }
+  stop = true;
+  for (int i = 0; i < 1000 && !done; ++i) (void)second.exchange(far);
+  loop.join();
+  std::printf("%s\n", stats.to_text().c_str());
+  EXPECT_EQ(stats.session.sessions, 2);
+  EXPECT_EQ(stats.session_mismatch, 1);
+  EXPECT_EQ(stats.faults.session_mismatch, 1);
+  EXPECT_GE(stats.egm.other_peer, 1);
+  const std::lock_guard<std::mutex> lock(m);
+  int mismatch = 0;
+  for (const Transition& t : transitions)
+    mismatch += t.reason == TransitionReason::kSessionMismatch;
+  EXPECT_EQ(mismatch, 1);
+}
 
 TEST(Cell, BadRobotInputIsRejectedCountedAndStopsTheArmWhenItPersists) {
   cell::CellConfig config = loopback();
@@ -375,11 +479,243 @@ TEST(Cell, ForceSensorFaultsAreCountedAndItsSilenceStopsTheArm) {
   EXPECT_GT(r.stats.force->status_errors, 0);
   EXPECT_GT(r.stats.force->malformed, 0);
   EXPECT_GT(r.stats.force_out_of_range, 0);
-  EXPECT_EQ(r.stats.faults.invalid_input > 0, true);  // the silence after 2.5 s
-  double first_invalid = -1.0;
-  for (const Transition& t : r.transitions)
-    if (t.reason == TransitionReason::kInvalidInput && first_invalid < 0.0) first_invalid = t.t_s;
-  EXPECT_GT(first_invalid, 2.0);  // not before the sensor fell silent: single faults are skipped
+  // The silence after 2.5 s is a stale force, told apart from invalid input.
+  EXPECT_GT(r.stats.faults.stale_force, 0);
+  double first_stale = -1.0;
+  for (const Transition& t : r.transitions) {
+    EXPECT_NE(t.reason, TransitionReason::kInvalidInput);
+    if (t.reason == TransitionReason::kStaleForce && first_stale < 0.0) first_stale = t.t_s;
+  }
+  EXPECT_GT(first_stale, 2.0);  // not before the sensor fell silent: single faults are skipped
+}
+
+// The fake F/T sensor on loopback, and the cell configured for it.
+peers::FakeFtParams quiet_sensor(double duration_s) {
+  peers::FakeFtParams ft;
+  ft.bind = {"127.0.0.1", 0};
+  ft.duration_s = duration_s;
+  ft.offset << 3.0, -2.0, 5.0, 0.1, 0.2, -0.1;
+  return ft;
+}
+void use_sensor(cell::CellConfig& config, std::uint16_t port) {
+  config.force.emplace();
+  config.force->netft.sensor = {"127.0.0.1", port};
+  config.force->netft.bind = {"127.0.0.1", 0};
+  config.force->max_force_n = 580.0;
+  config.force->max_torque_nm = 50.0;
+}
+
+// Attack 2: another process on the sensor's host sends 1000 records of
+// Fz = 500 N (inside the rated range) with higher counters. They are foreign:
+// no force reaches the supervisor, the sensor's own records stay in order.
+TEST(CellSecurity, AStrangerOnTheSensorsAddressCannotPushTheArm) {
+  cell::CellConfig config = loopback();
+  peers::FakeFtSensor sensor_peer(quiet_sensor(4.0));
+  use_sensor(config, sensor_peer.port());
+  std::thread sensor([&] { (void)sensor_peer.run(); }), attacker;
+  peers::FakeRobotParams robot;
+  robot.duration_s = 3.5;
+  const CellRun r = run_cell(config, robot, 3.0, [&](cell::CellRunner& runner) {
+    attacker = std::thread([port = runner.force_port()] {
+      drivers::UdpSocket stranger({"127.0.0.1", 0});
+      const sockaddr_in to = drivers::to_sockaddr({"127.0.0.1", port});
+      std::this_thread::sleep_for(1s);
+      for (std::uint32_t k = 0; k < 1000; ++k) {
+        std::uint8_t rec[drivers::kRdtRecordSize] = {};
+        const std::uint32_t seq = 1000000 + k;
+        const std::int32_t fz = 500 * 1000000;  // 500 N at 1e6 counts/N
+        for (int b = 0; b < 4; ++b) {
+          rec[b] = static_cast<std::uint8_t>(seq >> (24 - 8 * b));
+          rec[20 + b] = static_cast<std::uint8_t>(static_cast<std::uint32_t>(fz) >> (24 - 8 * b));
+        }
+        stranger.send_to(rec, sizeof rec, to);
+        std::this_thread::sleep_for(1ms);
+      }
+    });
+  });
+  attacker.join();
+  sensor.join();
+  expect_no_jump(r);
+  ASSERT_TRUE(r.stats.force.has_value());
+  EXPECT_EQ(r.stats.force->foreign, 1000);
+  EXPECT_EQ(r.stats.force->reordered, 0);
+  EXPECT_GT(r.stats.force->records, 1000);
+  EXPECT_LT(r.stats.max_external_force_n, 1.0);  // the quiet sensor's noise-free zero
+  EXPECT_EQ(r.stats.faults.invalid_input + r.stats.faults.stale_force, 0);
+}
+
+// A sensor that is not yet listening when the run starts, then reboots:
+// the start request is repeated, the arm is held until the first readings,
+// the reboot is a protective stop for a stale force (not "invalid input"),
+// and the arm recovers once the sensor streams again from a new counter.
+TEST(CellForce, ASensorLateAtStartAndRebootedIsAskedAgainAndRecovered) {
+  cell::CellConfig config = loopback();
+  peers::FakeFtParams ft = quiet_sensor(5.0);
+  ft.listen_after_s = 0.6;
+  ft.reboot_at_s = 2.0;
+  ft.reboot_s = 0.5;
+  peers::FakeFtSensor sensor_peer(ft);
+  use_sensor(config, sensor_peer.port());
+  std::thread sensor([&] { (void)sensor_peer.run(); });
+  peers::FakeRobotParams robot;
+  robot.duration_s = 5.0;
+  const CellRun r = run_cell(config, robot, 4.5);
+  sensor.join();
+  expect_no_jump(r);
+  ASSERT_TRUE(r.stats.force.has_value());
+  EXPECT_GE(r.stats.force->start_requests,
+            3);  // the first, and repeats at start and after the reboot
+  EXPECT_EQ(r.stats.force->restarts, 1);
+  EXPECT_GT(r.stats.hold_replies, 0.5 / 0.004);  // held while the sensor was not listening
+  EXPECT_GT(r.stats.faults.stale_force, 0);
+  EXPECT_EQ(r.stats.faults.invalid_input, 0);
+  double stale_t = -1.0, recovered_t = -1.0;
+  for (const Transition& t : r.transitions) {
+    if (t.reason == TransitionReason::kStaleForce && stale_t < 0.0) stale_t = t.t_s;
+    if (t.reason == TransitionReason::kRecovered && stale_t > 0.0) recovered_t = t.t_s;
+  }
+  EXPECT_GT(stale_t, 0.0);
+  EXPECT_GT(recovered_t, stale_t);
+  EXPECT_EQ(r.stats.final_state, SupervisorState::kProtectiveStop);  // the final SIGINT
+  EXPECT_GT(r.stats.cycles_completed + r.stats.cycles, 0);
+}
+
+// While the robot is not ready the sensor is still read: its kernel queue
+// never fills, and the first reading afterwards is fresh (no stale force).
+TEST(CellForce, TheSensorIsReadWhileTheRobotIsNotReady) {
+  cell::CellConfig config = loopback();
+  peers::FakeFtSensor sensor_peer(quiet_sensor(3.5));
+  use_sensor(config, sensor_peer.port());
+  std::thread sensor([&] { (void)sensor_peer.run(); });
+  peers::FakeRobotParams robot;
+  robot.duration_s = 3.5;
+  robot.not_ready_from_s = 1.0;
+  robot.not_ready_s = 1.0;
+  const CellRun r = run_cell(config, robot, 3.0);
+  sensor.join();
+  expect_no_jump(r);
+  EXPECT_GT(r.stats.not_ready, 100);
+  ASSERT_TRUE(r.stats.force.has_value());
+  // 1 kHz for the whole run (skipping the not-ready second would leave ~2/3).
+  EXPECT_GT(r.stats.force->records, 0.85 * 1000.0 * r.stats.duration_s);
+  EXPECT_EQ(r.stats.faults.stale_force + r.stats.faults.invalid_input, 0);
+}
+
+// A standing person whose right hand is at p (m): the nite15 skeleton.
+Skeleton person_at(const Vec3& p) {
+  const SkeletonLayout layout = SkeletonLayout::nite15();
+  Skeleton s = Skeleton::for_layout(layout);
+  const Vec3 base(p.x() + 0.4, p.y() + 0.2, 0.0);
+  const auto put = [&](const char* joint, const Vec3& at) {
+    const auto i = static_cast<std::size_t>(layout.index(joint));
+    s.position[i] = at;
+    s.confidence[i] = 1.0;
+  };
+  put("head", base + Vec3(0, 0, 1.7));
+  put("neck", base + Vec3(0, 0, 1.5));
+  put("torso", base + Vec3(0, 0, 1.2));
+  put("left_shoulder", base + Vec3(0, 0.2, 1.45));
+  put("right_shoulder", base + Vec3(0, -0.2, 1.45));
+  put("left_elbow", base + Vec3(0, 0.25, 1.15));
+  put("right_elbow", Vec3(0.5 * (base + Vec3(0, -0.2, 1.45)) + 0.5 * p));
+  put("left_hand", base + Vec3(0, 0.25, 0.9));
+  put("right_hand", p);
+  put("left_hip", base + Vec3(0, 0.15, 0.95));
+  put("right_hip", base + Vec3(0, -0.15, 0.95));
+  put("left_knee", base + Vec3(0, 0.15, 0.5));
+  put("right_knee", base + Vec3(0, -0.15, 0.5));
+  put("left_foot", base + Vec3(0, 0.15, 0.05));
+  put("right_foot", base + Vec3(0, -0.15, 0.05));
+  return s;
+}
+
+// Runs the cell with a tracker allowed from one peer only (the fake person's
+// port), the real person's frames from it, and a stranger on 127.0.0.1 that
+// sends `stranger_frame` (newest of all) from 1 s on for 1.5 s.
+CellRun run_with_stranger_tracker(const Skeleton* real_person, const Skeleton& stranger_frame,
+                                  long* stranger_sent) {
+  std::uint16_t person_port = 0;
+  {
+    const drivers::UdpSocket probe({"127.0.0.1", 0});
+    person_port = probe.port();
+  }
+  cell::CellConfig config = loopback();
+  config.tracker.emplace();
+  config.tracker->bind = {"127.0.0.1", 0};
+  config.tracker->allowed = {"127.0.0.1:" + std::to_string(person_port)};
+  config.tracker->layout = SkeletonLayout::nite15();
+  config.tracker->joints = PrimitiveJoints::nite15();
+  peers::FakeRobotParams robot;
+  robot.duration_s = 4.0;
+  std::thread person, stranger;
+  std::atomic<long> sent{0};
+  const CellRun r = run_cell(config, robot, 3.5, [&](cell::CellRunner& runner) {
+    const std::uint16_t port = runner.tracker_port();
+    person = std::thread([port, person_port, real_person] {
+      peers::FakePersonParams p;
+      p.to = {"127.0.0.1", port};
+      p.bind = {"127.0.0.1", person_port};
+      p.duration_s = 3.8;
+      if (real_person != nullptr) {
+        for (int k = 0; k < 30; ++k) {
+          Skeleton f = *real_person;
+          f.t_s = k / 30.0;
+          f.frame = k;
+          p.frames.push_back(f);
+        }
+        p.loop = true;
+      }
+      (void)peers::run_fake_person(p);
+    });
+    stranger = std::thread([port, &stranger_frame, &sent] {
+      drivers::UdpSocket tx({"127.0.0.1", 0});
+      const sockaddr_in to = drivers::to_sockaddr({"127.0.0.1", port});
+      std::this_thread::sleep_for(1s);
+      for (int k = 0; k < 150; ++k) {
+        Skeleton f = stranger_frame;
+        f.t_s = 1e6 + k;  // newer than anything the tracker sent
+        f.frame = 1000000 + k;
+        const std::string text = io::skeleton_json(f, SkeletonLayout::nite15());
+        if (tx.send_to(reinterpret_cast<const std::uint8_t*>(text.data()), text.size(), to)) ++sent;
+        std::this_thread::sleep_for(10ms);
+      }
+    });
+    std::this_thread::sleep_for(100ms);  // the first frames arrive before the robot
+  });
+  person.join();
+  stranger.join();
+  *stranger_sent = sent.load();
+  return r;
+}
+
+// Attack 3a: the tracker sees a person at the arm (the task suspends); a
+// stranger's "nobody in view" frames would make DF 0. They change nothing.
+TEST(CellSecurity, AStrangerOnTheTrackersAddressCannotHideAPerson) {
+  const Skeleton near = person_at(Vec3(0.55, 0.0, 0.75));
+  Skeleton nobody = Skeleton::for_layout(SkeletonLayout::nite15());
+  nobody.person = -1;
+  long sent = 0;
+  const CellRun r = run_with_stranger_tracker(&near, nobody, &sent);
+  expect_no_jump(r);
+  EXPECT_GE(r.count(TransitionReason::kFieldAboveSup), 1);  // the real person suspends the task
+  EXPECT_EQ(r.count(TransitionReason::kFieldBelowInf), 0);  // and nobody hides them
+  ASSERT_TRUE(r.stats.tracker.has_value());
+  EXPECT_EQ(r.stats.tracker->foreign, sent);
+  EXPECT_EQ(r.stats.tracker->restarts, 0);
+}
+
+// Attack 3b: nobody is in the cell; a stranger's frames of a person at the
+// arm would suspend it. They change nothing.
+TEST(CellSecurity, AStrangerOnTheTrackersAddressCannotStopTheArm) {
+  const Skeleton near = person_at(Vec3(0.55, 0.0, 0.75));
+  long sent = 0;
+  const CellRun r = run_with_stranger_tracker(nullptr, near, &sent);
+  expect_no_jump(r);
+  EXPECT_EQ(r.count(TransitionReason::kFieldAboveSup), 0);
+  EXPECT_EQ(r.stats.faults.stale_obstacles, 0);
+  ASSERT_TRUE(r.stats.tracker.has_value());
+  EXPECT_EQ(r.stats.tracker->foreign, sent);
+  EXPECT_GT(r.stats.tracker->accepted, 50);
 }
 
 // Edits of the shipped cells/fake_cell.yaml, loaded as a cell.
@@ -407,10 +743,14 @@ TEST(CellConfig, ErrorsNameFileLineAndKey) {
   };
   expect("  bind: 127.0.0.1:6511", "  bind: 127.0.0.1",
          ":11: egm.bind: '127.0.0.1': expected ADDRESS:PORT");
-  expect("  allowed: [127.0.0.1]\n  force_layout", "  allowed: [10.0.0.300]\n  force_layout",
-         "egm.allowed: address '10.0.0.300': expected an IPv4 address");
-  expect("  allowed: [127.0.0.1]\n  force_layout", "  force_layout",
-         "egm.allowed: required key is missing");
+  expect("  allowed: [127.0.0.1:6510]", "  allowed: [10.0.0.300]",
+         "egm.allowed: '10.0.0.300': expected ADDRESS or ADDRESS:PORT");
+  expect("  allowed: [127.0.0.1:6510]", "  allowed: [127.0.0.1:0]",
+         "egm.allowed: '127.0.0.1:0': expected ADDRESS or ADDRESS:PORT with a port 1-65535");
+  expect(
+      "  allowed: [127.0.0.1:6510]   # fake-robot's default --bind; a real controller: its "
+      "ADDRESS:PORT\n",
+      "", "egm.allowed: required key is missing");
   expect("force_layout: ignore", "force_layout: newest",
          "egm.force_layout: expected ignore, current or legacy, got 'newest'");
   expect("  max_force_n: 580", "", "netft.max_force_n: required key is missing");

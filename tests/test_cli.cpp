@@ -318,9 +318,10 @@ TEST(CliRun, FakeRobotAndRunEndToEnd) {
   const std::string cli = DANGERFIELD_CLI, d = dir.string();
   const std::string cmd =
       "(sleep 0.5; " + cli + " fake-robot --pc 127.0.0.1:" + std::to_string(port) +
-      " --q0-deg 0,20,-10,0,70,0 --duration 3 " + "--loss 0.1 --report " + d + "/report.json > " +
-      d + "/robot.out 2>&1) & " + cli + " run --config " + d + "/cell.yaml --duration 2 --log " +
-      d + "/log > " + d + "/run.out 2> " + d + "/run.err; echo $? > " + d + "/run.rc; wait";
+      " --bind 127.0.0.1:0 --q0-deg 0,20,-10,0,70,0 --duration 3 " + "--loss 0.1 --report " + d +
+      "/report.json > " + d + "/robot.out 2>&1) & " + cli + " run --config " + d +
+      "/cell.yaml --duration 2 --log " + d + "/log > " + d + "/run.out 2> " + d +
+      "/run.err; echo $? > " + d + "/run.rc; wait";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const auto slurp = [&](const std::string& name) {
     std::ifstream f(d + "/" + name);

@@ -107,15 +107,145 @@ TEST(DangerFieldQuadrature, KineticPartMatchesAdaptiveQuadratureAtDefaultOrder) 
         adaptive_pieces([&](double s) { return kinetic_integrand(l, va, vb, r, p, s); },
                         with_velocity_kink(kinks(l, r, p.d_min), va, vb), 1e-13);
     worst = std::max(worst, std::abs(f.ddf - ref) / (ref + 1e-300));
-    // 2e-3: the library does not split where |v(s)| is smallest (see
-    // link_field()), and |v| has a kink there when it nearly vanishes; the
-    // worst seen over 5000 cases is 1.4e-3, typical cases ~1e-8.
-    EXPECT_NEAR(f.ddf, ref, 2e-3 * ref + 1e-12)
+    // The documented accuracy: 1e-8 relative, also where |v(s)| is least inside the link.
+    EXPECT_NEAR(f.ddf, ref, 1e-8 * ref + 1e-13)
         << i << " a " << l.a.transpose() << " b " << l.b.transpose() << " r " << r.transpose()
         << " va " << va.transpose() << " vb " << vb.transpose();
   }
   RecordProperty("worst_relative_error", std::to_string(worst));
   std::printf("kinetic part, worst relative error over %d cases: %.3g\n", n, worst);
+}
+
+// Link velocities whose speed is least inside the link, at s_v, and there at
+// most 1 mm/s: a link turning about a point on itself.
+struct VanishingSpeed {
+  Vec3 va, vb;
+  double s_v;
+};
+VanishingSpeed vanishing_speed(Rng& rng) {
+  const double s_v = rng.uniform(0.02, 0.98);
+  const Vec3 dv = rng.unit() * rng.uniform(0.05, 3.0);
+  Vec3 w = rng.unit();
+  w = (w - w.dot(dv.normalized()) * dv.normalized());  // v(s_v) is perpendicular to dv
+  w = w.norm() > 0 ? Vec3(w.normalized() * rng.uniform(0.0, 1e-3)) : Vec3::Zero();
+  if (rng.chance(0.1)) w.setZero();  // exactly at rest there
+  return {w - s_v * dv, w + (1.0 - s_v) * dv, s_v};
+}
+
+// The kinetic part where the speed nearly vanishes inside the link, for every
+// l2 the tests use: within 1e-8 of the adaptive reference, and its gradient
+// within 1e-6 of central differences of that reference (not of the library).
+TEST(DangerFieldQuadrature, KineticPartIsAccurateWhereTheSpeedNearlyVanishesInsideALink) {
+  Rng rng(312);
+  const int n = test_count(300);
+  for (const double lambda2 : {0.5, 1.0, 1.5, 2.0, 3.0}) {
+    FieldParams p;
+    p.lambda2 = lambda2;
+    const GaussLegendre rule(p.quadrature_order);
+    double worst = 0.0, worst_grad = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const Segment l{rng.vec3(), rng.vec3()};
+      const Vec3 r = rng.chance(0.5) ? random_field_point(rng, l) : Vec3(l.a + rng.vec3(1.0));
+      const VanishingSpeed v = vanishing_speed(rng);
+      const auto reference = [&](const Vec3& va, const Vec3& vb) {
+        return adaptive_pieces([&](double s) { return kinetic_integrand(l, va, vb, r, p, s); },
+                               with_velocity_kink(kinks(l, r, p.d_min), va, vb), 1e-13);
+      };
+      const LinkField f = link_field(l, v.va, v.vb, r, p, rule);
+      const double ref = reference(v.va, v.vb);
+      worst = std::max(worst, std::abs(f.ddf - ref) / (ref + 1e-300));
+      ASSERT_NEAR(f.ddf, ref, 1e-8 * ref + 1e-13)
+          << "l2 " << lambda2 << " case " << i << " s_v " << v.s_v << " a " << l.a.transpose()
+          << " b " << l.b.transpose() << " r " << r.transpose() << " va " << v.va.transpose()
+          << " vb " << v.vb.transpose();
+      if (lambda2 < 1.0) continue;  // |v|^l2 has an unbounded derivative at v = 0
+      // Central differences of the reference, step 2e-6 m/s: the kink of |v|
+      // moves with v, so the truncation error grows with h; the reference's
+      // own error (1e-13 relative) stays below 1e-7 at this step.
+      constexpr double h = 2e-6;
+      double scale = 1e-12;
+      Eigen::Matrix<double, 6, 1> fd, an;
+      for (int k = 0; k < 6; ++k) {
+        Vec3 ap = v.va, am = v.va, bp = v.vb, bm = v.vb;
+        (k < 3 ? ap : bp)[k % 3] += h;
+        (k < 3 ? am : bm)[k % 3] -= h;
+        fd[k] = (reference(ap, bp) - reference(am, bm)) / (2 * h);
+        an[k] = k < 3 ? f.dddf_dva[k] : f.dddf_dvb[k - 3];
+        scale = std::max(scale, std::abs(fd[k]));
+      }
+      const double eg = (an - fd).lpNorm<Eigen::Infinity>() / scale;
+      worst_grad = std::max(worst_grad, eg);
+      // For non-integer l2 the second derivative is unbounded at v = 0: the
+      // differences' own truncation error there is ~1e-6.
+      ASSERT_LT(eg, lambda2 == std::round(lambda2) ? 1e-6 : 1e-5)
+          << "l2 " << lambda2 << " case " << i << " an " << an.transpose() << " fd "
+          << fd.transpose();
+    }
+    std::printf("l2 = %.1f: worst relative error %.3g, gradient %.3g (%d cases)\n", lambda2, worst,
+                worst_grad, n);
+  }
+}
+
+// The state of the report that found the kink (eval input, l2 = 1): its DDF by
+// composite Simpson with 2e6 intervals is 6.011008297733111; the library gave
+// 6.009862765486072 when it did not split at the kink.
+TEST(DangerFieldQuadrature, RegressionKinkInsideALinkOfTheIrb140) {
+  const RobotModel model = io::load_robot("irb140");
+  VecX q(6), qd(6);
+  q << -0.02179645570018085, -1.489772887048576, -2.559524514944579, 0.7024116946041121,
+      1.6311057712039547, 5.913945196544124;
+  qd << 1.6499023116656415, -0.027268768575868976, 2.455907884728849, -0.42945081747856156,
+      2.3593304174625613, 1.7636701509339232;
+  FieldParams p;
+  p.k1 = 0.7, p.k2 = 0.4, p.lambda1 = 2.0, p.lambda2 = 1.0, p.lambda3 = 2.0, p.d_min = 0.001;
+  const std::vector<Obstacle> obstacles{
+      Segment{{-0.4971290988047356, 0.20291525561984092, 0.6124273209062578},
+              {-0.667205930632053, 0.3465444311352898, 1.0560115128283512}},
+      Point{{0.7640340743559698, -0.05226074348087406, 0.7967564355215291}},
+      Triangle{{0.7060628910171124, -0.25619598868234195, 1.1407649737736807},
+               {0.6616201006990248, -0.3030614945110325, 1.1029797145513893},
+               {1.0024948506616695, -0.5438726454980529, 1.2079765171686996}},
+      Segment{{0.30860507992265995, -0.22441243764328256, 0.8777673137624268},
+              {0.1115665021538953, 0.2155549781907235, 0.9059221843679449}}};
+  const DangerField field(model, p, 4);
+  RobotData data(model);
+  forward_kinematics(model, data, q);
+  compute_link_jacobians(model, data);
+  FieldResult res = field.make_result();
+  ASSERT_EQ(field.evaluate(data, qd, obstacles, res), FieldStatus::kOk);
+  // The independent reference over the same pairs.
+  double ref = 0.0;
+  for (const PairField& pf : res.pairs) {
+    const auto i = static_cast<std::size_t>(pf.link);
+    const Segment& l = data.link_segments[i];
+    const Vec3 va = data.link_jacobian_a[i] * qd, vb = data.link_jacobian_b[i] * qd;
+    ref += adaptive_pieces([&](double s) { return kinetic_integrand(l, va, vb, pf.point, p, s); },
+                           with_velocity_kink(kinks(l, pf.point, p.d_min), va, vb), 1e-13);
+  }
+  EXPECT_NEAR(res.ddf, ref, 1e-8 * ref);
+  EXPECT_NEAR(res.ddf, 6.011008297733111, 1e-8 * 6.011008297733111);
+  // dDF/dqd against central differences of that reference, the pairs' points held.
+  constexpr double h = 1e-6;
+  VecX fd(6);
+  for (int k = 0; k < 6; ++k) {
+    double sum[2] = {0.0, 0.0};
+    for (int side = 0; side < 2; ++side) {
+      VecX v = qd;
+      v[k] += side == 0 ? h : -h;
+      for (const PairField& pf : res.pairs) {
+        const auto i = static_cast<std::size_t>(pf.link);
+        const Segment& l = data.link_segments[i];
+        const Vec3 va = data.link_jacobian_a[i] * v, vb = data.link_jacobian_b[i] * v;
+        sum[side] +=
+            adaptive_pieces([&](double s) { return kinetic_integrand(l, va, vb, pf.point, p, s); },
+                            with_velocity_kink(kinks(l, pf.point, p.d_min), va, vb), 1e-13);
+      }
+    }
+    fd[k] = (sum[0] - sum[1]) / (2 * h);
+  }
+  EXPECT_LT((res.grad_df_qd - fd).lpNorm<Eigen::Infinity>(), 1e-6 * fd.lpNorm<Eigen::Infinity>())
+      << res.grad_df_qd.transpose() << "\n"
+      << fd.transpose();
 }
 
 // The field of every pair with r_ij held fixed (DESIGN.md sec. 2), for differences.

@@ -2,6 +2,10 @@
 // bias and gravity compensation that leave the person's wrench.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <optional>
+#include <thread>
+
 #include "dangerfield/drivers/netft.hpp"
 #include "test_util.hpp"
 
@@ -98,6 +102,8 @@ TEST(NetFt, CompensationLeavesThePersonsWrench) {
 namespace dangerfield::drivers {
 namespace {
 
+using namespace std::chrono_literals;
+
 std::array<std::uint8_t, 36> record(std::uint32_t seq, std::uint32_t status, std::int32_t fx) {
   std::array<std::uint8_t, 36> b{};
   const auto put = [&](std::size_t at, std::uint32_t v) {
@@ -119,7 +125,7 @@ TEST(NetFtClient, AsksToStreamAndKeepsTheNewestHealthyRecord) {
   p.sensor = {"127.0.0.1", sensor.port()};
   p.bind = {"127.0.0.1", 0};
   NetFtClient client(p);
-  ASSERT_TRUE(client.start());
+  ASSERT_TRUE(client.start(0.0));
   // The sensor sees the start request, from the client.
   std::uint8_t req[16];
   std::size_t n = 0;
@@ -157,11 +163,127 @@ TEST(NetFtClient, AsksToStreamAndKeepsTheNewestHealthyRecord) {
   EXPECT_EQ(c.foreign, 1);
   EXPECT_EQ(client.record().rdt_sequence, 4u);
   EXPECT_DOUBLE_EQ(client.wrench()[0], 4.0);
-  EXPECT_TRUE(client.fresh(0.04));
-  EXPECT_FALSE(client.fresh(0.06));  // older than max_age_s: stale
+  // The age counts from the kernel's arrival stamp, before poll() read it.
+  EXPECT_LE(client.received_s(), 0.0);
+  EXPECT_TRUE(client.fresh(client.received_s() + 0.04));
+  EXPECT_FALSE(client.fresh(client.received_s() + 0.06));  // older than max_age_s: stale
   NetFtParams bad = p;
   bad.max_age_s = 0.0;
   EXPECT_THROW(NetFtClient{bad}, std::invalid_argument);
+}
+
+// A sensor on loopback and our client, with the sensor's records sent by hand.
+struct SensorPair {
+  UdpSocket sensor{{"127.0.0.1", 0}};
+  NetFtParams params;
+  std::optional<NetFtClient> client;
+  sockaddr_in to_client{};
+  SensorPair() {
+    params.sensor = {"127.0.0.1", sensor.port()};
+    params.bind = {"127.0.0.1", 0};
+    client.emplace(params);
+    to_client = to_sockaddr({"127.0.0.1", client->port()});
+  }
+  void send(std::uint32_t seq, std::int32_t fx) {
+    const auto r = record(seq, 0, fx);
+    ASSERT_TRUE(sensor.send_to(r.data(), r.size(), to_client));
+  }
+  // Polls until `datagrams` have been read (or 1 s).
+  void poll_until(long datagrams, double now_s = 0.0) {
+    for (int i = 0; i < 100 && client->counters().datagrams < datagrams; ++i) {
+      (void)client->poll(now_s);
+      if (client->counters().datagrams < datagrams) std::this_thread::sleep_for(10ms);
+    }
+  }
+  long requests_seen() {
+    std::uint8_t buf[64];
+    std::size_t size = 0;
+    sockaddr_in from{};
+    long n = 0;
+    while (sensor.receive(buf, sizeof buf, &size, &from) == UdpSocket::Receive::kOk)
+      n += size == kRdtRequestSize && buf[3] == 0x02;
+    return n;
+  }
+};
+
+// The attack: another process on the sensor's host, from another port, sends
+// 500 N records with higher counters. They are foreign: never read as forces,
+// and the sensor's own records are not made "out of order" by them.
+TEST(NetFtClient, RecordsFromAnotherPortOfTheSensorsAddressAreForeign) {
+  SensorPair s;
+  UdpSocket stranger({"127.0.0.1", 0});
+  ASSERT_NE(stranger.port(), s.sensor.port());
+  long sent = 0;
+  for (std::uint32_t k = 1; k <= 50; ++k) {
+    s.send(k, 1000000);                                 // 1 N
+    const auto spoof = record(1000 + k, 0, 500000000);  // 500 N
+    ASSERT_TRUE(stranger.send_to(spoof.data(), spoof.size(), s.to_client));
+    sent += 2;
+    if (k % 10 == 0) s.poll_until(sent);
+  }
+  s.poll_until(sent);
+  const auto& c = s.client->counters();
+  EXPECT_EQ(c.foreign, 50);
+  EXPECT_EQ(c.records, 50);
+  EXPECT_EQ(c.reordered, 0);
+  EXPECT_EQ(c.lost, 0);
+  EXPECT_EQ(s.client->record().rdt_sequence, 50u);
+  EXPECT_DOUBLE_EQ(s.client->wrench()[0], 1.0);
+}
+
+// A sensor that reboots counts from 1 again: after kRestartRecords increasing
+// records below the newest, the client follows the new counter.
+TEST(NetFtClient, FollowsARestartedRecordCounter) {
+  SensorPair s;
+  for (std::uint32_t k = 100; k <= 102; ++k) s.send(k, 1000000);
+  s.poll_until(3);
+  s.send(1, 2000000);
+  s.send(2, 3000000);
+  s.poll_until(5);
+  EXPECT_EQ(s.client->counters().reordered, 2);  // not yet: could be late duplicates
+  EXPECT_EQ(s.client->record().rdt_sequence, 102u);
+  s.send(3, 4000000);
+  s.send(4, 5000000);
+  s.poll_until(7);
+  const auto& c = s.client->counters();
+  EXPECT_EQ(c.restarts, 1);
+  EXPECT_EQ(c.records, 5);  // 100-102, then 3 and 4
+  EXPECT_EQ(s.client->record().rdt_sequence, 4u);
+  EXPECT_DOUBLE_EQ(s.client->wrench()[0], 5.0);
+  // A single late record is still reordered, not a restart.
+  s.send(2, 6000000);
+  s.poll_until(8);
+  EXPECT_EQ(s.client->counters().reordered, 3);
+  EXPECT_EQ(s.client->counters().restarts, 1);
+}
+
+// While no record arrives, the start request is sent again every restart_s:
+// a sensor that was not yet listening, or rebooted, streams again.
+TEST(NetFtClient, RepeatsTheStartRequestWhileTheSensorIsSilent) {
+  SensorPair s;
+  ASSERT_TRUE(s.client->start(0.0));
+  ASSERT_TRUE(s.sensor.wait_readable(1.0));
+  EXPECT_EQ(s.requests_seen(), 1);
+  (void)s.client->poll(0.2);  // within restart_s (0.25): no repeat
+  (void)s.client->poll(0.3);  // silent for longer: repeated
+  (void)s.client->poll(0.4);  // not again within restart_s of the repeat
+  (void)s.client->poll(0.6);  // restart_s after the repeat: again
+  ASSERT_TRUE(s.sensor.wait_readable(1.0));
+  std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(s.requests_seen(), 2);
+  EXPECT_EQ(s.client->counters().start_requests, 3);
+  // Streaming again: no more requests while records arrive.
+  s.send(1, 1000000);
+  s.poll_until(1, 0.7);
+  (void)s.client->poll(0.8);
+  EXPECT_EQ(s.client->counters().start_requests, 3);
+  EXPECT_TRUE(s.client->silent(1.0));
+  (void)s.client->poll(1.0);  // 0.3 s without a record: asked again
+  EXPECT_EQ(s.client->counters().start_requests, 4);
+  // stop() ends the repeats.
+  ASSERT_TRUE(s.client->stop());
+  (void)s.client->poll(2.0);
+  EXPECT_EQ(s.client->counters().start_requests, 4);
 }
 
 }  // namespace

@@ -8,9 +8,12 @@
 //   DDF_ij = int k2 |v_i(s)|^l2 (1 + cos(r - r_i(s), v_i(s))) / |r - r_i(s)|^l3 ds,
 // with distances clamped from below by d_min. The static part has closed forms
 // for l1 = 1 and l1 = 2 (used, with their exact gradients); everything else is
-// composite Gauss-Legendre, split where the integrand is not smooth and graded
-// geometrically towards the point. No break point depends on qd, so dDF/dqd is
-// the exact derivative of the computed DDF.
+// composite Gauss-Legendre, split where the integrand is not smooth (the clamp,
+// the foot of the perpendicular, and where the speed along a link is least
+// and nearly vanishes) and graded geometrically towards those points. The
+// last break moves with qd; the integral does not depend on where it is split,
+// so dDF/dqd at fixed nodes is the derivative of DDF to within the quadrature's
+// error, and the closed-form SDF does not depend on qd at all.
 #pragma once
 
 #include <span>
@@ -28,9 +31,10 @@ namespace dangerfield {
 /// Parameters of the field. Defaults: k1 = 1, k2 = 0.25, l1 = 1, l2 = 1, l3 = 2
 /// are the values quoted for the original papers (DESIGN.md sec. 2); d_min =
 /// 0.01 m is ours (below the tracker's noise). The kinetic part uses
-/// quadrature_order nodes on each piece of a mesh graded towards the point
-/// (relative error ~1e-8 typically; up to ~1.4e-3 where the velocity along a
-/// link nearly vanishes inside it, where |v| has a kink: tests/test_danger_field.cpp).
+/// quadrature_order nodes on each piece of a mesh graded towards the point and
+/// towards where the speed along a link is least: relative error below 1e-8 for
+/// l2 in {0.5, 1, 1.5, 2, 3}, also where that speed is within 1 mm/s of zero
+/// inside a link (tests/test_danger_field.cpp; seen: 1.5e-12 at worst).
 struct FieldParams {
   double k1 = 1.0;
   double k2 = 0.25;

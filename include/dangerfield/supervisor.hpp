@@ -48,6 +48,8 @@ enum class TransitionReason {
   kTaskComplete,      ///< Last waypoint of the last cycle reached and dwelt.
   kNewSession,        ///< The robot began a new session: restarted from the measured state.
   kStopRequested,     ///< The operator asked to stop (e.g. SIGINT): brake, no recovery.
+  kStaleForce,        ///< The force reading is older than its maximum age: a silent sensor.
+  kSessionMismatch,   ///< A new robot session's joints are far from the last reference sent.
 };
 const char* to_string(TransitionReason reason) noexcept;
 
@@ -91,6 +93,9 @@ struct SupervisorInput {
   /// stale, not in the DF compared with the thresholds.
   std::span<const Obstacle> static_obstacles;
   Vec6 h_ext = Vec6::Zero();  ///< Wrench at the tool, base frame (N, N m).
+  /// No force reading is fresh (the sensor fell silent): h_ext is not used and
+  /// the arm makes a protective stop (kStaleForce) until readings are fresh again.
+  bool h_ext_stale = false;
 };
 
 /// Cycles in which each fault was seen (every such cycle counts, also while
@@ -101,6 +106,8 @@ struct FaultCounters {
   long too_many_obstacles = 0;
   long tracking_error = 0;
   long limit = 0;
+  long stale_force = 0;       ///< No fresh force reading (SupervisorInput::h_ext_stale).
+  long session_mismatch = 0;  ///< protective_stop(kSessionMismatch) calls.
 };
 
 struct SupervisorOutput {
@@ -139,6 +146,13 @@ class Supervisor {
   /// task's progress (a running task ramps gamma up again) and logs
   /// kNewSession; a state outside the limits is a protective stop. Real-time safe.
   void restart() noexcept { restart_pending_ = true; }
+
+  /// A protective stop for a reason the caller found (e.g. kSessionMismatch),
+  /// made and counted at the next update(); recovery as for any fault. Real-time safe.
+  void protective_stop(TransitionReason reason) noexcept {
+    pending_fault_ = reason;
+    fault_pending_ = true;
+  }
 
   /// Ends the run: the next update() brakes to standstill inside the limits
   /// (PROTECTIVE_STOP, logged as kStopRequested, not counted as a fault) and
@@ -186,6 +200,8 @@ class Supervisor {
   bool acknowledged_ = false;
   bool restart_pending_ = false;
   bool stop_requested_ = false;
+  bool fault_pending_ = false;
+  TransitionReason pending_fault_ = TransitionReason::kInvalidInput;
   double last_df_ = 0.0;
   std::vector<Transition> log_;  // ring buffer
   std::size_t log_head_ = 0, log_size_ = 0;

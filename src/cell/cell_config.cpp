@@ -32,17 +32,18 @@ drivers::UdpEndpoint endpoint(YamlMap& m, const std::string& key) {
   return endpoint(m, key, {});
 }
 
-std::vector<std::string> addresses(YamlMap& m, const std::string& key) {
+// An allowlist: "ADDRESS:PORT" entries, or "ADDRESS" for any port of it.
+std::vector<std::string> peers(YamlMap& m, const std::string& key) {
   std::vector<std::string> out;
   for (const YAML::Node& n : m.seq(key)) {
     out.push_back(io::as_string(m.file(), n, m.child(key)));
     try {
-      drivers::to_sockaddr({out.back(), 0});
+      drivers::parse_peer(out.back());
     } catch (const std::invalid_argument& e) {
       throw io::ConfigError(m.file(), io::line_of(n), m.child(key), e.what());
     }
   }
-  if (out.empty()) m.fail(key, "expected at least one IPv4 address");
+  if (out.empty()) m.fail(key, "expected at least one ADDRESS:PORT or ADDRESS");
   return out;
 }
 
@@ -57,7 +58,7 @@ Eigen::Isometry3d pose(YamlMap m) {
 
 void read_egm(YamlMap m, EgmConfig& e) {
   e.server.bind = endpoint(m, "bind", e.server.bind);
-  e.server.allowed = addresses(m, "allowed");
+  e.server.allowed = peers(m, "allowed");
   const std::string layout = m.get_string("force_layout", "ignore");
   if (layout == "ignore")
     e.server.force = drivers::EgmForceLayout::kIgnore;
@@ -86,6 +87,8 @@ void read_netft(YamlMap m, ForceSensorConfig& f) {
   f.netft.calibration.counts_per_torque =
       positive(m, "counts_per_torque", f.netft.calibration.counts_per_torque);
   f.netft.max_age_s = positive(m, "max_age_s", f.netft.max_age_s);
+  f.netft.restart_s = positive(m, "restart_s", f.netft.restart_s);
+  f.start_timeout_s = positive(m, "start_timeout_s", f.start_timeout_s);
   f.max_force_n = positive(m, "max_force_n");  // the sensor's rated range: no default
   f.max_torque_nm = positive(m, "max_torque_nm");
   f.bias_s = positive(m, "bias_s", f.bias_s);
@@ -104,7 +107,7 @@ void read_netft(YamlMap m, ForceSensorConfig& f) {
 
 void read_tracker(YamlMap m, TrackerConfig& t) {
   t.bind = endpoint(m, "bind", t.bind);
-  t.allowed = addresses(m, "allowed");
+  t.allowed = peers(m, "allowed");
   const YAML::Node layout = m.optional("layout");
   const std::string name = layout ? io::as_string(m.file(), layout, m.child("layout")) : "nite15";
   t.layout = io::skeleton_layout(name, m.file(), layout ? io::line_of(layout) : m.line());

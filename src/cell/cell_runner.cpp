@@ -217,17 +217,35 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
   // Force sensor: the bias phase holds the arm and averages the readings.
   const bool with_force = m.ft.has_value();
   bool biasing = with_force;
-  double bias_start = -1.0;
+  double bias_start = -1.0, first_message_t = -1.0;
   int bias_samples = 0;
-  long last_ft_records = 0;
+  long last_ft_records = 0, good_readings = 0, bias_seen = 0;
   drivers::Wrench bias_sum = drivers::Wrench::Zero(), offset = drivers::Wrench::Zero();
   drivers::Wrench good_wrench = drivers::Wrench::Zero();
   double good_wrench_t = -kInf;
   Vec3 tool_point = Vec3::Zero();
   if (with_force) {
     tool_point = c.force->sensor_in_tool.inverse().translation();
-    if (!m.ft->start()) throw std::runtime_error("netft: cannot send the start request");
+    if (!m.ft->start(m.now())) throw std::runtime_error("netft: cannot send the start request");
   }
+  // Reads every waiting record, whatever the robot's message: the queue never
+  // fills, and the newest reading is the sensor's newest. Keeps the newest
+  // reading inside the rated range.
+  const auto poll_force = [&](double now) {
+    if (!with_force) return;
+    (void)m.ft->poll(now);
+    if (m.ft->counters().records == last_ft_records) return;
+    last_ft_records = m.ft->counters().records;
+    const drivers::Wrench& w = m.ft->wrench();
+    if (w.head<3>().norm() <= c.force->max_force_n &&
+        w.tail<3>().norm() <= c.force->max_torque_nm) {
+      good_wrench = w;
+      good_wrench_t = m.ft->received_s();
+      ++good_readings;
+    } else {
+      ++stats.force_out_of_range;
+    }
+  };
 
   drivers::EgmServer::Incoming msg;
   long last_malformed = 0;
@@ -246,11 +264,13 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
     forward_kinematics(model, data, q);
     return Eigen::Matrix3d(tool_pose(model, data).linear() * c.force->sensor_in_tool.linear());
   };
+  double last_sent_t = 0.0;
   const auto reply = [&](const VecX& q, bool hold) {
     if (!m.server.reply(q, msg.state.tm_ms)) return;
     if (hold) ++stats.hold_replies;
     q_send = q;
     have_sent = true;
+    last_sent_t = m.now();
   };
 
   for (;;) {
@@ -262,12 +282,15 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
       sup.request_stop();
     }
     if (!m.server.receive(msg, 0.02, m.now())) {
+      poll_force(m.now());
       // Nothing to answer: leave once stopping and the robot is gone.
       if (stopping && (!had_message || m.now() - last_message_t > c.robot_silence_s)) break;
       continue;
     }
     const double t = m.now();
+    poll_force(t);
     had_message = true;
+    if (first_message_t < 0.0) first_message_t = t;
     last_message_t = t;
     age_h.add(msg.age_s * 1e6);
     // Rejected datagrams from the controller since the last message.
@@ -302,6 +325,19 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
       last_ok_seqno = msg.state.seqno;
       have_ok = true;
     }
+    // A new session (a new peer, or the same after a timeout) must start
+    // where the last reference left the arm, within what the speed limits
+    // allow over the silence: otherwise a protective stop, whatever it is.
+    if (robot_ok && msg.event == drivers::EgmSession::Event::kNewSession && have_sent) {
+      const double silence = std::max(t - last_sent_t, period);
+      bool near = true;
+      for (int k = 0; k < n && near; ++k)
+        near = std::abs(q_meas[k] - q_send[k]) <= v_max[k] * silence + c.egm.joint_tolerance_rad;
+      if (!near) {
+        ++stats.session_mismatch;
+        sup.protective_stop(TransitionReason::kSessionMismatch);
+      }
+    }
     if (!robot_ok) {
       ++stats.robot_rejected;
       ++bad_in_a_row;
@@ -323,34 +359,23 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
       continue;
     }
 
-    // The force sensor: the newest reading inside the rated range.
-    if (with_force) {
-      (void)m.ft->poll(t);
-      if (m.ft->counters().records != last_ft_records) {
-        last_ft_records = m.ft->counters().records;
-        const drivers::Wrench& w = m.ft->wrench();
-        if (w.head<3>().norm() <= c.force->max_force_n &&
-            w.tail<3>().norm() <= c.force->max_torque_nm) {
-          good_wrench = w;
-          good_wrench_t = t;
-          if (biasing && robot_ok) {
-            bias_sum += w;
-            ++bias_samples;
-          }
-        } else {
-          ++stats.force_out_of_range;
-        }
-      }
-    }
     if (biasing) {
       if (stopping) break;  // nothing has moved yet
-      if (bias_start < 0.0) bias_start = t;
       reply(q_meas, true);
-      if (t - bias_start < c.force->bias_s) continue;
-      if (bias_samples == 0)
+      // Average bias_s of readings from the first one; wait for the sensor meanwhile.
+      if (good_readings != bias_seen && robot_ok) {
+        bias_seen = good_readings;
+        if (bias_start < 0.0) bias_start = t;
+        bias_sum += good_wrench;
+        ++bias_samples;
+      }
+      if (bias_start < 0.0 && t - first_message_t > c.force->start_timeout_s)
         throw std::runtime_error("netft: no reading from " + c.force->netft.sensor.address + ":" +
                                  std::to_string(c.force->netft.sensor.port) + " within " +
-                                 std::to_string(c.force->bias_s) + " s; is it streaming to us?");
+                                 std::to_string(c.force->start_timeout_s) + " s (" +
+                                 std::to_string(m.ft->counters().start_requests) +
+                                 " start requests sent); is it on, and streaming to us?");
+      if (bias_start < 0.0 || t - bias_start < c.force->bias_s) continue;
       offset =
           drivers::sensor_offset(bias_sum / bias_samples, c.force->tool, sensor_rotation(q_meas));
       biasing = false;
@@ -370,12 +395,19 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
       in.measured_q = q_meas;
     }
     in.measured_qd.setZero();  // EGM joint feedback carries no velocities
-    if (with_force)
-      in.h_ext = t - good_wrench_t <= c.force->netft.max_age_s
-                     ? drivers::external_wrench(good_wrench, offset, c.force->tool,
-                                                sensor_rotation(robot_ok ? q_meas : q_send),
-                                                tool_point)
-                     : Vec6::Constant(nan);  // no fresh reading: unknown push
+    if (with_force) {
+      // A silent sensor is stale; one that streams but gives no healthy
+      // reading inside its range is invalid: an unknown push.
+      const bool good = t - good_wrench_t <= c.force->netft.max_age_s;
+      in.h_ext_stale = !good && m.ft->silent(t);
+      in.h_ext =
+          good ? drivers::external_wrench(good_wrench, offset, c.force->tool,
+                                          sensor_rotation(robot_ok ? q_meas : q_send), tool_point)
+               : Vec6::Constant(in.h_ext_stale ? 0.0 : nan);
+      if (good)
+        stats.max_external_force_n =
+            std::max(stats.max_external_force_n, in.h_ext.head<3>().norm());
+    }
     if (m.person) {
       in.obstacles = std::span<const Obstacle>(person.primitives.data(),
                                                static_cast<std::size_t>(person.count));

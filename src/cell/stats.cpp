@@ -108,6 +108,7 @@ std::string RunStats::to_json() const {
                    {"superseded", egm.superseded},
                    {"replies", egm.replies},
                    {"send_errors", egm.send_errors},
+                   {"other_peer", egm.other_peer},
                    {"messages", session.messages},
                    {"sessions", session.sessions},
                    {"duplicates", session.duplicates},
@@ -132,7 +133,9 @@ std::string RunStats::to_json() const {
                         {"stale_obstacles", faults.stale_obstacles},
                         {"too_many_obstacles", faults.too_many_obstacles},
                         {"tracking_error", faults.tracking_error},
-                        {"limit", faults.limit}}},
+                        {"limit", faults.limit},
+                        {"stale_force", faults.stale_force},
+                        {"session_mismatch", faults.session_mismatch}}},
                       {"transitions", transitions},
                       {"final_state", to_string(final_state)},
                       {"cycles_completed", cycles_completed},
@@ -148,7 +151,10 @@ std::string RunStats::to_json() const {
               {"reordered", force->reordered},
               {"lost", force->lost},
               {"status_errors", force->status_errors},
-              {"out_of_range", force_out_of_range}});
+              {"restarts", force->restarts},
+              {"start_requests", force->start_requests},
+              {"out_of_range", force_out_of_range},
+              {"max_external_force_n", max_external_force_n}});
     j["netft"] = f;
   }
   if (tracker) {
@@ -185,16 +191,17 @@ std::string RunStats::to_text() const {
   o << line;
   std::snprintf(line, sizeof line,
                 "  egm: %ld datagrams, %ld replies, %ld sessions, %ld duplicates, %ld reordered, "
-                "%ld foreign, %ld oversized, %ld not ready\n",
+                "%ld foreign, %ld other peer, %ld oversized, %ld not ready\n",
                 egm.datagrams, egm.replies, session.sessions, session.duplicates, session.reordered,
-                egm.foreign, egm.oversized, session.not_ready);
+                egm.foreign, egm.other_peer, egm.oversized, session.not_ready);
   o << line;
   if (force) {
     std::snprintf(line, sizeof line,
                   "  netft: %ld records, %ld lost, %ld reordered, %ld malformed, %ld status "
-                  "errors, %ld out of range, %ld foreign\n",
+                  "errors, %ld out of range, %ld foreign, %ld restarts, %ld start requests\n",
                   force->records, force->lost, force->reordered, force->malformed,
-                  force->status_errors, force_out_of_range, force->foreign);
+                  force->status_errors, force_out_of_range, force->foreign, force->restarts,
+                  force->start_requests);
     o << line;
   }
   if (tracker) {
@@ -206,10 +213,10 @@ std::string RunStats::to_text() const {
     o << line;
   }
   std::snprintf(line, sizeof line,
-                "  faults: %ld invalid input, %ld stale person, %ld tracking, %ld limit; %ld "
-                "transitions\n",
-                faults.invalid_input, faults.stale_obstacles, faults.tracking_error, faults.limit,
-                transitions);
+                "  faults: %ld invalid input, %ld stale person, %ld stale force, %ld session "
+                "mismatch, %ld tracking, %ld limit; %ld transitions\n",
+                faults.invalid_input, faults.stale_obstacles, faults.stale_force,
+                faults.session_mismatch, faults.tracking_error, faults.limit, transitions);
   o << line;
   std::snprintf(line, sizeof line, "  real time: SCHED_FIFO %s, memory locked %s\n",
                 realtime.fifo ? "yes" : "no", realtime.locked ? "yes" : "no");

@@ -17,6 +17,11 @@ bool EgmServer::receive(Incoming& out, double timeout_s, double now_s) noexcept 
       waited = true;
       continue;
     }
+    // The session's peer only, while the session is alive.
+    if (have_peer_ && !same_peer(from, peer_) && session_.alive(now_s)) {
+      ++counters_.other_peer;
+      continue;
+    }
     const double age_s = socket_.last_age_s();
     if (codec_.parse(in_.data(), size, scratch_) != EgmParse::kOk) {
       ++counters_.malformed;

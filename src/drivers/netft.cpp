@@ -78,15 +78,28 @@ Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolL
 }
 
 NetFtClient::NetFtClient(const NetFtParams& p)
-    : params_(p), sensor_(to_sockaddr(p.sensor)), socket_(p.bind), allow_({p.sensor.address}) {
+    : params_(p),
+      sensor_(to_sockaddr(p.sensor)),
+      socket_(p.bind),
+      allow_({p.sensor.address + ":" + std::to_string(p.sensor.port)}) {
   p.calibration.validate();
   detail::require(std::isfinite(p.max_age_s) && p.max_age_s > 0.0, "max_age_s",
                   "a finite value > 0", p.max_age_s);
+  detail::require(std::isfinite(p.restart_s) && p.restart_s > 0.0, "restart_s",
+                  "a finite value > 0", p.restart_s);
 }
 
 bool NetFtClient::send(RdtCommand command) noexcept {
   const auto request = rdt_request(command);
   return socket_.send_to(request.data(), request.size(), sensor_);
+}
+
+bool NetFtClient::start(double now_s) noexcept {
+  started_ = true;
+  last_start_s_ = now_s;
+  last_record_s_ = now_s;
+  ++counters_.start_requests;
+  return send(RdtCommand::kStartRealTime);
 }
 
 int NetFtClient::poll(double now_s) noexcept {
@@ -100,14 +113,26 @@ int NetFtClient::poll(double now_s) noexcept {
       ++counters_.malformed;
       continue;
     }
+    last_record_s_ = now_s - socket_.last_age_s();
     if (have_sequence_) {
       const auto ahead = static_cast<std::int32_t>(rec.rdt_sequence - last_sequence_);
       if (ahead <= 0) {
-        ++counters_.reordered;
-        continue;
+        // Older: reordered, unless it is the kRestartRecords-th increasing one in a row.
+        older_in_a_row_ =
+            older_in_a_row_ > 0 && static_cast<std::int32_t>(rec.rdt_sequence - older_sequence_) > 0
+                ? older_in_a_row_ + 1
+                : 1;
+        older_sequence_ = rec.rdt_sequence;
+        if (older_in_a_row_ < kRestartRecords) {
+          ++counters_.reordered;
+          continue;
+        }
+        ++counters_.restarts;
+      } else {
+        counters_.lost += ahead - 1;
       }
-      counters_.lost += ahead - 1;
     }
+    older_in_a_row_ = 0;
     have_sequence_ = true;
     last_sequence_ = rec.rdt_sequence;
     if (rec.status != 0) {  // a sensor fault: keep the order, not the reading
@@ -117,9 +142,16 @@ int NetFtClient::poll(double now_s) noexcept {
     record_ = rec;
     wrench_ = rdt_wrench(rec, params_.calibration);
     have_ = true;
-    received_s_ = now_s;
+    received_s_ = now_s - socket_.last_age_s();  // it arrived before it was read
     ++counters_.records;
     ++accepted;
+  }
+  // A silent sensor is asked again: it may not have been listening, or rebooted.
+  if (started_ && now_s - last_record_s_ > params_.restart_s &&
+      now_s - last_start_s_ > params_.restart_s) {
+    last_start_s_ = now_s;
+    ++counters_.start_requests;
+    (void)send(RdtCommand::kStartRealTime);
   }
   return accepted;
 }

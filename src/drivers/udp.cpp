@@ -50,13 +50,40 @@ std::string to_string(const sockaddr_in& a) {
   return std::string(buf) + ":" + std::to_string(ntohs(a.sin_port));
 }
 
-Allowlist::Allowlist(const std::vector<std::string>& addresses) {
-  for (const std::string& s : addresses) addresses_.push_back(to_sockaddr({s, 0}).sin_addr.s_addr);
+UdpEndpoint parse_peer(const std::string& text) {
+  if (text.find(':') == std::string::npos) {
+    try {
+      to_sockaddr({text, 0});
+    } catch (const std::invalid_argument&) {
+      throw std::invalid_argument("'" + text +
+                                  "': expected ADDRESS or ADDRESS:PORT, like 127.0.0.1:6510");
+    }
+    return {text, 0};
+  }
+  UdpEndpoint e;
+  try {
+    e = parse_endpoint(text);
+  } catch (const std::invalid_argument&) {
+    e.port = 0;
+  }
+  if (e.port == 0)
+    throw std::invalid_argument("'" + text +
+                                "': expected ADDRESS or ADDRESS:PORT with a port 1-65535, like "
+                                "127.0.0.1:6510");
+  return e;
+}
+
+Allowlist::Allowlist(const std::vector<std::string>& peers) {
+  for (const std::string& s : peers) {
+    const sockaddr_in a = to_sockaddr(parse_peer(s));
+    entries_.push_back({a.sin_addr.s_addr, a.sin_port});
+  }
 }
 
 bool Allowlist::allows(const sockaddr_in& sender) const noexcept {
-  for (const std::uint32_t a : addresses_)
-    if (a == sender.sin_addr.s_addr) return true;
+  for (const Entry& e : entries_)
+    if (e.address == sender.sin_addr.s_addr && (e.port == 0 || e.port == sender.sin_port))
+      return true;
   return false;
 }
 

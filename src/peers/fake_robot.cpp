@@ -118,7 +118,9 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
         report.max_reply_latency_s = std::max(
             report.max_reply_latency_s, now - static_cast<double>(reply.header().tm()) / 1000.0);
         if (!ready && (q_ref - q_sent).cwiseAbs().maxCoeff() > 1e-9) ++report.moved_while_not_ready;
-        if (have_ref) {
+        // Jumps count where the arm follows: with the motors off it ignores
+        // the references and holds, so the next followed one starts from it.
+        if (have_ref && ready) {
           // dt: at least one period (replies may arrive back to back after a burst).
           const double dt = std::max(p.period_s, now - last_reply_t);
           for (int j = 0; j < n; ++j) {
@@ -129,7 +131,7 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
         }
         for (int j = 0; j < n; ++j)
           if (q_ref[j] < lo[j] || q_ref[j] > hi[j]) ++report.limit_violations;
-        last_ref = q_ref;
+        last_ref = ready ? q_ref : arm.q();
         last_reply_t = now;
         have_ref = true;
       }

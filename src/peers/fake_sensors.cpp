@@ -61,14 +61,25 @@ FakeFtReport FakeFtSensor::run(const std::atomic<bool>* stop) {
       if (t >= push.from_s && t < push.to_s) w += push.wrench;
     return drivers::Wrench(w - bias);
   };
+  bool rebooted = false;
   for (long k = 0; !(stop != nullptr && stop->load()); ++k) {
     const double t = static_cast<double>(k) * dt;
     if (t >= p.duration_s) break;
+    // A reboot forgets the client and the counter; requests meanwhile are lost.
+    const bool down = t < p.listen_after_s || (p.reboot_at_s >= 0.0 && t >= p.reboot_at_s &&
+                                               t < p.reboot_at_s + p.reboot_s);
+    if (!rebooted && p.reboot_at_s >= 0.0 && t >= p.reboot_at_s) {
+      rebooted = true;
+      streaming = false;
+      sequence = 0;
+      bias = drivers::Wrench::Zero();
+    }
     // Requests: start, stop, bias.
     std::uint8_t in[64];
     std::size_t size = 0;
     sockaddr_in from{};
     while (socket.receive(in, sizeof in, &size, &from) == drivers::UdpSocket::Receive::kOk) {
+      if (down) continue;
       if (size != drivers::kRdtRequestSize || in[0] != 0x12 || in[1] != 0x34) continue;
       ++report.requests;
       const int command = (in[2] << 8) | in[3];

@@ -43,10 +43,15 @@ struct ForceSensorConfig {
   double max_force_n = 0.0;    ///< The sensor's rated range: larger readings are rejected.
   double max_torque_nm = 0.0;  ///< Likewise for the torque.
   double bias_s = 0.2;         ///< Readings averaged at start, arm at rest, nobody touching.
+  /// The arm is held until the sensor has streamed for bias_s; if it has not
+  /// begun within this long of the robot's first message (the start request
+  /// repeated meanwhile), run() fails with a message naming the sensor (s).
+  double start_timeout_s = 10.0;
 };
 
 struct TrackerConfig {
-  drivers::UdpEndpoint bind{"0.0.0.0", 5005};
+  drivers::UdpEndpoint bind{"127.0.0.1", 5005};  ///< Loopback unless configured.
+  /// The tracker: "ADDRESS:PORT", or "ADDRESS" for any port of it (weaker).
   std::vector<std::string> allowed;
   SkeletonLayout layout;
   PrimitiveJoints joints;
@@ -117,11 +122,13 @@ struct RunStats {
   long late = 0;                ///< Messages older than reply_deadline_s: not answered.
   long missed_cycles = 0;       ///< Robot messages not answered: lost, superseded, late, rejected.
   long robot_rejected = 0;      ///< Joints of the wrong count, out of range, or implausibly fast.
+  long session_mismatch = 0;    ///< New sessions far from the last reference: protective stops.
   long not_ready = 0;           ///< Motors off, MCI or RAPID not running: held.
   long force_out_of_range = 0;  ///< F/T readings beyond the rated range.
-  long person_unknown = 0;      ///< Frames giving no primitives (confidence, non-finite).
-  long log_dropped = 0;         ///< Cycle rows the log writer could not keep up with.
-  LatencyStats compute;         ///< Message read to reply sent.
+  double max_external_force_n = 0.0;  ///< Largest |force| given to the supervisor (N).
+  long person_unknown = 0;            ///< Frames giving no primitives (confidence, non-finite).
+  long log_dropped = 0;               ///< Cycle rows the log writer could not keep up with.
+  LatencyStats compute;               ///< Message read to reply sent.
   LatencyStats jitter;       ///< |interval between replies - the robot's (seqno spacing x period)|.
   LatencyStats message_age;  ///< Kernel arrival to read.
   drivers::EgmServerCounters egm;

@@ -1,6 +1,9 @@
 // The PC side of EGM over UDP: receives EgmRobot from the controller (on the
 // allowlist), classifies it by the session rules, and answers each accepted
-// message with one EgmSensor to its sender. No allocation per message after
+// message with one EgmSensor to its sender. A session belongs to one peer
+// (address and port): while it is alive, datagrams from any other peer are
+// counted and never parsed, used or answered; another peer may start a
+// session only once the current one has timed out. No allocation per message after
 // warm-up; the socket never blocks longer than the wait asked for.
 #pragma once
 
@@ -15,12 +18,16 @@ namespace dangerfield::drivers {
 
 struct EgmServerParams {
   UdpEndpoint bind{"127.0.0.1", 6511};  ///< 6511 by convention; loopback for tests.
-  std::vector<std::string> allowed;     ///< Controller addresses; others are ignored and counted.
+  /// The controller: "ADDRESS:PORT", or "ADDRESS" for any of its ports (weaker);
+  /// others are ignored and counted.
+  std::vector<std::string> allowed;
   EgmForceLayout force = EgmForceLayout::kIgnore;
   EgmSessionParams session;
 };
 
 struct EgmServerCounters : DatagramCounters {
+  /// Allowed, but from another peer than the alive session's: ignored.
+  long other_peer = 0;
   long malformed = 0;   ///< Not a valid EgmRobot (see EgmParse).
   long superseded = 0;  ///< A newer message was already waiting: only the newest is acted on.
   long replies = 0;
@@ -51,6 +58,11 @@ class EgmServer {
   bool reply(const Eigen::Ref<const VecX>& q_ref_rad, std::uint32_t tm_ms) noexcept;
 
   std::uint16_t port() const noexcept { return socket_.port(); }
+  /// The peer of the current (or last) session; false before the first.
+  bool peer(sockaddr_in& out) const noexcept {
+    out = peer_;
+    return have_peer_;
+  }
   const EgmServerCounters& counters() const noexcept { return counters_; }
   const EgmSessionCounters& session_counters() const noexcept { return session_.counters(); }
 

@@ -43,6 +43,10 @@ class EgmSession {
   std::uint32_t next_reply_seqno() noexcept { return reply_seqno_++; }
 
   bool active() const noexcept { return active_; }
+  /// A session is running and has not timed out at now_s. Real-time safe.
+  bool alive(double now_s) const noexcept {
+    return active_ && now_s - last_time_ <= params_.timeout_s;
+  }
   const EgmSessionCounters& counters() const noexcept { return counters_; }
 
  private:

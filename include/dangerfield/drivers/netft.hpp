@@ -75,37 +75,58 @@ Wrench external_wrench(const Wrench& measured, const Wrench& offset, const ToolL
 
 struct NetFtParams {
   UdpEndpoint sensor{"192.168.1.1", 49152};  ///< The Net F/T box (RDT port 49152).
-  UdpEndpoint bind{"0.0.0.0", 0};            ///< Our side.
+  /// Our side: loopback unless configured (the cell network's interface
+  /// address, e.g. 192.168.1.10:0, to reach a real sensor).
+  UdpEndpoint bind{"127.0.0.1", 0};
   FtCalibration calibration;
   double max_age_s = 0.05;  ///< A reading older than this is stale (s), > 0.
+  /// While no record arrives for this long, the start request is sent again
+  /// at this period: a sensor that was not yet listening, or that rebooted,
+  /// streams again (s), > 0.
+  double restart_s = 0.25;
 };
 
-/// `foreign` counts datagrams not from the sensor's address.
+/// `foreign` counts datagrams not from the sensor's address and port.
 struct NetFtCounters : DatagramCounters {
-  long records = 0;        ///< Accepted as the newest reading.
-  long malformed = 0;      ///< Not 36 bytes.
-  long reordered = 0;      ///< rdt_sequence not newer than the newest.
-  long lost = 0;           ///< rdt_sequence gaps.
-  long status_errors = 0;  ///< status != 0: the sensor reports a fault; reading not used.
+  long records = 0;         ///< Accepted as the newest reading.
+  long malformed = 0;       ///< Not 36 bytes.
+  long reordered = 0;       ///< rdt_sequence not newer than the newest.
+  long lost = 0;            ///< rdt_sequence gaps.
+  long status_errors = 0;   ///< status != 0: the sensor reports a fault; reading not used.
+  long restarts = 0;        ///< The record counter started again (see NetFtClient).
+  long start_requests = 0;  ///< Start requests sent (the first and the repeats).
 };
 
 /// The RDT client: asks the sensor to stream, reads its records, keeps the
-/// newest healthy one. start(), stop(), bias() send one request each.
+/// newest healthy one. Only records from the sensor's address and port are
+/// read. A record counter that restarts (a sensor reboot) is followed once
+/// kRestartRecords increasing records in a row are older than the newest.
 class NetFtClient {
  public:
+  static constexpr int kRestartRecords = 3;
   /// Setup: binds our socket (throws naming the address).
   explicit NetFtClient(const NetFtParams& params);
-  bool start() noexcept { return send(RdtCommand::kStartRealTime); }
-  bool stop() noexcept { return send(RdtCommand::kStop); }
+  /// Sends the start request at now_s (monotonic); poll() repeats it while
+  /// the sensor is silent. Real-time safe.
+  bool start(double now_s) noexcept;
+  bool stop() noexcept {
+    started_ = false;
+    return send(RdtCommand::kStop);
+  }
   bool bias() noexcept { return send(RdtCommand::kSetSoftwareBias); }
 
   /// Reads every waiting record at now_s (monotonic); returns how many were
-  /// accepted. Real-time safe.
+  /// accepted. A reading's age counts from its arrival in the kernel. Real-time safe.
   int poll(double now_s) noexcept;
   /// A healthy reading younger than max_age_s exists.
   bool fresh(double now_s) const noexcept {
     return have_ && now_s - received_s_ <= params_.max_age_s;
   }
+  /// No record at all (healthy or not) arrived within max_age_s: the sensor is
+  /// silent, not faulty.
+  bool silent(double now_s) const noexcept { return now_s - last_record_s_ > params_.max_age_s; }
+  /// When the newest reading arrived (monotonic s, the clock of poll()).
+  double received_s() const noexcept { return received_s_; }
   const Wrench& wrench() const noexcept { return wrench_; }  ///< Sensor frame, SI.
   const RdtRecord& record() const noexcept { return record_; }
   const NetFtCounters& counters() const noexcept { return counters_; }
@@ -123,6 +144,11 @@ class NetFtClient {
   double received_s_ = 0.0;
   bool have_sequence_ = false;  // any record, for the order
   std::uint32_t last_sequence_ = 0;
+  int older_in_a_row_ = 0;  // increasing records older than the newest: a restart?
+  std::uint32_t older_sequence_ = 0;
+  bool started_ = false;       // start() was called (and stop() not since)
+  double last_start_s_ = 0.0;  // the last start request
+  double last_record_s_ = 0.0;
   NetFtCounters counters_;
 };
 

@@ -26,15 +26,30 @@ sockaddr_in to_sockaddr(const UdpEndpoint& endpoint);
 std::string to_string(const sockaddr_in& address);
 
 /// Who may send to a driver: datagrams from anyone else are ignored and counted.
+/// An entry is "ADDRESS:PORT" (that peer only) or "ADDRESS" (any port of that
+/// address: weaker, since any process on that host may then send).
 class Allowlist {
  public:
-  /// Throws std::invalid_argument for an address that does not parse.
-  explicit Allowlist(const std::vector<std::string>& addresses);
+  /// Throws std::invalid_argument naming an entry that does not parse.
+  explicit Allowlist(const std::vector<std::string>& peers);
   bool allows(const sockaddr_in& sender) const noexcept;
 
  private:
-  std::vector<std::uint32_t> addresses_;  // network byte order
+  struct Entry {
+    std::uint32_t address;  // network byte order
+    std::uint16_t port;     // network byte order; 0: any port
+  };
+  std::vector<Entry> entries_;
 };
+
+/// Parses an allowlist entry, "ADDRESS" or "ADDRESS:PORT" (port 1-65535);
+/// throws std::invalid_argument naming the text and what was expected.
+UdpEndpoint parse_peer(const std::string& text);
+
+/// Same address and port. Real-time safe.
+inline bool same_peer(const sockaddr_in& a, const sockaddr_in& b) noexcept {
+  return a.sin_addr.s_addr == b.sin_addr.s_addr && a.sin_port == b.sin_port;
+}
 
 class UdpSocket {
  public:

@@ -42,7 +42,9 @@ struct FakeRobotReport {
   long malformed_replies = 0;
   long limit_violations = 0;  ///< References outside the joint position limits.
   double max_step_rad = 0.0;  ///< Largest change of a joint reference between consecutive replies.
-  double max_speed_ratio = 0.0;  ///< Largest |dq_ref| / (v_max dt); <= 1 means no jump.
+  /// Largest |dq_ref| / (v_max dt) over the references the arm follows (motors
+  /// on; the first after motors off from the arm's joints); <= 1 means no jump.
+  double max_speed_ratio = 0.0;
   /// Largest time from sending a message to receiving the reply that echoes
   /// its tm: no stale reference arrives later than this (s).
   double max_reply_latency_s = 0.0;

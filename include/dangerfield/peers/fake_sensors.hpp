@@ -31,6 +31,14 @@ struct FakeFtParams {
   double truncate = 0.0;      ///< ... is sent cut short (malformed).
   double status_error = 0.0;  ///< ... carries a non-zero status (a sensor fault).
   double out_of_range = 0.0;  ///< ... reads 100 kN (beyond any rated range).
+  /// Requests before this time (s from run()) are not heard: a sensor that is
+  /// not yet listening.
+  double listen_after_s = 0.0;
+  /// A reboot at this time (s from run(); negative: never): it stops streaming,
+  /// hears nothing for reboot_s, then waits for a new start request and counts
+  /// its records from 1 again.
+  double reboot_at_s = -1.0;
+  double reboot_s = 0.0;
   std::uint64_t seed = 1;
 };
 
