@@ -7,11 +7,13 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "cell_commands.hpp"
 #include "dangerfield/io/field_json.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/io/text_file.hpp"
 #include "sim_command.hpp"
 
 namespace {
@@ -85,23 +87,43 @@ int run_robot(const std::string& robot, std::vector<double> q_in, bool degrees) 
   return 0;
 }
 
-// Reads a JSON document from a file, or stdin for "" or "-".
+// The largest JSON input of `eval` and `field` (bytes): a cloud of 10^6 points fits.
+constexpr std::size_t kMaxJsonBytes = std::size_t{64} << 20;
+
+// Reads a JSON document from a file, or stdin for "" or "-": at most
+// kMaxJsonBytes, and every object's keys once (the files are strict).
 json read_json(const std::string& path, std::string* source) {
-  std::stringstream text;
+  std::string text;
   if (path.empty() || path == "-") {
     *source = "stdin";
-    text << std::cin.rdbuf();
+    text = dangerfield::io::read_limited(std::cin, kMaxJsonBytes, *source);
   } else {
     *source = path;
-    std::ifstream in(path);
-    if (!in) throw dangerfield::io::ConfigError(path, 0, "", "cannot open file");
-    text << in.rdbuf();
+    text = dangerfield::io::read_text_file(path, kMaxJsonBytes);
   }
+  // The keys seen in each open object; a key seen twice is an error (the
+  // parser would keep the last one silently).
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const json::parser_callback_t strict = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) keys.emplace_back();
+    if (event == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+    if (event == json::parse_event_t::key && !keys.empty() && duplicate.empty() &&
+        !keys.back().insert(parsed.get<std::string>()).second)
+      duplicate = parsed.get<std::string>();
+    return true;
+  };
+  json doc;
   try {
-    return json::parse(text.str());
+    doc = json::parse(text, strict);
   } catch (const json::exception& e) {  // syntax errors, and numbers out of range (1e999)
-    throw dangerfield::io::ConfigError(*source, 0, "", std::string("invalid JSON: ") + e.what());
+    throw dangerfield::io::ConfigError(
+        *source, 0, "", "invalid JSON: " + dangerfield::io::excerpt(e.what(), 160, false));
   }
+  if (!duplicate.empty())
+    throw dangerfield::io::ConfigError(*source, 0, dangerfield::io::excerpt(duplicate),
+                                       "duplicate key; each key may appear once in an object");
+  return doc;
 }
 
 // A robot, its state and the field of its query, evaluated. Members are
@@ -142,10 +164,17 @@ int run_eval(const std::string& input) {
   std::string source;
   const json doc = read_json(input, &source);
   const auto e = evaluate_query(doc, source);
-  std::cout << dangerfield::io::field_result_json(e->model, e->data, e->result, &e->query.cloud,
-                                                  &e->cloud_stats)
-                   .dump(2)
-            << "\n";
+  json answer = dangerfield::io::field_result_json(e->model, e->data, e->result, &e->query.cloud,
+                                                   &e->cloud_stats);
+  // The field is defined outside the joint limits too: flagged, not refused.
+  json outside = json::array();
+  for (int k = 0; k < e->model.dof(); ++k) {
+    const auto& l = e->model.joints()[static_cast<std::size_t>(k)].limits;
+    if (e->query.q[k] < l.lower || e->query.q[k] > l.upper) outside.push_back(k);
+  }
+  answer["within_limits"] = outside.empty();
+  answer["joints_outside_limits"] = outside;
+  std::cout << answer.dump(2) << "\n";
   return 0;
 }
 

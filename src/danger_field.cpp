@@ -95,10 +95,16 @@ ClosedForm static_closed_form_2(const Vec3& a, const Vec3& b, const Vec3& r) noe
 }  // namespace
 
 void FieldParams::validate() const {
-  for (const auto& [value, name] :
-       {std::pair{k1, "k1"}, std::pair{k2, "k2"}, std::pair{lambda1, "lambda1"},
-        std::pair{lambda2, "lambda2"}, std::pair{lambda3, "lambda3"}, std::pair{d_min, "d_min"}})
-    detail::require(std::isfinite(value) && value > 0.0, name, "a finite number > 0", value);
+  // Sane ranges: beyond them the field overflows double precision near a link.
+  for (const auto& [value, name] : {std::pair{k1, "k1"}, std::pair{k2, "k2"}})
+    detail::require(std::isfinite(value) && value > 0.0 && value <= 1e6, name,
+                    "a number in (0, 1e6]", value);
+  for (const auto& [value, name] : {std::pair{lambda1, "lambda1"}, std::pair{lambda2, "lambda2"},
+                                    std::pair{lambda3, "lambda3"}})
+    detail::require(std::isfinite(value) && value > 0.0 && value <= 10.0, name,
+                    "an exponent in (0, 10]", value);
+  detail::require(std::isfinite(d_min) && d_min >= 1e-4 && d_min <= 1.0, "d_min",
+                  "a distance in [1e-4, 1] m", d_min);
   detail::require(quadrature_order >= 1 && quadrature_order <= 64, "quadrature_order",
                   "an integer in 1..64", quadrature_order);
 }

@@ -1,5 +1,6 @@
 #include "dangerfield/robot_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <utility>
@@ -109,6 +110,21 @@ VecX collect(const std::vector<Joint>& joints, Get get) {
   return v;
 }
 }  // namespace
+
+double RobotModel::reach_bound() const {
+  double reach = 0.0;
+  for (int f = d_.tool_frame; f > 0 && d_.frames[static_cast<std::size_t>(f)].parent >= 0;
+       f = d_.frames[static_cast<std::size_t>(f)].parent) {
+    const Frame& frame = d_.frames[static_cast<std::size_t>(f)];
+    reach += frame.placement.translation().norm();
+    if (frame.joint >= 0) {
+      const Joint& j = d_.joints[static_cast<std::size_t>(frame.joint)];
+      if (j.type == JointType::kPrismatic)
+        reach += std::max(std::abs(j.limits.lower), std::abs(j.limits.upper));
+    }
+  }
+  return reach;
+}
 
 VecX RobotModel::lower_limits() const {
   return collect(d_.joints, [](const JointLimits& l) { return l.lower; });

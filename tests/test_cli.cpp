@@ -99,6 +99,11 @@ TEST(CliEval, DefaultsAndStdin) {
   EXPECT_EQ(j["sdf"].get<double>(), 0.0);
   EXPECT_TRUE(j["min_clearance"].is_null());
   EXPECT_EQ(j["links"].size(), 6u);
+  EXPECT_TRUE(j["within_limits"].get<bool>());
+  // Outside the limits the field is still answered, and flagged.
+  const auto out = nlohmann::json::parse(run_cli("eval", R"({"q": [0, 3, 0, 0, 0, 0]})").out);
+  EXPECT_FALSE(out["within_limits"].get<bool>());
+  EXPECT_EQ(out["joints_outside_limits"], nlohmann::json::array({1}));
   const auto k = nlohmann::json::parse(run_cli("eval", R"({"q": [0,0,0,0,0,0], "qd": [0,0,0,0,0,0],
       "obstacles": [{"type": "point", "p": [1, 0, 0.5]}]})")
                                            .out);
@@ -227,6 +232,27 @@ TEST(CliEval, BadInputExitsWithTwoAndNamesTheKey) {
   expect_bad(R"({"q": [0, 0, 0, 0, 0, 1e999]})",
              "stdin: invalid JSON: [json.exception.out_of_range.406] number overflow");
   expect_bad(R"({"q": [0, 0, 0, 0, 0, "x"]})", "q[5]: expected a number, got string");
+  // Strict: a key twice is an error (the parser would keep the last one).
+  expect_bad(R"({"q": [0, 0, 0, 0, 0, 0], "q": [1, 1, 1, 1, 1, 1]})",
+             "stdin: 'q': duplicate key; each key may appear once");
+  expect_bad(R"({"q": [0,0,0,0,0,0], "params": {"k1": 1, "k1": 25}})", "'k1': duplicate key");
+  // Overflow is an error, never a null; magnitudes past sense are refused.
+  expect_bad(R"({"q": [0,0,0,0,0,0], "qd": [1e308,0,0,0,0,0]})",
+             "qd[0]: expected |qd| <= 1000 (rad/s or m/s)");
+  expect_bad(R"({"q": [1e300,0,0,0,0,0]})", "q[0]: expected |q| <= 100 (rad or m)");
+  expect_bad(R"({"q": [0,0,0,0,0,0], "params": {"lambda3": 1e300}})",
+             "lambda3: expected an exponent in (0, 10]");
+  // A hostile robot name is quoted short.
+  const auto name =
+      run_cli("eval", R"({"robot": ")" + std::string(100000, 'r') + R"(", "q": [0]})");
+  EXPECT_EQ(name.exit_code, 2);
+  EXPECT_LT(name.err.size(), 1000u);
+  // Past the size limit: refused before parsing, exit 2.
+  const auto big = run_cli(
+      "eval", R"({"q": [0,0,0,0,0,0], "pad": ")" + std::string((64u << 20) + 16, ' ') + "\"}");
+  EXPECT_EQ(big.exit_code, 2);
+  EXPECT_NE(big.err.find("stdin: larger than the limit of 67108864 bytes"), std::string::npos)
+      << big.err.substr(0, 300);
   expect_bad(R"({"qd": [0, 0, 0, 0, 0, 0]})", "q: required key is missing");
   expect_bad(R"({"q": [0,0,0,0,0,0], "obstacles": [{"type": "cube", "p": [0,0,0]}]})",
              "obstacles[0].type: unknown obstacle type 'cube'; expected point, segment, triangle, "
@@ -240,7 +266,7 @@ TEST(CliEval, BadInputExitsWithTwoAndNamesTheKey) {
              "obstacles[0].q: unknown key");
   expect_bad(R"({"robot": "kuka", "q": []})", "unknown robot");
   expect_bad(R"({"q": [0,0,0,0,0,0], "params": {"lambda2": 0}})",
-             "params.lambda2: expected a finite number > 0");
+             "params.lambda2: expected an exponent in (0, 10]");
   expect_bad(R"({"q": [0,0,0,0,0,0], "params": {"gamma": 1}})", "params.gamma: unknown key");
   expect_bad(R"({"q": [0,0,0,0,0,0], "speed": 1})", "speed: unknown key");
   expect_bad(R"({"q": [0,0,0,0,0,0],)", "stdin: invalid JSON");

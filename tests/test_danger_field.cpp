@@ -485,7 +485,7 @@ TEST(FieldParamsValidation, RejectsNonPositiveAndNonFinite) {
     p.validate();
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("lambda3: expected a finite number > 0"),
+    EXPECT_NE(std::string(e.what()).find("lambda3: expected an exponent in (0, 10]"),
               std::string::npos);
   }
   p = FieldParams{};

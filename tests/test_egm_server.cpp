@@ -103,6 +103,9 @@ TEST(EgmServer, AfterAStallOnlyTheNewestMessageIsAnsweredAndItsAgeIsKnown) {
   EgmServer server(loopback_params());
   UdpSocket robot({"127.0.0.1", 0});
   EgmServer::Incoming in;
+  // Linux turns arrival stamps on for the first such socket of a process from
+  // a work queue, a moment later; until then a datagram is stamped when read.
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
   send(robot, server.port(), robot_message(0, 0.0));
   ASSERT_TRUE(server.receive(in, 1.0, 0.0));
   EXPECT_LT(in.age_s, 0.5);

@@ -240,5 +240,86 @@ TEST(RobotModelValidation, ProgrammaticDescriptionsAreValidated) {
   EXPECT_DOUBLE_EQ(m.joints()[0].axis.norm(), 1.0);  // normalised
 }
 
+// Issue-style hostile robot files: each refused at load with its place.
+TEST_F(RobotFiles, JointsFormingACycleAreAnErrorNotAHang) {
+  // base -> x, and l1 -> l2 -> l1: a loop that hangs off nothing.
+  const std::string urdf = R"(<?xml version="1.0"?>
+<robot name="loop">
+  <link name="base"/>
+  <joint name="j0" type="fixed"><parent link="base"/><child link="x"/></joint>
+  <link name="x"/>
+  <link name="l1"/>
+  <joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="0" velocity="1"/>
+  </joint>
+  <link name="l2"/>
+  <joint name="back" type="fixed"><parent link="l2"/><child link="l1"/></joint>
+</robot>
+)";
+  const std::string yaml = R"(name: loop
+urdf: two.urdf
+tool: {frame: TOOL}
+links:
+  - {name: a, from: l1, to: l2, radius: 0.1}
+)";
+  // The tool on the loop: the walk to the root would never end.
+  std::string e = error_of(urdf, replace(yaml, "TOOL", "l2"));
+  EXPECT_NE(e.find("two.urdf:11: link 'l2': the joints form a cycle through this link"),
+            std::string::npos)
+      << e;
+  // The tool off it: the loop's links are not connected to the root.
+  e = error_of(urdf, replace(yaml, "TOOL", "x"));
+  EXPECT_NE(e.find("two.urdf:6: link 'l1': not connected to the root link 'base'"),
+            std::string::npos)
+      << e;
+}
+
+TEST_F(RobotFiles, UrdfVelocityOfZeroOrBelowIsAnError) {
+  for (const char* v : {"0", "-1"}) {
+    const std::string e = error_of(replace(kUrdf, R"(effort="0" velocity="1"/>
+  </joint>
+  <link name="l2"/>)",
+                                           std::string(R"(effort="0" velocity=")") + v + R"("/>
+  </joint>
+  <link name="l2"/>)"),
+                                   kYaml);
+    EXPECT_NE(e.find("two.urdf:10: joint 'j2' <limit>: velocity"), std::string::npos) << e;
+    EXPECT_NE(e.find("expected a finite value > 0"), std::string::npos) << e;
+  }
+}
+
+TEST_F(RobotFiles, UrdfOriginFarAwayIsAnError) {
+  const std::string e = error_of(replace(kUrdf, "0.5 0 0", "1e300 0 0"), kYaml);
+  EXPECT_NE(e.find("two.urdf:10: joint 'j2' <origin>: expected a finite offset within 100 m"),
+            std::string::npos)
+      << e;
+}
+
+TEST_F(RobotFiles, DuplicateLinkNamesKeysAndDocumentsAreErrors) {
+  std::string e = error_of(kUrdf, replace(kYaml, "{name: b,", "{name: a,"));
+  EXPECT_NE(e.find("two.yaml:6: links[1].name: a name not used by another link, got 'a'"),
+            std::string::npos)
+      << e;
+  e = error_of(kUrdf,
+               replace(kYaml, "tool: {frame: flange}\n", "tool: {frame: flange}\nname: x\n"));
+  EXPECT_NE(e.find("two.yaml:4: name: duplicate key (first at line 1)"), std::string::npos) << e;
+  e = error_of(kUrdf, std::string(kYaml) + "---\nname: other\n");
+  EXPECT_NE(e.find("two.yaml:11: a second YAML document"), std::string::npos) << e;
+}
+
+TEST_F(RobotFiles, AnOversizedOrNonFileYamlIsRefusedBeforeParsing) {
+  const std::string big = write("big.yaml", std::string(5u << 20, '#'));
+  try {
+    io::load_robot(big);
+    ADD_FAILURE() << "loaded";
+  } catch (const io::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("larger than the limit of 4194304 bytes"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(io::load_robot(dir_.string()), io::ConfigError);
+}
+
 }  // namespace
 }  // namespace dangerfield

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -298,6 +299,76 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
          "static_obstacles: expected a list of obstacles or a YAML file with one");
 }
 
+// Hostile and mistaken values: every one refused at load, never a crash, a
+// hang, a silent default or an allocation that fails.
+TEST(Sim, ScenarioValuesOutsideTheirRangesAreErrors) {
+  const auto expect = [](const std::string& from, const std::string& to, const std::string& what) {
+    kScenarioEdits.expect(from, to, what);
+  };
+  // Strictness: duplicate keys, a second document.
+  expect("seed: 5", "seed: 5\nseed: 6", ":7: seed: duplicate key (first at line 6)");
+  expect("  beta: 10.0", "  beta: 10.0\n  beta: 1e9",
+         ":13: generator.beta: duplicate key (first at line 12)");
+  expect("seed: 5", "seed: 5\n---\nseed: 6", "a second YAML document");
+  // Ranges of the numbers that size the run.
+  for (const char* d : {"1e5", "1e9", "1e300"})
+    expect("duration_s: 35", std::string("duration_s: ") + d,
+           ":5: duration_s: expected a value in [0.001, 3600] s");
+  expect("period_s: 0.004", "period_s: 1e-9", ":7: period_s: expected a value in [0.0005, 0.05] s");
+  expect("period_s: 0.004", "period_s: 10", "period_s: expected a value in [0.0005, 0.05] s");
+  expect("rate_hz: 30", "rate_hz: 1e9", "person.tracker.rate_hz: expected a value in [1, 1000] Hz");
+  expect("start_q_deg", "arm: {delay_s: 1e9}\nstart_q_deg",
+         "arm.delay_s: expected a value in [0, 1] s");
+  expect("start_q_deg", "arm: {natural_frequency_hz: 1e9}\nstart_q_deg",
+         "arm.natural_frequency_hz: expected a value in [0.1, 50] Hz");
+  expect("start: [3.0, 0.5]", "start: [1e300, 0.5]",
+         "person.start: expected a point within 100 m of the base");
+  // Waypoints nobody can reach, or outside the joint limits (never wrapped).
+  expect("{name: above_place, q_deg: [70, 20, -10, 0, 70, 0]",
+         "{name: above_place, position: [5, 5, 5]",
+         "task.waypoints[1].position: out of the robot's reach");
+  expect("{name: above_place, q_deg: [70, 20, -10, 0, 70, 0]",
+         "{name: above_place, q_deg: [-300, 20, -10, 0, 70, 0]",
+         "task.waypoints[1].q_deg: joint 1 is outside its limits");
+  // A tracker whose data is never fresh for the supervisor.
+  expect("latency_s: 0.05", "latency_s: 0.25",
+         "person: the tracker's data is never fresh: person.tracker.latency_s + 1 / rate_hz");
+  expect("rate_hz: 30", "rate_hz: 4", "raise max_obstacle_age_s");
+  // Names for figures, quoted short.
+  expect("name: head_on", "name: " + std::string(300, 'x'),
+         "name: expected 1 to 200 printable characters, got 'xxxx");
+  const std::string e =
+      kScenarioEdits.error_of("name: head_on", "name: " + std::string(20000, 'y'));
+  EXPECT_LT(e.size(), 500u) << e.size();
+  // A static obstacles file that names itself (or any other file).
+  const std::string self = std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/.self_cell.yaml";
+  std::ofstream(self) << "static_obstacles: .self_cell.yaml\n";
+  const std::string loop =
+      kScenarioEdits.error_of("seed: 5", "seed: 5\nstatic_obstacles: .self_cell.yaml");
+  EXPECT_NE(loop.find(".self_cell.yaml:1: static_obstacles: a static obstacles file must hold the "
+                      "list itself"),
+            std::string::npos)
+      << loop;
+  std::filesystem::remove(self);
+}
+
+// The summary has every documented key; joints.png draws the limits from it.
+TEST(Sim, SummaryHasTheGuidedCyclesAndTheJointLimits) {
+  const Scenario sc = load_scenario(short_path("machine_tending_short"));
+  Scenario shorter = sc;
+  shorter.duration_s = 1.0;
+  const RobotModel model = io::load_robot(sc.robot);
+  const SimResult r = run_scenario(shorter);
+  const auto path = std::filesystem::temp_directory_path() / "dangerfield_summary_keys.json";
+  write_summary_json(path.string(), model, shorter, r);
+  const auto doc = nlohmann::json::parse(read_file(path.string()));
+  for (const char* key : {"guided_contact_cycles", "hand_on_tool_cycles", "joint_limits"})
+    EXPECT_TRUE(doc.contains(key)) << key;
+  ASSERT_EQ(doc["joint_limits"].size(), 6u);
+  EXPECT_DOUBLE_EQ(doc["joint_limits"][0]["upper"].get<double>(), model.joints()[0].limits.upper);
+  std::filesystem::remove(path);
+}
+
 TEST(Sim, CommandWritesTheLogTheSummaryAndTheFigures) {
   const auto dir = std::filesystem::temp_directory_path() / "dangerfield_test_sim_cli";
   std::filesystem::remove_all(dir);
@@ -319,6 +390,70 @@ TEST(Sim, CommandWritesTheLogTheSummaryAndTheFigures) {
   const auto bad = testing::run_cli("sim /nonexistent.yaml");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("/nonexistent.yaml"), std::string::npos) << bad.err;
+}
+
+// A replay scenario (head_on_replay's cell and task) over a recording made
+// here: `frames(t)` gives the line of the frame at t, or "" for none.
+Scenario replay_of(const std::string& name, double duration_s,
+                   const std::function<std::string(double, int)>& frame) {
+  const auto dir = std::filesystem::temp_directory_path() / ("dangerfield_replay_" + name);
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream rec(dir / "person.jsonl");
+    for (int k = 0; k < static_cast<int>(duration_s * 30.0); ++k) {
+      const std::string line = frame(k / 30.0, k);
+      if (!line.empty()) rec << line << "\n";
+    }
+  }
+  std::string yaml = read_file(scenario_path("head_on_replay"));
+  const std::string from = "replay: recordings/head_on_person.jsonl";
+  yaml.replace(yaml.find(from), from.size(), "replay: person.jsonl");
+  std::ofstream(dir / "scenario.yaml") << yaml;
+  Scenario sc = load_scenario((dir / "scenario.yaml").string());
+  sc.duration_s = duration_s;
+  return sc;
+}
+
+// "Nobody in view" frames are an empty cell, as in `run`: fresh, no obstacles,
+// no protective stop.
+TEST(Replay, NobodyInViewFramesAreAnEmptyCellNotAnUnknownPerson) {
+  const Scenario sc = replay_of("nobody", 4.0, [](double t, int k) {
+    char line[128];
+    std::snprintf(line, sizeof line,
+                  R"({"t":%.4f,"frame":%d,"person":-1,"layout":"nite15","joints":{}})", t, k);
+    return std::string(line);
+  });
+  const SimResult r = run_scenario(sc);
+  EXPECT_EQ(r.summary.protective_stops, 0);
+  EXPECT_EQ(r.summary.max_df, 0.0);
+  EXPECT_FALSE(std::isfinite(r.summary.min_clearance_m));
+  EXPECT_GT(r.records.back().tool_speed + r.summary.cycles_completed, 0.0);  // the task ran
+}
+
+// Before the tracker's first frame the person is unknown: a protective stop,
+// and no placeholder obstacles in the field, the clearance or the summary.
+TEST(Replay, BeforeTheFirstFrameNoPlaceholderObstaclesAreUsed) {
+  const std::string far =
+      read_file(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/recordings/head_on_person.jsonl")
+          .substr(0, 10000);
+  const std::string first = far.substr(0, far.find('\n'));  // a person 3 m away
+  const Scenario sc = replay_of("late", 3.0, [&](double t, int k) {
+    if (t < 1.5) return std::string();
+    std::string line = first;
+    const auto comma = line.find(',');
+    char head[64];
+    std::snprintf(head, sizeof head, R"({"t":%.4f,"frame":%d)", t, k);
+    return std::string(head) + line.substr(line.find(',', comma + 1));
+  });
+  const SimResult r = run_scenario(sc);
+  for (const CycleRecord& c : r.records) {
+    if (c.t >= 1.5) break;
+    EXPECT_EQ(c.df, 0.0) << c.t;
+    EXPECT_FALSE(std::isfinite(c.tracked_clearance)) << c.t;
+  }
+  EXPECT_LT(r.summary.max_df,
+            20.0);  // the person 3 m away (8); the placeholders at the base gave 103
+  EXPECT_GE(r.summary.protective_stops, 1);
 }
 
 std::vector<std::uint8_t> from_base64(const std::string& text) {

@@ -107,6 +107,11 @@ class RobotModel {
   /// Index of a joint by name, or -1.
   int joint_index(const std::string& name) const noexcept;
 
+  /// An upper bound on the tool point's distance from the root frame's origin
+  /// over every configuration (m): the chain's offsets added up, with the
+  /// prismatic joints at their longest travel. Setup only.
+  double reach_bound() const;
+
   VecX lower_limits() const;
   VecX upper_limits() const;
   VecX velocity_limits() const;

@@ -67,7 +67,7 @@ void read_egm(YamlMap m, EgmConfig& e) {
   else if (layout == "legacy")
     e.server.force = drivers::EgmForceLayout::kLegacy;
   else
-    m.fail("force_layout", "expected ignore, current or legacy, got '" + layout + "'");
+    m.fail("force_layout", "expected ignore, current or legacy, got " + io::excerpt(layout));
   e.server.session.timeout_s = positive(m, "session_timeout_s", e.server.session.timeout_s);
   e.server.session.utilization_warning =
       positive(m, "utilization_warning", e.server.session.utilization_warning);
@@ -112,7 +112,7 @@ void read_tracker(YamlMap m, TrackerConfig& t) {
   const std::string name = layout ? io::as_string(m.file(), layout, m.child("layout")) : "nite15";
   t.layout = io::skeleton_layout(name, m.file(), layout ? io::line_of(layout) : m.line());
   t.joints = name == "nite15" ? PrimitiveJoints::nite15() : PrimitiveJoints::azure_kinect32();
-  t.latency_s = non_negative(m, "latency_s", t.latency_s);
+  t.latency_s = io::in_range(m, "latency_s", t.latency_s, 0.0, 2.0, "s");
   io::read_body(m, t.radii, t.min_confidence);
   m.finish();
 }
@@ -135,8 +135,8 @@ CellConfig load_cell_config(const std::string& path) {
   YamlMap root(path, io::load_yaml_file(path), "");
   c.robot = root.get_string("robot");
   const RobotModel model = io::read_robot(root, "robot");
-  c.generator.period_s = positive(root, "period_s", c.generator.period_s);
-  c.duration_s = non_negative(root, "duration_s", 0.0);
+  c.generator.period_s = io::in_range(root, "period_s", c.generator.period_s, 5e-4, 0.05, "s");
+  c.duration_s = io::in_range(root, "duration_s", 0.0, 0.0, 1e7, "s (0: no limit)");
   c.stop_when_done = root.get_bool("stop_when_done", c.stop_when_done);
   c.robot_silence_s = positive(root, "robot_silence_s", c.robot_silence_s);
   if (root.has("generator")) io::read_generator(root.map("generator"), c.generator);
@@ -150,6 +150,13 @@ CellConfig load_cell_config(const std::string& path) {
   io::read_static_obstacles(root, c.statics, c.generator);
   root.finish();
   io::validated(root, [&] { c.generator.validate(); });
+  // A tracker slower than the supervisor's freshness bound would stop the arm for ever.
+  if (c.tracker && c.tracker->latency_s >= c.supervisor.max_obstacle_age_s)
+    root.fail("tracker", "tracker.latency_s (" + std::to_string(c.tracker->latency_s) +
+                             " s) is not below supervisor.max_obstacle_age_s (" +
+                             std::to_string(c.supervisor.max_obstacle_age_s) +
+                             " s): its frames are never fresh; raise max_obstacle_age_s to the "
+                             "tracker's latency plus two frame periods (docs/drivers.md)");
   return c;
 }
 

@@ -1,6 +1,7 @@
 #include "io/control_yaml.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "dangerfield/io/mesh_loader.hpp"
@@ -36,6 +37,33 @@ double non_negative(YamlMap& m, const std::string& key, double fallback) {
 double probability(YamlMap& m, const std::string& key, double fallback) {
   const double v = m.get_double(key, fallback);
   check(v >= 0.0 && v <= 1.0, m, key, "a probability in [0, 1]");
+  return v;
+}
+
+namespace {
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+void check_range(YamlMap& m, const std::string& key, double v, double lo, double hi,
+                 const std::string& unit) {
+  check(v >= lo && v <= hi, m, key,
+        "a value in [" + number(lo) + ", " + number(hi) + "]" + (unit.empty() ? "" : " " + unit) +
+            ", got " + number(v));
+}
+}  // namespace
+
+double in_range(YamlMap& m, const std::string& key, double fallback, double lo, double hi,
+                const std::string& unit) {
+  const double v = m.get_double(key, fallback);
+  check_range(m, key, v, lo, hi, unit);
+  return v;
+}
+
+double in_range(YamlMap& m, const std::string& key, double lo, double hi, const std::string& unit) {
+  const double v = m.get_double(key);
+  check_range(m, key, v, lo, hi, unit);
   return v;
 }
 
@@ -99,9 +127,7 @@ Eigen::Isometry3d pose_from(const RobotModel& model, YamlMap& w) {
   if (by_joints == by_pose)
     w.fail("", "expected either q_deg (joint angles) or position (+ rpy_deg)");
   if (by_joints) {
-    const auto q = as_doubles(w.file(), w.optional("q_deg"), w.child("q_deg"), model.dof());
-    VecX qr(model.dof());
-    for (int k = 0; k < model.dof(); ++k) qr[k] = q[static_cast<std::size_t>(k)] * kDeg;
+    const VecX qr = read_joints_deg(w, model, "q_deg");  // inside the limits, never wrapped
     RobotData data(model);
     forward_kinematics(model, data, qr);
     return tool_pose(model, data);
@@ -109,6 +135,13 @@ Eigen::Isometry3d pose_from(const RobotModel& model, YamlMap& w) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = w.get_vec3("position");
   pose.linear() = rotation_rpy_deg(w, "rpy_deg");
+  // Further from the base than the chain is long: no configuration reaches it.
+  const double reach = model.reach_bound();
+  const double distance = (pose.translation() - model.frames()[0].placement.translation()).norm();
+  if (!(distance <= reach))
+    w.fail("position", "out of the robot's reach: " + std::to_string(distance) +
+                           " m from the base, the arm reaches at most " + std::to_string(reach) +
+                           " m");
   return pose;
 }
 
@@ -139,9 +172,9 @@ void read_task(YamlMap m, const RobotModel& model, Task& task) {
 void read_body(YamlMap& m, BodyRadii& radii, double& min_confidence) {
   if (m.has("radii")) {
     YamlMap r = m.map("radii");
-    radii.upper_arm = non_negative(r, "upper_arm", radii.upper_arm);
-    radii.forearm = non_negative(r, "forearm", radii.forearm);
-    radii.head = non_negative(r, "head", radii.head);
+    radii.upper_arm = in_range(r, "upper_arm", radii.upper_arm, 0.0, 0.5, "m");
+    radii.forearm = in_range(r, "forearm", radii.forearm, 0.0, 0.5, "m");
+    radii.head = in_range(r, "head", radii.head, 0.0, 0.5, "m");
     r.finish();
   }
   min_confidence = probability(m, "min_confidence", min_confidence);
@@ -172,21 +205,34 @@ void read_static_obstacles(YamlMap& root, StaticObstacles& out, GeneratorParams&
       std::max(generator.max_static_obstacles, static_cast<int>(out.obstacles.size()));
 }
 
-void read_static_obstacles(YamlMap& m, const std::string& key, StaticObstacles& out) {
+namespace {
+
+// The most fixed obstacles a cell may declare (each is evaluated every cycle).
+constexpr std::size_t kMaxStaticObstacles = 256;
+
+void read_static_list(YamlMap& m, const std::string& key, StaticObstacles& out, bool included) {
   const std::filesystem::path dir = std::filesystem::path(m.file()).parent_path();
-  // A file name: the cell is described once and shared by several files.
+  // A file name: the cell is described once and shared by several files. It
+  // holds the list itself: a file that names another (or itself) is refused,
+  // so no chain of files can loop.
   const YAML::Node node = m.optional(key);
+  if (node.IsScalar() && included)
+    m.fail(key, "a static obstacles file must hold the list itself, not name another file");
   if (node.IsScalar()) {
     std::filesystem::path file = as_string(m.file(), node, m.child(key));
     if (file.is_relative()) file = dir / file;
     if (!std::filesystem::is_regular_file(file))
       m.fail(key, "expected a list of obstacles or a YAML file with one; no file " + file.string());
     YamlMap cell(file.string(), load_yaml_file(file.string()), "");
-    read_static_obstacles(cell, key, out);
+    read_static_list(cell, key, out, true);
     cell.finish();
     return;
   }
-  for (const YAML::Node& n : m.seq(key)) {
+  const std::vector<YAML::Node> list = m.seq(key);
+  if (list.size() + out.obstacles.size() > kMaxStaticObstacles)
+    m.fail(key, "at most " + std::to_string(kMaxStaticObstacles) + " static obstacles, got " +
+                    std::to_string(list.size()));
+  for (const YAML::Node& n : list) {
     YamlMap e(m.file(), n, m.child(key) + "[" + std::to_string(out.obstacles.size()) + "]");
     const std::string name = e.get_string("name");
     for (const std::string& other : out.names)
@@ -210,11 +256,17 @@ void read_static_obstacles(YamlMap& m, const std::string& key, StaticObstacles& 
         e.fail("file", err.what());
       }
     } else {
-      e.fail("type", "expected box or mesh, got '" + type + "'");
+      e.fail("type", "expected box or mesh, got " + excerpt(type));
     }
     e.finish();
     out.names.push_back(name);
   }
+}
+
+}  // namespace
+
+void read_static_obstacles(YamlMap& m, const std::string& key, StaticObstacles& out) {
+  read_static_list(m, key, out, false);
 }
 
 }  // namespace dangerfield::io

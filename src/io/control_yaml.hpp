@@ -21,6 +21,12 @@ double positive(YamlMap& m, const std::string& key);
 double positive(YamlMap& m, const std::string& key, double fallback);
 double non_negative(YamlMap& m, const std::string& key, double fallback);
 double probability(YamlMap& m, const std::string& key, double fallback);
+/// A number in [lo, hi] (its documented sane range), `unit` for the message
+/// ("s", "Hz"); the fallback when the key is absent.
+double in_range(YamlMap& m, const std::string& key, double fallback, double lo, double hi,
+                const std::string& unit);
+/// The same for a required key.
+double in_range(YamlMap& m, const std::string& key, double lo, double hi, const std::string& unit);
 
 /// Runs the library's own validation and reports its complaint ("NAME:
 /// expected ..., got ...") at the line of the key it names: one set of rules

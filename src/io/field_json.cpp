@@ -230,6 +230,13 @@ void parse_field_query_body(const json& doc, const std::string& source, int dof,
                             FieldQuery& query) {
   query.q = numbers(required(doc, source, "", "q"), source, "q", dof);
   query.qd = doc.contains("qd") ? numbers(doc.at("qd"), source, "qd", dof) : VecX::Zero(dof);
+  // Sane magnitudes: beyond them the kinematics or the field lose all precision.
+  for (int k = 0; k < dof; ++k) {
+    if (!(std::abs(query.q[k]) <= 100.0))
+      fail(source, "q[" + std::to_string(k) + "]", "expected |q| <= 100 (rad or m)");
+    if (!(std::abs(query.qd[k]) <= 1000.0))
+      fail(source, "qd[" + std::to_string(k) + "]", "expected |qd| <= 1000 (rad/s or m/s)");
+  }
   query.obstacles.clear();
   if (doc.contains("obstacles")) {
     const json& list = doc.at("obstacles");
@@ -250,6 +257,13 @@ void parse_field_query_body(const json& doc, const std::string& source, int dof,
 
 json field_result_json(const RobotModel& model, const RobotData& data, const FieldResult& r,
                        const PointCloud* cloud, const CloudStats* cloud_stats) {
+  // JSON has no Inf: an answer that overflowed is an error, never a null.
+  if (!std::isfinite(r.sdf) || !std::isfinite(r.ddf) || !std::isfinite(r.df) ||
+      !r.grad_sdf_q.allFinite() || !r.grad_df_qd.allFinite())
+    throw ConfigError("eval", 0, "",
+                      "the field overflows double precision (sdf " + std::to_string(r.sdf) +
+                          ", ddf " + std::to_string(r.ddf) +
+                          "); expected smaller qd, k1, k2 or exponents");
   json out;
   out["sdf"] = r.sdf;
   out["ddf"] = r.ddf;

@@ -3,6 +3,8 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +15,7 @@
 #include <sstream>
 
 #include "dangerfield/io/mesh_loader.hpp"
+#include "dangerfield/io/text_file.hpp"
 #include "io/yaml_map.hpp"
 
 #ifndef DANGERFIELD_ROBOTS_DIR
@@ -43,12 +46,9 @@ class CapturingOutput : public console_bridge::OutputHandler {
   std::string text_;
 };
 
+// A URDF of at most 4 MiB (a real one is a few kB to a few hundred kB).
 std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, 0, "", "cannot open file");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return read_text_file(path, std::size_t{4} << 20);
 }
 
 // 1-based line of <tag ... name="name" in an XML text, 0 if not found.
@@ -177,15 +177,22 @@ std::vector<std::string> shipped_robots() {
 }
 
 std::string resolve_robot(const std::string& name_or_path) {
+  std::error_code ec;  // a hostile name (too long, odd bytes) is "not there", never a throw
   if (name_or_path.find('/') != std::string::npos || fs::path(name_or_path).has_extension()) {
-    if (!fs::exists(name_or_path))
-      throw ConfigError(name_or_path, 0, "", "robot file does not exist");
+    if (!fs::is_regular_file(name_or_path, ec))
+      throw ConfigError(excerpt(name_or_path, 200, false), 0, "",
+                        "robot file does not exist (or is not a file)");
     return name_or_path;
   }
+  const bool plain_name =
+      !name_or_path.empty() && name_or_path.size() <= 64 &&
+      std::all_of(name_or_path.begin(), name_or_path.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+      });
   const fs::path shipped = fs::path(robots_dir()) / name_or_path / (name_or_path + ".yaml");
-  if (!fs::exists(shipped))
+  if (!plain_name || !fs::exists(shipped, ec))
     throw ConfigError(
-        "robot", 0, name_or_path,
+        "robot", 0, excerpt(name_or_path),
         "unknown robot; expected a path to a robot YAML or one of: " + join(shipped_robots()));
   return shipped.string();
 }
@@ -221,9 +228,13 @@ RobotModel load_robot(const std::string& name_or_path) {
     tool.fail("frame", "no link '" + tool_link + "' in URDF '" + urdf_file +
                            "'; expected one of: " + join(names));
   }
+  // The chain from the tool up to the root; a chain longer than the URDF has
+  // links goes round a cycle of joints.
   std::set<std::string> on_chain;
   for (urdf::LinkConstSharedPtr l = urdf->getLink(tool_link); l; l = l->getParent())
-    on_chain.insert(l->name);
+    if (!on_chain.insert(l->name).second)
+      throw ConfigError(urdf_file, xml_line(urdf_text, "link", l->name), "link " + excerpt(l->name),
+                        "the joints form a cycle through this link; expected a tree");
 
   // Frames in depth-first preorder; movable joints must lie on the chain.
   std::map<std::string, int> frame_of;
@@ -239,6 +250,10 @@ RobotModel load_robot(const std::string& name_or_path) {
       const int line = xml_line(urdf_text, "joint", j->name);
       f.parent = frame_of.at(j->parent_link_name);
       f.placement = to_isometry(j->parent_to_joint_origin_transform);
+      // A robot's joints sit within metres of each other.
+      if (!f.placement.matrix().allFinite() || f.placement.translation().norm() > 100.0)
+        throw ConfigError(urdf_file, line, el + " <origin>",
+                          "expected a finite offset within 100 m of the parent link");
       if (j->mimic) throw ConfigError(urdf_file, line, el, "mimic joints are not supported");
       const bool revolute = j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS;
       const bool prismatic = j->type == urdf::Joint::PRISMATIC;
@@ -273,10 +288,12 @@ RobotModel load_robot(const std::string& name_or_path) {
                                     std::to_string(src.limits.lower) + " >= upper " +
                                     std::to_string(src.limits.upper) + "; expected lower < upper");
           }
-          if (j->limits->velocity > 0.0) {
-            src.limits.velocity = j->limits->velocity;
-            src.has_velocity = true;
-          }
+          if (!(j->limits->velocity > 0.0) || !std::isfinite(j->limits->velocity))
+            throw ConfigError(urdf_file, line, el + " <limit>",
+                              "velocity " + std::to_string(j->limits->velocity) +
+                                  " (rad/s or m/s); expected a finite value > 0");
+          src.limits.velocity = j->limits->velocity;
+          src.has_velocity = true;
         }
         limits[j->name] = src;
         joint_urdf_names.push_back(j->name);
@@ -289,6 +306,15 @@ RobotModel load_robot(const std::string& name_or_path) {
     for (auto it = link->child_links.rbegin(); it != link->child_links.rend(); ++it)
       stack.push_back(*it);
   }
+
+  // Every link hangs from the root: links a DFS from it never reached lie on
+  // a cycle of joints (urdfdom finds one root and leaves the rest).
+  if (d.frames.size() != urdf->links_.size())
+    for (const auto& [name, link] : urdf->links_)
+      if (frame_of.count(name) == 0)
+        throw ConfigError(urdf_file, xml_line(urdf_text, "link", name), "link " + excerpt(name),
+                          "not connected to the root link " + excerpt(urdf->getRoot()->name) +
+                              " (a cycle of joints?); expected one tree");
 
   // Tool point: the named frame, optionally offset.
   d.tool_frame = frame_of.at(tool_link);
@@ -339,6 +365,9 @@ RobotModel load_robot(const std::string& name_or_path) {
     YamlMap l(yaml_file, link_nodes[i], "links[" + std::to_string(i) + "]");
     WireLink w;
     w.name = l.get_string("name");
+    for (const WireLink& other : d.links)
+      if (other.name == w.name)
+        l.fail("name", "a name not used by another link, got " + excerpt(w.name));
     w.a = read_frame_point(l, "from", frame_of, urdf_file);
     w.b = read_frame_point(l, "to", frame_of, urdf_file);
     w.radius = l.get_double("radius");

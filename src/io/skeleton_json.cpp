@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -91,6 +92,13 @@ Skeleton parse_skeleton_json(const std::string& text, const SkeletonLayout& layo
 }
 
 std::vector<Skeleton> read_skeleton_file(const std::string& path, const SkeletonLayout& layout) {
+  // At most 256 MiB (a day at 30 Hz of compact frames); a device is refused.
+  constexpr std::uintmax_t kMaxBytes = std::uintmax_t{256} << 20;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    fail(path, 0, "", "cannot open the recording (not a regular file)");
+  if (std::filesystem::file_size(path, ec) > kMaxBytes)
+    fail(path, 0, "", "larger than the limit of " + std::to_string(kMaxBytes) + " bytes");
   std::ifstream in(path);
   if (!in) fail(path, 0, "", "cannot open the recording");
   std::vector<Skeleton> frames;

@@ -1,8 +1,12 @@
 #include "io/yaml_map.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+
+#include "dangerfield/io/text_file.hpp"
 
 namespace dangerfield::io {
 namespace {
@@ -25,22 +29,61 @@ const char* kind_of(const YAML::Node& node) {
 [[noreturn]] void type_error(const std::string& file, const YAML::Node& node,
                              const std::string& path, const std::string& expected) {
   std::string got = kind_of(node);
-  if (node.IsScalar()) got += " '" + node.Scalar() + "'";
+  if (node.IsScalar()) got += " " + excerpt(node.Scalar());
   throw ConfigError(file, line_of(node), path, "expected " + expected + ", got " + got);
+}
+
+// Every mapping's keys once, and no nesting deeper than kMaxYamlDepth.
+void check_tree(const std::string& file, const YAML::Node& node, const std::string& path,
+                int depth) {
+  if (!node.IsMap() && !node.IsSequence()) return;
+  if (depth > kMaxYamlDepth)
+    throw ConfigError(file, line_of(node), path,
+                      "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      check_tree(file, node[i], path + "[" + std::to_string(i) + "]", depth + 1);
+    return;
+  }
+  std::map<std::string, int> lines;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.IsScalar() ? it->first.Scalar() : "";
+    const std::string child = path.empty() ? key : path + "." + key;
+    if (!it->first.IsScalar())
+      throw ConfigError(file, line_of(it->first), path, "expected a plain key, got a structure");
+    const auto [at, inserted] = lines.emplace(key, line_of(it->first));
+    if (!inserted)
+      throw ConfigError(file, line_of(it->first), child,
+                        "duplicate key (first at line " + std::to_string(at->second) +
+                            "); each key may appear once");
+    check_tree(file, it->second, child, depth + 1);
+  }
 }
 
 }  // namespace
 
-YAML::Node load_yaml_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, 0, "", "cannot open file");
-  std::stringstream text;
-  text << in.rdbuf();
+YAML::Node load_yaml_text(const std::string& text, const std::string& file) {
+  if (text.size() > kMaxYamlBytes)
+    throw ConfigError(file, 0, "",
+                      "the file is " + std::to_string(text.size()) + " bytes; the limit is " +
+                          std::to_string(kMaxYamlBytes) + " bytes");
+  std::vector<YAML::Node> docs;
   try {
-    return YAML::Load(text.str());
+    docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "YAML syntax: " + e.msg);
+    throw ConfigError(file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "",
+                      "YAML syntax: " + excerpt(e.msg, 120, false));
   }
+  if (docs.size() > 1)
+    throw ConfigError(file, line_of(docs[1]), "",
+                      "a second YAML document; expected one document per file");
+  const YAML::Node root = docs.empty() ? YAML::Node() : docs.front();
+  check_tree(file, root, "", 0);
+  return root;
+}
+
+YAML::Node load_yaml_file(const std::string& path) {
+  return load_yaml_text(read_text_file(path, kMaxYamlBytes), path);
 }
 
 double as_double(const std::string& file, const YAML::Node& node, const std::string& path) {

@@ -19,8 +19,19 @@ inline int line_of(const YAML::Node& node) {
   return line >= 0 ? line + 1 : 0;
 }
 
-/// Loads a YAML file; syntax errors become ConfigError with the line.
+/// The largest YAML file read (bytes): yaml-cpp needs ~80 times a file's size
+/// in memory, so a larger one is refused before it is parsed.
+constexpr std::size_t kMaxYamlBytes = std::size_t{4} << 20;
+/// Mappings and sequences nested deeper than this are refused.
+constexpr int kMaxYamlDepth = 64;
+
+/// Loads a YAML file of one document: a file that cannot be read, is larger
+/// than kMaxYamlBytes, has a syntax error, a second document, a key twice in
+/// one mapping or nesting deeper than kMaxYamlDepth is a ConfigError with the
+/// line (both lines for a duplicate key).
 YAML::Node load_yaml_file(const std::string& path);
+/// The same checks on text already read (`file` names it in messages).
+YAML::Node load_yaml_text(const std::string& text, const std::string& file);
 
 /// A typed scalar or sequence read from a node, failing with file:line: path.
 double as_double(const std::string& file, const YAML::Node& node, const std::string& path);

@@ -1,5 +1,6 @@
 // Scenario files: strict YAML (unknown keys, wrong types, missing required
 // keys are errors with the file, line and key). Keys: README, "Scenarios".
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -13,16 +14,29 @@ namespace {
 
 using io::check;
 using io::ConfigError;
+using io::in_range;
 using io::non_negative;
 using io::positive;
 using io::probability;
 using io::validated;
 using io::YamlMap;
 
+// The sane ranges of a scenario (docs/formats.md).
+constexpr double kMaxDuration = 3600.0;  // s: every cycle's record is kept in memory
+constexpr double kMaxDistance = 100.0;   // m from the base
+constexpr std::size_t kMaxEvents = 10000;
+
+// A person's surface cloud spacing: 0 (off) or 1 cm to 1 m.
+double read_cloud_spacing(YamlMap& m) {
+  const double v = in_range(m, "surface_cloud_m", 0.0, 0.0, 1.0, "m");
+  check(v == 0.0 || v >= 0.01, m, "surface_cloud_m", "0 (off) or a spacing of at least 0.01 m");
+  return v;
+}
+
 bool read_arm_side(YamlMap& e) {
   const std::string side = e.get_string("arm", "right");
   if (side != "left" && side != "right")
-    e.fail("arm", "expected left or right, got '" + side + "'");
+    e.fail("arm", "expected left or right, got " + io::excerpt(side));
   return side == "right";
 }
 
@@ -35,9 +49,9 @@ void read_replay(YamlMap m, Scenario& s) {
   s.replay_layout =
       io::skeleton_layout(layout ? io::as_string(m.file(), layout, m.child("layout")) : "nite15",
                           m.file(), layout ? io::line_of(layout) : m.line());
-  s.replay_latency_s = non_negative(m, "latency_s", 0.0);
+  s.replay_latency_s = in_range(m, "latency_s", 0.0, 0.0, 2.0, "s");
   io::read_body(m, s.radii, s.min_confidence);
-  s.surface_cloud_m = non_negative(m, "surface_cloud_m", 0.0);
+  s.surface_cloud_m = read_cloud_spacing(m);
   m.finish();
   s.replay = io::read_skeleton_file(file.string(), s.replay_layout);
 }
@@ -52,28 +66,32 @@ void read_person(YamlMap m, Scenario& s) {
   PersonParams p;
   const auto start = io::as_doubles(m.file(), m.required("start"), m.child("start"), 2);
   p.start = Vec3(start[0], start[1], 0.0);
-  p.heading_deg = m.get_double("heading_deg", p.heading_deg);
+  check(p.start.norm() <= kMaxDistance, m, "start", "a point within 100 m of the base (m)");
+  p.heading_deg = in_range(m, "heading_deg", p.heading_deg, -360.0, 360.0, "deg");
   p.height = positive(m, "height", p.height);
   check(p.height > 1.0 && p.height < 2.3, m, "height", "a standing height in (1, 2.3) m");
   io::read_body(m, s.radii, s.min_confidence);
-  s.surface_cloud_m = non_negative(m, "surface_cloud_m", 0.0);
+  s.surface_cloud_m = read_cloud_spacing(m);
   if (m.has("tracker")) {
     YamlMap t = m.map("tracker");
-    s.tracker.rate_hz = positive(t, "rate_hz", s.tracker.rate_hz);
-    s.tracker.latency_s = non_negative(t, "latency_s", s.tracker.latency_s);
-    s.tracker.noise_m = non_negative(t, "noise_m", s.tracker.noise_m);
+    s.tracker.rate_hz = in_range(t, "rate_hz", s.tracker.rate_hz, 1.0, 1000.0, "Hz");
+    s.tracker.latency_s = in_range(t, "latency_s", s.tracker.latency_s, 0.0, 2.0, "s");
+    s.tracker.noise_m = in_range(t, "noise_m", s.tracker.noise_m, 0.0, 0.5, "m");
     s.tracker.dropout = probability(t, "dropout", s.tracker.dropout);
     s.tracker.low_confidence = probability(t, "low_confidence", s.tracker.low_confidence);
     t.finish();
   }
   const char* kinds[] = {"walk_to", "reach", "lower_arm", "guide_to", "release"};
   double last = -1e300;
-  for (const YAML::Node& n : m.seq("timeline")) {
+  const std::vector<YAML::Node> events = m.seq("timeline");
+  if (events.size() > kMaxEvents)
+    m.fail("timeline", "at most " + std::to_string(kMaxEvents) + " events, got " +
+                           std::to_string(events.size()));
+  for (const YAML::Node& n : events) {
     YamlMap e(m.file(), n, m.child("timeline") + "[" + std::to_string(p.timeline.size()) + "]");
     PersonAction a;
-    a.at_s = e.get_double("at");
-    check(std::isfinite(a.at_s) && a.at_s >= last, e, "at",
-          "a time (s) not before the previous event's");
+    a.at_s = in_range(e, "at", 0.0, kMaxDuration, "s");
+    check(a.at_s >= last, e, "at", "a time (s) not before the previous event's");
     last = a.at_s;
     int found = 0;
     for (const char* k : kinds) found += e.has(k) ? 1 : 0;
@@ -83,28 +101,31 @@ void read_person(YamlMap m, Scenario& s) {
       a.kind = PersonAction::Kind::kWalkTo;
       const auto xy = io::as_doubles(e.file(), e.optional("walk_to"), e.child("walk_to"), 2);
       a.point = Vec3(xy[0], xy[1], 0.0);
+      check(a.point.norm() <= kMaxDistance, e, "walk_to", "a point within 100 m of the base (m)");
       a.speed = positive(e, "speed", 1.2);
       check(a.speed <= 3.0, e, "speed", "a walking speed <= 3 m/s");
-      if (e.has("face_deg")) a.face_deg = e.get_double("face_deg");
+      if (e.has("face_deg")) a.face_deg = in_range(e, "face_deg", -360.0, 360.0, "deg");
     } else if (e.has("reach")) {
       a.kind = PersonAction::Kind::kReach;
       a.point = e.get_vec3("reach");
+      check(a.point.norm() <= kMaxDistance, e, "reach", "a point within 100 m of the base (m)");
       a.right_arm = read_arm_side(e);
-      a.duration_s = positive(e, "duration_s", 1.0);
+      a.duration_s = in_range(e, "duration_s", 1.0, 1e-3, 3600.0, "s");
     } else if (e.has("guide_to")) {
       a.kind = PersonAction::Kind::kGuide;
       a.point = e.get_vec3("guide_to");
+      check(a.point.norm() <= kMaxDistance, e, "guide_to", "a point within 100 m of the base (m)");
       a.right_arm = read_arm_side(e);
-      a.duration_s = positive(e, "duration_s", 2.0);
+      a.duration_s = in_range(e, "duration_s", 2.0, 1e-3, 3600.0, "s");
     } else {
       const bool lower = e.has("lower_arm");
       a.kind = lower ? PersonAction::Kind::kLowerArm : PersonAction::Kind::kRelease;
       const std::string key = lower ? "lower_arm" : "release";
       const std::string side = io::as_string(e.file(), e.optional(key), e.child(key));
       if (side != "left" && side != "right")
-        e.fail(key, "expected left or right, got '" + side + "'");
+        e.fail(key, "expected left or right, got " + io::excerpt(side));
       a.right_arm = side == "right";
-      a.duration_s = positive(e, "duration_s", 1.0);
+      a.duration_s = in_range(e, "duration_s", 1.0, 1e-3, 3600.0, "s");
     }
     e.finish();
     p.timeline.push_back(a);
@@ -120,13 +141,18 @@ Scenario load_scenario(const std::string& path) {
   s.file = path;
   YamlMap root(path, io::load_yaml_file(path), "");
   s.name = root.get_string("name", std::filesystem::path(path).stem().string());
+  // The name titles the figures and the replay: short, printable.
+  check(!s.name.empty() && s.name.size() <= 200 &&
+            std::all_of(s.name.begin(), s.name.end(),
+                        [](char c) { return static_cast<unsigned char>(c) >= 0x20 && c != 0x7f; }),
+        root, "name", "1 to 200 printable characters, got " + io::excerpt(s.name));
   s.robot = root.get_string("robot");
   const RobotModel model = io::read_robot(root, "robot");
-  s.duration_s = positive(root, "duration_s");
+  s.duration_s = in_range(root, "duration_s", 1e-3, kMaxDuration, "s");
   const int seed = root.get_int("seed", 1);
   check(seed >= 0, root, "seed", "an integer >= 0");
   s.seed = static_cast<std::uint64_t>(seed);
-  s.generator.period_s = positive(root, "period_s", s.generator.period_s);
+  s.generator.period_s = in_range(root, "period_s", s.generator.period_s, 5e-4, 0.05, "s");
   s.start_q = io::read_joints_deg(root, model, "start_q_deg");
   if (root.has("generator")) io::read_generator(root.map("generator"), s.generator);
   if (root.has("field")) io::read_field(root.map("field"), s.generator.field);
@@ -134,19 +160,37 @@ Scenario load_scenario(const std::string& path) {
   io::read_task(root.map("task"), model, s.task);
   if (root.has("arm")) {
     YamlMap a = root.map("arm");
-    s.arm.delay_s = non_negative(a, "delay_s", s.arm.delay_s);
-    s.arm.natural_frequency_hz = positive(a, "natural_frequency_hz", s.arm.natural_frequency_hz);
-    s.arm.damping_ratio = positive(a, "damping_ratio", s.arm.damping_ratio);
+    s.arm.delay_s = in_range(a, "delay_s", s.arm.delay_s, 0.0, 1.0, "s");
+    // The lag is integrated in 4 substeps a period: w h <= 0.5 keeps it stable and accurate.
+    const double f_max = 1.0 / (M_PI * s.generator.period_s);
+    s.arm.natural_frequency_hz =
+        in_range(a, "natural_frequency_hz", s.arm.natural_frequency_hz, 0.1, std::min(50.0, f_max),
+                 "Hz (at most 50 and 1 / (pi period_s))");
+    s.arm.damping_ratio = in_range(a, "damping_ratio", s.arm.damping_ratio, 0.05, 10.0, "");
     a.finish();
   }
   if (root.has("hand")) {
     YamlMap h = root.map("hand");
-    s.hand.stiffness = positive(h, "stiffness", s.hand.stiffness);
-    s.hand.damping = non_negative(h, "damping", s.hand.damping);
-    s.hand.max_force = positive(h, "max_force", s.hand.max_force);
+    s.hand.stiffness = in_range(h, "stiffness", s.hand.stiffness, 1.0, 1e5, "N/m");
+    s.hand.damping = in_range(h, "damping", s.hand.damping, 0.0, 1e4, "N s/m");
+    s.hand.max_force = in_range(h, "max_force", s.hand.max_force, 1.0, 1000.0, "N");
     h.finish();
   }
   if (root.has("person")) read_person(root.map("person"), s);
+  // A tracker whose data is always older than the supervisor accepts would
+  // stop the arm for ever: say so at load, with the keys to change.
+  const double max_age = s.supervisor.max_obstacle_age_s;
+  if (s.person && s.tracker.latency_s + 1.0 / s.tracker.rate_hz >= max_age)
+    root.fail("person",
+              "the tracker's data is never fresh: person.tracker.latency_s + 1 / "
+              "rate_hz = " +
+                  std::to_string(s.tracker.latency_s + 1.0 / s.tracker.rate_hz) +
+                  " s, not below supervisor.max_obstacle_age_s = " + std::to_string(max_age) +
+                  " s; raise max_obstacle_age_s (docs: choosing it) or use a faster tracker");
+  if (!s.replay.empty() && s.replay_latency_s >= max_age)
+    root.fail("person", "the replay's latency_s (" + std::to_string(s.replay_latency_s) +
+                            " s) is not below supervisor.max_obstacle_age_s (" +
+                            std::to_string(max_age) + " s): its data is never fresh");
   io::read_static_obstacles(root, s.statics, s.generator);
   root.finish();
   // The period and anything not in a map above.

@@ -151,7 +151,9 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
         throw std::logic_error("synthetic person produced an invalid skeleton");
       deliver(tracker.update(t, s));
       age = t - last_capture;
-      obstacles = tracked;
+      // Before the tracker's first frame the person is unknown: no obstacles
+      // (never placeholders), and an infinite age.
+      if (std::isfinite(last_capture)) obstacles = tracked;
       if (const auto& anchor = person->guide_anchor()) {
         force = sc.hand.stiffness * (*anchor - tool) - sc.hand.damping * tool_v;
         if (force.norm() > sc.hand.max_force) force *= sc.hand.max_force / force.norm();
@@ -162,7 +164,11 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
       while (next_frame < sc.replay.size() &&
              sc.replay[next_frame].t_s + sc.replay_latency_s <= t + 1e-12) {
         const Skeleton& f = sc.replay[next_frame++];
-        if (person_model.to_primitives(f, candidate)) {
+        if (f.person < 0) {
+          // "Nobody in view" (docs/skeleton_stream.md): a fresh, empty cell.
+          last_capture = f.t_s;
+          seen_person = false;
+        } else if (person_model.to_primitives(f, candidate)) {
           tracked = truth = candidate;
           last_capture = f.t_s;
           seen_person = true;
@@ -208,6 +214,7 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
                                                    : std::numeric_limits<double>::infinity();
     // Touching the tool on purpose (guiding it) is not a collision.
     if (person && person->touching_tool()) {
+      ++sum.hand_on_tool_cycles;
       if (clearance <= 0.0) ++sum.guided_contact_cycles;
     } else {
       sum.min_clearance_m = std::min(sum.min_clearance_m, clearance);
@@ -333,11 +340,14 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
       {"static_obstacles", sc.statics.names},
       {"min_static_clearance_m", finite_or_null(s.min_static_clearance_m)},
       {"static_contacts", s.static_contacts},
+      {"guided_contact_cycles", s.guided_contact_cycles},
+      {"hand_on_tool_cycles", s.hand_on_tool_cycles},
       {"limit_violations", s.limit_violations},
       {"protective_stops", s.protective_stops},
       {"compute_us",
        {{"median", s.compute_median_us}, {"p99", s.compute_p99_us}, {"max", s.compute_max_us}}},
-      {"transitions", transitions}};
+      {"transitions", transitions},
+      {"joint_limits", limits}};
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");
   out << doc.dump(2) << "\n";

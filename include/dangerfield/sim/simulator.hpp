@@ -106,7 +106,8 @@ struct SimSummary {
   long contacts = 0;                    ///< Cycles with true clearance <= 0, except while guiding.
   double min_static_clearance_m = 0.0;  ///< The arm to the static obstacles (m); +inf if none.
   long static_contacts = 0;             ///< Cycles with a link touching a static obstacle.
-  long guided_contact_cycles = 0;       ///< Cycles with the guiding hand on the tool.
+  long guided_contact_cycles = 0;       ///< Cycles in contact while the hand holds the tool.
+  long hand_on_tool_cycles = 0;         ///< Cycles with the guiding hand on the tool.
   long limit_violations = 0;
   int protective_stops = 0;
   double compute_median_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;
