@@ -39,14 +39,15 @@ test-asan: deps
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  DANGERFIELD_TEST_SCALE=0.05 ctest --test-dir $(ASAN_BUILD) -j $(JOBS) --output-on-failure
 
-# libFuzzer (clang) on the three device parsers, under ASan + UBSan, for
-# FUZZ_SECONDS each (make fuzz FUZZ_SECONDS=600 for a longer run).
+# libFuzzer (clang) on the three device parsers, the scenario/cell reader and
+# eval's JSON, under ASan + UBSan, for FUZZ_SECONDS each (make fuzz
+# FUZZ_SECONDS=600 for a longer run).
 fuzz: deps
 	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DDANGERFIELD_FUZZ=ON -DDANGERFIELD_BUILD_TESTS=OFF -DDANGERFIELD_BUILD_BENCH=OFF \
 	  -DDANGERFIELD_WERROR=OFF
-	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_egm fuzz_rdt fuzz_skeleton
-	set -e; for t in egm rdt skeleton; do \
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_egm fuzz_rdt fuzz_skeleton fuzz_config fuzz_eval
+	set -e; for t in egm rdt skeleton config eval; do \
 	  mkdir -p $(FUZZ_BUILD)/corpus/$$t; cp -n fuzz/corpus/$$t/* $(FUZZ_BUILD)/corpus/$$t/ 2>/dev/null || true; \
 	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
 	  $(FUZZ_BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -print_final_stats=1 \

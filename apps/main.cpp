@@ -7,7 +7,6 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
 
 #include "cell_commands.hpp"
@@ -101,69 +100,14 @@ json read_json(const std::string& path, std::string* source) {
     *source = path;
     text = dangerfield::io::read_text_file(path, kMaxJsonBytes);
   }
-  // The keys seen in each open object; a key seen twice is an error (the
-  // parser would keep the last one silently).
-  std::vector<std::set<std::string>> keys;
-  std::string duplicate;
-  const json::parser_callback_t strict = [&](int, json::parse_event_t event, json& parsed) {
-    if (event == json::parse_event_t::object_start) keys.emplace_back();
-    if (event == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
-    if (event == json::parse_event_t::key && !keys.empty() && duplicate.empty() &&
-        !keys.back().insert(parsed.get<std::string>()).second)
-      duplicate = parsed.get<std::string>();
-    return true;
-  };
-  json doc;
-  try {
-    doc = json::parse(text, strict);
-  } catch (const json::exception& e) {  // syntax errors, and numbers out of range (1e999)
-    throw dangerfield::io::ConfigError(
-        *source, 0, "", "invalid JSON: " + dangerfield::io::excerpt(e.what(), 160, false));
-  }
-  if (!duplicate.empty())
-    throw dangerfield::io::ConfigError(*source, 0, dangerfield::io::excerpt(duplicate),
-                                       "duplicate key; each key may appear once in an object");
-  return doc;
-}
-
-// A robot, its state and the field of its query, evaluated. Members are
-// built in order: the field refers to the model.
-struct Evaluated {
-  Evaluated(dangerfield::io::FieldQuery q, dangerfield::RobotModel m)
-      : query(std::move(q)),
-        model(std::move(m)),
-        data(model),
-        field(model, query.params, static_cast<int>(query.obstacles.size())),
-        result(field.make_result()),
-        cloud_workspace(query.cloud.size()) {
-    dangerfield::forward_kinematics(model, data, query.q);
-    dangerfield::compute_link_jacobians(model, data);
-    if (field.evaluate(data, query.qd, query.obstacles, result) != dangerfield::FieldStatus::kOk ||
-        field.evaluate_cloud(data, query.qd, query.cloud, query.cloud_params, cloud_workspace,
-                             result, true, &cloud_stats) != dangerfield::FieldStatus::kOk)
-      throw std::runtime_error("field evaluation failed on validated input");
-  }
-  dangerfield::io::FieldQuery query;
-  dangerfield::RobotModel model;
-  dangerfield::RobotData data;
-  dangerfield::DangerField field;
-  dangerfield::FieldResult result;
-  dangerfield::CloudWorkspace cloud_workspace;
-  dangerfield::CloudStats cloud_stats;
-};
-
-std::unique_ptr<Evaluated> evaluate_query(const json& doc, const std::string& source) {
-  dangerfield::io::FieldQuery query = dangerfield::io::parse_field_query_header(doc, source);
-  dangerfield::RobotModel model = dangerfield::io::load_robot(query.robot);
-  dangerfield::io::parse_field_query_body(doc, source, model.dof(), query);
-  return std::make_unique<Evaluated>(std::move(query), std::move(model));
+  return dangerfield::io::parse_json_strict(text, *source);
 }
 
 // `dangerfield eval`: one query in, one answer out.
 int run_eval(const std::string& input) {
   std::string source;
   const json doc = read_json(input, &source);
-  const auto e = evaluate_query(doc, source);
+  const auto e = dangerfield::io::evaluate_field_query(doc, source);
   json answer = dangerfield::io::field_result_json(e->model, e->data, e->result, &e->query.cloud,
                                                    &e->cloud_stats);
   // The field is defined outside the joint limits too: flagged, not refused.
@@ -184,10 +128,15 @@ std::string run_plot_script(const std::string& script, const std::string& args) 
   const std::string python = "/usr/bin/python3";
   if (!std::filesystem::exists(python))
     return "figures skipped: " + python + " not found (make deps installs python3-matplotlib)";
+  // Only a missing matplotlib gets the install hint; any other failure is the script's.
+  const std::string probe = python + " -c 'import matplotlib' >/dev/null 2>&1";
+  if (std::system(probe.c_str()) != 0)
+    return "figures skipped: python3-matplotlib is not installed (make deps installs it)";
   const std::string cmd = python + " " + script + " " + args;
   const int rc = std::system(cmd.c_str());
   if (rc != 0)
-    return "figures skipped: '" + cmd + "' failed (is python3-matplotlib installed? make deps)";
+    return "figures skipped: " + script + " failed (exit status " + std::to_string(rc) +
+           "; its messages are above)";
   return "";
 }
 
@@ -197,7 +146,7 @@ int run_field(const std::string& input, std::vector<double> bounds, double resol
               std::vector<double> through, const std::string& out_dir) {
   std::string source;
   const json doc = read_json(input, &source);
-  const auto e = evaluate_query(doc, source);
+  const auto e = dangerfield::io::evaluate_field_query(doc, source);
   const auto& links = e->data.link_segments;
   if (!(resolution > 0.0) || !std::isfinite(resolution))
     throw BadInput("--resolution: expected a grid spacing > 0 (m)");

@@ -301,9 +301,14 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
 
 // Hostile and mistaken values: every one refused at load, never a crash, a
 // hang, a silent default or an allocation that fails.
+// Its own copy of the file: ctest runs the tests in parallel.
+const testing::ConfigEdits kRangeEdits{scenario_path("head_on"),
+                                       "dangerfield_bad_scenario_ranges.yaml",
+                                       [](const std::string& path) { (void)load_scenario(path); }};
+
 TEST(Sim, ScenarioValuesOutsideTheirRangesAreErrors) {
   const auto expect = [](const std::string& from, const std::string& to, const std::string& what) {
-    kScenarioEdits.expect(from, to, what);
+    kRangeEdits.expect(from, to, what);
   };
   // Strictness: duplicate keys, a second document.
   expect("seed: 5", "seed: 5\nseed: 6", ":7: seed: duplicate key (first at line 6)");
@@ -337,14 +342,13 @@ TEST(Sim, ScenarioValuesOutsideTheirRangesAreErrors) {
   // Names for figures, quoted short.
   expect("name: head_on", "name: " + std::string(300, 'x'),
          "name: expected 1 to 200 printable characters, got 'xxxx");
-  const std::string e =
-      kScenarioEdits.error_of("name: head_on", "name: " + std::string(20000, 'y'));
+  const std::string e = kRangeEdits.error_of("name: head_on", "name: " + std::string(20000, 'y'));
   EXPECT_LT(e.size(), 500u) << e.size();
   // A static obstacles file that names itself (or any other file).
   const std::string self = std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/.self_cell.yaml";
   std::ofstream(self) << "static_obstacles: .self_cell.yaml\n";
   const std::string loop =
-      kScenarioEdits.error_of("seed: 5", "seed: 5\nstatic_obstacles: .self_cell.yaml");
+      kRangeEdits.error_of("seed: 5", "seed: 5\nstatic_obstacles: .self_cell.yaml");
   EXPECT_NE(loop.find(".self_cell.yaml:1: static_obstacles: a static obstacles file must hold the "
                       "list itself"),
             std::string::npos)

@@ -5,6 +5,7 @@
 
 #include "dangerfield/cell/cell.hpp"
 #include "dangerfield/io/skeleton_json.hpp"
+#include "dangerfield/io/text_file.hpp"
 #include "io/control_yaml.hpp"
 
 namespace dangerfield::cell {
@@ -130,9 +131,13 @@ void read_realtime(YamlMap m, RealtimeConfig& r) {
 }  // namespace
 
 CellConfig load_cell_config(const std::string& path) {
+  return parse_cell_config(io::read_text_file(path, io::kMaxYamlBytes), path);
+}
+
+CellConfig parse_cell_config(const std::string& text, const std::string& path) {
   CellConfig c;
   c.file = path;
-  YamlMap root(path, io::load_yaml_file(path), "");
+  YamlMap root(path, io::load_yaml_text(text, path), "");
   c.robot = root.get_string("robot");
   const RobotModel model = io::read_robot(root, "robot");
   c.generator.period_s = io::in_range(root, "period_s", c.generator.period_s, 5e-4, 0.05, "s");

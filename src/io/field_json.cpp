@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <set>
+#include <stdexcept>
 
+#include "dangerfield/io/robot_loader.hpp"
 #include "json_checks.hpp"
 
 namespace dangerfield::io {
@@ -293,6 +295,52 @@ json field_result_json(const RobotModel& model, const RobotData& data, const Fie
     out["cloud"] = c;
   }
   return out;
+}
+
+json parse_json_strict(const std::string& text, const std::string& source) {
+  // The keys seen in each open object.
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const json::parser_callback_t strict = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) keys.emplace_back();
+    if (event == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+    if (event == json::parse_event_t::key && !keys.empty() && duplicate.empty() &&
+        !keys.back().insert(parsed.get<std::string>()).second)
+      duplicate = parsed.get<std::string>();
+    return true;
+  };
+  json doc;
+  try {
+    doc = json::parse(text, strict);
+  } catch (const json::exception& e) {  // syntax errors, and numbers out of range (1e999)
+    throw ConfigError(source, 0, "", "invalid JSON: " + excerpt(e.what(), 160, false));
+  }
+  if (!duplicate.empty())
+    throw ConfigError(source, 0, excerpt(duplicate),
+                      "duplicate key; each key may appear once in an object");
+  return doc;
+}
+
+FieldAnswer::FieldAnswer(FieldQuery q, RobotModel m)
+    : query(std::move(q)),
+      model(std::move(m)),
+      data(model),
+      field(model, query.params, static_cast<int>(query.obstacles.size())),
+      result(field.make_result()),
+      cloud_workspace(query.cloud.size()) {
+  forward_kinematics(model, data, query.q);
+  compute_link_jacobians(model, data);
+  if (field.evaluate(data, query.qd, query.obstacles, result) != FieldStatus::kOk ||
+      field.evaluate_cloud(data, query.qd, query.cloud, query.cloud_params, cloud_workspace, result,
+                           true, &cloud_stats) != FieldStatus::kOk)
+    throw std::runtime_error("field evaluation failed on validated input");
+}
+
+std::unique_ptr<FieldAnswer> evaluate_field_query(const json& doc, const std::string& source) {
+  FieldQuery query = parse_field_query_header(doc, source);
+  RobotModel model = load_robot(query.robot);
+  parse_field_query_body(doc, source, model.dof(), query);
+  return std::make_unique<FieldAnswer>(std::move(query), std::move(model));
 }
 
 }  // namespace dangerfield::io

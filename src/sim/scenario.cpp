@@ -6,6 +6,7 @@
 
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/io/skeleton_json.hpp"
+#include "dangerfield/io/text_file.hpp"
 #include "dangerfield/sim/simulator.hpp"
 #include "io/control_yaml.hpp"
 
@@ -137,9 +138,13 @@ void read_person(YamlMap m, Scenario& s) {
 }  // namespace
 
 Scenario load_scenario(const std::string& path) {
+  return parse_scenario(io::read_text_file(path, io::kMaxYamlBytes), path);
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& path) {
   Scenario s;
   s.file = path;
-  YamlMap root(path, io::load_yaml_file(path), "");
+  YamlMap root(path, io::load_yaml_text(text, path), "");
   s.name = root.get_string("name", std::filesystem::path(path).stem().string());
   // The name titles the figures and the replay: short, printable.
   check(!s.name.empty() && s.name.size() <= 200 &&

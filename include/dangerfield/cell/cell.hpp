@@ -85,6 +85,8 @@ struct CellConfig {
 /// Loads and validates a cell file; io::ConfigError names the file, line and
 /// key of anything wrong. Keys: README, `dangerfield run`.
 CellConfig load_cell_config(const std::string& path);
+/// The same from text already read; `path` names it and anchors relative files.
+CellConfig parse_cell_config(const std::string& text, const std::string& path);
 
 /// Percentiles of a quantity recorded every cycle, in microseconds.
 struct LatencyStats {

@@ -28,6 +28,11 @@ struct FieldQuery {
   std::shared_ptr<MeshStore> meshes = std::make_shared<MeshStore>();
 };
 
+/// Parses JSON text strictly: every object's keys once (a duplicate is a
+/// ConfigError naming it; the parser would keep the last silently), syntax
+/// errors and numbers that overflow (1e999) as ConfigError with a short excerpt.
+nlohmann::json parse_json_strict(const std::string& text, const std::string& source);
+
 /// Parses the robot name and field parameters (no robot needed yet); throws
 /// ConfigError(source, 0, key, what was expected).
 FieldQuery parse_field_query_header(const nlohmann::json& doc, const std::string& source);
@@ -36,6 +41,23 @@ FieldQuery parse_field_query_header(const nlohmann::json& doc, const std::string
 /// files relative to the directory of `source`, or the working directory).
 void parse_field_query_body(const nlohmann::json& doc, const std::string& source, int dof,
                             FieldQuery& query);
+
+/// A query evaluated: its robot, the field and the answer. Members are built
+/// in order (the field refers to the model).
+struct FieldAnswer {
+  FieldAnswer(FieldQuery q, RobotModel m);  ///< Evaluates (setup: allocates, throws).
+  FieldQuery query;
+  RobotModel model;
+  RobotData data;
+  DangerField field;
+  FieldResult result;
+  CloudWorkspace cloud_workspace;
+  CloudStats cloud_stats;
+};
+/// Parses a query (the robot loaded by its name), evaluates it: the work of
+/// `dangerfield eval` and `field`. Throws ConfigError for bad input.
+std::unique_ptr<FieldAnswer> evaluate_field_query(const nlohmann::json& doc,
+                                                  const std::string& source);
 
 /// Reads {"k1",...,"d_min","quadrature_order"} over defaults; unknown keys are errors.
 FieldParams parse_field_params(const nlohmann::json& j, const std::string& source,

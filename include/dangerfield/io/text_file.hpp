@@ -28,11 +28,13 @@ inline std::string read_limited(std::istream& in, std::size_t max_bytes, const s
   return text;
 }
 
-/// Reads a regular file of at most max_bytes (ConfigError otherwise).
+/// Reads a regular file of at most max_bytes (ConfigError otherwise: a
+/// directory, a device or a pipe, which could block or never end, is refused).
 inline std::string read_text_file(const std::string& path, std::size_t max_bytes) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw ConfigError(path, 0, "", "is a directory; expected a file");
+  if (!std::filesystem::exists(path, ec)) throw ConfigError(path, 0, "", "cannot open file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw ConfigError(path, 0, "", "not a regular file (a directory, device or pipe)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path, 0, "", "cannot open file");
   return read_limited(in, max_bytes, path);

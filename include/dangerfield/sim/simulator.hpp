@@ -78,6 +78,8 @@ struct Scenario {
 /// Loads and validates a scenario; io::ConfigError names the file, line and
 /// key of anything wrong (unknown keys, wrong types, missing required keys).
 Scenario load_scenario(const std::string& path);
+/// The same from text already read; `path` names it and anchors relative files.
+Scenario parse_scenario(const std::string& text, const std::string& path);
 
 /// One row of log.csv.
 struct CycleRecord {

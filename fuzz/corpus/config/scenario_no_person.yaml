@@ -1,0 +1,35 @@
+0# The machine-tending task of machine_tending.yaml in an empty cell: the
+# reference cycle times.
+name: no_person
+robot: irb140
+duration_s: 90
+seed: 7
+period_s: 0.004
+start_q_deg: [70, 20, -10, 0, 70, 0]   # above the place: each cycle starts with the long move to the pick-up
+
+supervisor:
+  df_sup: 25.0
+  df_inf: 18.0
+  min_suspension_s: 1.0
+  gamma_ramp_s: 1.0
+  max_obstacle_age_s: 0.2
+  recovery_hold_s: 1.0
+
+task:
+  cycles: 3
+  waypoints:
+    - {name: lift_at_place, q_deg: [70, 20, -10, 0, 70, 0], dwell_s: 1.0}
+    - {name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0], dwell_s: 0.5}
+    - {name: pick, q_deg: [-60, 38, -8, 0, 60, 0], dwell_s: 8.0}
+    - {name: lift_at_pick, q_deg: [-60, 20, -10, 0, 70, 0], dwell_s: 0.0}
+    - {name: above_place, q_deg: [70, 20, -10, 0, 70, 0], dwell_s: 0.5}
+    - {name: place, q_deg: [70, 38, -8, 0, 60, 0], dwell_s: 8.0}
+
+generator:
+  velocity_scale: 0.5   # a collaborative cell: half the IRB 140's joint speeds
+  beta: 10.0            # a stronger kinetic brake than the default (docs/generator.md)
+  max_brake: 60.0
+
+static_obstacles: cell/machine_tending_cell.yaml   # the storage station, the machine and its table
+
+arm: {delay_s: 0.012, natural_frequency_hz: 8.0, damping_ratio: 0.9}
