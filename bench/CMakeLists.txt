@@ -7,8 +7,9 @@ add_executable(dangerfield_bench
   bench_geometry.cpp
   bench_kinematics.cpp
   bench_field.cpp
-  bench_cycle.cpp)
-target_link_libraries(dangerfield_bench PRIVATE dangerfield::io dangerfield_testing fcl
+  bench_cycle.cpp
+  bench_parsers.cpp)
+target_link_libraries(dangerfield_bench PRIVATE dangerfield::io dangerfield::drivers dangerfield_testing fcl
   benchmark::benchmark_main dangerfield_warnings)
 
 # Goal achievement for chosen gains (docs/generator.md).
