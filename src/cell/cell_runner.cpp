@@ -231,6 +231,12 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
   // Reads every waiting record, whatever the robot's message: the queue never
   // fills, and the newest reading is the sensor's newest. Keeps the newest
   // reading inside the rated range.
+  // Bad records (malformed, faulty, out of range) since the last good reading:
+  // a sensor that streams only those is faulty, one that streams nothing is silent.
+  long bad_records_at_good = 0;
+  const auto bad_records = [&] {
+    return m.ft->counters().malformed + m.ft->counters().status_errors + stats.force_out_of_range;
+  };
   const auto poll_force = [&](double now) {
     if (!with_force) return;
     (void)m.ft->poll(now);
@@ -242,6 +248,7 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
       good_wrench = w;
       good_wrench_t = m.ft->received_s();
       ++good_readings;
+      bad_records_at_good = bad_records();
     } else {
       ++stats.force_out_of_range;
     }
@@ -396,10 +403,12 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
     }
     in.measured_qd.setZero();  // EGM joint feedback carries no velocities
     if (with_force) {
-      // A silent sensor is stale; one that streams but gives no healthy
-      // reading inside its range is invalid: an unknown push.
+      // No usable reading for max_age_s: invalid input (an unknown push) if the
+      // sensor sent kBadRecords or more bad records since its last good one,
+      // else stale (silent, or a record or two after a silence).
+      constexpr long kBadRecords = 3;
       const bool good = t - good_wrench_t <= c.force->netft.max_age_s;
-      in.h_ext_stale = !good && m.ft->silent(t);
+      in.h_ext_stale = !good && bad_records() - bad_records_at_good < kBadRecords;
       in.h_ext =
           good ? drivers::external_wrench(good_wrench, offset, c.force->tool,
                                           sensor_rotation(robot_ok ? q_meas : q_send), tool_point)

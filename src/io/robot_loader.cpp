@@ -210,6 +210,18 @@ RobotModel load_robot(const std::string& name_or_path) {
   // Parse the URDF, keeping urdfdom's diagnostics for the message.
   const std::string urdf_text = read_text(urdf_file);
   urdf::ModelInterfaceSharedPtr urdf;
+  // urdfdom's links own their children: a cycle of joints would leak. Cut
+  // every link's children when done, whatever happens.
+  struct CutTree {
+    urdf::ModelInterfaceSharedPtr& model;
+    ~CutTree() {
+      if (!model) return;
+      for (auto& [name, link] : model->links_) {
+        link->child_links.clear();
+        link->child_joints.clear();
+      }
+    }
+  } cut_tree{urdf};
   {
     CapturingOutput capture;
     urdf = urdf::parseURDF(urdf_text);
