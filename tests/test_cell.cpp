@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -328,6 +329,41 @@ TEST(CellSecurity, AStrangerOnTheRobotsAddressCannotTakeOverTheEgmSession) {
   EXPECT_EQ(r.stats.faults.tracking_error + r.stats.faults.invalid_input, 0);
 }
 
+// The cell's loop in a thread, for hand-made controllers in lock-step: the
+// transitions it logs, and a stop that keeps the robot talking until run() returns.
+struct LockStepCell {
+  cell::CellRunner runner;
+  std::atomic<bool> stop{false}, done{false};
+  std::mutex m;
+  std::vector<Transition> transitions;
+  cell::RunStats stats;
+  std::thread loop;
+  explicit LockStepCell(const cell::CellConfig& config) : runner(config) {
+    loop = std::thread([this] {
+      cell::CellHooks hooks;
+      hooks.on_transition = [this](const Transition& t) {
+        const std::lock_guard<std::mutex> lock(m);
+        transitions.push_back(t);
+      };
+      stats = runner.run(stop, hooks);
+      done = true;
+    });
+  }
+  int count(TransitionReason reason) {
+    const std::lock_guard<std::mutex> lock(m);
+    int n = 0;
+    for (const Transition& t : transitions) n += t.reason == reason;
+    return n;
+  }
+  // SIGINT; `keep_talking` answers the loop until it has braked and returned.
+  void finish(const std::function<void()>& keep_talking) {
+    stop = true;
+    for (int i = 0; i < 1000 && !done; ++i) keep_talking();
+    loop.join();
+    std::printf("%s\n", stats.to_text().c_str());
+  }
+};
+
 // Once the robot's session has timed out another peer may start one: its
 // first reference is its own measured joints, and since they are far from
 // the last reference sent, the arm makes a protective stop (kSessionMismatch).
@@ -335,20 +371,8 @@ TEST(CellSecurity, AStrangerOnTheRobotsAddressCannotTakeOverTheEgmSession) {
 TEST(CellSecurity, ANewPeerAfterTheTimeoutStartsFromItsJointsInAProtectiveStop) {
   cell::CellConfig config = loopback();
   config.egm.reply_deadline_s = 0.1;  // lock-step on a shared machine
-  cell::CellRunner runner(config);
-  std::atomic<bool> stop{false}, done{false};
-  std::mutex m;
-  std::vector<Transition> transitions;
-  cell::CellHooks hooks;
-  hooks.on_transition = [&](const Transition& t) {
-    const std::lock_guard<std::mutex> lock(m);
-    transitions.push_back(t);
-  };
-  cell::RunStats stats;
-  std::thread loop([&] {
-    stats = runner.run(stop, hooks);
-    done = true;
-  });
+  LockStepCell cell(config);
+  cell::CellRunner& runner = cell.runner;
   ScriptedRobot first(runner.egm_port()), second(runner.egm_port());
   VecX q = start_q();
   q[0] = -170.0 * kDeg;
@@ -371,44 +395,21 @@ TEST(CellSecurity, ANewPeerAfterTheTimeoutStartsFromItsJointsInAProtectiveStop) 
     for (int k = 0; k < 6; ++k) EXPECT_LE(std::abs(ref[k] - last[k]), v_max[k] * 0.004 + 1e-9);
     last = ref;
   }
-  stop = true;
-  for (int i = 0; i < 1000 && !done; ++i) (void)second.exchange(far);
-  loop.join();
-  std::printf("%s\n", stats.to_text().c_str());
+  cell.finish([&] { (void)second.exchange(far); });
+  const cell::RunStats& stats = cell.stats;
   EXPECT_EQ(stats.session.sessions, 2);
   EXPECT_EQ(stats.session_mismatch, 1);
   EXPECT_EQ(stats.faults.session_mismatch, 1);
   EXPECT_GE(stats.egm.other_peer, 1);
-  const std::lock_guard<std::mutex> lock(m);
-  int mismatch = 0;
-  for (const Transition& t : transitions)
-    mismatch += t.reason == TransitionReason::kSessionMismatch;
-  EXPECT_EQ(mismatch, 1);
+  EXPECT_EQ(cell.count(TransitionReason::kSessionMismatch), 1);
 }
 
 TEST(Cell, BadRobotInputIsRejectedCountedAndStopsTheArmWhenItPersists) {
   cell::CellConfig config = loopback();
   config.egm.reply_deadline_s = 0.1;  // lock-step: a slow machine must not make messages late
-  cell::CellRunner runner(config);
-  std::atomic<bool> stop{false}, done{false};
-  std::mutex m;
-  std::vector<Transition> transitions;
-  const auto invalid_stops = [&] {
-    const std::lock_guard<std::mutex> lock(m);
-    int n = 0;
-    for (const Transition& t : transitions) n += t.reason == TransitionReason::kInvalidInput;
-    return n;
-  };
-  cell::CellHooks hooks;
-  hooks.on_transition = [&](const Transition& t) {
-    const std::lock_guard<std::mutex> lock(m);
-    transitions.push_back(t);
-  };
-  cell::RunStats stats;
-  std::thread loop([&] {
-    stats = runner.run(stop, hooks);
-    done = true;
-  });
+  LockStepCell cell(config);
+  cell::CellRunner& runner = cell.runner;
+  const auto invalid_stops = [&] { return cell.count(TransitionReason::kInvalidInput); };
   ScriptedRobot robot(runner.egm_port());
   ScriptedRobot stranger(runner.egm_port(), "127.0.0.2");
   const VecX q = start_q();
@@ -440,10 +441,8 @@ TEST(Cell, BadRobotInputIsRejectedCountedAndStopsTheArmWhenItPersists) {
   // Persistent: out of range in a row.
   for (int i = 0; i < 5; ++i) EXPECT_TRUE(robot.exchange(far));
   good(50);
-  stop = true;
-  for (int i = 0; i < 1000 && !done; ++i) good(1);
-  loop.join();
-  std::printf("%s\n", stats.to_text().c_str());
+  cell.finish([&] { good(1); });
+  const cell::RunStats& stats = cell.stats;
   EXPECT_EQ(stats.robot_rejected, 6);
   EXPECT_EQ(stats.egm.malformed, 2);  // the NaN message and the truncated one
   EXPECT_EQ(stats.egm.oversized, 1);
