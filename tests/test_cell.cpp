@@ -451,21 +451,31 @@ TEST(Cell, BadRobotInputIsRejectedCountedAndStopsTheArmWhenItPersists) {
   EXPECT_EQ(invalid_stops(), 1);
 }
 
-TEST(Cell, ForceSensorFaultsAreCountedAndItsSilenceStopsTheArm) {
-  cell::CellConfig config = loopback();
+// The fake F/T sensor on loopback, and the cell configured for it.
+peers::FakeFtParams quiet_sensor(double duration_s) {
   peers::FakeFtParams ft;
   ft.bind = {"127.0.0.1", 0};
-  ft.duration_s = 2.5;  // then the sensor falls silent
+  ft.duration_s = duration_s;
+  ft.offset << 3.0, -2.0, 5.0, 0.1, 0.2, -0.1;
+  return ft;
+}
+void use_sensor(cell::CellConfig& config, std::uint16_t port) {
+  config.force.emplace();
+  config.force->netft.sensor = {"127.0.0.1", port};
+  config.force->netft.bind = {"127.0.0.1", 0};
+  config.force->max_force_n = 580.0;
+  config.force->max_torque_nm = 50.0;
+}
+
+TEST(Cell, ForceSensorFaultsAreCountedAndItsSilenceStopsTheArm) {
+  cell::CellConfig config = loopback();
+  peers::FakeFtParams ft = quiet_sensor(2.5);  // then the sensor falls silent
   ft.out_of_range = 0.05;
   ft.status_error = 0.05;
   ft.truncate = 0.05;
-  ft.offset << 3.0, -2.0, 5.0, 0.1, 0.2, -0.1;
   peers::FakeFtSensor sensor_peer(ft);  // binds first: the cell needs its port
-  config.force.emplace();
-  config.force->netft.sensor = {"127.0.0.1", sensor_peer.port()};
-  config.force->netft.bind = {"127.0.0.1", 0};
+  use_sensor(config, sensor_peer.port());
   config.force->max_force_n = 500.0;
-  config.force->max_torque_nm = 50.0;
   std::thread sensor([&] { (void)sensor_peer.run(); });
   std::this_thread::sleep_for(50ms);
   peers::FakeRobotParams robot;
@@ -486,22 +496,6 @@ TEST(Cell, ForceSensorFaultsAreCountedAndItsSilenceStopsTheArm) {
     if (t.reason == TransitionReason::kStaleForce && first_stale < 0.0) first_stale = t.t_s;
   }
   EXPECT_GT(first_stale, 2.0);  // not before the sensor fell silent: single faults are skipped
-}
-
-// The fake F/T sensor on loopback, and the cell configured for it.
-peers::FakeFtParams quiet_sensor(double duration_s) {
-  peers::FakeFtParams ft;
-  ft.bind = {"127.0.0.1", 0};
-  ft.duration_s = duration_s;
-  ft.offset << 3.0, -2.0, 5.0, 0.1, 0.2, -0.1;
-  return ft;
-}
-void use_sensor(cell::CellConfig& config, std::uint16_t port) {
-  config.force.emplace();
-  config.force->netft.sensor = {"127.0.0.1", port};
-  config.force->netft.bind = {"127.0.0.1", 0};
-  config.force->max_force_n = 580.0;
-  config.force->max_torque_nm = 50.0;
 }
 
 // Attack 2: another process on the sensor's host sends 1000 records of

@@ -228,15 +228,15 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
     tool_point = c.force->sensor_in_tool.inverse().translation();
     if (!m.ft->start(m.now())) throw std::runtime_error("netft: cannot send the start request");
   }
-  // Reads every waiting record, whatever the robot's message: the queue never
-  // fills, and the newest reading is the sensor's newest. Keeps the newest
-  // reading inside the rated range.
   // Bad records (malformed, faulty, out of range) since the last good reading:
   // a sensor that streams only those is faulty, one that streams nothing is silent.
   long bad_records_at_good = 0;
   const auto bad_records = [&] {
     return m.ft->counters().malformed + m.ft->counters().status_errors + stats.force_out_of_range;
   };
+  // Reads every waiting record, whatever the robot's message: the queue never
+  // fills, and the newest reading is the sensor's newest. Keeps the newest
+  // reading inside the rated range.
   const auto poll_force = [&](double now) {
     if (!with_force) return;
     (void)m.ft->poll(now);
