@@ -729,6 +729,22 @@ TEST(CellConfig, TheShippedCellLoads) {
   EXPECT_EQ(c.generator.max_static_obstacles, 3);
 }
 
+// Without bind keys every device listens on loopback only.
+TEST(CellConfig, DefaultBindsAreLoopback) {
+  EXPECT_EQ(cell::TrackerConfig{}.bind.address, "127.0.0.1");
+  EXPECT_EQ(drivers::NetFtParams{}.bind.address, "127.0.0.1");
+  EXPECT_EQ(drivers::EgmServerParams{}.bind.address, "127.0.0.1");
+  const std::string text = testing::read_file(DANGERFIELD_TEST_DATA "/cells/loopback.yaml") +
+                           "netft: {sensor: 127.0.0.1:49152, max_force_n: 580, max_torque_nm: 20}\n"
+                           "tracker: {allowed: [127.0.0.1:5006]}\n";
+  const cell::CellConfig c =
+      cell::parse_cell_config(text, DANGERFIELD_TEST_DATA "/cells/loopback_defaults.yaml");
+  ASSERT_TRUE(c.force && c.tracker);
+  EXPECT_EQ(c.force->netft.bind.address, "127.0.0.1");
+  EXPECT_EQ(c.tracker->bind.address, "127.0.0.1");
+  EXPECT_EQ(c.tracker->bind.port, 5005);
+}
+
 TEST(CellConfig, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(kCellEdits.error_of("period_s: 0.004", "period_s: 0.004"), "no error");
   const auto expect = [](const std::string& from, const std::string& to, const std::string& what) {

@@ -165,5 +165,21 @@ TEST(Egm, SurvivesTruncatedAndRandomDatagrams) {
   RecordProperty("random_accepted", accepted);
 }
 
+// ABB's egm.proto: EgmSpeedRef.cartesians (field 2) is EgmCartesianSpeed
+// {repeated double value = 1}, never EgmCartesian {x, y, z}.
+TEST(Egm, SpeedRefCartesiansHasAbbsType) {
+  const auto* field = abb::egm::EgmSpeedRef::descriptor()->FindFieldByNumber(2);
+  ASSERT_NE(field, nullptr);
+  EXPECT_EQ(field->name(), "cartesians");
+  ASSERT_NE(field->message_type(), nullptr);
+  EXPECT_EQ(field->message_type()->full_name(), "abb.egm.EgmCartesianSpeed");
+  const auto* value = field->message_type()->FindFieldByNumber(1);
+  ASSERT_NE(value, nullptr);
+  EXPECT_EQ(value->name(), "value");
+  EXPECT_TRUE(value->is_repeated());
+  EXPECT_EQ(value->type(), google::protobuf::FieldDescriptor::TYPE_DOUBLE);
+  EXPECT_EQ(field->message_type()->field_count(), 1);
+}
+
 }  // namespace
 }  // namespace dangerfield::drivers
