@@ -8,9 +8,7 @@ ASAN_BUILD := build-asan
 RELEASE_BUILD := build-release
 FUZZ_BUILD := build-fuzz
 FUZZ_SECONDS ?= 15
-# fuzz_config (the scenario/cell reader) is built but not in the default list:
-# it has found an out-of-memory input not yet fixed (make fuzz FUZZ_TARGETS=config).
-FUZZ_TARGETS ?= egm rdt skeleton eval
+FUZZ_TARGETS ?= egm rdt skeleton config eval
 CMAKE_COMMON := -DDANGERFIELD_WERROR=$(WERROR)
 DANGERFIELD := $(RELEASE_BUILD)/apps/dangerfield
 

@@ -310,17 +310,23 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   field_cmd->add_option("--out", field_out, "Output directory")->capture_default_str();
 
-  std::string sim_scenario = dangerfield::app::default_scenario(), sim_out = "sim_out";
+  std::string sim_scenario = dangerfield::app::default_scenario();
+  dangerfield::app::SimOutputs sim_outputs;
   CLI::App* sim_cmd = app.add_subcommand(
       "sim",
       "Run a scenario (default: the paper's machine-tending experiment) faster than real "
       "time: log.csv, summary.json and figures");
   sim_cmd->add_option("scenario", sim_scenario, "Scenario YAML")->capture_default_str();
-  sim_cmd->add_option("--out", sim_out, "Output directory")->capture_default_str();
-  bool no_replay = false;
+  sim_cmd->add_option("--out", sim_outputs.out_dir, "Output directory")->capture_default_str();
+  bool no_replay = false, no_figures = false;
   sim_cmd->add_flag("--no-replay", no_replay, "Do not record and write replay.html (faster)");
-  std::string record_person;
-  sim_cmd->add_option("--record-person", record_person,
+  sim_cmd->add_flag("--no-figures", no_figures, "Do not draw the PNG figures");
+  sim_cmd
+      ->add_option("--log-every", sim_outputs.log_every,
+                   "Write every N-th cycle to log.csv (a long run's log is about 0.3 kB a row)")
+      ->check(CLI::Range(1L, 1000000L))
+      ->capture_default_str();
+  sim_cmd->add_option("--record-person", sim_outputs.record_person,
                       "Also write the person's tracker frames to this file (skeleton stream "
                       "format, JSON lines)");
 
@@ -335,9 +341,11 @@ int main(int argc, char** argv) {
     if (robot_cmd->parsed()) return run_robot(robot, q, degrees);
     if (eval_cmd->parsed()) return run_eval(eval_input);
     if (field_cmd->parsed()) return run_field(field_input, bounds, resolution, through, field_out);
-    if (sim_cmd->parsed())
-      return dangerfield::app::run_sim(sim_scenario, sim_out, record_person, !no_replay,
-                                       run_plot_script);
+    if (sim_cmd->parsed()) {
+      sim_outputs.replay = !no_replay;
+      sim_outputs.figures = !no_figures;
+      return dangerfield::app::run_sim(sim_scenario, sim_outputs, run_plot_script);
+    }
     const int code = cell_commands.run();
     if (code >= 0) return code;
   } catch (const CLI::Error& e) {

@@ -21,9 +21,11 @@ std::string default_scenario() {
   return std::string(DANGERFIELD_SCENARIOS_DIR) + "/machine_tending.yaml";
 }
 
-int run_sim(const std::string& scenario_path, const std::string& out_dir,
-            const std::string& record_person, bool with_replay,
+int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
             const std::function<std::string(const std::string&, const std::string&)>& plot) {
+  const std::string& out_dir = outputs.out_dir;
+  const std::string& record_person = outputs.record_person;
+  const bool with_replay = outputs.replay;
   const sim::Scenario sc = sim::load_scenario(scenario_path);
   const bool tty = isatty(fileno(stderr)) != 0;
   std::fprintf(stderr, "sim: %s (%s), %.0f s of simulated time\n", sc.name.c_str(), sc.file.c_str(),
@@ -50,46 +52,60 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
   const SkeletonLayout layout =
       sc.replay.empty() ? sim::SyntheticPerson::layout() : sc.replay_layout;
   const auto on_frame = [&](const Skeleton& f) { record << io::skeleton_json(f, layout) << "\n"; };
-  // The replay page records 25 frames per second as the run goes.
+  // The log is streamed and the replay page records 25 frames per second as
+  // the run goes: memory does not grow with the run's length.
   const RobotModel model = io::load_robot(sc.robot);
+  std::filesystem::create_directories(out_dir);
+  sim::LogWriter log(out_dir + "/log.csv", model);
   sim::ReplayRecorder replay(model, sc);
-  const sim::SimResult result = sim::run_scenario(
-      sc, progress, record_person.empty() ? nullptr : std::function(on_frame),
-      with_replay ? std::function([&](const sim::CycleView& c) { replay.observe(c); }) : nullptr);
+  long cycle = 0;
+  sim::RunOptions run;
+  run.progress = progress;
+  if (!record_person.empty()) run.on_frame = on_frame;
+  run.on_cycle = [&](const sim::CycleView& c) {
+    if (cycle++ % outputs.log_every == 0) log.write(c.record);
+    if (with_replay) replay.observe(c);
+  };
+  run.keep_records = false;
+  const sim::SimResult result = sim::run_scenario(sc, run);
+  log.close();
   if (!record_person.empty()) {
     record.close();
     if (!record) throw std::runtime_error(record_person + ": write failed");
     std::printf("wrote the person's frames to %s\n", record_person.c_str());
   }
-  std::filesystem::create_directories(out_dir);
-  sim::write_log_csv(out_dir + "/log.csv", model, result);
   sim::write_summary_json(out_dir + "/summary.json", model, sc, result);
 
   const sim::SimSummary& s = result.summary;
   std::printf("\n%-28s %s\n", "scenario", sc.name.c_str());
-  double done_at = -1.0;
-  for (const Transition& t : s.transitions)
-    if (t.to == SupervisorState::kDone) done_at = t.t_s;
   if (s.done)
-    std::printf("%-28s done at t = %.2f s (run of %.1f s)\n", "task", done_at, s.duration_s);
+    std::printf("%-28s done at t = %.2f s (run of %.1f s)\n", "task", s.done_at_s, s.duration_s);
   else
     std::printf("%-28s not done after %.1f s\n", "task", s.duration_s);
   std::printf("%-28s %d of %d\n", "cycles completed", s.cycles_completed, sc.task.cycles);
+  // At most 20 of each list on the terminal; summary.json has more.
+  constexpr std::size_t kShown = 20;
   std::string times, bands;
   char buf[64];
-  for (double t : s.cycle_times_s) {
-    std::snprintf(buf, sizeof buf, "%s%.2f", times.empty() ? "" : ", ", t);
+  for (std::size_t i = 0; i < std::min(kShown, s.cycle_times_s.size()); ++i) {
+    std::snprintf(buf, sizeof buf, "%s%.2f", times.empty() ? "" : ", ", s.cycle_times_s[i]);
+    times += buf;
+  }
+  if (s.cycles_completed > static_cast<int>(kShown)) {
+    std::snprintf(buf, sizeof buf, ", ... (mean %.2f)", s.cycle_time_mean_s);
     times += buf;
   }
   std::printf("%-28s %s\n", "cycle times (s)", times.empty() ? "-" : times.c_str());
-  for (const auto& [a, b] : s.suspensions) {
+  for (std::size_t i = 0; i < std::min(kShown, s.suspensions.size()); ++i) {
+    const auto& [a, b] = s.suspensions[i];
     if (b >= 0.0)
       std::snprintf(buf, sizeof buf, "%s[%.2f, %.2f]", bands.empty() ? "" : ", ", a, b);
     else
       std::snprintf(buf, sizeof buf, "%s[%.2f, end]", bands.empty() ? "" : ", ", a);
     bands += buf;
   }
-  std::printf("%-28s %zu %s\n", "suspensions (s)", s.suspensions.size(), bands.c_str());
+  if (s.suspensions_total > static_cast<long>(kShown)) bands += ", ...";
+  std::printf("%-28s %ld %s\n", "suspensions (s)", s.suspensions_total, bands.c_str());
   std::printf("%-28s %.1f (DF_sup %.1f, DF_inf %.1f)\n", "max DF", s.max_df, sc.supervisor.df_sup,
               sc.supervisor.df_inf);
   if (std::isfinite(s.min_clearance_m))
@@ -100,28 +116,35 @@ int run_sim(const std::string& scenario_path, const std::string& out_dir,
   if (std::isfinite(s.min_static_clearance_m))
     std::printf("%-28s %.3f m, %ld contact cycles\n", "min clearance to the cell",
                 s.min_static_clearance_m, s.static_contacts);
-  if (s.guided_contact_cycles > 0)
-    std::printf("%-28s %ld\n", "hand on the tool (cycles)", s.guided_contact_cycles);
+  if (s.hand_on_tool_cycles > 0 || s.missed_grabs > 0)
+    std::printf(
+        "%-28s %ld, %ld of them in contact; max force %.0f N; %d grabs out of reach, "
+        "%d grips lost\n",
+        "hand on the tool (cycles)", s.hand_on_tool_cycles, s.guided_contact_cycles,
+        s.max_hand_force_n, s.missed_grabs, s.lost_grips);
   std::printf("%-28s %ld\n", "limit violations", s.limit_violations);
   std::printf("%-28s %d\n", "protective stops", s.protective_stops);
   std::printf("%-28s median %.1f us, p99 %.1f us, max %.1f us\n", "compute per cycle",
               s.compute_median_us, s.compute_p99_us, s.compute_max_us);
-  std::printf("\nwrote %s/log.csv and %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
+  std::printf("\nwrote %s/log.csv (%ld rows) and %s/summary.json\n", out_dir.c_str(), log.rows(),
+              out_dir.c_str());
   const std::string viewer = DANGERFIELD_VIEWER_TEMPLATE;
   if (!with_replay) {
     // --no-replay: nothing recorded, nothing to write.
   } else if (std::filesystem::exists(viewer)) {
     const std::string page = out_dir + "/replay.html";
     replay.write_html(page, viewer, s);
-    std::printf("wrote %s (%zu frames, %zu field slices, %.1f MB; open it in a browser)\n",
-                page.c_str(), replay.frames(), replay.slices(),
-                static_cast<double>(std::filesystem::file_size(page)) / 1e6);
+    std::printf(
+        "wrote %s (%zu frames %.2f s apart, %zu field slices, %.1f MB; open it in a browser)\n",
+        page.c_str(), replay.frames(), replay.frame_dt_s(), replay.slices(),
+        static_cast<double>(std::filesystem::file_size(page)) / 1e6);
   } else {
     std::fprintf(stderr,
                  "warning: replay.html skipped: the viewer was not built (%s is missing; it "
                  "needs node and npm: run scripts/install-deps.sh, then build again)\n",
                  viewer.c_str());
   }
+  if (!outputs.figures) return 0;
   const std::string note = plot(std::string(DANGERFIELD_SCRIPTS_DIR) + "/plot_sim.py", out_dir);
   if (!note.empty())
     std::fprintf(stderr, "warning: %s; the data are written\n", note.c_str());

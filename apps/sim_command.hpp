@@ -8,11 +8,19 @@ namespace dangerfield::app {
 /// The shipped default scenario (the paper's experiment).
 std::string default_scenario();
 
-/// `dangerfield sim`; `record_person`: a file for the person's frames (or
-/// empty); `with_replay`: write replay.html; `plot(script, args)` runs a
-/// figure script and returns an empty string or why it could not.
-int run_sim(const std::string& scenario_path, const std::string& out_dir,
-            const std::string& record_person, bool with_replay,
+/// What `dangerfield sim` writes besides summary.json.
+struct SimOutputs {
+  std::string out_dir = "sim_out";
+  std::string record_person;  ///< A file for the person's frames, or empty.
+  bool replay = true;         ///< replay.html.
+  bool figures = true;        ///< The PNG figures.
+  long log_every = 1;         ///< log.csv keeps every log_every-th cycle (>= 1).
+};
+
+/// `dangerfield sim`: the log is streamed, so memory does not grow with the
+/// run's length. `plot(script, args)` runs a figure script and returns an
+/// empty string or why it could not.
+int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
             const std::function<std::string(const std::string&, const std::string&)>& plot);
 
 }  // namespace dangerfield::app

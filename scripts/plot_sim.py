@@ -14,12 +14,45 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+# At most this many points per curve: a long run's log is read a row at a
+# time and reduced to buckets (the first row of each, with the bucket's
+# highest DF and lowest clearance), so memory does not grow with the run.
+MAX_POINTS = 100_000
+
+
+def count_rows(path):
+    rows = 0
+    with open(path, "rb") as f:
+        while chunk := f.read(1 << 20):
+            rows += chunk.count(b"\n")
+    return max(0, rows - 1)
+
+
 def load(out_dir):
-    with open(f"{out_dir}/log.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
+    path = f"{out_dir}/log.csv"
+    bucket = max(1, -(-count_rows(path) // MAX_POINTS))
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        cols = {k: [] for k in header}
+        i_df, i_c = header.index("df"), header.index("clearance")
+        first, df, c = None, -math.inf, math.inf
+        for i, row in enumerate(reader):
+            if first is None:
+                first = row
+            df = max(df, float(row[i_df]))
+            c = min(c, float(row[i_c]))
+            if (i + 1) % bucket == 0:
+                first[i_df], first[i_c] = repr(df), repr(c)
+                for k, x in zip(header, first):
+                    cols[k].append(x)
+                first, df, c = None, -math.inf, math.inf
+        if first is not None:
+            first[i_df], first[i_c] = repr(df), repr(c)
+            for k, x in zip(header, first):
+                cols[k].append(x)
     with open(f"{out_dir}/summary.json") as f:
         summary = json.load(f)
-    cols = {k: [r[k] for r in rows] for k in rows[0]}
     num = {k: [float(x) for x in v] for k, v in cols.items() if k != "state"}
     return num, cols["state"], summary
 

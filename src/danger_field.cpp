@@ -344,6 +344,24 @@ ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noex
       obstacle);
 }
 
+double signed_clearance(const Segment& link, double radius, const Obstacle& obstacle) noexcept {
+  return std::visit(
+      [&](const auto& o) -> double {
+        using T = std::decay_t<decltype(o)>;
+        if constexpr (std::is_same_v<T, Sphere>) {
+          return closest_points(link, o.center).distance - o.radius - radius;
+        } else if constexpr (std::is_same_v<T, Capsule>) {
+          return closest_points(link, o.axis).distance - o.radius - radius;
+        } else if constexpr (std::is_same_v<T, Box>) {
+          const double d = closest_points(link, o).distance;
+          return d > 0.0 ? d - radius : -penetration_depth(link, o) - radius;
+        } else {
+          return closest_points(link, obstacle).distance - radius;
+        }
+      },
+      obstacle);
+}
+
 bool is_valid(const Obstacle& o) noexcept {
   return std::visit(
       [](const auto& x) -> bool {

@@ -151,6 +151,8 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
   a_max_ = model.acceleration_limits() * params_.limits.acceleration_scale;
   q_ = VecX::Zero(n);
   qd_ = VecX::Zero(n);
+  contact_jacobian_ = Matrix3X::Zero(3, n);
+  contact_gradient_ = VecX::Zero(n);
 }
 
 GeneratorInput TrajectoryGenerator::make_input() const {
@@ -296,10 +298,35 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
 
   out.damping = -g.k_d * qd_;
   out.external.noalias() = jac.transpose() * input.h_ext;
+  if (input.guard_static_contact) guard_static_contact(out);
   out.qdd_requested =
       out.attraction + out.external + out.damping + out.alpha * out.f_mu + out.brake;
   if (!out.qdd_requested.allFinite()) return GeneratorStatus::kInvalidInput;
   return GeneratorStatus::kOk;
+}
+
+void TrajectoryGenerator::guard_static_contact(GeneratorOutput& out) noexcept {
+  for (const PairField& pair : out.static_field.pairs) {
+    if (pair.clearance > 0.0) continue;
+    // The link's point nearest the obstacle's witness, and the way out.
+    const Segment& seg = data_.link_segments[static_cast<std::size_t>(pair.link)];
+    const Vec3 ab = seg.b - seg.a;
+    const double len2 = ab.squaredNorm();
+    const double s = len2 > 0.0 ? std::clamp((pair.point - seg.a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const Vec3 away = seg.a + s * ab - pair.point;
+    const double gap = away.norm();
+    link_point_jacobian(data_, pair.link, s, contact_jacobian_);
+    // dc/dq = n^T J(s): the clearance's gradient.
+    VecX& grad = contact_gradient_;
+    grad.noalias() = contact_jacobian_.transpose() * (away / std::max(gap, 1e-300));
+    const double g2 = grad.squaredNorm();
+    if (gap < 1e-9 || !(g2 > 1e-18)) {
+      out.external.setZero();
+      return;
+    }
+    const double push = out.external.dot(grad);
+    if (push < 0.0) out.external -= (push / g2) * grad;
+  }
 }
 
 GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,

@@ -353,6 +353,26 @@ ClosestPoints closest_points(const Segment& seg, const Box& box) noexcept {
   return make(on_first, box.center + box.rotation * c.on_second, c.s);
 }
 
+double penetration_depth(const Segment& seg, const Box& box) noexcept {
+  // In the box frame: the segment's centre m and half vector e.
+  const Eigen::Matrix3d rt = box.rotation.transpose();
+  const Vec3 a = rt * (seg.a - box.center), b = rt * (seg.b - box.center);
+  const Vec3 m = 0.5 * (a + b), e = 0.5 * (b - a);
+  const Vec3& h = box.half_extents;
+  double depth = std::numeric_limits<double>::infinity();
+  // Overlap of the projections on a unit axis u; < 0: a separating axis.
+  const auto overlap = [&](const Vec3& u) {
+    return h.dot(u.cwiseAbs()) + std::abs(u.dot(e)) - std::abs(u.dot(m));
+  };
+  for (int k = 0; k < 3; ++k) {
+    depth = std::min(depth, overlap(Vec3::Unit(k)));
+    // An edge axis parallel to the segment adds nothing (a face axis covers it).
+    const Vec3 u = Vec3::Unit(k).cross(e);
+    if (u.norm() > 1e-12 * e.norm()) depth = std::min(depth, overlap(u.normalized()));
+  }
+  return std::max(0.0, depth);
+}
+
 bool is_rotation(const Eigen::Matrix3d& r) noexcept {
   return r.allFinite() && (r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
          r.determinant() > 0.0;

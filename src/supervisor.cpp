@@ -74,6 +74,10 @@ const char* to_string(TransitionReason reason) noexcept {
       return "force reading stale (silent sensor)";
     case TransitionReason::kSessionMismatch:
       return "new robot session: measured joints far from the last reference";
+    case TransitionReason::kStaticContact:
+      return "a link touches a static obstacle";
+    case TransitionReason::kClearOfStatic:
+      return "guided clear of the static obstacles";
   }
   return "unknown";
 }
@@ -176,6 +180,9 @@ void Supervisor::count_fault(TransitionReason reason) noexcept {
       break;
     case TransitionReason::kSessionMismatch:
       ++faults_.session_mismatch;
+      break;
+    case TransitionReason::kStaticContact:
+      ++faults_.static_contact;
       break;
     default:
       ++faults_.invalid_input;
@@ -302,6 +309,9 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   } else if (fault_pending_) {
     inputs_were_valid_ = false;  // the recovery hold starts again
   }
+  if (state_ == SupervisorState::kProtectiveStop &&
+      (!std::isfinite(t) || fault_pending_ || stale || in.h_ext_stale || stop_requested_))
+    static_stop_ = false;  // not guided out: the arm brakes
   fault_pending_ = false;
 
   // One generator step in the mode of the state.
@@ -309,8 +319,17 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   const auto& waypoints = task_.waypoints;
   switch (state_) {
     case SupervisorState::kProtectiveStop:
-      status = generator_.brake(in.obstacles, in.cloud, g, in.static_obstacles);
       gin_.gamma = 0.0;
+      if (static_stop_) {
+        // Guided out by hand, as when suspended, never further in.
+        gin_.target.reset();
+        gin_.guard_static_contact = true;
+        status = generator_.update(gin_, g);
+        gin_.guard_static_contact = false;
+        if (status != GeneratorStatus::kOk) static_stop_ = false;
+      } else {
+        status = generator_.brake(in.obstacles, in.cloud, g, in.static_obstacles);
+      }
       break;
     case SupervisorState::kRunning:
     case SupervisorState::kDone:
@@ -334,6 +353,17 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
       (!g.field_valid || !gin_.h_ext.allFinite() ||
        (in.has_measured && !(gin_.measured_q.allFinite() && gin_.measured_qd.allFinite()))))
     count_fault(TransitionReason::kInvalidInput);
+
+  // A link touching a static obstacle: a protective stop left by hand.
+  const bool static_contact = g.field_valid && g.static_min_clearance <= 0.0;
+  if (static_contact) count_fault(TransitionReason::kStaticContact);
+  if (static_contact && status == GeneratorStatus::kOk &&
+      (state_ == SupervisorState::kRunning || state_ == SupervisorState::kDone ||
+       state_ == SupervisorState::kSuspended)) {
+    enter_fault(t, TransitionReason::kStaticContact, g.df);
+    static_stop_ = true;
+    clear_of_static_ = false;
+  }
 
   // Transitions on the outcome.
   switch (state_) {
@@ -367,6 +397,23 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
       } else if (!inputs_were_valid_) {
         inputs_were_valid_ = true;
         valid_since_ = t;
+      }
+      if (static_stop_) {
+        // Clear of every static obstacle for recovery_hold_s: suspended again.
+        if (!valid || static_contact) {
+          clear_of_static_ = false;
+        } else if (!clear_of_static_) {
+          clear_of_static_ = true;
+          clear_since_ = t;
+        }
+        if (clear_of_static_ && t - clear_since_ >= params_.recovery_hold_s &&
+            (params_.auto_recover || acknowledged_)) {
+          acknowledged_ = false;
+          static_stop_ = false;
+          suspended_since_ = t;
+          transition(t, SupervisorState::kSuspended, TransitionReason::kClearOfStatic, g.df);
+        }
+        break;
       }
       const bool standstill = generator_.qd().cwiseAbs().maxCoeff() <= params_.standstill_speed;
       if (valid && standstill && !stop_requested_ && t - valid_since_ >= params_.recovery_hold_s &&

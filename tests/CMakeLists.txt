@@ -33,7 +33,7 @@ target_link_libraries(test_realtime PRIVATE dangerfield::drivers dangerfield::ce
 dangerfield_test(test_generator)
 dangerfield_test(test_supervisor)
 dangerfield_test(test_sim)
-target_link_libraries(test_sim PRIVATE dangerfield::sim)
+target_link_libraries(test_sim PRIVATE dangerfield::sim dangerfield::cell)
 add_dependencies(test_sim dangerfield)
 dangerfield_test(test_person)
 target_link_libraries(test_person PRIVATE dangerfield::sim)

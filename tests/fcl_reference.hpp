@@ -83,7 +83,7 @@ inline FclResult fcl_segment_triangle(const Segment& s, const Triangle& t) {
 /// Segment-box: FCL's GJK distance (libccd, tolerance 1e-13) between a
 /// capsule of radius 0 and the box. (FCL's own GJK, GST_INDEP, erred by
 /// 3.5e-4 m in 1 of 100 random cases; libccd agrees with us to 2e-13.)
-inline FclResult fcl_segment_box(const Segment& s, const Box& box) {
+inline FclResult fcl_segment_box(const Segment& s, const Box& box, bool signed_distance = false) {
   const auto seg = std::make_shared<fcl::Capsuled>(0.0, std::max((s.b - s.a).norm(), 1e-300));
   const auto b = std::make_shared<fcl::Boxd>(2.0 * box.half_extents);
   fcl::Transform3d tb = fcl::Transform3d::Identity();
@@ -91,11 +91,19 @@ inline FclResult fcl_segment_box(const Segment& s, const Box& box) {
   tb.linear() = box.rotation;
   const fcl::CollisionObjectd o1(seg, capsule_pose(s)), o2(b, tb);
   fcl::DistanceRequestd request(true);
+  request.enable_signed_distance = signed_distance;
   request.gjk_solver_type = fcl::GST_LIBCCD;
-  request.distance_tolerance = 1e-13;
+  request.distance_tolerance = signed_distance ? 1e-10 : 1e-13;
   fcl::DistanceResultd result;
   fcl::distance(&o1, &o2, request, result);
-  return {std::max(0.0, result.min_distance), result.nearest_points[0], result.nearest_points[1]};
+  return {signed_distance ? result.min_distance : std::max(0.0, result.min_distance),
+          result.nearest_points[0], result.nearest_points[1]};
+}
+
+/// Signed segment-box distance by FCL (GJK, then EPA when they overlap: the
+/// negative of the translational penetration depth).
+inline double fcl_segment_box_signed(const Segment& s, const Box& box) {
+  return fcl_segment_box(s, box, true).distance;
 }
 
 /// Segment to a set of triangles by FCL's triangle distance over every one

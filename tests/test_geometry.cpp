@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 
+#include "dangerfield/danger_field.hpp"
 #include "dangerfield/geometry.hpp"
 #include "dangerfield/mesh.hpp"
 #include "fcl_reference.hpp"
@@ -526,6 +527,84 @@ TEST(ClosestPointsDegenerate, FlatAndPointBoxes) {
                  closest_points(s, Triangle{c - u - v, c + u + v, c - u + v}).distance);
     EXPECT_NEAR(closest_points(s, flat).distance, tri, 1e-12) << i;
   }
+}
+
+// Translational penetration depth of a segment into a box: the smallest
+// overlap of the projections over every direction. Checked against that
+// minimum over 20 000 directions (an upper bound that converges to it) and
+// against FCL's EPA (exact here: the shapes are polytopes).
+TEST(PenetrationDepthSegmentBox, MatchesDenseDirectionsAndFcl) {
+  testing::Rng rng(1515);
+  // Fibonacci directions on the half sphere (overlap(u) = overlap(-u)).
+  std::vector<Vec3> dirs;
+  const int kDirs = 20000;
+  for (int i = 0; i < kDirs; ++i) {
+    const double z = (i + 0.5) / kDirs, r = std::sqrt(1.0 - z * z), phi = i * 2.399963229728653;
+    dirs.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+  }
+  const int n = testing::test_count(200);
+  int overlapping = 0;
+  double worst_fcl = 0.0, worst_dense = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Box b{rng.vec3(0.5), rng.rotation(),
+                Vec3(rng.uniform(0.05, 0.4), rng.uniform(0.05, 0.4), rng.uniform(0.05, 0.4))};
+    const Segment s{b.center + b.rotation * b.half_extents.cwiseProduct(rng.vec3(1.3)),
+                    b.center + b.rotation * b.half_extents.cwiseProduct(rng.vec3(1.3))};
+    const double depth = penetration_depth(s, b);
+    if (closest_points(s, b).distance > 0.0) {
+      EXPECT_EQ(depth, 0.0) << i;
+      continue;
+    }
+    ++overlapping;
+    const Vec3 m = 0.5 * (s.a + s.b) - b.center, e = 0.5 * (s.b - s.a);
+    const auto overlap = [&](const Vec3& u) {
+      return b.half_extents.dot((b.rotation.transpose() * u).cwiseAbs()) + std::abs(u.dot(e)) -
+             std::abs(u.dot(m));
+    };
+    double dense = std::numeric_limits<double>::infinity();
+    for (const Vec3& u : dirs) dense = std::min(dense, overlap(u));
+    EXPECT_LE(depth, dense + 1e-12) << i;  // no direction separates with less
+    worst_dense = std::max(worst_dense, dense - depth);
+    const double fcl = testing::fcl_segment_box_signed(s, b);
+    worst_fcl = std::max(worst_fcl, std::abs(fcl + depth));
+    EXPECT_NEAR(-fcl, depth, 1e-4) << i;
+  }
+  EXPECT_GT(overlapping, n / 4);
+  EXPECT_LT(worst_dense, 1e-2);  // sampling bounds a kinked minimum from above only
+  std::printf("%d overlapping of %d: worst gap to 20 000 directions %.3g m, to FCL %.3g m\n",
+              overlapping, n, worst_dense, worst_fcl);
+}
+
+TEST(PenetrationDepthDegenerate, PointsAxesFacesAndSignedClearance) {
+  const Box b{Vec3(1.0, 2.0, 3.0), Eigen::Matrix3d::Identity(), Vec3(0.3, 0.2, 0.1)};
+  // A point: its distance to the nearest face.
+  EXPECT_NEAR(penetration_depth({b.center, b.center}, b), 0.1, 1e-15);
+  EXPECT_NEAR(penetration_depth({b.center + Vec3(0.25, 0, 0), b.center + Vec3(0.25, 0, 0)}, b),
+              0.05, 1e-15);
+  // Through the box along x, longer than it: out sideways (z, the thinnest).
+  EXPECT_NEAR(penetration_depth({b.center - Vec3(2, 0, 0), b.center + Vec3(2, 0, 0)}, b), 0.1,
+              1e-15);
+  // On a face: 0; just outside: 0.
+  const Vec3 top = b.center + Vec3(0, 0, 0.1);
+  EXPECT_NEAR(penetration_depth({top - Vec3(0.1, 0, 0), top + Vec3(0.1, 0, 0)}, b), 0.0, 1e-15);
+  EXPECT_EQ(penetration_depth({top + Vec3(0, 0, 1e-9), top + Vec3(0.1, 0, 1e-9)}, b), 0.0);
+  // Signed clearance: continuous through the surface, -radius - depth inside.
+  const double r = 0.05;
+  for (const double z : {0.2, 0.051, 0.05, 0.0, -0.03}) {
+    const Segment s{top + Vec3(-0.1, 0, z), top + Vec3(0.1, 0, z)};
+    EXPECT_NEAR(signed_clearance(s, r, Obstacle(b)), z - r, 1e-12) << z;
+  }
+  // Solids: sphere and capsule by their centre and axis.
+  const Segment link{Vec3(0, 0, 0), Vec3(1, 0, 0)};
+  EXPECT_NEAR(signed_clearance(link, 0.1, Obstacle(Sphere{Vec3(0.5, 0.05, 0), 0.2})), -0.25, 1e-12);
+  EXPECT_NEAR(
+      signed_clearance(link, 0.1, Obstacle(Capsule{{Vec3(0.5, -1, 0.1), Vec3(0.5, 1, 0.1)}, 0.1})),
+      -0.1, 1e-12);
+  // Surfaces have no inside: at least -radius.
+  EXPECT_NEAR(
+      signed_clearance(link, 0.1,
+                       Obstacle(Triangle{Vec3(0.5, -1, -1), Vec3(0.5, 1, -1), Vec3(0.5, 0, 1)})),
+      -0.1, 1e-12);
 }
 
 TEST(BoxTriangles, CoverTheSurfaceWithOutwardNormals) {

@@ -246,36 +246,85 @@ TEST(SyntheticPerson, WalksAtItsSpeedWithAGaitAndStops) {
   EXPECT_NEAR((at(b, "right_hand") - at(b, "right_elbow")).norm(), 0.28, 1e-6);
 }
 
-TEST(SyntheticPerson, ReachesAndGuidesWithTheHand) {
+// A person 0.9 m from the base, facing it, who guides the tool with the
+// right hand from 1 s to (0.5, 0.3, 1.1) over 2 s.
+sim::PersonParams guiding_person(PersonAction* guide) {
   sim::PersonParams p;
   p.start = Vec3(0.9, 0.0, 0.0);
   p.heading_deg = 180.0;
+  guide->at_s = 1.0;
+  guide->kind = PersonAction::Kind::kGuide;
+  guide->point = Vec3(0.5, 0.3, 1.1);
+  guide->duration_s = 2.0;
+  p.timeline = {*guide};
+  return p;
+}
+
+TEST(SyntheticPerson, ReachesAndGuidesWithTheHand) {
   PersonAction guide;
-  guide.at_s = 1.0;
-  guide.kind = PersonAction::Kind::kGuide;
-  guide.point = Vec3(0.5, 0.3, 1.1);
-  guide.duration_s = 2.0;
+  sim::PersonParams p = guiding_person(&guide);
   PersonAction release;
   release.at_s = 4.0;
   release.kind = PersonAction::Kind::kRelease;
   release.duration_s = 1.0;
   p.timeline = {guide, release};
   SyntheticPerson person(p);
-  const Vec3 tool(0.5, 0.1, 1.0);
   const auto hand = [&](const Skeleton& s) {
     return s.position[static_cast<std::size_t>(SyntheticPerson::layout().index("right_hand"))];
   };
-  for (double t = 0.0; t < 1.6; t += 0.004) person.update(t, tool);
+  // A compliant arm: the tool goes where the hand holds it.
+  Vec3 tool(0.5, 0.1, 1.0);
+  const auto step = [&](double t) {
+    person.update(t, tool);
+    if (person.guide_anchor()) tool = *person.guide_anchor();
+  };
+  for (double t = 0.0; t < 1.6; t += 0.004) step(t);
   EXPECT_TRUE(person.touching_tool());
   ASSERT_TRUE(person.guide_anchor().has_value());
-  for (double t = 1.6; t < 3.6; t += 0.004) person.update(t, tool);
+  EXPECT_TRUE(person.holding_tool());
+  for (double t = 1.6; t < 3.6; t += 0.004) step(t);
+  ASSERT_TRUE(person.guide_anchor().has_value());
   EXPECT_LT((*person.guide_anchor() - guide.point).norm(), 1e-9);  // carried to the target
   EXPECT_LT((hand(person.update(3.6, tool)) - guide.point).norm(), 1e-9);
-  for (double t = 3.6; t < 4.5; t += 0.004) person.update(t, tool);
+  for (double t = 3.6; t < 4.5; t += 0.004) step(t);
   EXPECT_FALSE(person.guide_anchor().has_value());
   EXPECT_TRUE(person.touching_tool());  // letting go takes the release's duration
-  for (double t = 4.5; t < 5.5; t += 0.004) person.update(t, tool);
+  for (double t = 4.5; t < 5.5; t += 0.004) step(t);
   EXPECT_FALSE(person.touching_tool());
+  EXPECT_EQ(person.missed_grabs(), 0);
+  EXPECT_EQ(person.lost_grips(), 0);
+}
+
+// A hand holds the tool only within the person's reach (0.58 m from the
+// shoulder for 1.75 m) and while the tool stays within kLoseGrip of it.
+TEST(SyntheticPerson, HoldsTheToolOnlyWithinReach) {
+  PersonAction guide;
+  const sim::PersonParams p = guiding_person(&guide);
+  // Out of reach: 0.9 m from the shoulder. No grip, no pull, no touch.
+  {
+    SyntheticPerson person(p);
+    for (double t = 0.0; t < 3.0; t += 0.004) {
+      person.update(t, Vec3(0.0, 0.2, 1.0));
+      EXPECT_FALSE(person.guide_anchor().has_value()) << t;
+    }
+    EXPECT_EQ(person.missed_grabs(), 1);
+    EXPECT_FALSE(person.touching_tool());
+  }
+  // A tool that does not move (a stiff arm): the hand pulls away from it
+  // and lets go once 0.2 m apart; every pull was within that.
+  {
+    SyntheticPerson person(p);
+    const Vec3 tool(0.5, 0.1, 1.0);
+    double widest = 0.0;
+    for (double t = 0.0; t < 3.5; t += 0.004) {
+      person.update(t, tool);
+      if (person.guide_anchor()) widest = std::max(widest, (*person.guide_anchor() - tool).norm());
+    }
+    EXPECT_EQ(person.lost_grips(), 1);
+    EXPECT_FALSE(person.guide_anchor().has_value());
+    EXPECT_GT(widest, 0.19);
+    EXPECT_LE(widest, SyntheticPerson::kLoseGrip);
+  }
 }
 
 TEST(Tracker, DeliversAtItsRateLateNoisyAndSometimesNot) {

@@ -129,7 +129,8 @@ TEST(RealTime, CloudFieldAndVoxelFilterAllocateNothing) {
 
 TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
   // Every path of update(): start, running, suspended (hand guiding),
-  // protective stop on NaN and on stale data, recovery, done; and the log.
+  // protective stop on NaN and on stale data, recovery, done, a static
+  // contact guided out by hand; and the log.
   const RobotModel model = io::load_robot("irb140");
   VecX q0(6);
   q0 << 0.0, 0.3, -0.3, 0.0, 0.8, 0.0;
@@ -156,6 +157,9 @@ TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
       Box{Vec3(0.5, 0.0, 0.1), Eigen::Matrix3d::Identity(), Vec3(0.3, 0.4, 0.1)},
       MeshRef{&machine}};
   in.static_obstacles = cell;
+  // Phase 6: a fixture around the tool (a static contact), pushed into.
+  const std::vector<Obstacle> fixture{
+      Box{task.waypoints[0].pose.translation(), Eigen::Matrix3d::Identity(), Vec3(0.2, 0.2, 0.2)}};
   const std::vector<Obstacle> far = testing::paper_person(Vec3(2.0, 0.0, 0.0));
   const std::vector<Obstacle> near = testing::paper_person(Vec3(-0.2, -0.1, -0.4));
   const std::vector<Obstacle> broken{Sphere{Vec3(NAN, 0, 0), 0.1}};
@@ -163,7 +167,7 @@ TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
   in.has_measured = true;
   bool seen[5] = {};
   Transition tr;
-  long popped = 0;
+  long popped = 0, static_stops = 0;
   AllocationCounter counter;
   for (int k = 0; k < 4000; ++k) {
     in.t_s = 0.004 * k;
@@ -172,12 +176,18 @@ TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
     in.obstacles_age_s = phase == 5 ? 1.0 : 0.0;
     in.h_ext.setZero();
     if (phase == 1) in.h_ext[2] = 20.0;
+    in.static_obstacles = phase == 6 ? std::span<const Obstacle>(fixture) : cell;
+    if (phase == 6) in.h_ext[2] = -20.0;
     const SupervisorState s = sup.update(in, out);
     seen[static_cast<int>(s)] = true;
     if (out.reference_valid) in.measured_q = out.generator.q;
-    while (sup.pop_transition(tr)) ++popped;
+    while (sup.pop_transition(tr)) {
+      ++popped;
+      static_stops += tr.reason == TransitionReason::kStaticContact;
+    }
   }
   EXPECT_EQ(counter.count(), 0);
+  EXPECT_GE(static_stops, 1);
   for (SupervisorState s : {SupervisorState::kRunning, SupervisorState::kSuspended,
                             SupervisorState::kProtectiveStop, SupervisorState::kDone})
     EXPECT_TRUE(seen[static_cast<int>(s)]) << to_string(s) << " not exercised";

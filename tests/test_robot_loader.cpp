@@ -305,7 +305,7 @@ TEST_F(RobotFiles, DuplicateLinkNamesKeysAndDocumentsAreErrors) {
                replace(kYaml, "tool: {frame: flange}\n", "tool: {frame: flange}\nname: x\n"));
   EXPECT_NE(e.find("two.yaml:4: name: duplicate key (first at line 1)"), std::string::npos) << e;
   e = error_of(kUrdf, std::string(kYaml) + "---\nname: other\n");
-  EXPECT_NE(e.find("two.yaml:11: a second YAML document"), std::string::npos) << e;
+  EXPECT_NE(e.find("two.yaml:10: a second YAML document"), std::string::npos) << e;  // its ---
 }
 
 TEST_F(RobotFiles, AnOversizedOrNonFileYamlIsRefusedBeforeParsing) {

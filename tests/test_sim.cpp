@@ -13,6 +13,7 @@
 
 #include "cli_util.hpp"
 #include "config_edits.hpp"
+#include "dangerfield/cell/cell.hpp"
 #include "dangerfield/io/config_error.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/sim/replay.hpp"
@@ -207,6 +208,115 @@ TEST(Sim, HandGuidingMovesTheToolWhereThePersonPutsIt) {
   EXPECT_EQ(s.limit_violations, 0);
 }
 
+// A hand pushes the tool only while it holds it, within the person's reach:
+// whenever there is a force, the tool is within kLoseGrip of the person's
+// body (the hand); a tool out of reach is never grabbed, and one that slips
+// out of the hand is pulled no more.
+TEST(Sim, HandPushesOnlyWhileItHoldsTheToolWithinReach) {
+  Scenario base = load_scenario(scenario_path("hand_guiding"));
+  base.task.cycles = 1;
+  base.duration_s = 25.0;
+  // The largest distance from the tool to the person's body in a cycle with a
+  // hand force, and the last time there was a force.
+  const auto run = [](const Scenario& sc, double* worst_gap, double* last_force_t) {
+    *worst_gap = 0.0;
+    *last_force_t = -1.0;
+    return run_scenario(sc, nullptr, nullptr, [&](const CycleView& c) {
+      if (c.record.force.norm() == 0.0) return;
+      double gap = std::numeric_limits<double>::infinity();
+      for (const Obstacle& o : c.truth)
+        gap = std::min(gap, closest_points(Segment{c.record.tool, c.record.tool}, o).distance);
+      *worst_gap = std::max(*worst_gap, gap);
+      *last_force_t = c.record.t;
+    });
+  };
+  const auto walk_to = [](Scenario& sc, double at, const Vec3& point) {
+    for (PersonAction& a : sc.person->timeline)
+      if (a.kind == PersonAction::Kind::kWalkTo && a.at_s == at) a.point = point;
+  };
+  double gap = 0.0, last = 0.0;
+  // As shipped: grabbed, pulled, released at 17 s.
+  const SimResult held = run(base, &gap, &last);
+  EXPECT_EQ(held.summary.missed_grabs, 0);
+  EXPECT_EQ(held.summary.lost_grips, 0);
+  EXPECT_GT(held.summary.hand_on_tool_cycles, 1000);
+  EXPECT_GT(held.summary.max_hand_force_n, 20.0);
+  EXPECT_LE(gap, SyntheticPerson::kLoseGrip);
+  EXPECT_LT(last, 17.0 + 1e-9);
+  // The person stops 1.4 m from the base: the tool is out of reach.
+  Scenario far = base;
+  walk_to(far, 6.0, Vec3(1.4, 0.0, 0.0));
+  const SimResult missed = run(far, &gap, &last);
+  EXPECT_EQ(missed.summary.missed_grabs, 1);
+  EXPECT_EQ(missed.summary.max_hand_force_n, 0.0);
+  EXPECT_EQ(missed.summary.hand_on_tool_cycles, 0);
+  EXPECT_EQ(last, -1.0);
+  // The person walks off at 12 s, holding on: the tool slips out of the hand.
+  Scenario off = base;
+  off.person->timeline.push_back({});
+  off.person->timeline.back().at_s = 12.0;
+  off.person->timeline.back().point = Vec3(2.5, 0.0, 0.0);
+  std::stable_sort(off.person->timeline.begin(), off.person->timeline.end(),
+                   [](const PersonAction& a, const PersonAction& b) { return a.at_s < b.at_s; });
+  const SimResult slipped = run(off, &gap, &last);
+  EXPECT_EQ(slipped.summary.lost_grips, 1);
+  EXPECT_LE(gap, SyntheticPerson::kLoseGrip);
+  EXPECT_GT(last, 12.0);
+  EXPECT_LT(last, 13.5);  // within a step or two
+  EXPECT_EQ(slipped.summary.contacts, 0);
+}
+
+// Guided into a fixed wall, the arm makes a protective stop at contact (a
+// few millimetres deep, where it went 17 cm into the station before); the
+// hand cannot push it further in, and guides it out: clear for
+// recovery_hold_s, it is suspended again, and the task resumes and completes.
+TEST(Sim, GuidedIntoAFixedObstacleStopsAndIsGuidedOut) {
+  Scenario sc = load_scenario(scenario_path("hand_guiding"));
+  sc.task.cycles = 1;
+  sc.duration_s = 40.0;
+  // A wall beside the tool where the hand pulls it (+y), 8 cm away.
+  sc.statics.obstacles.push_back(
+      Box{Vec3(0.45, 0.43, 0.95), Eigen::Matrix3d::Identity(), Vec3(0.25, 0.10, 0.45)});
+  sc.statics.names.push_back("wall");
+  sc.generator.max_static_obstacles = 1;
+  // The person pulls into it from 10 s, then back out from 13.5 s.
+  PersonAction out;
+  out.at_s = 13.5;
+  out.kind = PersonAction::Kind::kGuide;
+  out.point = Vec3(0.45, 0.15, 1.0);
+  out.duration_s = 2.0;
+  sc.person->timeline.push_back(out);
+  std::stable_sort(sc.person->timeline.begin(), sc.person->timeline.end(),
+                   [](const PersonAction& a, const PersonAction& b) { return a.at_s < b.at_s; });
+  const SimResult r = run_scenario(sc);
+  const SimSummary& s = r.summary;
+  std::vector<Transition> stops, cleared;
+  for (const Transition& t : s.transitions) {
+    if (t.reason == TransitionReason::kStaticContact) stops.push_back(t);
+    if (t.reason == TransitionReason::kClearOfStatic) cleared.push_back(t);
+  }
+  ASSERT_EQ(stops.size(), 1u);
+  ASSERT_EQ(cleared.size(), 1u);
+  EXPECT_EQ(stops[0].from, SupervisorState::kSuspended);
+  EXPECT_GT(stops[0].t_s, 10.5);
+  EXPECT_LT(stops[0].t_s, 13.5);
+  EXPECT_EQ(cleared[0].to, SupervisorState::kSuspended);
+  EXPECT_GT(cleared[0].t_s, 13.5 + sc.supervisor.recovery_hold_s);
+  // Shallow: the stop comes at contact, and the hand cannot push deeper.
+  std::printf("wall: stop at %.2f s, clear at %.2f s, deepest %.4f m, %ld contact cycles\n",
+              stops[0].t_s, cleared[0].t_s, s.min_static_clearance_m, s.static_contacts);
+  EXPECT_LT(s.min_static_clearance_m, 0.0);
+  EXPECT_GT(s.min_static_clearance_m, -0.01);
+  for (const CycleRecord& c : r.records) {
+    if (c.t > stops[0].t_s + 0.1 && c.t < 13.5) {
+      ASSERT_GT(c.static_clearance, -0.01) << c.t;
+    }
+  }
+  EXPECT_TRUE(s.done);  // resumed by the field's rule once the person left
+  EXPECT_EQ(s.contacts, 0);
+  EXPECT_EQ(s.limit_violations, 0);
+}
+
 TEST(Sim, HeadOnWaitsWithoutContact) {
   Scenario sc = load_scenario(scenario_path("head_on"));
   sc.task.cycles = 1;
@@ -306,6 +416,35 @@ const testing::ConfigEdits kRangeEdits{scenario_path("head_on"),
                                        "dangerfield_bad_scenario_ranges.yaml",
                                        [](const std::string& path) { (void)load_scenario(path); }};
 
+// yaml-cpp 0.7's LoadAll loops for ever, allocating, on a stray ","
+// (jbeder/yaml-cpp#1040; found by fuzz_config): the readers stop and say where.
+TEST(Sim, StrayCommaIsASyntaxErrorNotAnEndlessLoop) {
+  const std::string file = scenario_path("stray_comma");
+  for (const std::string text : {",", "\n,\n", ", , ,", "# comment\n  ,"}) {
+    for (const bool cell : {false, true}) {
+      try {
+        if (cell)
+          (void)cell::parse_cell_config(text, file);
+        else
+          (void)parse_scenario(text, file);
+        ADD_FAILURE() << "accepted " << text;
+      } catch (const io::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("YAML syntax: cannot parse from ',"),
+                  std::string::npos)
+            << e.what();
+      }
+    }
+  }
+  // Two real documents are still "a second YAML document", on its line.
+  try {
+    (void)parse_scenario("robot: irb140\n---\nrobot: irb140\n", file);
+    ADD_FAILURE() << "accepted";
+  } catch (const io::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(":2: a second YAML document"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Sim, ScenarioValuesOutsideTheirRangesAreErrors) {
   const auto expect = [](const std::string& from, const std::string& to, const std::string& what) {
     kRangeEdits.expect(from, to, what);
@@ -315,10 +454,22 @@ TEST(Sim, ScenarioValuesOutsideTheirRangesAreErrors) {
   expect("  beta: 10.0", "  beta: 10.0\n  beta: 1e9",
          ":13: generator.beta: duplicate key (first at line 12)");
   expect("seed: 5", "seed: 5\n---\nseed: 6", "a second YAML document");
-  // Ranges of the numbers that size the run.
-  for (const char* d : {"1e5", "1e9", "1e300"})
+  // Aliases of aliases ("billion laughs": 9^9 nodes from 400 bytes) are
+  // refused after 2^22 nodes, not walked for ever.
+  {
+    std::string laughs = "x0: &x0 [1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+    for (int i = 1; i < 9; ++i) {
+      laughs += "x" + std::to_string(i) + ": &x" + std::to_string(i) + " [";
+      for (int k = 0; k < 9; ++k) laughs += (k ? ", *x" : "*x") + std::to_string(i - 1);
+      laughs += "]\n";
+    }
+    expect("seed: 5", "seed: 5\n" + laughs,
+           "more than 4194304 nodes once aliases are expanded; expected a smaller file");
+  }
+  // Ranges of the numbers that size the run (a 28-hour soak is a valid run).
+  for (const char* d : {"1e7", "1e9", "1e300"})
     expect("duration_s: 35", std::string("duration_s: ") + d,
-           ":5: duration_s: expected a value in [0.001, 3600] s");
+           ":5: duration_s: expected a value in [0.001, 1000000] s");
   expect("period_s: 0.004", "period_s: 1e-9", ":7: period_s: expected a value in [0.0005, 0.05] s");
   expect("period_s: 0.004", "period_s: 10", "period_s: expected a value in [0.0005, 0.05] s");
   expect("rate_hz: 30", "rate_hz: 1e9", "person.tracker.rate_hz: expected a value in [1, 1000] Hz");
@@ -494,6 +645,24 @@ TEST(Sim, PersonAsASurfaceCloudIsKeptClearOf) {
   EXPECT_GT(s.max_df, run_scenario(sc).summary.max_df + 5.0);
 }
 
+// The data of a replay page written from a minimal template (files named
+// by `tag`, removed after).
+nlohmann::json replay_page_data(const ReplayRecorder& replay, const SimSummary& summary,
+                                const std::string& tag) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string tmpl = (dir / ("dangerfield_test_template_" + tag + ".html")).string();
+  const std::string page = (dir / ("dangerfield_test_replay_" + tag + ".html")).string();
+  std::ofstream(tmpl) << "<html><script>/*@@REPLAY_DATA@@*/</script></html>";
+  replay.write_html(page, tmpl, summary);
+  const std::string html = read_file(page);
+  std::filesystem::remove(tmpl);
+  std::filesystem::remove(page);
+  const std::string prefix = "<html><script>window.DANGERFIELD_REPLAY = ";
+  EXPECT_EQ(html.rfind(prefix, 0), 0u);
+  return nlohmann::json::parse(
+      html.substr(prefix.size(), html.rfind(";</script>") - prefix.size()));
+}
+
 // The replay's data, decoded here independently of the viewer, against the run.
 TEST(Replay, PageHoldsTheRunDecimatedAndItsArraysDecodeToTheArmsPose) {
   Scenario sc = load_scenario(short_path("machine_tending_short"));
@@ -574,6 +743,117 @@ TEST(Replay, PageHoldsTheRunDecimatedAndItsArraysDecodeToTheArmsPose) {
   }
   std::filesystem::remove(tmpl);
   std::filesystem::remove(page);
+}
+
+// Past max_frames (max_slices) the replay drops every other frame (slice) and
+// doubles the interval: the page keeps the whole run, evenly spaced, at a
+// lower rate, and each kept frame is still the arm's pose at its time.
+TEST(Replay, LongRunIsKeptWholeAtALowerRate) {
+  Scenario sc = load_scenario(short_path("machine_tending_short"));
+  sc.duration_s = 30.0;
+  const RobotModel model = io::load_robot(sc.robot);
+  ReplayParams small;
+  small.max_frames = 100;  // full at 4 s, 8 s and 16 s: 0.04 s -> 0.32 s apart
+  small.max_slices = 4;    // full at 8 s and 16 s: 2 s -> 8 s apart
+  small.slice_dt_s = 2.0;
+  small.slice_nx = small.slice_ny = 4;
+  ReplayRecorder replay(model, sc, small);
+  const SimResult result =
+      run_scenario(sc, nullptr, nullptr, [&](const CycleView& c) { replay.observe(c); });
+  EXPECT_DOUBLE_EQ(replay.frame_dt_s(), 0.32);
+  EXPECT_EQ(replay.frames(), 94u);  // 0, 0.32, ..., 29.76 s
+  EXPECT_DOUBLE_EQ(replay.slice_dt_s(), 8.0);
+  EXPECT_EQ(replay.slices(), 4u);  // 0, 8, 16, 24 s
+  const auto j = replay_page_data(replay, result.summary, "long");
+  EXPECT_EQ(j["frames"], 94);
+  EXPECT_DOUBLE_EQ(j["slice"]["dt"].get<double>(), 8.0);
+  const auto t_bytes = from_base64(j["arrays"]["t"]["data"].get<std::string>());
+  const auto link_bytes = from_base64(j["arrays"]["links_mm"]["data"].get<std::string>());
+  ASSERT_EQ(t_bytes.size(), 94u * 4);
+  EXPECT_EQ(from_base64(j["arrays"]["slices"]["data"].get<std::string>()).size(), 4u * 16);
+  const int L = static_cast<int>(model.links().size());
+  RobotData data(model);
+  for (std::size_t k = 0; k < 94; ++k) {
+    float t = 0.0f;
+    std::memcpy(&t, &t_bytes[k * 4], 4);
+    ASSERT_NEAR(t, 0.32 * static_cast<double>(k), 1e-4) << k;
+    const auto& rec = result.records[static_cast<std::size_t>(std::lround(t / 0.004))];
+    forward_kinematics(model, data, rec.q);
+    std::int16_t v = 0;  // the tool end of the last link
+    std::memcpy(&v, &link_bytes[((k * L + (L - 1)) * 6 + 3) * 2], 2);
+    EXPECT_NEAR(v / 1000.0, data.link_segments.back().b.x(), 0.0006) << k;
+  }
+  EXPECT_THROW(ReplayRecorder(model, sc,
+                              [] {
+                                ReplayParams odd;
+                                odd.max_frames = 99;
+                                return odd;
+                              }()),
+               std::invalid_argument);
+}
+
+// Peak resident memory (VmHWM) since the last reset_peak_rss(), in MB.
+double peak_rss_mb() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return -1.0;
+}
+double rss_mb() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return -1.0;
+}
+bool reset_peak_rss() { return static_cast<bool>(std::ofstream("/proc/self/clear_refs") << "5"); }
+
+// A run of 10^6 cycles (4000 s) streams its log and keeps its summary and
+// replay in bounded memory: kept in memory, the records alone would take
+// 4.2 GB. The peak is measured around the run, as `dangerfield sim` does it
+// (streamed log.csv, the replay recorder, no records kept).
+TEST(Sim, MillionCycleRunStreamsItsLogInBoundedMemory) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the sanitizer's allocator keeps freed memory: RSS is not the run's";
+#endif
+  Scenario sc = load_scenario(scenario_path("no_person"));
+  sc.duration_s = 4000.0;
+  sc.task.cycles = 1000;  // keep the arm moving all along
+  const RobotModel model = io::load_robot(sc.robot);
+  const auto log_path = std::filesystem::temp_directory_path() / "dangerfield_million_log.csv";
+  ReplayParams coarse;  // a coarse slice: the field at 2304 points 4 times a second is most
+  coarse.slice_nx = coarse.slice_ny = 12;  // of the run's time, not of its memory
+  ReplayRecorder replay(model, sc, coarse);
+  LogWriter log(log_path.string(), model);
+  long logged = 0;
+  RunOptions run;
+  run.keep_records = false;
+  run.on_cycle = [&](const CycleView& c) {
+    if (logged++ % 100 == 0) log.write(c.record);  // `--log-every 100`: 35 MB, not 3.5 GB
+    replay.observe(c);
+  };
+  const double before = rss_mb();
+  ASSERT_TRUE(reset_peak_rss()) << "/proc/self/clear_refs cannot be written";
+  const SimResult r = run_scenario(sc, run);
+  log.close();
+  const double grew = peak_rss_mb() - before;
+  std::printf("10^6 cycles: RSS %.1f MB before, peak %.1f MB (+%.1f MB); %ld log rows\n", before,
+              peak_rss_mb(), grew, log.rows());
+  EXPECT_TRUE(r.records.empty());
+  EXPECT_EQ(logged, 1000000);
+  EXPECT_EQ(log.rows(), 10000);
+  EXPECT_LT(grew, 64.0);  // the replay's cap (about 20 MB) and the summary
+  EXPECT_LE(replay.frames(), ReplayParams{}.max_frames);
+  EXPECT_DOUBLE_EQ(replay.frame_dt_s(), 0.08);
+  // The summary over all of it, in bounded lists with exact totals.
+  EXPECT_GT(r.summary.cycles_completed, 100);
+  EXPECT_EQ(static_cast<int>(r.summary.cycle_times_s.size()), r.summary.cycles_completed);
+  EXPECT_LT(r.summary.cycle_time_mean_s, 4000.0 / r.summary.cycles_completed);
+  EXPECT_GT(r.summary.cycle_time_mean_s * (r.summary.cycles_completed + 1), 4000.0);
+  EXPECT_LE(r.summary.compute_median_us, r.summary.compute_p99_us);
+  EXPECT_LE(r.summary.compute_p99_us, r.summary.compute_max_us);
+  EXPECT_EQ(r.summary.contacts, 0);
+  EXPECT_EQ(r.summary.limit_violations, 0);
+  std::filesystem::remove(log_path);
 }
 
 }  // namespace

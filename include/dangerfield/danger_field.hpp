@@ -81,6 +81,14 @@ bool is_valid(const Obstacle& obstacle) noexcept;
 /// Closest points of one robot link to one obstacle primitive.
 ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noexcept;
 
+/// Signed clearance of a link (its axis and radius, m) to an obstacle: the
+/// distance between the surfaces, and when they overlap minus the depth of
+/// the overlap. Solids: a sphere and a capsule through their centre and axis
+/// distance, a box by penetration_depth() (so -radius - depth inside it).
+/// Points, segments, triangles and meshes have no inside: their clearance is
+/// at least -radius (a link crossing a mesh is -radius deep). Real-time safe.
+double signed_clearance(const Segment& link, double radius, const Obstacle& obstacle) noexcept;
+
 /// The field of one link at one point, and its partial derivatives with
 /// respect to the link's end points (a, b) and end-point velocities (va, vb).
 struct LinkField {

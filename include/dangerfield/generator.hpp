@@ -118,6 +118,12 @@ struct GeneratorInput {
   /// ever) and out of the kinetic brake (it would slow every pass by a
   /// fixture). Passivity is unchanged: F(mu, qd) removes any power of mu.
   std::span<const Obstacle> static_obstacles;
+  /// Guiding out of a contact with a static obstacle (the supervisor sets it
+  /// in a kStaticContact stop): for every link in contact with one
+  /// (clearance <= 0), the component of J^T h_ext that would drive it
+  /// further in (along -dc/dq) is removed; where the way out is unknown (the
+  /// link's axis on the obstacle) the push is not used at all.
+  bool guard_static_contact = false;
 };
 
 /// One cycle's output: the next reference and every term of eq. 5, evaluated
@@ -207,6 +213,9 @@ class TrajectoryGenerator {
                               GeneratorOutput& out) noexcept;
   // Evaluates kinematics, field and every term at (q_, qd_) into out.
   GeneratorStatus evaluate_terms(const GeneratorInput& input, GeneratorOutput& out) noexcept;
+  // Removes from out.external what would drive a link deeper into a static
+  // obstacle it touches (GeneratorInput::guard_static_contact).
+  void guard_static_contact(GeneratorOutput& out) noexcept;
   // Limit stage and one semi-implicit Euler step of h seconds from out.qdd_requested.
   bool integrate(GeneratorOutput& out, double h) noexcept;
   void emit_state(GeneratorOutput& out) const noexcept;
@@ -219,6 +228,8 @@ class TrajectoryGenerator {
   RobotData data_;
   VecX lower_, upper_, v_max_, a_max_;
   VecX q_, qd_;
+  Matrix3X contact_jacobian_;  // guard_static_contact's workspace
+  VecX contact_gradient_;
   bool initialised_ = false;
   bool hold_next_ = false;  // the first update() after reset() emits the reset state
 };

@@ -101,6 +101,14 @@ ClosestPoints closest_points(const Segment& segment, const Aabb& box) noexcept;
 /// The same in the box's frame (the rotation must be orthonormal).
 ClosestPoints closest_points(const Segment& segment, const Box& box) noexcept;
 
+/// Translational penetration depth of a segment into a box (m): the length
+/// of the shortest translation that separates them, 0 if they do not
+/// intersect. By the separating axis theorem on the Minkowski difference (a
+/// polytope with face normals the 3 box axes and the 3 box axes x the
+/// segment's direction; Ericson Sec. 5.2.1): the smallest overlap of the
+/// projections on those axes. Real-time safe.
+double penetration_depth(const Segment& segment, const Box& box) noexcept;
+
 /// A capsule's query from its axis query: the distance shrunk by the radius
 /// and the first witness moved onto the capsule's surface (distance 0 and
 /// coincident witnesses when the shapes overlap).

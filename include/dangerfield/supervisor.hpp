@@ -50,6 +50,8 @@ enum class TransitionReason {
   kStopRequested,     ///< The operator asked to stop (e.g. SIGINT): brake, no recovery.
   kStaleForce,        ///< The force reading is older than its maximum age: a silent sensor.
   kSessionMismatch,   ///< A new robot session's joints are far from the last reference sent.
+  kStaticContact,     ///< A link touches a static obstacle (the reference's clearance <= 0).
+  kClearOfStatic,     ///< Guided out of a static contact: suspended again (see SupervisorParams).
 };
 const char* to_string(TransitionReason reason) noexcept;
 
@@ -72,6 +74,13 @@ struct SupervisorParams {
   /// Recovery from a protective stop: at standstill, every input valid for
   /// recovery_hold_s and DF < df_inf; then, if auto_recover (or after
   /// acknowledge()), the task resumes from the interrupted waypoint.
+  /// A stop for contact with a static obstacle (kStaticContact) is left by
+  /// hand instead: the arm yields to the hand as when suspended, but never
+  /// further into the obstacle (GeneratorInput::guard_static_contact); clear
+  /// of every static obstacle for recovery_hold_s with valid inputs (and
+  /// auto_recover or acknowledge()), it is SUSPENDED again (kClearOfStatic)
+  /// and resumes by the field's rule. Any other fault in it makes it an
+  /// ordinary stop (the arm brakes).
   double recovery_hold_s = 1.0;
   bool auto_recover = true;
   double standstill_speed = 1e-3;  ///< |qd_ref| (inf-norm) counted as standstill, > 0.
@@ -108,6 +117,7 @@ struct FaultCounters {
   long limit = 0;
   long stale_force = 0;       ///< No fresh force reading (SupervisorInput::h_ext_stale).
   long session_mismatch = 0;  ///< protective_stop(kSessionMismatch) calls.
+  long static_contact = 0;    ///< A link touching a static obstacle.
 };
 
 struct SupervisorOutput {
@@ -197,6 +207,9 @@ class Supervisor {
   double suspended_since_ = 0.0;
   double valid_since_ = 0.0;
   bool inputs_were_valid_ = false;
+  bool static_stop_ = false;  // the protective stop is a static contact's: guided out by hand
+  bool clear_of_static_ = false;
+  double clear_since_ = 0.0;
   bool acknowledged_ = false;
   bool restart_pending_ = false;
   bool stop_requested_ = false;

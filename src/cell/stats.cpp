@@ -135,7 +135,8 @@ std::string RunStats::to_json() const {
                         {"tracking_error", faults.tracking_error},
                         {"limit", faults.limit},
                         {"stale_force", faults.stale_force},
-                        {"session_mismatch", faults.session_mismatch}}},
+                        {"session_mismatch", faults.session_mismatch},
+                        {"static_contact", faults.static_contact}}},
                       {"transitions", transitions},
                       {"final_state", to_string(final_state)},
                       {"cycles_completed", cycles_completed},
@@ -214,9 +215,10 @@ std::string RunStats::to_text() const {
   }
   std::snprintf(line, sizeof line,
                 "  faults: %ld invalid input, %ld stale person, %ld stale force, %ld session "
-                "mismatch, %ld tracking, %ld limit; %ld transitions\n",
+                "mismatch, %ld tracking, %ld limit, %ld static contact; %ld transitions\n",
                 faults.invalid_input, faults.stale_obstacles, faults.stale_force,
-                faults.session_mismatch, faults.tracking_error, faults.limit, transitions);
+                faults.session_mismatch, faults.tracking_error, faults.limit, faults.static_contact,
+                transitions);
   o << line;
   std::snprintf(line, sizeof line, "  real time: SCHED_FIFO %s, memory locked %s\n",
                 realtime.fifo ? "yes" : "no", realtime.locked ? "yes" : "no");

@@ -43,7 +43,7 @@ double probability(YamlMap& m, const std::string& key, double fallback) {
 namespace {
 std::string number(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
+  std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
 }
 void check_range(YamlMap& m, const std::string& key, double v, double lo, double hi,
@@ -154,6 +154,10 @@ void read_task(YamlMap m, const RobotModel& model, Task& task) {
   if (task.cycles < 1) m.fail("cycles", "expected an integer >= 1");
   const auto nodes = m.seq("waypoints");
   if (nodes.empty()) m.fail("waypoints", "expected at least one waypoint");
+  constexpr std::size_t kMaxWaypoints = 10000;
+  if (nodes.size() > kMaxWaypoints)
+    m.fail("waypoints", "at most " + std::to_string(kMaxWaypoints) + " waypoints, got " +
+                            std::to_string(nodes.size()));
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     YamlMap w(m.file(), nodes[i], m.child("waypoints") + "[" + std::to_string(i) + "]");
     Waypoint wp;

@@ -1,5 +1,7 @@
 #include "io/yaml_map.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -33,16 +35,42 @@ const char* kind_of(const YAML::Node& node) {
   throw ConfigError(file, line_of(node), path, "expected " + expected + ", got " + got);
 }
 
-// Every mapping's keys once, and no nesting deeper than kMaxYamlDepth.
-void check_tree(const std::string& file, const YAML::Node& node, const std::string& path,
-                int depth) {
+// Where the parser starts each document (the first two), and nothing else.
+struct DocumentStarts : YAML::EventHandler {
+  int count = 0;
+  YAML::Mark first, second;
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    (count == 0 ? first : second) = mark;
+    ++count;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// Every mapping's keys once, no nesting deeper than kMaxYamlDepth, and at
+// most kMaxYamlNodes nodes with aliases expanded (`budget` counts down).
+void check_tree(const std::string& file, const YAML::Node& node, const std::string& path, int depth,
+                long& budget) {
+  if (--budget < 0)
+    throw ConfigError(file, line_of(node), path,
+                      "more than " + std::to_string(kMaxYamlNodes) +
+                          " nodes once aliases are expanded; expected a smaller file");
   if (!node.IsMap() && !node.IsSequence()) return;
   if (depth > kMaxYamlDepth)
     throw ConfigError(file, line_of(node), path,
                       "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
   if (node.IsSequence()) {
     for (std::size_t i = 0; i < node.size(); ++i)
-      check_tree(file, node[i], path + "[" + std::to_string(i) + "]", depth + 1);
+      check_tree(file, node[i], path + "[" + std::to_string(i) + "]", depth + 1, budget);
     return;
   }
   std::map<std::string, int> lines;
@@ -56,7 +84,7 @@ void check_tree(const std::string& file, const YAML::Node& node, const std::stri
       throw ConfigError(file, line_of(it->first), child,
                         "duplicate key (first at line " + std::to_string(at->second) +
                             "); each key may appear once");
-    check_tree(file, it->second, child, depth + 1);
+    check_tree(file, it->second, child, depth + 1, budget);
   }
 }
 
@@ -67,18 +95,32 @@ YAML::Node load_yaml_text(const std::string& text, const std::string& file) {
     throw ConfigError(file, 0, "",
                       "the file is " + std::to_string(text.size()) + " bytes; the limit is " +
                           std::to_string(kMaxYamlBytes) + " bytes");
-  std::vector<YAML::Node> docs;
+  // The first document, then the start of a second one if any. Not
+  // YAML::LoadAll: yaml-cpp 0.7 loops for ever, allocating, on a stray ","
+  // (jbeder/yaml-cpp#1040); its parser then starts empty documents at the
+  // same place again and again, which the counter below sees.
+  YAML::Node root;
+  DocumentStarts starts;
   try {
-    docs = YAML::LoadAll(text);
+    root = YAML::Load(text);
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    for (int i = 0; i < 2 && parser.HandleNextDocument(starts); ++i) {
+    }
   } catch (const YAML::Exception& e) {
     throw ConfigError(file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "",
                       "YAML syntax: " + excerpt(e.msg, 120, false));
   }
-  if (docs.size() > 1)
-    throw ConfigError(file, line_of(docs[1]), "",
+  if (starts.count > 1 && starts.second.pos == starts.first.pos)
+    throw ConfigError(file, starts.first.line + 1, "",
+                      "YAML syntax: cannot parse from " +
+                          excerpt(text.substr(static_cast<std::size_t>(starts.first.pos), 20)) +
+                          "; expected a mapping of keys");
+  if (starts.count > 1)
+    throw ConfigError(file, starts.second.line + 1, "",
                       "a second YAML document; expected one document per file");
-  const YAML::Node root = docs.empty() ? YAML::Node() : docs.front();
-  check_tree(file, root, "", 0);
+  long budget = kMaxYamlNodes;
+  check_tree(file, root, "", 0, budget);
   return root;
 }
 

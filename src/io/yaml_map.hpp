@@ -24,10 +24,14 @@ inline int line_of(const YAML::Node& node) {
 constexpr std::size_t kMaxYamlBytes = std::size_t{4} << 20;
 /// Mappings and sequences nested deeper than this are refused.
 constexpr int kMaxYamlDepth = 64;
+/// Nodes in a file once its aliases are expanded: a few aliases of aliases
+/// ("billion laughs") must not make the readers walk 10^9 nodes.
+constexpr long kMaxYamlNodes = 1L << 22;
 
 /// Loads a YAML file of one document: a file that cannot be read, is larger
 /// than kMaxYamlBytes, has a syntax error, a second document, a key twice in
-/// one mapping or nesting deeper than kMaxYamlDepth is a ConfigError with the
+/// one mapping, nesting deeper than kMaxYamlDepth or more than kMaxYamlNodes
+/// nodes (aliases expanded) is a ConfigError with the
 /// line (both lines for a duplicate key).
 YAML::Node load_yaml_file(const std::string& path);
 /// The same checks on text already read (`file` names it in messages).

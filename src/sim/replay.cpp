@@ -59,11 +59,50 @@ ReplayRecorder::ReplayRecorder(const RobotModel& model, const Scenario& scenario
       data_(model) {
   if (p_.slice_df_min <= 0.0) p_.slice_df_min = 0.15 * scenario.supervisor.df_inf;
   if (p_.slice_df_max <= p_.slice_df_min) p_.slice_df_max = 2.0 * scenario.supervisor.df_sup;
+  for (const std::size_t cap : {p_.max_frames, p_.max_slices})
+    if (cap < 2 || cap % 2 != 0)
+      throw std::invalid_argument("ReplayParams: max_frames and max_slices must be even and >= 2");
+}
+
+namespace {
+
+// Keeps the even-numbered items of v, each of `stride` elements.
+template <class T>
+void keep_even(std::vector<T>& v, std::size_t stride) {
+  const std::size_t items = v.size() / stride;
+  for (std::size_t i = 0; 2 * i < items; ++i)
+    std::copy_n(v.begin() + static_cast<std::ptrdiff_t>(2 * i * stride), stride,
+                v.begin() + static_cast<std::ptrdiff_t>(i * stride));
+  v.resize((items + 1) / 2 * stride);
+}
+
+}  // namespace
+
+void ReplayRecorder::drop_odd_frames() {
+  const std::size_t L = model_.links().size();
+  keep_even(t_, 1);
+  keep_even(df_, 1);
+  keep_even(links_mm_, 6 * L);
+  keep_even(person_mm_, 3 * 12);
+  keep_even(person_valid_, 1);
+  keep_even(state_, 1);
+  keep_even(waypoint_, 1);
+  keep_even(share_, L);
+  p_.frame_dt_s *= 2.0;
+  next_frame_t_ = static_cast<double>(t_.size()) * p_.frame_dt_s;
+}
+
+void ReplayRecorder::drop_odd_slices() {
+  keep_even(slices_, static_cast<std::size_t>(p_.slice_nx) * static_cast<std::size_t>(p_.slice_ny));
+  slice_count_ = (slice_count_ + 1) / 2;
+  p_.slice_dt_s *= 2.0;
+  next_slice_t_ = static_cast<double>(slice_count_) * p_.slice_dt_s;
 }
 
 void ReplayRecorder::observe(const CycleView& c) {
   const CycleRecord& r = c.record;
   if (r.t + 1e-9 < next_frame_t_) return;
+  if (t_.size() >= p_.max_frames) drop_odd_frames();
   next_frame_t_ += p_.frame_dt_s;
   const int L = static_cast<int>(model_.links().size());
 
@@ -115,6 +154,7 @@ void ReplayRecorder::observe(const CycleView& c) {
 
   // The slice of the arm's field at the person's height.
   if (r.t + 1e-9 < next_slice_t_) return;
+  if (slice_count_ >= p_.max_slices) drop_odd_slices();
   next_slice_t_ += p_.slice_dt_s;
   compute_link_jacobians(model_, data_);
   const double span = std::log(p_.slice_df_max / p_.slice_df_min);

@@ -23,8 +23,8 @@ using io::validated;
 using io::YamlMap;
 
 // The sane ranges of a scenario (docs/formats.md).
-constexpr double kMaxDuration = 3600.0;  // s: every cycle's record is kept in memory
-constexpr double kMaxDistance = 100.0;   // m from the base
+constexpr double kMaxDuration = 1e6;    // s (11.6 days): the run streams its log
+constexpr double kMaxDistance = 100.0;  // m from the base
 constexpr std::size_t kMaxEvents = 10000;
 
 // A person's surface cloud spacing: 0 (off) or 1 cm to 1 m.

@@ -42,27 +42,62 @@ void SimulatedArm::step(const VecX& q_ref) {
 
 namespace {
 
+// The truth: signed, so a link inside an obstacle reports how deep it is.
 double min_clearance(const RobotModel& model, const RobotData& data,
                      std::span<const Obstacle> obstacles) {
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t l = 0; l < data.link_segments.size(); ++l)
     for (const Obstacle& o : obstacles)
-      best = std::min(best,
-                      closest_points(data.link_segments[l], o).distance - model.links()[l].radius);
+      best = std::min(best, signed_clearance(data.link_segments[l], model.links()[l].radius, o));
   return best;
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
-}
+// Percentiles of compute times in fixed memory: log-spaced bins from 0.01 us
+// to 10 s, each 0.5 % wide; a percentile is its bin's geometric centre.
+class TimeHistogram {
+ public:
+  void add(double us) {
+    ++count_;
+    max_ = std::max(max_, us);
+    const double x = std::log(std::max(us, kLow) / kLow) / kLogStep;
+    ++bins_[static_cast<std::size_t>(std::min(x, static_cast<double>(kBins - 1)))];
+  }
+  // The smallest bin holding the ceil(p n)-th sample (p = 1: the maximum).
+  double percentile(double p) const {
+    if (count_ == 0) return 0.0;
+    if (p >= 1.0) return max_;
+    const long rank = std::max(1L, static_cast<long>(std::ceil(p * static_cast<double>(count_))));
+    long seen = 0;
+    for (std::size_t b = 0; b < kBins; ++b) {
+      seen += bins_[b];
+      if (seen >= rank)
+        return std::min(max_, kLow * std::exp((static_cast<double>(b) + 0.5) * kLogStep));
+    }
+    return max_;
+  }
+
+ private:
+  static constexpr std::size_t kBins = 4096;
+  static constexpr double kLow = 0.01;
+  static constexpr double kLogStep = 20.7232658369 / kBins;  // ln(1e9) / bins
+  std::array<long, kBins> bins_{};
+  long count_ = 0;
+  double max_ = 0.0;
+};
 
 }  // namespace
 
 SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& progress,
                        const std::function<void(const Skeleton&)>& on_frame,
                        const std::function<void(const CycleView&)>& on_cycle) {
+  return run_scenario(sc, RunOptions{progress, on_frame, on_cycle, true});
+}
+
+SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
+  const auto& progress = options.progress;
+  const auto& on_frame = options.on_frame;
+  const auto& on_cycle = options.on_cycle;
+  const bool keep_records = options.keep_records;
   const RobotModel model = io::load_robot(sc.robot);
   const int n = model.dof();
   const double period = sc.generator.period_s;
@@ -130,10 +165,10 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
   SimResult result;
   SimSummary& sum = result.summary;
   const long steps = static_cast<long>(std::ceil(sc.duration_s / period));
-  result.records.reserve(static_cast<std::size_t>(steps));
-  std::vector<double> compute;
-  compute.reserve(static_cast<std::size_t>(steps));
-  double cycle_start = 0.0;
+  if (keep_records) result.records.reserve(static_cast<std::size_t>(steps));
+  TimeHistogram compute;
+  double cycle_start = 0.0, cycle_time_sum = 0.0;
+  bool suspension_listed = false;  // the newest suspension is the list's last
   int completed = 0;
   sum.min_clearance_m = std::numeric_limits<double>::infinity();
   sum.min_static_clearance_m = std::numeric_limits<double>::infinity();
@@ -158,6 +193,7 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
         force = sc.hand.stiffness * (*anchor - tool) - sc.hand.damping * tool_v;
         if (force.norm() > sc.hand.max_force) force *= sc.hand.max_force / force.norm();
       }
+      sum.max_hand_force_n = std::max(sum.max_hand_force_n, force.norm());
     } else if (replaying) {
       // Recorded frames arrive at their capture time plus the latency; the
       // recording is also the best truth there is.
@@ -198,7 +234,7 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
     const SupervisorState state = supervisor.update(in, out);
     const double us =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    compute.push_back(us);
+    compute.add(us);
 
     const GeneratorOutput& g = out.generator;
     if (out.reference_valid) {
@@ -213,8 +249,8 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
     const double clearance = person || seen_person ? min_clearance(model, data, truth)
                                                    : std::numeric_limits<double>::infinity();
     // Touching the tool on purpose (guiding it) is not a collision.
+    if (person && person->holding_tool()) ++sum.hand_on_tool_cycles;
     if (person && person->touching_tool()) {
-      ++sum.hand_on_tool_cycles;
       if (clearance <= 0.0) ++sum.guided_contact_cycles;
     } else {
       sum.min_clearance_m = std::min(sum.min_clearance_m, clearance);
@@ -244,61 +280,93 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
                   static_clearance,
                   force,
                   us};
-    result.records.push_back(std::move(r));
+    if (keep_records) result.records.push_back(r);
     if (on_cycle) {
       const bool someone = person || seen_person;
-      on_cycle(CycleView{result.records.back(), obstacles,
+      on_cycle(CycleView{r, obstacles,
                          someone ? std::span<const Obstacle>(truth) : std::span<const Obstacle>(),
                          out, sc.task.waypoints[static_cast<std::size_t>(out.waypoint)].pose});
     }
 
     if (out.cycles_completed > completed) {
       completed = out.cycles_completed;
-      sum.cycle_times_s.push_back(t - cycle_start);
+      if (sum.cycle_times_s.size() < SimSummary::kMaxListed)
+        sum.cycle_times_s.push_back(t - cycle_start);
+      cycle_time_sum += t - cycle_start;
       cycle_start = t;
     }
+    // Lists keep their first kMaxListed entries; the totals count all.
     Transition tr;
     while (supervisor.pop_transition(tr)) {
-      sum.transitions.push_back(tr);
-      if (tr.to == SupervisorState::kSuspended) sum.suspensions.push_back({tr.t_s, -1.0});
-      if (tr.from == SupervisorState::kSuspended && !sum.suspensions.empty())
+      ++sum.transitions_total;
+      if (sum.transitions.size() < SimSummary::kMaxListed) sum.transitions.push_back(tr);
+      if (tr.to == SupervisorState::kSuspended) {
+        ++sum.suspensions_total;
+        suspension_listed = sum.suspensions.size() < SimSummary::kMaxListed;
+        if (suspension_listed) sum.suspensions.push_back({tr.t_s, -1.0});
+      }
+      if (tr.from == SupervisorState::kSuspended && suspension_listed)
         sum.suspensions.back().second = tr.t_s;
       if (tr.to == SupervisorState::kProtectiveStop) ++sum.protective_stops;
+      if (tr.to == SupervisorState::kDone) sum.done_at_s = tr.t_s;
     }
     if (progress && k % 2500 == 0) progress(static_cast<double>(k) / static_cast<double>(steps));
   }
   if (progress) progress(1.0);
+  if (person) {
+    sum.missed_grabs = person->missed_grabs();
+    sum.lost_grips = person->lost_grips();
+  }
   sum.cycles_completed = completed;
   sum.done = supervisor.state() == SupervisorState::kDone;
   sum.duration_s = static_cast<double>(steps) * period;
-  sum.compute_median_us = percentile(compute, 0.5);
-  sum.compute_p99_us = percentile(compute, 0.99);
-  sum.compute_max_us = percentile(compute, 1.0);
+  if (completed > 0) sum.cycle_time_mean_s = cycle_time_sum / completed;
+  sum.compute_median_us = compute.percentile(0.5);
+  sum.compute_p99_us = compute.percentile(0.99);
+  sum.compute_max_us = compute.percentile(1.0);
   (void)n;
   return result;
 }
 
-void write_log_csv(const std::string& path, const RobotModel& model, const SimResult& result) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) throw std::runtime_error(path + ": cannot write");
-  const int n = model.dof();
-  std::fprintf(f, "t,state,gamma,cycle,waypoint");
+LogWriter::LogWriter(const std::string& path, const RobotModel& model)
+    : path_(path), dof_(model.dof()), file_(std::fopen(path.c_str(), "w")) {
+  if (file_ == nullptr) throw std::runtime_error(path + ": cannot write");
+  std::fprintf(file_, "t,state,gamma,cycle,waypoint");
   for (const char* what : {"q", "qd", "q_ref"})
-    for (int k = 1; k <= n; ++k) std::fprintf(f, ",%s%d", what, k);
-  std::fprintf(f,
+    for (int k = 1; k <= dof_; ++k) std::fprintf(file_, ",%s%d", what, k);
+  std::fprintf(file_,
                ",tool_x,tool_y,tool_z,tool_speed,sdf,ddf,df,clearance,tracked_clearance,"
                "person_age,force_x,force_y,force_z,static_clearance\n");
-  for (const CycleRecord& r : result.records) {
-    std::fprintf(f, "%.3f,%s,%.6g,%d,%d", r.t, to_string(r.state), r.gamma, r.cycle + 1,
-                 r.waypoint + 1);
-    for (const VecX* v : {&r.q, &r.qd, &r.q_ref})
-      for (int k = 0; k < n; ++k) std::fprintf(f, ",%.9g", (*v)[k]);
-    std::fprintf(f, ",%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
-                 r.tool.x(), r.tool.y(), r.tool.z(), r.tool_speed, r.sdf, r.ddf, r.df, r.clearance,
-                 r.tracked_clearance, r.person_age_s, r.force.x(), r.force.y(), r.force.z(),
-                 r.static_clearance);
-  }
-  if (std::fclose(f) != 0) throw std::runtime_error(path + ": write failed");
+}
+
+LogWriter::~LogWriter() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+void LogWriter::write(const CycleRecord& r) {
+  std::fprintf(file_, "%.3f,%s,%.6g,%d,%d", r.t, to_string(r.state), r.gamma, r.cycle + 1,
+               r.waypoint + 1);
+  for (const VecX* v : {&r.q, &r.qd, &r.q_ref})
+    for (int k = 0; k < dof_; ++k) std::fprintf(file_, ",%.9g", (*v)[k]);
+  std::fprintf(file_, ",%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+               r.tool.x(), r.tool.y(), r.tool.z(), r.tool_speed, r.sdf, r.ddf, r.df, r.clearance,
+               r.tracked_clearance, r.person_age_s, r.force.x(), r.force.y(), r.force.z(),
+               r.static_clearance);
+  ++rows_;
+}
+
+void LogWriter::close() {
+  std::FILE* f = file_;
+  file_ = nullptr;
+  if (f == nullptr) return;
+  const bool failed = std::ferror(f) != 0;
+  if (std::fclose(f) != 0 || failed) throw std::runtime_error(path_ + ": write failed");
+}
+
+void write_log_csv(const std::string& path, const RobotModel& model, const SimResult& result) {
+  LogWriter log(path, model);
+  for (const CycleRecord& r : result.records) log.write(r);
+  log.close();
 }
 
 void write_summary_json(const std::string& path, const RobotModel& model, const Scenario& sc,
@@ -329,9 +397,12 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
       {"file", sc.file},
       {"duration_s", s.duration_s},
       {"task_done", s.done},
+      {"task_done_at_s", s.done ? json(s.done_at_s) : json(nullptr)},
       {"cycles_completed", s.cycles_completed},
       {"cycle_times_s", s.cycle_times_s},
+      {"cycle_time_mean_s", s.cycle_time_mean_s},
       {"suspensions", suspensions},
+      {"suspensions_total", s.suspensions_total},
       {"max_df", s.max_df},
       {"df_sup", sc.supervisor.df_sup},
       {"df_inf", sc.supervisor.df_inf},
@@ -342,11 +413,15 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
       {"static_contacts", s.static_contacts},
       {"guided_contact_cycles", s.guided_contact_cycles},
       {"hand_on_tool_cycles", s.hand_on_tool_cycles},
+      {"max_hand_force_n", s.max_hand_force_n},
+      {"missed_grabs", s.missed_grabs},
+      {"lost_grips", s.lost_grips},
       {"limit_violations", s.limit_violations},
       {"protective_stops", s.protective_stops},
       {"compute_us",
        {{"median", s.compute_median_us}, {"p99", s.compute_p99_us}, {"max", s.compute_max_us}}},
       {"transitions", transitions},
+      {"transitions_total", s.transitions_total},
       {"joint_limits", limits}};
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");

@@ -90,7 +90,7 @@ void SyntheticPerson::start(const PersonAction& a, double t, const Vec3& tool) {
     case PersonAction::Kind::kLowerArm:
     case PersonAction::Kind::kRelease:
       if (a.kind == PersonAction::Kind::kRelease) {
-        if (guiding_arm_ >= 0) released_until_ = t + a.duration_s;
+        if (anchor_) released_until_ = t + a.duration_s;
         anchor_.reset();
         guiding_arm_ = -1;
       }
@@ -137,10 +137,14 @@ const Skeleton& SyntheticPerson::update(double t, const Vec3& tool) {
   }
   gait_amplitude_ = std::clamp(gait_amplitude_ + (walking ? 1.0 : -1.0) * kGaitRamp * dt, 0.0, 1.0);
 
-  // Guiding: once the hand is on the tool, the anchor carries it to the goal.
-  if (guiding_arm_ >= 0 && t >= guide_t0_)
-    anchor_ =
-        guide_from_ + smoothstep((t - guide_t0_) / guide_duration_) * (guide_to_ - guide_from_);
+  // Grabbing: the hand follows the tool; guiding: the hand carries it from
+  // where it was gripped to the goal.
+  std::optional<Vec3> want;
+  if (guiding_arm_ >= 0 && t < guide_t0_) arms_[guiding_arm_].to = tool;
+  if (guiding_arm_ >= 0 && t >= guide_t0_) {
+    if (!anchor_) guide_from_ = tool;  // the grip starts where the tool is
+    want = guide_from_ + smoothstep((t - guide_t0_) / guide_duration_) * (guide_to_ - guide_from_);
+  }
 
   const double k = params_.height / 1.75;
   const Vec3 fwd(std::cos(heading_), std::sin(heading_), 0.0);
@@ -177,10 +181,23 @@ const Skeleton& SyntheticPerson::update(double t, const Vec3& tool) {
     } else if (arm.mode == Arm::Mode::kHolding) {
       hand = arm.to;
     }
-    if (guiding_arm_ == side && anchor_) hand = *anchor_;
+    if (guiding_arm_ == side && want) hand = *want;
     const Vec3 sh = shoulder(right);
     Vec3 elbow;
-    arm_ik(sh, &hand, 0.30 * k, 0.28 * k, lat * left, &elbow);
+    arm_ik(sh, &hand, 0.30 * k, 0.28 * k, lat * left, &elbow);  // within reach
+    if (guiding_arm_ == side && want) {
+      // A hand holds the tool only within the person's reach, and only while
+      // the tool stays in it.
+      const double gap = (tool - hand).norm();
+      if (anchor_ ? gap > kLoseGrip : gap > kGripDistance) {
+        ++(anchor_ ? lost_grips_ : missed_grabs_);
+        anchor_.reset();
+        guiding_arm_ = -1;
+        arm = {Arm::Mode::kHolding, hand, hand, t, 1.0, false};
+      } else {
+        anchor_ = hand;
+      }
+    }
     set(right ? "right_shoulder" : "left_shoulder", sh);
     set(right ? "right_elbow" : "left_elbow", elbow);
     set(right ? "right_hand" : "left_hand", hand);

@@ -23,16 +23,24 @@ struct ReplayParams {
   /// The slice's colours: log scale from df_min (transparent) to df_max;
   /// 0: 0.15 DF_inf and 2 DF_sup of the scenario.
   double slice_df_min = 0.0, slice_df_max = 0.0;
+  /// The page's size whatever the run's length: at max_frames frames
+  /// (max_slices slices) every other one is dropped and the interval
+  /// doubles, so a long run is kept whole at a lower rate. Even, >= 2.
+  std::size_t max_frames = 65536;  ///< 44 min at 25 frames/s, about 10 MB.
+  std::size_t max_slices = 4096;   ///< 17 min at 4 slices/s, 9.4 MB at 48 x 48.
 };
 
 /// Collects the replay from CycleView observations (run_scenario's
-/// on_cycle), then writes the page.
+/// on_cycle), then writes the page; its memory is bounded (ReplayParams).
 class ReplayRecorder {
  public:
+  /// Throws std::invalid_argument for max_frames or max_slices odd or < 2.
   ReplayRecorder(const RobotModel& model, const Scenario& scenario, ReplayParams params = {});
   void observe(const CycleView& cycle);
   std::size_t frames() const noexcept { return t_.size(); }
   std::size_t slices() const noexcept { return slice_count_; }
+  double frame_dt_s() const noexcept { return p_.frame_dt_s; }
+  double slice_dt_s() const noexcept { return p_.slice_dt_s; }
   /// Writes the page: the viewer template (built from viewer/ at build time)
   /// with the run's data in place of its marker. Throws std::runtime_error
   /// naming the file for a missing or malformed template or a failed write.
@@ -42,6 +50,9 @@ class ReplayRecorder {
  private:
   const RobotModel& model_;
   const Scenario& scenario_;
+  void drop_odd_frames();
+  void drop_odd_slices();
+
   ReplayParams p_;
   DangerField field_;
   RobotData data_;

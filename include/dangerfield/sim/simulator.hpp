@@ -3,6 +3,7 @@
 // faster than real time through the same Supervisor a real cell uses.
 #pragma once
 
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -99,27 +100,40 @@ struct CycleRecord {
   double compute_us;  ///< Wall time of Supervisor::update (not in log.csv: not deterministic).
 };
 
+/// The summary of a run, in memory bounded whatever the run's length: its
+/// lists keep their first kMaxListed entries (the totals count all), the
+/// compute-time percentiles come from a fixed log-spaced histogram.
 struct SimSummary {
+  static constexpr std::size_t kMaxListed = 10000;
   int cycles_completed = 0;
-  std::vector<double> cycle_times_s;
+  std::vector<double> cycle_times_s;  ///< The first kMaxListed task cycles (s).
+  double cycle_time_mean_s = 0.0;     ///< Over all completed task cycles; 0 if none.
   std::vector<std::pair<double, double>> suspensions;  ///< [t_start, t_end]; end = -1 if open.
+  long suspensions_total = 0;
   double max_df = 0.0;
   double min_clearance_m = 0.0;
   long contacts = 0;                    ///< Cycles with true clearance <= 0, except while guiding.
   double min_static_clearance_m = 0.0;  ///< The arm to the static obstacles (m); +inf if none.
   long static_contacts = 0;             ///< Cycles with a link touching a static obstacle.
-  long guided_contact_cycles = 0;       ///< Cycles in contact while the hand holds the tool.
-  long hand_on_tool_cycles = 0;         ///< Cycles with the guiding hand on the tool.
+  long guided_contact_cycles = 0;       ///< Cycles in contact while a hand grabs or holds the tool.
+  long hand_on_tool_cycles = 0;         ///< Cycles with a hand holding the tool.
+  double max_hand_force_n = 0.0;        ///< The largest hand force on the tool (N).
+  int missed_grabs = 0;                 ///< Guide actions whose tool was out of the person's reach.
+  int lost_grips = 0;  ///< Tools that slipped out of the hand (further than kLoseGrip).
   long limit_violations = 0;
   int protective_stops = 0;
+  /// Wall time of Supervisor::update: median and p99 to 0.3 % (histogram
+  /// bins), the maximum exact (us).
   double compute_median_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;
   bool done = false;
+  double done_at_s = -1.0;  ///< When the task was done; -1: never.
   double duration_s = 0.0;
-  std::vector<Transition> transitions;
+  std::vector<Transition> transitions;  ///< The first kMaxListed.
+  long transitions_total = 0;
 };
 
 struct SimResult {
-  std::vector<CycleRecord> records;
+  std::vector<CycleRecord> records;  ///< Every cycle, unless RunOptions::keep_records is false.
   SimSummary summary;
 };
 
@@ -132,13 +146,46 @@ struct CycleView {
   const Eigen::Isometry3d& target;    ///< The waypoint of output.waypoint.
 };
 
-/// Runs a scenario to its duration. `progress(fraction)` is called now and
-/// then; `on_frame` gets every tracker frame delivered to the supervisor (to
-/// record the person in the skeleton stream format); `on_cycle` every cycle.
+/// What a run reports as it goes, and whether it keeps every cycle.
+struct RunOptions {
+  std::function<void(double)> progress;  ///< Called now and then with the fraction done.
+  /// Every tracker frame delivered to the supervisor (to record the person
+  /// in the skeleton stream format).
+  std::function<void(const Skeleton&)> on_frame;
+  std::function<void(const CycleView&)> on_cycle;  ///< Every cycle.
+  /// false: SimResult::records stays empty and the run's memory does not
+  /// grow with its length (stream the log through on_cycle and LogWriter).
+  bool keep_records = true;
+};
+
+/// Runs a scenario to its duration. Throws std::logic_error on an internal
+/// inconsistency (a synthetic person the model refuses).
+SimResult run_scenario(const Scenario& scenario, const RunOptions& options);
+/// The same, keeping every cycle's record.
 SimResult run_scenario(const Scenario& scenario,
                        const std::function<void(double)>& progress = nullptr,
                        const std::function<void(const Skeleton&)>& on_frame = nullptr,
                        const std::function<void(const CycleView&)>& on_cycle = nullptr);
+
+/// log.csv written a row at a time (columns: README): a run of any length in
+/// fixed memory. Throws std::runtime_error naming the file if it cannot be
+/// written (also from close()).
+class LogWriter {
+ public:
+  LogWriter(const std::string& path, const RobotModel& model);
+  ~LogWriter();
+  LogWriter(const LogWriter&) = delete;
+  LogWriter& operator=(const LogWriter&) = delete;
+  void write(const CycleRecord& record);
+  void close();
+  long rows() const noexcept { return rows_; }
+
+ private:
+  std::string path_;
+  int dof_;
+  std::FILE* file_ = nullptr;
+  long rows_ = 0;
+};
 
 /// Writes DIR/log.csv and DIR/summary.json (columns and keys: README).
 void write_log_csv(const std::string& path, const RobotModel& model, const SimResult& result);

@@ -57,11 +57,23 @@ class SyntheticPerson {
   /// Advances to time t (>= the last t) and returns the true skeleton.
   /// `tool` is the robot's tool position, used when a hand grabs it.
   const Skeleton& update(double t, const Vec3& tool);
-  /// Where the guiding hand holds the tool, while guiding.
+  /// A hand holds the tool closer than this (m) when its grab ends, or the
+  /// tool is out of the person's reach and the guide action does nothing.
+  static constexpr double kGripDistance = 0.05;
+  /// A held tool further than this (m) from the hand slips out of it.
+  static constexpr double kLoseGrip = 0.20;
+
+  /// Where the guiding hand is (within the person's reach), while it holds
+  /// the tool: the simulator's hand force pulls the tool toward it.
   const std::optional<Vec3>& guide_anchor() const noexcept { return anchor_; }
-  /// A hand is on the tool on purpose: from the start of a guide action to the
-  /// end of the release that follows it.
+  /// A hand holds the tool (and pulls it: guide_anchor()).
+  bool holding_tool() const noexcept { return anchor_.has_value(); }
+  /// A hand is on the tool on purpose: while it grabs or holds it, and
+  /// during the release that follows (a grab out of reach ends at once).
   bool touching_tool() const noexcept { return guiding_arm_ >= 0 || t_ < released_until_; }
+  /// Guide actions whose tool was out of reach, and grips lost.
+  int missed_grabs() const noexcept { return missed_grabs_; }
+  int lost_grips() const noexcept { return lost_grips_; }
   static const SkeletonLayout& layout();
 
  private:
@@ -85,8 +97,9 @@ class SyntheticPerson {
   std::optional<double> face_after_;
   double phase_ = 0.0;  // gait phase (rad)
   double gait_amplitude_ = 0.0;
-  Arm arms_[2];  // 0 left, 1 right
-  int guiding_arm_ = -1;
+  Arm arms_[2];           // 0 left, 1 right
+  int guiding_arm_ = -1;  // grabbing (until guide_t0_), then holding the tool
+  int missed_grabs_ = 0, lost_grips_ = 0;
   Vec3 guide_from_ = Vec3::Zero(), guide_to_ = Vec3::Zero();
   double guide_t0_ = 0.0, guide_duration_ = 1.0;
   std::optional<Vec3> anchor_;
