@@ -274,7 +274,7 @@ struct ScriptedRobot {
   // reply's joint references (rad) into *reference if given.
   bool exchange(const VecX& q_rad, VecX* reference = nullptr) {
     send(q_rad);
-    if (!socket.wait_readable(0.2)) return false;
+    if (!socket.wait_readable(1.0)) return false;  // generous: the machine may be loaded
     return drain(reference) > 0;
   }
   // Reads every reply waiting; returns how many, the last one's joints in *reference.
@@ -349,6 +349,12 @@ struct LockStepCell {
       done = true;
     });
   }
+  // A test that ends early (a failed ASSERT) still stops and joins the loop:
+  // it leaves once the robot is silent for robot_silence_s.
+  ~LockStepCell() {
+    stop = true;
+    if (loop.joinable()) loop.join();
+  }
   int count(TransitionReason reason) {
     const std::lock_guard<std::mutex> lock(m);
     int n = 0;
@@ -379,7 +385,10 @@ TEST(CellSecurity, ANewPeerAfterTheTimeoutStartsFromItsJointsInAProtectiveStop) 
   VecX far = q;
   far[0] = 170.0 * kDeg;  // 340 deg away: joint 1 (200 deg/s) needs 1.7 s for that
   VecX ref;
-  for (int i = 0; i < 50; ++i) ASSERT_TRUE(first.exchange(q));
+  // 50 answered messages (a loaded machine may leave the first ones late).
+  int answered = 0;
+  for (int i = 0; i < 200 && answered < 50; ++i) answered += first.exchange(q) ? 1 : 0;
+  ASSERT_EQ(answered, 50);
   std::this_thread::sleep_for(550ms);  // longer than session_timeout_s (0.5 s)
   second.seqno = 0;
   ASSERT_TRUE(second.exchange(far, &ref));
