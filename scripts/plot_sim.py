@@ -36,21 +36,22 @@ def load(out_dir):
         header = next(reader)
         cols = {k: [] for k in header}
         i_df, i_c = header.index("df"), header.index("clearance")
-        first, df, c = None, -math.inf, math.inf
-        for i, row in enumerate(reader):
-            if first is None:
-                first = row
-            df = max(df, float(row[i_df]))
-            c = min(c, float(row[i_c]))
-            if (i + 1) % bucket == 0:
-                first[i_df], first[i_c] = repr(df), repr(c)
-                for k, x in zip(header, first):
-                    cols[k].append(x)
-                first, df, c = None, -math.inf, math.inf
-        if first is not None:
-            first[i_df], first[i_c] = repr(df), repr(c)
+        rows = []  # the bucket being read
+
+        def flush():
+            first = rows[0]
+            first[i_df] = repr(max(float(r[i_df]) for r in rows))
+            first[i_c] = repr(min(float(r[i_c]) for r in rows))
             for k, x in zip(header, first):
                 cols[k].append(x)
+            rows.clear()
+
+        for row in reader:
+            rows.append(row)
+            if len(rows) == bucket:
+                flush()
+        if rows:
+            flush()
     with open(f"{out_dir}/summary.json") as f:
         summary = json.load(f)
     num = {k: [float(x) for x in v] for k, v in cols.items() if k != "state"}

@@ -309,13 +309,11 @@ void TrajectoryGenerator::guard_static_contact(GeneratorOutput& out) noexcept {
   for (const PairField& pair : out.static_field.pairs) {
     if (pair.clearance > 0.0) continue;
     // The link's point nearest the obstacle's witness, and the way out.
-    const Segment& seg = data_.link_segments[static_cast<std::size_t>(pair.link)];
-    const Vec3 ab = seg.b - seg.a;
-    const double len2 = ab.squaredNorm();
-    const double s = len2 > 0.0 ? std::clamp((pair.point - seg.a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    const Vec3 away = seg.a + s * ab - pair.point;
+    const ClosestPoints c =
+        closest_points(data_.link_segments[static_cast<std::size_t>(pair.link)], pair.point);
+    const Vec3 away = c.on_first - pair.point;
     const double gap = away.norm();
-    link_point_jacobian(data_, pair.link, s, contact_jacobian_);
+    link_point_jacobian(data_, pair.link, c.s, contact_jacobian_);
     // dc/dq = n^T J(s): the clearance's gradient.
     VecX& grad = contact_gradient_;
     grad.noalias() = contact_jacobian_.transpose() * (away / std::max(gap, 1e-300));

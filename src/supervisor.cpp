@@ -362,7 +362,6 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
        state_ == SupervisorState::kSuspended)) {
     enter_fault(t, TransitionReason::kStaticContact, g.df);
     static_stop_ = true;
-    clear_of_static_ = false;
   }
 
   // Transitions on the outcome.
@@ -392,7 +391,9 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
           std::isfinite(t) && !stale && !in.h_ext_stale && status == GeneratorStatus::kOk &&
           g.field_valid && gin_.h_ext.allFinite() &&
           (!in.has_measured || (gin_.measured_q.allFinite() && gin_.measured_qd.allFinite()));
-      if (!valid) {
+      // A static contact's stop also holds while the arm still touches.
+      const bool holding = valid && !(static_stop_ && static_contact);
+      if (!holding) {
         inputs_were_valid_ = false;
       } else if (!inputs_were_valid_) {
         inputs_were_valid_ = true;
@@ -400,13 +401,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
       }
       if (static_stop_) {
         // Clear of every static obstacle for recovery_hold_s: suspended again.
-        if (!valid || static_contact) {
-          clear_of_static_ = false;
-        } else if (!clear_of_static_) {
-          clear_of_static_ = true;
-          clear_since_ = t;
-        }
-        if (clear_of_static_ && t - clear_since_ >= params_.recovery_hold_s &&
+        if (holding && t - valid_since_ >= params_.recovery_hold_s &&
             (params_.auto_recover || acknowledged_)) {
           acknowledged_ = false;
           static_stop_ = false;

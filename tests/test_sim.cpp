@@ -792,19 +792,16 @@ TEST(Replay, LongRunIsKeptWholeAtALowerRate) {
                std::invalid_argument);
 }
 
-// Peak resident memory (VmHWM) since the last reset_peak_rss(), in MB.
-double peak_rss_mb() {
+// A memory line of /proc/self/status in MB: "VmRSS" now, "VmHWM" the peak
+// since the last reset_peak_rss().
+double status_mb(const std::string& key) {
   std::ifstream status("/proc/self/status");
   for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+    if (line.rfind(key + ":", 0) == 0) return std::stod(line.substr(key.size() + 1)) / 1024.0;
   return -1.0;
 }
-double rss_mb() {
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  return -1.0;
-}
+double peak_rss_mb() { return status_mb("VmHWM"); }
+double rss_mb() { return status_mb("VmRSS"); }
 bool reset_peak_rss() { return static_cast<bool>(std::ofstream("/proc/self/clear_refs") << "5"); }
 
 // A run of 10^6 cycles (4000 s) streams its log and keeps its summary and

@@ -208,8 +208,6 @@ class Supervisor {
   double valid_since_ = 0.0;
   bool inputs_were_valid_ = false;
   bool static_stop_ = false;  // the protective stop is a static contact's: guided out by hand
-  bool clear_of_static_ = false;
-  double clear_since_ = 0.0;
   bool acknowledged_ = false;
   bool restart_pending_ = false;
   bool stop_requested_ = false;
