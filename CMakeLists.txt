@@ -47,6 +47,7 @@ add_library(dangerfield_core
   src/geometry.cpp
   src/mesh.cpp
   src/robot_model.cpp
+  src/inverse_kinematics.cpp
   src/danger_field.cpp
   src/point_cloud.cpp
   src/generator.cpp

@@ -25,9 +25,9 @@ void BM_FullCycleSkeleton(benchmark::State& state) {
   qb << 0.6, 0.5, -0.1, 0.0, 0.8, 0.0;
   Task task;
   forward_kinematics(model, data, qa);
-  task.waypoints.push_back({"pick", tool_pose(model, data), 0.3, 0.005, 0.02});
+  task.waypoints.push_back({"pick", tool_pose(model, data), 0.3, 0.005, 0.02, 1.745e-3, qa});
   forward_kinematics(model, data, qb);
-  task.waypoints.push_back({"place", tool_pose(model, data), 0.3, 0.005, 0.02});
+  task.waypoints.push_back({"place", tool_pose(model, data), 0.3, 0.005, 0.02, 1.745e-3, qb});
   task.cycles = 1 << 30;
   SupervisorParams sp;
   sp.df_sup = 32.0;

@@ -56,9 +56,10 @@ int main(int argc, char** argv) {
   RobotData data(model);
   Task task;
   forward_kinematics(model, data, q_pick);
-  task.waypoints.push_back({"pick", tool_pose(model, data), 0.5, 0.005, 0.02});
+  // Joint goals (the taught configurations), reached along the line in joint space.
+  task.waypoints.push_back({"pick", tool_pose(model, data), 0.5, 0.005, 0.02, 1.745e-3, q_pick});
   forward_kinematics(model, data, q_place);
-  task.waypoints.push_back({"place", tool_pose(model, data), 0.5, 0.005, 0.02});
+  task.waypoints.push_back({"place", tool_pose(model, data), 0.5, 0.005, 0.02, 1.745e-3, q_place});
   task.cycles = 3;
 
   GeneratorParams gp;  // defaults: docs/generator.md

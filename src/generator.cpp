@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -49,6 +50,10 @@ void GeneratorGains::validate() const {
           beta_speed);
   require(std::isfinite(max_brake) && max_brake > 0.0, "max_brake", "a finite value > 0",
           max_brake);
+  require(std::isfinite(joint_damping_ratio) && joint_damping_ratio >= 0.75, "joint_damping_ratio",
+          "a finite value >= 0.75", joint_damping_ratio);
+  require(joint_braking_scale > 0.0 && joint_braking_scale <= 1.0, "joint_braking_scale",
+          "a value in (0, 1]", joint_braking_scale);
 }
 
 void LimitParams::validate() const {
@@ -131,6 +136,41 @@ TaskError task_error(const Eigen::Isometry3d& tool, const Eigen::Isometry3d& tar
   return out;
 }
 
+JointProfile joint_profile(double r, double speed, double deceleration,
+                           const GeneratorGains& gains) noexcept {
+  const double kd = gains.k_d;
+  const double zeta = gains.joint_damping_ratio;
+  const double w = kd / (4.0 * zeta * zeta);  // core stiffness k_d w, damping ratio zeta
+  const double a = deceleration;
+  const double c = a / kd;  // the lag of the damped system behind its flow
+  // Where the core w r meets the braking curve sqrt(2 a r) - c (the smaller
+  // root; real for zeta >= 1/sqrt(2)), and where that curve reaches `speed`.
+  const double x =
+      std::sqrt(2.0 * a) * (1.0 - std::sqrt(std::max(0.0, 1.0 - 0.5 / (zeta * zeta)))) / (2.0 * w);
+  const double r_core = x * x;
+  JointProfile p{0.0, 0.0};
+  if (w * r_core >= speed) {  // slow moves: the core, then the cruise
+    const double r_v = speed / w;
+    if (r <= r_v) return {0.5 * w * r * r, w * r};
+    return {0.5 * w * r_v * r_v + speed * (r - r_v), speed};
+  }
+  if (r <= r_core) return {0.5 * w * r * r, w * r};
+  const double r_v = (speed + c) * (speed + c) / (2.0 * a);
+  const auto curve = [&](double s) {  // Phi on the braking curve
+    return 0.5 * w * r_core * r_core +
+           (2.0 / 3.0) * std::sqrt(2.0 * a) * (s * std::sqrt(s) - r_core * std::sqrt(r_core)) -
+           c * (s - r_core);
+  };
+  if (r <= r_v) {
+    p.phi = curve(r);
+    p.speed = std::sqrt(2.0 * a * r) - c;
+  } else {
+    p.phi = curve(r_v) + speed * (r - r_v);
+    p.speed = speed;
+  }
+  return p;
+}
+
 TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParams params)
     : model_(&model),
       params_((params.validate(), params)),
@@ -155,8 +195,26 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
   contact_gradient_ = VecX::Zero(n);
 }
 
+void TrajectoryGenerator::plan_joint_move(const Eigen::Ref<const VecX>& from,
+                                          const Eigen::Ref<const VecX>& to,
+                                          JointTarget& target) const noexcept {
+  const double r = (to - from).norm();
+  double speed = std::numeric_limits<double>::infinity();
+  double accel = speed;
+  for (int k = 0; k < model_->dof(); ++k) {
+    // Joint k moves at |u_k| times the speed along the line.
+    const double u = r > 0.0 ? std::abs(to[k] - from[k]) / r : 1.0;
+    if (u <= 0.0) continue;
+    speed = std::min(speed, v_max_[k] / u);
+    accel = std::min(accel, a_max_[k] / u);
+  }
+  target.speed = speed;
+  target.deceleration = params_.gains.joint_braking_scale * accel;
+}
+
 GeneratorInput TrajectoryGenerator::make_input() const {
   GeneratorInput in;
+  in.joint_target.q = VecX::Zero(model_->dof());
   in.measured_q = VecX::Zero(model_->dof());
   in.measured_qd = VecX::Zero(model_->dof());
   return in;
@@ -225,6 +283,15 @@ bool TrajectoryGenerator::integrate(GeneratorOutput& out, double h) noexcept {
   return feasible_all;
 }
 
+bool TrajectoryGenerator::joint_target_valid(const GeneratorInput& input) const noexcept {
+  const JointTarget& jt = input.joint_target;
+  if (input.target || jt.q.size() != model_->dof() || !jt.q.allFinite()) return false;
+  if (!(std::isfinite(jt.speed) && jt.speed > 0.0) ||
+      !(std::isfinite(jt.deceleration) && jt.deceleration > 0.0))
+    return false;
+  return (jt.q.array() >= lower_.array()).all() && (jt.q.array() <= upper_.array()).all();
+}
+
 void TrajectoryGenerator::emit_state(GeneratorOutput& out) const noexcept {
   out.q = q_;
   out.qd = qd_;
@@ -269,9 +336,24 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
     out.potential = te.potential;
     out.position_error = te.position_error;
     out.orientation_error = te.orientation_error;
+    out.joint_error = out.joint_error_max = 0.0;
+  } else if (input.has_joint_target) {
+    // -grad U = k_d Phi'(r) (q_d - q) / r: towards q_d along the line.
+    const JointTarget& jt = input.joint_target;
+    const double r = (jt.q - q_).norm();
+    const JointProfile p = joint_profile(r, jt.speed, jt.deceleration, g);
+    if (r > 0.0)
+      out.attraction.noalias() = (input.gamma * g.k_d * p.speed / r) * (jt.q - q_);
+    else
+      out.attraction.setZero();
+    out.potential = g.k_d * p.phi;
+    out.position_error = out.orientation_error = 0.0;
+    out.joint_error = r;
+    out.joint_error_max = (jt.q - q_).cwiseAbs().maxCoeff();
   } else {
     out.attraction.setZero();
     out.potential = out.position_error = out.orientation_error = 0.0;
+    out.joint_error = out.joint_error_max = 0.0;
   }
 
   // Evasive action (eq. 6) with gamma grad U = -attraction^T, and its weighting (eq. 7).
@@ -347,7 +429,8 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
       (input.target &&
        (!input.target->translation().allFinite() || !is_rotation(input.target->linear()))) ||
       !obstacles_finite(input.obstacles) || !obstacles_finite(input.static_obstacles) ||
-      (input.cloud != nullptr && !input.cloud->valid()))
+      (input.cloud != nullptr && !input.cloud->valid()) ||
+      (input.has_joint_target && !joint_target_valid(input)))
     status = GeneratorStatus::kInvalidInput;
   if (status == GeneratorStatus::kOk && input.has_measured &&
       (input.measured_q - q_).cwiseAbs().maxCoeff() > params_.max_tracking_error)
@@ -394,6 +477,7 @@ GeneratorStatus TrajectoryGenerator::brake(std::span<const Obstacle> obstacles,
     v->setZero();
   out.alpha = out.beta = 0.0;
   out.potential = out.position_error = out.orientation_error = 0.0;
+  out.joint_error = out.joint_error_max = 0.0;
   hold_next_ = false;
   const double h = params_.period_s / params_.substeps;
   bool feasible = true;

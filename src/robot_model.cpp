@@ -87,6 +87,22 @@ RobotModel::RobotModel(RobotDescription description) : d_(std::move(description)
     if (!std::isfinite(l.radius) || l.radius < 0.0)
       throw ModelError(el, "radius must be finite and >= 0, got " + std::to_string(l.radius));
   }
+  const int n_joints = static_cast<int>(d_.joints.size());
+  for (const BranchIndicator& b : d_.branches) {
+    const std::string el = quoted("branch", b.name);
+    if (b.name.empty() || b.positive.empty() || b.negative.empty() || b.positive == b.negative)
+      throw ModelError(el, "needs a name and two different names for its signs");
+    for (const BranchIndicator& o : d_.branches)
+      if (&o != &b && o.name == b.name) throw ModelError(el, "is named twice");
+    const auto joint_ok = [&](int j) { return j >= 0 && j < n_joints; };
+    if (b.kind == BranchIndicator::Kind::kJointAngle &&
+        (!joint_ok(b.joint) || !std::isfinite(b.singular)))
+      throw ModelError(el, "needs a joint of the chain and a finite singular value");
+    if (b.kind == BranchIndicator::Kind::kPointSide &&
+        (b.frame < 0 || b.frame >= n_frames || !joint_ok(b.axis_a) || !joint_ok(b.axis_b) ||
+         b.axis_a == b.axis_b))
+      throw ModelError(el, "needs a frame and two different joints of the chain");
+  }
 }
 
 int RobotModel::frame_index(const std::string& name) const noexcept {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -78,6 +80,8 @@ const char* to_string(TransitionReason reason) noexcept {
       return "a link touches a static obstacle";
     case TransitionReason::kClearOfStatic:
       return "guided clear of the static obstacles";
+    case TransitionReason::kStalled:
+      return "goal not reached: stalled";
   }
   return "unknown";
 }
@@ -96,6 +100,9 @@ void Task::validate() const {
             "a finite value > 0 (m)", w.tolerance_m);
     require(std::isfinite(w.tolerance_rad) && w.tolerance_rad > 0.0, where + " tolerance_rad",
             "a finite value > 0 (rad)", w.tolerance_rad);
+    require(std::isfinite(w.tolerance_joint_rad) && w.tolerance_joint_rad > 0.0,
+            where + " tolerance_joint_rad", "a finite value > 0 (rad)", w.tolerance_joint_rad);
+    require(w.q.allFinite(), where + " q", "finite joint values");
   }
 }
 
@@ -114,6 +121,13 @@ void SupervisorParams::validate() const {
   require(std::isfinite(standstill_speed) && standstill_speed > 0.0, "standstill_speed",
           "a finite value > 0", standstill_speed);
   require(log_capacity >= 1, "log_capacity", "an integer >= 1", log_capacity);
+  require(stall_time_s > 0.0, "stall_time_s", "a value > 0 (s; inf for never)", stall_time_s);
+  require(std::isfinite(stall_speed) && stall_speed > 0.0, "stall_speed", "a finite value > 0",
+          stall_speed);
+  require(std::isfinite(stall_clearance_m) && stall_clearance_m >= 0.0, "stall_clearance_m",
+          "a finite value >= 0 (m)", stall_clearance_m);
+  require(std::isfinite(stall_force_n) && stall_force_n > 0.0, "stall_force_n",
+          "a finite value > 0 (N)", stall_force_n);
 }
 
 Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, SupervisorParams params,
@@ -122,7 +136,24 @@ Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, Super
       task_((task.validate(), std::move(task))),
       generator_(model, generator),
       gin_(generator_.make_input()),
-      log_(static_cast<std::size_t>(params.log_capacity)) {}
+      log_(static_cast<std::size_t>(params.log_capacity)) {
+  // Joint goals: the right size and inside the bounds the references keep.
+  const VecX& lo = generator_.lower_bounds();
+  const VecX& hi = generator_.upper_bounds();
+  for (std::size_t i = 0; i < task_.waypoints.size(); ++i) {
+    const Waypoint& w = task_.waypoints[i];
+    if (!w.by_joints()) continue;
+    const std::string where = "waypoint " + std::to_string(i) + " (" + w.name + ") q";
+    require(w.q.size() == model.dof(), where, std::to_string(model.dof()) + " joint values",
+            static_cast<double>(w.q.size()));
+    for (int k = 0; k < model.dof(); ++k)
+      require(w.q[k] >= lo[k] && w.q[k] <= hi[k], where,
+              "joint " + model.joints()[static_cast<std::size_t>(k)].name + " in [" +
+                  std::to_string(lo[k]) + ", " + std::to_string(hi[k]) +
+                  "] (the limits less position_margin)",
+              w.q[k]);
+  }
+}
 
 SupervisorInput Supervisor::make_input() const {
   SupervisorInput in;
@@ -151,13 +182,16 @@ bool Supervisor::pop_transition(Transition& out) noexcept {
   return true;
 }
 
-void Supervisor::transition(double t, SupervisorState to, TransitionReason reason,
-                            double df) noexcept {
+void Supervisor::transition(double t, SupervisorState to, TransitionReason reason, double df,
+                            const char* detail) noexcept {
   ++total_;
-  if (log_size_ < log_.size())
-    log_[(log_head_ + log_size_++) % log_.size()] = {t, state_, to, reason, df, cycle_, waypoint_};
-  else
+  if (log_size_ < log_.size()) {
+    Transition& tr = log_[(log_head_ + log_size_++) % log_.size()];
+    tr = {t, state_, to, reason, df, cycle_, waypoint_};
+    if (detail != nullptr) std::snprintf(tr.detail, sizeof tr.detail, "%s", detail);
+  } else {
     ++dropped_;
+  }
   state_ = to;
 }
 
@@ -184,25 +218,89 @@ void Supervisor::count_fault(TransitionReason reason) noexcept {
     case TransitionReason::kStaticContact:
       ++faults_.static_contact;
       break;
+    case TransitionReason::kStalled:
+      ++faults_.stalled;
+      break;
     default:
       ++faults_.invalid_input;
       break;
   }
 }
 
-void Supervisor::enter_fault(double t, TransitionReason reason, double df) noexcept {
+void Supervisor::enter_fault(double t, TransitionReason reason, double df,
+                             const char* detail) noexcept {
   // Where to return after recovery; a suspension keeps the state it interrupted.
   if (state_ != SupervisorState::kSuspended)
     resume_to_ =
         state_ == SupervisorState::kDone ? SupervisorState::kDone : SupervisorState::kRunning;
   inputs_were_valid_ = false;
   acknowledged_ = false;
-  transition(t, SupervisorState::kProtectiveStop, reason, df);
+  transition(t, SupervisorState::kProtectiveStop, reason, df, detail);
 }
 
 void Supervisor::start_ramp(double t) noexcept {
   ramp_start_ = t;
   dwelling_ = false;  // the arm may have moved: approach the waypoint again
+  plan_move();
+}
+
+void Supervisor::plan_move() noexcept {
+  stall_timing_ = false;
+  const Waypoint& w = task_.waypoints[static_cast<std::size_t>(waypoint_)];
+  if (w.by_joints()) {
+    gin_.joint_target.q = w.q;
+    generator_.plan_joint_move(generator_.q(), w.q, gin_.joint_target);
+  }
+}
+
+namespace {
+// Appends printf-style text to a fixed buffer (never past its end).
+template <std::size_t N, typename... Args>
+void append(char (&buf)[N], const char* format, Args... args) noexcept {
+  const std::size_t used = std::strlen(buf);
+  if (used + 1 < N) std::snprintf(buf + used, N - used, format, args...);
+}
+}  // namespace
+
+void Supervisor::check_stall(double t, const GeneratorOutput& g) noexcept {
+  const bool still = generator_.qd().cwiseAbs().maxCoeff() <= params_.stall_speed;
+  // A person near the arm, or a hand holding it, explains a stop.
+  const bool explained = dwelling_ || gin_.gamma < 1.0 ||
+                         !(g.min_clearance >= params_.stall_clearance_m) ||
+                         !(gin_.h_ext.head<3>().norm() <= params_.stall_force_n);
+  if (!still || explained) {
+    stall_timing_ = false;
+    return;
+  }
+  if (!stall_timing_) {
+    stall_timing_ = true;
+    still_since_ = t;
+  }
+  if (t - still_since_ < params_.stall_time_s) return;
+  // Say where it stopped and what holds it.
+  const Waypoint& w = task_.waypoints[static_cast<std::size_t>(waypoint_)];
+  char detail[sizeof(Transition::detail)] = {};
+  if (w.by_joints())
+    append(detail, "stalled %.3g rad from waypoint %d (%s)", g.joint_error, waypoint_,
+           w.name.c_str());
+  else
+    append(detail, "stalled %.3g m, %.3g rad from waypoint %d (%s)", g.position_error,
+           g.orientation_error, waypoint_, w.name.c_str());
+  const RobotModel& model = generator_.model();
+  const VecX& q = generator_.q();
+  int at_limit = 0;
+  for (int k = 0; k < model.dof(); ++k) {
+    const char* side = q[k] <= generator_.lower_bounds()[k] + 1e-3   ? "lower"
+                       : q[k] >= generator_.upper_bounds()[k] - 1e-3 ? "upper"
+                                                                     : nullptr;
+    if (side == nullptr) continue;
+    append(detail, "%s %s at its %s limit", at_limit++ == 0 ? ":" : ",",
+           model.joints()[static_cast<std::size_t>(k)].name.c_str(), side);
+  }
+  if (at_limit == 0) append(detail, ": no joint at a limit (a singularity or an obstacle)");
+  count_fault(TransitionReason::kStalled);
+  enter_fault(t, TransitionReason::kStalled, g.df, detail);
+  stall_stop_ = true;
 }
 
 double Supervisor::ramp_gamma(double t) const noexcept {
@@ -213,7 +311,10 @@ double Supervisor::ramp_gamma(double t) const noexcept {
 
 void Supervisor::advance_waypoint(double t, const GeneratorOutput& g) noexcept {
   const Waypoint& w = task_.waypoints[static_cast<std::size_t>(waypoint_)];
-  if (!dwelling_ && g.position_error <= w.tolerance_m && g.orientation_error <= w.tolerance_rad) {
+  const bool reached =
+      w.by_joints() ? g.joint_error_max <= w.tolerance_joint_rad
+                    : g.position_error <= w.tolerance_m && g.orientation_error <= w.tolerance_rad;
+  if (!dwelling_ && reached) {
     dwelling_ = true;
     dwell_start_ = t;
   }
@@ -221,11 +322,13 @@ void Supervisor::advance_waypoint(double t, const GeneratorOutput& g) noexcept {
   dwelling_ = false;
   if (waypoint_ + 1 < static_cast<int>(task_.waypoints.size())) {
     ++waypoint_;
+    plan_move();
     return;
   }
   if (++cycles_completed_ < task_.cycles) {
     ++cycle_;
     waypoint_ = 0;
+    plan_move();
     return;
   }
   transition(t, SupervisorState::kDone, TransitionReason::kTaskComplete,
@@ -320,6 +423,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   switch (state_) {
     case SupervisorState::kProtectiveStop:
       gin_.gamma = 0.0;
+      gin_.has_joint_target = false;
       if (static_stop_) {
         // Guided out by hand, as when suspended, never further in.
         gin_.target.reset();
@@ -332,12 +436,19 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
       }
       break;
     case SupervisorState::kRunning:
-    case SupervisorState::kDone:
-      gin_.target = waypoints[static_cast<std::size_t>(waypoint_)].pose;
+    case SupervisorState::kDone: {
+      const Waypoint& w = waypoints[static_cast<std::size_t>(waypoint_)];
+      gin_.has_joint_target = w.by_joints();
+      if (w.by_joints())
+        gin_.target.reset();
+      else
+        gin_.target = w.pose;
       gin_.gamma = ramp_gamma(t);
       status = generator_.update(gin_, g);
       break;
+    }
     case SupervisorState::kSuspended:
+      gin_.has_joint_target = false;
       gin_.target.reset();
       gin_.gamma = 0.0;
       status = generator_.update(gin_, g);
@@ -376,6 +487,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
         transition(t, SupervisorState::kSuspended, TransitionReason::kFieldAboveSup, g.df);
       } else if (state_ == SupervisorState::kRunning) {
         advance_waypoint(t, g);
+        if (state_ == SupervisorState::kRunning) check_stall(t, g);
       }
       break;
     case SupervisorState::kSuspended:
@@ -411,14 +523,17 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
         break;
       }
       const bool standstill = generator_.qd().cwiseAbs().maxCoeff() <= params_.standstill_speed;
+      // A stall's stop waits for the operator: the task would stall again.
+      const bool may_recover = stall_stop_ ? acknowledged_ : params_.auto_recover || acknowledged_;
       if (valid && standstill && !stop_requested_ && t - valid_since_ >= params_.recovery_hold_s &&
-          g.df < params_.df_inf && (params_.auto_recover || acknowledged_)) {
+          g.df < params_.df_inf && may_recover) {
         // Restart from where the arm is: the measured state if there is one.
         const GeneratorStatus r = in.has_measured
                                       ? generator_.reset(gin_.measured_q, gin_.measured_qd)
                                       : GeneratorStatus::kOk;
         if (r == GeneratorStatus::kOk) {
           acknowledged_ = false;
+          stall_stop_ = false;
           transition(t, resume_to_, TransitionReason::kRecovered, g.df);
           start_ramp(t);
         }

@@ -138,9 +138,10 @@ TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
   forward_kinematics(model, data, q0);
   Task task;
   Eigen::Isometry3d goal = tool_pose(model, data);
-  task.waypoints = {{"a", goal, 0.1, 0.005, 0.02}};
+  // A joint goal, then a Cartesian one: both kinds of attraction.
+  task.waypoints = {{"a", goal, 0.1, 0.005, 0.02, 1.745e-3, q0}};
   goal.translation().y() += 0.1;
-  task.waypoints.push_back({"b", goal, 0.1, 0.005, 0.02});
+  task.waypoints.push_back({"b", goal, 0.1, 0.005, 0.02, 1.745e-3, VecX()});
   SupervisorParams sp;
   sp.df_sup = 40.0;
   sp.df_inf = 20.0;

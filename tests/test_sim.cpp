@@ -64,11 +64,11 @@ TEST(Sim, MachineTendingShortenedMeetsThePapersOutcome) {
   EXPECT_LT(s.suspensions[0].second, end2);
   EXPECT_GT(s.suspensions[1].first, end2);
   EXPECT_LT(s.suspensions[1].second, end3);
-  // Visits start at 13 s and 40 s (walk-in) and end by 28 s and 55 s.
+  // Visits start at 13 s and 33 s (walk-in) and end by 28 s and 48 s.
   EXPECT_GT(s.suspensions[0].first, 13.0);
   EXPECT_LT(s.suspensions[0].second, 28.0);
-  EXPECT_GT(s.suspensions[1].first, 40.0);
-  EXPECT_LT(s.suspensions[1].second, 55.0);
+  EXPECT_GT(s.suspensions[1].first, 33.0);
+  EXPECT_LT(s.suspensions[1].second, 48.0);
   EXPECT_GT(s.min_clearance_m, 0.10);
   EXPECT_EQ(s.contacts, 0);
   EXPECT_EQ(s.limit_violations, 0);

@@ -63,15 +63,15 @@ Task two_waypoints(int cycles, double dwell_s = 0.2) {
   qb[0] += 0.3;
   qb[2] += 0.2;
   Task t;
-  t.waypoints = {{"pick", tool_at(qa), dwell_s, 0.005, 0.02},
-                 {"place", tool_at(qb), dwell_s, 0.005, 0.02}};
+  t.waypoints = {{"pick", tool_at(qa), dwell_s, 0.005, 0.02, 1.745e-3, qa},
+                 {"place", tool_at(qb), dwell_s, 0.005, 0.02, 1.745e-3, qb}};
   t.cycles = cycles;
   return t;
 }
 
 Task hold_home() {
   Task t;
-  t.waypoints = {{"home", tool_at(home()), 1e6, 0.005, 0.02}};
+  t.waypoints = {{"home", tool_at(home()), 1e6, 0.005, 0.02, 1.745e-3, home()}};
   return t;
 }
 
@@ -460,9 +460,9 @@ TEST(Supervisor, KeepsClearOfAPersonWalkingIntoTheCell) {
   qa << -0.8, 0.4, -0.2, 0.0, 0.9, 0.0;
   qb << 0.8, 0.3, -0.1, 0.0, 0.8, 0.0;
   Task task;
-  task.waypoints = {{"pick", tool_at(qa), 0.5, 0.005, 0.02},
-                    {"place", tool_at(qb), 0.5, 0.005, 0.02}};
-  task.cycles = 3;
+  task.waypoints = {{"pick", tool_at(qa), 0.5, 0.005, 0.02, 1.745e-3, qa},
+                    {"place", tool_at(qb), 0.5, 0.005, 0.02, 1.745e-3, qb}};
+  task.cycles = 5;
   Cell cell(task, p);
   cell.q_meas = qa;
   double min_clearance = 1e9;

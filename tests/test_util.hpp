@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -64,6 +65,19 @@ class Rng {
  private:
   std::mt19937_64 engine_;
 };
+
+/// The names of the robots shipped in robots/ (each robots/NAME/NAME.yaml):
+/// tests over robots take them all, so a new robot is tested by adding it.
+inline std::vector<std::string> shipped_robots() {
+  std::vector<std::string> names;
+  const std::string root = std::string(DANGERFIELD_SOURCE_DIR) + "/robots";
+  for (const auto& entry : std::filesystem::directory_iterator(root)) {
+    const std::string name = entry.path().filename().string();
+    if (std::filesystem::exists(entry.path() / (name + ".yaml"))) names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
 
 /// The paper's person in front of the IRB 140 (4 arm segments, a torso
 /// triangle, a head sphere), shifted by `offset` (m).

@@ -48,6 +48,14 @@ struct GeneratorGains {
   double beta = 3.0;        ///< >= 0 (rad/s^2 per unit of dDF/dqd).
   double beta_speed = 1.0;  ///< |qd| at which the brake reaches full strength (rad/s), > 0.
   double max_brake = 40.0;  ///< Largest brake acceleration |beta dDF/dqd| (rad/s^2), > 0.
+  /// Joint-space goals (JointTarget): the damping ratio of the potential's
+  /// quadratic core with K_D (1 = critically damped: no overshoot), >= 0.75
+  /// (below it the braking curve and the core do not meet).
+  double joint_damping_ratio = 1.0;
+  /// The share of the move's deceleration limit its braking curve is planned
+  /// with (plan_joint_move()); the rest absorbs the lag of the damped system
+  /// behind its gradient flow. In (0, 1].
+  double joint_braking_scale = 0.7;
 
   /// Throws std::invalid_argument naming the gain and what was expected.
   void validate() const;
@@ -97,6 +105,29 @@ enum class GeneratorStatus {
 };
 const char* to_string(GeneratorStatus status) noexcept;
 
+/// A joint-space goal: a taught configuration, reached along the straight line
+/// in joint space (docs/generator.md, "Joint-space goals"). Its potential is
+/// U(q) = k_d Phi(r), r = |q_d - q| (Euclidean, rad), with Phi'(r) the speed
+/// of its gradient flow: k_joint r near the goal, then the braking curve
+/// sqrt(2 A r) - A / k_d, then the cruise speed. The pull -grad U = k_d
+/// Phi'(r) (q_d - q) / r points at q_d everywhere, so inside the convex
+/// joint-limit box there is no constrained minimum; plan_joint_move() sets
+/// speed and deceleration from the joints' limits along the move.
+struct JointTarget {
+  VecX q;                     ///< Goal (rad or m), size dof, inside the position limits.
+  double speed = 1.0;         ///< Cruise speed along the line (|qd|, rad/s), > 0.
+  double deceleration = 1.0;  ///< Braking along the line the curve is planned with (rad/s^2), > 0.
+};
+
+/// The joint-space potential at distance r (rad) from its goal: Phi(r) (so
+/// U = k_d Phi) and Phi'(r), the speed of the gradient flow. Real-time safe.
+struct JointProfile {
+  double phi;
+  double speed;
+};
+JointProfile joint_profile(double r, double speed, double deceleration,
+                           const GeneratorGains& gains) noexcept;
+
 /// One cycle's input. The measured state is optional (has_measured); it
 /// starts the session when the generator has not been reset.
 struct GeneratorInput {
@@ -106,6 +137,11 @@ struct GeneratorInput {
   /// Desired tool pose in the base frame; none while suspended (then U = 0).
   /// Its rotation must be orthonormal to 1e-6 (else kInvalidInput).
   std::optional<Eigen::Isometry3d> target;
+  /// A joint-space goal instead of `target` (used when has_joint_target; its q
+  /// is allocated by make_input()). Outside the position limits, non-finite,
+  /// or given together with `target`: kInvalidInput.
+  bool has_joint_target = false;
+  JointTarget joint_target;
   double gamma = 1.0;         ///< Weight of the attraction, >= 0.
   Vec6 h_ext = Vec6::Zero();  ///< [force (N); moment (N m)] at the tool point, base frame.
   std::span<const Obstacle> obstacles;  ///< Obstacle primitives (m), base frame.
@@ -142,6 +178,8 @@ struct GeneratorOutput {
   double potential = 0.0;          ///< U(q) (without gamma), 0 without a target.
   double position_error = 0.0;     ///< |p_d - p| (m), 0 without a target.
   double orientation_error = 0.0;  ///< theta of R_d R^T (rad), 0 without a target.
+  double joint_error = 0.0;        ///< |q_d - q| (rad), 0 without a joint target.
+  double joint_error_max = 0.0;    ///< max_k |q_d,k - q_k| (rad), 0 without a joint target.
   double sdf = 0.0, ddf = 0.0, df = 0.0;
   double min_clearance = 0.0;  ///< Link surface to obstacle (m); +inf without obstacles.
   /// Link surface to the nearest static obstacle (m); +inf without any.
@@ -201,6 +239,18 @@ class TrajectoryGenerator {
   /// +-v_max, |a| <= a_max, and braking at a_max stops inside [lower, upper].
   /// Sets *feasible to false when no such acceleration exists (then it returns
   /// the hardest braking). Real-time safe.
+  /// Speed and deceleration of a joint move from `from` to `to` (sizes dof):
+  /// the largest along the line that keep every joint within its scaled
+  /// velocity and acceleration limits (the synchronised profile's), the
+  /// deceleration times joint_braking_scale. Real-time safe.
+  void plan_joint_move(const Eigen::Ref<const VecX>& from, const Eigen::Ref<const VecX>& to,
+                       JointTarget& target) const noexcept;
+  /// The position bounds the references keep (the limits less position_margin).
+  const VecX& lower_bounds() const noexcept { return lower_; }
+  const VecX& upper_bounds() const noexcept { return upper_; }
+  const VecX& velocity_bounds() const noexcept { return v_max_; }
+  const VecX& acceleration_bounds() const noexcept { return a_max_; }
+
   static double limit_acceleration(double q, double qd, double requested, double lower,
                                    double upper, double v_max, double a_max, double h,
                                    bool* feasible) noexcept;
@@ -219,6 +269,7 @@ class TrajectoryGenerator {
   // Limit stage and one semi-implicit Euler step of h seconds from out.qdd_requested.
   bool integrate(GeneratorOutput& out, double h) noexcept;
   void emit_state(GeneratorOutput& out) const noexcept;
+  bool joint_target_valid(const GeneratorInput& input) const noexcept;
 
   const RobotModel* model_;
   GeneratorParams params_;

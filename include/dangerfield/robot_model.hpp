@@ -78,6 +78,24 @@ struct WireLink {
   double radius;
 };
 
+/// A sign that tells an arm's inverse-kinematics branches apart (shoulder,
+/// elbow, wrist): the branch of a configuration is the sign of each
+/// indicator, and its zero set is the singularity between two branches.
+///   kJointAngle: sin(q_joint - singular), e.g. the elbow or the wrist;
+///   kPointSide:  (a x b).(p - o_a), a and b the axes of joints axis_a and
+///                axis_b, o_a a point on a and p the origin of `frame`
+///                (a shoulder: the wrist centre ahead of or behind axis 1).
+struct BranchIndicator {
+  enum class Kind { kJointAngle, kPointSide };
+  std::string name;                ///< "shoulder", "elbow", "wrist".
+  std::string positive, negative;  ///< What each sign is called ("up", "down").
+  Kind kind = Kind::kJointAngle;
+  int joint = -1;                ///< kJointAngle: the joint.
+  double singular = 0.0;         ///< kJointAngle: its singular value (rad).
+  int frame = -1;                ///< kPointSide: the frame whose origin is p.
+  int axis_a = -1, axis_b = -1;  ///< kPointSide: the joints whose axes span the side.
+};
+
 /// What a loader (or user code) hands to RobotModel; validated on construction.
 struct RobotDescription {
   std::string name;
@@ -85,6 +103,7 @@ struct RobotDescription {
   std::vector<Frame> frames;  ///< Topologically ordered: parents before children.
   std::vector<WireLink> links;
   int tool_frame = -1;
+  std::vector<BranchIndicator> branches;  ///< May be empty: then any branch is one.
 };
 
 /// Immutable robot model. Construct once at setup; share between threads.
@@ -99,6 +118,7 @@ class RobotModel {
   const std::vector<Frame>& frames() const noexcept { return d_.frames; }
   const std::vector<WireLink>& links() const noexcept { return d_.links; }
   int tool_frame() const noexcept { return d_.tool_frame; }
+  const std::vector<BranchIndicator>& branches() const noexcept { return d_.branches; }
   /// The validated description (to derive a variant, e.g. other limits).
   const RobotDescription& description() const noexcept { return d_; }
 

@@ -14,14 +14,21 @@
 
 namespace dangerfield {
 
-/// One waypoint of a task: reached when the tool is within both tolerances,
-/// then held for dwell_s before the next one.
+/// One waypoint of a task, then held for dwell_s before the next one. A
+/// joint goal (q set: a taught configuration) is reached when every joint is
+/// within tolerance_joint_rad of it, along the straight line in joint space
+/// (JointTarget); a Cartesian goal (q empty) when the tool is within
+/// tolerance_m and tolerance_rad of the pose (the tool's shortest way in
+/// space, in whatever configuration: for goals that change at run time).
 struct Waypoint {
   std::string name;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< Tool pose, base frame.
   double dwell_s = 0.0;                                    ///< >= 0.
-  double tolerance_m = 0.005;                              ///< > 0.
-  double tolerance_rad = 0.02;                             ///< > 0.
+  double tolerance_m = 0.005;                              ///< > 0 (Cartesian goals).
+  double tolerance_rad = 0.02;                             ///< > 0 (Cartesian goals).
+  double tolerance_joint_rad = 1.745e-3;                   ///< > 0 (joint goals; 0.1 deg).
+  VecX q;  ///< Joint goal (rad or m), size dof, inside the limits; empty: go by pose.
+  bool by_joints() const noexcept { return q.size() > 0; }
 };
 
 /// Waypoints visited in order, the whole list `cycles` times.
@@ -52,6 +59,7 @@ enum class TransitionReason {
   kSessionMismatch,   ///< A new robot session's joints are far from the last reference sent.
   kStaticContact,     ///< A link touches a static obstacle (the reference's clearance <= 0).
   kClearOfStatic,     ///< Guided out of a static contact: suspended again (see SupervisorParams).
+  kStalled,           ///< At rest away from the goal, nothing explaining it (Transition::detail).
 };
 const char* to_string(TransitionReason reason) noexcept;
 
@@ -63,6 +71,9 @@ struct Transition {
   double df;     ///< Field at the transition.
   int cycle;     ///< 0-based task cycle.
   int waypoint;  ///< 0-based waypoint index.
+  /// What a kStalled transition found ("stalled 0.52 rad from waypoint 2
+  /// (place): joint_1 at its upper limit"); empty for the others.
+  char detail[160] = {};
 };
 
 struct SupervisorParams {
@@ -84,6 +95,15 @@ struct SupervisorParams {
   double recovery_hold_s = 1.0;
   bool auto_recover = true;
   double standstill_speed = 1e-3;  ///< |qd_ref| (inf-norm) counted as standstill, > 0.
+  /// A stall: RUNNING towards a waypoint, gamma at 1, |qd_ref| (inf-norm)
+  /// below stall_speed for stall_time_s, and nothing explaining it (no person
+  /// within stall_clearance_m of the arm, no push above stall_force_n). It is
+  /// a protective stop (kStalled) left only by acknowledge(), even with
+  /// auto_recover: the task cannot go on by itself.
+  double stall_time_s = 3.0;       ///< (s), > 0; inf: never.
+  double stall_speed = 0.01;       ///< (rad/s or m/s), > 0.
+  double stall_clearance_m = 0.5;  ///< (m), >= 0.
+  double stall_force_n = 10.0;     ///< (N), > 0.
   int log_capacity = 1024;         ///< Transitions kept until popped (setup allocation).
   /// Throws std::invalid_argument naming the parameter and what was expected.
   void validate() const;
@@ -118,6 +138,7 @@ struct FaultCounters {
   long stale_force = 0;       ///< No fresh force reading (SupervisorInput::h_ext_stale).
   long session_mismatch = 0;  ///< protective_stop(kSessionMismatch) calls.
   long static_contact = 0;    ///< A link touching a static obstacle.
+  long stalled = 0;           ///< Stalls (one per kStalled stop).
 };
 
 struct SupervisorOutput {
@@ -184,13 +205,19 @@ class Supervisor {
   const SupervisorParams& params() const noexcept { return params_; }
 
  private:
-  void transition(double t, SupervisorState to, TransitionReason reason, double df) noexcept;
-  void enter_fault(double t, TransitionReason reason, double df) noexcept;
+  void transition(double t, SupervisorState to, TransitionReason reason, double df,
+                  const char* detail = nullptr) noexcept;
+  void enter_fault(double t, TransitionReason reason, double df,
+                   const char* detail = nullptr) noexcept;
   void start_ramp(double t) noexcept;
   double ramp_gamma(double t) const noexcept;
   void advance_waypoint(double t, const GeneratorOutput& g) noexcept;
   void fill_generator_input(const SupervisorInput& in) noexcept;
   void count_fault(TransitionReason reason) noexcept;
+  // Speed and deceleration of the move to the current waypoint from where the reference is.
+  void plan_move() noexcept;
+  // The stall detector (SupervisorParams::stall_time_s), on a RUNNING cycle.
+  void check_stall(double t, const GeneratorOutput& g) noexcept;
 
   SupervisorParams params_;
   Task task_;
@@ -208,6 +235,9 @@ class Supervisor {
   double valid_since_ = 0.0;
   bool inputs_were_valid_ = false;
   bool static_stop_ = false;  // the protective stop is a static contact's: guided out by hand
+  bool stall_stop_ = false;   // the protective stop is a stall's: left by acknowledge() only
+  bool stall_timing_ = false;
+  double still_since_ = 0.0;
   bool acknowledged_ = false;
   bool restart_pending_ = false;
   bool stop_requested_ = false;

@@ -1,9 +1,11 @@
 #include "io/control_yaml.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 
+#include "dangerfield/inverse_kinematics.hpp"
 #include "dangerfield/io/mesh_loader.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 
@@ -88,7 +90,10 @@ void read_generator(YamlMap m, GeneratorParams& p) {
         std::pair{"orientation_saturation", &g.orientation_saturation},
         std::pair{"alpha", &g.alpha}, std::pair{"alpha_gradient", &g.alpha_gradient},
         std::pair{"beta", &g.beta}, std::pair{"beta_speed", &g.beta_speed},
-        std::pair{"max_brake", &g.max_brake}, std::pair{"velocity_scale", &p.limits.velocity_scale},
+        std::pair{"max_brake", &g.max_brake},
+        std::pair{"joint_damping_ratio", &g.joint_damping_ratio},
+        std::pair{"joint_braking_scale", &g.joint_braking_scale},
+        std::pair{"velocity_scale", &p.limits.velocity_scale},
         std::pair{"acceleration_scale", &p.limits.acceleration_scale},
         std::pair{"position_margin", &p.limits.position_margin},
         std::pair{"max_tracking_error", &p.max_tracking_error}})
@@ -121,16 +126,81 @@ void read_supervisor(YamlMap m, SupervisorParams& s) {
   validated(m, [&] { s.validate(); });
 }
 
-Eigen::Isometry3d pose_from(const RobotModel& model, YamlMap& w) {
+namespace {
+
+Eigen::Isometry3d tool_at(const RobotModel& model, const VecX& q) {
+  RobotData data(model);
+  forward_kinematics(model, data, q);
+  return tool_pose(model, data);
+}
+
+// The `branch` mapping of a pose waypoint over the one it inherits: one key
+// per indicator of the robot, valued with one of its two names.
+Branch read_branch(YamlMap& w, const RobotModel& model, Branch branch) {
+  branch.resize(model.branches().size(), 0);
+  if (!w.has("branch")) return branch;
+  YamlMap b = w.map("branch");
+  for (std::size_t i = 0; i < model.branches().size(); ++i) {
+    const BranchIndicator& bi = model.branches()[i];
+    if (!b.has(bi.name)) continue;
+    const std::string side = b.get_string(bi.name);
+    if (side == bi.positive)
+      branch[i] = 1;
+    else if (side == bi.negative)
+      branch[i] = -1;
+    else
+      b.fail(bi.name, "expected " + bi.positive + " or " + bi.negative + ", got '" + side + "'");
+  }
+  b.finish();
+  return branch;
+}
+
+// A pose waypoint's joint goal: inverse kinematics in the branch of the
+// waypoint before it (or the one named), whole turns closest to it.
+VecX joint_goal_of_pose(YamlMap& w, const RobotModel& model, const Eigen::Isometry3d& pose,
+                        const VecX* before) {
+  const Branch inherited = before != nullptr ? branch_of(model, *before) : Branch{};
+  const Branch branch = read_branch(w, model, inherited);
+  if (before == nullptr && std::count(branch.begin(), branch.end(), 0) > 0)
+    w.fail(
+        w.has("branch") ? "branch" : "",
+        "a pose with no joint configuration before it (no earlier waypoint, no start_q_deg): "
+        "expected its branch named in full (branch: {" +
+            [&] {
+              std::string keys;
+              for (const BranchIndicator& b : model.branches())
+                keys += (keys.empty() ? "" : ", ") + b.name + ": " + b.positive + "|" + b.negative;
+              return keys;
+            }() +
+            "}), or q_deg");
+  const VecX seed =
+      before != nullptr ? *before : VecX(0.5 * (model.lower_limits() + model.upper_limits()));
+  if (const auto q = inverse_kinematics(model, pose, seed, branch)) return *q;
+  // Say where it is reachable instead, if anywhere.
+  std::string elsewhere;
+  for (const IkSolution& s : inverse_kinematics_all(model, pose, seed))
+    if (elsewhere.find(describe(model, s.branch)) == std::string::npos)
+      elsewhere += (elsewhere.empty() ? "" : "; ") + describe(model, s.branch);
+  w.fail("position", elsewhere.empty()
+                         ? "a pose the robot reaches within its joint limits; no configuration "
+                           "reaches this one"
+                         : "a pose reachable in the branch " + describe(model, branch) +
+                               " within the joint limits; it is reachable only in: " + elsewhere);
+}
+
+}  // namespace
+
+// A waypoint's goal: q_deg as taught, or a pose turned into a joint goal
+// (attraction: joint, the default) or kept as a Cartesian one.
+void goal_from(const RobotModel& model, YamlMap& w, const VecX* before, Waypoint& wp) {
   const bool by_joints = w.has("q_deg");
   const bool by_pose = w.has("position");
   if (by_joints == by_pose)
     w.fail("", "expected either q_deg (joint angles) or position (+ rpy_deg)");
   if (by_joints) {
-    const VecX qr = read_joints_deg(w, model, "q_deg");  // inside the limits, never wrapped
-    RobotData data(model);
-    forward_kinematics(model, data, qr);
-    return tool_pose(model, data);
+    wp.q = read_joints_deg(w, model, "q_deg");  // inside the limits, never wrapped
+    wp.pose = tool_at(model, wp.q);
+    return;
   }
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = w.get_vec3("position");
@@ -142,14 +212,21 @@ Eigen::Isometry3d pose_from(const RobotModel& model, YamlMap& w) {
     w.fail("position", "out of the robot's reach: " + std::to_string(distance) +
                            " m from the base, the arm reaches at most " + std::to_string(reach) +
                            " m");
-  return pose;
+  wp.pose = pose;
+  const std::string attraction = w.get_string("attraction", "joint");
+  if (attraction == "cartesian") {
+    if (w.has("branch")) w.fail("branch", "no branch for a Cartesian goal (attraction: cartesian)");
+    return;
+  }
+  if (attraction != "joint") w.fail("attraction", "expected joint or cartesian");
+  wp.q = joint_goal_of_pose(w, model, pose, before);
 }
 
 Eigen::Matrix3d rotation_rpy_deg(YamlMap& m, const std::string& key) {
   return rotation_rpy(m.get_vec3(key, Vec3::Zero()) * kDeg);
 }
 
-void read_task(YamlMap m, const RobotModel& model, Task& task) {
+void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start_q) {
   task.cycles = m.get_int("cycles", 1);
   if (task.cycles < 1) m.fail("cycles", "expected an integer >= 1");
   const auto nodes = m.seq("waypoints");
@@ -162,10 +239,18 @@ void read_task(YamlMap m, const RobotModel& model, Task& task) {
     YamlMap w(m.file(), nodes[i], m.child("waypoints") + "[" + std::to_string(i) + "]");
     Waypoint wp;
     wp.name = w.get_string("name", "waypoint " + std::to_string(i));
-    wp.pose = pose_from(model, w);
+    // The configuration before it: the last joint goal, else the start.
+    const VecX* before = start_q;
+    for (auto it = task.waypoints.rbegin(); it != task.waypoints.rend(); ++it)
+      if (it->by_joints()) {
+        before = &it->q;
+        break;
+      }
+    goal_from(model, w, before, wp);
     wp.dwell_s = w.get_double("dwell_s", 0.0);
     wp.tolerance_m = w.get_double("tolerance_m", wp.tolerance_m);
     wp.tolerance_rad = w.get_double("tolerance_rad", wp.tolerance_rad);
+    wp.tolerance_joint_rad = w.get_double("tolerance_deg", wp.tolerance_joint_rad / kDeg) * kDeg;
     w.finish();
     validated(w, [&] { Task{{wp}, 1}.validate(); });
     task.waypoints.push_back(wp);

@@ -39,8 +39,11 @@ void read_supervisor(YamlMap m, SupervisorParams& s);
 /// Roll, pitch, yaw (deg, applied x then y then z in the fixed frame) of
 /// `key`, identity if absent.
 Eigen::Matrix3d rotation_rpy_deg(YamlMap& m, const std::string& key);
-/// Waypoints by q_deg (joint angles) or position + rpy_deg.
-void read_task(YamlMap m, const RobotModel& model, Task& task);
+/// Waypoints by q_deg (joint goals) or position + rpy_deg (turned into joint
+/// goals by inverse kinematics in the branch of the configuration before:
+/// the last joint goal, else `start_q` if given; `branch` names it; or kept
+/// Cartesian with `attraction: cartesian`).
+void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start_q = nullptr);
 /// The optional radii mapping and min_confidence of a person section.
 void read_body(YamlMap& m, BodyRadii& radii, double& min_confidence);
 /// The robot named by `key`, its loader's complaint at that key's line.

@@ -387,6 +387,39 @@ RobotModel load_robot(const std::string& name_or_path) {
     l.finish();
     d.links.push_back(w);
   }
+
+  // Branch indicators, for inverse kinematics of waypoints given as poses.
+  const auto branch_nodes = root.has("branches") ? root.seq("branches") : std::vector<YAML::Node>{};
+  for (std::size_t i = 0; i < branch_nodes.size(); ++i) {
+    YamlMap b(yaml_file, branch_nodes[i], "branches[" + std::to_string(i) + "]");
+    BranchIndicator bi;
+    bi.name = b.get_string("name");
+    bi.positive = b.get_string("positive");
+    bi.negative = b.get_string("negative");
+    const auto joint_named = [&](const std::string& key, const std::string& name) {
+      const auto it = std::find(joint_urdf_names.begin(), joint_urdf_names.end(), name);
+      if (it == joint_urdf_names.end())
+        b.fail(key, "no movable joint '" + name +
+                        "' on the chain; expected one of: " + join(joint_urdf_names));
+      return static_cast<int>(it - joint_urdf_names.begin());
+    };
+    if (b.has("joint") == b.has("point"))
+      b.fail("", "expected either joint (+ singular_deg) or point (+ axes)");
+    if (b.has("joint")) {
+      bi.kind = BranchIndicator::Kind::kJointAngle;
+      bi.joint = joint_named("joint", b.get_string("joint"));
+      bi.singular = b.get_double("singular_deg") * M_PI / 180.0;
+    } else {
+      bi.kind = BranchIndicator::Kind::kPointSide;
+      bi.frame = read_frame_point(b, "point", frame_of, urdf_file).frame;
+      const YAML::Node axes = b.required("axes");
+      if (!axes.IsSequence() || axes.size() != 2) b.fail("axes", "expected two joint names [a, b]");
+      bi.axis_a = joint_named("axes", as_string(yaml_file, axes[0], b.child("axes") + "[0]"));
+      bi.axis_b = joint_named("axes", as_string(yaml_file, axes[1], b.child("axes") + "[1]"));
+    }
+    b.finish();
+    d.branches.push_back(bi);
+  }
   root.finish();
 
   try {

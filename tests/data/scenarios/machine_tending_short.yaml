@@ -2,7 +2,7 @@
 # dwells, earlier visits). The paper's experiment (Section IV, DESIGN.md sec. 6): the IRB 140 takes a
 # workpiece from a storage station and carries it to a place on the other side
 # of its workspace, 3 cycles. In the 2nd and 3rd cycles a person walks in
-# towards the pick-up station (at about t = 25 s and t = 70 s) and leaves again.
+# towards the pick-up station (at about t = 13 s and t = 33 s) and leaves again.
 name: machine_tending_short
 robot: irb140
 duration_s: 70
@@ -50,8 +50,8 @@ person:
     - {at: 21, reach: [0.45, -0.6, 0.9], arm: right, duration_s: 1.0}
     - {at: 24, lower_arm: right, duration_s: 1.0}
     - {at: 26, walk_to: [1.5, -3.0], speed: 1.2}
-    - {at: 40, walk_to: [1.2, -1.6], speed: 1.1, face_deg: 135}
-    - {at: 45, walk_to: [0.65, -0.8], speed: 0.8, face_deg: 135}
-    - {at: 48, reach: [0.45, -0.6, 0.9], arm: right, duration_s: 1.0}
-    - {at: 51, lower_arm: right, duration_s: 1.0}
-    - {at: 53, walk_to: [1.5, -3.0], speed: 1.2}
+    - {at: 33, walk_to: [1.2, -1.6], speed: 1.1, face_deg: 135}
+    - {at: 38, walk_to: [0.65, -0.8], speed: 0.8, face_deg: 135}
+    - {at: 41, reach: [0.45, -0.6, 0.9], arm: right, duration_s: 1.0}
+    - {at: 44, lower_arm: right, duration_s: 1.0}
+    - {at: 46, walk_to: [1.5, -3.0], speed: 1.2}
