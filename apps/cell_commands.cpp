@@ -75,13 +75,17 @@ int run_cell(const std::string& config_path, const std::string& log_dir, double 
   install_signal_handlers();
   cell::CellHooks hooks;
   hooks.on_transition = [&](const Transition& t) {
-    std::fprintf(stderr, "run: t = %8.3f s  %s -> %s: %s (DF %.2f, cycle %d, waypoint %d)\n", t.t_s,
-                 to_string(t.from), to_string(t.to), to_string(t.reason), t.df, t.cycle + 1,
-                 t.waypoint + 1);
+    std::fprintf(stderr, "run: t = %8.3f s  %s -> %s: %s%s%s (DF %.2f, cycle %d, waypoint %d)\n",
+                 t.t_s, to_string(t.from), to_string(t.to), to_string(t.reason),
+                 t.detail[0] != '\0' ? ": " : "", t.detail, t.df, t.cycle + 1, t.waypoint + 1);
+    if (t.reason == TransitionReason::kStalled)
+      std::fprintf(stderr,
+                   "run: the task cannot go on by itself: the arm holds still; stop the run "
+                   "(Ctrl-C), correct the task and start again\n");
     if (transitions.is_open())
       transitions << t.t_s << "," << to_string(t.from) << "," << to_string(t.to) << ",\""
-                  << to_string(t.reason) << "\"," << t.df << "," << t.cycle << "," << t.waypoint
-                  << "\n";
+                  << to_string(t.reason) << (t.detail[0] != '\0' ? ": " : "") << t.detail << "\","
+                  << t.df << "," << t.cycle << "," << t.waypoint << "\n";
   };
   const cell::RunStats stats = runner.run(g_stop, hooks);
   for (const std::string& w : stats.realtime.warnings)

@@ -124,6 +124,10 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
         s.max_hand_force_n, s.missed_grabs, s.lost_grips);
   std::printf("%-28s %ld\n", "limit violations", s.limit_violations);
   std::printf("%-28s %d\n", "protective stops", s.protective_stops);
+  if (s.stalls > 0)
+    std::printf("%-28s at t = %.2f s: %s (%d stall%s)\n", "GOAL NOT REACHED",
+                s.goal_not_reached_at_s, s.goal_not_reached.c_str(), s.stalls,
+                s.stalls == 1 ? "" : "s");
   std::printf("%-28s median %.1f us, p99 %.1f us, max %.1f us\n", "compute per cycle",
               s.compute_median_us, s.compute_p99_us, s.compute_max_us);
   std::printf("\nwrote %s/log.csv (%ld rows) and %s/summary.json\n", out_dir.c_str(), log.rows(),

@@ -15,3 +15,8 @@ target_link_libraries(dangerfield_bench PRIVATE dangerfield::io dangerfield::dri
 # Goal achievement for chosen gains (docs/generator.md).
 add_executable(goal_sweep goal_sweep.cpp)
 target_link_libraries(goal_sweep PRIVATE dangerfield::io dangerfield_testing dangerfield_warnings)
+
+# Random taught joint tasks: completion, configuration and time against the
+# synchronised trapezoidal profile (docs/generator.md).
+add_executable(joint_tasks joint_tasks.cpp)
+target_link_libraries(joint_tasks PRIVATE dangerfield::io dangerfield_testing dangerfield_warnings)

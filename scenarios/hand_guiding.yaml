@@ -25,7 +25,7 @@ task:
   cycles: 2
   waypoints:
     - {name: left, q_deg: [-30, 20, -70, 0, 70, 0], dwell_s: 2.0}
-    - {name: right, q_deg: [30, 20, -70, 0, 70, 0], dwell_s: 2.0}
+    - {name: right, q_deg: [30, 20, -70, 0, 70, 0], dwell_s: 4.0}   # there when the person arrives
 
 hand: {stiffness: 800, damping: 60, max_force: 150}
 

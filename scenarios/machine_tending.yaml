@@ -1,7 +1,7 @@
 # The paper's experiment (Section IV, DESIGN.md sec. 6): the IRB 140 takes a
 # workpiece from a storage station and carries it to a place on the other side
 # of its workspace, 3 cycles. In the 2nd and 3rd cycles a person walks in
-# towards the pick-up station (at about t = 25 s and t = 70 s) and leaves again.
+# towards the pick-up station (at about t = 20 s and t = 55 s) and leaves again.
 name: machine_tending
 robot: irb140
 duration_s: 110
@@ -46,14 +46,14 @@ person:
   timeline:
     # First visit: walk in towards the pick-up station, stop at a distance,
     # step closer and reach towards the station, then leave.
-    - {at: 25, walk_to: [1.2, -1.6], speed: 1.1, face_deg: 135}
-    - {at: 30, walk_to: [0.65, -0.8], speed: 0.8, face_deg: 135}
-    - {at: 33, reach: [0.45, -0.6, 0.9], arm: right, duration_s: 1.0}
-    - {at: 36, lower_arm: right, duration_s: 1.0}
-    - {at: 38, walk_to: [1.5, -3.0], speed: 1.2}
+    - {at: 20, walk_to: [1.2, -1.6], speed: 1.1, face_deg: 135}
+    - {at: 25, walk_to: [0.65, -0.8], speed: 0.8, face_deg: 135}
+    - {at: 28, reach: [0.45, -0.6, 0.9], arm: right, duration_s: 1.0}
+    - {at: 31, lower_arm: right, duration_s: 1.0}
+    - {at: 33, walk_to: [1.5, -3.0], speed: 1.2}
     # Second visit.
-    - {at: 70, walk_to: [1.2, -1.6], speed: 1.1, face_deg: 135}
-    - {at: 75, walk_to: [0.65, -0.8], speed: 0.8, face_deg: 135}
-    - {at: 78, reach: [0.45, -0.6, 0.9], arm: right, duration_s: 1.0}
-    - {at: 81, lower_arm: right, duration_s: 1.0}
-    - {at: 83, walk_to: [1.5, -3.0], speed: 1.2}
+    - {at: 55, walk_to: [1.2, -1.6], speed: 1.1, face_deg: 135}
+    - {at: 60, walk_to: [0.65, -0.8], speed: 0.8, face_deg: 135}
+    - {at: 63, reach: [0.45, -0.6, 0.9], arm: right, duration_s: 1.0}
+    - {at: 66, lower_arm: right, duration_s: 1.0}
+    - {at: 68, walk_to: [1.5, -3.0], speed: 1.2}

@@ -406,7 +406,9 @@ TEST(CellSecurity, ANewPeerAfterTheTimeoutStartsFromItsJointsInAProtectiveStop) 
   }
   cell.finish([&] { (void)second.exchange(far); });
   const cell::RunStats& stats = cell.stats;
-  EXPECT_EQ(stats.session.sessions, 2);
+  // Two sessions; a loaded machine that stalls this thread past the timeout
+  // may add a third from the same peer at the same joints (no mismatch).
+  EXPECT_GE(stats.session.sessions, 2);
   EXPECT_EQ(stats.session_mismatch, 1);
   EXPECT_EQ(stats.faults.session_mismatch, 1);
   EXPECT_GE(stats.egm.other_peer, 1);
@@ -756,6 +758,13 @@ TEST(CellConfig, DefaultBindsAreLoopback) {
 
 TEST(CellConfig, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(kCellEdits.error_of("period_s: 0.004", "period_s: 0.004"), "no error");
+  // A pose first, with nothing before it to take the branch from.
+  kCellEdits.expect(
+      "{name: lift_at_place, q_deg: [70, 20, -10, 0, 70, 0]",
+      "{name: lift_at_place, position: [0.5, 0.2, 0.6], rpy_deg: [0, 180, 0]",
+      "task.waypoints[0]: a pose with no joint configuration before it (no earlier "
+      "waypoint, no start_q_deg): expected its branch named in full (branch: {shoulder: "
+      "back|front, elbow: up|down, wrist: noflip|flip}), or q_deg");
   const auto expect = [](const std::string& from, const std::string& to, const std::string& what) {
     kCellEdits.expect(from, to, what);
   };

@@ -134,22 +134,86 @@ TEST(Generator, AttractionIsMinusGradientOfPotential) {
     sim.in.target = target;
     ASSERT_EQ(sim.gen.reset(q, VecX::Zero(6)), GeneratorStatus::kOk);
     ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
-    VecX fd(6);
-    const double eps = 1e-6;
-    for (int k = 0; k < 6; ++k) {
-      VecX qp = q, qm = q;
-      qp[k] += eps;
-      qm[k] -= eps;
-      fd[k] = (potential_at(sim.model, data, qp, target, sim.params.gains) -
-               potential_at(sim.model, data, qm, target, sim.params.gains)) /
-              (2 * eps);
-    }
+    const VecX fd = testing::central_gradient(
+        [&](const VecX& x) { return potential_at(sim.model, data, x, target, sim.params.gains); },
+        q, 1e-6);
     const double err = (sim.out.attraction + fd).norm() / std::max(1.0, fd.norm());
     worst = std::max(worst, err);
     ASSERT_LT(err, 1e-5) << "case " << i << " attraction " << sim.out.attraction.transpose()
                          << " -grad U " << -fd.transpose();
   }
   RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+// The joint-space potential U = k_d Phi(|q_d - q|): the attraction is -grad U
+// (central differences) in every region of Phi (core, braking curve, cruise),
+// and Phi' is continuous, non-decreasing (U convex) and zero only at the goal.
+TEST(Generator, JointAttractionIsMinusGradientOfItsPotential) {
+  Sim sim;
+  Rng rng(2);
+  const GeneratorGains& g = sim.params.gains;
+  const int n = test_count(2000);
+  double worst = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const VecX q = rng.config(sim.model);
+    VecX qd_goal = q;
+    const double spread = std::pow(10.0, rng.uniform(-3.0, 0.5));  // 1 mrad to 3 rad away
+    for (int k = 0; k < 6; ++k) qd_goal[k] += rng.uniform(-spread, spread);
+    qd_goal = qd_goal.cwiseMax(sim.model.lower_limits()).cwiseMin(sim.model.upper_limits());
+    sim.in.target.reset();
+    sim.in.has_joint_target = true;
+    sim.in.joint_target.q = qd_goal;
+    sim.gen.plan_joint_move(q, qd_goal, sim.in.joint_target);
+    ASSERT_EQ(sim.gen.reset(q, VecX::Zero(6)), GeneratorStatus::kOk);
+    ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+    const auto U = [&](const VecX& x) {
+      return g.k_d * joint_profile((qd_goal - x).norm(), sim.in.joint_target.speed,
+                                   sim.in.joint_target.deceleration, g)
+                         .phi;
+    };
+    EXPECT_NEAR(sim.out.potential, U(q), 1e-9 * (1.0 + U(q)));
+    const VecX fd = testing::central_gradient(U, q, 1e-7);
+    const double err = (sim.out.attraction + fd).norm() / std::max(1.0, fd.norm());
+    worst = std::max(worst, err);
+    ASSERT_LT(err, 1e-5) << "case " << i << " r = " << (qd_goal - q).norm();
+    EXPECT_LE(sim.out.joint_error_max, sim.out.joint_error + 1e-15);
+  }
+  RecordProperty("worst_relative_error", std::to_string(worst));
+  // Phi' along r for several moves: continuous, non-decreasing, 0 only at 0.
+  for (const double speed : {0.05, 0.5, 1.75, 6.0})
+    for (const double decel : {0.5, 4.9, 40.0}) {
+      double prev = 0.0;
+      EXPECT_EQ(joint_profile(0.0, speed, decel, g).speed, 0.0);
+      for (double r = 1e-6; r < 1e3; r *= 1.01) {
+        const JointProfile p = joint_profile(r, speed, decel, g);
+        ASSERT_GT(p.speed, 0.0) << speed << " " << decel << " r " << r;
+        ASSERT_GE(p.speed, prev - 1e-12) << speed << " " << decel << " r " << r;
+        ASSERT_NEAR(joint_profile(r * (1 + 1e-9), speed, decel, g).speed, p.speed, 1e-6 * speed)
+            << "a jump at r " << r;
+        ASSERT_LE(p.speed, speed * (1 + 1e-12));
+        prev = p.speed;
+      }
+      EXPECT_NEAR(prev, speed, 1e-12);  // the cruise far away
+    }
+}
+
+// plan_joint_move: the limiting joint runs exactly at its velocity and
+// acceleration limits along the line, the others below theirs.
+TEST(Generator, JointMovePlanIsTheSynchronisedProfilesSpeed) {
+  Sim sim;
+  Rng rng(4);
+  for (int i = 0; i < 200; ++i) {
+    const VecX a = rng.config(sim.model), b = rng.config(sim.model);
+    JointTarget jt;
+    sim.gen.plan_joint_move(a, b, jt);
+    const VecX u = (b - a).normalized();
+    const VecX v = (jt.speed * u).cwiseAbs().cwiseQuotient(sim.gen.velocity_bounds());
+    const VecX acc = (jt.deceleration / sim.params.gains.joint_braking_scale * u)
+                         .cwiseAbs()
+                         .cwiseQuotient(sim.gen.acceleration_bounds());
+    EXPECT_NEAR(v.maxCoeff(), 1.0, 1e-12);
+    EXPECT_NEAR(acc.maxCoeff(), 1.0, 1e-12);
+  }
 }
 
 TEST(Generator, QuadraticPotentialWithoutSaturationIsDesignU) {
@@ -190,7 +254,8 @@ GeneratorParams audit_params() {
   return p;
 }
 
-EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = false) {
+EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = false,
+                      bool joint_goal = false) {
   GeneratorParams params = audit_params();
   params.max_static_obstacles = 2;
   Sim sim(params, irb140_unlimited_acceleration());
@@ -203,6 +268,13 @@ EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = 
   const auto person =
       testing::paper_person(Vec3(rng.uniform(-0.2, 0.3), rng.uniform(-0.3, 0.3), -0.3));
   sim.in.target = target;
+  if (joint_goal) {
+    // Slower than the limits, so that the stage stays idle: the property
+    // holds for any speed and deceleration.
+    sim.in.target.reset();
+    sim.in.has_joint_target = true;
+    sim.in.joint_target = {qg, 0.3, 1.0};
+  }
   sim.in.obstacles = person;
   sim.in.gamma = 1.0;
   // A table under the tool and a pillar beside the arm, as static obstacles.
@@ -217,7 +289,10 @@ EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = 
   EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);  // the hold step
   EnergyAudit a;
   VecX q = sim.out.q, qd = sim.out.qd;
-  auto U = [&](const VecX& x) { return potential_at(sim.model, data, x, target, gains); };
+  auto U = [&](const VecX& x) {
+    if (joint_goal) return gains.k_d * joint_profile((qg - x).norm(), 0.3, 1.0, gains).phi;
+    return potential_at(sim.model, data, x, target, gains);
+  };
   a.v0 = a.v = 0.5 * qd.squaredNorm() + gamma_in_v * U(q);
   for (int k = 0; k < 1000; ++k) {
     if (k % 50 == 0) {
@@ -323,6 +398,22 @@ TEST(Generator, StaticObstaclesEnterTheEvasionNotDfNorTheBrake) {
   EXPECT_EQ(b.gen.update(b.in, b.out), GeneratorStatus::kTooManyObstacles);
 }
 
+// The same audit towards a joint-space goal.
+TEST(Generator, PassiveTowardsAJointGoal) {
+  const int runs = test_count(20);
+  int evasive_runs = 0;
+  for (int r = 0; r < runs; ++r) {
+    const EnergyAudit a = audit_run(1.0, 300 + static_cast<std::uint64_t>(r), r % 2 == 1, true);
+    ASSERT_GE(a.steps, 400) << "run " << r;
+    EXPECT_GE(a.worst_margin, -1e-9) << "run " << r;
+    EXPECT_GE(a.dissipated_evasion, -1e-12);
+    EXPECT_GE(a.dissipated_brake, -1e-12);
+    evasive_runs += a.dissipated_evasion > 1e-6;
+  }
+  EXPECT_GT(evasive_runs, 0);
+  EXPECT_LT(audit_run(0.5, 300, false, true).worst_margin, -1e-4);  // and it can fail
+}
+
 TEST(Generator, PassivityAuditDetectsAWrongPotential) {
   // The same audit with V built on U/2 must fail: the test can fail.
   const EnergyAudit a = audit_run(0.5, 100);
@@ -341,6 +432,13 @@ TEST(Generator, NoSpuriousEquilibria) {
         Vec3(rng.uniform(-0.5, 0.3), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.0)));
     sim.in.obstacles = person;
     sim.in.target = i % 2 == 0 ? random_pose(rng) : tool_at(sim.model, working_config(rng));
+    // Every third case a joint-space goal.
+    sim.in.has_joint_target = i % 3 == 2;
+    if (sim.in.has_joint_target) {
+      sim.in.target.reset();
+      sim.in.joint_target.q = rng.config(sim.model);
+      sim.gen.plan_joint_move(q, sim.in.joint_target.q, sim.in.joint_target);
+    }
     // At rest: -gamma grad U + alpha mu vanishes only where grad U does.
     ASSERT_EQ(sim.gen.reset(q, VecX::Zero(6)), GeneratorStatus::kOk);
     ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
@@ -414,6 +512,15 @@ TEST(Generator, LimitsHoldUnderAdversarialInput) {
     Eigen::Isometry3d goal = random_pose(rng);
     goal.translation() = rng.unit() * 5.0;  // outside the workspace
     sim.in.target = goal;
+    // Every other run a joint goal on the limits, at the fastest plan.
+    sim.in.has_joint_target = r % 2 == 1;
+    if (sim.in.has_joint_target) {
+      sim.in.target.reset();
+      for (int k = 0; k < 6; ++k)
+        sim.in.joint_target.q[k] =
+            rng.chance(0.5) ? sim.model.lower_limits()[k] : sim.model.upper_limits()[k];
+      sim.gen.plan_joint_move(q0, sim.in.joint_target.q, sim.in.joint_target);
+    }
     sim.in.obstacles = obs;
     sim.in.gamma = 1.0;
     ASSERT_EQ(sim.gen.reset(q0, qd0), GeneratorStatus::kOk);

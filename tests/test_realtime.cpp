@@ -195,6 +195,38 @@ TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
   EXPECT_GE(popped, 6);
 }
 
+// A stall (the tool's way is the long way round joint 1, whose limit stops
+// it): detecting it and writing what it found allocates nothing either.
+TEST(RealTime, AStallAllocatesNothing) {
+  const RobotModel model = io::load_robot("irb140");
+  VecX from(6), to(6);
+  from << 170 * M_PI / 180, 0.3, -0.3, 0.0, 0.8, 0.0;
+  to << -170 * M_PI / 180, 0.3, -0.3, 0.0, 0.8, 0.0;
+  RobotData data(model);
+  forward_kinematics(model, data, to);
+  Task task;
+  task.waypoints = {{"round", tool_pose(model, data), 0.0, 0.005, 0.02, 1.745e-3, VecX()}};
+  SupervisorParams sp;
+  sp.df_sup = 40.0;
+  sp.df_inf = 20.0;
+  Supervisor sup(model, GeneratorParams{}, sp, task);
+  SupervisorInput in = sup.make_input();
+  SupervisorOutput out = sup.make_output();
+  in.measured_q = from;
+  in.has_measured = true;
+  Transition tr;
+  int stalls = 0;
+  AllocationCounter counter;
+  for (int k = 0; k < 2500; ++k) {
+    in.t_s = 0.004 * k;
+    (void)sup.update(in, out);
+    if (out.reference_valid) in.measured_q = out.generator.q;
+    while (sup.pop_transition(tr)) stalls += tr.reason == TransitionReason::kStalled;
+  }
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_EQ(stalls, 1);
+}
+
 TEST(RealTime, EgmCodecAllocatesNothingAfterWarmUp) {
   // The reused protobuf messages keep their capacity: after the first
   // messages, parsing a datagram and writing a reply allocate nothing.

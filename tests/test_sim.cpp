@@ -14,6 +14,7 @@
 #include "cli_util.hpp"
 #include "config_edits.hpp"
 #include "dangerfield/cell/cell.hpp"
+#include "dangerfield/inverse_kinematics.hpp"
 #include "dangerfield/io/config_error.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/sim/replay.hpp"
@@ -360,6 +361,89 @@ const testing::ConfigEdits kScenarioEdits{
     scenario_path("head_on"), "dangerfield_bad_scenario.yaml",
     [](const std::string& path) { (void)load_scenario(path); }};
 
+// "position: [x, y, z], rpy_deg: [r, p, y]" of the IRB 140's tool at q (deg).
+std::string pose_yaml(const std::vector<double>& q_deg) {
+  const RobotModel model = io::load_robot("irb140");
+  VecX q(6);
+  for (int k = 0; k < 6; ++k) q[k] = q_deg[static_cast<std::size_t>(k)] * M_PI / 180.0;
+  RobotData data(model);
+  forward_kinematics(model, data, q);
+  const Eigen::Isometry3d t = tool_pose(model, data);
+  const Vec3 ypr = t.linear().eulerAngles(2, 1, 0) * 180.0 / M_PI;  // R = Rz Ry Rx
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "position: [%.12f, %.12f, %.12f], rpy_deg: [%.12f, %.12f, %.12f]",
+                t.translation().x(), t.translation().y(), t.translation().z(), ypr[2], ypr[1],
+                ypr[0]);
+  return buf;
+}
+
+// A waypoint taught as a pose becomes the joint goal of the branch of the
+// waypoint before it (or the one it names), keeping whole turns closest to it.
+TEST(Sim, PoseWaypointsBecomeJointGoalsInTheBranchBeforeThem) {
+  const std::string text = read_file(scenario_path("head_on"));
+  const std::string taught = "{name: above_place, q_deg: [70, 20, -10, 0, 70, 0]";
+  ASSERT_NE(text.find(taught), std::string::npos);
+  const auto load_with = [&](const std::string& waypoint) {
+    std::string t = text;
+    t.replace(t.find(taught), taught.size(), waypoint);
+    const std::string path = scenario_path(".pose_waypoints");
+    std::ofstream(path) << t;
+    const Scenario sc = load_scenario(path);
+    std::filesystem::remove(path);
+    return sc;
+  };
+  const RobotModel model = io::load_robot("irb140");
+  const std::string pose = pose_yaml({70, 20, -10, 0, 70, 0});
+  // Inherited: the taught configuration again.
+  const Scenario same = load_with("{name: above_place, " + pose);
+  const Waypoint& w = same.task.waypoints[1];
+  ASSERT_TRUE(w.by_joints());
+  const VecX q_deg = w.q * 180.0 / M_PI;
+  const Eigen::Matrix<double, 6, 1> expected(70, 20, -10, 0, 70, 0);
+  EXPECT_LT((q_deg - VecX(expected)).cwiseAbs().maxCoeff(), 1e-6) << q_deg.transpose();
+  EXPECT_EQ(describe(model, branch_of(model, w.q)), "shoulder front, elbow up, wrist noflip");
+  // Named: the flipped wrist, the same pose.
+  const Scenario flipped = load_with("{name: above_place, branch: {wrist: flip}, " + pose);
+  const Waypoint& f = flipped.task.waypoints[1];
+  EXPECT_EQ(describe(model, branch_of(model, f.q)), "shoulder front, elbow up, wrist flip");
+  RobotData data(model);
+  forward_kinematics(model, data, f.q);
+  EXPECT_LT((tool_pose(model, data).translation() - w.pose.translation()).norm(), 1e-9);
+  // Kept Cartesian on request.
+  const Scenario cartesian = load_with("{name: above_place, attraction: cartesian, " + pose);
+  EXPECT_FALSE(cartesian.task.waypoints[1].by_joints());
+  // And its run reaches every waypoint.
+  Scenario sc = same;
+  sc.person.reset();
+  const SimResult r = run_scenario(sc);
+  EXPECT_TRUE(r.summary.done);
+  EXPECT_EQ(r.summary.stalls, 0);
+}
+
+// A Cartesian goal that stalls on joint 1's limit: the summary says so.
+TEST(Sim, AStallIsReportedInTheSummary) {
+  const std::string text = read_file(scenario_path("head_on"));
+  std::string t = text;
+  const std::string start = "start_q_deg: [-60, 20, -10, 0, 70, 0]";
+  ASSERT_NE(t.find(start), std::string::npos);
+  t.replace(t.find(start), start.size(), "start_q_deg: [170, 20, -10, 0, 70, 0]");
+  const std::string first = "{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]";
+  t.replace(t.find(first), first.size(),
+            "{name: above_pick, attraction: cartesian, " + pose_yaml({-170, 20, -10, 0, 70, 0}));
+  const std::string path = scenario_path(".stall");
+  std::ofstream(path) << t;
+  Scenario sc = load_scenario(path);
+  std::filesystem::remove(path);
+  sc.person.reset();
+  sc.duration_s = 15.0;
+  const SimResult r = run_scenario(sc);
+  EXPECT_FALSE(r.summary.done);
+  EXPECT_EQ(r.summary.stalls, 1);
+  EXPECT_NE(r.summary.goal_not_reached.find("joint_1 at its upper limit"), std::string::npos)
+      << r.summary.goal_not_reached;
+  EXPECT_GT(r.summary.goal_not_reached_at_s, 3.0);
+}
+
 TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
   EXPECT_EQ(kScenarioEdits.error_of("seed: 5", "seed: 5"), "no error");
   const auto expect = [](const std::string& from, const std::string& to, const std::string& what) {
@@ -385,6 +469,28 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
   expect("start_q_deg: [-60, 20, -10, 0, 70, 0]", "start_q_deg: [-60, 200, -10, 0, 70, 0]",
          "start_q_deg: joint 2 is outside its limits");
   expect("  beta: 10.0", "  beta: ten", "generator.beta: expected a number");
+  expect("  df_inf: 18.0", "  df_inf: 18.0\n  stall_time_s: 0",
+         "supervisor.stall_time_s: expected a value > 0 (s; inf for never), got 0");
+  expect("  beta: 10.0", "  beta: 10.0\n  joint_damping_ratio: 0.5",
+         "generator.joint_damping_ratio: expected a finite value >= 0.75, got 0.5");
+  // Pose waypoints: a branch the robot names, reachable in it.
+  const std::string pose = "position: [0.5, 0.2, 0.6], rpy_deg: [0, 180, 0]";
+  expect("{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]",
+         "{name: above_pick, branch: {wrist: sideways}, " + pose,
+         "task.waypoints[0].branch.wrist: expected noflip or flip, got 'sideways'");
+  expect("{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]",
+         "{name: above_pick, branch: {knee: up}, " + pose,
+         "task.waypoints[0].branch.knee: unknown key");
+  expect("{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]",
+         "{name: above_pick, attraction: magnetic, " + pose,
+         "task.waypoints[0].attraction: expected joint or cartesian");
+  // Right above the base, pointing up: reachable only with the shoulder on
+  // its singularity (the wrist centre on axis 1), in neither named side.
+  expect("{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]",
+         "{name: above_pick, position: [0.0, 0.0, 1.05], rpy_deg: [0, 0, 0]",
+         "task.waypoints[0].position: expected a pose reachable in the branch shoulder front, "
+         "elbow up, wrist noflip within the joint limits; it is reachable only in: shoulder "
+         "(either: singular)");
   expect("  beta: 10.0", "  beta: 10.0\n  k_d: -1",
          ":13: generator.k_d: expected a finite value > 0 (K_D positive definite), got -1");
   // The cell's static obstacles.

@@ -489,6 +489,73 @@ TEST(Supervisor, KeepsClearOfAPersonWalkingIntoTheCell) {
   EXPECT_LE(cell.max_dqd_ratio, 1.0 + 1e-9);
 }
 
+// The stall: the tool's shortest way in space is the long way round
+// joint 1, whose limit stops it. A Cartesian goal stalls there and says so; the
+// same waypoint as a joint goal goes round the other way and is reached.
+TEST(Supervisor, AStallIsAProtectiveStopThatSaysWhyAndWaitsForTheOperator) {
+  constexpr double kDeg = M_PI / 180.0;
+  VecX from = home(), to = home();
+  from[0] = 170 * kDeg;
+  to[0] = -170 * kDeg;
+  for (const bool by_joints : {false, true}) {
+    Task task;
+    task.waypoints = {{"round", tool_at(to), 0.0, 0.005, 0.02, 1.745e-3, by_joints ? to : VecX()}};
+    Cell cell(task);
+    cell.q_meas = from;
+    cell.run_for(20.0);
+    if (by_joints) {
+      EXPECT_EQ(cell.out.state, SupervisorState::kDone);
+      EXPECT_EQ(cell.sup.faults().stalled, 0);
+      continue;
+    }
+    ASSERT_EQ(cell.out.state, SupervisorState::kProtectiveStop);
+    EXPECT_EQ(cell.sup.faults().stalled, 1);
+    const auto stall = std::find_if(cell.log.begin(), cell.log.end(), [](const Transition& t) {
+      return t.reason == TransitionReason::kStalled;
+    });
+    ASSERT_NE(stall, cell.log.end());
+    std::printf("%.2f s: %s\n", stall->t_s, stall->detail);
+    EXPECT_NE(std::string(stall->detail).find("from waypoint 0 (round)"), std::string::npos);
+    EXPECT_NE(std::string(stall->detail).find("joint_1 at its upper limit"), std::string::npos);
+    EXPECT_EQ(stall->from, SupervisorState::kRunning);
+    // At rest for stall_time_s first; the stop holds, auto_recover or not.
+    EXPECT_GT(stall->t_s, cell.sup.params().stall_time_s);
+    cell.run_for(10.0);
+    EXPECT_EQ(cell.out.state, SupervisorState::kProtectiveStop);
+    // The operator acknowledges: it tries again, and stalls again.
+    cell.sup.acknowledge();
+    cell.run_for(2.0);
+    EXPECT_EQ(cell.count(SupervisorState::kRunning), 2);  // started, recovered
+    cell.run_for(10.0);
+    EXPECT_EQ(cell.sup.faults().stalled, 2);
+  }
+}
+
+// A person near the arm explains it being at rest: no stall while they stay.
+TEST(Supervisor, APersonNearTheArmIsNoStall) {
+  constexpr double kDeg = M_PI / 180.0;
+  VecX from = home(), to = home();
+  from[0] = 170 * kDeg;
+  to[0] = -170 * kDeg;
+  Task task;
+  task.waypoints = {{"round", tool_at(to), 0.0, 0.005, 0.02, 1.745e-3, VecX()}};
+  SupervisorParams p = thresholds();
+  p.df_inf = 1e6;  // the ball never suspends the task here
+  p.df_sup = 2e6;
+  Cell cell(task, p);
+  cell.q_meas = from;
+  cell.run_for(2.0);
+  // A ball 0.3 m from the resting arm's tool.
+  const Vec3 tool = tool_at(cell.q_meas).translation();
+  cell.obstacles = {Sphere{tool + Vec3(0, 0, 0.4), 0.1}};
+  cell.run_for(20.0);
+  EXPECT_EQ(cell.sup.faults().stalled, 0);
+  EXPECT_EQ(cell.out.state, SupervisorState::kRunning);
+  cell.obstacles = {ball(kFar)};
+  cell.run_for(5.0);
+  EXPECT_EQ(cell.sup.faults().stalled, 1);
+}
+
 TEST(Supervisor, InvalidParametersAndTasksAreNamed) {
   const auto message = [](SupervisorParams p, Task t) {
     try {

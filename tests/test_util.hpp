@@ -66,6 +66,19 @@ class Rng {
   std::mt19937_64 engine_;
 };
 
+/// Central differences of a scalar function of q, each coordinate by +-eps.
+template <typename F>
+Eigen::VectorXd central_gradient(const F& f, const Eigen::VectorXd& q, double eps) {
+  Eigen::VectorXd g(q.size());
+  for (Eigen::Index k = 0; k < q.size(); ++k) {
+    Eigen::VectorXd qp = q, qm = q;
+    qp[k] += eps;
+    qm[k] -= eps;
+    g[k] = (f(qp) - f(qm)) / (2 * eps);
+  }
+  return g;
+}
+
 /// The names of the robots shipped in robots/ (each robots/NAME/NAME.yaml):
 /// tests over robots take them all, so a new robot is tested by adding it.
 inline std::vector<std::string> shipped_robots() {

@@ -24,6 +24,6 @@ branches:
   # (waypoints given as a pose keep the branch of the waypoint before them):
   # the wrist centre ahead of or behind axis 1, the elbow above or below the
   # stretched arm (joint 3 at -90 deg), the wrist flipped or not (joint 5 at 0).
-  - {name: shoulder, point: link_5, axes: [joint_1, joint_2], positive: front, negative: back}
+  - {name: shoulder, point: link_5, axes: [joint_1, joint_2], positive: back, negative: front}
   - {name: elbow, joint: joint_3, singular_deg: -90, positive: up, negative: down}
   - {name: wrist, joint: joint_5, singular_deg: 0, positive: noflip, negative: flip}

@@ -20,9 +20,10 @@ joints:
   joint_5: {acceleration_deg: 600}
   joint_6: {acceleration_deg: 600}
 branches:
-  # As for the IRB 140 (see robots/irb140/irb140.yaml): the wrist point on one
-  # or the other side of the plane of axes 1 and 2, the elbow bent one way or
-  # the other from the stretched arm (joint 3 at 0), joint 5 either side of 0.
-  - {name: shoulder, point: link_6, axes: [joint_1, joint_2], positive: left, negative: right}
-  - {name: elbow, joint: joint_3, singular_deg: 0, positive: down, negative: up}
-  - {name: wrist, joint: joint_5, singular_deg: 0, positive: up, negative: down}
+  # As for the IRB 140 (see robots/irb140/irb140.yaml), named by the sign
+  # they test: the wrist point (link_6's origin) ahead of or behind the plane
+  # of axes 1 and 2 (along base x when joint 1 is at 0), joint 3 either side
+  # of the stretched arm (0), joint 5 either side of 0.
+  - {name: shoulder, point: link_6, axes: [joint_1, joint_2], positive: wrist_ahead, negative: wrist_behind}
+  - {name: elbow, joint: joint_3, singular_deg: 0, positive: q3_positive, negative: q3_negative}
+  - {name: wrist, joint: joint_5, singular_deg: 0, positive: q5_positive, negative: q5_negative}

@@ -116,10 +116,14 @@ void read_field(YamlMap m, FieldParams& f) {
 void read_supervisor(YamlMap m, SupervisorParams& s) {
   s.df_sup = m.get_double("df_sup");  // required: no default
   s.df_inf = m.get_double("df_inf");
-  for (auto [key, value] : {std::pair{"min_suspension_s", &s.min_suspension_s},
-                            std::pair{"gamma_ramp_s", &s.gamma_ramp_s},
-                            std::pair{"max_obstacle_age_s", &s.max_obstacle_age_s},
-                            std::pair{"recovery_hold_s", &s.recovery_hold_s}})
+  for (auto [key, value] :
+       {std::pair{"min_suspension_s", &s.min_suspension_s},
+        std::pair{"gamma_ramp_s", &s.gamma_ramp_s},
+        std::pair{"max_obstacle_age_s", &s.max_obstacle_age_s},
+        std::pair{"recovery_hold_s", &s.recovery_hold_s},
+        std::pair{"stall_time_s", &s.stall_time_s}, std::pair{"stall_speed", &s.stall_speed},
+        std::pair{"stall_clearance_m", &s.stall_clearance_m},
+        std::pair{"stall_force_n", &s.stall_force_n}})
     *value = m.get_double(key, *value);
   s.auto_recover = m.get_bool("auto_recover", s.auto_recover);
   m.finish();
@@ -182,9 +186,9 @@ VecX joint_goal_of_pose(YamlMap& w, const RobotModel& model, const Eigen::Isomet
     if (elsewhere.find(describe(model, s.branch)) == std::string::npos)
       elsewhere += (elsewhere.empty() ? "" : "; ") + describe(model, s.branch);
   w.fail("position", elsewhere.empty()
-                         ? "a pose the robot reaches within its joint limits; no configuration "
-                           "reaches this one"
-                         : "a pose reachable in the branch " + describe(model, branch) +
+                         ? "expected a pose the robot reaches within its joint limits; no "
+                           "configuration reaches this one"
+                         : "expected a pose reachable in the branch " + describe(model, branch) +
                                " within the joint limits; it is reachable only in: " + elsewhere);
 }
 

@@ -309,6 +309,10 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
         sum.suspensions.back().second = tr.t_s;
       if (tr.to == SupervisorState::kProtectiveStop) ++sum.protective_stops;
       if (tr.to == SupervisorState::kDone) sum.done_at_s = tr.t_s;
+      if (tr.reason == TransitionReason::kStalled && sum.stalls++ == 0) {
+        sum.goal_not_reached = tr.detail;
+        sum.goal_not_reached_at_s = tr.t_s;
+      }
     }
     if (progress && k % 2500 == 0) progress(static_cast<double>(k) / static_cast<double>(steps));
   }
@@ -389,6 +393,7 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
                            {"from", to_string(t.from)},
                            {"to", to_string(t.to)},
                            {"reason", to_string(t.reason)},
+                           {"detail", t.detail},
                            {"df", t.df},
                            {"cycle", t.cycle + 1},
                            {"waypoint", t.waypoint + 1}});
@@ -418,6 +423,10 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
       {"lost_grips", s.lost_grips},
       {"limit_violations", s.limit_violations},
       {"protective_stops", s.protective_stops},
+      {"stalls", s.stalls},
+      {"goal_not_reached",
+       s.stalls > 0 ? json{{"t_s", s.goal_not_reached_at_s}, {"detail", s.goal_not_reached}}
+                    : json(nullptr)},
       {"compute_us",
        {{"median", s.compute_median_us}, {"p99", s.compute_p99_us}, {"max", s.compute_max_us}}},
       {"transitions", transitions},

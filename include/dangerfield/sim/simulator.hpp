@@ -122,6 +122,12 @@ struct SimSummary {
   int lost_grips = 0;  ///< Tools that slipped out of the hand (further than kLoseGrip).
   long limit_violations = 0;
   int protective_stops = 0;
+  /// Stalls (TransitionReason::kStalled): the first one's time and what it
+  /// found ("stalled 0.52 rad from waypoint 2 (place): joint_1 at its upper
+  /// limit"); empty if none.
+  int stalls = 0;
+  std::string goal_not_reached;
+  double goal_not_reached_at_s = -1.0;
   /// Wall time of Supervisor::update: median and p99 to 0.3 % (histogram
   /// bins), the maximum exact (us).
   double compute_median_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;
