@@ -4,7 +4,8 @@
 // complete, in the taught configuration, and how long each move takes
 // against the synchronised trapezoidal profile. The same waypoints run as
 // Cartesian goals (the tool poses) give the comparison with the attraction
-// every waypoint had before joint goals.
+// every waypoint had before joint goals; and the joint tasks again with the
+// paper's person standing beside a move's path for a while.
 //   joint_tasks [tasks=1000] [seed=16]
 #include "joint_tasks.hpp"
 
@@ -39,6 +40,8 @@ int main(int argc, char** argv) {
     testing::run_joint_tasks(model, tasks, seed, testing::nobody).print(name.c_str());
     std::printf("-- the same waypoints as Cartesian goals\n");
     testing::run_joint_tasks(model, tasks, seed, testing::nobody, true).print(name.c_str());
+    std::printf("-- joint goals, a person standing beside the path for 4-12 s, then leaving\n");
+    testing::run_joint_tasks(model, tasks, seed + 1, testing::beside_the_path).print(name.c_str());
   }
   return 0;
 }

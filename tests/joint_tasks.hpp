@@ -119,7 +119,7 @@ JointTaskStats run_joint_tasks(const RobotModel& model, int tasks, std::uint64_t
     RobotData data(model);
     for (int w = 0; w < waypoints; ++w) {
       Waypoint wp;
-      wp.name = "w" + std::to_string(w);
+      wp.name = std::string("w").append(std::to_string(w));  // (not "w" + : GCC 12 -Wrestrict)
       taught.push_back(taught_waypoint(rng, model));
       forward_kinematics(model, data, taught.back());
       wp.pose = tool_pose(model, data);
@@ -189,5 +189,21 @@ JointTaskStats run_joint_tasks(const RobotModel& model, int tasks, std::uint64_t
 }
 
 inline StandingPerson nobody(Rng&, const RobotModel&, const Task&) { return {}; }
+
+// A person stands near the path (beside a point of a move, outside the arm)
+// for 4-12 s, then leaves: the arm may wait or go round, but no task stays
+// stalled once they are gone.
+inline StandingPerson beside_the_path(Rng& rng, const RobotModel& model, const Task& task) {
+  const Waypoint& a = task.waypoints[static_cast<std::size_t>(rng.integer(0, 1))];
+  const Waypoint& b = task.waypoints[static_cast<std::size_t>(rng.integer(1, 2))];
+  RobotData data(model);
+  forward_kinematics(model, data, a.q + rng.uniform(0.2, 0.8) * (b.q - a.q));
+  const Vec3 tool = tool_pose(model, data).translation();
+  Vec3 out(tool.x(), tool.y(), 0.0);
+  out = out.norm() > 1e-3 ? out.normalized() : Vec3(1, 0, 0);
+  const Vec3 feet = Vec3(tool.x(), tool.y(), 0.0) + rng.uniform(0.3, 0.8) * out;
+  // The paper's person stands about (0.78, 0.25) on the floor at z = -0.3.
+  return {paper_person(Vec3(feet.x() - 0.78, feet.y() - 0.25, -0.3)), rng.uniform(4.0, 12.0)};
+}
 
 }  // namespace dangerfield::testing

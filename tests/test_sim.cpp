@@ -491,6 +491,11 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
          "task.waypoints[0].position: expected a pose reachable in the branch shoulder front, "
          "elbow up, wrist noflip within the joint limits; it is reachable only in: shoulder "
          "(either: singular)");
+  // Within the chain's length but beyond the joint limits (under the base, inside the
+  // column): no configuration reaches it, so a Cartesian goal could only stall.
+  expect("{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]",
+         "{name: above_pick, attraction: cartesian, position: [0, 0, -0.6], rpy_deg: [0, 0, 0]",
+         "task.waypoints[0].position: expected a pose the robot reaches within its joint limits");
   expect("  beta: 10.0", "  beta: 10.0\n  k_d: -1",
          ":13: generator.k_d: expected a finite value > 0 (K_D positive definite), got -1");
   // The cell's static obstacles.

@@ -138,6 +138,11 @@ Eigen::Isometry3d tool_at(const RobotModel& model, const VecX& q) {
   return tool_pose(model, data);
 }
 
+// Where inverse kinematics starts: the configuration before, else mid-range.
+VecX seed_for(const RobotModel& model, const VecX* before) {
+  return before != nullptr ? *before : VecX(0.5 * (model.lower_limits() + model.upper_limits()));
+}
+
 // The `branch` mapping of a pose waypoint over the one it inherits: one key
 // per indicator of the robot, valued with one of its two names.
 Branch read_branch(YamlMap& w, const RobotModel& model, Branch branch) {
@@ -220,6 +225,11 @@ void goal_from(const RobotModel& model, YamlMap& w, const VecX* before, Waypoint
   const std::string attraction = w.get_string("attraction", "joint");
   if (attraction == "cartesian") {
     if (w.has("branch")) w.fail("branch", "no branch for a Cartesian goal (attraction: cartesian)");
+    // Reachable in some configuration within the limits, or it could only stall.
+    if (inverse_kinematics_all(model, pose, seed_for(model, before)).empty())
+      w.fail("position",
+             "expected a pose the robot reaches within its joint limits; no configuration "
+             "reaches this one");
     return;
   }
   if (attraction != "joint") w.fail("attraction", "expected joint or cartesian");
