@@ -565,6 +565,19 @@ TEST(Sim, ScenarioValuesOutsideTheirRangesAreErrors) {
   expect("  beta: 10.0", "  beta: 10.0\n  beta: 1e9",
          ":13: generator.beta: duplicate key (first at line 12)");
   expect("seed: 5", "seed: 5\n---\nseed: 6", "a second YAML document");
+  // The task's size: 10 000 waypoints, 1 000 of them poses (each solved at load).
+  {
+    const std::string first =
+        "    - {name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0], dwell_s: 1.0}\n";
+    std::string many;
+    for (int i = 0; i < 10000; ++i) many += "    - {q_deg: [-60, 20, -10, 0, 70, 0]}\n";
+    expect(first, many, "task.waypoints: at most 10000 waypoints, got 10001");
+    std::string poses;
+    for (int i = 0; i < 1001; ++i)
+      poses += "    - {position: [0.3, -0.5, 0.6], rpy_deg: [0, 180, 0]}\n";
+    expect(first, poses,
+           ":1026: task.waypoints[1000].position: at most 1000 waypoints given as a pose");
+  }
   // Aliases of aliases ("billion laughs": 9^9 nodes from 400 bytes) are
   // refused after 2^22 nodes, not walked for ever.
   {

@@ -249,17 +249,19 @@ void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start
   if (nodes.size() > kMaxWaypoints)
     m.fail("waypoints", "at most " + std::to_string(kMaxWaypoints) + " waypoints, got " +
                             std::to_string(nodes.size()));
+  // Each pose costs an inverse-kinematics search at load (up to ~1.5 ms).
+  constexpr int kMaxPoseWaypoints = 1000;
+  int poses = 0;
+  task.waypoints.reserve(task.waypoints.size() + nodes.size());  // `before` points into it
+  const VecX* before = start_q;  // the configuration before: the last joint goal, else the start
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     YamlMap w(m.file(), nodes[i], m.child("waypoints") + "[" + std::to_string(i) + "]");
     Waypoint wp;
     wp.name = w.get_string("name", "waypoint " + std::to_string(i));
-    // The configuration before it: the last joint goal, else the start.
-    const VecX* before = start_q;
-    for (auto it = task.waypoints.rbegin(); it != task.waypoints.rend(); ++it)
-      if (it->by_joints()) {
-        before = &it->q;
-        break;
-      }
+    if (w.has("position") && ++poses > kMaxPoseWaypoints)
+      w.fail("position", "at most " + std::to_string(kMaxPoseWaypoints) +
+                             " waypoints given as a pose (each is solved at load); teach the "
+                             "rest as q_deg");
     goal_from(model, w, before, wp);
     wp.dwell_s = w.get_double("dwell_s", 0.0);
     wp.tolerance_m = w.get_double("tolerance_m", wp.tolerance_m);
@@ -268,6 +270,7 @@ void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start
     w.finish();
     validated(w, [&] { Task{{wp}, 1}.validate(); });
     task.waypoints.push_back(wp);
+    if (task.waypoints.back().by_joints()) before = &task.waypoints.back().q;
   }
   m.finish();
 }
