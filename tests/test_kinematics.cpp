@@ -7,9 +7,11 @@
 #include <fstream>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_lma.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <nlohmann/json.hpp>
 
+#include "dangerfield/inverse_kinematics.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "test_util.hpp"
 
@@ -125,6 +127,65 @@ TEST_P(ShippedRobot, ForwardKinematicsAndJacobianMatchKdlFromDhTable) {
                                  1e-12);
                      }
                    });
+}
+
+// Inverse kinematics against KDL's Levenberg-Marquardt solver on the DH
+// chain: from a start near a random configuration, KDL lands on a solution;
+// ours, asked for that solution's branch from the same start, is the same
+// configuration up to whole turns (a branch holds one solution).
+TEST_P(ShippedRobot, InverseKinematicsMatchesKdl) {
+  const RobotModel model = io::load_robot(GetParam());
+  RobotData data(model);
+  const KDL::Chain chain = chain_from_dh(robot_file(GetParam(), "dh.json"));
+  KDL::ChainIkSolverPos_LMA kdl_ik(chain, 1e-12, 1000, 1e-15);
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  Rng rng(202);
+  const int n = test_count(100);
+  int compared = 0;
+  double worst = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const VecX q = rng.config(model);
+    forward_kinematics(model, data, q);
+    const Eigen::Isometry3d pose = tool_pose(model, data);
+    VecX seed = q;
+    for (int k = 0; k < model.dof(); ++k) seed[k] += rng.uniform(-0.3, 0.3);
+    KDL::JntArray seed_k(static_cast<unsigned>(model.dof())), out_k(seed_k);
+    seed_k.data = seed;
+    KDL::Frame target;
+    fk.JntToCart(
+        [&] {
+          KDL::JntArray a(static_cast<unsigned>(model.dof()));
+          a.data = q;
+          return a;
+        }(),
+        target);
+    if (kdl_ik.CartToJnt(seed_k, target, out_k) < 0) continue;  // KDL did not converge
+    const VecX q_kdl = out_k.data;
+    // KDL knows no limits: compare where its solution is inside them, off the singularities.
+    if (!check_limits(model, q_kdl, VecX::Zero(model.dof()), VecX()).ok()) continue;
+    const Branch branch = branch_of(model, q_kdl, 0.05);
+    if (std::count(branch.begin(), branch.end(), 0) > 0) continue;
+    const auto ours = inverse_kinematics(model, pose, seed, branch);
+    ASSERT_TRUE(ours.has_value()) << "case " << i << " " << describe(model, branch);
+    // The same solution: KDL stops at its own tolerance (its residual, in the
+    // joints, up to ~1e-5 rad), ours at 1e-9 m and rad on the pose.
+    forward_kinematics(model, data, *ours);
+    EXPECT_LT(pose_error(tool_pose(model, data), pose), 1e-8);
+    for (int k = 0; k < model.dof(); ++k)
+      EXPECT_NEAR(std::remainder((*ours)[k] - q_kdl[k], 2.0 * M_PI), 0.0, 1e-4)
+          << "case " << i << " joint " << k << ": ours " << ours->transpose() << ", KDL "
+          << q_kdl.transpose();
+    worst = std::max(
+        worst, (*ours - q_kdl)
+                   .unaryExpr([](double d) { return std::abs(std::remainder(d, 2.0 * M_PI)); })
+                   .maxCoeff());
+    ++compared;
+  }
+  EXPECT_GT(compared, n / 2) << "KDL rarely converged inside the limits: the test would be vacuous";
+  RecordProperty("compared", compared);
+  RecordProperty("worst_joint_difference_rad", std::to_string(worst));
+  std::printf("%s: %d of %d compared with KDL, largest joint difference %.2g rad\n",
+              GetParam().c_str(), compared, n, worst);
 }
 
 TEST_P(ShippedRobot, FlangeAtZero) {

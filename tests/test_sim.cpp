@@ -420,6 +420,29 @@ TEST(Sim, PoseWaypointsBecomeJointGoalsInTheBranchBeforeThem) {
   EXPECT_EQ(r.summary.stalls, 0);
 }
 
+// A joint goal inside generator.position_margin of a limit is an error at its
+// line: the references keep clear of that band, so it could not be reached.
+TEST(Sim, JointGoalsKeepClearOfThePositionMargin) {
+  std::string t = read_file(scenario_path("head_on"));
+  t.replace(t.find("  beta: 10.0"), 11, "  beta: 10.0\n  position_margin: 0.1");
+  const std::string first = "{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]";
+  t.replace(t.find(first), first.size(), "{name: above_pick, q_deg: [-60, 20, -10, 0, 113, 0]");
+  const std::string path = scenario_path(".margin");
+  std::ofstream(path) << t;
+  std::string message;
+  try {
+    (void)load_scenario(path);
+  } catch (const io::ConfigError& e) {
+    message = e.what();
+  }
+  std::filesystem::remove(path);
+  EXPECT_NE(message.find(":27: task.waypoints[0].q_deg: expected joint 5 (joint_5) at least "
+                         "5.729577951 deg (generator.position_margin) inside its limits, got 113 "
+                         "deg"),
+            std::string::npos)
+      << message;
+}
+
 // A Cartesian goal that stalls on joint 1's limit: the summary says so.
 TEST(Sim, AStallIsReportedInTheSummary) {
   const std::string text = read_file(scenario_path("head_on"));

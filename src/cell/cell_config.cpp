@@ -147,7 +147,7 @@ CellConfig parse_cell_config(const std::string& text, const std::string& path) {
   if (root.has("generator")) io::read_generator(root.map("generator"), c.generator);
   if (root.has("field")) io::read_field(root.map("field"), c.generator.field);
   io::read_supervisor(root.map("supervisor"), c.supervisor);
-  io::read_task(root.map("task"), model, c.task);
+  io::read_task(root.map("task"), model, c.task, nullptr, c.generator.limits.position_margin);
   read_egm(root.map("egm"), c.egm);
   if (root.has("netft")) read_netft(root.map("netft"), c.force.emplace());
   if (root.has("tracker")) read_tracker(root.map("tracker"), c.tracker.emplace());

@@ -240,7 +240,8 @@ Eigen::Matrix3d rotation_rpy_deg(YamlMap& m, const std::string& key) {
   return rotation_rpy(m.get_vec3(key, Vec3::Zero()) * kDeg);
 }
 
-void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start_q) {
+void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start_q,
+               double position_margin) {
   task.cycles = m.get_int("cycles", 1);
   if (task.cycles < 1) m.fail("cycles", "expected an integer >= 1");
   const auto nodes = m.seq("waypoints");
@@ -263,6 +264,17 @@ void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start
                              " waypoints given as a pose (each is solved at load); teach the "
                              "rest as q_deg");
     goal_from(model, w, before, wp);
+    // A joint goal inside the band the references keep clear of the limits.
+    for (int k = 0; wp.by_joints() && k < model.dof(); ++k) {
+      const JointLimits& l = model.joints()[static_cast<std::size_t>(k)].limits;
+      if (wp.q[k] < l.lower + position_margin || wp.q[k] > l.upper - position_margin)
+        w.fail(w.has("q_deg") ? "q_deg" : "position",
+               "expected joint " + std::to_string(k + 1) + " (" +
+                   model.joints()[static_cast<std::size_t>(k)].name + ") at least " +
+                   number(position_margin / kDeg) +
+                   " deg (generator.position_margin) inside its limits, got " +
+                   number(wp.q[k] / kDeg) + " deg");
+    }
     wp.dwell_s = w.get_double("dwell_s", 0.0);
     wp.tolerance_m = w.get_double("tolerance_m", wp.tolerance_m);
     wp.tolerance_rad = w.get_double("tolerance_rad", wp.tolerance_rad);

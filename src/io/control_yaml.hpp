@@ -42,8 +42,10 @@ Eigen::Matrix3d rotation_rpy_deg(YamlMap& m, const std::string& key);
 /// Waypoints by q_deg (joint goals) or position + rpy_deg (turned into joint
 /// goals by inverse kinematics in the branch of the configuration before:
 /// the last joint goal, else `start_q` if given; `branch` names it; or kept
-/// Cartesian with `attraction: cartesian`).
-void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start_q = nullptr);
+/// Cartesian with `attraction: cartesian`). Joint goals must lie
+/// position_margin (rad or m; the generator's) inside the limits.
+void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start_q = nullptr,
+               double position_margin = 0.0);
 /// The optional radii mapping and min_confidence of a person section.
 void read_body(YamlMap& m, BodyRadii& radii, double& min_confidence);
 /// The robot named by `key`, its loader's complaint at that key's line.
