@@ -1,8 +1,8 @@
 // The safety supervisor (paper Fig. 6, DESIGN.md sec. 5): runs a task of
-// Cartesian waypoints through the trajectory generator, suspends it while the
-// danger field is high (the person may guide the arm by hand), resumes it with
-// a smooth ramp of gamma, and brakes to a protective stop on invalid or stale
-// input. Every transition is logged with its time and reason.
+// waypoints (joint goals, or Cartesian ones) through the trajectory generator, suspends it while
+// the danger field is high (the person may guide the arm by hand), resumes it with a smooth ramp of
+// gamma, and brakes to a protective stop on invalid or stale input. Every transition is logged with
+// its time and reason.
 #pragma once
 
 #include <Eigen/Geometry>
