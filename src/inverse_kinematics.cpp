@@ -70,6 +70,8 @@ bool solve_from(const RobotModel& model, RobotData& data, const Eigen::Isometry3
   forward_kinematics(model, data, q);
   Eigen::Matrix<double, 6, 1> e = pose_error(tool_pose(model, data), pose);
   double cost = e.squaredNorm();
+  double previous_cost = cost;
+  int slow = 0;  // iterations in a row that gained less than 0.1 %
   for (int it = 0; it < o.max_iterations; ++it) {
     if (e.head<3>().norm() <= o.position_tolerance && e.tail<3>().norm() <= o.orientation_tolerance)
       return true;
@@ -96,6 +98,10 @@ bool solve_from(const RobotModel& model, RobotData& data, const Eigen::Isometry3
       }
     }
     if (!improved) break;
+    // Stagnating (a pose out of reach): no point in more iterations.
+    if (cost > 0.999 * previous_cost && ++slow > 10) break;
+    if (cost <= 0.999 * previous_cost) slow = 0;
+    previous_cost = cost;
   }
   forward_kinematics(model, data, q);
   e = pose_error(tool_pose(model, data), pose);
@@ -170,10 +176,12 @@ std::vector<IkSolution> inverse_kinematics_all(const RobotModel& model,
 
 std::optional<VecX> inverse_kinematics(const RobotModel& model, const Eigen::Isometry3d& pose,
                                        const Eigen::Ref<const VecX>& seed, const Branch& branch,
-                                       const IkOptions& options) {
-  const std::vector<IkSolution> found = search(model, pose, seed, options, &branch);
-  if (found.empty() || !in_branch(branch, found.back().branch)) return std::nullopt;
-  return found.back().q;
+                                       const IkOptions& options, std::vector<IkSolution>* found) {
+  std::vector<IkSolution> seen = search(model, pose, seed, options, &branch);
+  std::optional<VecX> q;
+  if (!seen.empty() && in_branch(branch, seen.back().branch)) q = seen.back().q;
+  if (found != nullptr) *found = std::move(seen);
+  return q;
 }
 
 }  // namespace dangerfield

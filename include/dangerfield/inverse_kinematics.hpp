@@ -54,9 +54,13 @@ std::vector<IkSolution> inverse_kinematics_all(const RobotModel& model,
 /// Levenberg-Marquardt reaches from `seed` if it lies in the branch, else the
 /// first from the fixed starts. Where the indicators tell every solution
 /// apart (tested for the shipped arms) it is the branch's only one, up to
-/// whole turns, which are taken closest to `seed`.
+/// whole turns, which are taken closest to `seed`. `found`, if given,
+/// receives the solutions seen on the way (all of them when none is in the
+/// branch), to say where else the pose is reachable. An empty branch stops at
+/// the first solution of any branch.
 std::optional<VecX> inverse_kinematics(const RobotModel& model, const Eigen::Isometry3d& pose,
                                        const Eigen::Ref<const VecX>& seed, const Branch& branch,
-                                       const IkOptions& options = {});
+                                       const IkOptions& options = {},
+                                       std::vector<IkSolution>* found = nullptr);
 
 }  // namespace dangerfield

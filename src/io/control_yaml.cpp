@@ -182,12 +182,12 @@ VecX joint_goal_of_pose(YamlMap& w, const RobotModel& model, const Eigen::Isomet
               return keys;
             }() +
             "}), or q_deg");
-  const VecX seed =
-      before != nullptr ? *before : VecX(0.5 * (model.lower_limits() + model.upper_limits()));
-  if (const auto q = inverse_kinematics(model, pose, seed, branch)) return *q;
+  const VecX seed = seed_for(model, before);
+  std::vector<IkSolution> found;
+  if (const auto q = inverse_kinematics(model, pose, seed, branch, {}, &found)) return *q;
   // Say where it is reachable instead, if anywhere.
   std::string elsewhere;
-  for (const IkSolution& s : inverse_kinematics_all(model, pose, seed))
+  for (const IkSolution& s : found)
     if (elsewhere.find(describe(model, s.branch)) == std::string::npos)
       elsewhere += (elsewhere.empty() ? "" : "; ") + describe(model, s.branch);
   w.fail("position", elsewhere.empty()
@@ -226,7 +226,7 @@ void goal_from(const RobotModel& model, YamlMap& w, const VecX* before, Waypoint
   if (attraction == "cartesian") {
     if (w.has("branch")) w.fail("branch", "no branch for a Cartesian goal (attraction: cartesian)");
     // Reachable in some configuration within the limits, or it could only stall.
-    if (inverse_kinematics_all(model, pose, seed_for(model, before)).empty())
+    if (!inverse_kinematics(model, pose, seed_for(model, before), Branch{}))
       w.fail("position",
              "expected a pose the robot reaches within its joint limits; no configuration "
              "reaches this one");
