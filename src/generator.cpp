@@ -148,7 +148,6 @@ JointProfile joint_profile(double r, double speed, double deceleration,
   const double x =
       std::sqrt(2.0 * a) * (1.0 - std::sqrt(std::max(0.0, 1.0 - 0.5 / (zeta * zeta)))) / (2.0 * w);
   const double r_core = x * x;
-  JointProfile p{0.0, 0.0};
   if (w * r_core >= speed) {  // slow moves: the core, then the cruise
     const double r_v = speed / w;
     if (r <= r_v) return {0.5 * w * r * r, w * r};
@@ -161,14 +160,8 @@ JointProfile joint_profile(double r, double speed, double deceleration,
            (2.0 / 3.0) * std::sqrt(2.0 * a) * (s * std::sqrt(s) - r_core * std::sqrt(r_core)) -
            c * (s - r_core);
   };
-  if (r <= r_v) {
-    p.phi = curve(r);
-    p.speed = std::sqrt(2.0 * a * r) - c;
-  } else {
-    p.phi = curve(r_v) + speed * (r - r_v);
-    p.speed = speed;
-  }
-  return p;
+  if (r <= r_v) return {curve(r), std::sqrt(2.0 * a * r) - c};
+  return {curve(r_v) + speed * (r - r_v), speed};
 }
 
 TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParams params)
@@ -329,31 +322,26 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   if (fs != FieldStatus::kOk) return GeneratorStatus::kInvalidInput;
 
   const Matrix6X& jac = data_.tool_jacobian;
-  // Attraction and its potential: J^T K_P e = -grad U^T (DESIGN.md sec. 2).
+  // Attraction and its potential: J^T K_P e = -grad U^T (DESIGN.md sec. 2);
+  // the errors of the kind of goal there is, 0 for the other.
+  out.potential = out.position_error = out.orientation_error = 0.0;
+  out.joint_error = out.joint_error_max = 0.0;
+  out.attraction.setZero();
   if (input.target) {
     const TaskError te = task_error(tool_pose(*model_, data_), *input.target, g);
     out.attraction.noalias() = input.gamma * (jac.transpose() * te.pull);
     out.potential = te.potential;
     out.position_error = te.position_error;
     out.orientation_error = te.orientation_error;
-    out.joint_error = out.joint_error_max = 0.0;
   } else if (input.has_joint_target) {
     // -grad U = k_d Phi'(r) (q_d - q) / r: towards q_d along the line.
     const JointTarget& jt = input.joint_target;
     const double r = (jt.q - q_).norm();
     const JointProfile p = joint_profile(r, jt.speed, jt.deceleration, g);
-    if (r > 0.0)
-      out.attraction.noalias() = (input.gamma * g.k_d * p.speed / r) * (jt.q - q_);
-    else
-      out.attraction.setZero();
+    if (r > 0.0) out.attraction.noalias() = (input.gamma * g.k_d * p.speed / r) * (jt.q - q_);
     out.potential = g.k_d * p.phi;
-    out.position_error = out.orientation_error = 0.0;
     out.joint_error = r;
     out.joint_error_max = (jt.q - q_).cwiseAbs().maxCoeff();
-  } else {
-    out.attraction.setZero();
-    out.potential = out.position_error = out.orientation_error = 0.0;
-    out.joint_error = out.joint_error_max = 0.0;
   }
 
   // Evasive action (eq. 6) with gamma grad U = -attraction^T, and its weighting (eq. 7).

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include "dangerfield/generator.hpp"
+
 namespace dangerfield {
 
 void branch_values(const RobotModel& model, const RobotData& data, const Eigen::Ref<const VecX>& q,
@@ -24,10 +26,11 @@ void branch_values(const RobotModel& model, const RobotData& data, const Eigen::
   }
 }
 
-Branch branch_of(const RobotModel& model, const Eigen::Ref<const VecX>& q,
-                 double singular_tolerance) {
-  RobotData data(model);
-  forward_kinematics(model, data, q);
+namespace {
+
+// The signs of the branch indicators at q, after forward_kinematics(q).
+Branch signs_at(const RobotModel& model, const RobotData& data, const Eigen::Ref<const VecX>& q,
+                double singular_tolerance) {
   VecX v(static_cast<Eigen::Index>(model.branches().size()));
   branch_values(model, data, q, v);
   Branch b(static_cast<std::size_t>(v.size()));
@@ -36,6 +39,15 @@ Branch branch_of(const RobotModel& model, const Eigen::Ref<const VecX>& q,
                                      : v[i] < -singular_tolerance ? -1
                                                                   : 0;
   return b;
+}
+
+}  // namespace
+
+Branch branch_of(const RobotModel& model, const Eigen::Ref<const VecX>& q,
+                 double singular_tolerance) {
+  RobotData data(model);
+  forward_kinematics(model, data, q);
+  return signs_at(model, data, q, singular_tolerance);
 }
 
 std::string describe(const RobotModel& model, const Branch& branch) {
@@ -53,14 +65,11 @@ std::string describe(const RobotModel& model, const Branch& branch) {
 
 namespace {
 
-// The pose error [p_d - p; theta n] (R_d R^T = exp(theta [n]x)).
+// The pose error [p_d - p; theta n], R_d R^T = exp(theta [n]x): the
+// generator's task error (its gains only shape the pull, not e).
 Eigen::Matrix<double, 6, 1> pose_error(const Eigen::Isometry3d& tool,
                                        const Eigen::Isometry3d& target) {
-  Eigen::Matrix<double, 6, 1> e;
-  e.head<3>() = target.translation() - tool.translation();
-  const Eigen::AngleAxisd rot(target.linear() * tool.linear().transpose());
-  e.tail<3>() = rot.angle() * rot.axis();
-  return e;
+  return task_error(tool, target, GeneratorGains{}).e;
 }
 
 // Levenberg-Marquardt from q inside the limits; true when it converged.
@@ -109,10 +118,6 @@ bool solve_from(const RobotModel& model, RobotData& data, const Eigen::Isometry3
          e.tail<3>().norm() <= o.orientation_tolerance;
 }
 
-}  // namespace
-
-namespace {
-
 // Moves joints whose range exceeds a turn by whole turns towards `seed`.
 void turns_towards(const RobotModel& model, const VecX& lower, const VecX& upper,
                    const Eigen::Ref<const VecX>& seed, VecX& q) {
@@ -159,7 +164,8 @@ std::vector<IkSolution> search(const RobotModel& model, const Eigen::Isometry3d&
       return (s.q - q).cwiseAbs().maxCoeff() < 1e-6;
     });
     if (duplicate) continue;
-    found.push_back({q, branch_of(model, q)});
+    // solve_from left the kinematics at q less whole turns: the same frames.
+    found.push_back({q, signs_at(model, data, q, 1e-6)});
     if (stop_at != nullptr && in_branch(*stop_at, found.back().branch)) break;
   }
   return found;

@@ -505,6 +505,9 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
          "{name: above_pick, branch: {knee: up}, " + pose,
          "task.waypoints[0].branch.knee: unknown key");
   expect("{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]",
+         "{name: above_pick, tolerance_deg: 0, q_deg: [-60, 20, -10, 0, 70, 0]",
+         ":26: task.waypoints[0].tolerance_deg: expected a finite value > 0");
+  expect("{name: above_pick, q_deg: [-60, 20, -10, 0, 70, 0]",
          "{name: above_pick, attraction: magnetic, " + pose,
          "task.waypoints[0].attraction: expected joint or cartesian");
   // Right above the base, pointing up: reachable only with the shoulder on

@@ -234,11 +234,6 @@ class TrajectoryGenerator {
                                       GeneratorOutput& out,
                                       std::span<const Obstacle> static_obstacles = {}) noexcept;
 
-  /// The limit stage for one joint: the acceleration closest to `requested`
-  /// such that after a step h (semi-implicit Euler) the velocity is within
-  /// +-v_max, |a| <= a_max, and braking at a_max stops inside [lower, upper].
-  /// Sets *feasible to false when no such acceleration exists (then it returns
-  /// the hardest braking). Real-time safe.
   /// Speed and deceleration of a joint move from `from` to `to` (sizes dof):
   /// the largest along the line that keep every joint within its scaled
   /// velocity and acceleration limits (the synchronised profile's), the
@@ -248,9 +243,15 @@ class TrajectoryGenerator {
   /// The position bounds the references keep (the limits less position_margin).
   const VecX& lower_bounds() const noexcept { return lower_; }
   const VecX& upper_bounds() const noexcept { return upper_; }
+  /// The scaled velocity and acceleration limits the references keep.
   const VecX& velocity_bounds() const noexcept { return v_max_; }
   const VecX& acceleration_bounds() const noexcept { return a_max_; }
 
+  /// The limit stage for one joint: the acceleration closest to `requested`
+  /// such that after a step h (semi-implicit Euler) the velocity is within
+  /// +-v_max, |a| <= a_max, and braking at a_max stops inside [lower, upper].
+  /// Sets *feasible to false when no such acceleration exists (then it returns
+  /// the hardest braking). Real-time safe.
   static double limit_acceleration(double q, double qd, double requested, double lower,
                                    double upper, double v_max, double a_max, double h,
                                    bool* feasible) noexcept;

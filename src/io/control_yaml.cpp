@@ -278,7 +278,7 @@ void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start
     wp.dwell_s = w.get_double("dwell_s", 0.0);
     wp.tolerance_m = w.get_double("tolerance_m", wp.tolerance_m);
     wp.tolerance_rad = w.get_double("tolerance_rad", wp.tolerance_rad);
-    wp.tolerance_joint_rad = w.get_double("tolerance_deg", wp.tolerance_joint_rad / kDeg) * kDeg;
+    wp.tolerance_joint_rad = positive(w, "tolerance_deg", wp.tolerance_joint_rad / kDeg) * kDeg;
     w.finish();
     validated(w, [&] { Task{{wp}, 1}.validate(); });
     task.waypoints.push_back(wp);
