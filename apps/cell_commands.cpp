@@ -38,7 +38,7 @@ void install_signal_handlers() {
 drivers::UdpEndpoint endpoint(const std::string& option, const std::string& text) {
   try {
     return drivers::parse_endpoint(text);
-  } catch (const std::invalid_argument& e) {
+  } catch (const Error& e) {
     throw CLI::ValidationError(option, e.what());
   }
 }

@@ -11,6 +11,7 @@
 
 #include "cell_commands.hpp"
 #include "dangerfield/io/field_json.hpp"
+#include "dangerfield/io/resources.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/io/text_file.hpp"
 #include "sim_command.hpp"
@@ -260,7 +261,7 @@ int run_field(const std::string& input, std::vector<double> bounds, double resol
       {"slices", slices}}.dump();
   std::cout << "wrote " << vtk_path << " (" << n[0] << " x " << n[1] << " x " << n[2]
             << " points; arrays sdf, ddf, df) and " << slices_path << "\n";
-  const std::string note = run_plot_script(std::string(DANGERFIELD_SCRIPTS_DIR) + "/plot_field.py",
+  const std::string note = run_plot_script(dangerfield::io::data_file("scripts/plot_field.py"),
                                            slices_path + " " + out_dir);
   if (!note.empty()) {
     std::cerr << "warning: " << note << "\n";

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "dangerfield/io/resources.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/io/skeleton_json.hpp"
 #include "dangerfield/sim/replay.hpp"
@@ -17,9 +18,7 @@
 
 namespace dangerfield::app {
 
-std::string default_scenario() {
-  return std::string(DANGERFIELD_SCENARIOS_DIR) + "/machine_tending.yaml";
-}
+std::string default_scenario() { return io::data_file("scenarios/machine_tending.yaml"); }
 
 int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
             const std::function<std::string(const std::string&, const std::string&)>& plot) {
@@ -132,7 +131,7 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
               s.compute_median_us, s.compute_p99_us, s.compute_max_us);
   std::printf("\nwrote %s/log.csv (%ld rows) and %s/summary.json\n", out_dir.c_str(), log.rows(),
               out_dir.c_str());
-  const std::string viewer = DANGERFIELD_VIEWER_TEMPLATE;
+  const std::string viewer = io::data_file("viewer/replay_template.html");
   if (!with_replay) {
     // --no-replay: nothing recorded, nothing to write.
   } else if (std::filesystem::exists(viewer)) {
@@ -149,7 +148,7 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
                  viewer.c_str());
   }
   if (!outputs.figures) return 0;
-  const std::string note = plot(std::string(DANGERFIELD_SCRIPTS_DIR) + "/plot_sim.py", out_dir);
+  const std::string note = plot(io::data_file("scripts/plot_sim.py"), out_dir);
   if (!note.empty())
     std::fprintf(stderr, "warning: %s; the data are written\n", note.c_str());
   else

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "dangerfield/detail/assert.hpp"
 #include "require.hpp"
 
 namespace dangerfield {
@@ -330,59 +331,6 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
   return out;
 }
 
-ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noexcept {
-  return std::visit(
-      [&](const auto& o) -> ClosestPoints {
-        using T = std::decay_t<decltype(o)>;
-        if constexpr (std::is_same_v<T, Point>)
-          return closest_points(link, o.p);
-        else if constexpr (std::is_same_v<T, MeshRef>)
-          return closest_points(link, *o.mesh);
-        else
-          return closest_points(link, o);
-      },
-      obstacle);
-}
-
-double signed_clearance(const Segment& link, double radius, const Obstacle& obstacle) noexcept {
-  return std::visit(
-      [&](const auto& o) -> double {
-        using T = std::decay_t<decltype(o)>;
-        if constexpr (std::is_same_v<T, Sphere>) {
-          return closest_points(link, o.center).distance - o.radius - radius;
-        } else if constexpr (std::is_same_v<T, Capsule>) {
-          return closest_points(link, o.axis).distance - o.radius - radius;
-        } else if constexpr (std::is_same_v<T, Box>) {
-          const double d = closest_points(link, o).distance;
-          return d > 0.0 ? d - radius : -penetration_depth(link, o) - radius;
-        } else {
-          return closest_points(link, obstacle).distance - radius;
-        }
-      },
-      obstacle);
-}
-
-bool is_valid(const Obstacle& o) noexcept {
-  return std::visit(
-      [](const auto& x) -> bool {
-        using T = std::decay_t<decltype(x)>;
-        if constexpr (std::is_same_v<T, Point>) return x.p.allFinite();
-        if constexpr (std::is_same_v<T, Segment>) return x.a.allFinite() && x.b.allFinite();
-        if constexpr (std::is_same_v<T, Triangle>)
-          return x.a.allFinite() && x.b.allFinite() && x.c.allFinite();
-        if constexpr (std::is_same_v<T, Sphere>)
-          return x.center.allFinite() && std::isfinite(x.radius) && x.radius >= 0.0;
-        if constexpr (std::is_same_v<T, Capsule>)
-          return x.axis.a.allFinite() && x.axis.b.allFinite() && std::isfinite(x.radius) &&
-                 x.radius >= 0.0;
-        if constexpr (std::is_same_v<T, Box>)
-          return x.center.allFinite() && x.half_extents.allFinite() &&
-                 (x.half_extents.array() >= 0.0).all() && is_rotation(x.rotation);
-        if constexpr (std::is_same_v<T, MeshRef>) return x.mesh != nullptr;
-      },
-      o);
-}
-
 DangerField::DangerField(const RobotModel& model, FieldParams params, int max_obstacles)
     : model_(&model),
       params_(params),
@@ -412,6 +360,12 @@ void reset_field(FieldResult& out) noexcept {
 FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                                   std::span<const Obstacle> obstacles,
                                   FieldResult& out) const noexcept {
+  DANGERFIELD_ASSERT(is_made_for(data, *model_), "data built for this field's model");
+  DANGERFIELD_ASSERT(qd.size() == model_->dof(), "qd has one value per joint");
+  DANGERFIELD_ASSERT(
+      out.grad_sdf_q.size() == model_->dof() &&
+          out.pairs.capacity() >= model_->links().size() * static_cast<std::size_t>(max_obstacles_),
+      "out made by this field's make_result()");
   reset_field(out);
   if (static_cast<int>(obstacles.size()) > max_obstacles_) return FieldStatus::kTooManyObstacles;
   if (!qd.allFinite()) return FieldStatus::kNonFiniteInput;

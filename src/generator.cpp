@@ -176,10 +176,9 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
   upper_ = model.upper_limits().array() - params_.limits.position_margin;
   for (int k = 0; k < n; ++k)
     if (!(lower_[k] < upper_[k]))
-      throw std::invalid_argument(
-          "position_margin = " + std::to_string(params_.limits.position_margin) +
-          ": expected less than half the range of joint " +
-          model.joints()[static_cast<std::size_t>(k)].name);
+      throw Error("position_margin", "expected less than half the range of joint " +
+                                         model.joints()[static_cast<std::size_t>(k)].name +
+                                         ", got " + std::to_string(params_.limits.position_margin));
   v_max_ = model.velocity_limits() * params_.limits.velocity_scale;
   a_max_ = model.acceleration_limits() * params_.limits.acceleration_scale;
   q_ = VecX::Zero(n);
@@ -322,7 +321,7 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   if (fs != FieldStatus::kOk) return GeneratorStatus::kInvalidInput;
 
   const Matrix6X& jac = data_.tool_jacobian;
-  // Attraction and its potential: J^T K_P e = -grad U^T (DESIGN.md sec. 2);
+  // Attraction and its potential: J^T K_P e = -grad U^T (docs/design.md sec. 2);
   // the errors of the kind of goal there is, 0 for the other.
   out.potential = out.position_error = out.orientation_error = 0.0;
   out.joint_error = out.joint_error_max = 0.0;

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "dangerfield/error.hpp"
+
 namespace dangerfield {
 namespace {
 
@@ -33,9 +35,9 @@ TriangleMesh::TriangleMesh(std::span<const Vec3> vertices,
   for (std::size_t f = 0; f < faces.size(); ++f) {
     for (const int i : faces[f])
       if (i < 0 || static_cast<std::size_t>(i) >= vertices.size())
-        throw std::invalid_argument("mesh face " + std::to_string(f) + ": vertex index " +
-                                    std::to_string(i) + " outside 0.." +
-                                    std::to_string(vertices.size()) + " (exclusive)");
+        throw Error("mesh face " + std::to_string(f),
+                    "vertex index " + std::to_string(i) + " outside 0.." +
+                        std::to_string(vertices.size()) + " (exclusive)");
     triangles_.push_back({vertices[faces[f][0]], vertices[faces[f][1]], vertices[faces[f][2]]});
   }
   build();
@@ -46,13 +48,13 @@ TriangleMesh::TriangleMesh(std::vector<Triangle> triangles) : triangles_(std::mo
 }
 
 void TriangleMesh::build() {
-  if (triangles_.empty()) throw std::invalid_argument("mesh: expected at least one triangle");
+  if (triangles_.empty()) throw Error("mesh", "expected at least one triangle");
   for (std::size_t f = 0; f < triangles_.size(); ++f)
     if (!finite(triangles_[f]))
-      throw std::invalid_argument("mesh face " + std::to_string(f) +
-                                  ": expected finite vertex coordinates");
+      throw Error("mesh face " + std::to_string(f), "expected finite vertex coordinates");
   if (triangles_.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
-    throw std::invalid_argument("mesh: too many triangles");
+    throw Error("mesh", "expected fewer triangles than " +
+                            std::to_string(std::numeric_limits<int>::max() / 2));
   std::vector<Vec3> centroids(triangles_.size());
   for (std::size_t i = 0; i < triangles_.size(); ++i)
     centroids[i] = (triangles_[i].a + triangles_[i].b + triangles_[i].c) / 3.0;

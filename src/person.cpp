@@ -50,8 +50,7 @@ PrimitiveJoints PrimitiveJoints::azure_kinect32() {
 void BodyRadii::validate() const {
   for (const auto& [v, name] :
        {std::pair{upper_arm, "upper_arm"}, std::pair{forearm, "forearm"}, std::pair{head, "head"}})
-    detail::require(std::isfinite(v) && v >= 0.0, std::string("radius ") + name,
-                    "a finite value >= 0 (m)", v);
+    detail::require_in(std::isfinite(v) && v >= 0.0, "radius", name, "a finite value >= 0 (m)", v);
 }
 
 PersonModel::PersonModel(const SkeletonLayout& layout, const PrimitiveJoints& joints,

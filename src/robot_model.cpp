@@ -5,6 +5,8 @@
 #include <sstream>
 #include <utility>
 
+#include "dangerfield/detail/assert.hpp"
+
 namespace dangerfield {
 namespace {
 
@@ -164,8 +166,18 @@ RobotData::RobotData(const RobotModel& model)
       link_jacobian_b(model.links().size(), Matrix3X::Zero(3, model.dof())),
       tool_jacobian(Matrix6X::Zero(6, model.dof())) {}
 
+bool is_made_for(const RobotData& data, const RobotModel& model) noexcept {
+  const auto dof = static_cast<std::size_t>(model.dof());
+  return data.frame_poses.size() == model.frames().size() && data.axes.size() == dof &&
+         data.origins.size() == dof && data.link_segments.size() == model.links().size() &&
+         data.link_jacobian_a.size() == model.links().size() &&
+         data.tool_jacobian.cols() == model.dof();
+}
+
 void forward_kinematics(const RobotModel& model, RobotData& data,
                         const Eigen::Ref<const VecX>& q) noexcept {
+  DANGERFIELD_ASSERT(is_made_for(data, model), "data built for this model");
+  DANGERFIELD_ASSERT(q.size() == model.dof(), "q has one value per joint");
   const auto& frames = model.frames();
   const auto& joints = model.joints();
   for (std::size_t f = 0; f < frames.size(); ++f) {
@@ -198,6 +210,10 @@ const Eigen::Isometry3d& tool_pose(const RobotModel& model, const RobotData& dat
 
 void point_jacobian(const RobotModel& model, const RobotData& data, int frame, const Vec3& point,
                     Eigen::Ref<Matrix3X> jacobian) noexcept {
+  DANGERFIELD_ASSERT(is_made_for(data, model), "data built for this model");
+  DANGERFIELD_ASSERT(frame >= 0 && frame < static_cast<int>(model.frames().size()),
+                     "a frame of the model");
+  DANGERFIELD_ASSERT(jacobian.cols() == model.dof(), "the Jacobian has one column per joint");
   const int moving = model.frames()[static_cast<std::size_t>(frame)].joints_before;
   const auto& joints = model.joints();
   for (int k = 0; k < model.dof(); ++k) {

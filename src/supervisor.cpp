@@ -14,6 +14,7 @@ namespace dangerfield {
 namespace {
 
 using detail::require;
+using detail::require_in;
 
 TransitionReason reason_of(GeneratorStatus s) noexcept {
   switch (s) {
@@ -88,21 +89,21 @@ const char* to_string(TransitionReason reason) noexcept {
 
 void Task::validate() const {
   require(!waypoints.empty(), "task", "at least one waypoint");
-  require(cycles >= 1, "task cycles", "an integer >= 1", cycles);
+  require_in(cycles >= 1, "task", "cycles", "an integer >= 1", cycles);
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
     const Waypoint& w = waypoints[i];
     const std::string where = "waypoint " + std::to_string(i) + " (" + w.name + ")";
-    require(w.pose.translation().allFinite() && is_rotation(w.pose.linear()), where + " pose",
-            "a finite position and a rotation matrix");
-    require(std::isfinite(w.dwell_s) && w.dwell_s >= 0.0, where + " dwell_s",
-            "a finite value >= 0 (s)", w.dwell_s);
-    require(std::isfinite(w.tolerance_m) && w.tolerance_m > 0.0, where + " tolerance_m",
-            "a finite value > 0 (m)", w.tolerance_m);
-    require(std::isfinite(w.tolerance_rad) && w.tolerance_rad > 0.0, where + " tolerance_rad",
-            "a finite value > 0 (rad)", w.tolerance_rad);
-    require(std::isfinite(w.tolerance_joint_rad) && w.tolerance_joint_rad > 0.0,
-            where + " tolerance_joint_rad", "a finite value > 0 (rad)", w.tolerance_joint_rad);
-    require(w.q.allFinite(), where + " q", "finite joint values");
+    require_in(w.pose.translation().allFinite() && is_rotation(w.pose.linear()), where, "pose",
+               "a finite position and a rotation matrix");
+    require_in(std::isfinite(w.dwell_s) && w.dwell_s >= 0.0, where, "dwell_s",
+               "a finite value >= 0 (s)", w.dwell_s);
+    require_in(std::isfinite(w.tolerance_m) && w.tolerance_m > 0.0, where, "tolerance_m",
+               "a finite value > 0 (m)", w.tolerance_m);
+    require_in(std::isfinite(w.tolerance_rad) && w.tolerance_rad > 0.0, where, "tolerance_rad",
+               "a finite value > 0 (rad)", w.tolerance_rad);
+    require_in(std::isfinite(w.tolerance_joint_rad) && w.tolerance_joint_rad > 0.0, where,
+               "tolerance_joint_rad", "a finite value > 0 (rad)", w.tolerance_joint_rad);
+    require_in(w.q.allFinite(), where, "q", "finite joint values");
   }
 }
 
@@ -143,15 +144,15 @@ Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, Super
   for (std::size_t i = 0; i < task_.waypoints.size(); ++i) {
     const Waypoint& w = task_.waypoints[i];
     if (!w.by_joints()) continue;
-    const std::string where = "waypoint " + std::to_string(i) + " (" + w.name + ") q";
-    require(w.q.size() == model.dof(), where, std::to_string(model.dof()) + " joint values",
-            static_cast<double>(w.q.size()));
+    const std::string where = "waypoint " + std::to_string(i) + " (" + w.name + ")";
+    require_in(w.q.size() == model.dof(), where, "q", std::to_string(model.dof()) + " joint values",
+               static_cast<double>(w.q.size()));
     for (int k = 0; k < model.dof(); ++k)
-      require(w.q[k] >= lo[k] && w.q[k] <= hi[k], where,
-              "joint " + model.joints()[static_cast<std::size_t>(k)].name + " in [" +
-                  std::to_string(lo[k]) + ", " + std::to_string(hi[k]) +
-                  "] (the limits less position_margin)",
-              w.q[k]);
+      require_in(w.q[k] >= lo[k] && w.q[k] <= hi[k], where, "q",
+                 "joint " + model.joints()[static_cast<std::size_t>(k)].name + " in [" +
+                     std::to_string(lo[k]) + ", " + std::to_string(hi[k]) +
+                     "] (the limits less position_margin)",
+                 w.q[k]);
   }
 }
 

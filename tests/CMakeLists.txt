@@ -71,3 +71,15 @@ if(NOT DANGERFIELD_SANITIZE)
   set_tests_properties(Viewer.ReplayInChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 dangerfield_test(test_point_cloud)
+dangerfield_test(test_obstacle)
+target_link_libraries(test_obstacle PRIVATE dangerfield::sim)
+
+# The package: installed into a temporary prefix, moved, then used by a
+# downstream project through find_package(dangerfield). Not in sanitizer
+# builds (the installed static libraries would need the sanitizers' runtime).
+if(NOT DANGERFIELD_SANITIZE)
+  add_test(NAME Package.InstallsAndBuildsADownstreamProject
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(Package.InstallsAndBuildsADownstreamProject PROPERTIES TIMEOUT 600
+    PASS_REGULAR_EXPRESSION "installed, moved and used from")
+endif()

@@ -1,5 +1,5 @@
 // Independent references for the danger field: adaptive Gauss-Legendre on
-// the pieces between the integrands' kinks, and the integrands of DESIGN.md
+// the pieces between the integrands' kinks, and the integrands of docs/design.md
 // sec. 2 written out naively.
 #pragma once
 
@@ -88,7 +88,7 @@ inline double adaptive_pieces(const std::function<double(double)>& f, const std:
   return sum;
 }
 
-// The field integrands of DESIGN.md sec. 2, written out naively.
+// The field integrands of docs/design.md sec. 2, written out naively.
 inline double static_integrand(const Segment& l, const Vec3& r, const FieldParams& p, double s) {
   const double d = (r - (l.a + s * (l.b - l.a))).norm();
   return p.k1 / std::pow(std::max(d, p.d_min), p.lambda1);

@@ -248,7 +248,7 @@ TEST(DangerFieldQuadrature, RegressionKinkInsideALinkOfTheIrb140) {
       << fd.transpose();
 }
 
-// The field of every pair with r_ij held fixed (DESIGN.md sec. 2), for differences.
+// The field of every pair with r_ij held fixed (docs/design.md sec. 2), for differences.
 std::vector<Obstacle> random_person(Rng& rng, const RobotData& data) {
   // Primitives placed around random points of random links, near and far.
   std::vector<Obstacle> obs;
@@ -333,7 +333,7 @@ TEST_P(FieldGradients, MatchCentralDifferences) {
   RecordProperty("worst_relative_error_grad_df_qd", std::to_string(worst_df));
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, FieldGradients, ::testing::Values("irb140", "ur5e"));
+INSTANTIATE_TEST_SUITE_P(Robots, FieldGradients, ::testing::ValuesIn(testing::shipped_robots()));
 
 TEST(FieldInvariants, RigidMotionSdfIndependentOfQdNonNegativeAndEuler) {
   const RobotModel model = io::load_robot("irb140");

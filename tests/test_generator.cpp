@@ -217,7 +217,7 @@ TEST(Generator, JointMovePlanIsTheSynchronisedProfilesSpeed) {
 }
 
 TEST(Generator, QuadraticPotentialWithoutSaturationIsDesignU) {
-  // With infinite saturations U is DESIGN.md's 1/2 k_p |p_d - p|^2 + 1/2 k_o theta^2.
+  // With infinite saturations U is docs/design.md's 1/2 k_p |p_d - p|^2 + 1/2 k_o theta^2.
   GeneratorGains g;
   g.position_saturation = g.orientation_saturation = std::numeric_limits<double>::infinity();
   Eigen::Isometry3d a = Eigen::Isometry3d::Identity(), b = Eigen::Isometry3d::Identity();

@@ -1,7 +1,8 @@
 // Inverse kinematics in a named branch (waypoints taught as poses): on every
 // shipped robot, the branch indicators tell the solutions apart (one per
-// branch, up to whole turns), and the solver finds the taught configuration
-// again from its pose and branch, from any start.
+// branch, up to whole turns; a redundant arm's branch holds a family), and
+// the solver finds the taught configuration again from its pose and branch,
+// from any start (a redundant arm: a configuration of that pose and branch).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -52,6 +53,9 @@ VecX regular_config(Rng& rng, const RobotModel& model, double margin) {
 class InverseKinematics : public ::testing::TestWithParam<std::string> {
  protected:
   RobotModel model = io::load_robot(GetParam());
+  // A redundant arm's branch holds a family of solutions (the self-motion):
+  // the tests then ask for a solution in the branch, not for the one.
+  bool redundant = testing::robot_expectations(GetParam()).redundant();
 };
 
 TEST_P(InverseKinematics, TheBranchesTellTheSolutionsApart) {
@@ -74,11 +78,13 @@ TEST_P(InverseKinematics, TheBranchesTellTheSolutionsApart) {
       found_q = found_q || same_up_to_turns(s.q, q);
       if (std::count(s.branch.begin(), s.branch.end(), 0) > 0) continue;  // on a singularity
       const auto [it, inserted] = by_branch.emplace(s.branch, s.q);
-      EXPECT_TRUE(inserted || same_up_to_turns(it->second, s.q))
+      EXPECT_TRUE(inserted || redundant || same_up_to_turns(it->second, s.q))
           << "case " << i << ": two solutions in " << describe(model, s.branch) << ": "
           << it->second.transpose() << " and " << s.q.transpose();
     }
-    EXPECT_TRUE(found_q) << "case " << i;
+    EXPECT_TRUE(found_q || redundant) << "case " << i;
+    EXPECT_TRUE(by_branch.count(branch_of(model, q)) == 1)
+        << "case " << i << ": no solution in " << describe(model, branch_of(model, q));
     multi += by_branch.size() > 1;
   }
   EXPECT_GT(multi, n / 2) << "poses rarely had several branches: the test would be vacuous";
@@ -96,7 +102,10 @@ TEST_P(InverseKinematics, FindsTheTaughtConfigurationFromItsPoseAndBranch) {
     for (const VecX& seed : {near, rng.config(model)}) {
       const auto sol = inverse_kinematics(model, tool_at(model, q), seed, branch);
       ASSERT_TRUE(sol.has_value()) << "case " << i << " " << describe(model, branch);
-      EXPECT_TRUE(same_up_to_turns(*sol, q))
+      const Eigen::Isometry3d p = tool_at(model, *sol), pose = tool_at(model, q);
+      EXPECT_LT((p.translation() - pose.translation()).norm(), 1e-8);
+      EXPECT_LT((p.linear() - pose.linear()).norm(), 1e-7);
+      EXPECT_TRUE(redundant || same_up_to_turns(*sol, q))
           << "case " << i << ": " << sol->transpose() << " vs " << q.transpose();
       EXPECT_EQ(branch_of(model, *sol), branch);
     }

@@ -137,6 +137,7 @@ TEST_P(ShippedRobot, InverseKinematicsMatchesKdl) {
   const RobotModel model = io::load_robot(GetParam());
   RobotData data(model);
   const KDL::Chain chain = chain_from_dh(robot_file(GetParam(), "dh.json"));
+  const bool redundant = testing::robot_expectations(GetParam()).redundant();
   KDL::ChainIkSolverPos_LMA kdl_ik(chain, 1e-12, 1000, 1e-15);
   KDL::ChainFkSolverPos_recursive fk(chain);
   Rng rng(202);
@@ -171,6 +172,13 @@ TEST_P(ShippedRobot, InverseKinematicsMatchesKdl) {
     // joints, up to ~1e-5 rad), ours at 1e-9 m and rad on the pose.
     forward_kinematics(model, data, *ours);
     EXPECT_LT(pose_error(tool_pose(model, data), pose), 1e-8);
+    // A redundant arm's branch holds a family of solutions: ours is one of
+    // them, in KDL's branch, not necessarily KDL's.
+    if (redundant) {
+      EXPECT_EQ(branch_of(model, *ours), branch) << "case " << i;
+      ++compared;
+      continue;
+    }
     for (int k = 0; k < model.dof(); ++k)
       EXPECT_NEAR(std::remainder((*ours)[k] - q_kdl[k], 2.0 * M_PI), 0.0, 1e-4)
           << "case " << i << " joint " << k << ": ours " << ours->transpose() << ", KDL "
@@ -184,24 +192,25 @@ TEST_P(ShippedRobot, InverseKinematicsMatchesKdl) {
   EXPECT_GT(compared, n / 2) << "KDL rarely converged inside the limits: the test would be vacuous";
   RecordProperty("compared", compared);
   RecordProperty("worst_joint_difference_rad", std::to_string(worst));
-  std::printf("%s: %d of %d compared with KDL, largest joint difference %.2g rad\n",
-              GetParam().c_str(), compared, n, worst);
+  if (redundant)
+    std::printf("%s: %d of %d compared with KDL (redundant: the pose and the branch)\n",
+                GetParam().c_str(), compared, n);
+  else
+    std::printf("%s: %d of %d compared with KDL, largest joint difference %.2g rad\n",
+                GetParam().c_str(), compared, n, worst);
 }
 
-TEST_P(ShippedRobot, FlangeAtZero) {
+// The tool at q = 0 where the maker's data puts it (robots/NAME/expected.yaml).
+TEST_P(ShippedRobot, ToolAtZeroWhereTheMakerPutsIt) {
   const RobotModel model = io::load_robot(GetParam());
+  const auto expected = testing::robot_expectations(GetParam());
   RobotData data(model);
   forward_kinematics(model, data, VecX::Zero(model.dof()));
-  if (GetParam() == "irb140") {
-    EXPECT_LT((tool_pose(model, data).translation() - Vec3(0.515, 0.0, 0.712)).norm(), 1e-12);
-  } else {
-    // UR5e: all DH a_i along -x and d_i stacked (UR's published zero pose).
-    EXPECT_LT((tool_pose(model, data).translation() - Vec3(-0.8172, -0.2329, 0.0628)).norm(),
-              1e-12);
-  }
+  EXPECT_LT((tool_pose(model, data).translation() - expected.tool_at_zero).norm(), 1e-12)
+      << tool_pose(model, data).translation().transpose();
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, ShippedRobot, ::testing::Values("irb140", "ur5e"));
+INSTANTIATE_TEST_SUITE_P(Robots, ShippedRobot, ::testing::ValuesIn(testing::shipped_robots()));
 
 struct UrdfCase {
   std::string robot;  // name or YAML path
@@ -217,10 +226,14 @@ std::vector<UrdfCase> urdf_cases() {
       (Eigen::AngleAxisd(0.3, Vec3::UnitZ()) * Eigen::AngleAxisd(0.2, Vec3::UnitY()) *
        Eigen::AngleAxisd(0.1, Vec3::UnitX()))
           .toRotationMatrix();
-  return {{"irb140", robot_file("irb140", "irb140.urdf"), "flange", Eigen::Isometry3d::Identity()},
-          {"ur5e", robot_file("ur5e", "ur5e.urdf"), "flange", Eigen::Isometry3d::Identity()},
-          {testing::data_path("gantry.yaml"), testing::data_path("gantry.urdf"), "tip_link",
-           gantry_tool}};
+  std::vector<UrdfCase> cases;
+  for (const std::string& name : testing::shipped_robots()) {
+    const auto e = testing::robot_expectations(name);
+    cases.push_back({name, e.urdf, e.urdf_tip, Eigen::Isometry3d::Identity()});
+  }
+  cases.push_back({testing::data_path("gantry.yaml"), testing::data_path("gantry.urdf"), "tip_link",
+                   gantry_tool});
+  return cases;
 }
 
 TEST(Kinematics, AllFramesMatchKdlFromUrdfIncludingPrismaticJoints) {
@@ -351,6 +364,37 @@ TEST(Kinematics, ForwardKinematicsDoesNotDependOnWorkspaceHistory) {
   forward_kinematics(model, b, q);
   for (std::size_t f = 0; f < a.frame_poses.size(); ++f)
     EXPECT_EQ(a.frame_poses[f].matrix(), b.frame_poses[f].matrix());
+}
+
+}  // namespace
+}  // namespace dangerfield
+
+namespace dangerfield {
+namespace {
+
+// Debug builds check the documented preconditions (DANGERFIELD_ASSERT) and
+// stop at the first broken one, naming it; release builds compile them out.
+TEST(Preconditions, AWrongSizeOrAnotherModelsDataStopsADebugBuild) {
+#ifdef NDEBUG
+  GTEST_SKIP() << "a release build: the checks are compiled out";
+#else
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const RobotModel arm = io::load_robot("irb140");
+  const RobotModel gantry = io::load_robot(testing::data_path("gantry.yaml"));
+  RobotData data(arm), other(gantry);
+  const VecX q = VecX::Zero(arm.dof());
+  forward_kinematics(arm, data, q);  // the preconditions hold: no stop
+  EXPECT_DEATH(forward_kinematics(arm, data, VecX::Zero(arm.dof() + 1)),
+               "precondition failed: q has one value per joint");
+  EXPECT_DEATH(forward_kinematics(arm, other, q), "precondition failed: data built for this model");
+  const DangerField field(arm, FieldParams{}, 1);
+  FieldResult out = field.make_result();
+  const std::vector<Obstacle> point{Point{Vec3(1, 0, 1)}};
+  EXPECT_DEATH((void)field.evaluate(data, VecX::Zero(2), point, out),
+               "precondition failed: qd has one value per joint");
+  FieldResult small;
+  EXPECT_DEATH((void)field.evaluate(data, q, point, small), "out made by this field's make_result");
+#endif
 }
 
 }  // namespace

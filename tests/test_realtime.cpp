@@ -64,7 +64,7 @@ TEST(RealTime, CounterSeesAllocations) {
 }
 
 TEST(RealTime, KinematicsAndFieldCycleAllocatesNothing) {
-  for (const char* robot : {"irb140", "ur5e"}) {
+  for (const std::string& robot : testing::shipped_robots()) {
     const RobotModel model = io::load_robot(robot);
     RobotData data(model);
     const DangerField field(model, FieldParams{}, 6);

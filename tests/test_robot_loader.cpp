@@ -200,8 +200,10 @@ TEST_F(RobotFiles, MissingFiles) {
     io::load_robot("no_such_robot");
     FAIL();
   } catch (const io::ConfigError& err) {
+    std::string names;
+    for (const std::string& n : testing::shipped_robots()) names += (names.empty() ? "" : ", ") + n;
     EXPECT_NE(std::string(err.what())
-                  .find("unknown robot; expected a path to a robot YAML or one of: irb140"),
+                  .find("unknown robot; expected a path to a robot YAML or one of: " + names),
               std::string::npos)
         << err.what();
   }
@@ -213,7 +215,7 @@ TEST(ShippedRobots, AllLoad) {
   for (const auto& n : names) {
     const RobotModel m = io::load_robot(n);
     EXPECT_EQ(m.name(), n);
-    EXPECT_EQ(m.dof(), 6);
+    EXPECT_EQ(m.dof(), testing::robot_expectations(n).dof) << n;
   }
 }
 

@@ -528,7 +528,8 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
   const auto cell = [](const std::string& list) { return "seed: 5\nstatic_obstacles:\n" + list; };
   const std::string box = "  - {name: t, type: box, center: [1, 0, 0], size: [1, 1, 1]}\n";
   expect("seed: 5", cell("  - {name: t, type: cone, size: [1, 1, 1]}"),
-         ":8: static_obstacles[0].type: expected box or mesh, got 'cone'");
+         ":8: static_obstacles[0].type: unknown obstacle type 'cone'; expected point, segment, "
+         "triangle, sphere, capsule, box or mesh");
   expect("seed: 5", cell("  - {name: t, type: box, center: [1, 0, 0], size: [1, -1, 1]}"),
          "static_obstacles[0].size: expected edge lengths >= 0 (m)");
   expect("seed: 5", cell("  - {name: t, type: box, size: [1, 1, 1]}"),
@@ -541,7 +542,7 @@ TEST(Sim, ScenarioErrorsNameFileLineAndKey) {
   expect("seed: 5",
          cell("  - {name: m, type: mesh, file: " + std::string(DANGERFIELD_SOURCE_DIR) +
               "/scenarios/cell/machine.obj, scale: 0}"),
-         "static_obstacles[0].scale: expected a finite value > 0");
+         "static_obstacles[0].scale: expected a scale > 0 (0.001 for a file in mm)");
   expect("seed: 5", "seed: 5\nstatic_obstacles: /nonexistent/cell.yaml",
          "static_obstacles: expected a list of obstacles or a YAML file with one");
 }

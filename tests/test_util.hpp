@@ -2,6 +2,8 @@
 // environment (DANGERFIELD_TEST_SCALE=10 runs ten times as many cases).
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstdlib>
@@ -90,6 +92,31 @@ inline std::vector<std::string> shipped_robots() {
   }
   std::sort(names.begin(), names.end());
   return names;
+}
+
+/// What `make test` checks a shipped robot against, from its own folder
+/// (robots/NAME/expected.yaml): no test names a robot or assumes its axes.
+struct RobotExpectations {
+  int dof = 0;                   ///< Joints of the chain.
+  std::string urdf;              ///< The URDF file (robots/NAME/...).
+  std::string urdf_tip;          ///< The URDF link the tool frame sits on.
+  Eigen::Vector3d tool_at_zero;  ///< The tool frame's origin at q = 0 (m), from the maker's data.
+  /// More joints than a pose has coordinates: a branch holds a family of
+  /// solutions (the self-motion), not one.
+  bool redundant() const { return dof > 6; }
+};
+
+inline RobotExpectations robot_expectations(const std::string& name) {
+  const std::string dir = std::string(DANGERFIELD_SOURCE_DIR) + "/robots/" + name;
+  const YAML::Node e = YAML::LoadFile(dir + "/expected.yaml");
+  const YAML::Node robot = YAML::LoadFile(dir + "/" + name + ".yaml");
+  RobotExpectations x;
+  x.dof = e["dof"].as<int>();
+  x.urdf = dir + "/" + robot["urdf"].as<std::string>();
+  x.urdf_tip = e["urdf_tip"].as<std::string>();
+  const auto t = e["tool_at_zero"].as<std::vector<double>>();
+  x.tool_at_zero = Eigen::Vector3d(t.at(0), t.at(1), t.at(2));
+  return x;
 }
 
 /// The paper's person in front of the IRB 140 (4 arm segments, a torso

@@ -1,4 +1,4 @@
-// The danger field of the robot's wire model (paper eqs. 1-4, DESIGN.md sec. 2)
+// The danger field of the robot's wire model (paper eqs. 1-4, docs/design.md sec. 2)
 // with its analytic gradients dSDF/dq and dDF/dqd.
 //
 // For each pair (link i, obstacle primitive j) the point r_ij is the point of
@@ -18,18 +18,17 @@
 
 #include <span>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include "dangerfield/geometry.hpp"
-#include "dangerfield/mesh.hpp"
+#include "dangerfield/obstacle.hpp"
 #include "dangerfield/point_cloud.hpp"
 #include "dangerfield/robot_model.hpp"
 
 namespace dangerfield {
 
 /// Parameters of the field. Defaults: k1 = 1, k2 = 0.25, l1 = 1, l2 = 1, l3 = 2
-/// are the values quoted for the original papers (DESIGN.md sec. 2); d_min =
+/// are the values quoted for the original papers (docs/design.md sec. 2); d_min =
 /// 0.01 m is ours (below the tracker's noise). The kinetic part uses
 /// quadrature_order nodes on each piece of a mesh graded towards the point and
 /// towards where the speed along a link is least: relative error below 1e-8 for
@@ -45,49 +44,9 @@ struct FieldParams {
   int quadrature_order = 16;     ///< Gauss-Legendre nodes per smooth piece, 1..64.
   bool use_closed_forms = true;  ///< Static part in closed form when l1 is 1 or 2.
 
-  /// Throws std::invalid_argument naming the parameter and what was expected.
+  /// Throws Error naming the parameter and what was expected.
   void validate() const;
 };
-
-/// Obstacle primitives (m): a point, a segment, a triangle, a sphere, a
-/// capsule (a limb with its radius), an oriented box, a triangle mesh. For a
-/// solid the field is evaluated at its surface point closest to the link, for
-/// a mesh at its point closest to the link.
-struct Point {
-  Vec3 p;
-};
-/// A triangle mesh by reference: the mesh must outlive every use of the obstacle.
-struct MeshRef {
-  const TriangleMesh* mesh = nullptr;
-};
-using Obstacle = std::variant<Point, Segment, Triangle, Sphere, Capsule, Box, MeshRef>;
-
-/// Samples the surfaces of obstacle primitives about `spacing_m` apart and
-/// appends the points to `out`, each primitive's points weighing
-/// `weight_per_primitive` in all: points as themselves, segments along their
-/// length, triangles on a grid over the face, spheres on a Fibonacci lattice,
-/// capsules in rings over the cylinder and both caps, boxes and meshes
-/// triangle by triangle (each its share of the weight by area; shared edges
-/// are sampled by both of their triangles). Real-time safe within
-/// out's reserved capacity (it allocates beyond it). spacing_m > 0.
-void sample_surfaces(std::span<const Obstacle> obstacles, double spacing_m, PointCloud& out,
-                     double weight_per_primitive = 1.0);
-
-/// True if every coordinate is finite, radii and box extents are >= 0, a
-/// box's rotation is a rotation (is_rotation()) and a mesh reference is set
-/// (a mesh is checked when it is built). Real-time safe.
-bool is_valid(const Obstacle& obstacle) noexcept;
-
-/// Closest points of one robot link to one obstacle primitive.
-ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noexcept;
-
-/// Signed clearance of a link (its axis and radius, m) to an obstacle: the
-/// distance between the surfaces, and when they overlap minus the depth of
-/// the overlap. Solids: a sphere and a capsule through their centre and axis
-/// distance, a box by penetration_depth() (so -radius - depth inside it).
-/// Points, segments, triangles and meshes have no inside: their clearance is
-/// at least -radius (a link crossing a mesh is -radius deep). Real-time safe.
-double signed_clearance(const Segment& link, double radius, const Obstacle& obstacle) noexcept;
 
 /// The field of one link at one point, and its partial derivatives with
 /// respect to the link's end points (a, b) and end-point velocities (va, vb).
@@ -145,7 +104,7 @@ enum class FieldStatus { kOk, kTooManyObstacles, kNonFiniteInput };
 /// noexcept and allocation-free for up to max_obstacles primitives.
 class DangerField {
  public:
-  /// Throws std::invalid_argument for invalid parameters.
+  /// Throws Error for invalid parameters.
   DangerField(const RobotModel& model, FieldParams params, int max_obstacles);
 
   const FieldParams& params() const noexcept { return params_; }

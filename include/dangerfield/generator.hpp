@@ -1,5 +1,5 @@
 // The sensor-based trajectory generator: one integration step of the dynamic
-// system (paper eqs. 5-7, DESIGN.md sec. 2) per control cycle, followed by a
+// system (paper eqs. 5-7, docs/design.md sec. 2) per control cycle, followed by a
 // limit stage that keeps the joint references inside the position (braking
 // distance included), velocity and acceleration limits.
 //
@@ -34,7 +34,7 @@ struct GeneratorGains {
   /// Errors beyond these get a constant pull: U grows linearly past them
   /// (a Huber potential, the paper's K_P(q)), so Jᵀ K_P(q) e = -grad U still
   /// holds exactly and the attraction is bounded far from the goal. Infinity
-  /// gives DESIGN.md's quadratic U.
+  /// gives docs/design.md's quadratic U.
   double position_saturation = 0.05;    ///< (m), > 0.
   double orientation_saturation = 0.3;  ///< (rad), > 0.
   /// alpha(q) = alpha / (|grad SDF|^2 + alpha_gradient^2): the evasive action
@@ -57,7 +57,7 @@ struct GeneratorGains {
   /// behind its gradient flow. In (0, 1].
   double joint_braking_scale = 0.7;
 
-  /// Throws std::invalid_argument naming the gain and what was expected.
+  /// Throws Error naming the gain and what was expected.
   void validate() const;
 };
 
@@ -88,7 +88,7 @@ struct GeneratorParams {
   /// kTrackingError (rad or m), > 0. The real controller lags 10-20 ms: at
   /// 200 deg/s that is up to 0.07 rad.
   double max_tracking_error = 0.25;
-  /// Throws std::invalid_argument naming the parameter and what was expected.
+  /// Throws Error naming the parameter and what was expected.
   void validate() const;
 };
 
@@ -197,7 +197,7 @@ struct GeneratorOutput {
 /// allocation-free and deterministic.
 class TrajectoryGenerator {
  public:
-  /// Throws std::invalid_argument for invalid parameters. The model must
+  /// Throws Error for invalid parameters. The model must
   /// outlive the generator.
   TrajectoryGenerator(const RobotModel& model, GeneratorParams params);
 
@@ -286,7 +286,7 @@ class TrajectoryGenerator {
   bool hold_next_ = false;  // the first update() after reset() emits the reset state
 };
 
-/// Attractive potential and task error of DESIGN.md sec. 2 at a tool pose:
+/// Attractive potential and task error of docs/design.md sec. 2 at a tool pose:
 /// e = [p_d - p; theta n] with R_d R^T = exp(theta [n]x). `pull` = K_P(q) e:
 /// k_p e_p and k_o theta n while the errors are below their saturations,
 /// then of constant length; `potential` is the U with J^T pull = -grad U^T

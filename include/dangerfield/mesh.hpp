@@ -37,7 +37,7 @@ class TriangleMesh {
   };
 
   /// From vertices and faces (indices into vertices). Throws
-  /// std::invalid_argument for no faces, a non-finite vertex or an index out
+  /// dangerfield::Error for no faces, a non-finite vertex or an index out
   /// of range (naming the face). Degenerate faces are kept (closest_points
   /// handles them).
   TriangleMesh(std::span<const Vec3> vertices, std::span<const std::array<int, 3>> faces);

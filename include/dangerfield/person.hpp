@@ -1,4 +1,4 @@
-// The tracked person (DESIGN.md sec. 4): a skeleton of named joints with
+// The tracked person (docs/design.md sec. 4): a skeleton of named joints with
 // positions and confidences, mapped through a joint-name table onto the
 // paper's primitives: four arm capsules (upper arms shoulder -> elbow,
 // forearms elbow -> hand), the torso triangle (both shoulders and the mid-hip
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "dangerfield/danger_field.hpp"
+#include "dangerfield/obstacle.hpp"
 
 namespace dangerfield {
 
@@ -53,7 +53,7 @@ struct BodyRadii {
   double upper_arm = 0.06;
   double forearm = 0.05;
   double head = 0.12;
-  /// Throws std::invalid_argument naming the radius.
+  /// Throws Error naming the radius.
   void validate() const;
 };
 
@@ -62,7 +62,7 @@ struct BodyRadii {
 class PersonModel {
  public:
   static constexpr int kPrimitives = 6;
-  /// Throws std::invalid_argument if a joint of `joints` is not in the layout.
+  /// Throws Error if a joint of `joints` is not in the layout.
   PersonModel(const SkeletonLayout& layout, const PrimitiveJoints& joints, BodyRadii radii,
               double min_confidence);
 
@@ -74,7 +74,7 @@ class PersonModel {
   /// arm, 3 right forearm (capsules), 4 torso (triangle), 5 head (sphere).
   /// Returns false, leaving `out` unspecified, when the frame has the wrong
   /// size, a non-finite position, or a needed joint below min_confidence: the
-  /// person is then unknown (DESIGN.md sec. 4), not absent.
+  /// person is then unknown (docs/design.md sec. 4), not absent.
   bool to_primitives(const Skeleton& frame, std::array<Obstacle, kPrimitives>& out) const noexcept;
 
  private:

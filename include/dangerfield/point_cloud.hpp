@@ -41,7 +41,7 @@ struct CloudParams {
   /// worst relative error seen is 1e-5 on SDF and dSDF/dq, 8e-4 on DDF and
   /// dDF/dqd (tests/test_point_cloud.cpp).
   double exact_ratio = 0.2;
-  void validate() const;  ///< Throws std::invalid_argument naming the value.
+  void validate() const;  ///< Throws Error naming the value.
 };
 
 /// What one evaluate_cloud() did, per link-point pair.

@@ -10,10 +10,10 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "dangerfield/error.hpp"
 #include "dangerfield/geometry.hpp"
 
 namespace dangerfield {
@@ -22,16 +22,14 @@ using VecX = Eigen::VectorXd;
 using Matrix3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 using Matrix6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
-/// Thrown at setup when a robot description is invalid. `element()` names
-/// the offending element (e.g. "joint 'joint_2'"), what() the full message.
-class ModelError : public std::runtime_error {
+/// Thrown at setup when a robot description is invalid: key() (and
+/// element()) names the offending element (e.g. "joint 'joint_2'"),
+/// expected() what is wrong with it, what() both.
+class ModelError : public Error {
  public:
-  ModelError(std::string element, const std::string& message)
-      : std::runtime_error(element + ": " + message), element_(std::move(element)) {}
-  const std::string& element() const noexcept { return element_; }
-
- private:
-  std::string element_;
+  ModelError(std::string element, std::string message)
+      : Error(std::move(element), std::move(message)) {}
+  const std::string& element() const noexcept { return key(); }
 };
 
 enum class JointType { kRevolute, kPrismatic };
@@ -153,6 +151,11 @@ struct RobotData {
   std::vector<Matrix3X> link_jacobian_b;       ///< Position Jacobian of every link's end b.
   Matrix6X tool_jacobian;                      ///< Geometric Jacobian of the tool point.
 };
+
+/// True if `data` has the sizes of a workspace built for `model` (its
+/// frames, joints and links): the precondition of every function below,
+/// checked by them in debug builds (DANGERFIELD_ASSERT). Real-time safe.
+bool is_made_for(const RobotData& data, const RobotModel& model) noexcept;
 
 /// Forward kinematics of every frame, joint axis and wire link for q (size
 /// dof). Precondition: data was built for model. Real-time safe.

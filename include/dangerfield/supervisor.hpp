@@ -1,4 +1,4 @@
-// The safety supervisor (paper Fig. 6, DESIGN.md sec. 5): runs a task of
+// The safety supervisor (paper Fig. 6, docs/design.md sec. 5): runs a task of
 // waypoints (joint goals, or Cartesian ones) through the trajectory generator, suspends it while
 // the danger field is high (the person may guide the arm by hand), resumes it with a smooth ramp of
 // gamma, and brakes to a protective stop on invalid or stale input. Every transition is logged with
@@ -35,7 +35,7 @@ struct Waypoint {
 struct Task {
   std::vector<Waypoint> waypoints;
   int cycles = 1;
-  /// Throws std::invalid_argument naming the waypoint and field.
+  /// Throws Error naming the waypoint and field.
   void validate() const;
 };
 
@@ -105,7 +105,7 @@ struct SupervisorParams {
   double stall_clearance_m = 0.5;  ///< (m), >= 0.
   double stall_force_n = 10.0;     ///< (N), > 0.
   int log_capacity = 1024;         ///< Transitions kept until popped (setup allocation).
-  /// Throws std::invalid_argument naming the parameter and what was expected.
+  /// Throws Error naming the parameter and what was expected.
   void validate() const;
 };
 
@@ -157,7 +157,7 @@ struct SupervisorOutput {
 /// and deterministic (the log is a preallocated queue).
 class Supervisor {
  public:
-  /// Throws std::invalid_argument for invalid parameters or task.
+  /// Throws Error for invalid parameters or task.
   Supervisor(const RobotModel& model, GeneratorParams generator, SupervisorParams params,
              Task task);
 

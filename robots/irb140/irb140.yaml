@@ -1,4 +1,4 @@
-# ABB IRB 140: kinematics and limits from DESIGN.md section 7 (ABB product
+# ABB IRB 140: kinematics and limits from docs/design.md sec. 7 (ABB product
 # specification). The URDF is generated from dh.json by robots/tools/dh_to_urdf.py.
 name: irb140
 urdf: irb140.urdf

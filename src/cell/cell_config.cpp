@@ -23,7 +23,7 @@ drivers::UdpEndpoint endpoint(YamlMap& m, const std::string& key,
   if (!m.has(key)) return fallback;
   try {
     return drivers::parse_endpoint(m.get_string(key));
-  } catch (const std::invalid_argument& e) {
+  } catch (const Error& e) {
     m.fail(key, e.what());
   }
 }
@@ -40,7 +40,7 @@ std::vector<std::string> peers(YamlMap& m, const std::string& key) {
     out.push_back(io::as_string(m.file(), n, m.child(key)));
     try {
       drivers::parse_peer(out.back());
-    } catch (const std::invalid_argument& e) {
+    } catch (const Error& e) {
       throw io::ConfigError(m.file(), io::line_of(n), m.child(key), e.what());
     }
   }

@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "dangerfield/error.hpp"
+
 namespace dangerfield::drivers {
 
 sockaddr_in to_sockaddr(const UdpEndpoint& e) {
@@ -20,14 +22,13 @@ sockaddr_in to_sockaddr(const UdpEndpoint& e) {
   a.sin_family = AF_INET;
   a.sin_port = htons(e.port);
   if (inet_pton(AF_INET, e.address.c_str(), &a.sin_addr) != 1)
-    throw std::invalid_argument("address '" + e.address +
-                                "': expected an IPv4 address like 192.168.125.1");
+    throw Error("address '" + e.address + "'", "expected an IPv4 address like 192.168.125.1");
   return a;
 }
 
 UdpEndpoint parse_endpoint(const std::string& text) {
   const auto fail = [&] [[noreturn]] {
-    throw std::invalid_argument("'" + text + "': expected ADDRESS:PORT, like 127.0.0.1:6511");
+    throw Error("'" + text + "'", "expected ADDRESS:PORT, like 127.0.0.1:6511");
   };
   const auto colon = text.rfind(':');
   if (colon == std::string::npos || colon + 1 == text.size()) fail();
@@ -38,7 +39,7 @@ UdpEndpoint parse_endpoint(const std::string& text) {
   UdpEndpoint e{text.substr(0, colon), static_cast<std::uint16_t>(value)};
   try {
     to_sockaddr(e);  // the address must parse
-  } catch (const std::invalid_argument&) {
+  } catch (const Error&) {
     fail();
   }
   return e;
@@ -54,22 +55,20 @@ UdpEndpoint parse_peer(const std::string& text) {
   if (text.find(':') == std::string::npos) {
     try {
       to_sockaddr({text, 0});
-    } catch (const std::invalid_argument&) {
-      throw std::invalid_argument("'" + text +
-                                  "': expected ADDRESS or ADDRESS:PORT, like 127.0.0.1:6510");
+    } catch (const Error&) {
+      throw Error("'" + text + "'", "expected ADDRESS or ADDRESS:PORT, like 127.0.0.1:6510");
     }
     return {text, 0};
   }
   UdpEndpoint e;
   try {
     e = parse_endpoint(text);
-  } catch (const std::invalid_argument&) {
+  } catch (const Error&) {
     e.port = 0;
   }
   if (e.port == 0)
-    throw std::invalid_argument("'" + text +
-                                "': expected ADDRESS or ADDRESS:PORT with a port 1-65535, like "
-                                "127.0.0.1:6510");
+    throw Error("'" + text + "'",
+                "expected ADDRESS or ADDRESS:PORT with a port 1-65535, like 127.0.0.1:6510");
   return e;
 }
 

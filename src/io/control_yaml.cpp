@@ -8,6 +8,7 @@
 #include "dangerfield/inverse_kinematics.hpp"
 #include "dangerfield/io/mesh_loader.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "io/obstacle_reader.hpp"
 
 namespace dangerfield::io {
 namespace {
@@ -72,13 +73,10 @@ double in_range(YamlMap& m, const std::string& key, double lo, double hi, const 
 void validated(YamlMap& m, const std::function<void()>& validate) {
   try {
     validate();
-  } catch (const std::invalid_argument& e) {
-    const std::string msg = e.what();
-    const auto colon = msg.find(": ");
-    std::string name = colon == std::string::npos ? "" : msg.substr(0, colon);
-    name = name.substr(name.find_last_of(' ') + 1);  // "waypoint 0 (a) dwell_s" -> "dwell_s"
-    if (!name.empty() && m.node()[name]) m.fail(name, msg.substr(colon + 2));
-    m.fail("", msg);
+  } catch (const Error& e) {
+    // At the key's own line when this mapping has it, else at the mapping's.
+    if (!e.key().empty() && m.node()[e.key()]) m.fail(e.key(), e.expected());
+    m.fail("", e.what());
   }
 }
 
@@ -325,6 +323,26 @@ void read_static_obstacles(YamlMap& root, StaticObstacles& out, GeneratorParams&
 
 namespace {
 
+// One obstacle entry of a YAML list, for read_obstacle().
+class YamlObstacle final : public ObstacleFields {
+ public:
+  explicit YamlObstacle(YamlMap& m) : m_(m) {}
+  bool has(const char* key) override { return m_.has(key); }
+  std::string text(const char* key) override { return m_.get_string(key); }
+  double number(const char* key) override { return m_.get_double(key); }
+  Vec3 vec3(const char* key) override { return m_.get_vec3(key); }
+  void only(std::initializer_list<const char*> allowed) override {
+    for (const char* key : allowed) m_.optional(key);
+    m_.finish();
+  }
+  ConfigError error(const char* key, const std::string& what) const override {
+    return m_.error(key, what);
+  }
+
+ private:
+  YamlMap& m_;
+};
+
 // The most fixed obstacles a cell may declare (each is evaluated every cycle).
 constexpr std::size_t kMaxStaticObstacles = 256;
 
@@ -355,27 +373,8 @@ void read_static_list(YamlMap& m, const std::string& key, StaticObstacles& out, 
     const std::string name = e.get_string("name");
     for (const std::string& other : out.names)
       check(other != name, e, "name", "a name not used by another static obstacle");
-    const std::string type = e.get_string("type");
-    if (type == "box") {
-      const Vec3 size = e.get_vec3("size");
-      check((size.array() >= 0.0).all(), e, "size", "edge lengths >= 0 (m)");
-      out.obstacles.push_back(
-          Box{e.get_vec3("center"), rotation_rpy_deg(e, "rpy_deg"), 0.5 * size});
-    } else if (type == "mesh") {
-      std::filesystem::path file = e.get_string("file");
-      if (file.is_relative()) file = dir / file;
-      const double scale = positive(e, "scale", 1.0);
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      pose.translation() = e.get_vec3("position", Vec3::Zero());
-      pose.linear() = rotation_rpy_deg(e, "rpy_deg");
-      try {
-        out.obstacles.push_back(MeshRef{&out.meshes->add(load_mesh(file, scale, pose))});
-      } catch (const ConfigError& err) {
-        e.fail("file", err.what());
-      }
-    } else {
-      e.fail("type", "expected box or mesh, got " + excerpt(type));
-    }
+    YamlObstacle entry(e);
+    out.obstacles.push_back(read_obstacle(entry, e.get_string("type"), out.meshes.get(), dir));
     e.finish();
     out.names.push_back(name);
   }

@@ -53,10 +53,11 @@ RobotModel read_robot(YamlMap& m, const std::string& key);
 /// Joint angles in degrees of `key`, as radians, checked against the limits.
 VecX read_joints_deg(YamlMap& m, const RobotModel& model, const std::string& key);
 
-/// The list `key`: {name, type: box, center, size[, rpy_deg]} and {name,
-/// type: mesh, file[, scale, position, rpy_deg]}, mesh files relative to the
-/// directory of the YAML file; or the name of a YAML file whose `key` holds
-/// the list (relative to this file), so that several files share one cell.
+/// The list `key` of named obstacles, {name, type, ...} with every type and
+/// key of eval's obstacles (point, segment, triangle, sphere, capsule, box,
+/// mesh; docs/formats.md), mesh files relative to the directory of the YAML
+/// file; or the name of a YAML file whose `key` holds the list (relative to
+/// this file), so that several files share one cell.
 void read_static_obstacles(YamlMap& m, const std::string& key, StaticObstacles& out);
 /// `static_obstacles` of a scenario or cell file, if present, with the
 /// generator's capacity raised to hold them.

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "dangerfield/io/robot_loader.hpp"
+#include "io/obstacle_reader.hpp"
 #include "json_checks.hpp"
 
 namespace dangerfield::io {
@@ -89,80 +90,56 @@ FieldParams parse_field_params(const json& j, const std::string& source, const s
   }
   try {
     p.validate();
-  } catch (const std::invalid_argument& e) {
-    fail(source, key + "." + std::string(e.what()).substr(0, std::string(e.what()).find(':')),
-         std::string(e.what()).substr(std::string(e.what()).find(':') + 2));
+  } catch (const Error& e) {
+    fail(source, key + "." + e.key(), e.expected());
   }
   return p;
 }
+
+namespace {
+
+// One obstacle entry of a JSON document, for read_obstacle().
+class JsonObstacle final : public ObstacleFields {
+ public:
+  JsonObstacle(const json& j, const std::string& source, const std::string& key)
+      : j_(j), source_(source), key_(key) {}
+  bool has(const char* k) override { return j_.contains(k); }
+  std::string text(const char* k) override {
+    const json& v = required(j_, source_, key_, k);
+    if (!v.is_string()) fail(k, "expected a string");
+    return v.get<std::string>();
+  }
+  double number(const char* k) override {
+    return io::number(required(j_, source_, key_, k), source_, path(k));
+  }
+  Vec3 vec3(const char* k) override {
+    return io::vec3(required(j_, source_, key_, k), source_, path(k));
+  }
+  void only(std::initializer_list<const char*> allowed) override {
+    std::set<std::string> keys{"type"};
+    for (const char* k : allowed) keys.insert(k);
+    only_keys(j_, source_, key_, keys);
+  }
+  ConfigError error(const char* k, const std::string& what) const override {
+    return ConfigError(source_, 0, path(k), what);
+  }
+
+ private:
+  std::string path(const char* k) const { return *k == 0 ? key_ : key_ + "." + k; }
+  const json& j_;
+  const std::string& source_;
+  const std::string& key_;
+};
+
+}  // namespace
 
 Obstacle parse_obstacle(const json& j, const std::string& source, const std::string& key,
                         MeshStore* meshes, const std::filesystem::path& base_dir) {
   if (!j.is_object()) fail(source, key, "expected an obstacle object");
   const json& type = required(j, source, key, "type");
   if (!type.is_string()) fail(source, key + ".type", "expected a string");
-  const std::string t = type.get<std::string>();
-  const auto v = [&](const char* name) {
-    return vec3(required(j, source, key, name), source, key + "." + name);
-  };
-  if (t == "point") {
-    only_keys(j, source, key, {"type", "p"});
-    return Point{v("p")};
-  }
-  if (t == "segment") {
-    only_keys(j, source, key, {"type", "a", "b"});
-    return Segment{v("a"), v("b")};
-  }
-  if (t == "triangle") {
-    only_keys(j, source, key, {"type", "a", "b", "c"});
-    return Triangle{v("a"), v("b"), v("c")};
-  }
-  const auto radius = [&] {
-    const double r = number(required(j, source, key, "radius"), source, key + ".radius");
-    if (r < 0.0)
-      fail(source, key + ".radius", "expected a radius >= 0 (m), got " + std::to_string(r));
-    return r;
-  };
-  if (t == "sphere") {
-    only_keys(j, source, key, {"type", "center", "radius"});
-    return Sphere{v("center"), radius()};
-  }
-  if (t == "capsule") {
-    only_keys(j, source, key, {"type", "a", "b", "radius"});
-    return Capsule{Segment{v("a"), v("b")}, radius()};
-  }
-  const auto rotation = [&] {
-    return j.contains("rpy_deg")
-               ? rotation_rpy(vec3(j.at("rpy_deg"), source, key + ".rpy_deg") * (M_PI / 180.0))
-               : Eigen::Matrix3d::Identity();
-  };
-  if (t == "box") {
-    only_keys(j, source, key, {"type", "center", "size", "rpy_deg"});
-    const Vec3 size = v("size");
-    if ((size.array() < 0.0).any()) fail(source, key + ".size", "expected edge lengths >= 0 (m)");
-    return Box{v("center"), rotation(), 0.5 * size};
-  }
-  if (t == "mesh") {
-    only_keys(j, source, key, {"type", "file", "scale", "position", "rpy_deg"});
-    const json& file = required(j, source, key, "file");
-    if (!file.is_string()) fail(source, key + ".file", "expected a path to an STL/OBJ file");
-    if (meshes == nullptr) fail(source, key, "meshes are not accepted here");
-    const double scale = j.contains("scale") ? number(j.at("scale"), source, key + ".scale") : 1.0;
-    if (!(scale > 0.0)) fail(source, key + ".scale", "expected a scale > 0 (0.001 for mm)");
-    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    if (j.contains("position")) pose.translation() = v("position");
-    pose.linear() = rotation();
-    std::filesystem::path path = file.get<std::string>();
-    if (path.is_relative()) path = base_dir / path;
-    try {
-      return MeshRef{&meshes->add(load_mesh(path, scale, pose))};
-    } catch (const ConfigError& e) {
-      fail(source, key + ".file", e.what());
-    }
-  }
-  fail(source, key + ".type",
-       "unknown obstacle type '" + t +
-           "'; expected point, segment, triangle, sphere, capsule, box, mesh or cloud");
+  JsonObstacle entry(j, source, key);
+  return read_obstacle(entry, type.get<std::string>(), meshes, base_dir, "cloud");
 }
 
 namespace {

@@ -51,8 +51,8 @@ TriangleMesh load_mesh(const std::filesystem::path& file, double scale,
   if (triangles.empty()) throw ConfigError(name, 0, "", "expected at least one triangle");
   try {
     return TriangleMesh(std::move(triangles));
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(name, 0, "", e.what());
+  } catch (const Error& e) {
+    throw ConfigError(name, 0, e.key(), e.expected());
   }
 }
 

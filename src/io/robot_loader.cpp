@@ -15,12 +15,9 @@
 #include <sstream>
 
 #include "dangerfield/io/mesh_loader.hpp"
+#include "dangerfield/io/resources.hpp"
 #include "dangerfield/io/text_file.hpp"
 #include "io/yaml_map.hpp"
-
-#ifndef DANGERFIELD_ROBOTS_DIR
-#error "DANGERFIELD_ROBOTS_DIR must be defined by the build"
-#endif
 
 namespace dangerfield::io {
 namespace fs = std::filesystem;
@@ -162,7 +159,7 @@ FramePoint read_frame_point(YamlMap& link, const std::string& key,
 std::string robots_dir() {
   if (const char* env = std::getenv("DANGERFIELD_ROBOTS_DIR"); env != nullptr && *env != '\0')
     return env;
-  return DANGERFIELD_ROBOTS_DIR;
+  return data_file("robots");
 }
 
 std::vector<std::string> shipped_robots() {
@@ -425,8 +422,7 @@ RobotModel load_robot(const std::string& name_or_path) {
   try {
     return RobotModel(std::move(d));
   } catch (const ModelError& e) {
-    const std::string msg = std::string(e.what()).substr(e.element().size() + 2);
-    throw ConfigError(yaml_file, 0, e.element(), msg);
+    throw ConfigError(yaml_file, 0, e.key(), e.expected());
   }
 }
 

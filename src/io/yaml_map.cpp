@@ -184,9 +184,13 @@ std::string YamlMap::child(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }
 
-void YamlMap::fail(const std::string& key, const std::string& message) const {
+ConfigError YamlMap::error(const std::string& key, const std::string& message) const {
   const YAML::Node n = node_[key];
-  throw ConfigError(file_, n ? line_of(n) : line_of(node_), child(key), message);
+  return ConfigError(file_, n ? line_of(n) : line_of(node_), child(key), message);
+}
+
+void YamlMap::fail(const std::string& key, const std::string& message) const {
+  throw error(key, message);
 }
 
 bool YamlMap::has(const std::string& key) {

@@ -75,7 +75,9 @@ class YamlMap {
   const std::string& file() const noexcept { return file_; }
   const YAML::Node& node() const noexcept { return node_; }
   int line() const { return line_of(node_); }
-  /// Throws ConfigError at the key's line ("" for the mapping itself).
+  /// The ConfigError at the key's line ("" for the mapping itself).
+  ConfigError error(const std::string& key, const std::string& message) const;
+  /// Throws error(key, message).
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 
   void finish() const;

@@ -28,6 +28,11 @@ std::string FakeRobotReport::to_json() const {
 FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p,
                                const std::atomic<bool>* stop) {
   using clock = std::chrono::steady_clock;
+  // The motors are off in [not_ready_from_s, + not_ready_s).
+  const auto ready_at = [&](double t) {
+    return !(p.not_ready_from_s >= 0.0 && t >= p.not_ready_from_s &&
+             t < p.not_ready_from_s + p.not_ready_s);
+  };
   const int n = model.dof();
   const VecX q0 = p.q0.size() == n ? p.q0 : VecX::Zero(n);
   sim::SimulatedArm arm(model, p.arm, p.period_s, q0);
@@ -55,8 +60,7 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
   const long steps = static_cast<long>(std::ceil(p.duration_s / p.period_s));
   for (long k = 0; k < steps && !(stop != nullptr && stop->load()); ++k) {
     const double t = static_cast<double>(k) * p.period_s;
-    const bool ready = !(p.not_ready_from_s >= 0.0 && t >= p.not_ready_from_s &&
-                         t < p.not_ready_from_s + p.not_ready_s);
+    const bool ready = ready_at(t);
     // The controller's message: header, measured joints (deg), states.
     msg.Clear();
     msg.mutable_header()->set_seqno(static_cast<std::uint32_t>(k));
@@ -117,7 +121,11 @@ FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p
         const double now = std::chrono::duration<double>(clock::now() - start).count();
         report.max_reply_latency_s = std::max(
             report.max_reply_latency_s, now - static_cast<double>(reply.header().tm()) / 1000.0);
-        if (!ready && (q_ref - q_sent).cwiseAbs().maxCoeff() > 1e-9) ++report.moved_while_not_ready;
+        // A reply to a message that said the motors are off (its tm echoes that
+        // message's) must hold the arm; a late reply to the last ready one may not.
+        const bool answered_ready = ready_at(static_cast<double>(reply.header().tm()) / 1000.0);
+        if (!ready && !answered_ready && (q_ref - q_sent).cwiseAbs().maxCoeff() > 1e-9)
+          ++report.moved_while_not_ready;
         // Jumps count where the arm follows: with the motors off it ignores
         // the references and holds, so the next followed one starts from it.
         if (have_ref && ready) {

@@ -6,6 +6,7 @@
 #include <random>
 #include <thread>
 
+#include "dangerfield/error.hpp"
 #include "dangerfield/io/skeleton_json.hpp"
 
 namespace dangerfield::peers {
@@ -37,7 +38,7 @@ std::string FakePersonReport::to_json() const {
 
 FakeFtSensor::FakeFtSensor(const FakeFtParams& params)
     : params_((params.calibration.validate(), params)), socket_(params.bind) {
-  if (!(params.rate_hz > 0.0)) throw std::invalid_argument("rate_hz: expected a value > 0");
+  if (!(params.rate_hz > 0.0)) throw Error("rate_hz", "expected a value > 0");
 }
 
 FakeFtReport FakeFtSensor::run(const std::atomic<bool>* stop) {

@@ -61,7 +61,7 @@ ReplayRecorder::ReplayRecorder(const RobotModel& model, const Scenario& scenario
   if (p_.slice_df_max <= p_.slice_df_min) p_.slice_df_max = 2.0 * scenario.supervisor.df_sup;
   for (const std::size_t cap : {p_.max_frames, p_.max_slices})
     if (cap < 2 || cap % 2 != 0)
-      throw std::invalid_argument("ReplayParams: max_frames and max_slices must be even and >= 2");
+      throw Error("max_frames, max_slices", "expected even numbers >= 2", "ReplayParams");
 }
 
 namespace {
@@ -122,23 +122,18 @@ void ReplayRecorder::observe(const CycleView& c) {
       for (int i = 0; i < 3 * points; ++i) person_mm_.push_back(0);
       continue;
     }
-    std::visit(
-        [&](const auto& o) {
-          using T = std::decay_t<decltype(o)>;
-          if constexpr (std::is_same_v<T, Capsule>) {
-            put_point(person_mm_, o.axis.a);
-            put_point(person_mm_, o.axis.b);
-          } else if constexpr (std::is_same_v<T, Triangle>) {
-            put_point(person_mm_, o.a);
-            put_point(person_mm_, o.b);
-            put_point(person_mm_, o.c);
-          } else if constexpr (std::is_same_v<T, Sphere>) {
-            put_point(person_mm_, o.center);
-          } else {
-            throw std::logic_error("replay: unexpected person primitive");
-          }
-        },
-        c.truth[k]);
+    // The layout of PersonModel: std::get throws if it ever changes.
+    const Obstacle& o = c.truth[k];
+    if (k < 4) {
+      put_point(person_mm_, std::get<Capsule>(o).axis.a);
+      put_point(person_mm_, std::get<Capsule>(o).axis.b);
+    } else if (k == 4) {
+      for (const Vec3* v :
+           {&std::get<Triangle>(o).a, &std::get<Triangle>(o).b, &std::get<Triangle>(o).c})
+        put_point(person_mm_, *v);
+    } else {
+      put_point(person_mm_, std::get<Sphere>(o).center);
+    }
   }
   // The field the generator saw, and each link's share of it.
   const GeneratorOutput& g = c.output.generator;
@@ -218,19 +213,9 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
   const auto put_triangle = [&](const Triangle& t) {
     for (const Vec3* v : {&t.a, &t.b, &t.c}) put_point(cell_mm, *v);
   };
-  for (const Obstacle& o : scenario_.statics.obstacles)
-    std::visit(
-        [&](const auto& x) {
-          using T = std::decay_t<decltype(x)>;
-          if constexpr (std::is_same_v<T, Box>) {
-            for (const Triangle& t : box_triangles(x)) put_triangle(t);
-          } else if constexpr (std::is_same_v<T, MeshRef>) {
-            for (const Triangle& t : x.mesh->triangles()) put_triangle(t);
-          } else if constexpr (std::is_same_v<T, Triangle>) {
-            put_triangle(x);
-          }  // (scenario files declare boxes and meshes only)
-        },
-        o);
+  std::vector<Triangle> drawing;
+  for (const Obstacle& o : scenario_.statics.obstacles) append_drawing(o, 0.05, drawing);
+  for (const Triangle& t : drawing) put_triangle(t);
   const json data = {
       {"version", 1},
       {"cell", {{"names", scenario_.statics.names}, {"triangles", cell_mm.size() / 9}}},

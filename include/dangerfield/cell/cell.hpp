@@ -1,4 +1,4 @@
-// The real-time loop of `dangerfield run` (DESIGN.md sec. 7 and 8): the robot
+// The real-time loop of `dangerfield run` (docs/design.md sec. 7 and 8): the robot
 // controller clocks it (one EgmRobot every 4 ms); each message is answered
 // with one EgmSensor whose joint references come from the supervisor and the
 // trajectory generator, fed with the newest force/torque reading and the

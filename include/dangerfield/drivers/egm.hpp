@@ -1,4 +1,4 @@
-// ABB Externally Guided Motion (EGM), PC side (DESIGN.md sec. 7): the robot
+// ABB Externally Guided Motion (EGM), PC side (docs/design.md sec. 7): the robot
 // controller sends EgmRobot every 4 ms; we answer each with one EgmSensor
 // carrying the joint references. This header is the message codec and the
 // session rules; the UDP socket is separate.

@@ -1,4 +1,4 @@
-// The rules of an EGM session on the PC side (DESIGN.md sec. 7), apart from
+// The rules of an EGM session on the PC side (docs/design.md sec. 7), apart from
 // the socket: which EgmRobot messages start a session, continue it, or are
 // duplicates or out of order; the reply sequence numbers; the counters.
 #pragma once

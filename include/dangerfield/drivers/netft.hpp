@@ -1,4 +1,4 @@
-// ATI Net F/T, Raw Data Transfer (RDT) over UDP (DESIGN.md sec. 7): the
+// ATI Net F/T, Raw Data Transfer (RDT) over UDP (docs/design.md sec. 7): the
 // request we send and the records it streams, big-endian, plus the software
 // bias and the tool's gravity compensation that turn counts into the person's
 // wrench in the base frame.
@@ -42,7 +42,7 @@ bool parse_rdt_record(const std::uint8_t* data, std::size_t size, RdtRecord& out
 struct FtCalibration {
   double counts_per_force = 1e6;
   double counts_per_torque = 1e6;
-  void validate() const;  ///< Throws std::invalid_argument naming the value.
+  void validate() const;  ///< Throws dangerfield::Error naming the value.
 };
 using Wrench = Eigen::Matrix<double, 6, 1>;
 Wrench rdt_wrench(const RdtRecord& record, const FtCalibration& calibration) noexcept;

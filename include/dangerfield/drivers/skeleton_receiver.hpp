@@ -25,7 +25,7 @@ struct SkeletonReceiverCounters : DatagramCounters {
 class SkeletonReceiver {
  public:
   static constexpr int kRestartFrames = 3;
-  /// Setup: binds the socket (throws std::system_error / std::invalid_argument).
+  /// Setup: binds the socket (throws std::system_error / dangerfield::Error).
   SkeletonReceiver(const UdpEndpoint& local, const std::vector<std::string>& allowed_senders,
                    SkeletonLayout layout, std::size_t max_datagram = 8192);
 

@@ -17,11 +17,11 @@ struct UdpEndpoint {
   std::uint16_t port = 0;  ///< 0: any free port (for binding).
 };
 
-/// Parses "a.b.c.d:port" (port 0-65535); throws std::invalid_argument naming
+/// Parses "a.b.c.d:port" (port 0-65535); throws dangerfield::Error naming
 /// the text and what was expected.
 UdpEndpoint parse_endpoint(const std::string& text);
 
-/// Parses "a.b.c.d" and a port; throws std::invalid_argument naming the address.
+/// Parses "a.b.c.d" and a port; throws dangerfield::Error naming the address.
 sockaddr_in to_sockaddr(const UdpEndpoint& endpoint);
 std::string to_string(const sockaddr_in& address);
 
@@ -30,7 +30,7 @@ std::string to_string(const sockaddr_in& address);
 /// address: weaker, since any process on that host may then send).
 class Allowlist {
  public:
-  /// Throws std::invalid_argument naming an entry that does not parse.
+  /// Throws dangerfield::Error naming an entry that does not parse.
   explicit Allowlist(const std::vector<std::string>& peers);
   bool allows(const sockaddr_in& sender) const noexcept;
 
@@ -43,7 +43,7 @@ class Allowlist {
 };
 
 /// Parses an allowlist entry, "ADDRESS" or "ADDRESS:PORT" (port 1-65535);
-/// throws std::invalid_argument naming the text and what was expected.
+/// throws dangerfield::Error naming the text and what was expected.
 UdpEndpoint parse_peer(const std::string& text);
 
 /// Same address and port. Real-time safe.

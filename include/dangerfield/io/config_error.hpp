@@ -1,8 +1,9 @@
 // Errors in user-supplied files (robot YAML, URDF, scenarios, JSON input).
 #pragma once
 
-#include <stdexcept>
 #include <string>
+
+#include "dangerfield/error.hpp"
 
 namespace dangerfield::io {
 
@@ -32,37 +33,14 @@ inline std::string excerpt(const std::string& value, std::size_t max_chars = 40,
   return out;
 }
 
-/// Names the file, the line (0 if unknown), the element or key, and what was
-/// expected: "robots/x.yaml:12: links[2].from: no frame 'link_9' in ...".
-class ConfigError : public std::runtime_error {
+/// An Error in a user's file, named by the file, the line (0 if unknown),
+/// the element or key and what was expected:
+/// "robots/x.yaml:12: links[2].from: no frame 'link_9' in ...".
+class ConfigError : public Error {
  public:
-  ConfigError(std::string file, int line, std::string element, const std::string& message)
-      : std::runtime_error(format(file, line, element, message)),
-        file_(std::move(file)),
-        line_(line),
-        element_(std::move(element)) {}
-
-  const std::string& file() const noexcept { return file_; }
-  int line() const noexcept { return line_; }
-  const std::string& element() const noexcept { return element_; }
-
- private:
-  static std::string format(const std::string& file, int line, const std::string& element,
-                            const std::string& message) {
-    // Appends only: GCC 12 warns falsely (-Wrestrict) on chains of operator+.
-    // A path or key from the user is cut too (a hostile one may be megabytes).
-    const auto cut = [](const std::string& t) {
-      return t.size() <= 256 ? t : t.substr(0, 256) + "...";
-    };
-    std::string s = cut(file);
-    if (line > 0) s.append(":").append(std::to_string(line));
-    if (!element.empty()) s.append(": ").append(cut(element));
-    s.append(": ").append(message);
-    return s;
-  }
-  std::string file_;
-  int line_;
-  std::string element_;
+  ConfigError(std::string file, int line, std::string element, std::string message)
+      : Error(std::move(file), line, std::move(element), std::move(message)) {}
+  const std::string& element() const noexcept { return key(); }
 };
 
 }  // namespace dangerfield::io

@@ -4,14 +4,10 @@
 #pragma once
 
 #include <Eigen/Geometry>
-#include <deque>
 #include <filesystem>
-#include <memory>
 #include <string>
-#include <vector>
 
-#include "dangerfield/danger_field.hpp"
-#include "dangerfield/mesh.hpp"
+#include "dangerfield/obstacle.hpp"
 
 namespace dangerfield::io {
 
@@ -25,24 +21,9 @@ namespace dangerfield::io {
 TriangleMesh load_mesh(const std::filesystem::path& file, double scale,
                        const Eigen::Isometry3d& pose);
 
-/// Owns the meshes that MeshRef obstacles point to: addresses stay valid for
-/// the store's lifetime (a deque never moves its elements).
-class MeshStore {
- public:
-  const TriangleMesh& add(TriangleMesh mesh) { return meshes_.emplace_back(std::move(mesh)); }
-  std::size_t size() const noexcept { return meshes_.size(); }
-
- private:
-  std::deque<TriangleMesh> meshes_;
-};
-
-/// The cell's fixed obstacles (base frame), their names, and the meshes the
-/// MeshRefs among them point to (shared: copies stay valid).
-struct StaticObstacles {
-  std::vector<Obstacle> obstacles;
-  std::vector<std::string> names;
-  std::shared_ptr<MeshStore> meshes = std::make_shared<MeshStore>();
-};
+// The store and the cell's obstacles live in the core (obstacle.hpp).
+using dangerfield::MeshStore;
+using dangerfield::StaticObstacles;
 
 /// R = Rz(yaw) Ry(pitch) Rx(roll) from roll, pitch, yaw (rad): fixed axes x,
 /// y, z, the URDF convention, used by every file format of the project.

@@ -1,6 +1,6 @@
 // Loading a robot from a URDF plus a YAML side file (setup only, not real-time).
 //
-// The YAML side file (see README "Adding a robot") names the URDF, the tool
+// The YAML side file (docs/formats.md, "Robots") names the URDF, the tool
 // frame, the wire-model links with their radii, and completes or overrides the
 // URDF's joint limits (accelerations are not in URDF and must be given).
 #pragma once
@@ -13,8 +13,8 @@
 
 namespace dangerfield::io {
 
-/// Directory of the shipped robots: $DANGERFIELD_ROBOTS_DIR if set, else the
-/// source tree's robots/ directory compiled into the library.
+/// Directory of the shipped robots: $DANGERFIELD_ROBOTS_DIR if set, else
+/// data_file("robots") (resources.hpp: relative to the install).
 std::string robots_dir();
 
 /// Names of the shipped robots (sub-directories of robots_dir() holding NAME.yaml).

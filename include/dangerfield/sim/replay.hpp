@@ -34,7 +34,7 @@ struct ReplayParams {
 /// on_cycle), then writes the page; its memory is bounded (ReplayParams).
 class ReplayRecorder {
  public:
-  /// Throws std::invalid_argument for max_frames or max_slices odd or < 2.
+  /// Throws dangerfield::Error for max_frames or max_slices odd or < 2.
   ReplayRecorder(const RobotModel& model, const Scenario& scenario, ReplayParams params = {});
   void observe(const CycleView& cycle);
   std::size_t frames() const noexcept { return t_.size(); }

@@ -1,5 +1,5 @@
 # A shortened copy of scenarios/machine_tending.yaml for the tests (shorter
-# dwells, earlier visits). The paper's experiment (Section IV, DESIGN.md sec. 6): the IRB 140 takes a
+# dwells, earlier visits). The paper's experiment (Section IV, docs/design.md sec. 6): the IRB 140 takes a
 # workpiece from a storage station and carries it to a place on the other side
 # of its workspace, 3 cycles. In the 2nd and 3rd cycles a person walks in
 # towards the pick-up station (at about t = 13 s and t = 33 s) and leaves again.

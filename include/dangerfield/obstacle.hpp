@@ -1,0 +1,93 @@
+// Obstacles: the primitives a person, a tracker or a cell is made of, and
+// everything the library does with one of them. Adding a type to `Obstacle`
+// means handling it here (every std::visit ends in a static_assert, so the
+// compiler names each place) and in the file reader (src/io/obstacle_reader.cpp);
+// docs/architecture.md has the checklist.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "dangerfield/geometry.hpp"
+#include "dangerfield/mesh.hpp"
+#include "dangerfield/point_cloud.hpp"
+
+namespace dangerfield {
+
+/// Obstacle primitives (m): a point, a segment, a triangle, a sphere, a
+/// capsule (a limb with its radius), an oriented box, a triangle mesh. For a
+/// solid the field is evaluated at its surface point closest to the link, for
+/// a mesh at its point closest to the link.
+struct Point {
+  Vec3 p;
+};
+/// A triangle mesh by reference: the mesh must outlive every use of the obstacle.
+struct MeshRef {
+  const TriangleMesh* mesh = nullptr;
+};
+using Obstacle = std::variant<Point, Segment, Triangle, Sphere, Capsule, Box, MeshRef>;
+
+/// The name of an obstacle's type in the file formats ("point", "segment",
+/// "triangle", "sphere", "capsule", "box", "mesh"). Real-time safe.
+std::string_view type_name(const Obstacle& obstacle) noexcept;
+
+/// True if every coordinate is finite, radii and box extents are >= 0, a
+/// box's rotation is a rotation (is_rotation()) and a mesh reference is set
+/// (a mesh is checked when it is built). Real-time safe.
+bool is_valid(const Obstacle& obstacle) noexcept;
+
+/// Closest points of one robot link to one obstacle primitive (the
+/// primitive's own closest_points() of geometry.hpp / mesh.hpp). Real-time safe.
+ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noexcept;
+
+/// Signed clearance of a link (its axis and radius, m) to an obstacle: the
+/// distance between the surfaces, and when they overlap minus the depth of
+/// the overlap. Solids: a sphere and a capsule through their centre and axis
+/// distance, a box by penetration_depth() (so -radius - depth inside it).
+/// Points, segments, triangles and meshes have no inside: their clearance is
+/// at least -radius (a link crossing a mesh is -radius deep). Real-time safe.
+double signed_clearance(const Segment& link, double radius, const Obstacle& obstacle) noexcept;
+
+/// Samples the surfaces of obstacle primitives about `spacing_m` apart and
+/// appends the points to `out`, each primitive's points weighing
+/// `weight_per_primitive` in all: points as themselves, segments along their
+/// length, triangles on a grid over the face, spheres on a Fibonacci lattice,
+/// capsules in rings over the cylinder and both caps, boxes and meshes
+/// triangle by triangle (each its share of the weight by area; shared edges
+/// are sampled by both of their triangles). Real-time safe within
+/// out's reserved capacity (it allocates beyond it). spacing_m > 0.
+void sample_surfaces(std::span<const Obstacle> obstacles, double spacing_m, PointCloud& out,
+                     double weight_per_primitive = 1.0);
+
+/// Triangles that draw an obstacle (for the 3-D replay; setup, allocates):
+/// a triangle as itself, a box's 12, a mesh's own; a sphere and a capsule
+/// tessellated with edges of about `edge_m` (> 0) on their surface; a point
+/// and a segment, which have no surface, as a thin marker of `edge_m` / 4
+/// across (an octahedron, a triangular prism). Appends to `out`.
+void append_drawing(const Obstacle& obstacle, double edge_m, std::vector<Triangle>& out);
+
+/// Owns the meshes that MeshRef obstacles point to: addresses stay valid for
+/// the store's lifetime (a deque never moves its elements).
+class MeshStore {
+ public:
+  const TriangleMesh& add(TriangleMesh mesh) { return meshes_.emplace_back(std::move(mesh)); }
+  std::size_t size() const noexcept { return meshes_.size(); }
+
+ private:
+  std::deque<TriangleMesh> meshes_;
+};
+
+/// A cell's fixed obstacles (base frame), their names, and the meshes the
+/// MeshRefs among them point to (shared: copies stay valid).
+struct StaticObstacles {
+  std::vector<Obstacle> obstacles;
+  std::vector<std::string> names;
+  std::shared_ptr<MeshStore> meshes = std::make_shared<MeshStore>();
+};
+
+}  // namespace dangerfield

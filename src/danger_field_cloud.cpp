@@ -1,0 +1,166 @@
+// The danger field of point clouds. For each link the points are sorted
+// into three kinds in one pass: beyond the cut-off (skipped), near the axis
+// (the exact graded integration of link_field()), and the rest, whose field
+// is a fixed 16-node Gauss-Legendre sum over the link evaluated for all of
+// them at once: for the exponents l1 = 1, l2 = 1, l3 = 2 every node needs only
+// 1/|d|, 1/|d|^2 and d/|d|^3 summed over the points (the velocity at a node is
+// the same for every point), so the inner loop is a vectorised reduction.
+// (DangerField::evaluate_cloud of danger_field.hpp; its own file because it
+// is compiled for vectorisation, CMakeLists.txt.)
+#include <algorithm>
+#include <cmath>
+
+#include "dangerfield/danger_field.hpp"
+#include "dangerfield/detail/assert.hpp"
+#include "target_clones.hpp"
+
+namespace dangerfield {
+namespace {
+
+// Sums over the fast points at one node s of the link: T0 = sum w/|d|,
+// S0 = sum w/|d|^2, V = sum w d/|d|^3, with d = p - s e.
+struct NodeSums {
+  double t0, s0, vx, vy, vz;
+};
+
+DANGERFIELD_X86_CLONES
+NodeSums node_sums(const double* px, const double* py, const double* pz, const double* w,
+                   std::size_t n, double s, double ex, double ey, double ez) noexcept {
+  double t0 = 0.0, s0 = 0.0, vx = 0.0, vy = 0.0, vz = 0.0;
+  const double sx = s * ex, sy = s * ey, sz = s * ez;
+#pragma omp simd reduction(+ : t0, s0, vx, vy, vz)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = px[k] - sx, dy = py[k] - sy, dz = pz[k] - sz;
+    const double inv = 1.0 / std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double i1 = w[k] * inv, i2 = i1 * inv, i3 = i2 * inv;
+    t0 += i1;
+    s0 += i2;
+    vx += i3 * dx;
+    vy += i3 * dy;
+    vz += i3 * dz;
+  }
+  return {t0, s0, vx, vy, vz};
+}
+
+}  // namespace
+
+FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                        const PointCloud& cloud, const CloudParams& cp,
+                                        CloudWorkspace& ws, FieldResult& out, bool accumulate,
+                                        CloudStats* stats) const noexcept {
+  DANGERFIELD_ASSERT(is_made_for(data, *model_), "data built for this field's model");
+  DANGERFIELD_ASSERT(qd.size() == model_->dof(), "qd has one value per joint");
+  DANGERFIELD_ASSERT(out.grad_sdf_q.size() == model_->dof(), "out made by make_result()");
+  if (!accumulate) reset_field(out);
+  CloudStats local;
+  CloudStats& st = stats != nullptr ? *stats : local;
+  st = {};
+  const std::size_t n = cloud.size();
+  if (n > ws.capacity) return FieldStatus::kTooManyObstacles;
+  if (!qd.allFinite() || !cloud.valid() || !(cp.cutoff_m > 0.0))
+    return FieldStatus::kNonFiniteInput;
+  const FieldParams& prm = params_;
+  const bool fast_exponents = prm.lambda1 == 1.0 && prm.lambda2 == 1.0 && prm.lambda3 == 2.0;
+  const double cut2 = cp.cutoff_m * cp.cutoff_m;
+  const auto& links = model_->links();
+  double min_clear = out.min_clearance;
+
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const Segment& seg = data.link_segments[i];
+    const Vec3 e = seg.b - seg.a;
+    const double l2 = e.squaredNorm();
+    if (l2 < 1e-18) continue;
+    const double len = std::sqrt(l2);
+    const Vec3 va = data.link_jacobian_a[i] * qd;
+    const Vec3 vb = data.link_jacobian_b[i] * qd;
+    // The fixed rule is accurate to 1e-4 only this far from the axis, and
+    // outside the distance clamp.
+    const double near = std::max(cp.exact_ratio * len, 2.0 * prm.d_min);
+    const double near2 = fast_exponents ? near * near : std::numeric_limits<double>::infinity();
+
+    // Sort the points: cut, exact, fast (the fast ones relative to a).
+    std::size_t n_fast = 0, n_exact = 0;
+    double min_h2 = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < n; ++k) {
+      const double px = cloud.x[k] - seg.a.x(), py = cloud.y[k] - seg.a.y(),
+                   pz = cloud.z[k] - seg.a.z();
+      const double t = std::clamp((px * e.x() + py * e.y() + pz * e.z()) / l2, 0.0, 1.0);
+      const double hx = px - t * e.x(), hy = py - t * e.y(), hz = pz - t * e.z();
+      const double h2 = hx * hx + hy * hy + hz * hz;
+      if (h2 > cut2) continue;
+      min_h2 = std::min(min_h2, h2);
+      if (h2 < near2) {
+        ws.exact[n_exact++] = static_cast<std::uint32_t>(k);
+      } else {
+        ws.px[n_fast] = px;
+        ws.py[n_fast] = py;
+        ws.pz[n_fast] = pz;
+        ws.w[n_fast] = cloud.w[k];
+        ++n_fast;
+      }
+    }
+    st.fast += static_cast<long>(n_fast);
+    st.exact += static_cast<long>(n_exact);
+    st.cut += static_cast<long>(n - n_fast - n_exact);
+    if (std::isfinite(min_h2)) min_clear = std::min(min_clear, std::sqrt(min_h2) - links[i].radius);
+
+    Vec3 ga = Vec3::Zero(), gb = Vec3::Zero(), kin = Vec3::Zero(), kin_s = Vec3::Zero();
+    // The fixed rule, node by node over all fast points; split where the
+    // speed along the link is least (the kinetic integrand's kink, the same
+    // for every point), so that each piece is smooth.
+    if (n_fast > 0) {
+      const Vec3 dv = vb - va;
+      const double dv2 = dv.squaredNorm();
+      const double kink = dv2 > 0.0 ? std::clamp(-va.dot(dv) / dv2, 0.0, 1.0) : 0.0;
+      // |v(s)| = sqrt(vmin^2 + (s - kink)^2 |dv|^2) is as smooth for the rule
+      // as a point at vmin/|dv| of the link is: split only when that is near.
+      const double vmin = ((1.0 - kink) * va + kink * vb).norm();
+      const bool split =
+          kink > 1e-6 && kink < 1.0 - 1e-6 && vmin < std::max(cp.exact_ratio, 0.2) * std::sqrt(dv2);
+      const double pieces[2][2] = {{0.0, split ? kink : 1.0}, {kink, 1.0}};
+      for (int piece = 0; piece < (split ? 2 : 1); ++piece) {
+        const double lo = pieces[piece][0], width = pieces[piece][1] - lo;
+        for (std::size_t q = 0; q < cloud_rule_.nodes.size(); ++q) {
+          const double s = lo + width * cloud_rule_.nodes[q], wq = width * cloud_rule_.weights[q];
+          const NodeSums sum = node_sums(ws.px.data(), ws.py.data(), ws.pz.data(), ws.w.data(),
+                                         n_fast, s, e.x(), e.y(), e.z());
+          const Vec3 vsum(sum.vx, sum.vy, sum.vz);
+          // Static, l1 = 1: k1/|d|, gradient k1 d/|d|^3 shared by a and b.
+          out.sdf += prm.k1 * wq * sum.t0;
+          const Vec3 g = (prm.k1 * wq) * vsum;
+          ga += (1.0 - s) * g;
+          gb += s * g;
+          // Kinetic, l2 = 1, l3 = 2: k2 |d|^-2 (|v| + u.v), d/dv = v/|v| + u.
+          const Vec3 v = (1.0 - s) * va + s * vb;
+          const double nv = v.norm();
+          out.ddf += prm.k2 * wq * (nv * sum.s0 + vsum.dot(v));
+          Vec3 dk = (prm.k2 * wq) * vsum;
+          if (nv > 0.0) dk += (prm.k2 * wq * sum.s0 / nv) * v;
+          kin += dk;
+          kin_s += s * dk;
+        }
+      }
+    }
+    // The exact integration for the near points.
+    for (std::size_t j = 0; j < n_exact; ++j) {
+      const std::uint32_t k = ws.exact[j];
+      const double wk = cloud.w[k];
+      const LinkField f = link_field(seg, va, vb, cloud.point(k), prm, rule_);
+      out.sdf += wk * f.sdf;
+      out.ddf += wk * f.ddf;
+      ga += wk * f.dsdf_da;
+      gb += wk * f.dsdf_db;
+      kin += wk * (f.dddf_dva + f.dddf_dvb);  // = sum w dg
+      kin_s += wk * f.dddf_dvb;               // = sum w s dg
+    }
+    out.grad_sdf_q.noalias() += data.link_jacobian_a[i].transpose() * ga;
+    out.grad_sdf_q.noalias() += data.link_jacobian_b[i].transpose() * gb;
+    out.grad_df_qd.noalias() += data.link_jacobian_a[i].transpose() * (kin - kin_s);
+    out.grad_df_qd.noalias() += data.link_jacobian_b[i].transpose() * kin_s;
+  }
+  out.min_clearance = min_clear;
+  out.df = out.sdf + out.ddf;
+  return FieldStatus::kOk;
+}
+
+}  // namespace dangerfield
