@@ -81,7 +81,8 @@ add_library(dangerfield_core
   src/danger_field_cloud.cpp
   src/generator.cpp
   src/supervisor.cpp
-  src/person.cpp)
+  src/person.cpp
+  src/wrench.cpp)
 add_library(dangerfield::core ALIAS dangerfield_core)
 # The cloud kernel vectorises: its reductions with `omp simd` (no OpenMP
 # runtime), its square roots once errno need not be set.
@@ -173,7 +174,10 @@ target_link_libraries(dangerfield_peers PUBLIC dangerfield_drivers dangerfield_s
 add_library(dangerfield_cell
   src/cell/cell_config.cpp
   src/cell/cell_runner.cpp
-  src/cell/stats.cpp)
+  src/cell/stats.cpp
+  src/cell/robot_link.cpp
+  src/cell/joint_filter.cpp
+  src/cell/force_channel.cpp)
 add_library(dangerfield::cell ALIAS dangerfield_cell)
 target_include_directories(dangerfield_cell PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 find_package(Threads REQUIRED)

@@ -3,6 +3,7 @@
 // `run` then brakes to standstill while still answering the robot.
 #include "cell_commands.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -103,7 +104,7 @@ int run_cell(const std::string& config_path, const std::string& log_dir, double 
 CellCommands::CellCommands(CLI::App& app) {
   run_ = app.add_subcommand(
       "run", "The real-time loop against a robot (ABB EGM), a Net F/T and a body tracker");
-  run_->add_option("--config", config_, "Cell file (YAML; keys: README)")->required();
+  run_->add_option("--config", config_, "Cell file (YAML; keys: docs/formats.md)")->required();
   run_->add_option("--log", log_dir_,
                    "Directory for run_stats.json, cycles.csv (every cycle) and transitions.csv");
   run_->add_option("--duration", duration_s_, "Stop (braking) after this many seconds")
@@ -167,7 +168,7 @@ CellCommands::CellCommands(CLI::App& app) {
       ->add_option("--push", pushes_,
                    "A push FROM_S,TO_S,fx,fy,fz (N, sensor frame; time from the start of "
                    "streaming); repeatable")
-      ->take_all();
+      ->delimiter(',');
   fake_ft_->add_option("--counts-per-force", counts_per_force_)->check(CLI::PositiveNumber);
   fake_ft_->add_option("--counts-per-torque", counts_per_torque_)->check(CLI::PositiveNumber);
   probability(fake_ft_, "--loss", ft_loss_, "Probability that a record is not sent");
@@ -236,20 +237,15 @@ int CellCommands::run() const {
     p.duration_s = ft_duration_s_;
     p.calibration = {counts_per_force_, counts_per_torque_};
     if (!ft_offset_.empty()) p.offset = Eigen::Map<const drivers::Wrench>(ft_offset_.data());
-    for (const std::string& text : pushes_) {
-      std::vector<double> v;
-      std::stringstream in(text);
-      for (std::string item; std::getline(in, item, ',');) {
-        std::size_t used = 0;
-        try {
-          v.push_back(std::stod(item, &used));
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != item.size() || !std::isfinite(v.back()))
-          throw CLI::ValidationError("--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz");
-      }
-      if (v.size() != 5 || !(v[1] > v[0]))
+    for (const std::vector<double>& v : pushes_) {
+      // CLI11 split the numbers; their count and order are ours to check.
+      std::ostringstream joined;
+      for (std::size_t i = 0; i < v.size(); ++i) joined << (i > 0 ? "," : "") << v[i];
+      const std::string text = joined.str();
+      if (v.size() != 5 ||
+          !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
+        throw CLI::ValidationError("--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz");
+      if (!(v[1] > v[0]))
         throw CLI::ValidationError(
             "--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz with TO_S > FROM_S");
       peers::FtPush push;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "dangerfield/robot_model.hpp"
+
 namespace dangerfield::app {
 
 /// Adds the four subcommands to `app`; run() runs whichever was parsed and
@@ -22,7 +24,8 @@ class CellCommands {
   std::string config_, log_dir_;
   double duration_s_ = -1.0;
   // fake-robot
-  std::string robot_ = "irb140", pc_ = "127.0.0.1:6511", robot_bind_ = "127.0.0.1:6510", report_;
+  std::string robot_ = kDefaultRobot, pc_ = "127.0.0.1:6511", robot_bind_ = "127.0.0.1:6510",
+              report_;
   std::vector<double> q0_deg_;
   double robot_duration_s_ = 10.0, loss_ = 0.0, duplicate_ = 0.0, reorder_ = 0.0, corrupt_ = 0.0,
          delay_ = 0.0, delay_s_ = 0.0, silence_every_s_ = 0.0, silence_s_ = 0.0,
@@ -34,7 +37,7 @@ class CellCommands {
          ft_status_error_ = 0.0, ft_out_of_range_ = 0.0, counts_per_force_ = 1e6,
          counts_per_torque_ = 1e6;
   std::vector<double> ft_offset_;
-  std::vector<std::string> pushes_;
+  std::vector<std::vector<double>> pushes_;  // each FROM_S,TO_S,fx,fy,fz
   // fake-person
   std::string person_to_ = "127.0.0.1:5005", person_bind_ = "127.0.0.1:5006", person_source_,
               person_layout_ = "nite15";

@@ -278,7 +278,7 @@ int main(int argc, char** argv) {
       "dangerfield: sensor-based trajectory generation around people, on the danger field"};
   app.require_subcommand(1);
 
-  std::string robot = "irb140";
+  std::string robot = dangerfield::kDefaultRobot;
   std::vector<double> q;
   bool degrees = false;
   CLI::App* robot_cmd = app.add_subcommand(

@@ -27,12 +27,8 @@ for _ in $(seq "$(nproc)"); do
   pids="$pids $!"
 done
 trap 'kill $pids 2>/dev/null || true' EXIT
-"$DF" fake-ft --duration $((SECONDS_RUN + 15)) >"$OUT/fake_ft.json" 2>"$OUT/fake_ft.log" &
-"$DF" fake-person scenarios/machine_tending.yaml --loop --duration $((SECONDS_RUN + 15)) \
-  >"$OUT/fake_person.json" 2>"$OUT/fake_person.log" &
-sleep 3
-(sleep 0.5 && "$DF" fake-robot --q0-deg 70,20,-10,0,70,0 --duration $((SECONDS_RUN + 10)) \
-  --report "$OUT/robot_report.json" >"$OUT/fake_robot.log" 2>&1) &
+. scripts/fake_devices.sh
+start_fake_devices "$OUT" $((SECONDS_RUN + 15)) "" "--loop"
 "$DF" run --config "$OUT/cell.yaml" --duration "$SECONDS_RUN" --log "$OUT" | tee "$OUT/run.txt"
 kill $pids 2>/dev/null || true
 wait 2>/dev/null || true

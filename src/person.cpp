@@ -47,6 +47,12 @@ PrimitiveJoints PrimitiveJoints::azure_kinect32() {
           "ELBOW_RIGHT", "WRIST_RIGHT",   "HIP_LEFT",   "HIP_RIGHT"};
 }
 
+PrimitiveJoints PrimitiveJoints::of(const SkeletonLayout& layout) {
+  if (layout.name == "nite15") return nite15();
+  if (layout.name == "azure_kinect32") return azure_kinect32();
+  throw Error("layout", "expected nite15 or azure_kinect32, got '" + layout.name + "'");
+}
+
 void BodyRadii::validate() const {
   for (const auto& [v, name] :
        {std::pair{upper_arm, "upper_arm"}, std::pair{forearm, "forearm"}, std::pair{head, "head"}})

@@ -83,3 +83,5 @@ if(NOT DANGERFIELD_SANITIZE)
   set_tests_properties(Package.InstallsAndBuildsADownstreamProject PROPERTIES TIMEOUT 600
     PASS_REGULAR_EXPRESSION "installed, moved and used from")
 endif()
+dangerfield_test(test_cell_units)
+target_link_libraries(test_cell_units PRIVATE dangerfield::cell)

@@ -116,16 +116,10 @@ TEST(Cell, RunsTheTaskAndBrakesToStandstillOnSigint) {
 }
 
 TEST(Cell, EgmLossSilenceDuplicatesReorderingDelayAndCorruptionNeverJump) {
-  peers::FakeRobotParams robot;
+  peers::FakeRobotParams robot = peers::FakeRobotParams::faulty_link();
   robot.duration_s = 4.0;
-  robot.loss = 0.3;
-  robot.duplicate = 0.05;
-  robot.reorder = 0.05;
-  robot.delay = 0.02;
+  robot.delay = 0.02;  // and 2 % delayed by 12 ms
   robot.delay_s = 0.012;
-  robot.corrupt = 0.02;
-  robot.silence_every_s = 1.0;
-  robot.silence_s = 0.05;
   const CellRun r = run_cell(loopback(), robot, 3.5);
   expect_no_jump(r);
   EXPECT_EQ(r.stats.session.sessions, 1);  // the session survives 50 ms of silence

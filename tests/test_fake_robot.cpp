@@ -93,14 +93,8 @@ TEST(FakeRobot, CleanLinkReferencesNeverJump) {
 }
 
 TEST(FakeRobot, LossSilenceDuplicatesReorderingAndCorruptionStillNoJump) {
-  peers::FakeRobotParams p;
+  peers::FakeRobotParams p = peers::FakeRobotParams::faulty_link();
   p.duration_s = 3.0;
-  p.loss = 0.3;
-  p.duplicate = 0.05;
-  p.reorder = 0.05;
-  p.corrupt = 0.02;
-  p.silence_every_s = 1.0;
-  p.silence_s = 0.05;
   const auto [r, pc] = run_cell(p);
   EXPECT_LE(r.max_speed_ratio, 1.0 + 1e-9);
   EXPECT_EQ(r.limit_violations, 0);

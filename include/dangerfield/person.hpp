@@ -46,6 +46,9 @@ struct PrimitiveJoints {
   std::string left_hip, right_hip;
   static PrimitiveJoints nite15();
   static PrimitiveJoints azure_kinect32();  ///< Hands at the wrists.
+  /// The joints of a shipped layout (by its name): the one table of which
+  /// joints make which primitive. Throws Error for another layout.
+  static PrimitiveJoints of(const SkeletonLayout& layout);
 };
 
 /// Body radii (m): what a real body adds around the skeleton's lines.

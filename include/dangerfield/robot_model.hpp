@@ -152,6 +152,10 @@ struct RobotData {
   Matrix6X tool_jacobian;                      ///< Geometric Jacobian of the tool point.
 };
 
+/// The paper's robot, the ABB IRB 140 (robots/irb140/): the robot of every
+/// file and command that names none.
+inline constexpr const char* kDefaultRobot = "irb140";
+
 /// True if `data` has the sizes of a workspace built for `model` (its
 /// frames, joints and links): the precondition of every function below,
 /// checked by them in debug builds (DANGERFIELD_ASSERT). Real-time safe.

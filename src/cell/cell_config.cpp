@@ -112,7 +112,7 @@ void read_tracker(YamlMap m, TrackerConfig& t) {
   const YAML::Node layout = m.optional("layout");
   const std::string name = layout ? io::as_string(m.file(), layout, m.child("layout")) : "nite15";
   t.layout = io::skeleton_layout(name, m.file(), layout ? io::line_of(layout) : m.line());
-  t.joints = name == "nite15" ? PrimitiveJoints::nite15() : PrimitiveJoints::azure_kinect32();
+  t.joints = PrimitiveJoints::of(t.layout);
   t.latency_s = io::in_range(m, "latency_s", t.latency_s, 0.0, 2.0, "s");
   io::read_body(m, t.radii, t.min_confidence);
   m.finish();

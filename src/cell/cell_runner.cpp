@@ -1,7 +1,10 @@
-// The loop of `dangerfield run`. One cycle per EgmRobot message: read the
-// newest message, the newest force reading and the newest person, step the
-// supervisor, answer. The tracker's JSON is parsed in its own thread; the
-// cycle log is written by another; the loop only copies into fixed buffers.
+// The loop of `dangerfield run`. One cycle per robot message, top-down in
+// run(): the stop requests, the robot's newest message, its joints checked,
+// readiness, the force sensor's bias, the supervisor's cycle, the answer and
+// the record. The robot is a RobotLink (EGM here), the joints' checks and the
+// force channel are units of their own (joint_filter.hpp, force_channel.hpp).
+// The tracker's JSON is parsed in its own thread; the cycle log is written by
+// another; the loop only copies into fixed buffers.
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -11,6 +14,9 @@
 #include <thread>
 
 #include "dangerfield/cell/cell.hpp"
+#include "dangerfield/cell/force_channel.hpp"
+#include "dangerfield/cell/joint_filter.hpp"
+#include "dangerfield/cell/robot_link.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "spsc_ring.hpp"
 
@@ -165,13 +171,16 @@ struct CellRunner::Impl {
   CellConfig config;
   RobotModel model;
   Clock::time_point t0 = Clock::now();
-  drivers::EgmServer server;
+  std::unique_ptr<RobotLink> robot;
   std::optional<drivers::NetFtClient> ft;
   std::unique_ptr<PersonFeed> person;
   std::string log_path;
 
   Impl(const CellConfig& c, const std::string& log)
-      : config(c), model(io::load_robot(c.robot)), server(c.egm.server), log_path(log) {
+      : config(c),
+        model(io::load_robot(c.robot)),
+        robot(std::make_unique<EgmLink>(c.egm.server)),
+        log_path(log) {
     if (c.force) {
       c.force->netft.calibration.validate();
       ft.emplace(c.force->netft);
@@ -185,11 +194,72 @@ CellRunner::CellRunner(const CellConfig& config, const std::string& log_path)
     : impl_(std::make_unique<Impl>(config, log_path)) {}
 CellRunner::~CellRunner() = default;
 
-std::uint16_t CellRunner::egm_port() const noexcept { return impl_->server.port(); }
+std::uint16_t CellRunner::egm_port() const noexcept { return impl_->robot->port(); }
 std::uint16_t CellRunner::tracker_port() const noexcept {
   return impl_->person ? impl_->person->port() : 0;
 }
 std::uint16_t CellRunner::force_port() const noexcept { return impl_->ft ? impl_->ft->port() : 0; }
+
+namespace {
+
+// The statistics of the replies and the cycle log (copies into preallocated buffers).
+class CycleRecorder {
+ public:
+  CycleRecorder(const std::string& log_path, int dof, double period_s,
+                std::function<void(const Transition&)> on_transition)
+      : log_(log_path, dof, std::move(on_transition)), dof_(dof), period_s_(period_s) {}
+
+  void message(double age_s) noexcept { age_h_.add(age_s * 1e6); }
+  // A reply sent at `sent` for the message read at t. Real-time safe.
+  void reply(double t, double sent, const RobotState& msg, const SupervisorInput& in,
+             const SupervisorOutput& out, const VecX& q_send, const VecX& q_meas,
+             RunStats& stats) noexcept {
+    // Jitter: against the robot's own spacing (seqnos), so that its losses
+    // do not count as ours.
+    const double interval = last_reply_t_ >= 0.0 ? sent - last_reply_t_ : 0.0;
+    compute_h_.add((sent - t) * 1e6);
+    if (last_reply_t_ >= 0.0) {
+      const auto spacing = static_cast<std::int32_t>(msg.seqno - last_reply_seqno_);
+      if (spacing > 0) jitter_h_.add(std::abs(interval - spacing * period_s_) * 1e6);
+    }
+    last_reply_t_ = sent;
+    last_reply_seqno_ = msg.seqno;
+    if (!log_.logging()) return;
+    CycleRow row{};
+    row.t_s = t;
+    row.gamma = out.gamma;
+    row.df = out.generator.df;
+    row.person_age_s = in.obstacles_age_s;
+    row.message_age_us = msg.age_s * 1e6;
+    row.compute_us = (sent - t) * 1e6;
+    row.period_us = interval * 1e6;
+    row.seqno = msg.seqno;
+    row.state = out.state;
+    row.waypoint = out.waypoint;
+    row.joints = dof_;
+    for (int k = 0; k < dof_; ++k) {
+      row.q_ref[static_cast<std::size_t>(k)] = q_send[k];
+      row.q[static_cast<std::size_t>(k)] = q_meas[k];
+    }
+    if (!log_.push(row)) ++stats.log_dropped;
+  }
+  void transition(const Transition& t) noexcept { (void)log_.push(t); }
+  void finish(RunStats& stats) const {
+    stats.compute = compute_h_.stats();
+    stats.jitter = jitter_h_.stats();
+    stats.message_age = age_h_.stats();
+  }
+
+ private:
+  LogWriter log_;
+  int dof_;
+  double period_s_;
+  LatencyHistogram compute_h_, jitter_h_, age_h_;
+  double last_reply_t_ = -1.0;
+  std::uint32_t last_reply_seqno_ = 0;
+};
+
+}  // namespace
 
 RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) {
   Impl& m = *impl_;
@@ -198,6 +268,7 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
   const int n = model.dof();
   const double period = c.generator.period_s;
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  RobotLink& robot = *m.robot;
 
   // Setup: everything the cycle touches is allocated here.
   Supervisor sup(model, c.generator, c.supervisor, c.task);
@@ -205,75 +276,41 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
   in.static_obstacles = c.statics.obstacles;
   SupervisorOutput out = sup.make_output();
   RobotData data(model);
-  const VecX lower = model.lower_limits(), upper = model.upper_limits();
-  VecX q_meas = VecX::Zero(n), q_send = VecX::Zero(n);
-  bool have_sent = false;
-  LatencyHistogram compute_h, jitter_h, age_h;
-  LogWriter log(m.log_path, n, hooks.on_transition);
+  MeasuredJointFilter joints(model, period, c.egm.joint_tolerance_rad,
+                             c.egm.max_consecutive_invalid);
+  std::optional<ForceChannel> force;
+  if (m.ft) force.emplace(*c.force);
+  CycleRecorder recorder(m.log_path, n, period, hooks.on_transition);
   PersonSlot person;
   RunStats stats;
   stats.realtime = apply_realtime(c.realtime);
+  VecX q_meas = VecX::Zero(n), q_send = VecX::Zero(n);
+  const VecX v_max = model.velocity_limits();
+  bool have_sent = false, stopping = false, had_message = false;
+  double first_message_t = -1.0, last_message_t = 0.0, last_sent_t = 0.0;
+  RobotState msg;
+  const double start_t = m.now();
+  if (m.ft && !m.ft->start(m.now()))
+    throw std::runtime_error("netft: cannot send the start request");
 
-  // Force sensor: the bias phase holds the arm and averages the readings.
-  const bool with_force = m.ft.has_value();
-  bool biasing = with_force;
-  double bias_start = -1.0, first_message_t = -1.0;
-  int bias_samples = 0;
-  long last_ft_records = 0, good_readings = 0, bias_seen = 0;
-  drivers::Wrench bias_sum = drivers::Wrench::Zero(), offset = drivers::Wrench::Zero();
-  drivers::Wrench good_wrench = drivers::Wrench::Zero();
-  double good_wrench_t = -kInf;
-  Vec3 tool_point = Vec3::Zero();
-  if (with_force) {
-    tool_point = c.force->sensor_in_tool.inverse().translation();
-    if (!m.ft->start(m.now())) throw std::runtime_error("netft: cannot send the start request");
-  }
-  // Bad records (malformed, faulty, out of range) since the last good reading:
-  // a sensor that streams only those is faulty, one that streams nothing is silent.
-  long bad_records_at_good = 0;
-  const auto bad_records = [&] {
-    return m.ft->counters().malformed + m.ft->counters().status_errors + stats.force_out_of_range;
-  };
-  // Reads every waiting record, whatever the robot's message: the queue never
-  // fills, and the newest reading is the sensor's newest. Keeps the newest
-  // reading inside the rated range.
+  // Reads every waiting F/T record, whatever the robot's message: the queue
+  // never fills, and the newest reading is the sensor's newest.
+  long last_ft_records = 0;
   const auto poll_force = [&](double now) {
-    if (!with_force) return;
+    if (!m.ft) return;
     (void)m.ft->poll(now);
+    force->note_bad_records(m.ft->counters().malformed + m.ft->counters().status_errors);
     if (m.ft->counters().records == last_ft_records) return;
     last_ft_records = m.ft->counters().records;
-    const drivers::Wrench& w = m.ft->wrench();
-    if (w.head<3>().norm() <= c.force->max_force_n &&
-        w.tail<3>().norm() <= c.force->max_torque_nm) {
-      good_wrench = w;
-      good_wrench_t = m.ft->received_s();
-      ++good_readings;
-      bad_records_at_good = bad_records();
-    } else {
-      ++stats.force_out_of_range;
-    }
+    force->add_record(m.ft->wrench(), m.ft->received_s());
   };
-
-  drivers::EgmServer::Incoming msg;
-  long last_malformed = 0;
-  int bad_in_a_row = 0;
-  bool stopping = false, had_message = false;
-  double last_message_t = 0.0, last_reply_t = -1.0;
-  std::uint32_t last_reply_seqno = 0;
-  VecX q_last_ok = VecX::Zero(n);  // the last plausible measured joints
-  std::uint32_t last_ok_seqno = 0;
-  bool have_ok = false;
-  const VecX v_max = model.velocity_limits();
-  const double start_t = m.now();
-
-  // The sensor orientation and the person's wrench at measured joints q.
+  // The sensor's orientation at measured joints q.
   const auto sensor_rotation = [&](const VecX& q) {
     forward_kinematics(model, data, q);
     return Eigen::Matrix3d(tool_pose(model, data).linear() * c.force->sensor_in_tool.linear());
   };
-  double last_sent_t = 0.0;
   const auto reply = [&](const VecX& q, bool hold) {
-    if (!m.server.reply(q, msg.state.tm_ms)) return;
+    if (!robot.reply(q)) return;
     if (hold) ++stats.hold_replies;
     q_send = q;
     have_sent = true;
@@ -281,14 +318,16 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
   };
 
   for (;;) {
-    // Stop requests: SIGINT, the duration, the task's end.
+    // 1. Stop requests: SIGINT, the duration, the task's end.
     const double loop_t = m.now();
     if (!stopping && (stop.load() || (c.duration_s > 0.0 && loop_t - start_t >= c.duration_s) ||
                       (c.stop_when_done && sup.state() == SupervisorState::kDone))) {
       stopping = true;
       sup.request_stop();
     }
-    if (!m.server.receive(msg, 0.02, m.now())) {
+
+    // 2. The robot's newest message (the force sensor drained meanwhile).
+    if (!robot.receive(msg, 0.02, m.now())) {
       poll_force(m.now());
       // Nothing to answer: leave once stopping and the robot is gone.
       if (stopping && (!had_message || m.now() - last_message_t > c.robot_silence_s)) break;
@@ -299,43 +338,22 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
     had_message = true;
     if (first_message_t < 0.0) first_message_t = t;
     last_message_t = t;
-    age_h.add(msg.age_s * 1e6);
-    // Rejected datagrams from the controller since the last message.
-    const long malformed = m.server.counters().malformed;
-    bad_in_a_row += static_cast<int>(malformed - last_malformed);
-    last_malformed = malformed;
+    recorder.message(msg.age_s);
+    joints.note_malformed(robot.malformed());
     // A new session restarts the references from the measured joints, at the
     // supervisor's next cycle (whatever happens to this message).
-    if (msg.event == drivers::EgmSession::Event::kNewSession) sup.restart();
+    if (msg.new_session) sup.restart();
     if (msg.age_s > c.egm.reply_deadline_s) {
       ++stats.late;  // a reference for a state this old is stale: no answer
       continue;
     }
 
-    // The measured joints: the right count, inside the limits (with tolerance).
-    // Within a session, no joint may have moved faster than twice its
-    // speed limit since the last plausible message (a corrupted value).
-    if (msg.event == drivers::EgmSession::Event::kNewSession) have_ok = false;
-    const double since =
-        static_cast<double>(static_cast<std::int32_t>(msg.state.seqno - last_ok_seqno)) * period;
-    bool robot_ok = msg.state.joints == n;
-    for (int k = 0; k < n && robot_ok; ++k) {
-      q_meas[k] = msg.state.q_rad[static_cast<std::size_t>(k)];
-      robot_ok =
-          q_meas[k] >= lower[k] - c.egm.joint_tolerance_rad &&
-          q_meas[k] <= upper[k] + c.egm.joint_tolerance_rad &&
-          (!have_ok || std::abs(q_meas[k] - q_last_ok[k]) <=
-                           2.0 * v_max[k] * std::max(since, period) + c.egm.joint_tolerance_rad);
-    }
-    if (robot_ok) {
-      q_last_ok = q_meas;
-      last_ok_seqno = msg.state.seqno;
-      have_ok = true;
-    }
-    // A new session (a new peer, or the same after a timeout) must start
+    // 3. The measured joints (joint_filter.hpp), and a new session's start:
     // where the last reference left the arm, within what the speed limits
-    // allow over the silence: otherwise a protective stop, whatever it is.
-    if (robot_ok && msg.event == drivers::EgmSession::Event::kNewSession && have_sent) {
+    // allow over the silence, or a protective stop, whatever it is.
+    const MeasuredJointFilter::Verdict joint_check = joints.check(msg, q_meas);
+    const bool robot_ok = joint_check.ok, robot_fault = joint_check.fault;
+    if (robot_ok && msg.new_session && have_sent) {
       const double silence = std::max(t - last_sent_t, period);
       bool near = true;
       for (int k = 0; k < n && near; ++k)
@@ -345,20 +363,14 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
         sup.protective_stop(TransitionReason::kSessionMismatch);
       }
     }
-    if (!robot_ok) {
-      ++stats.robot_rejected;
-      ++bad_in_a_row;
-    }
-    const bool robot_fault = bad_in_a_row >= c.egm.max_consecutive_invalid;
-    if (robot_ok) bad_in_a_row = 0;
     if (!robot_ok && !robot_fault) {
       // Skipped: hold the last reference (nothing sent yet: nothing to hold).
       if (have_sent) reply(q_send, true);
       continue;
     }
 
-    // A robot that may not move: hold, and restart from its joints later.
-    if (robot_ok && !msg.state.may_move()) {
+    // 4. A robot that may not move: hold, and restart from its joints later.
+    if (robot_ok && !msg.may_move) {
       ++stats.not_ready;
       sup.restart();
       reply(q_meas, true);
@@ -366,118 +378,74 @@ RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) 
       continue;
     }
 
-    if (biasing) {
+    // 5. The force sensor's bias (force_channel.hpp): the arm held meanwhile.
+    if (force && force->biasing()) {
       if (stopping) break;  // nothing has moved yet
       reply(q_meas, true);
-      // Average bias_s of readings from the first one; wait for the sensor meanwhile.
-      if (good_readings != bias_seen && robot_ok) {
-        bias_seen = good_readings;
-        if (bias_start < 0.0) bias_start = t;
-        bias_sum += good_wrench;
-        ++bias_samples;
-      }
-      if (bias_start < 0.0 && t - first_message_t > c.force->start_timeout_s)
+      const bool done = force->bias_sample(t, robot_ok);
+      if (force->start_timed_out(t, first_message_t))
         throw std::runtime_error("netft: no reading from " + c.force->netft.sensor.address + ":" +
                                  std::to_string(c.force->netft.sensor.port) + " within " +
                                  std::to_string(c.force->start_timeout_s) + " s (" +
                                  std::to_string(m.ft->counters().start_requests) +
                                  " start requests sent); is it on, and streaming to us?");
-      if (bias_start < 0.0 || t - bias_start < c.force->bias_s) continue;
-      offset =
-          drivers::sensor_offset(bias_sum / bias_samples, c.force->tool, sensor_rotation(q_meas));
-      biasing = false;
+      if (done) force->finish_bias(sensor_rotation(q_meas));
       continue;
     }
 
-    // The person: the newest primitives, and their age.
-    if (m.person) (void)m.person->take(person);
-
-    // The supervisor's cycle.
+    // 6. The supervisor's cycle: measured joints, the person's wrench, the
+    // newest person and its age.
     in.t_s = t;
     in.has_measured = true;
     if (robot_fault) {
       in.measured_q.setConstant(nan);  // reported as invalid input: protective stop
-      bad_in_a_row = 0;
+      joints.fault_handled();
     } else {
       in.measured_q = q_meas;
     }
     in.measured_qd.setZero();  // EGM joint feedback carries no velocities
-    if (with_force) {
-      // No usable reading for max_age_s: invalid input (an unknown push) if the
-      // sensor sent kBadRecords or more bad records since its last good one,
-      // else stale (silent, or a record or two after a silence).
-      constexpr long kBadRecords = 3;
-      const bool good = t - good_wrench_t <= c.force->netft.max_age_s;
-      in.h_ext_stale = !good && bad_records() - bad_records_at_good < kBadRecords;
-      in.h_ext =
-          good ? drivers::external_wrench(good_wrench, offset, c.force->tool,
-                                          sensor_rotation(robot_ok ? q_meas : q_send), tool_point)
-               : Vec6::Constant(in.h_ext_stale ? 0.0 : nan);
-      if (good)
+    if (force) {
+      // No usable reading for max_age_s: stale (a silent sensor), or invalid
+      // input (an unknown push) after kBadRecords bad records.
+      const bool fresh = force->fresh(t);
+      in.h_ext_stale = force->stale(t);
+      in.h_ext = fresh ? force->external_wrench(sensor_rotation(robot_ok ? q_meas : q_send))
+                       : Vec6::Constant(in.h_ext_stale ? 0.0 : nan);
+      if (fresh)
         stats.max_external_force_n =
             std::max(stats.max_external_force_n, in.h_ext.head<3>().norm());
     }
     if (m.person) {
+      (void)m.person->take(person);
       in.obstacles = std::span<const Obstacle>(person.primitives.data(),
                                                static_cast<std::size_t>(person.count));
       in.obstacles_age_s = person.any ? t - person.stamp_s : kInf;
     }
     (void)sup.update(in, out);
+
+    // 7. The answer, the statistics and the log.
     reply(out.reference_valid ? out.generator.q : q_meas, !out.reference_valid);
     if (out.reference_valid) ++stats.cycles;
-
-    // Statistics and the log (copies into preallocated buffers).
-    const double sent = m.now();
-    // Jitter: against the robot's own spacing (seqnos), so that its losses
-    // do not count as ours.
-    const double interval = last_reply_t >= 0.0 ? sent - last_reply_t : 0.0;
-    compute_h.add((sent - t) * 1e6);
-    if (last_reply_t >= 0.0) {
-      const auto spacing = static_cast<std::int32_t>(msg.state.seqno - last_reply_seqno);
-      if (spacing > 0) jitter_h.add(std::abs(interval - spacing * period) * 1e6);
-    }
-    last_reply_t = sent;
-    last_reply_seqno = msg.state.seqno;
-    if (log.logging()) {
-      CycleRow row{};
-      row.t_s = t;
-      row.gamma = out.gamma;
-      row.df = out.generator.df;
-      row.person_age_s = in.obstacles_age_s;
-      row.message_age_us = msg.age_s * 1e6;
-      row.compute_us = (sent - t) * 1e6;
-      row.period_us = interval * 1e6;
-      row.seqno = msg.state.seqno;
-      row.state = out.state;
-      row.waypoint = out.waypoint;
-      row.joints = n;
-      for (int k = 0; k < n; ++k) {
-        row.q_ref[static_cast<std::size_t>(k)] = q_send[k];
-        row.q[static_cast<std::size_t>(k)] = q_meas[k];
-      }
-      if (!log.push(row)) ++stats.log_dropped;
-    }
+    recorder.reply(t, m.now(), msg, in, out, q_send, q_meas, stats);
     Transition tr;
-    while (sup.pop_transition(tr)) (void)log.push(tr);
+    while (sup.pop_transition(tr)) recorder.transition(tr);
     if (stopping && sup.stopped()) break;
     if (hooks.after_cycle) hooks.after_cycle(stats.cycles);
   }
-  if (with_force) (void)m.ft->stop();
+  if (m.ft) (void)m.ft->stop();
 
   stats.duration_s = m.now() - start_t;
-  stats.compute = compute_h.stats();
-  stats.jitter = jitter_h.stats();
-  stats.message_age = age_h.stats();
-  stats.egm = m.server.counters();
-  stats.session = m.server.session_counters();
-  if (with_force) stats.force = m.ft->counters();
+  recorder.finish(stats);
+  robot.report(stats);
+  if (m.ft) stats.force = m.ft->counters();
+  if (force) stats.force_out_of_range = force->out_of_range();
   if (m.person) {
     (void)m.person->take(person);
     stats.tracker = person.counters;
     stats.person_unknown = person.unknown;
   }
-  stats.missed_cycles = stats.session.lost + stats.egm.superseded + stats.late +
-                        stats.egm.malformed + stats.robot_rejected;
+  stats.robot_rejected = joints.rejected();
+  stats.missed_cycles += stats.late + stats.robot_rejected;
   stats.faults = sup.faults();
   stats.transitions = sup.transitions_total();
   stats.final_state = sup.state();

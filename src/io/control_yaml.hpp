@@ -1,7 +1,7 @@
 // Readers for the YAML sections shared by scenarios (`dangerfield sim`) and
 // cell files (`dangerfield run`): generator, field, supervisor, task and body.
 // Strict: unknown keys, wrong types and out-of-range values are ConfigErrors
-// naming the file, line and key. Keys: README.
+// naming the file, line and key. Keys: docs/formats.md.
 #pragma once
 
 #include <functional>

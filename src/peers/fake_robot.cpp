@@ -25,6 +25,17 @@ std::string FakeRobotReport::to_json() const {
       .dump(2);
 }
 
+FakeRobotParams FakeRobotParams::faulty_link() {
+  FakeRobotParams p;
+  p.loss = 0.3;
+  p.duplicate = 0.05;
+  p.reorder = 0.05;
+  p.corrupt = 0.02;
+  p.silence_every_s = 1.0;
+  p.silence_s = 0.05;
+  return p;
+}
+
 FakeRobotReport run_fake_robot(const RobotModel& model, const FakeRobotParams& p,
                                const std::atomic<bool>* stop) {
   using clock = std::chrono::steady_clock;

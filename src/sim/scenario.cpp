@@ -1,5 +1,5 @@
 // Scenario files: strict YAML (unknown keys, wrong types, missing required
-// keys are errors with the file, line and key). Keys: README, "Scenarios".
+// keys are errors with the file, line and key). Keys: docs/formats.md, "Scenario files".
 #include <algorithm>
 #include <cmath>
 #include <filesystem>

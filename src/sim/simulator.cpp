@@ -124,10 +124,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   Tracker tracker(sc.tracker, sc.seed);
   const bool replaying = !sc.replay.empty();
   const SkeletonLayout& layout = replaying ? sc.replay_layout : SyntheticPerson::layout();
-  const PersonModel person_model(layout,
-                                 layout.name == "azure_kinect32" ? PrimitiveJoints::azure_kinect32()
-                                                                 : PrimitiveJoints::nite15(),
-                                 sc.radii, sc.min_confidence);
+  const PersonModel person_model(layout, PrimitiveJoints::of(layout), sc.radii, sc.min_confidence);
   std::size_t next_frame = 0;
   bool seen_person = false;  // a replayed person is known once a valid frame arrived
   std::array<Obstacle, PersonModel::kPrimitives> truth{}, tracked{}, candidate{};

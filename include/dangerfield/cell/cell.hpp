@@ -83,7 +83,7 @@ struct CellConfig {
 };
 
 /// Loads and validates a cell file; io::ConfigError names the file, line and
-/// key of anything wrong. Keys: README, `dangerfield run`.
+/// key of anything wrong. Keys: docs/formats.md, "Cell files".
 CellConfig load_cell_config(const std::string& path);
 /// The same from text already read; `path` names it and anchors relative files.
 CellConfig parse_cell_config(const std::string& text, const std::string& path);
@@ -142,7 +142,7 @@ struct RunStats {
   SupervisorState final_state = SupervisorState::kStarting;
   int cycles_completed = 0;
   RealtimeReport realtime;
-  std::string to_json() const;  ///< Keys: README, `dangerfield run`.
+  std::string to_json() const;  ///< Keys: docs/formats.md, "Cell files".
   std::string to_text() const;  ///< The table printed at exit.
 };
 
@@ -158,7 +158,7 @@ struct CellHooks {
 /// and opens the cycle log (setup: throws). run() returns when stopped.
 class CellRunner {
  public:
-  /// log_path: a CSV of every cycle (columns: README), or empty.
+  /// log_path: a CSV of every cycle (columns: docs/formats.md), or empty.
   CellRunner(const CellConfig& config, const std::string& log_path = "");
   ~CellRunner();
   CellRunner(const CellRunner&) = delete;

@@ -1,5 +1,5 @@
 // JSON for the danger field: the `dangerfield eval` query and its answer
-// (setup/offline only, not real-time). Schema in README "dangerfield eval".
+// (setup/offline only, not real-time). Schema: docs/formats.md, "Eval queries".
 #pragma once
 
 #include <filesystem>
@@ -17,7 +17,7 @@ namespace dangerfield::io {
 
 /// A parsed query. The robot is loaded by the caller from `robot`.
 struct FieldQuery {
-  std::string robot = "irb140";
+  std::string robot = kDefaultRobot;
   VecX q;   ///< rad (m for prismatic); required.
   VecX qd;  ///< rad/s; default zeros.
   FieldParams params;

@@ -15,6 +15,10 @@
 namespace dangerfield::peers {
 
 struct FakeRobotParams {
+  /// The faulty link of docs/drivers.md's table: 30 % loss, 5 % duplicates, 5 %
+  /// reordered, 2 % corrupted, 50 ms of silence every second.
+  static FakeRobotParams faulty_link();
+
   drivers::UdpEndpoint pc{"127.0.0.1", 6511};  ///< Where the EGM server listens.
   drivers::UdpEndpoint bind{"127.0.0.1", 0};
   double period_s = 0.004;

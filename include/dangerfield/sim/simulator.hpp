@@ -53,7 +53,7 @@ struct HandParams {
 struct Scenario {
   std::string file;  ///< Where it was read from (for messages and the summary).
   std::string name;
-  std::string robot = "irb140";
+  std::string robot = kDefaultRobot;
   double duration_s = 0.0;
   std::uint64_t seed = 1;
   GeneratorParams generator;
@@ -173,7 +173,7 @@ SimResult run_scenario(const Scenario& scenario,
                        const std::function<void(const Skeleton&)>& on_frame = nullptr,
                        const std::function<void(const CycleView&)>& on_cycle = nullptr);
 
-/// log.csv written a row at a time (columns: README): a run of any length in
+/// log.csv written a row at a time (columns: docs/formats.md): a run of any length in
 /// fixed memory. Throws std::runtime_error naming the file if it cannot be
 /// written (also from close()).
 class LogWriter {
@@ -193,7 +193,7 @@ class LogWriter {
   long rows_ = 0;
 };
 
-/// Writes DIR/log.csv and DIR/summary.json (columns and keys: README).
+/// Writes DIR/log.csv and DIR/summary.json (columns and keys: docs/formats.md).
 void write_log_csv(const std::string& path, const RobotModel& model, const SimResult& result);
 void write_summary_json(const std::string& path, const RobotModel& model, const Scenario& scenario,
                         const SimResult& result);
