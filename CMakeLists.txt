@@ -111,7 +111,8 @@ add_library(dangerfield_io
   src/io/control_yaml.cpp
   src/io/mesh_loader.cpp
   src/io/obstacle_reader.cpp
-  src/io/resources.cpp)
+  src/io/resources.cpp
+  src/io/field_grid.cpp)
 add_library(dangerfield::io ALIAS dangerfield_io)
 target_include_directories(dangerfield_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
   ${urdfdom_INCLUDE_DIRS})

@@ -196,109 +196,117 @@ CellCommands::CellCommands(CLI::App& app) {
 
 int CellCommands::run() const {
   if (run_->parsed()) return run_cell(config_, log_dir_, duration_s_);
-  if (fake_robot_->parsed()) {
-    const RobotModel model = io::load_robot(robot_);
-    peers::FakeRobotParams p;
-    p.pc = endpoint("--pc", pc_);
-    p.bind = endpoint("--bind", robot_bind_);
-    p.duration_s = robot_duration_s_;
-    if (!q0_deg_.empty()) {
-      if (static_cast<int>(q0_deg_.size()) != model.dof())
-        throw CLI::ValidationError("--q0-deg", "expected " + std::to_string(model.dof()) +
-                                                   " values, got " +
-                                                   std::to_string(q0_deg_.size()));
-      p.q0 = Eigen::Map<const VecX>(q0_deg_.data(), model.dof()) * (M_PI / 180.0);
-    }
-    p.loss = loss_;
-    p.duplicate = duplicate_;
-    p.reorder = reorder_;
-    p.corrupt = corrupt_;
-    p.delay = delay_;
-    p.delay_s = delay_s_;
-    p.silence_every_s = silence_every_s_;
-    p.silence_s = silence_s_;
-    p.not_ready_from_s = not_ready_from_s_;
-    p.not_ready_s = not_ready_s_;
-    p.arm.delay_s = lag_delay_s_;
-    p.arm.natural_frequency_hz = lag_hz_;
-    p.seed = static_cast<std::uint64_t>(seed_);
-    install_signal_handlers();
-    std::fprintf(stderr, "fake-robot: %s, sending to %s:%u for %.1f s\n", model.name().c_str(),
-                 p.pc.address.c_str(), p.pc.port, p.duration_s);
-    const peers::FakeRobotReport r = peers::run_fake_robot(model, p, &g_stop);
-    std::printf("%s\n", r.to_json().c_str());
-    if (!report_.empty()) write_file(report_, r.to_json());
-    return 0;
-  }
-  if (fake_ft_->parsed()) {
-    peers::FakeFtParams p;
-    p.bind = endpoint("--bind", ft_bind_);
-    p.rate_hz = ft_rate_hz_;
-    p.duration_s = ft_duration_s_;
-    p.calibration = {counts_per_force_, counts_per_torque_};
-    if (!ft_offset_.empty()) p.offset = Eigen::Map<const drivers::Wrench>(ft_offset_.data());
-    for (const std::vector<double>& v : pushes_) {
-      // CLI11 split the numbers; their count and order are ours to check.
-      std::ostringstream joined;
-      for (std::size_t i = 0; i < v.size(); ++i) joined << (i > 0 ? "," : "") << v[i];
-      const std::string text = joined.str();
-      if (v.size() != 5 ||
-          !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
-        throw CLI::ValidationError("--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz");
-      if (!(v[1] > v[0]))
-        throw CLI::ValidationError(
-            "--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz with TO_S > FROM_S");
-      peers::FtPush push;
-      push.from_s = v[0];
-      push.to_s = v[1];
-      push.wrench.head<3>() = Vec3(v[2], v[3], v[4]);
-      p.pushes.push_back(push);
-    }
-    p.loss = ft_loss_;
-    p.truncate = ft_truncate_;
-    p.status_error = ft_status_error_;
-    p.out_of_range = ft_out_of_range_;
-    peers::FakeFtSensor sensor(p);
-    install_signal_handlers();
-    std::fprintf(stderr, "fake-ft: RDT on %s:%u for %.1f s\n", p.bind.address.c_str(),
-                 sensor.port(), p.duration_s);
-    std::printf("%s\n", sensor.run(&g_stop).to_json().c_str());
-    return 0;
-  }
-  if (fake_person_->parsed()) {
-    peers::FakePersonParams p;
-    p.to = endpoint("--to", person_to_);
-    p.bind = endpoint("--bind", person_bind_);
-    p.loop = person_loop_;
-    p.duration_s = person_duration_s_;
-    const std::filesystem::path source = person_source_;
-    if (source.empty()) {
-      if (person_duration_s_ <= 0.0 && !person_loop_)
-        std::fprintf(stderr, "fake-person: nobody in view, until Ctrl-C\n");
-    } else if (source.extension() == ".yaml" || source.extension() == ".yml") {
-      const sim::Scenario sc = sim::load_scenario(source.string());
-      if (!sc.replay.empty()) {
-        p.layout = sc.replay_layout;
-        p.frames = sc.replay;
-      } else if (sc.person) {
-        // The scenario's person as its tracker delivers them (the whole run, simulated once).
-        p.layout = sim::SyntheticPerson::layout();
-        (void)sim::run_scenario(sc, nullptr, [&](const Skeleton& f) { p.frames.push_back(f); });
-      } else {
-        throw CLI::ValidationError("source", source.string() + ": the scenario has no person");
-      }
-    } else {
-      p.layout = io::skeleton_layout(person_layout_);
-      p.frames = io::read_skeleton_file(source.string(), p.layout);
-    }
-    install_signal_handlers();
-    std::fprintf(stderr, "fake-person: %zu frames to %s:%u\n", p.frames.size(),
-                 p.to.address.c_str(), p.to.port);
-    const peers::FakePersonReport r = peers::run_fake_person(p, &g_stop);
-    std::printf("%s\n", r.to_json().c_str());
-    return 0;
-  }
+  if (fake_robot_->parsed()) return fake_robot();
+  if (fake_ft_->parsed()) return fake_ft();
+  if (fake_person_->parsed()) return fake_person();
   return -1;
+}
+
+// `dangerfield fake-robot`: the simulated IRC5 with its faults.
+int CellCommands::fake_robot() const {
+  const RobotModel model = io::load_robot(robot_);
+  peers::FakeRobotParams p;
+  p.pc = endpoint("--pc", pc_);
+  p.bind = endpoint("--bind", robot_bind_);
+  p.duration_s = robot_duration_s_;
+  if (!q0_deg_.empty()) {
+    if (static_cast<int>(q0_deg_.size()) != model.dof())
+      throw CLI::ValidationError("--q0-deg", "expected " + std::to_string(model.dof()) +
+                                                 " values, got " + std::to_string(q0_deg_.size()));
+    p.q0 = Eigen::Map<const VecX>(q0_deg_.data(), model.dof()) * (M_PI / 180.0);
+  }
+  p.loss = loss_;
+  p.duplicate = duplicate_;
+  p.reorder = reorder_;
+  p.corrupt = corrupt_;
+  p.delay = delay_;
+  p.delay_s = delay_s_;
+  p.silence_every_s = silence_every_s_;
+  p.silence_s = silence_s_;
+  p.not_ready_from_s = not_ready_from_s_;
+  p.not_ready_s = not_ready_s_;
+  p.arm.delay_s = lag_delay_s_;
+  p.arm.natural_frequency_hz = lag_hz_;
+  p.seed = static_cast<std::uint64_t>(seed_);
+  install_signal_handlers();
+  std::fprintf(stderr, "fake-robot: %s, sending to %s:%u for %.1f s\n", model.name().c_str(),
+               p.pc.address.c_str(), p.pc.port, p.duration_s);
+  const peers::FakeRobotReport r = peers::run_fake_robot(model, p, &g_stop);
+  std::printf("%s\n", r.to_json().c_str());
+  if (!report_.empty()) write_file(report_, r.to_json());
+  return 0;
+}
+
+// `dangerfield fake-ft`: the simulated Net F/T with its offset, pushes and faults.
+int CellCommands::fake_ft() const {
+  peers::FakeFtParams p;
+  p.bind = endpoint("--bind", ft_bind_);
+  p.rate_hz = ft_rate_hz_;
+  p.duration_s = ft_duration_s_;
+  p.calibration = {counts_per_force_, counts_per_torque_};
+  if (!ft_offset_.empty()) p.offset = Eigen::Map<const drivers::Wrench>(ft_offset_.data());
+  for (const std::vector<double>& v : pushes_) {
+    // CLI11 split the numbers; their count and order are ours to check.
+    std::ostringstream joined;
+    for (std::size_t i = 0; i < v.size(); ++i) joined << (i > 0 ? "," : "") << v[i];
+    const std::string text = joined.str();
+    if (v.size() != 5 ||
+        !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
+      throw CLI::ValidationError("--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz");
+    if (!(v[1] > v[0]))
+      throw CLI::ValidationError(
+          "--push", "'" + text + "': expected FROM_S,TO_S,fx,fy,fz with TO_S > FROM_S");
+    peers::FtPush push;
+    push.from_s = v[0];
+    push.to_s = v[1];
+    push.wrench.head<3>() = Vec3(v[2], v[3], v[4]);
+    p.pushes.push_back(push);
+  }
+  p.loss = ft_loss_;
+  p.truncate = ft_truncate_;
+  p.status_error = ft_status_error_;
+  p.out_of_range = ft_out_of_range_;
+  peers::FakeFtSensor sensor(p);
+  install_signal_handlers();
+  std::fprintf(stderr, "fake-ft: RDT on %s:%u for %.1f s\n", p.bind.address.c_str(), sensor.port(),
+               p.duration_s);
+  std::printf("%s\n", sensor.run(&g_stop).to_json().c_str());
+  return 0;
+}
+
+// `dangerfield fake-person`: a tracker streaming a scenario's person, a recording or nobody.
+int CellCommands::fake_person() const {
+  peers::FakePersonParams p;
+  p.to = endpoint("--to", person_to_);
+  p.bind = endpoint("--bind", person_bind_);
+  p.loop = person_loop_;
+  p.duration_s = person_duration_s_;
+  const std::filesystem::path source = person_source_;
+  if (source.empty()) {
+    if (person_duration_s_ <= 0.0 && !person_loop_)
+      std::fprintf(stderr, "fake-person: nobody in view, until Ctrl-C\n");
+  } else if (source.extension() == ".yaml" || source.extension() == ".yml") {
+    const sim::Scenario sc = sim::load_scenario(source.string());
+    if (!sc.replay.empty()) {
+      p.layout = sc.replay_layout;
+      p.frames = sc.replay;
+    } else if (sc.person) {
+      // The scenario's person as its tracker delivers them (the whole run, simulated once).
+      p.layout = sim::SyntheticPerson::layout();
+      (void)sim::run_scenario(sc, nullptr, [&](const Skeleton& f) { p.frames.push_back(f); });
+    } else {
+      throw CLI::ValidationError("source", source.string() + ": the scenario has no person");
+    }
+  } else {
+    p.layout = io::skeleton_layout(person_layout_);
+    p.frames = io::read_skeleton_file(source.string(), p.layout);
+  }
+  install_signal_handlers();
+  std::fprintf(stderr, "fake-person: %zu frames to %s:%u\n", p.frames.size(), p.to.address.c_str(),
+               p.to.port);
+  const peers::FakePersonReport r = peers::run_fake_person(p, &g_stop);
+  std::printf("%s\n", r.to_json().c_str());
+  return 0;
 }
 
 }  // namespace dangerfield::app

@@ -19,6 +19,9 @@ class CellCommands {
   int run() const;
 
  private:
+  int fake_robot() const;
+  int fake_ft() const;
+  int fake_person() const;
   CLI::App *run_ = nullptr, *fake_robot_ = nullptr, *fake_ft_ = nullptr, *fake_person_ = nullptr;
   // run
   std::string config_, log_dir_;

@@ -1,6 +1,8 @@
 // The dangerfield command-line tool. Exit codes: 0 success, 2 bad input
 // (message on stderr naming the option or key and what was expected), 1 other.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,7 @@
 #include <sstream>
 
 #include "cell_commands.hpp"
+#include "dangerfield/io/field_grid.hpp"
 #include "dangerfield/io/field_json.hpp"
 #include "dangerfield/io/resources.hpp"
 #include "dangerfield/io/robot_loader.hpp"
@@ -145,124 +148,41 @@ std::string run_plot_script(const std::string& script, const std::string& args) 
 // ParaView and three slices through a point as PNG pictures (paper Fig. 1).
 int run_field(const std::string& input, std::vector<double> bounds, double resolution,
               std::vector<double> through, const std::string& out_dir) {
+  namespace io = dangerfield::io;
   std::string source;
   const json doc = read_json(input, &source);
-  const auto e = dangerfield::io::evaluate_field_query(doc, source);
-  const auto& links = e->data.link_segments;
-  if (!(resolution > 0.0) || !std::isfinite(resolution))
-    throw BadInput("--resolution: expected a grid spacing > 0 (m)");
-  if (bounds.empty()) {
-    // Default: the wire model's bounding box, 0.5 m larger on every side.
-    Eigen::Vector3d lo = links[0].a, hi = links[0].a;
-    for (const auto& l : links) {
-      lo = lo.cwiseMin(l.a).cwiseMin(l.b);
-      hi = hi.cwiseMax(l.a).cwiseMax(l.b);
-    }
-    bounds = {lo.x() - 0.5, hi.x() + 0.5, lo.y() - 0.5, hi.y() + 0.5, lo.z() - 0.5, hi.z() + 0.5};
-  }
-  if (bounds.size() != 6)
+  const auto e = io::evaluate_field_query(doc, source);
+  // The options as the library's grid and slices take them (io/field_grid.hpp).
+  if (!bounds.empty() && bounds.size() != 6)
     throw BadInput("--bounds: expected 6 numbers xmin,xmax,ymin,ymax,zmin,zmax (m)");
-  for (int a = 0; a < 3; ++a)
-    if (!(bounds[2 * a] < bounds[2 * a + 1]) || !std::isfinite(bounds[2 * a]) ||
-        !std::isfinite(bounds[2 * a + 1]))
-      throw BadInput("--bounds: expected finite min < max on every axis");
-  int n[3];
-  for (int a = 0; a < 3; ++a) {
-    const double cells = std::floor((bounds[2 * a + 1] - bounds[2 * a]) / resolution + 1e-9);
-    if (cells > 2000)
-      throw BadInput("--resolution: more than 2000 cells along an axis; use a coarser grid");
-    n[a] = static_cast<int>(cells) + 1;
-  }
-  if (static_cast<double>(n[0]) * n[1] * n[2] > 5e7)
-    throw BadInput("--resolution: grid larger than 5e7 points");
   if (!through.empty() && through.size() != 3)
     throw BadInput("--through: expected 3 numbers x,y,z (m)");
-  const Eigen::Vector3d centre =
-      through.empty() ? Eigen::Vector3d(dangerfield::tool_pose(e->model, e->data).translation())
-                      : Eigen::Vector3d(through[0], through[1], through[2]);
+  std::array<double, 6> box{};
+  if (bounds.empty())
+    box = io::link_bounds(e->data, 0.5);  // the wire model's box, 0.5 m larger on every side
+  else
+    std::copy(bounds.begin(), bounds.end(), box.begin());
+  io::FieldGrid grid;
+  try {
+    grid = io::make_field_grid(box, resolution);
+  } catch (const dangerfield::Error& err) {
+    throw BadInput("--" + err.key() + ": " + err.expected());
+  }
+  const Vec3 centre = through.empty()
+                          ? Vec3(dangerfield::tool_pose(e->model, e->data).translation())
+                          : Vec3(through[0], through[1], through[2]);
 
   std::filesystem::create_directories(out_dir);
   const std::string vtk_path = out_dir + "/field.vtk";
-  std::vector<float> sdf, ddf;
-  sdf.reserve(static_cast<std::size_t>(n[0]) * n[1] * n[2]);
-  ddf.reserve(sdf.capacity());
-  for (int k = 0; k < n[2]; ++k)
-    for (int j = 0; j < n[1]; ++j)
-      for (int i = 0; i < n[0]; ++i) {
-        double s = 0, d = 0;
-        e->field.field_at(
-            e->data, e->query.qd,
-            {bounds[0] + i * resolution, bounds[2] + j * resolution, bounds[4] + k * resolution},
-            &s, &d);
-        sdf.push_back(static_cast<float>(s));
-        ddf.push_back(static_cast<float>(d));
-      }
-  {
-    // Legacy VTK structured points: ParaView, VisIt and VTK read it.
-    std::ofstream vtk(vtk_path);
-    vtk << "# vtk DataFile Version 3.0\ndangerfield: danger field of " << e->model.name()
-        << " (SDF, DDF, DF)\nASCII\nDATASET STRUCTURED_POINTS\n"
-        << "DIMENSIONS " << n[0] << " " << n[1] << " " << n[2] << "\n"
-        << "ORIGIN " << bounds[0] << " " << bounds[2] << " " << bounds[4] << "\n"
-        << "SPACING " << resolution << " " << resolution << " " << resolution << "\n"
-        << "POINT_DATA " << sdf.size() << "\n";
-    const auto array = [&](const char* name, auto value) {
-      vtk << "SCALARS " << name << " float 1\nLOOKUP_TABLE default\n";
-      for (std::size_t i = 0; i < sdf.size(); ++i) vtk << value(i) << (i % 8 == 7 ? "\n" : " ");
-      vtk << "\n";
-    };
-    array("sdf", [&](std::size_t i) { return sdf[i]; });
-    array("ddf", [&](std::size_t i) { return ddf[i]; });
-    array("df", [&](std::size_t i) { return sdf[i] + ddf[i]; });
-    if (!vtk) throw std::runtime_error("cannot write " + vtk_path);
-  }
-
-  // Three slices through `centre` at the grid's resolution, for the pictures.
-  json slices = json::array();
-  const char* names[3] = {"yz", "xz", "xy"};  // normal x, y, z
-  for (int normal = 0; normal < 3; ++normal) {
-    const int u = normal == 0 ? 1 : 0, v = normal == 2 ? 1 : 2;
-    json values = json::array();
-    for (int b = 0; b < n[v]; ++b) {
-      json row = json::array();
-      for (int a = 0; a < n[u]; ++a) {
-        Eigen::Vector3d p = centre;
-        p[u] = bounds[2 * u] + a * resolution;
-        p[v] = bounds[2 * v] + b * resolution;
-        double s = 0, d = 0;
-        e->field.field_at(e->data, e->query.qd, p, &s, &d);
-        row.push_back(s + d);
-      }
-      values.push_back(row);
-    }
-    slices.push_back({{"name", names[normal]},
-                      {"normal_axis", normal},
-                      {"offset", centre[normal]},
-                      {"u_axis", u},
-                      {"v_axis", v},
-                      {"u_range", {bounds[2 * u], bounds[2 * u] + (n[u] - 1) * resolution}},
-                      {"v_range", {bounds[2 * v], bounds[2 * v] + (n[v] - 1) * resolution}},
-                      {"df", values}});
-  }
-  json link_list = json::array();
-  for (std::size_t i = 0; i < links.size(); ++i) {
-    const Eigen::Vector3d va = e->data.link_jacobian_a[i] * e->query.qd;
-    const Eigen::Vector3d vb = e->data.link_jacobian_b[i] * e->query.qd;
-    link_list.push_back({{"name", e->model.links()[i].name},
-                         {"a", vec_json(links[i].a)},
-                         {"b", vec_json(links[i].b)},
-                         {"va", vec_json(va)},
-                         {"vb", vec_json(vb)}});
-  }
+  io::sample_field(e->field, e->data, e->query.qd, grid);
+  io::write_vtk(grid, e->model.name(), vtk_path);
   const std::string slices_path = out_dir + "/field_slices.json";
-  std::ofstream(slices_path) << json{
-      {"robot", e->model.name()},
-      {"links", link_list},
-      {"slices", slices}}.dump();
-  std::cout << "wrote " << vtk_path << " (" << n[0] << " x " << n[1] << " x " << n[2]
+  std::ofstream(slices_path)
+      << io::field_slices_json(e->field, e->model, e->data, e->query.qd, grid, centre).dump();
+  std::cout << "wrote " << vtk_path << " (" << grid.n[0] << " x " << grid.n[1] << " x " << grid.n[2]
             << " points; arrays sdf, ddf, df) and " << slices_path << "\n";
-  const std::string note = run_plot_script(dangerfield::io::data_file("scripts/plot_field.py"),
-                                           slices_path + " " + out_dir);
+  const std::string note =
+      run_plot_script(io::data_file("scripts/plot_field.py"), slices_path + " " + out_dir);
   if (!note.empty()) {
     std::cerr << "warning: " << note << "\n";
   } else {

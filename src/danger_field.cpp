@@ -134,6 +134,114 @@ GaussLegendre::GaussLegendre(int order)
   }
 }
 
+namespace {
+
+// The break points of a link's integrals in s: the ends, the clamp interval
+// (s1, s2) where |d| < d_min, else the foot of the perpendicular, where the
+// integrand peaks (inside the clamp, where the direction of d turns), and
+// later the point where the speed along the link is least.
+struct Breaks {
+  std::array<double, 6> s{};
+  int n = 0;
+  double s1 = 0.0, s2 = 0.0;  // the clamp interval, if clamped
+  bool clamped = false;
+};
+
+constexpr double kEdge = 1e-9;  // break points this close to an end are the end
+
+Breaks clamp_and_foot(const Vec3& p, const Vec3& e, double l2, double d_min) noexcept {
+  Breaks b;
+  const double pe = p.dot(e);
+  const double disc = pe * pe - l2 * (p.squaredNorm() - d_min * d_min);
+  b.s[static_cast<std::size_t>(b.n++)] = 0.0;
+  if (disc > 0.0) {
+    const double root = std::sqrt(disc);
+    b.s1 = std::clamp((pe - root) / l2, 0.0, 1.0);
+    b.s2 = std::clamp((pe + root) / l2, 0.0, 1.0);
+    b.clamped = b.s2 > b.s1;
+  }
+  const double foot = std::clamp(pe / l2, 0.0, 1.0);
+  if (b.clamped) {
+    // Snap clamp bounds within kEdge of the ends, so pieces stay classified.
+    if (b.s1 <= kEdge) b.s1 = 0.0;
+    if (b.s2 >= 1.0 - kEdge) b.s2 = 1.0;
+    if (b.s1 > kEdge) b.s[static_cast<std::size_t>(b.n++)] = b.s1;
+    if (foot > b.s1 + kEdge && foot < b.s2 - kEdge) b.s[static_cast<std::size_t>(b.n++)] = foot;
+    if (b.s2 < 1.0 - kEdge) b.s[static_cast<std::size_t>(b.n++)] = b.s2;
+  } else if (foot > kEdge && foot < 1.0 - kEdge) {
+    b.s[static_cast<std::size_t>(b.n++)] = foot;
+  }
+  b.s[static_cast<std::size_t>(b.n++)] = 1.0;
+  return b;
+}
+
+// The static part in closed form (l1 = 1 or 2) on the pieces between the
+// breaks, the clamp's constant inside it, a midpoint rule on pieces too short
+// for the closed form; adds the value and its end-point gradients to out.
+void add_closed_static(const Segment& link, const Vec3& e, const Vec3& p, const Vec3& r, double len,
+                       const Breaks& brk, const FieldParams& prm, LinkField& out) noexcept {
+  const double clamp_sdf = prm.k1 / power(prm.d_min, prm.lambda1);
+  for (int k = 0; k + 1 < brk.n; ++k) {
+    const double s0 = brk.s[static_cast<std::size_t>(k)],
+                 s1p = brk.s[static_cast<std::size_t>(k + 1)];
+    const double w = s1p - s0;
+    if (w * len < kMinLinkLength) {
+      // Too short for the closed form (it would divide by ~0): midpoint rule,
+      // which keeps the field continuous as the piece vanishes.
+      const double dm = (p - (s0 + 0.5 * w) * e).norm();
+      out.sdf += w * prm.k1 / power(std::max(dm, prm.d_min), prm.lambda1);
+      continue;
+    }
+    if (brk.clamped && s0 >= brk.s1 && s1p <= brk.s2) {
+      out.sdf += w * clamp_sdf;
+      continue;
+    }
+    const Vec3 a = link.a + s0 * e, b = link.a + s1p * e;
+    const ClosedForm f =
+        prm.lambda1 == 1.0 ? static_closed_form_1(a, b, r) : static_closed_form_2(a, b, r);
+    // Chain rule through a' = (1 - s0) a + s0 b, b' = (1 - s1) a + s1 b.
+    const double scale = w * prm.k1;
+    out.sdf += scale * f.value;
+    out.dsdf_da += scale * ((1.0 - s0) * f.d_da + (1.0 - s1p) * f.d_db);
+    out.dsdf_db += scale * (s0 * f.d_da + s1p * f.d_db);
+  }
+}
+
+// The speed along the link, |v(s)| = |va + s dv|, is least at s_v (a break
+// of the quadrature only: the closed forms do not depend on qd). Where that
+// least speed is small against |dv|, |v| is nearly |s - s_v| |dv|: a kink of
+// the kinetic integrand (l2 = 1), or a near-singularity of its derivatives
+// (other l2), at complex distance delta_v = v_min / |dv| from the real axis.
+// Gauss-Legendre straddling it converges slowly (~1e-4 at 16 nodes), so s_v
+// becomes a break point and the pieces are graded towards it as towards the
+// foot. The break moves with qd, but the integral does not depend on where it
+// is split: dDF/dqd at fixed nodes is the derivative of the computed DDF to
+// within the quadrature's error. s_v = -1 when there is none.
+void add_velocity_break(const Vec3& va, const Vec3& vb, Breaks& brk, double& s_v,
+                        double& delta_v) noexcept {
+  constexpr double kVelocityBreak = 0.5;  // delta_v beyond which one rule is accurate
+  s_v = -1.0;
+  delta_v = 0.0;
+  const Vec3 dv = vb - va;
+  const double dv2 = dv.squaredNorm();
+  if (!(dv2 > 0.0)) return;
+  const double s = -va.dot(dv) / dv2;
+  if (!(s > kEdge && s < 1.0 - kEdge)) return;
+  const double delta = (va + s * dv).norm() / std::sqrt(dv2);
+  if (!(delta < kVelocityBreak)) return;
+  s_v = s;
+  delta_v = delta;
+  int k = brk.n;
+  while (k > 0 && brk.s[static_cast<std::size_t>(k - 1)] > s) {
+    brk.s[static_cast<std::size_t>(k)] = brk.s[static_cast<std::size_t>(k - 1)];
+    --k;
+  }
+  brk.s[static_cast<std::size_t>(k)] = s;
+  ++brk.n;
+}
+
+}  // namespace
+
 LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const Vec3& r,
                      const FieldParams& prm, const GaussLegendre& rule) noexcept {
   LinkField out;
@@ -141,101 +249,18 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
   const double l2 = e.squaredNorm();
   if (l2 < kMinLinkLength * kMinLinkLength) return out;
   const Vec3 p = r - link.a;
-
-  // Break points: the clamp interval (s1, s2) where |d| < d_min, else the
-  // foot of the perpendicular, where the integrand peaks.
-  const double pe = p.dot(e);
-  const double disc = pe * pe - l2 * (p.squaredNorm() - prm.d_min * prm.d_min);
-  std::array<double, 6> brk{};
-  int n_brk = 0;
-  brk[n_brk++] = 0.0;
-  double s1 = 0.0, s2 = 0.0;
-  bool clamped = false;
-  if (disc > 0.0) {
-    const double root = std::sqrt(disc);
-    s1 = std::clamp((pe - root) / l2, 0.0, 1.0);
-    s2 = std::clamp((pe + root) / l2, 0.0, 1.0);
-    clamped = s2 > s1;
-  }
-  // The foot of the perpendicular: where the integrand peaks (and, inside the
-  // clamp, where the direction of d turns).
-  constexpr double kEdge = 1e-9;
-  const double foot = std::clamp(pe / l2, 0.0, 1.0);
-  if (clamped) {
-    // Snap clamp bounds within kEdge of the ends, so pieces stay classified.
-    if (s1 <= kEdge) s1 = 0.0;
-    if (s2 >= 1.0 - kEdge) s2 = 1.0;
-    if (s1 > kEdge) brk[n_brk++] = s1;
-    if (foot > s1 + kEdge && foot < s2 - kEdge) brk[n_brk++] = foot;
-    if (s2 < 1.0 - kEdge) brk[n_brk++] = s2;
-  } else if (foot > kEdge && foot < 1.0 - kEdge) {
-    brk[n_brk++] = foot;
-  }
-  brk[n_brk++] = 1.0;
   const double len = std::sqrt(l2);
-
-  const double clamp_sdf = prm.k1 / power(prm.d_min, prm.lambda1);
   const bool closed = prm.use_closed_forms && (prm.lambda1 == 1.0 || prm.lambda1 == 2.0);
 
-  // Static part in closed form on the pieces outside the clamp interval.
-  if (closed) {
-    for (int k = 0; k + 1 < n_brk; ++k) {
-      const double s0 = brk[static_cast<std::size_t>(k)],
-                   s1p = brk[static_cast<std::size_t>(k + 1)];
-      const double w = s1p - s0;
-      if (w * len < kMinLinkLength) {
-        // Too short for the closed form (it would divide by ~0): midpoint rule,
-        // which keeps the field continuous as the piece vanishes.
-        const double dm = (p - (s0 + 0.5 * w) * e).norm();
-        out.sdf += w * prm.k1 / power(std::max(dm, prm.d_min), prm.lambda1);
-        continue;
-      }
-      if (clamped && s0 >= s1 && s1p <= s2) {
-        out.sdf += w * clamp_sdf;
-        continue;
-      }
-      const Vec3 a = link.a + s0 * e, b = link.a + s1p * e;
-      const ClosedForm f =
-          prm.lambda1 == 1.0 ? static_closed_form_1(a, b, r) : static_closed_form_2(a, b, r);
-      // Chain rule through a' = (1 - s0) a + s0 b, b' = (1 - s1) a + s1 b.
-      const double scale = w * prm.k1;
-      out.sdf += scale * f.value;
-      out.dsdf_da += scale * ((1.0 - s0) * f.d_da + (1.0 - s1p) * f.d_db);
-      out.dsdf_db += scale * (s0 * f.d_da + s1p * f.d_db);
-    }
-  }
-
-  // The speed along the link, |v(s)| = |va + s dv|, is least at s_v (a break
-  // of the quadrature only: the closed forms above do not depend on qd). Where
-  // that least speed is small against |dv|, |v| is nearly |s - s_v| |dv|: a
-  // kink of the kinetic integrand (l2 = 1), or a near-singularity of its
-  // derivatives (other l2), at complex distance delta_v = v_min / |dv| from
-  // the real axis. Gauss-Legendre straddling it converges slowly (~1e-4 at
-  // 16 nodes), so s_v becomes a break point and the pieces are graded towards
-  // it as towards the foot. The break moves with qd, but the integral does
-  // not depend on where it is split: dDF/dqd at fixed nodes is the derivative
-  // of the computed DDF to within the quadrature's error.
-  constexpr double kVelocityBreak = 0.5;  // delta_v beyond which one rule is accurate
-  const Vec3 dv = vb - va;
-  const double dv2 = dv.squaredNorm();
+  // The pieces, the static part in closed form where it has one, then the
+  // break where the speed along the link is least.
+  Breaks brk = clamp_and_foot(p, e, l2, prm.d_min);
+  if (closed) add_closed_static(link, e, p, r, len, brk, prm, out);
   double s_v = -1.0, delta_v = 0.0;
-  if (dv2 > 0.0) {
-    const double s = -va.dot(dv) / dv2;
-    if (s > kEdge && s < 1.0 - kEdge) {
-      const double delta = (va + s * dv).norm() / std::sqrt(dv2);
-      if (delta < kVelocityBreak) {
-        s_v = s;
-        delta_v = delta;
-        int k = n_brk;
-        while (k > 0 && brk[static_cast<std::size_t>(k - 1)] > s) {
-          brk[static_cast<std::size_t>(k)] = brk[static_cast<std::size_t>(k - 1)];
-          --k;
-        }
-        brk[static_cast<std::size_t>(k)] = s;
-        ++n_brk;
-      }
-    }
-  }
+  add_velocity_break(va, vb, brk, s_v, delta_v);
+  const int n_brk = brk.n;
+  const auto& breaks = brk.s;
+
   // The distance (normalised s) from x to the nearest singularity of the
   // integrands' continuation: the foot's (the point's distance) and the kink's.
   const auto singularity_scale = [&](double x) {
@@ -315,7 +340,8 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
     }
   };
   for (int k = 0; k + 1 < n_brk; ++k) {
-    const double lo = brk[static_cast<std::size_t>(k)], hi = brk[static_cast<std::size_t>(k + 1)];
+    const double lo = breaks[static_cast<std::size_t>(k)],
+                 hi = breaks[static_cast<std::size_t>(k + 1)];
     if (hi <= lo) continue;
     const double w = hi - lo, scale_lo = singularity_scale(lo), scale_hi = singularity_scale(hi);
     if (scale_lo < w && scale_hi < w) {

@@ -9,6 +9,7 @@
 // is compiled for vectorisation, CMakeLists.txt.)
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "dangerfield/danger_field.hpp"
 #include "dangerfield/detail/assert.hpp"
@@ -40,6 +41,108 @@ NodeSums node_sums(const double* px, const double* py, const double* pz, const d
     vz += i3 * dz;
   }
   return {t0, s0, vx, vy, vz};
+}
+
+}  // namespace
+
+namespace {
+
+// One link's share of the field's end-point gradients: dSDF/da, dSDF/db,
+// and the kinetic sums sum(w dg) and sum(w s dg).
+struct EndGradients {
+  Vec3 ga = Vec3::Zero(), gb = Vec3::Zero(), kin = Vec3::Zero(), kin_s = Vec3::Zero();
+};
+
+// How the points of one link were sorted: cut, exact (their indices in
+// ws.exact), fast (relative to a, in ws.px...); the least squared distance
+// of a kept point to the link.
+struct Sorted {
+  std::size_t fast = 0, exact = 0;
+  double min_h2 = std::numeric_limits<double>::infinity();
+};
+
+// Sorts the points: beyond the cut-off (skipped), nearer than `near2` to the
+// axis (exact), the rest (fast).
+Sorted sort_points(const PointCloud& cloud, const Segment& seg, const Vec3& e, double l2,
+                   double cut2, double near2, CloudWorkspace& ws) noexcept {
+  Sorted r;
+  for (std::size_t k = 0; k < cloud.size(); ++k) {
+    const double px = cloud.x[k] - seg.a.x(), py = cloud.y[k] - seg.a.y(),
+                 pz = cloud.z[k] - seg.a.z();
+    const double t = std::clamp((px * e.x() + py * e.y() + pz * e.z()) / l2, 0.0, 1.0);
+    const double hx = px - t * e.x(), hy = py - t * e.y(), hz = pz - t * e.z();
+    const double h2 = hx * hx + hy * hy + hz * hz;
+    if (h2 > cut2) continue;
+    r.min_h2 = std::min(r.min_h2, h2);
+    if (h2 < near2) {
+      ws.exact[r.exact++] = static_cast<std::uint32_t>(k);
+    } else {
+      ws.px[r.fast] = px;
+      ws.py[r.fast] = py;
+      ws.pz[r.fast] = pz;
+      ws.w[r.fast] = cloud.w[k];
+      ++r.fast;
+    }
+  }
+  return r;
+}
+
+// The fixed rule, node by node over all fast points; split where the speed
+// along the link is least (the kinetic integrand's kink, the same for every
+// point), so that each piece is smooth. Adds to sdf, ddf and g.
+void add_fast_points(const CloudWorkspace& ws, std::size_t n_fast, const Vec3& e, const Vec3& va,
+                     const Vec3& vb, const CloudParams& cp, const FieldParams& prm,
+                     const GaussLegendre& rule, double& sdf, double& ddf,
+                     EndGradients& g) noexcept {
+  const Vec3 dv = vb - va;
+  const double dv2 = dv.squaredNorm();
+  const double kink = dv2 > 0.0 ? std::clamp(-va.dot(dv) / dv2, 0.0, 1.0) : 0.0;
+  // |v(s)| = sqrt(vmin^2 + (s - kink)^2 |dv|^2) is as smooth for the rule
+  // as a point at vmin/|dv| of the link is: split only when that is near.
+  const double vmin = ((1.0 - kink) * va + kink * vb).norm();
+  const bool split =
+      kink > 1e-6 && kink < 1.0 - 1e-6 && vmin < std::max(cp.exact_ratio, 0.2) * std::sqrt(dv2);
+  const double pieces[2][2] = {{0.0, split ? kink : 1.0}, {kink, 1.0}};
+  for (int piece = 0; piece < (split ? 2 : 1); ++piece) {
+    const double lo = pieces[piece][0], width = pieces[piece][1] - lo;
+    for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
+      const double s = lo + width * rule.nodes[q], wq = width * rule.weights[q];
+      const NodeSums sum = node_sums(ws.px.data(), ws.py.data(), ws.pz.data(), ws.w.data(), n_fast,
+                                     s, e.x(), e.y(), e.z());
+      const Vec3 vsum(sum.vx, sum.vy, sum.vz);
+      // Static, l1 = 1: k1/|d|, gradient k1 d/|d|^3 shared by a and b.
+      sdf += prm.k1 * wq * sum.t0;
+      const Vec3 gs = (prm.k1 * wq) * vsum;
+      g.ga += (1.0 - s) * gs;
+      g.gb += s * gs;
+      // Kinetic, l2 = 1, l3 = 2: k2 |d|^-2 (|v| + u.v), d/dv = v/|v| + u.
+      const Vec3 v = (1.0 - s) * va + s * vb;
+      const double nv = v.norm();
+      ddf += prm.k2 * wq * (nv * sum.s0 + vsum.dot(v));
+      Vec3 dk = (prm.k2 * wq) * vsum;
+      if (nv > 0.0) dk += (prm.k2 * wq * sum.s0 / nv) * v;
+      g.kin += dk;
+      g.kin_s += s * dk;
+    }
+  }
+}
+
+// The exact (graded) integration of link_field() for the near points.
+void add_exact_points(const PointCloud& cloud, const CloudWorkspace& ws, std::size_t n_exact,
+                      const Segment& seg, const Vec3& va, const Vec3& vb, const FieldParams& prm,
+                      const GaussLegendre& rule, double& sdf, double& ddf,
+                      EndGradients& g) noexcept {
+  for (std::size_t j = 0; j < n_exact; ++j) {
+    const std::uint32_t k = ws.exact[j];
+    const double wk = cloud.w[k];
+    const LinkField f = link_field(seg, va, vb, cloud.point(k), prm, rule);
+    sdf += wk * f.sdf;
+    ddf += wk * f.ddf;
+    g.ga += wk * f.dsdf_da;
+    g.gb += wk * f.dsdf_db;
+    g.kin += wk * (f.dddf_dva + f.dddf_dvb);  // = sum w dg
+    g.kin_s += wk * f.dddf_dvb;               // = sum w s dg
+  }
 }
 
 }  // namespace
@@ -78,85 +181,21 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
     const double near = std::max(cp.exact_ratio * len, 2.0 * prm.d_min);
     const double near2 = fast_exponents ? near * near : std::numeric_limits<double>::infinity();
 
-    // Sort the points: cut, exact, fast (the fast ones relative to a).
-    std::size_t n_fast = 0, n_exact = 0;
-    double min_h2 = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < n; ++k) {
-      const double px = cloud.x[k] - seg.a.x(), py = cloud.y[k] - seg.a.y(),
-                   pz = cloud.z[k] - seg.a.z();
-      const double t = std::clamp((px * e.x() + py * e.y() + pz * e.z()) / l2, 0.0, 1.0);
-      const double hx = px - t * e.x(), hy = py - t * e.y(), hz = pz - t * e.z();
-      const double h2 = hx * hx + hy * hy + hz * hz;
-      if (h2 > cut2) continue;
-      min_h2 = std::min(min_h2, h2);
-      if (h2 < near2) {
-        ws.exact[n_exact++] = static_cast<std::uint32_t>(k);
-      } else {
-        ws.px[n_fast] = px;
-        ws.py[n_fast] = py;
-        ws.pz[n_fast] = pz;
-        ws.w[n_fast] = cloud.w[k];
-        ++n_fast;
-      }
-    }
-    st.fast += static_cast<long>(n_fast);
-    st.exact += static_cast<long>(n_exact);
-    st.cut += static_cast<long>(n - n_fast - n_exact);
-    if (std::isfinite(min_h2)) min_clear = std::min(min_clear, std::sqrt(min_h2) - links[i].radius);
+    const Sorted sorted = sort_points(cloud, seg, e, l2, cut2, near2, ws);
+    st.fast += static_cast<long>(sorted.fast);
+    st.exact += static_cast<long>(sorted.exact);
+    st.cut += static_cast<long>(n - sorted.fast - sorted.exact);
+    if (std::isfinite(sorted.min_h2))
+      min_clear = std::min(min_clear, std::sqrt(sorted.min_h2) - links[i].radius);
 
-    Vec3 ga = Vec3::Zero(), gb = Vec3::Zero(), kin = Vec3::Zero(), kin_s = Vec3::Zero();
-    // The fixed rule, node by node over all fast points; split where the
-    // speed along the link is least (the kinetic integrand's kink, the same
-    // for every point), so that each piece is smooth.
-    if (n_fast > 0) {
-      const Vec3 dv = vb - va;
-      const double dv2 = dv.squaredNorm();
-      const double kink = dv2 > 0.0 ? std::clamp(-va.dot(dv) / dv2, 0.0, 1.0) : 0.0;
-      // |v(s)| = sqrt(vmin^2 + (s - kink)^2 |dv|^2) is as smooth for the rule
-      // as a point at vmin/|dv| of the link is: split only when that is near.
-      const double vmin = ((1.0 - kink) * va + kink * vb).norm();
-      const bool split =
-          kink > 1e-6 && kink < 1.0 - 1e-6 && vmin < std::max(cp.exact_ratio, 0.2) * std::sqrt(dv2);
-      const double pieces[2][2] = {{0.0, split ? kink : 1.0}, {kink, 1.0}};
-      for (int piece = 0; piece < (split ? 2 : 1); ++piece) {
-        const double lo = pieces[piece][0], width = pieces[piece][1] - lo;
-        for (std::size_t q = 0; q < cloud_rule_.nodes.size(); ++q) {
-          const double s = lo + width * cloud_rule_.nodes[q], wq = width * cloud_rule_.weights[q];
-          const NodeSums sum = node_sums(ws.px.data(), ws.py.data(), ws.pz.data(), ws.w.data(),
-                                         n_fast, s, e.x(), e.y(), e.z());
-          const Vec3 vsum(sum.vx, sum.vy, sum.vz);
-          // Static, l1 = 1: k1/|d|, gradient k1 d/|d|^3 shared by a and b.
-          out.sdf += prm.k1 * wq * sum.t0;
-          const Vec3 g = (prm.k1 * wq) * vsum;
-          ga += (1.0 - s) * g;
-          gb += s * g;
-          // Kinetic, l2 = 1, l3 = 2: k2 |d|^-2 (|v| + u.v), d/dv = v/|v| + u.
-          const Vec3 v = (1.0 - s) * va + s * vb;
-          const double nv = v.norm();
-          out.ddf += prm.k2 * wq * (nv * sum.s0 + vsum.dot(v));
-          Vec3 dk = (prm.k2 * wq) * vsum;
-          if (nv > 0.0) dk += (prm.k2 * wq * sum.s0 / nv) * v;
-          kin += dk;
-          kin_s += s * dk;
-        }
-      }
-    }
-    // The exact integration for the near points.
-    for (std::size_t j = 0; j < n_exact; ++j) {
-      const std::uint32_t k = ws.exact[j];
-      const double wk = cloud.w[k];
-      const LinkField f = link_field(seg, va, vb, cloud.point(k), prm, rule_);
-      out.sdf += wk * f.sdf;
-      out.ddf += wk * f.ddf;
-      ga += wk * f.dsdf_da;
-      gb += wk * f.dsdf_db;
-      kin += wk * (f.dddf_dva + f.dddf_dvb);  // = sum w dg
-      kin_s += wk * f.dddf_dvb;               // = sum w s dg
-    }
-    out.grad_sdf_q.noalias() += data.link_jacobian_a[i].transpose() * ga;
-    out.grad_sdf_q.noalias() += data.link_jacobian_b[i].transpose() * gb;
-    out.grad_df_qd.noalias() += data.link_jacobian_a[i].transpose() * (kin - kin_s);
-    out.grad_df_qd.noalias() += data.link_jacobian_b[i].transpose() * kin_s;
+    EndGradients g;
+    if (sorted.fast > 0)
+      add_fast_points(ws, sorted.fast, e, va, vb, cp, prm, cloud_rule_, out.sdf, out.ddf, g);
+    add_exact_points(cloud, ws, sorted.exact, seg, va, vb, prm, rule_, out.sdf, out.ddf, g);
+    out.grad_sdf_q.noalias() += data.link_jacobian_a[i].transpose() * g.ga;
+    out.grad_sdf_q.noalias() += data.link_jacobian_b[i].transpose() * g.gb;
+    out.grad_df_qd.noalias() += data.link_jacobian_a[i].transpose() * (g.kin - g.kin_s);
+    out.grad_df_qd.noalias() += data.link_jacobian_b[i].transpose() * g.kin_s;
   }
   out.min_clearance = min_clear;
   out.df = out.sdf + out.ddf;

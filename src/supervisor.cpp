@@ -357,106 +357,16 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   const double t = in.t_s;
   const bool stale = !(in.obstacles_age_s <= params_.max_obstacle_age_s);  // NaN is stale
 
-  if (state_ == SupervisorState::kStarting) restart_pending_ = false;  // starting resets anyway
-  if (restart_pending_ && in.has_measured && std::isfinite(t)) {
-    restart_pending_ = false;
-    const GeneratorStatus r = generator_.reset(gin_.measured_q, gin_.measured_qd);
-    if (r != GeneratorStatus::kOk) {
-      count_fault(reason_of(r));
-      if (state_ != SupervisorState::kProtectiveStop) enter_fault(t, reason_of(r), last_df_);
-    } else {
-      transition(t, state_, TransitionReason::kNewSession, last_df_);
-      if (state_ == SupervisorState::kProtectiveStop)
-        inputs_were_valid_ = false;  // the recovery hold starts again
-      else
-        start_ramp(t);
-    }
-  }
-
-  if (state_ == SupervisorState::kStarting) {
-    out.reference_valid = false;
-    out.generator_status = GeneratorStatus::kNotInitialised;
-    if (!in.has_measured || !std::isfinite(t)) {
-      out.state = state_;
-      return state_;
-    }
-    out.generator_status = generator_.reset(gin_.measured_q, gin_.measured_qd);
-    if (out.generator_status != GeneratorStatus::kOk) {
-      count_fault(reason_of(out.generator_status));
-      out.state = state_;
-      return state_;
-    }
-    transition(t, SupervisorState::kRunning, TransitionReason::kStarted, 0.0);
-    start_ramp(t);
-  }
+  // A new session, then the start: from the measured state.
+  apply_restart(in, t);
+  if (state_ == SupervisorState::kStarting && !start(in, t, out)) return state_;
   out.reference_valid = true;
 
-  if (stop_requested_ && state_ != SupervisorState::kProtectiveStop) {
-    resume_to_ = SupervisorState::kDone;
-    transition(t, SupervisorState::kProtectiveStop, TransitionReason::kStopRequested, last_df_);
-  }
-
   // Faults detected on the input itself, and the caller's.
-  if (!std::isfinite(t)) count_fault(TransitionReason::kInvalidInput);
-  if (stale) count_fault(TransitionReason::kStaleObstacles);
-  if (in.h_ext_stale) count_fault(TransitionReason::kStaleForce);
-  if (fault_pending_) count_fault(pending_fault_);
-  if (state_ != SupervisorState::kProtectiveStop) {
-    if (!std::isfinite(t))
-      enter_fault(t, TransitionReason::kInvalidInput, last_df_);
-    else if (fault_pending_)
-      enter_fault(t, pending_fault_, last_df_);
-    else if (stale)
-      enter_fault(t, TransitionReason::kStaleObstacles, last_df_);
-    else if (in.h_ext_stale)
-      enter_fault(t, TransitionReason::kStaleForce, last_df_);
-  } else if (fault_pending_) {
-    inputs_were_valid_ = false;  // the recovery hold starts again
-  }
-  if (state_ == SupervisorState::kProtectiveStop &&
-      (!std::isfinite(t) || fault_pending_ || stale || in.h_ext_stale || stop_requested_))
-    static_stop_ = false;  // not guided out: the arm brakes
-  fault_pending_ = false;
+  check_input(in, t, stale);
 
   // One generator step in the mode of the state.
-  GeneratorStatus status = GeneratorStatus::kOk;
-  const auto& waypoints = task_.waypoints;
-  switch (state_) {
-    case SupervisorState::kProtectiveStop:
-      gin_.gamma = 0.0;
-      gin_.has_joint_target = false;
-      if (static_stop_) {
-        // Guided out by hand, as when suspended, never further in.
-        gin_.target.reset();
-        gin_.guard_static_contact = true;
-        status = generator_.update(gin_, g);
-        gin_.guard_static_contact = false;
-        if (status != GeneratorStatus::kOk) static_stop_ = false;
-      } else {
-        status = generator_.brake(in.obstacles, in.cloud, g, in.static_obstacles);
-      }
-      break;
-    case SupervisorState::kRunning:
-    case SupervisorState::kDone: {
-      const Waypoint& w = waypoints[static_cast<std::size_t>(waypoint_)];
-      gin_.has_joint_target = w.by_joints();
-      if (w.by_joints())
-        gin_.target.reset();
-      else
-        gin_.target = w.pose;
-      gin_.gamma = ramp_gamma(t);
-      status = generator_.update(gin_, g);
-      break;
-    }
-    case SupervisorState::kSuspended:
-      gin_.has_joint_target = false;
-      gin_.target.reset();
-      gin_.gamma = 0.0;
-      status = generator_.update(gin_, g);
-      break;
-    case SupervisorState::kStarting:
-      break;
-  }
+  const GeneratorStatus status = step_generator(in, t, g);
   out.generator_status = status;
   if (status != GeneratorStatus::kOk) count_fault(reason_of(status));
   if (g.field_valid) last_df_ = g.df;
@@ -499,48 +409,9 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
         start_ramp(t);
       }
       break;
-    case SupervisorState::kProtectiveStop: {
-      const bool valid =
-          std::isfinite(t) && !stale && !in.h_ext_stale && status == GeneratorStatus::kOk &&
-          g.field_valid && gin_.h_ext.allFinite() &&
-          (!in.has_measured || (gin_.measured_q.allFinite() && gin_.measured_qd.allFinite()));
-      // A static contact's stop also holds while the arm still touches.
-      const bool holding = valid && !(static_stop_ && static_contact);
-      if (!holding) {
-        inputs_were_valid_ = false;
-      } else if (!inputs_were_valid_) {
-        inputs_were_valid_ = true;
-        valid_since_ = t;
-      }
-      if (static_stop_) {
-        // Clear of every static obstacle for recovery_hold_s: suspended again.
-        if (holding && t - valid_since_ >= params_.recovery_hold_s &&
-            (params_.auto_recover || acknowledged_)) {
-          acknowledged_ = false;
-          static_stop_ = false;
-          suspended_since_ = t;
-          transition(t, SupervisorState::kSuspended, TransitionReason::kClearOfStatic, g.df);
-        }
-        break;
-      }
-      const bool standstill = generator_.qd().cwiseAbs().maxCoeff() <= params_.standstill_speed;
-      // A stall's stop waits for the operator: the task would stall again.
-      const bool may_recover = stall_stop_ ? acknowledged_ : params_.auto_recover || acknowledged_;
-      if (valid && standstill && !stop_requested_ && t - valid_since_ >= params_.recovery_hold_s &&
-          g.df < params_.df_inf && may_recover) {
-        // Restart from where the arm is: the measured state if there is one.
-        const GeneratorStatus r = in.has_measured
-                                      ? generator_.reset(gin_.measured_q, gin_.measured_qd)
-                                      : GeneratorStatus::kOk;
-        if (r == GeneratorStatus::kOk) {
-          acknowledged_ = false;
-          stall_stop_ = false;
-          transition(t, resume_to_, TransitionReason::kRecovered, g.df);
-          start_ramp(t);
-        }
-      }
+    case SupervisorState::kProtectiveStop:
+      recover_from_stop(in, t, stale, status, g, static_contact);
       break;
-    }
     case SupervisorState::kStarting:
       break;
   }
@@ -552,6 +423,156 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   out.waypoint = waypoint_;
   out.dwelling = dwelling_;
   return state_;
+}
+
+void Supervisor::apply_restart(const SupervisorInput& in, double t) noexcept {
+  if (state_ == SupervisorState::kStarting) restart_pending_ = false;  // starting resets anyway
+  if (restart_pending_ && in.has_measured && std::isfinite(t)) {
+    restart_pending_ = false;
+    const GeneratorStatus r = generator_.reset(gin_.measured_q, gin_.measured_qd);
+    if (r != GeneratorStatus::kOk) {
+      count_fault(reason_of(r));
+      if (state_ != SupervisorState::kProtectiveStop) enter_fault(t, reason_of(r), last_df_);
+    } else {
+      transition(t, state_, TransitionReason::kNewSession, last_df_);
+      if (state_ == SupervisorState::kProtectiveStop)
+        inputs_were_valid_ = false;  // the recovery hold starts again
+      else
+        start_ramp(t);
+    }
+  }
+}
+
+bool Supervisor::start(const SupervisorInput& in, double t, SupervisorOutput& out) noexcept {
+  out.reference_valid = false;
+  out.generator_status = GeneratorStatus::kNotInitialised;
+  if (!in.has_measured || !std::isfinite(t)) {
+    out.state = state_;
+    return false;
+  }
+  out.generator_status = generator_.reset(gin_.measured_q, gin_.measured_qd);
+  if (out.generator_status != GeneratorStatus::kOk) {
+    count_fault(reason_of(out.generator_status));
+    out.state = state_;
+    return false;
+  }
+  transition(t, SupervisorState::kRunning, TransitionReason::kStarted, 0.0);
+  start_ramp(t);
+  return true;
+}
+
+void Supervisor::check_input(const SupervisorInput& in, double t, bool stale) noexcept {
+  if (stop_requested_ && state_ != SupervisorState::kProtectiveStop) {
+    resume_to_ = SupervisorState::kDone;
+    transition(t, SupervisorState::kProtectiveStop, TransitionReason::kStopRequested, last_df_);
+  }
+
+  if (!std::isfinite(t)) count_fault(TransitionReason::kInvalidInput);
+  if (stale) count_fault(TransitionReason::kStaleObstacles);
+  if (in.h_ext_stale) count_fault(TransitionReason::kStaleForce);
+  if (fault_pending_) count_fault(pending_fault_);
+  if (state_ != SupervisorState::kProtectiveStop) {
+    if (!std::isfinite(t))
+      enter_fault(t, TransitionReason::kInvalidInput, last_df_);
+    else if (fault_pending_)
+      enter_fault(t, pending_fault_, last_df_);
+    else if (stale)
+      enter_fault(t, TransitionReason::kStaleObstacles, last_df_);
+    else if (in.h_ext_stale)
+      enter_fault(t, TransitionReason::kStaleForce, last_df_);
+  } else if (fault_pending_) {
+    inputs_were_valid_ = false;  // the recovery hold starts again
+  }
+  if (state_ == SupervisorState::kProtectiveStop &&
+      (!std::isfinite(t) || fault_pending_ || stale || in.h_ext_stale || stop_requested_))
+    static_stop_ = false;  // not guided out: the arm brakes
+  fault_pending_ = false;
+}
+
+GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
+                                           GeneratorOutput& g) noexcept {
+  GeneratorStatus status = GeneratorStatus::kOk;
+  const auto& waypoints = task_.waypoints;
+  switch (state_) {
+    case SupervisorState::kProtectiveStop:
+      gin_.gamma = 0.0;
+      gin_.has_joint_target = false;
+      if (static_stop_) {
+        // Guided out by hand, as when suspended, never further in.
+        gin_.target.reset();
+        gin_.guard_static_contact = true;
+        status = generator_.update(gin_, g);
+        gin_.guard_static_contact = false;
+        if (status != GeneratorStatus::kOk) static_stop_ = false;
+      } else {
+        status = generator_.brake(in.obstacles, in.cloud, g, in.static_obstacles);
+      }
+      break;
+    case SupervisorState::kRunning:
+    case SupervisorState::kDone: {
+      const Waypoint& w = waypoints[static_cast<std::size_t>(waypoint_)];
+      gin_.has_joint_target = w.by_joints();
+      if (w.by_joints())
+        gin_.target.reset();
+      else
+        gin_.target = w.pose;
+      gin_.gamma = ramp_gamma(t);
+      status = generator_.update(gin_, g);
+      break;
+    }
+    case SupervisorState::kSuspended:
+      gin_.has_joint_target = false;
+      gin_.target.reset();
+      gin_.gamma = 0.0;
+      status = generator_.update(gin_, g);
+      break;
+    case SupervisorState::kStarting:
+      break;
+  }
+  return status;
+}
+
+void Supervisor::recover_from_stop(const SupervisorInput& in, double t, bool stale,
+                                   GeneratorStatus status, const GeneratorOutput& g,
+                                   bool static_contact) noexcept {
+  const bool valid =
+      std::isfinite(t) && !stale && !in.h_ext_stale && status == GeneratorStatus::kOk &&
+      g.field_valid && gin_.h_ext.allFinite() &&
+      (!in.has_measured || (gin_.measured_q.allFinite() && gin_.measured_qd.allFinite()));
+  // A static contact's stop also holds while the arm still touches.
+  const bool holding = valid && !(static_stop_ && static_contact);
+  if (!holding) {
+    inputs_were_valid_ = false;
+  } else if (!inputs_were_valid_) {
+    inputs_were_valid_ = true;
+    valid_since_ = t;
+  }
+  if (static_stop_) {
+    // Clear of every static obstacle for recovery_hold_s: suspended again.
+    if (holding && t - valid_since_ >= params_.recovery_hold_s &&
+        (params_.auto_recover || acknowledged_)) {
+      acknowledged_ = false;
+      static_stop_ = false;
+      suspended_since_ = t;
+      transition(t, SupervisorState::kSuspended, TransitionReason::kClearOfStatic, g.df);
+    }
+    return;
+  }
+  const bool standstill = generator_.qd().cwiseAbs().maxCoeff() <= params_.standstill_speed;
+  // A stall's stop waits for the operator: the task would stall again.
+  const bool may_recover = stall_stop_ ? acknowledged_ : params_.auto_recover || acknowledged_;
+  if (valid && standstill && !stop_requested_ && t - valid_since_ >= params_.recovery_hold_s &&
+      g.df < params_.df_inf && may_recover) {
+    // Restart from where the arm is: the measured state if there is one.
+    const GeneratorStatus r = in.has_measured ? generator_.reset(gin_.measured_q, gin_.measured_qd)
+                                              : GeneratorStatus::kOk;
+    if (r == GeneratorStatus::kOk) {
+      acknowledged_ = false;
+      stall_stop_ = false;
+      transition(t, resume_to_, TransitionReason::kRecovered, g.df);
+      start_ramp(t);
+    }
+  }
 }
 
 }  // namespace dangerfield

@@ -85,3 +85,4 @@ if(NOT DANGERFIELD_SANITIZE)
 endif()
 dangerfield_test(test_cell_units)
 target_link_libraries(test_cell_units PRIVATE dangerfield::cell)
+target_include_directories(test_cell_units PRIVATE ${PROJECT_SOURCE_DIR}/src/cell)  # the recorder

@@ -1,10 +1,14 @@
 // The cell loop's units without sockets: the measured-joint filter and the
-// force channel, row by row of the fault policy in docs/drivers.md.
+// force channel, row by row of the fault policy in docs/drivers.md, and the
+// recorder.
 #include <gtest/gtest.h>
+
+#include <fstream>
 
 #include "dangerfield/cell/force_channel.hpp"
 #include "dangerfield/cell/joint_filter.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "recorder.hpp"
 #include "test_util.hpp"
 
 namespace dangerfield::cell {
@@ -173,6 +177,59 @@ TEST(ForceChannel, ASilentSensorIsStaleOneStreamingBadRecordsIsUnknown) {
   f.add_record(push(1.0), 0.07);  // a good reading clears it
   EXPECT_TRUE(f.fresh(0.08));
   EXPECT_TRUE(f.stale(0.2));  // then silent again
+}
+
+// The recorder: a CSV row per reply (written off the loop), the transitions
+// handed to the caller, the compute time and the jitter against the robot's
+// own spacing (a lost message is not the loop's jitter).
+TEST(CycleRecorder, LogsEveryReplyAndMeasuresJitterAgainstTheRobotsSpacing) {
+  const std::string path = ::testing::TempDir() + "cycles_unit.csv";
+  const int dof = 6;
+  std::vector<TransitionReason> handed;
+  RunStats stats;
+  {
+    CycleRecorder rec(path, dof, kPeriod, [&](const Transition& t) { handed.push_back(t.reason); });
+    SupervisorInput in;
+    in.obstacles_age_s = 0.05;
+    SupervisorOutput out;
+    out.gamma = 1.0;
+    out.state = SupervisorState::kRunning;
+    const VecX q_send = VecX::Constant(dof, 0.2), q_meas = VecX::Constant(dof, 0.1);
+    RobotState msg;
+    // Messages 0, 1 and 3 (2 was lost), each answered 100 us after it was read.
+    for (const auto& [seqno, t] :
+         {std::pair{0u, 0.0}, std::pair{1u, kPeriod}, std::pair{3u, 3 * kPeriod}}) {
+      msg.seqno = seqno;
+      msg.age_s = 20e-6;
+      rec.message(msg.age_s);
+      rec.reply(t, t + 100e-6, msg, in, out, q_send, q_meas, stats);
+    }
+    Transition tr;
+    tr.reason = TransitionReason::kStarted;
+    rec.transition(tr);
+    rec.finish(stats);
+  }  // the writer drains and flushes
+  EXPECT_EQ(stats.compute.count, 3);
+  EXPECT_NEAR(stats.compute.p50_us, 100.0, 1.0);
+  EXPECT_EQ(stats.jitter.count, 2);
+  EXPECT_LT(stats.jitter.max_us, 1.0);  // 4 ms, then 8 ms over two periods: no jitter
+  EXPECT_EQ(stats.message_age.count, 3);
+  EXPECT_EQ(stats.log_dropped, 0);
+  ASSERT_EQ(handed.size(), 1u);
+  EXPECT_EQ(handed[0], TransitionReason::kStarted);
+  std::ifstream f(path);
+  std::string header, line;
+  std::getline(f, header);
+  EXPECT_EQ(header.rfind("t_s,seqno,state,gamma,waypoint,df,person_age_s,message_age_us,compute_us,"
+                         "period_us,q_ref_1",
+                         0),
+            0u)
+      << header;
+  std::vector<std::string> rows;
+  while (std::getline(f, line)) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[2].rfind("0.0120,3,RUNNING,1.0000,0,", 0), 0u) << rows[2];
+  EXPECT_NE(rows[2].find(",8000.0,0.2,"), std::string::npos) << rows[2];  // the period, then q_ref
 }
 
 }  // namespace

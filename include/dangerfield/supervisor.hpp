@@ -218,6 +218,13 @@ class Supervisor {
   void plan_move() noexcept;
   // The stall detector (SupervisorParams::stall_time_s), on a RUNNING cycle.
   void check_stall(double t, const GeneratorOutput& g) noexcept;
+  // The pieces of update(), in its order.
+  void apply_restart(const SupervisorInput& in, double t) noexcept;
+  bool start(const SupervisorInput& in, double t, SupervisorOutput& out) noexcept;
+  void check_input(const SupervisorInput& in, double t, bool stale) noexcept;
+  GeneratorStatus step_generator(const SupervisorInput& in, double t, GeneratorOutput& g) noexcept;
+  void recover_from_stop(const SupervisorInput& in, double t, bool stale, GeneratorStatus status,
+                         const GeneratorOutput& g, bool static_contact) noexcept;
 
   SupervisorParams params_;
   Task task_;

@@ -194,18 +194,215 @@ std::string resolve_robot(const std::string& name_or_path) {
   return shipped.string();
 }
 
+namespace {
+
+// What the URDF gives: the frames, the joints and their limits so far, and
+// the names to look them up; the YAML completes it.
+struct UrdfChain {
+  std::string urdf_file, urdf_text;
+  RobotDescription d;
+  std::map<std::string, int> frame_of;
+  std::map<std::string, LimitSource> limits;
+  std::vector<std::string> joint_names;  // the movable joints, in chain order
+};
+
+// Frames in depth-first preorder; movable joints must lie on the chain from
+// the root to `tool_link`; every link must hang from the root.
+void read_frames(const urdf::ModelInterface& urdf_model, const std::set<std::string>& on_chain,
+                 const std::string& tool_link, UrdfChain& c) {
+  const urdf::ModelInterface* urdf = &urdf_model;
+  std::vector<urdf::LinkConstSharedPtr> stack{urdf->getRoot()};
+  while (!stack.empty()) {
+    const urdf::LinkConstSharedPtr link = stack.back();
+    stack.pop_back();
+    Frame f{link->name, -1, Eigen::Isometry3d::Identity(), -1, 0};
+    if (const urdf::JointConstSharedPtr j = link->parent_joint) {
+      const std::string el = "joint '" + j->name + "'";
+      const int line = xml_line(c.urdf_text, "joint", j->name);
+      f.parent = c.frame_of.at(j->parent_link_name);
+      f.placement = to_isometry(j->parent_to_joint_origin_transform);
+      // A robot's joints sit within metres of each other.
+      if (!f.placement.matrix().allFinite() || f.placement.translation().norm() > 100.0)
+        throw ConfigError(c.urdf_file, line, el + " <origin>",
+                          "expected a finite offset within 100 m of the parent link");
+      if (j->mimic) throw ConfigError(c.urdf_file, line, el, "mimic joints are not supported");
+      const bool revolute = j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS;
+      const bool prismatic = j->type == urdf::Joint::PRISMATIC;
+      if (!revolute && !prismatic && j->type != urdf::Joint::FIXED)
+        throw ConfigError(
+            c.urdf_file, line, el,
+            "unsupported joint type; expected revolute, continuous, prismatic or fixed");
+      if (revolute || prismatic) {
+        if (on_chain.count(link->name) == 0)
+          throw ConfigError(
+              c.urdf_file, line, el,
+              "robot is not a serial chain: this movable joint branches off the chain "
+              "from '" +
+                  urdf->getRoot()->name + "' to the tool frame '" + tool_link +
+                  "'; expected movable joints only on that chain");
+        f.joint = static_cast<int>(c.d.joints.size());
+        Joint joint{j->name,
+                    revolute ? JointType::kRevolute : JointType::kPrismatic,
+                    Vec3(j->axis.x, j->axis.y, j->axis.z),
+                    {0, 0, 0, 0}};
+        LimitSource src;
+        src.file = c.urdf_file;
+        src.line = line;
+        if (j->limits) {
+          if (j->type != urdf::Joint::CONTINUOUS) {
+            src.limits.lower = j->limits->lower;
+            src.limits.upper = j->limits->upper;
+            src.has_position = true;
+            if (!(src.limits.lower < src.limits.upper))
+              throw ConfigError(c.urdf_file, line, el + " <limit>",
+                                "position limits out of order: lower " +
+                                    std::to_string(src.limits.lower) + " >= upper " +
+                                    std::to_string(src.limits.upper) + "; expected lower < upper");
+          }
+          if (!(j->limits->velocity > 0.0) || !std::isfinite(j->limits->velocity))
+            throw ConfigError(c.urdf_file, line, el + " <limit>",
+                              "velocity " + std::to_string(j->limits->velocity) +
+                                  " (rad/s or m/s); expected a finite value > 0");
+          src.limits.velocity = j->limits->velocity;
+          src.has_velocity = true;
+        }
+        c.limits[j->name] = src;
+        c.joint_names.push_back(j->name);
+        c.d.joints.push_back(joint);
+      }
+    }
+    c.frame_of[link->name] = static_cast<int>(c.d.frames.size());
+    c.d.frames.push_back(f);
+    // Push children in reverse so that they are visited in document order.
+    for (auto it = link->child_links.rbegin(); it != link->child_links.rend(); ++it)
+      stack.push_back(*it);
+  }
+
+  // Every link hangs from the root: links a DFS from it never reached lie on
+  // a cycle of joints (urdfdom finds one root and leaves the rest).
+  if (c.d.frames.size() != urdf->links_.size())
+    for (const auto& [name, link] : urdf->links_)
+      if (c.frame_of.count(name) == 0)
+        throw ConfigError(c.urdf_file, xml_line(c.urdf_text, "link", name), "link " + excerpt(name),
+                          "not connected to the root link " + excerpt(urdf->getRoot()->name) +
+                              " (a cycle of joints?); expected one tree");
+}
+
+// The tool point: the named frame, optionally offset.
+void read_tool_offset(YamlMap& tool, UrdfChain& c) {
+  if (tool.has("offset")) {
+    YamlMap off = tool.map("offset");
+    const Vec3 xyz = off.get_vec3("xyz", Vec3::Zero());
+    const Vec3 rpy = off.get_vec3("rpy", Vec3::Zero());
+    off.finish();
+    c.d.frames.push_back(Frame{"tool", c.d.tool_frame, xyz_rpy(xyz, rpy), -1, 0});
+    c.d.tool_frame = static_cast<int>(c.d.frames.size()) - 1;
+    c.frame_of["tool"] = c.d.tool_frame;
+  }
+}
+
+// Joint limits from the YAML, completing or overriding the URDF's; every
+// joint ends with all of them.
+void read_limits(YamlMap& root, const std::string& yaml_file, UrdfChain& c) {
+  if (root.has("joints")) {
+    YamlMap joints = root.map("joints");
+    for (auto it = joints.node().begin(); it != joints.node().end(); ++it) {
+      const std::string name = it->first.Scalar();
+      const auto found = c.limits.find(name);
+      if (found == c.limits.end())
+        joints.fail(name, "no movable joint '" + name + "' on the chain in URDF '" + c.urdf_file +
+                              "'; expected one of: " + join(c.joint_names));
+      const Joint& joint = c.d.joints[static_cast<std::size_t>(
+          std::find(c.joint_names.begin(), c.joint_names.end(), name) - c.joint_names.begin())];
+      read_yaml_limits(joints.map(name), joint.type == JointType::kRevolute, found->second);
+    }
+    joints.finish();
+  }
+  for (Joint& j : c.d.joints) {
+    const LimitSource& src = c.limits.at(j.name);
+    const std::string where = "joints." + j.name;
+    const char* missing = !src.has_position       ? "position"
+                          : !src.has_velocity     ? "velocity"
+                          : !src.has_acceleration ? "acceleration"
+                                                  : nullptr;
+    if (missing != nullptr)
+      throw ConfigError(yaml_file, root.line(), where,
+                        std::string("no ") + missing + " limit in URDF '" + c.urdf_file +
+                            "' or YAML; expected '" + where + "." + missing + "'");
+    j.limits = src.limits;
+  }
+}
+
+// The wire model's links.
+void read_links(YamlMap& root, const std::string& yaml_file, UrdfChain& c) {
+  const auto link_nodes = root.seq("links");
+  for (std::size_t i = 0; i < link_nodes.size(); ++i) {
+    YamlMap l(yaml_file, link_nodes[i], "links[" + std::to_string(i) + "]");
+    WireLink w;
+    w.name = l.get_string("name");
+    for (const WireLink& other : c.d.links)
+      if (other.name == w.name)
+        l.fail("name", "a name not used by another link, got " + excerpt(w.name));
+    w.a = read_frame_point(l, "from", c.frame_of, c.urdf_file);
+    w.b = read_frame_point(l, "to", c.frame_of, c.urdf_file);
+    w.radius = l.get_double("radius");
+    if (w.radius < 0.0) l.fail("radius", "expected a radius >= 0 (m)");
+    l.finish();
+    c.d.links.push_back(w);
+  }
+}
+
+// Branch indicators, for inverse kinematics of waypoints given as poses.
+void read_branches(YamlMap& root, const std::string& yaml_file, UrdfChain& c) {
+  const auto branch_nodes = root.has("branches") ? root.seq("branches") : std::vector<YAML::Node>{};
+  for (std::size_t i = 0; i < branch_nodes.size(); ++i) {
+    YamlMap b(yaml_file, branch_nodes[i], "branches[" + std::to_string(i) + "]");
+    BranchIndicator bi;
+    bi.name = b.get_string("name");
+    bi.positive = b.get_string("positive");
+    bi.negative = b.get_string("negative");
+    const auto joint_named = [&](const std::string& key, const std::string& name) {
+      const auto it = std::find(c.joint_names.begin(), c.joint_names.end(), name);
+      if (it == c.joint_names.end())
+        b.fail(key, "no movable joint '" + name +
+                        "' on the chain; expected one of: " + join(c.joint_names));
+      return static_cast<int>(it - c.joint_names.begin());
+    };
+    if (b.has("joint") == b.has("point"))
+      b.fail("", "expected either joint (+ singular_deg) or point (+ axes)");
+    if (b.has("joint")) {
+      bi.kind = BranchIndicator::Kind::kJointAngle;
+      bi.joint = joint_named("joint", b.get_string("joint"));
+      bi.singular = b.get_double("singular_deg") * M_PI / 180.0;
+    } else {
+      bi.kind = BranchIndicator::Kind::kPointSide;
+      bi.frame = read_frame_point(b, "point", c.frame_of, c.urdf_file).frame;
+      const YAML::Node axes = b.required("axes");
+      if (!axes.IsSequence() || axes.size() != 2) b.fail("axes", "expected two joint names [a, b]");
+      bi.axis_a = joint_named("axes", as_string(yaml_file, axes[0], b.child("axes") + "[0]"));
+      bi.axis_b = joint_named("axes", as_string(yaml_file, axes[1], b.child("axes") + "[1]"));
+    }
+    b.finish();
+    c.d.branches.push_back(bi);
+  }
+}
+
+}  // namespace
+
 RobotModel load_robot(const std::string& name_or_path) {
   const std::string yaml_file = resolve_robot(name_or_path);
   YamlMap root(yaml_file, load_yaml_file(yaml_file), "");
 
-  RobotDescription d;
-  d.name = root.get_string("name");
+  UrdfChain c;
+  c.d.name = root.get_string("name");
   const std::string urdf_rel = root.get_string("urdf");
-  const std::string urdf_file = (fs::path(yaml_file).parent_path() / urdf_rel).string();
+  c.urdf_file = (fs::path(yaml_file).parent_path() / urdf_rel).string();
+  const std::string& urdf_file = c.urdf_file;
   if (!fs::exists(urdf_file)) root.fail("urdf", "URDF file '" + urdf_file + "' does not exist");
 
   // Parse the URDF, keeping urdfdom's diagnostics for the message.
-  const std::string urdf_text = read_text(urdf_file);
+  c.urdf_text = read_text(urdf_file);
+  const std::string& urdf_text = c.urdf_text;
   urdf::ModelInterfaceSharedPtr urdf;
   // urdfdom's links own their children: a cycle of joints would leak. Cut
   // every link's children when done, whatever happens.
@@ -245,182 +442,17 @@ RobotModel load_robot(const std::string& name_or_path) {
       throw ConfigError(urdf_file, xml_line(urdf_text, "link", l->name), "link " + excerpt(l->name),
                         "the joints form a cycle through this link; expected a tree");
 
-  // Frames in depth-first preorder; movable joints must lie on the chain.
-  std::map<std::string, int> frame_of;
-  std::map<std::string, LimitSource> limits;
-  std::vector<std::string> joint_urdf_names;
-  std::vector<urdf::LinkConstSharedPtr> stack{urdf->getRoot()};
-  while (!stack.empty()) {
-    const urdf::LinkConstSharedPtr link = stack.back();
-    stack.pop_back();
-    Frame f{link->name, -1, Eigen::Isometry3d::Identity(), -1, 0};
-    if (const urdf::JointConstSharedPtr j = link->parent_joint) {
-      const std::string el = "joint '" + j->name + "'";
-      const int line = xml_line(urdf_text, "joint", j->name);
-      f.parent = frame_of.at(j->parent_link_name);
-      f.placement = to_isometry(j->parent_to_joint_origin_transform);
-      // A robot's joints sit within metres of each other.
-      if (!f.placement.matrix().allFinite() || f.placement.translation().norm() > 100.0)
-        throw ConfigError(urdf_file, line, el + " <origin>",
-                          "expected a finite offset within 100 m of the parent link");
-      if (j->mimic) throw ConfigError(urdf_file, line, el, "mimic joints are not supported");
-      const bool revolute = j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS;
-      const bool prismatic = j->type == urdf::Joint::PRISMATIC;
-      if (!revolute && !prismatic && j->type != urdf::Joint::FIXED)
-        throw ConfigError(
-            urdf_file, line, el,
-            "unsupported joint type; expected revolute, continuous, prismatic or fixed");
-      if (revolute || prismatic) {
-        if (on_chain.count(link->name) == 0)
-          throw ConfigError(
-              urdf_file, line, el,
-              "robot is not a serial chain: this movable joint branches off the chain "
-              "from '" +
-                  urdf->getRoot()->name + "' to the tool frame '" + tool_link +
-                  "'; expected movable joints only on that chain");
-        f.joint = static_cast<int>(d.joints.size());
-        Joint joint{j->name,
-                    revolute ? JointType::kRevolute : JointType::kPrismatic,
-                    Vec3(j->axis.x, j->axis.y, j->axis.z),
-                    {0, 0, 0, 0}};
-        LimitSource src;
-        src.file = urdf_file;
-        src.line = line;
-        if (j->limits) {
-          if (j->type != urdf::Joint::CONTINUOUS) {
-            src.limits.lower = j->limits->lower;
-            src.limits.upper = j->limits->upper;
-            src.has_position = true;
-            if (!(src.limits.lower < src.limits.upper))
-              throw ConfigError(urdf_file, line, el + " <limit>",
-                                "position limits out of order: lower " +
-                                    std::to_string(src.limits.lower) + " >= upper " +
-                                    std::to_string(src.limits.upper) + "; expected lower < upper");
-          }
-          if (!(j->limits->velocity > 0.0) || !std::isfinite(j->limits->velocity))
-            throw ConfigError(urdf_file, line, el + " <limit>",
-                              "velocity " + std::to_string(j->limits->velocity) +
-                                  " (rad/s or m/s); expected a finite value > 0");
-          src.limits.velocity = j->limits->velocity;
-          src.has_velocity = true;
-        }
-        limits[j->name] = src;
-        joint_urdf_names.push_back(j->name);
-        d.joints.push_back(joint);
-      }
-    }
-    frame_of[link->name] = static_cast<int>(d.frames.size());
-    d.frames.push_back(f);
-    // Push children in reverse so that they are visited in document order.
-    for (auto it = link->child_links.rbegin(); it != link->child_links.rend(); ++it)
-      stack.push_back(*it);
-  }
-
-  // Every link hangs from the root: links a DFS from it never reached lie on
-  // a cycle of joints (urdfdom finds one root and leaves the rest).
-  if (d.frames.size() != urdf->links_.size())
-    for (const auto& [name, link] : urdf->links_)
-      if (frame_of.count(name) == 0)
-        throw ConfigError(urdf_file, xml_line(urdf_text, "link", name), "link " + excerpt(name),
-                          "not connected to the root link " + excerpt(urdf->getRoot()->name) +
-                              " (a cycle of joints?); expected one tree");
-
-  // Tool point: the named frame, optionally offset.
-  d.tool_frame = frame_of.at(tool_link);
-  if (tool.has("offset")) {
-    YamlMap off = tool.map("offset");
-    const Vec3 xyz = off.get_vec3("xyz", Vec3::Zero());
-    const Vec3 rpy = off.get_vec3("rpy", Vec3::Zero());
-    off.finish();
-    d.frames.push_back(Frame{"tool", d.tool_frame, xyz_rpy(xyz, rpy), -1, 0});
-    d.tool_frame = static_cast<int>(d.frames.size()) - 1;
-    frame_of["tool"] = d.tool_frame;
-  }
+  read_frames(*urdf, on_chain, tool_link, c);
+  c.d.tool_frame = c.frame_of.at(tool_link);
+  read_tool_offset(tool, c);
   tool.finish();
-
-  // Joint limits from the YAML, completing or overriding the URDF.
-  if (root.has("joints")) {
-    YamlMap joints = root.map("joints");
-    for (auto it = joints.node().begin(); it != joints.node().end(); ++it) {
-      const std::string name = it->first.Scalar();
-      const auto found = limits.find(name);
-      if (found == limits.end())
-        joints.fail(name, "no movable joint '" + name + "' on the chain in URDF '" + urdf_file +
-                              "'; expected one of: " + join(joint_urdf_names));
-      const Joint& joint = d.joints[static_cast<std::size_t>(
-          std::find(joint_urdf_names.begin(), joint_urdf_names.end(), name) -
-          joint_urdf_names.begin())];
-      read_yaml_limits(joints.map(name), joint.type == JointType::kRevolute, found->second);
-    }
-    joints.finish();
-  }
-  for (Joint& j : d.joints) {
-    const LimitSource& src = limits.at(j.name);
-    const std::string where = "joints." + j.name;
-    const char* missing = !src.has_position       ? "position"
-                          : !src.has_velocity     ? "velocity"
-                          : !src.has_acceleration ? "acceleration"
-                                                  : nullptr;
-    if (missing != nullptr)
-      throw ConfigError(yaml_file, root.line(), where,
-                        std::string("no ") + missing + " limit in URDF '" + urdf_file +
-                            "' or YAML; expected '" + where + "." + missing + "'");
-    j.limits = src.limits;
-  }
-
-  // Wire-model links.
-  const auto link_nodes = root.seq("links");
-  for (std::size_t i = 0; i < link_nodes.size(); ++i) {
-    YamlMap l(yaml_file, link_nodes[i], "links[" + std::to_string(i) + "]");
-    WireLink w;
-    w.name = l.get_string("name");
-    for (const WireLink& other : d.links)
-      if (other.name == w.name)
-        l.fail("name", "a name not used by another link, got " + excerpt(w.name));
-    w.a = read_frame_point(l, "from", frame_of, urdf_file);
-    w.b = read_frame_point(l, "to", frame_of, urdf_file);
-    w.radius = l.get_double("radius");
-    if (w.radius < 0.0) l.fail("radius", "expected a radius >= 0 (m)");
-    l.finish();
-    d.links.push_back(w);
-  }
-
-  // Branch indicators, for inverse kinematics of waypoints given as poses.
-  const auto branch_nodes = root.has("branches") ? root.seq("branches") : std::vector<YAML::Node>{};
-  for (std::size_t i = 0; i < branch_nodes.size(); ++i) {
-    YamlMap b(yaml_file, branch_nodes[i], "branches[" + std::to_string(i) + "]");
-    BranchIndicator bi;
-    bi.name = b.get_string("name");
-    bi.positive = b.get_string("positive");
-    bi.negative = b.get_string("negative");
-    const auto joint_named = [&](const std::string& key, const std::string& name) {
-      const auto it = std::find(joint_urdf_names.begin(), joint_urdf_names.end(), name);
-      if (it == joint_urdf_names.end())
-        b.fail(key, "no movable joint '" + name +
-                        "' on the chain; expected one of: " + join(joint_urdf_names));
-      return static_cast<int>(it - joint_urdf_names.begin());
-    };
-    if (b.has("joint") == b.has("point"))
-      b.fail("", "expected either joint (+ singular_deg) or point (+ axes)");
-    if (b.has("joint")) {
-      bi.kind = BranchIndicator::Kind::kJointAngle;
-      bi.joint = joint_named("joint", b.get_string("joint"));
-      bi.singular = b.get_double("singular_deg") * M_PI / 180.0;
-    } else {
-      bi.kind = BranchIndicator::Kind::kPointSide;
-      bi.frame = read_frame_point(b, "point", frame_of, urdf_file).frame;
-      const YAML::Node axes = b.required("axes");
-      if (!axes.IsSequence() || axes.size() != 2) b.fail("axes", "expected two joint names [a, b]");
-      bi.axis_a = joint_named("axes", as_string(yaml_file, axes[0], b.child("axes") + "[0]"));
-      bi.axis_b = joint_named("axes", as_string(yaml_file, axes[1], b.child("axes") + "[1]"));
-    }
-    b.finish();
-    d.branches.push_back(bi);
-  }
+  read_limits(root, yaml_file, c);
+  read_links(root, yaml_file, c);
+  read_branches(root, yaml_file, c);
   root.finish();
 
   try {
-    return RobotModel(std::move(d));
+    return RobotModel(std::move(c.d));
   } catch (const ModelError& e) {
     throw ConfigError(yaml_file, 0, e.key(), e.expected());
   }

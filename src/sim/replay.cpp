@@ -166,28 +166,24 @@ void ReplayRecorder::observe(const CycleView& c) {
   ++slice_count_;
 }
 
-void ReplayRecorder::write_html(const std::string& path, const std::string& template_path,
-                                const SimSummary& summary) const {
+namespace {
+
+// The viewer's page, and where the run's data goes in it.
+std::string read_template(const std::string& template_path, std::size_t* marker) {
   std::ifstream in(template_path);
   if (!in) throw std::runtime_error(template_path + ": the viewer template cannot be read");
   std::stringstream buffer;
   buffer << in.rdbuf();
   std::string page = buffer.str();
-  const auto marker = page.find(kDataMarker);
-  if (marker == std::string::npos)
+  *marker = page.find(kDataMarker);
+  if (*marker == std::string::npos)
     throw std::runtime_error(template_path + ": not a viewer template (no data marker)");
+  return page;
+}
 
-  using nlohmann::json;
-  json links = json::array();
-  for (const WireLink& l : model_.links())
-    links.push_back({{"name", l.name}, {"radius", l.radius}});
-  json waypoints = json::array();
-  for (const Waypoint& w : scenario_.task.waypoints) {
-    const Vec3 p = w.pose.translation();
-    waypoints.push_back({{"name", w.name}, {"position", {p.x(), p.y(), p.z()}}});
-  }
-  // Suspensions and protective stops, from the transitions.
-  json bands = json::array();
+// Suspensions and protective stops, from the transitions.
+nlohmann::json transition_bands(const SimSummary& summary) {
+  nlohmann::json bands = nlohmann::json::array();
   double from = -1.0;
   SupervisorState in_state = SupervisorState::kStarting;
   for (const Transition& tr : summary.transitions) {
@@ -199,8 +195,12 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
     in_state = tr.to;
   }
   if (from >= 0.0) bands.push_back({{"kind", to_string(in_state)}, {"from", from}, {"to", -1.0}});
-  const BodyRadii& radii = scenario_.radii;
-  json states = json::array();  // indexed by the state bytes
+  return bands;
+}
+
+// The states' names, indexed by the state bytes of the frames.
+nlohmann::json state_names() {
+  nlohmann::json states = nlohmann::json::array();
   for (const SupervisorState st :
        {SupervisorState::kStarting, SupervisorState::kRunning, SupervisorState::kSuspended,
         SupervisorState::kProtectiveStop, SupervisorState::kDone}) {
@@ -208,14 +208,52 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
       throw std::logic_error("replay: SupervisorState values are not 0, 1, 2, ...");
     states.push_back(to_string(st));
   }
-  // The cell's fixed obstacles as one triangle soup (mm), drawn once.
-  std::vector<std::int16_t> cell_mm;
-  const auto put_triangle = [&](const Triangle& t) {
-    for (const Vec3* v : {&t.a, &t.b, &t.c}) put_point(cell_mm, *v);
-  };
+  return states;
+}
+
+// The cell's fixed obstacles as one triangle soup (mm), drawn once.
+std::vector<std::int16_t> cell_triangles_mm(const StaticObstacles& statics) {
   std::vector<Triangle> drawing;
-  for (const Obstacle& o : scenario_.statics.obstacles) append_drawing(o, 0.05, drawing);
-  for (const Triangle& t : drawing) put_triangle(t);
+  for (const Obstacle& o : statics.obstacles) append_drawing(o, 0.05, drawing);
+  std::vector<std::int16_t> mm;
+  for (const Triangle& t : drawing)
+    for (const Vec3* v : {&t.a, &t.b, &t.c}) put_point(mm, *v);
+  return mm;
+}
+
+// The page with the data in its script element: "</" must not appear there
+// (a name could hold it).
+void write_page(const std::string& path, std::string page, std::size_t marker,
+                const nlohmann::json& data) {
+  std::string text = data.dump();
+  for (std::size_t i = text.find("</"); i != std::string::npos; i = text.find("</", i + 3))
+    text.replace(i, 2, "<\\/");
+  page.replace(marker, std::char_traits<char>::length(kDataMarker),
+               "window.DANGERFIELD_REPLAY = " + text + ";");
+  std::ofstream out(path);
+  out << page;
+  if (!out) throw std::runtime_error(path + ": cannot write");
+}
+
+}  // namespace
+
+void ReplayRecorder::write_html(const std::string& path, const std::string& template_path,
+                                const SimSummary& summary) const {
+  std::size_t marker = 0;
+  std::string page = read_template(template_path, &marker);
+  using nlohmann::json;
+  json links = json::array();
+  for (const WireLink& l : model_.links())
+    links.push_back({{"name", l.name}, {"radius", l.radius}});
+  json waypoints = json::array();
+  for (const Waypoint& w : scenario_.task.waypoints) {
+    const Vec3 p = w.pose.translation();
+    waypoints.push_back({{"name", w.name}, {"position", {p.x(), p.y(), p.z()}}});
+  }
+  const json bands = transition_bands(summary);
+  const json states = state_names();
+  const std::vector<std::int16_t> cell_mm = cell_triangles_mm(scenario_.statics);
+  const BodyRadii& radii = scenario_.radii;
   const json data = {
       {"version", 1},
       {"cell", {{"names", scenario_.statics.names}, {"triangles", cell_mm.size() / 9}}},
@@ -260,15 +298,7 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
         {"share", array_json(share_, "u8")},
         {"slices", array_json(slices_, "u8")},
         {"cell_mm", array_json(cell_mm, "i16")}}}};
-  // Inside a script element: "</" must not appear (a name could hold it).
-  std::string text = data.dump();
-  for (std::size_t i = text.find("</"); i != std::string::npos; i = text.find("</", i + 3))
-    text.replace(i, 2, "<\\/");
-  page.replace(marker, std::char_traits<char>::length(kDataMarker),
-               "window.DANGERFIELD_REPLAY = " + text + ";");
-  std::ofstream out(path);
-  out << page;
-  if (!out) throw std::runtime_error(path + ": cannot write");
+  write_page(path, page, marker, data);
 }
 
 }  // namespace dangerfield::sim

@@ -93,13 +93,185 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
   return run_scenario(sc, RunOptions{progress, on_frame, on_cycle, true});
 }
 
+namespace {
+
+// Who is in the cell, as the supervisor sees them and as they are: a
+// synthetic person through the tracker model, or a recording replayed at its
+// capture times plus the latency (then the best truth there is too).
+class PersonSource {
+ public:
+  PersonSource(const Scenario& sc, const std::function<void(const Skeleton&)>& on_frame)
+      : sc_(sc),
+        tracker_(sc.tracker, sc.seed),
+        replaying_(!sc.replay.empty()),
+        model_(layout(sc), PrimitiveJoints::of(layout(sc)), sc.radii, sc.min_confidence),
+        on_frame_(on_frame) {
+    if (sc.person) person_.emplace(*sc.person);
+  }
+
+  // The tracker runs for a second before the robot starts: the cell is
+  // watched before anything moves.
+  void watch_before_start(double period, const Vec3& tool) {
+    if (!person_) return;
+    for (long k = -static_cast<long>(std::lround(1.0 / period)); k < 0; ++k) {
+      const double t = static_cast<double>(k) * period;
+      deliver(tracker_.update(t, person_->update(t, tool)));
+    }
+  }
+
+  // What the supervisor gets at t: the tracked primitives and their age, and
+  // the guiding hand's force on the tool (base frame).
+  struct View {
+    std::span<const Obstacle> obstacles;
+    double age = 0.0;
+    Vec3 force = Vec3::Zero();
+  };
+  View step(double t, const Vec3& tool, const Vec3& tool_v) {
+    View v;
+    if (person_) {
+      const Skeleton& s = person_->update(t, tool);
+      if (!model_.to_primitives(s, truth_))
+        throw std::logic_error("synthetic person produced an invalid skeleton");
+      deliver(tracker_.update(t, s));
+      v.age = t - last_capture_;
+      // Before the tracker's first frame the person is unknown: no obstacles
+      // (never placeholders), and an infinite age.
+      if (std::isfinite(last_capture_)) v.obstacles = tracked_;
+      if (const auto& anchor = person_->guide_anchor()) {
+        v.force = sc_.hand.stiffness * (*anchor - tool) - sc_.hand.damping * tool_v;
+        if (v.force.norm() > sc_.hand.max_force) v.force *= sc_.hand.max_force / v.force.norm();
+      }
+    } else if (replaying_) {
+      while (next_frame_ < sc_.replay.size() &&
+             sc_.replay[next_frame_].t_s + sc_.replay_latency_s <= t + 1e-12) {
+        const Skeleton& f = sc_.replay[next_frame_++];
+        if (f.person < 0) {
+          // "Nobody in view" (docs/skeleton_stream.md): a fresh, empty cell.
+          last_capture_ = f.t_s;
+          seen_person_ = false;
+        } else if (model_.to_primitives(f, candidate_)) {
+          tracked_ = truth_ = candidate_;
+          last_capture_ = f.t_s;
+          seen_person_ = true;
+        }
+        if (on_frame_) on_frame_(f);
+      }
+      v.age = t - last_capture_;
+      if (seen_person_) v.obstacles = tracked_;
+    }
+    return v;
+  }
+
+  bool someone() const { return person_.has_value() || seen_person_; }
+  std::span<const Obstacle> truth() const { return truth_; }
+  const SyntheticPerson* synthetic() const { return person_ ? &*person_ : nullptr; }
+
+ private:
+  static const SkeletonLayout& layout(const Scenario& sc) {
+    return sc.replay.empty() ? SyntheticPerson::layout() : sc.replay_layout;
+  }
+  // A frame from the tracker: the newest valid one is what the supervisor sees.
+  void deliver(const Skeleton* f) {
+    if (f == nullptr) return;
+    if (f->t_s > last_capture_ && model_.to_primitives(*f, candidate_)) {
+      tracked_ = candidate_;
+      last_capture_ = f->t_s;
+    }
+    if (on_frame_ && f->t_s > last_recorded_) {
+      on_frame_(*f);
+      last_recorded_ = f->t_s;
+    }
+  }
+
+  const Scenario& sc_;
+  std::optional<SyntheticPerson> person_;
+  Tracker tracker_;
+  bool replaying_;
+  PersonModel model_;
+  const std::function<void(const Skeleton&)>& on_frame_;
+  std::size_t next_frame_ = 0;
+  bool seen_person_ = false;  // a replayed person is known once a valid frame arrived
+  std::array<Obstacle, PersonModel::kPrimitives> truth_{}, tracked_{}, candidate_{};
+  double last_capture_ = -std::numeric_limits<double>::infinity();
+  double last_recorded_ = -std::numeric_limits<double>::infinity();
+};
+
+// The run's summary, cycle by cycle. Lists keep their first kMaxListed
+// entries; the totals count all.
+class SummaryBuilder {
+ public:
+  explicit SummaryBuilder(SimSummary& sum) : sum_(sum) {
+    sum_.min_clearance_m = std::numeric_limits<double>::infinity();
+    sum_.min_static_clearance_m = std::numeric_limits<double>::infinity();
+  }
+  void compute_us(double us) { compute_.add(us); }
+  // The truth of one cycle: the clearances and contacts, the field's maximum.
+  void cycle(const GeneratorOutput& g, double clearance, double static_clearance,
+             const SyntheticPerson* person, const Vec3& force) {
+    if (person) sum_.max_hand_force_n = std::max(sum_.max_hand_force_n, force.norm());
+    // Touching the tool on purpose (guiding it) is not a collision.
+    if (person && person->holding_tool()) ++sum_.hand_on_tool_cycles;
+    if (person && person->touching_tool()) {
+      if (clearance <= 0.0) ++sum_.guided_contact_cycles;
+    } else {
+      sum_.min_clearance_m = std::min(sum_.min_clearance_m, clearance);
+      if (clearance <= 0.0) ++sum_.contacts;
+    }
+    if (g.field_valid) sum_.max_df = std::max(sum_.max_df, g.df);
+    sum_.min_static_clearance_m = std::min(sum_.min_static_clearance_m, static_clearance);
+    if (static_clearance <= 0.0) ++sum_.static_contacts;
+  }
+  void cycles_completed(int completed, double t) {
+    if (completed <= completed_) return;
+    completed_ = completed;
+    if (sum_.cycle_times_s.size() < SimSummary::kMaxListed)
+      sum_.cycle_times_s.push_back(t - cycle_start_);
+    cycle_time_sum_ += t - cycle_start_;
+    cycle_start_ = t;
+  }
+  void transition(const Transition& tr) {
+    ++sum_.transitions_total;
+    if (sum_.transitions.size() < SimSummary::kMaxListed) sum_.transitions.push_back(tr);
+    if (tr.to == SupervisorState::kSuspended) {
+      ++sum_.suspensions_total;
+      suspension_listed_ = sum_.suspensions.size() < SimSummary::kMaxListed;
+      if (suspension_listed_) sum_.suspensions.push_back({tr.t_s, -1.0});
+    }
+    if (tr.from == SupervisorState::kSuspended && suspension_listed_)
+      sum_.suspensions.back().second = tr.t_s;
+    if (tr.to == SupervisorState::kProtectiveStop) ++sum_.protective_stops;
+    if (tr.to == SupervisorState::kDone) sum_.done_at_s = tr.t_s;
+    if (tr.reason == TransitionReason::kStalled && sum_.stalls++ == 0) {
+      sum_.goal_not_reached = tr.detail;
+      sum_.goal_not_reached_at_s = tr.t_s;
+    }
+  }
+  void finish(const Supervisor& supervisor, const SyntheticPerson* person, double duration_s) {
+    if (person) {
+      sum_.missed_grabs = person->missed_grabs();
+      sum_.lost_grips = person->lost_grips();
+    }
+    sum_.cycles_completed = completed_;
+    sum_.done = supervisor.state() == SupervisorState::kDone;
+    sum_.duration_s = duration_s;
+    if (completed_ > 0) sum_.cycle_time_mean_s = cycle_time_sum_ / completed_;
+    sum_.compute_median_us = compute_.percentile(0.5);
+    sum_.compute_p99_us = compute_.percentile(0.99);
+    sum_.compute_max_us = compute_.percentile(1.0);
+  }
+
+ private:
+  SimSummary& sum_;
+  TimeHistogram compute_;
+  double cycle_start_ = 0.0, cycle_time_sum_ = 0.0;
+  bool suspension_listed_ = false;  // the newest suspension is the list's last
+  int completed_ = 0;
+};
+
+}  // namespace
+
 SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
-  const auto& progress = options.progress;
-  const auto& on_frame = options.on_frame;
-  const auto& on_cycle = options.on_cycle;
-  const bool keep_records = options.keep_records;
   const RobotModel model = io::load_robot(sc.robot);
-  const int n = model.dof();
   const double period = sc.generator.period_s;
   GeneratorParams gp = sc.generator;
   gp.max_obstacles = std::max(gp.max_obstacles, PersonModel::kPrimitives);
@@ -118,124 +290,52 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   SupervisorOutput out = supervisor.make_output();
   SimulatedArm arm(model, sc.arm, period, sc.start_q);
   RobotData data(model);
-
-  std::optional<SyntheticPerson> person;
-  if (sc.person) person.emplace(*sc.person);
-  Tracker tracker(sc.tracker, sc.seed);
-  const bool replaying = !sc.replay.empty();
-  const SkeletonLayout& layout = replaying ? sc.replay_layout : SyntheticPerson::layout();
-  const PersonModel person_model(layout, PrimitiveJoints::of(layout), sc.radii, sc.min_confidence);
-  std::size_t next_frame = 0;
-  bool seen_person = false;  // a replayed person is known once a valid frame arrived
-  std::array<Obstacle, PersonModel::kPrimitives> truth{}, tracked{}, candidate{};
-  double last_capture = -std::numeric_limits<double>::infinity();
-
+  PersonSource people(sc, options.on_frame);
   const auto tool_state = [&](const VecX& q, const VecX& qd, Vec3* v) {
     forward_kinematics(model, data, q);
     compute_tool_jacobian(model, data);
     *v = data.tool_jacobian.topRows<3>() * qd;
     return tool_pose(model, data).translation();
   };
-  // The tracker runs for a second before the robot starts: the cell is
-  // watched before anything moves.
   Vec3 tool_v;
   Vec3 tool = tool_state(arm.q(), arm.qd(), &tool_v);
-  // A frame from the tracker: the newest valid one is what the supervisor sees.
-  double last_recorded = -std::numeric_limits<double>::infinity();
-  const auto deliver = [&](const Skeleton* f) {
-    if (f == nullptr) return;
-    if (f->t_s > last_capture && person_model.to_primitives(*f, candidate)) {
-      tracked = candidate;
-      last_capture = f->t_s;
-    }
-    if (on_frame && f->t_s > last_recorded) {
-      on_frame(*f);
-      last_recorded = f->t_s;
-    }
-  };
-  if (person)
-    for (long k = -static_cast<long>(std::lround(1.0 / period)); k < 0; ++k) {
-      const double t = static_cast<double>(k) * period;
-      deliver(tracker.update(t, person->update(t, tool)));
-    }
+  people.watch_before_start(period, tool);
 
   SimResult result;
-  SimSummary& sum = result.summary;
+  SummaryBuilder summary(result.summary);
   const long steps = static_cast<long>(std::ceil(sc.duration_s / period));
-  if (keep_records) result.records.reserve(static_cast<std::size_t>(steps));
-  TimeHistogram compute;
-  double cycle_start = 0.0, cycle_time_sum = 0.0;
-  bool suspension_listed = false;  // the newest suspension is the list's last
-  int completed = 0;
-  sum.min_clearance_m = std::numeric_limits<double>::infinity();
-  sum.min_static_clearance_m = std::numeric_limits<double>::infinity();
+  if (options.keep_records) result.records.reserve(static_cast<std::size_t>(steps));
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * period;
     tool = tool_state(arm.q(), arm.qd(), &tool_v);
 
     // The person, what the camera delivers, and the hand on the tool.
-    Vec3 force = Vec3::Zero();
-    std::span<const Obstacle> obstacles;
-    double age = 0.0;
-    if (person) {
-      const Skeleton& s = person->update(t, tool);
-      if (!person_model.to_primitives(s, truth))
-        throw std::logic_error("synthetic person produced an invalid skeleton");
-      deliver(tracker.update(t, s));
-      age = t - last_capture;
-      // Before the tracker's first frame the person is unknown: no obstacles
-      // (never placeholders), and an infinite age.
-      if (std::isfinite(last_capture)) obstacles = tracked;
-      if (const auto& anchor = person->guide_anchor()) {
-        force = sc.hand.stiffness * (*anchor - tool) - sc.hand.damping * tool_v;
-        if (force.norm() > sc.hand.max_force) force *= sc.hand.max_force / force.norm();
-      }
-      sum.max_hand_force_n = std::max(sum.max_hand_force_n, force.norm());
-    } else if (replaying) {
-      // Recorded frames arrive at their capture time plus the latency; the
-      // recording is also the best truth there is.
-      while (next_frame < sc.replay.size() &&
-             sc.replay[next_frame].t_s + sc.replay_latency_s <= t + 1e-12) {
-        const Skeleton& f = sc.replay[next_frame++];
-        if (f.person < 0) {
-          // "Nobody in view" (docs/skeleton_stream.md): a fresh, empty cell.
-          last_capture = f.t_s;
-          seen_person = false;
-        } else if (person_model.to_primitives(f, candidate)) {
-          tracked = truth = candidate;
-          last_capture = f.t_s;
-          seen_person = true;
-        }
-        if (on_frame) on_frame(f);
-      }
-      age = t - last_capture;
-      if (seen_person) obstacles = tracked;
-    }
+    const PersonSource::View seen = people.step(t, tool, tool_v);
 
+    // The supervisor's cycle, timed; the arm follows its reference.
     in.t_s = t;
     in.has_measured = true;
     in.measured_q = arm.q();
     in.measured_qd = arm.qd();
-    in.obstacles = obstacles;
+    in.obstacles = seen.obstacles;
     in.cloud = nullptr;
-    if (sc.surface_cloud_m > 0.0 && !obstacles.empty()) {
+    if (sc.surface_cloud_m > 0.0 && !seen.obstacles.empty()) {
       cloud.clear();
-      sample_surfaces(obstacles, sc.surface_cloud_m, cloud);
+      sample_surfaces(seen.obstacles, sc.surface_cloud_m, cloud);
       in.obstacles = {};
       in.cloud = &cloud;
     }
-    in.obstacles_age_s = age;
-    in.h_ext.head<3>() = force;
+    in.obstacles_age_s = seen.age;
+    in.h_ext.head<3>() = seen.force;
     in.h_ext.tail<3>().setZero();
     const auto t0 = std::chrono::steady_clock::now();
     const SupervisorState state = supervisor.update(in, out);
     const double us =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    compute.add(us);
-
+    summary.compute_us(us);
     const GeneratorOutput& g = out.generator;
     if (out.reference_valid) {
-      if (!check_limits(model, g.q, g.qd, g.qdd, 1e-9).ok()) ++sum.limit_violations;
+      if (!check_limits(model, g.q, g.qd, g.qdd, 1e-9).ok()) ++result.summary.limit_violations;
       arm.step(g.q);
     } else {
       arm.step(arm.q());
@@ -243,21 +343,12 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
 
     // The truth: the arm where it is against the person where they are.
     forward_kinematics(model, data, arm.q());
-    const double clearance = person || seen_person ? min_clearance(model, data, truth)
-                                                   : std::numeric_limits<double>::infinity();
-    // Touching the tool on purpose (guiding it) is not a collision.
-    if (person && person->holding_tool()) ++sum.hand_on_tool_cycles;
-    if (person && person->touching_tool()) {
-      if (clearance <= 0.0) ++sum.guided_contact_cycles;
-    } else {
-      sum.min_clearance_m = std::min(sum.min_clearance_m, clearance);
-      if (clearance <= 0.0) ++sum.contacts;
-    }
-    if (g.field_valid) sum.max_df = std::max(sum.max_df, g.df);
+    const double clearance = people.someone() ? min_clearance(model, data, people.truth())
+                                              : std::numeric_limits<double>::infinity();
     const double static_clearance = min_clearance(model, data, sc.statics.obstacles);
-    sum.min_static_clearance_m = std::min(sum.min_static_clearance_m, static_clearance);
-    if (static_clearance <= 0.0) ++sum.static_contacts;
+    summary.cycle(g, clearance, static_clearance, people.synthetic(), seen.force);
 
+    // The record, the caller's view, the task's cycles and the transitions.
     CycleRecord r{t,
                   state,
                   out.gamma,
@@ -273,59 +364,23 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
                   g.df,
                   clearance,
                   g.min_clearance,
-                  age,
+                  seen.age,
                   static_clearance,
-                  force,
+                  seen.force,
                   us};
-    if (keep_records) result.records.push_back(r);
-    if (on_cycle) {
-      const bool someone = person || seen_person;
-      on_cycle(CycleView{r, obstacles,
-                         someone ? std::span<const Obstacle>(truth) : std::span<const Obstacle>(),
-                         out, sc.task.waypoints[static_cast<std::size_t>(out.waypoint)].pose});
-    }
-
-    if (out.cycles_completed > completed) {
-      completed = out.cycles_completed;
-      if (sum.cycle_times_s.size() < SimSummary::kMaxListed)
-        sum.cycle_times_s.push_back(t - cycle_start);
-      cycle_time_sum += t - cycle_start;
-      cycle_start = t;
-    }
-    // Lists keep their first kMaxListed entries; the totals count all.
+    if (options.keep_records) result.records.push_back(r);
+    if (options.on_cycle)
+      options.on_cycle(CycleView{
+          r, seen.obstacles, people.someone() ? people.truth() : std::span<const Obstacle>(), out,
+          sc.task.waypoints[static_cast<std::size_t>(out.waypoint)].pose});
+    summary.cycles_completed(out.cycles_completed, t);
     Transition tr;
-    while (supervisor.pop_transition(tr)) {
-      ++sum.transitions_total;
-      if (sum.transitions.size() < SimSummary::kMaxListed) sum.transitions.push_back(tr);
-      if (tr.to == SupervisorState::kSuspended) {
-        ++sum.suspensions_total;
-        suspension_listed = sum.suspensions.size() < SimSummary::kMaxListed;
-        if (suspension_listed) sum.suspensions.push_back({tr.t_s, -1.0});
-      }
-      if (tr.from == SupervisorState::kSuspended && suspension_listed)
-        sum.suspensions.back().second = tr.t_s;
-      if (tr.to == SupervisorState::kProtectiveStop) ++sum.protective_stops;
-      if (tr.to == SupervisorState::kDone) sum.done_at_s = tr.t_s;
-      if (tr.reason == TransitionReason::kStalled && sum.stalls++ == 0) {
-        sum.goal_not_reached = tr.detail;
-        sum.goal_not_reached_at_s = tr.t_s;
-      }
-    }
-    if (progress && k % 2500 == 0) progress(static_cast<double>(k) / static_cast<double>(steps));
+    while (supervisor.pop_transition(tr)) summary.transition(tr);
+    if (options.progress && k % 2500 == 0)
+      options.progress(static_cast<double>(k) / static_cast<double>(steps));
   }
-  if (progress) progress(1.0);
-  if (person) {
-    sum.missed_grabs = person->missed_grabs();
-    sum.lost_grips = person->lost_grips();
-  }
-  sum.cycles_completed = completed;
-  sum.done = supervisor.state() == SupervisorState::kDone;
-  sum.duration_s = static_cast<double>(steps) * period;
-  if (completed > 0) sum.cycle_time_mean_s = cycle_time_sum / completed;
-  sum.compute_median_us = compute.percentile(0.5);
-  sum.compute_p99_us = compute.percentile(0.99);
-  sum.compute_max_us = compute.percentile(1.0);
-  (void)n;
+  if (options.progress) options.progress(1.0);
+  summary.finish(supervisor, people.synthetic(), static_cast<double>(steps) * period);
   return result;
 }
 
