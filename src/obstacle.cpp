@@ -10,30 +10,6 @@
 
 namespace dangerfield {
 
-std::string_view type_name(const Obstacle& obstacle) noexcept {
-  return std::visit(
-      [](const auto& o) -> std::string_view {
-        using T = std::decay_t<decltype(o)>;
-        if constexpr (std::is_same_v<T, Point>)
-          return "point";
-        else if constexpr (std::is_same_v<T, Segment>)
-          return "segment";
-        else if constexpr (std::is_same_v<T, Triangle>)
-          return "triangle";
-        else if constexpr (std::is_same_v<T, Sphere>)
-          return "sphere";
-        else if constexpr (std::is_same_v<T, Capsule>)
-          return "capsule";
-        else if constexpr (std::is_same_v<T, Box>)
-          return "box";
-        else if constexpr (std::is_same_v<T, MeshRef>)
-          return "mesh";
-        else
-          static_assert(detail::always_false<T>, "type_name: an obstacle type unhandled");
-      },
-      obstacle);
-}
-
 bool is_valid(const Obstacle& o) noexcept {
   return std::visit(
       [](const auto& x) -> bool {

@@ -8,19 +8,8 @@
 
 namespace dangerfield::detail {
 
-inline void require(bool ok, const std::string& key, const std::string& expected) {
-  if (!ok) throw Error(key, "expected " + expected);
-}
-
-inline void require(bool ok, const std::string& key, const std::string& expected, double got) {
-  if (ok) return;
-  std::ostringstream s;
-  s << "expected " << expected << ", got " << got;
-  throw Error(key, s.str());
-}
-
-/// The same for a parameter inside a list: CONTEXT names the element
-/// ("waypoint 2 (pick)"), KEY the parameter as its file names it.
+/// A parameter: KEY as its file names it, CONTEXT the element it is in
+/// ("waypoint 2 (pick)"; empty at the top level).
 inline void require_in(bool ok, const std::string& context, const std::string& key,
                        const std::string& expected) {
   if (!ok) throw Error(key, "expected " + expected, context);
@@ -32,6 +21,15 @@ inline void require_in(bool ok, const std::string& context, const std::string& k
   std::ostringstream s;
   s << "expected " << expected << ", got " << got;
   throw Error(key, s.str(), context);
+}
+
+/// A parameter at the top level.
+inline void require(bool ok, const std::string& key, const std::string& expected) {
+  require_in(ok, {}, key, expected);
+}
+
+inline void require(bool ok, const std::string& key, const std::string& expected, double got) {
+  require_in(ok, {}, key, expected, got);
 }
 
 }  // namespace dangerfield::detail

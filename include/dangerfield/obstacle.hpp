@@ -6,6 +6,7 @@
 #pragma once
 
 #include <deque>
+#include <iterator>
 #include <memory>
 #include <span>
 #include <string>
@@ -32,9 +33,17 @@ struct MeshRef {
 };
 using Obstacle = std::variant<Point, Segment, Triangle, Sphere, Capsule, Box, MeshRef>;
 
-/// The name of an obstacle's type in the file formats ("point", "segment",
-/// "triangle", "sphere", "capsule", "box", "mesh"). Real-time safe.
-std::string_view type_name(const Obstacle& obstacle) noexcept;
+/// The names of the obstacle types in the file formats, in the variant's
+/// order: one table for type_name() and the readers' messages.
+inline constexpr std::string_view kObstacleTypeNames[] = {
+    "point", "segment", "triangle", "sphere", "capsule", "box", "mesh"};
+static_assert(std::size(kObstacleTypeNames) == std::variant_size_v<Obstacle>,
+              "kObstacleTypeNames: one name per obstacle type");
+
+/// The name of an obstacle's type in the file formats. Real-time safe.
+inline std::string_view type_name(const Obstacle& obstacle) noexcept {
+  return kObstacleTypeNames[obstacle.index()];
+}
 
 /// True if every coordinate is finite, radii and box extents are >= 0, a
 /// box's rotation is a rotation (is_rotation()) and a mesh reference is set

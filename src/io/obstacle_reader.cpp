@@ -1,6 +1,8 @@
 #include "io/obstacle_reader.hpp"
 
 #include <cmath>
+#include <iterator>
+#include <vector>
 
 #include "dangerfield/io/config_error.hpp"
 #include "dangerfield/io/mesh_loader.hpp"
@@ -8,9 +10,13 @@
 namespace dangerfield::io {
 
 std::string obstacle_type_list(const char* last_alternative) {
-  std::string s = "point, segment, triangle, sphere, capsule, box";
-  if (last_alternative == nullptr) return s.append(" or mesh");
-  return s.append(", mesh or ").append(last_alternative);
+  // "a, b, ..., y or z": the table of obstacle.hpp, then the caller's own type.
+  std::vector<std::string_view> names(std::begin(kObstacleTypeNames), std::end(kObstacleTypeNames));
+  if (last_alternative != nullptr) names.emplace_back(last_alternative);
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    s.append(i == 0 ? "" : i + 1 == names.size() ? " or " : ", ").append(names[i]);
+  return s;
 }
 
 Obstacle read_obstacle(ObstacleFields& f, const std::string& type, MeshStore* meshes,
