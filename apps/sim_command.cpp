@@ -20,17 +20,12 @@ namespace dangerfield::app {
 
 std::string default_scenario() { return io::data_file("scenarios/machine_tending.yaml"); }
 
-int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
-            const std::function<std::string(const std::string&, const std::string&)>& plot) {
-  const std::string& out_dir = outputs.out_dir;
-  const std::string& record_person = outputs.record_person;
-  const bool with_replay = outputs.replay;
-  const sim::Scenario sc = sim::load_scenario(scenario_path);
+namespace {
+
+// A progress bar on a terminal, one line per tenth otherwise.
+std::function<void(double)> progress_printer() {
   const bool tty = isatty(fileno(stderr)) != 0;
-  std::fprintf(stderr, "sim: %s (%s), %.0f s of simulated time\n", sc.name.c_str(), sc.file.c_str(),
-               sc.duration_s);
-  int last_decile = -1;
-  const auto progress = [&](double f) {
+  return [tty, last_decile = -1](double f) mutable {
     if (tty) {
       const int width = 40, filled = static_cast<int>(f * width);
       std::fprintf(stderr, "\r[%s%s] %3.0f %%",
@@ -42,40 +37,10 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
       std::fprintf(stderr, "sim: %3.0f %%\n", 100.0 * last_decile / 10.0);
     }
   };
-  // Optionally, the person as the tracker delivered them, in the stream format.
-  std::ofstream record;
-  if (!record_person.empty()) {
-    record.open(record_person);
-    if (!record) throw std::runtime_error(record_person + ": cannot write");
-  }
-  const SkeletonLayout layout =
-      sc.replay.empty() ? sim::SyntheticPerson::layout() : sc.replay_layout;
-  const auto on_frame = [&](const Skeleton& f) { record << io::skeleton_json(f, layout) << "\n"; };
-  // The log is streamed and the replay page records 25 frames per second as
-  // the run goes: memory does not grow with the run's length.
-  const RobotModel model = io::load_robot(sc.robot);
-  std::filesystem::create_directories(out_dir);
-  sim::LogWriter log(out_dir + "/log.csv", model);
-  sim::ReplayRecorder replay(model, sc);
-  long cycle = 0;
-  sim::RunOptions run;
-  run.progress = progress;
-  if (!record_person.empty()) run.on_frame = on_frame;
-  run.on_cycle = [&](const sim::CycleView& c) {
-    if (cycle++ % outputs.log_every == 0) log.write(c.record);
-    if (with_replay) replay.observe(c);
-  };
-  run.keep_records = false;
-  const sim::SimResult result = sim::run_scenario(sc, run);
-  log.close();
-  if (!record_person.empty()) {
-    record.close();
-    if (!record) throw std::runtime_error(record_person + ": write failed");
-    std::printf("wrote the person's frames to %s\n", record_person.c_str());
-  }
-  sim::write_summary_json(out_dir + "/summary.json", model, sc, result);
+}
 
-  const sim::SimSummary& s = result.summary;
+// The run's summary on the terminal (summary.json has it all).
+void print_summary(const sim::Scenario& sc, const sim::SimSummary& s) {
   std::printf("\n%-28s %s\n", "scenario", sc.name.c_str());
   if (s.done)
     std::printf("%-28s done at t = %.2f s (run of %.1f s)\n", "task", s.done_at_s, s.duration_s);
@@ -129,12 +94,13 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
                 s.stalls == 1 ? "" : "s");
   std::printf("%-28s median %.1f us, p99 %.1f us, max %.1f us\n", "compute per cycle",
               s.compute_median_us, s.compute_p99_us, s.compute_max_us);
-  std::printf("\nwrote %s/log.csv (%ld rows) and %s/summary.json\n", out_dir.c_str(), log.rows(),
-              out_dir.c_str());
+}
+
+// replay.html from the recorded frames, if the viewer was built.
+void write_replay_page(const sim::ReplayRecorder& replay, const std::string& out_dir,
+                       const sim::SimSummary& s) {
   const std::string viewer = io::data_file("viewer/replay_template.html");
-  if (!with_replay) {
-    // --no-replay: nothing recorded, nothing to write.
-  } else if (std::filesystem::exists(viewer)) {
+  if (std::filesystem::exists(viewer)) {
     const std::string page = out_dir + "/replay.html";
     replay.write_html(page, viewer, s);
     std::printf(
@@ -147,6 +113,55 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
                  "needs node and npm: run scripts/install-deps.sh, then build again)\n",
                  viewer.c_str());
   }
+}
+
+}  // namespace
+
+int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
+            const std::function<std::string(const std::string&, const std::string&)>& plot) {
+  const std::string& out_dir = outputs.out_dir;
+  const std::string& record_person = outputs.record_person;
+  const bool with_replay = outputs.replay;
+  const sim::Scenario sc = sim::load_scenario(scenario_path);
+  std::fprintf(stderr, "sim: %s (%s), %.0f s of simulated time\n", sc.name.c_str(), sc.file.c_str(),
+               sc.duration_s);
+  // Optionally, the person as the tracker delivered them, in the stream format.
+  std::ofstream record;
+  if (!record_person.empty()) {
+    record.open(record_person);
+    if (!record) throw std::runtime_error(record_person + ": cannot write");
+  }
+  const SkeletonLayout layout =
+      sc.replay.empty() ? sim::SyntheticPerson::layout() : sc.replay_layout;
+  const auto on_frame = [&](const Skeleton& f) { record << io::skeleton_json(f, layout) << "\n"; };
+  // The log is streamed and the replay page records 25 frames per second as
+  // the run goes: memory does not grow with the run's length.
+  const RobotModel model = io::load_robot(sc.robot);
+  std::filesystem::create_directories(out_dir);
+  sim::LogWriter log(out_dir + "/log.csv", model);
+  sim::ReplayRecorder replay(model, sc);
+  long cycle = 0;
+  sim::RunOptions run;
+  run.progress = progress_printer();
+  if (!record_person.empty()) run.on_frame = on_frame;
+  run.on_cycle = [&](const sim::CycleView& c) {
+    if (cycle++ % outputs.log_every == 0) log.write(c.record);
+    if (with_replay) replay.observe(c);
+  };
+  run.keep_records = false;
+  const sim::SimResult result = sim::run_scenario(sc, run);
+  log.close();
+  if (!record_person.empty()) {
+    record.close();
+    if (!record) throw std::runtime_error(record_person + ": write failed");
+    std::printf("wrote the person's frames to %s\n", record_person.c_str());
+  }
+  sim::write_summary_json(out_dir + "/summary.json", model, sc, result);
+
+  print_summary(sc, result.summary);
+  std::printf("\nwrote %s/log.csv (%ld rows) and %s/summary.json\n", out_dir.c_str(), log.rows(),
+              out_dir.c_str());
+  if (with_replay) write_replay_page(replay, out_dir, result.summary);
   if (!outputs.figures) return 0;
   const std::string note = plot(io::data_file("scripts/plot_sim.py"), out_dir);
   if (!note.empty())

@@ -16,6 +16,7 @@
 
 #include "config_edits.hpp"
 #include "dangerfield/cell/cell.hpp"
+#include "dangerfield/cell/robot_link.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/io/skeleton_json.hpp"
 #include "dangerfield/peers/fake_robot.hpp"
@@ -788,4 +789,26 @@ TEST(CellConfig, ErrorsNameFileLineAndKey) {
 }
 
 }  // namespace
+// The robot's protocol comes from its section: EGM's opens an EgmLink and
+// its checks are the loop's; a cell without one says which it expected.
+TEST(CellConfig, TheProtocolsSectionChoosesTheLinkAndItsChecks) {
+  const std::string text = testing::read_file(DANGERFIELD_TEST_DATA "/cells/loopback.yaml");
+  const cell::CellConfig c = cell::parse_cell_config(text, DANGERFIELD_TEST_DATA "/cells/x.yaml");
+  EXPECT_EQ(c.protocol, cell::RobotProtocol::kEgm);
+  EXPECT_EQ(&cell::robot_checks(c), static_cast<const cell::RobotChecks*>(&c.egm));
+  EXPECT_EQ(cell::robot_checks(c).reply_deadline_s, 0.003);
+  const std::unique_ptr<cell::RobotLink> link = cell::open_robot_link(c);
+  ASSERT_NE(dynamic_cast<cell::EgmLink*>(link.get()), nullptr);
+  EXPECT_NE(link->port(), 0);  // bound on loopback, port 0: the kernel's choice
+
+  std::string no_egm = text;
+  no_egm.replace(no_egm.find("egm:"), 4, "xgm:");
+  try {
+    (void)cell::parse_cell_config(no_egm, "cell.yaml");
+    FAIL() << "a cell without a robot protocol loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "egm") << e.what();
+  }
+}
+
 }  // namespace dangerfield

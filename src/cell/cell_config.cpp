@@ -2,8 +2,10 @@
 // generator/field/supervisor/task sections as scenarios, plus the devices.
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
 
 #include "dangerfield/cell/cell.hpp"
+#include "dangerfield/cell/robot_link.hpp"
 #include "dangerfield/io/skeleton_json.hpp"
 #include "dangerfield/io/text_file.hpp"
 #include "io/control_yaml.hpp"
@@ -130,6 +132,22 @@ void read_realtime(YamlMap m, RealtimeConfig& r) {
 
 }  // namespace
 
+std::unique_ptr<RobotLink> open_robot_link(const CellConfig& c) {
+  switch (c.protocol) {
+    case RobotProtocol::kEgm:
+      return std::make_unique<EgmLink>(c.egm.server);
+  }
+  throw std::logic_error("open_robot_link: unknown protocol");
+}
+
+const RobotChecks& robot_checks(const CellConfig& c) noexcept {
+  switch (c.protocol) {
+    case RobotProtocol::kEgm:
+      return c.egm;
+  }
+  return c.egm;  // not reached: every protocol is a case above
+}
+
 CellConfig load_cell_config(const std::string& path) {
   return parse_cell_config(io::read_text_file(path, io::kMaxYamlBytes), path);
 }
@@ -148,6 +166,8 @@ CellConfig parse_cell_config(const std::string& text, const std::string& path) {
   if (root.has("field")) io::read_field(root.map("field"), c.generator.field);
   io::read_supervisor(root.map("supervisor"), c.supervisor);
   io::read_task(root.map("task"), model, c.task, nullptr, c.generator.limits.position_margin);
+  // The robot's protocol: its section (one today).
+  c.protocol = RobotProtocol::kEgm;
   read_egm(root.map("egm"), c.egm);
   if (root.has("netft")) read_netft(root.map("netft"), c.force.emplace());
   if (root.has("tracker")) read_tracker(root.map("tracker"), c.tracker.emplace());

@@ -1,8 +1,9 @@
 // The loop of `dangerfield run`. One cycle per robot message, top-down in
-// run(): the stop requests, the robot's newest message, its joints checked,
-// readiness, the force sensor's bias, the supervisor's cycle, the answer and
-// the record. The robot is a RobotLink (EGM here), the joints' checks and the
-// force channel are units of their own (joint_filter.hpp, force_channel.hpp).
+// CycleLoop::cycle(): the stop requests, the robot's newest message, its
+// joints checked, readiness, the force sensor's bias, the supervisor's cycle,
+// the answer and the record. The robot is a RobotLink (EGM here), the joints' checks and the
+// force channel are units of their own (joint_filter.hpp, force_channel.hpp);
+// the link comes from open_robot_link(), by the cell file's protocol.
 // The tracker's JSON is parsed in its own thread; the cycle log is written by
 // another; the loop only copies into fixed buffers.
 #include <chrono>
@@ -25,6 +26,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The newest person as primitives, handed from the tracker thread.
 struct PersonSlot {
@@ -98,6 +100,252 @@ class PersonFeed {
   std::thread thread_;
 };
 
+// The pieces of one run, allocated before the first message; cycle() is one
+// robot message's path through the loop, top-down. Only the loop thread
+// touches it.
+class CycleLoop {
+ public:
+  CycleLoop(const CellConfig& c, const RobotModel& model, RobotLink& robot,
+            drivers::NetFtClient* ft, PersonFeed* person, const RobotChecks& checks,
+            const std::string& log_path, const CellHooks& hooks, Clock::time_point t0)
+      : c_(c),
+        model_(model),
+        checks_(checks),
+        robot_(robot),
+        ft_(ft),
+        feed_(person),
+        hooks_(hooks),
+        t0_(t0),
+        sup_(model, c.generator, c.supervisor, c.task),
+        in_(sup_.make_input()),
+        out_(sup_.make_output()),
+        data_(model),
+        joints_(model, c.generator.period_s, checks.joint_tolerance_rad,
+                checks.max_consecutive_invalid),
+        recorder_(log_path, model.dof(), c.generator.period_s, hooks.on_transition),
+        q_meas_(VecX::Zero(model.dof())),
+        q_send_(VecX::Zero(model.dof())),
+        v_max_(model.velocity_limits()) {
+    in_.static_obstacles = c.statics.obstacles;
+    if (ft_) force_.emplace(*c.force);
+    stats_.realtime = apply_realtime(c.realtime);
+    start_t_ = now();
+    if (ft_ && !ft_->start(now())) throw std::runtime_error("netft: cannot send the start request");
+  }
+
+  // One robot message (or a wait for one); false: leave the loop.
+  bool cycle(const std::atomic<bool>& stop) {
+    // 1. Stop requests: SIGINT, the duration, the task's end.
+    note_stop_requests(stop);
+
+    // 2. The robot's newest message (the force sensor drained meanwhile).
+    if (!robot_.receive(msg_, 0.02, now())) {
+      poll_force(now());
+      // Nothing to answer: leave once stopping and the robot is gone.
+      return !(stopping_ && (!had_message_ || now() - last_message_t_ > c_.robot_silence_s));
+    }
+    const double t = now();
+    if (!accept_message(t)) return true;
+
+    // 3. The measured joints (joint_filter.hpp); a rejected state holds the
+    // last reference (nothing sent yet: nothing to hold).
+    const MeasuredJointFilter::Verdict v = check_joints(t);
+    if (!v.ok && !v.fault) {
+      if (have_sent_) reply(q_send_, true);
+      return true;
+    }
+
+    // 4. A robot that may not move: hold, and restart from its joints later.
+    if (v.ok && !msg_.may_move) {
+      ++stats_.not_ready;
+      sup_.restart();
+      reply(q_meas_, true);
+      return !stopping_;  // nothing moves: nothing to brake
+    }
+
+    // 5. The force sensor's bias (force_channel.hpp): the arm held meanwhile.
+    if (force_ && force_->biasing()) {
+      if (stopping_) return false;  // nothing has moved yet
+      reply(q_meas_, true);
+      bias(t, v.ok);
+      return true;
+    }
+
+    // 6. The supervisor's cycle.
+    supervise(t, v);
+
+    // 7. The answer, the statistics and the log.
+    reply(out_.reference_valid ? out_.generator.q : q_meas_, !out_.reference_valid);
+    if (out_.reference_valid) ++stats_.cycles;
+    recorder_.reply(t, now(), msg_, in_, out_, q_send_, q_meas_, stats_);
+    Transition tr;
+    while (sup_.pop_transition(tr)) recorder_.transition(tr);
+    if (stopping_ && sup_.stopped()) return false;
+    if (hooks_.after_cycle) hooks_.after_cycle(stats_.cycles);
+    return true;
+  }
+
+  // The run's statistics, once the loop has left: every unit's counters.
+  RunStats finish() {
+    if (ft_) (void)ft_->stop();
+    stats_.duration_s = now() - start_t_;
+    recorder_.finish(stats_);
+    robot_.report(stats_);
+    if (ft_) stats_.force = ft_->counters();
+    if (force_) stats_.force_out_of_range = force_->out_of_range();
+    if (feed_) {
+      (void)feed_->take(person_);
+      stats_.tracker = person_.counters;
+      stats_.person_unknown = person_.unknown;
+    }
+    stats_.robot_rejected = joints_.rejected();
+    stats_.missed_cycles += stats_.late + stats_.robot_rejected;
+    stats_.faults = sup_.faults();
+    stats_.transitions = sup_.transitions_total();
+    stats_.final_state = sup_.state();
+    stats_.cycles_completed = out_.cycles_completed;
+    return stats_;
+  }
+
+ private:
+  double now() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+
+  void note_stop_requests(const std::atomic<bool>& stop) {
+    const double t = now();
+    if (!stopping_ && (stop.load() || (c_.duration_s > 0.0 && t - start_t_ >= c_.duration_s) ||
+                       (c_.stop_when_done && sup_.state() == SupervisorState::kDone))) {
+      stopping_ = true;
+      sup_.request_stop();
+    }
+  }
+
+  // Counts a message; false if it is too old to answer (a reference for a
+  // state this old is stale).
+  bool accept_message(double t) {
+    poll_force(t);
+    had_message_ = true;
+    if (first_message_t_ < 0.0) first_message_t_ = t;
+    last_message_t_ = t;
+    recorder_.message(msg_.age_s);
+    joints_.note_malformed(robot_.malformed());
+    // A new session restarts the references from the measured joints, at the
+    // supervisor's next cycle (whatever happens to this message).
+    if (msg_.new_session) sup_.restart();
+    if (msg_.age_s <= checks_.reply_deadline_s) return true;
+    ++stats_.late;
+    return false;
+  }
+
+  // The measured joints into q_meas_, and a new session's start: where the
+  // last reference left the arm, within what the speed limits allow over the
+  // silence, or a protective stop, whatever it is.
+  MeasuredJointFilter::Verdict check_joints(double t) {
+    const MeasuredJointFilter::Verdict v = joints_.check(msg_, q_meas_);
+    if (!(v.ok && msg_.new_session && have_sent_)) return v;
+    const double silence = std::max(t - last_sent_t_, c_.generator.period_s);
+    bool near = true;
+    for (int k = 0; k < model_.dof() && near; ++k)
+      near = std::abs(q_meas_[k] - q_send_[k]) <= v_max_[k] * silence + checks_.joint_tolerance_rad;
+    if (!near) {
+      ++stats_.session_mismatch;
+      sup_.protective_stop(TransitionReason::kSessionMismatch);
+    }
+    return v;
+  }
+
+  void bias(double t, bool robot_ok) {
+    const bool done = force_->bias_sample(t, robot_ok);
+    if (force_->start_timed_out(t, first_message_t_))
+      throw std::runtime_error("netft: no reading from " + c_.force->netft.sensor.address + ":" +
+                               std::to_string(c_.force->netft.sensor.port) + " within " +
+                               std::to_string(c_.force->start_timeout_s) + " s (" +
+                               std::to_string(ft_->counters().start_requests) +
+                               " start requests sent); is it on, and streaming to us?");
+    if (done) force_->finish_bias(sensor_rotation(q_meas_));
+  }
+
+  // The supervisor's input (measured joints, the person's wrench, the newest
+  // person and its age) and its cycle.
+  void supervise(double t, const MeasuredJointFilter::Verdict& v) {
+    in_.t_s = t;
+    in_.has_measured = true;
+    if (v.fault) {
+      in_.measured_q.setConstant(kNaN);  // reported as invalid input: protective stop
+      joints_.fault_handled();
+    } else {
+      in_.measured_q = q_meas_;
+    }
+    in_.measured_qd.setZero();  // the links' joint feedback carries no velocities
+    if (force_) {
+      // No usable reading for max_age_s: stale (a silent sensor), or invalid
+      // input (an unknown push) after kBadRecords bad records.
+      const bool fresh = force_->fresh(t);
+      in_.h_ext_stale = force_->stale(t);
+      in_.h_ext = fresh ? force_->external_wrench(sensor_rotation(v.ok ? q_meas_ : q_send_))
+                        : Vec6::Constant(in_.h_ext_stale ? 0.0 : kNaN);
+      if (fresh)
+        stats_.max_external_force_n =
+            std::max(stats_.max_external_force_n, in_.h_ext.head<3>().norm());
+    }
+    if (feed_) {
+      (void)feed_->take(person_);
+      in_.obstacles = std::span<const Obstacle>(person_.primitives.data(),
+                                                static_cast<std::size_t>(person_.count));
+      in_.obstacles_age_s = person_.any ? t - person_.stamp_s : kInf;
+    }
+    (void)sup_.update(in_, out_);
+  }
+
+  // Reads every waiting F/T record, whatever the robot's message: the queue
+  // never fills, and the newest reading is the sensor's newest.
+  void poll_force(double t) {
+    if (!ft_) return;
+    (void)ft_->poll(t);
+    force_->note_bad_records(ft_->counters().malformed + ft_->counters().status_errors);
+    if (ft_->counters().records == last_ft_records_) return;
+    last_ft_records_ = ft_->counters().records;
+    force_->add_record(ft_->wrench(), ft_->received_s());
+  }
+
+  // The sensor's orientation at measured joints q.
+  Eigen::Matrix3d sensor_rotation(const VecX& q) {
+    forward_kinematics(model_, data_, q);
+    return tool_pose(model_, data_).linear() * c_.force->sensor_in_tool.linear();
+  }
+
+  void reply(const VecX& q, bool hold) {
+    if (!robot_.reply(q)) return;
+    if (hold) ++stats_.hold_replies;
+    q_send_ = q;
+    have_sent_ = true;
+    last_sent_t_ = now();
+  }
+
+  const CellConfig& c_;
+  const RobotModel& model_;
+  const RobotChecks& checks_;
+  RobotLink& robot_;
+  drivers::NetFtClient* ft_;
+  PersonFeed* feed_;
+  const CellHooks& hooks_;
+  Clock::time_point t0_;
+  Supervisor sup_;
+  SupervisorInput in_;
+  SupervisorOutput out_;
+  RobotData data_;
+  MeasuredJointFilter joints_;
+  std::optional<ForceChannel> force_;
+  CycleRecorder recorder_;
+  PersonSlot person_;
+  RunStats stats_;
+  VecX q_meas_, q_send_;
+  const VecX v_max_;
+  RobotState msg_;
+  bool have_sent_ = false, stopping_ = false, had_message_ = false;
+  double start_t_ = 0.0, first_message_t_ = -1.0, last_message_t_ = 0.0, last_sent_t_ = 0.0;
+  long last_ft_records_ = 0;
+};
+
 }  // namespace
 
 struct CellRunner::Impl {
@@ -110,24 +358,20 @@ struct CellRunner::Impl {
   std::string log_path;
 
   Impl(const CellConfig& c, const std::string& log)
-      : config(c),
-        model(io::load_robot(c.robot)),
-        robot(std::make_unique<EgmLink>(c.egm.server)),
-        log_path(log) {
+      : config(c), model(io::load_robot(c.robot)), robot(open_robot_link(c)), log_path(log) {
     if (c.force) {
       c.force->netft.calibration.validate();
       ft.emplace(c.force->netft);
     }
     if (c.tracker) person = std::make_unique<PersonFeed>(*c.tracker, t0);
   }
-  double now() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 };
 
 CellRunner::CellRunner(const CellConfig& config, const std::string& log_path)
     : impl_(std::make_unique<Impl>(config, log_path)) {}
 CellRunner::~CellRunner() = default;
 
-std::uint16_t CellRunner::egm_port() const noexcept { return impl_->robot->port(); }
+std::uint16_t CellRunner::robot_port() const noexcept { return impl_->robot->port(); }
 std::uint16_t CellRunner::tracker_port() const noexcept {
   return impl_->person ? impl_->person->port() : 0;
 }
@@ -135,194 +379,12 @@ std::uint16_t CellRunner::force_port() const noexcept { return impl_->ft ? impl_
 
 RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) {
   Impl& m = *impl_;
-  const CellConfig& c = m.config;
-  const RobotModel& model = m.model;
-  const int n = model.dof();
-  const double period = c.generator.period_s;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  RobotLink& robot = *m.robot;
-
   // Setup: everything the cycle touches is allocated here.
-  Supervisor sup(model, c.generator, c.supervisor, c.task);
-  SupervisorInput in = sup.make_input();
-  in.static_obstacles = c.statics.obstacles;
-  SupervisorOutput out = sup.make_output();
-  RobotData data(model);
-  MeasuredJointFilter joints(model, period, c.egm.joint_tolerance_rad,
-                             c.egm.max_consecutive_invalid);
-  std::optional<ForceChannel> force;
-  if (m.ft) force.emplace(*c.force);
-  CycleRecorder recorder(m.log_path, n, period, hooks.on_transition);
-  PersonSlot person;
-  RunStats stats;
-  stats.realtime = apply_realtime(c.realtime);
-  VecX q_meas = VecX::Zero(n), q_send = VecX::Zero(n);
-  const VecX v_max = model.velocity_limits();
-  bool have_sent = false, stopping = false, had_message = false;
-  double first_message_t = -1.0, last_message_t = 0.0, last_sent_t = 0.0;
-  RobotState msg;
-  const double start_t = m.now();
-  if (m.ft && !m.ft->start(m.now()))
-    throw std::runtime_error("netft: cannot send the start request");
-
-  // Reads every waiting F/T record, whatever the robot's message: the queue
-  // never fills, and the newest reading is the sensor's newest.
-  long last_ft_records = 0;
-  const auto poll_force = [&](double now) {
-    if (!m.ft) return;
-    (void)m.ft->poll(now);
-    force->note_bad_records(m.ft->counters().malformed + m.ft->counters().status_errors);
-    if (m.ft->counters().records == last_ft_records) return;
-    last_ft_records = m.ft->counters().records;
-    force->add_record(m.ft->wrench(), m.ft->received_s());
-  };
-  // The sensor's orientation at measured joints q.
-  const auto sensor_rotation = [&](const VecX& q) {
-    forward_kinematics(model, data, q);
-    return Eigen::Matrix3d(tool_pose(model, data).linear() * c.force->sensor_in_tool.linear());
-  };
-  const auto reply = [&](const VecX& q, bool hold) {
-    if (!robot.reply(q)) return;
-    if (hold) ++stats.hold_replies;
-    q_send = q;
-    have_sent = true;
-    last_sent_t = m.now();
-  };
-
-  for (;;) {
-    // 1. Stop requests: SIGINT, the duration, the task's end.
-    const double loop_t = m.now();
-    if (!stopping && (stop.load() || (c.duration_s > 0.0 && loop_t - start_t >= c.duration_s) ||
-                      (c.stop_when_done && sup.state() == SupervisorState::kDone))) {
-      stopping = true;
-      sup.request_stop();
-    }
-
-    // 2. The robot's newest message (the force sensor drained meanwhile).
-    if (!robot.receive(msg, 0.02, m.now())) {
-      poll_force(m.now());
-      // Nothing to answer: leave once stopping and the robot is gone.
-      if (stopping && (!had_message || m.now() - last_message_t > c.robot_silence_s)) break;
-      continue;
-    }
-    const double t = m.now();
-    poll_force(t);
-    had_message = true;
-    if (first_message_t < 0.0) first_message_t = t;
-    last_message_t = t;
-    recorder.message(msg.age_s);
-    joints.note_malformed(robot.malformed());
-    // A new session restarts the references from the measured joints, at the
-    // supervisor's next cycle (whatever happens to this message).
-    if (msg.new_session) sup.restart();
-    if (msg.age_s > c.egm.reply_deadline_s) {
-      ++stats.late;  // a reference for a state this old is stale: no answer
-      continue;
-    }
-
-    // 3. The measured joints (joint_filter.hpp), and a new session's start:
-    // where the last reference left the arm, within what the speed limits
-    // allow over the silence, or a protective stop, whatever it is.
-    const MeasuredJointFilter::Verdict joint_check = joints.check(msg, q_meas);
-    const bool robot_ok = joint_check.ok, robot_fault = joint_check.fault;
-    if (robot_ok && msg.new_session && have_sent) {
-      const double silence = std::max(t - last_sent_t, period);
-      bool near = true;
-      for (int k = 0; k < n && near; ++k)
-        near = std::abs(q_meas[k] - q_send[k]) <= v_max[k] * silence + c.egm.joint_tolerance_rad;
-      if (!near) {
-        ++stats.session_mismatch;
-        sup.protective_stop(TransitionReason::kSessionMismatch);
-      }
-    }
-    if (!robot_ok && !robot_fault) {
-      // Skipped: hold the last reference (nothing sent yet: nothing to hold).
-      if (have_sent) reply(q_send, true);
-      continue;
-    }
-
-    // 4. A robot that may not move: hold, and restart from its joints later.
-    if (robot_ok && !msg.may_move) {
-      ++stats.not_ready;
-      sup.restart();
-      reply(q_meas, true);
-      if (stopping) break;  // nothing moves: nothing to brake
-      continue;
-    }
-
-    // 5. The force sensor's bias (force_channel.hpp): the arm held meanwhile.
-    if (force && force->biasing()) {
-      if (stopping) break;  // nothing has moved yet
-      reply(q_meas, true);
-      const bool done = force->bias_sample(t, robot_ok);
-      if (force->start_timed_out(t, first_message_t))
-        throw std::runtime_error("netft: no reading from " + c.force->netft.sensor.address + ":" +
-                                 std::to_string(c.force->netft.sensor.port) + " within " +
-                                 std::to_string(c.force->start_timeout_s) + " s (" +
-                                 std::to_string(m.ft->counters().start_requests) +
-                                 " start requests sent); is it on, and streaming to us?");
-      if (done) force->finish_bias(sensor_rotation(q_meas));
-      continue;
-    }
-
-    // 6. The supervisor's cycle: measured joints, the person's wrench, the
-    // newest person and its age.
-    in.t_s = t;
-    in.has_measured = true;
-    if (robot_fault) {
-      in.measured_q.setConstant(nan);  // reported as invalid input: protective stop
-      joints.fault_handled();
-    } else {
-      in.measured_q = q_meas;
-    }
-    in.measured_qd.setZero();  // EGM joint feedback carries no velocities
-    if (force) {
-      // No usable reading for max_age_s: stale (a silent sensor), or invalid
-      // input (an unknown push) after kBadRecords bad records.
-      const bool fresh = force->fresh(t);
-      in.h_ext_stale = force->stale(t);
-      in.h_ext = fresh ? force->external_wrench(sensor_rotation(robot_ok ? q_meas : q_send))
-                       : Vec6::Constant(in.h_ext_stale ? 0.0 : nan);
-      if (fresh)
-        stats.max_external_force_n =
-            std::max(stats.max_external_force_n, in.h_ext.head<3>().norm());
-    }
-    if (m.person) {
-      (void)m.person->take(person);
-      in.obstacles = std::span<const Obstacle>(person.primitives.data(),
-                                               static_cast<std::size_t>(person.count));
-      in.obstacles_age_s = person.any ? t - person.stamp_s : kInf;
-    }
-    (void)sup.update(in, out);
-
-    // 7. The answer, the statistics and the log.
-    reply(out.reference_valid ? out.generator.q : q_meas, !out.reference_valid);
-    if (out.reference_valid) ++stats.cycles;
-    recorder.reply(t, m.now(), msg, in, out, q_send, q_meas, stats);
-    Transition tr;
-    while (sup.pop_transition(tr)) recorder.transition(tr);
-    if (stopping && sup.stopped()) break;
-    if (hooks.after_cycle) hooks.after_cycle(stats.cycles);
+  CycleLoop loop(m.config, m.model, *m.robot, m.ft ? &*m.ft : nullptr, m.person.get(),
+                 robot_checks(m.config), m.log_path, hooks, m.t0);
+  while (loop.cycle(stop)) {
   }
-  if (m.ft) (void)m.ft->stop();
-
-  stats.duration_s = m.now() - start_t;
-  recorder.finish(stats);
-  robot.report(stats);
-  if (m.ft) stats.force = m.ft->counters();
-  if (force) stats.force_out_of_range = force->out_of_range();
-  if (m.person) {
-    (void)m.person->take(person);
-    stats.tracker = person.counters;
-    stats.person_unknown = person.unknown;
-  }
-  stats.robot_rejected = joints.rejected();
-  stats.missed_cycles += stats.late + stats.robot_rejected;
-  stats.faults = sup.faults();
-  stats.transitions = sup.transitions_total();
-  stats.final_state = sup.state();
-  stats.cycles_completed = out.cycles_completed;
-  return stats;
+  return loop.finish();
 }
 
 }  // namespace dangerfield::cell

@@ -21,8 +21,9 @@
 
 namespace dangerfield::cell {
 
-struct EgmConfig {
-  drivers::EgmServerParams server;
+/// What the loop checks of every robot message, whatever the protocol; the
+/// keys sit in the protocol's section of the cell file (`egm:`).
+struct RobotChecks {
   /// A message that waited longer than this in the kernel before the loop
   /// read it is not answered: a reference for a state that old is stale (s).
   double reply_deadline_s = 0.002;
@@ -34,6 +35,16 @@ struct EgmConfig {
   /// that make a protective stop; fewer are skipped and counted.
   int max_consecutive_invalid = 3;
 };
+
+/// ABB Externally Guided Motion (`egm:`): the server and the message checks.
+struct EgmConfig : RobotChecks {
+  drivers::EgmServerParams server;
+};
+
+/// The robot's protocol, chosen by its section in the cell file. Another
+/// protocol adds a value here, its config, its reader and its link
+/// (open_robot_link()); the loop does not change (docs/architecture.md).
+enum class RobotProtocol { kEgm };
 
 struct ForceSensorConfig {
   drivers::NetFtParams netft;
@@ -72,7 +83,8 @@ struct CellConfig {
   GeneratorParams generator;
   SupervisorParams supervisor;
   Task task;
-  EgmConfig egm;
+  RobotProtocol protocol = RobotProtocol::kEgm;
+  EgmConfig egm;  ///< protocol kEgm
   std::optional<ForceSensorConfig> force;
   std::optional<TrackerConfig> tracker;  ///< None: nobody is tracked (an empty cell).
   RealtimeConfig realtime;
@@ -87,6 +99,13 @@ struct CellConfig {
 CellConfig load_cell_config(const std::string& path);
 /// The same from text already read; `path` names it and anchors relative files.
 CellConfig parse_cell_config(const std::string& text, const std::string& path);
+
+class RobotLink;
+/// The link to the robot of c.protocol. Setup: binds its socket, throws
+/// naming the address.
+std::unique_ptr<RobotLink> open_robot_link(const CellConfig& c);
+/// The message checks of c.protocol's section.
+const RobotChecks& robot_checks(const CellConfig& c) noexcept;
 
 /// Percentiles of a quantity recorded every cycle, in microseconds.
 struct LatencyStats {
@@ -133,6 +152,8 @@ struct RunStats {
   LatencyStats compute;               ///< Message read to reply sent.
   LatencyStats jitter;       ///< |interval between replies - the robot's (seqno spacing x period)|.
   LatencyStats message_age;  ///< Kernel arrival to read.
+  // The robot link's counters (RobotLink::report). EGM's keep these names, the
+  // `egm` object of run_stats.json; another protocol adds its own beside them.
   drivers::EgmServerCounters egm;
   drivers::EgmSessionCounters session;
   std::optional<drivers::NetFtCounters> force;
@@ -170,7 +191,8 @@ class CellRunner {
   /// reading for the bias).
   RunStats run(const std::atomic<bool>& stop, const CellHooks& hooks = {});
 
-  std::uint16_t egm_port() const noexcept;
+  std::uint16_t robot_port() const noexcept;  ///< Where the robot's link listens.
+  std::uint16_t egm_port() const noexcept { return robot_port(); }
   std::uint16_t tracker_port() const noexcept;  ///< 0 without a tracker.
   std::uint16_t force_port() const noexcept;    ///< Our F/T socket; 0 without a sensor.
 
