@@ -79,6 +79,8 @@ add_library(dangerfield_core
   src/danger_field.cpp
   src/point_cloud.cpp
   src/danger_field_cloud.cpp
+  src/ssm.cpp
+  src/path.cpp
   src/generator.cpp
   src/supervisor.cpp
   src/person.cpp

@@ -79,6 +79,7 @@ void GeneratorParams::validate() const {
   gains.validate();
   limits.validate();
   field.validate();
+  ssm.validate();
 }
 
 const char* to_string(GeneratorStatus status) noexcept {
@@ -185,6 +186,8 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
   qd_ = VecX::Zero(n);
   contact_jacobian_ = Matrix3X::Zero(3, n);
   contact_gradient_ = VecX::Zero(n);
+  candidate_qd_ = VecX::Zero(n);
+  if (params_.ssm_guard) ssm_.emplace(model, params_.ssm, a_max_, params_.max_obstacles);
 }
 
 void TrajectoryGenerator::plan_joint_move(const Eigen::Ref<const VecX>& from,
@@ -258,6 +261,20 @@ double TrajectoryGenerator::limit_acceleration(double q, double qd, double reque
   return std::clamp(-qd / h, -a_max, a_max);
 }
 
+void TrajectoryGenerator::guard_speed(const GeneratorInput& input, GeneratorOutput& out,
+                                      double h) noexcept {
+  // The candidate step's velocity, scaled to the largest sigma that keeps
+  // S >= S_p for every pair; the limit stage then brakes at its limits if
+  // the scaled velocity is further than one step's deceleration.
+  if (input.hand_guiding || input.obstacles.empty() || !ssm_->measure(data_, input.obstacles))
+    return;
+  candidate_qd_ = qd_ + h * out.qdd_requested;
+  const double reaction = input.ssm_data_age_s + params_.period_s + params_.ssm.reaction_s;
+  ssm_->evaluate(data_, candidate_qd_, reaction, out.ssm);
+  if (out.ssm.speed_scale < 1.0)
+    out.qdd_requested = (out.ssm.speed_scale * candidate_qd_ - qd_) / h;
+}
+
 bool TrajectoryGenerator::integrate(GeneratorOutput& out, double h) noexcept {
   bool feasible_all = true;
   out.limited = false;
@@ -319,6 +336,7 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   const FieldStatus fs = evaluate_fields(input.obstacles, input.cloud, input.static_obstacles, out);
   if (fs == FieldStatus::kTooManyObstacles) return GeneratorStatus::kTooManyObstacles;
   if (fs != FieldStatus::kOk) return GeneratorStatus::kInvalidInput;
+  if (input.commanded_qdd != nullptr) return commanded_terms(input, out);
 
   const Matrix6X& jac = data_.tool_jacobian;
   // Attraction and its potential: J^T K_P e = -grad U^T (docs/design.md sec. 2);
@@ -374,6 +392,24 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   return GeneratorStatus::kOk;
 }
 
+GeneratorStatus TrajectoryGenerator::commanded_terms(const GeneratorInput& input,
+                                                     GeneratorOutput& out) noexcept {
+  for (VecX* v : {&out.attraction, &out.mu, &out.f_mu, &out.damping, &out.brake, &out.external})
+    v->setZero();
+  out.alpha = out.beta = 0.0;
+  out.potential = out.position_error = out.orientation_error = 0.0;
+  out.joint_error = out.joint_error_max = 0.0;
+  out.grad_sdf_total = out.field.grad_sdf_q + out.static_field.grad_sdf_q;
+  if (input.has_joint_target) {
+    out.joint_error = (input.joint_target.q - q_).norm();
+    out.joint_error_max = (input.joint_target.q - q_).cwiseAbs().maxCoeff();
+  }
+  if (input.commanded_qdd->size() != model_->dof() || !input.commanded_qdd->allFinite())
+    return GeneratorStatus::kInvalidInput;
+  out.qdd_requested = *input.commanded_qdd;
+  return GeneratorStatus::kOk;
+}
+
 void TrajectoryGenerator::guard_static_contact(GeneratorOutput& out) noexcept {
   for (const PairField& pair : out.static_field.pairs) {
     if (pair.clearance > 0.0) continue;
@@ -400,6 +436,7 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
                                             GeneratorOutput& out) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = model_->dof();
+  out.ssm = SsmResult{};
   const bool measured_ok = input.has_measured && input.measured_q.size() == n &&
                            input.measured_qd.size() == n && all_finite(input.measured_q) &&
                            all_finite(input.measured_qd);
@@ -417,7 +454,9 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
        (!input.target->translation().allFinite() || !is_rotation(input.target->linear()))) ||
       !obstacles_finite(input.obstacles) || !obstacles_finite(input.static_obstacles) ||
       (input.cloud != nullptr && !input.cloud->valid()) ||
-      (input.has_joint_target && !joint_target_valid(input)))
+      (input.has_joint_target && !joint_target_valid(input)) ||
+      (ssm_ && !input.hand_guiding && !input.obstacles.empty() &&
+       !(std::isfinite(input.ssm_data_age_s) && input.ssm_data_age_s >= 0.0)))
     status = GeneratorStatus::kInvalidInput;
   if (status == GeneratorStatus::kOk && input.has_measured &&
       (input.measured_q - q_).cwiseAbs().maxCoeff() > params_.max_tracking_error)
@@ -440,6 +479,8 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
   } else {
     for (int i = 0; i < params_.substeps && status == GeneratorStatus::kOk; ++i) {
       status = evaluate_terms(input, out);
+      if (status == GeneratorStatus::kOk && ssm_ && input.commanded_qdd == nullptr)
+        guard_speed(input, out, h);
       if (status == GeneratorStatus::kOk && !integrate(out, h))
         status = GeneratorStatus::kLimitInfeasible;
     }
@@ -455,6 +496,7 @@ GeneratorStatus TrajectoryGenerator::brake(std::span<const Obstacle> obstacles,
                                            const PointCloud* cloud, GeneratorOutput& out,
                                            std::span<const Obstacle> static_obstacles) noexcept {
   if (!initialised_) return GeneratorStatus::kNotInitialised;
+  out.ssm = SsmResult{};
   // Field for reporting only; invalid obstacles leave it marked invalid
   // (DangerField::evaluate checks every obstacle).
   forward_kinematics(*model_, data_, q_);

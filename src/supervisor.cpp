@@ -47,6 +47,29 @@ const char* to_string(SupervisorState state) noexcept {
   return "UNKNOWN";
 }
 
+namespace {
+constexpr std::pair<Controller, const char*> kControllerNames[] = {
+    {Controller::kDangerField, "danger_field"},
+    {Controller::kDangerFieldSsm, "danger_field+ssm"},
+    {Controller::kSsm, "ssm"},
+    {Controller::kZoneStop, "zone_stop"}};
+}  // namespace
+
+const char* to_string(Controller controller) noexcept {
+  for (const auto& [c, name] : kControllerNames)
+    if (c == controller) return name;
+  return "?";
+}
+
+bool controller_from_string(std::string_view name, Controller& out) noexcept {
+  for (const auto& [c, n] : kControllerNames)
+    if (name == n) {
+      out = c;
+      return true;
+    }
+  return false;
+}
+
 const char* to_string(TransitionReason reason) noexcept {
   switch (reason) {
     case TransitionReason::kStarted:
@@ -122,6 +145,7 @@ void SupervisorParams::validate() const {
   require(std::isfinite(standstill_speed) && standstill_speed > 0.0, "standstill_speed",
           "a finite value > 0", standstill_speed);
   require(log_capacity >= 1, "log_capacity", "an integer >= 1", log_capacity);
+  zone.validate();
   require(stall_time_s > 0.0, "stall_time_s", "a value > 0 (s; inf for never)", stall_time_s);
   require(std::isfinite(stall_speed) && stall_speed > 0.0, "stall_speed", "a finite value > 0",
           stall_speed);
@@ -131,13 +155,33 @@ void SupervisorParams::validate() const {
           "a finite value > 0 (N)", stall_force_n);
 }
 
+namespace {
+// The generator's parameters for a controller: danger_field+ssm turns the guard on.
+GeneratorParams for_controller(GeneratorParams p, Controller c) {
+  p.ssm_guard = c == Controller::kDangerFieldSsm;
+  return p;
+}
+}  // namespace
+
 Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, SupervisorParams params,
                        Task task)
     : params_((params.validate(), params)),
       task_((task.validate(), std::move(task))),
-      generator_(model, generator),
+      generator_(model, for_controller(generator, params.controller)),
       gin_(generator_.make_input()),
-      log_(static_cast<std::size_t>(params.log_capacity)) {
+      log_(static_cast<std::size_t>(params.log_capacity)),
+      path_data_(model) {
+  const int n = model.dof();
+  path_from_ = path_dir_ = path_qdd_ = path_qd_ = VecX::Zero(n);
+  if (params_.controller == Controller::kSsm)
+    path_ssm_.emplace(model, generator_.params().ssm, generator_.acceleration_bounds(),
+                      generator_.params().max_obstacles);
+  // The path controllers follow lines in joint space: joint goals only.
+  for (std::size_t i = 0; i < task_.waypoints.size() && follows_path(params_.controller); ++i)
+    require_in(task_.waypoints[i].by_joints(),
+               "waypoint " + std::to_string(i) + " (" + task_.waypoints[i].name + ")", "q",
+               std::string("a joint goal: controller ") + to_string(params_.controller) +
+                   " follows straight lines in joint space (no attraction: cartesian)");
   // Joint goals: the right size and inside the bounds the references keep.
   const VecX& lo = generator_.lower_bounds();
   const VecX& hi = generator_.upper_bounds();
@@ -247,6 +291,7 @@ void Supervisor::start_ramp(double t) noexcept {
 
 void Supervisor::plan_move() noexcept {
   stall_timing_ = false;
+  path_from_ = generator_.q();
   const Waypoint& w = task_.waypoints[static_cast<std::size_t>(waypoint_)];
   if (w.by_joints()) {
     gin_.joint_target.q = w.q;
@@ -266,7 +311,7 @@ void append(char (&buf)[N], const char* format, Args... args) noexcept {
 void Supervisor::check_stall(double t, const GeneratorOutput& g) noexcept {
   const bool still = generator_.qd().cwiseAbs().maxCoeff() <= params_.stall_speed;
   // A person near the arm, or a hand holding it, explains a stop.
-  const bool explained = dwelling_ || gin_.gamma < 1.0 ||
+  const bool explained = dwelling_ || gin_.gamma < 1.0 || speed_scale_ < 1.0 ||
                          !(g.min_clearance >= params_.stall_clearance_m) ||
                          !(gin_.h_ext.head<3>().norm() <= params_.stall_force_n);
   if (!still || explained) {
@@ -346,6 +391,8 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
     gin_.measured_q.setConstant(std::numeric_limits<double>::quiet_NaN());  // reported as invalid
   }
   gin_.obstacles = in.obstacles;
+  // SSM plans with the oldest data it accepts (GeneratorInput::ssm_data_age_s).
+  gin_.ssm_data_age_s = params_.max_obstacle_age_s;
   gin_.cloud = in.cloud;
   gin_.static_obstacles = in.static_obstacles;
   gin_.h_ext = in.h_ext_stale ? Vec6::Zero() : in.h_ext;  // a stale reading is not used
@@ -366,7 +413,9 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   check_input(in, t, stale);
 
   // One generator step in the mode of the state.
+  speed_scale_ = 1.0;
   const GeneratorStatus status = step_generator(in, t, g);
+  if (!follows_path(params_.controller) && g.ssm.valid) speed_scale_ = g.ssm.speed_scale;
   out.generator_status = status;
   if (status != GeneratorStatus::kOk) count_fault(reason_of(status));
   if (g.field_valid) last_df_ = g.df;
@@ -392,7 +441,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
     case SupervisorState::kDone:
       if (status != GeneratorStatus::kOk) {
         enter_fault(t, reason_of(status), g.df);
-      } else if (g.df > params_.df_sup) {
+      } else if (!follows_path(params_.controller) && g.df > params_.df_sup) {
         resume_to_ = state_;
         suspended_since_ = t;
         transition(t, SupervisorState::kSuspended, TransitionReason::kFieldAboveSup, g.df);
@@ -422,7 +471,73 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   out.cycles_completed = cycles_completed_;
   out.waypoint = waypoint_;
   out.dwelling = dwelling_;
+  out.speed_scale = speed_scale_;
+  out.zone = zone_;
   return state_;
+}
+
+double Supervisor::path_scale(const SupervisorInput& in, const VecX& qd) noexcept {
+  path_ssm_result_ = SsmResult{};
+  if (in.obstacles.empty()) {
+    zone_ = Zone::kClear;
+    return 1.0;
+  }
+  if (params_.controller == Controller::kZoneStop) {
+    // Zones about the base: stop in the protective one, the tool at the
+    // reduced speed in the warning one.
+    zone_ = next_zone(params_.zone, zone_, distance_from_base_axis(in.obstacles));
+    if (zone_ == Zone::kProtective) return 0.0;
+    if (zone_ == Zone::kClear) return 1.0;
+    compute_tool_jacobian(generator_.model(), path_data_);
+    const double tool_speed = (path_data_.tool_jacobian.topRows<3>() * qd).norm();
+    return tool_speed > params_.zone.reduced_speed ? params_.zone.reduced_speed / tool_speed : 1.0;
+  }
+  // SSM: the largest scale of the nominal velocity with S >= S_p for every pair.
+  if (!path_ssm_->measure(path_data_, in.obstacles)) return 0.0;
+  const double reaction = params_.max_obstacle_age_s + generator_.params().period_s +
+                          generator_.params().ssm.reaction_s;
+  path_ssm_->evaluate(path_data_, qd, reaction, path_ssm_result_);
+  return path_ssm_result_.speed_scale;
+}
+
+GeneratorStatus Supervisor::path_step(const SupervisorInput& in, GeneratorOutput& g) noexcept {
+  const Waypoint& w = task_.waypoints[static_cast<std::size_t>(waypoint_)];
+  const RobotModel& model = generator_.model();
+  const VecX& q = generator_.q();
+  const VecX& qd = generator_.qd();
+  // Off the line from path_from_ (a new session, a stop's brake): start a
+  // new line from the reference, braking the velocity across it.
+  path_dir_ = w.q - path_from_;
+  double length = path_dir_.norm();
+  if (length > 0.0) path_dir_ /= length;
+  const double along = (q - path_from_).dot(path_dir_);
+  if (((q - path_from_) - along * path_dir_).norm() > 1e-9) {
+    path_from_ = q;
+    path_dir_ = w.q - q;
+    length = path_dir_.norm();
+    if (length > 0.0) path_dir_ /= length;
+  }
+  const double s = length > 0.0 ? (q - path_from_).dot(path_dir_) : 0.0;
+  const double sdot = qd.dot(path_dir_);
+  const double h = generator_.params().period_s;
+  // The line's synchronised speed and deceleration (plan_move()).
+  const double speed = gin_.joint_target.speed;
+  const double accel =
+      gin_.joint_target.deceleration / generator_.params().gains.joint_braking_scale;
+  // The scale, at the nominal velocity the step would have unscaled.
+  forward_kinematics(model, path_data_, q);
+  compute_link_jacobians(model, path_data_);
+  path_qd_ = path_dir_ * nominal_path_speed(s, length, speed, accel, h);
+  speed_scale_ = path_scale(in, path_qd_);
+  const double sddot =
+      length > 0.0 ? path_acceleration(s, sdot, length, speed, accel, speed_scale_, h) : -sdot / h;
+  // Along the line, and whatever velocity is across it braked off.
+  path_qdd_ = path_dir_ * sddot - (qd - sdot * path_dir_) / h;
+  gin_.commanded_qdd = &path_qdd_;
+  const GeneratorStatus status = generator_.update(gin_, g);
+  gin_.commanded_qdd = nullptr;
+  if (params_.controller == Controller::kSsm) g.ssm = path_ssm_result_;
+  return status;
 }
 
 void Supervisor::apply_restart(const SupervisorInput& in, double t) noexcept {
@@ -500,9 +615,9 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
       if (static_stop_) {
         // Guided out by hand, as when suspended, never further in.
         gin_.target.reset();
-        gin_.guard_static_contact = true;
+        gin_.guard_static_contact = gin_.hand_guiding = true;
         status = generator_.update(gin_, g);
-        gin_.guard_static_contact = false;
+        gin_.guard_static_contact = gin_.hand_guiding = false;
         if (status != GeneratorStatus::kOk) static_stop_ = false;
       } else {
         status = generator_.brake(in.obstacles, in.cloud, g, in.static_obstacles);
@@ -517,14 +632,16 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
       else
         gin_.target = w.pose;
       gin_.gamma = ramp_gamma(t);
-      status = generator_.update(gin_, g);
+      status = follows_path(params_.controller) ? path_step(in, g) : generator_.update(gin_, g);
       break;
     }
     case SupervisorState::kSuspended:
       gin_.has_joint_target = false;
       gin_.target.reset();
       gin_.gamma = 0.0;
+      gin_.hand_guiding = true;  // the person may guide it: no SSM guard (ISO/TS 15066 5.5.3)
       status = generator_.update(gin_, g);
+      gin_.hand_guiding = false;
       break;
     case SupervisorState::kStarting:
       break;

@@ -71,6 +71,7 @@ if(NOT DANGERFIELD_SANITIZE)
   set_tests_properties(Viewer.ReplayInChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 dangerfield_test(test_point_cloud)
+dangerfield_test(test_ssm)
 dangerfield_test(test_obstacle)
 target_link_libraries(test_obstacle PRIVATE dangerfield::sim)
 

@@ -242,6 +242,7 @@ struct EnergyAudit {
   double v0 = 0.0, supplied = 0.0, slack = 0.0, v = 0.0, worst_margin = 1e300;
   double dissipated_evasion = 0.0, dissipated_brake = 0.0;
   int steps = 0;
+  int guarded = 0;  // steps the SSM guard cut
 };
 
 // Softer gains than the defaults, so that the velocity limits are not reached
@@ -255,9 +256,10 @@ GeneratorParams audit_params() {
 }
 
 EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = false,
-                      bool joint_goal = false) {
+                      bool joint_goal = false, bool ssm_guard = false) {
   GeneratorParams params = audit_params();
   params.max_static_obstacles = 2;
+  params.ssm_guard = ssm_guard;
   Sim sim(params, irb140_unlimited_acceleration());
   RobotData data(sim.model);
   Rng rng(seed);
@@ -276,6 +278,7 @@ EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = 
     sim.in.joint_target = {qg, 0.3, 1.0};
   }
   sim.in.obstacles = person;
+  sim.in.ssm_data_age_s = 0.1;
   sim.in.gamma = 1.0;
   // A table under the tool and a pillar beside the arm, as static obstacles.
   const std::vector<Obstacle> cell{Box{tool_at(sim.model, q0).translation() - Vec3(0, 0, 0.25),
@@ -302,6 +305,7 @@ EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = 
     EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
     if (sim.out.limited) break;  // the audit covers the steps before the limit stage acts
     ++a.steps;
+    a.guarded += sim.out.ssm.valid && sim.out.ssm.speed_scale < 1.0;
     const VecX& acc = sim.out.qdd;
     const double eps = 1e-6;
     const double du_dir = (U(q + eps * qd) - U(q - eps * qd)) / (2 * eps);
@@ -340,6 +344,21 @@ TEST(Generator, PassiveFromExternalWrenchToVelocity) {
   // The terms were active, so the audit covered them.
   EXPECT_GT(evasive_runs, 0);
   EXPECT_GT(brake_runs, runs / 2);
+}
+
+// The SSM guard (danger_field+ssm) scales the step's velocity down: it only
+// removes energy, so the audit still holds with it acting.
+TEST(Generator, PassiveWithTheSsmGuard) {
+  const int runs = test_count(20);
+  int guarded_runs = 0;
+  for (int r = 0; r < runs; ++r) {
+    const EnergyAudit a =
+        audit_run(1.0, 100 + static_cast<std::uint64_t>(r), false, r % 2 == 1, true);
+    ASSERT_GE(a.steps, 400) << "run " << r;
+    EXPECT_GE(a.worst_margin, -1e-9) << "run " << r << ": V(t) - V(0) exceeded the supplied energy";
+    guarded_runs += a.guarded > 10;
+  }
+  EXPECT_GT(guarded_runs, runs / 4);  // the guard acted in the audited steps
 }
 
 // Static obstacles add to grad SDF in mu: F(mu, qd) still removes its power.
@@ -495,8 +514,12 @@ void expect_within_limits(const RobotModel& model, const GeneratorParams& p, con
   }
 }
 
-TEST(Generator, LimitsHoldUnderAdversarialInput) {
-  Sim sim;
+// Random states, goals outside the workspace or on the limits, obstacles
+// inside the robot and huge pushes: every reference within the limits, no jump.
+// Returns the fewest steps the limit stage changed in a run.
+int adversarial_limits_run(const GeneratorParams& params) {
+  Sim sim(params);
+  int fewest_limited = std::numeric_limits<int>::max();
   Rng rng(7);
   const int runs = test_count(30);
   for (int r = 0; r < runs; ++r) {
@@ -522,8 +545,9 @@ TEST(Generator, LimitsHoldUnderAdversarialInput) {
       sim.gen.plan_joint_move(q0, sim.in.joint_target.q, sim.in.joint_target);
     }
     sim.in.obstacles = obs;
+    sim.in.ssm_data_age_s = 0.1;
     sim.in.gamma = 1.0;
-    ASSERT_EQ(sim.gen.reset(q0, qd0), GeneratorStatus::kOk);
+    EXPECT_EQ(sim.gen.reset(q0, qd0), GeneratorStatus::kOk);
     VecX q = q0, qd = qd0;
     int limited = 0;
     for (int k = 0; k < 1500; ++k) {
@@ -531,15 +555,29 @@ TEST(Generator, LimitsHoldUnderAdversarialInput) {
         sim.in.h_ext.head<3>() = rng.vec3(1e5);
         sim.in.h_ext.tail<3>() = rng.vec3(1e4);
       }
-      ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk)
+      EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk)
           << "run " << r << " step " << k;
       expect_within_limits(sim.model, sim.params, q, qd, sim.out, k);
+      if (::testing::Test::HasFatalFailure()) return 0;
       limited += sim.out.limited;
       q = sim.out.q;
       qd = sim.out.qd;
     }
-    EXPECT_GT(limited, 100);  // the stage was exercised
+    fewest_limited = std::min(fewest_limited, limited);
   }
+  return fewest_limited;
+}
+
+TEST(Generator, LimitsHoldUnderAdversarialInput) {
+  EXPECT_GT(adversarial_limits_run({}), 100);  // the stage was exercised in every run
+}
+
+// The SSM guard on: the obstacles inside the robot stop it (sigma = 0), at
+// the limits and without a jump, whatever the pushes.
+TEST(Generator, LimitsHoldUnderAdversarialInputWithTheSsmGuard) {
+  GeneratorParams p;
+  p.ssm_guard = true;
+  (void)adversarial_limits_run(p);
 }
 
 TEST(Generator, LimitStageKeepsBrakingDistanceAtTheBounds) {

@@ -18,6 +18,7 @@
 
 #include "dangerfield/danger_field.hpp"
 #include "dangerfield/robot_model.hpp"
+#include "dangerfield/ssm.hpp"
 
 namespace dangerfield {
 
@@ -88,6 +89,13 @@ struct GeneratorParams {
   /// kTrackingError (rad or m), > 0. The real controller lags 10-20 ms: at
   /// 200 deg/s that is up to 0.07 rad.
   double max_tracking_error = 0.25;
+  /// The SSM guard (controller `danger_field+ssm`, docs/ssm.md): each step's
+  /// velocity is scaled to the largest sigma in [0, 1] for which S >= S_p
+  /// holds between every link and every obstacle primitive with the terms of
+  /// `ssm`; where reaching it needs more than the deceleration limits, the
+  /// limit stage brakes at them. It only removes speed.
+  bool ssm_guard = false;
+  SsmParams ssm;
   /// Throws Error naming the parameter and what was expected.
   void validate() const;
 };
@@ -160,6 +168,22 @@ struct GeneratorInput {
   /// further in (along -dc/dq) is removed; where the way out is unknown (the
   /// link's axis on the obstacle) the push is not used at all.
   bool guard_static_contact = false;
+  /// The age of the obstacle data the SSM guard plans with (s, capture to
+  /// use, the tracker's latency included): T_r = this + period_s +
+  /// ssm.reaction_s. The supervisor passes max_obstacle_age_s, the most the
+  /// data may age before it is refused: with the current age, S_p would grow
+  /// between frames faster than any brake (v_h per second of age). >= 0 and
+  /// finite when the guard is on and there are obstacles, else kInvalidInput.
+  double ssm_data_age_s = 0.0;
+  /// A path controller's step (the supervisor's `ssm` and `zone_stop`
+  /// controllers): when set (size dof), this acceleration replaces the terms
+  /// of eq. 5, which are then zero; the field is still evaluated (for the
+  /// record and the supervisor), the limit stage still applies, the SSM
+  /// guard does not (the path controller scales its own speed).
+  const VecX* commanded_qdd = nullptr;
+  /// The person guides the arm by hand (the supervisor's SUSPENDED state):
+  /// the SSM guard is off, as ISO/TS 15066 5.5.3 hand guiding is not SSM.
+  bool hand_guiding = false;
 };
 
 /// One cycle's output: the next reference and every term of eq. 5, evaluated
@@ -184,11 +208,15 @@ struct GeneratorOutput {
   double min_clearance = 0.0;  ///< Link surface to obstacle (m); +inf without obstacles.
   /// Link surface to the nearest static obstacle (m); +inf without any.
   double static_min_clearance = 0.0;
-  VecX grad_sdf_total;          ///< grad SDF of the person and the static obstacles (eq. 6).
-  bool field_valid = false;     ///< False when the field could not be evaluated.
-  bool limited = false;         ///< The limit stage changed qdd on some joint.
-  FieldResult field;            ///< Per-pair detail of the last field evaluation.
-  FieldResult static_field;     ///< The static obstacles' field (per pair).
+  VecX grad_sdf_total;       ///< grad SDF of the person and the static obstacles (eq. 6).
+  bool field_valid = false;  ///< False when the field could not be evaluated.
+  bool limited = false;      ///< The limit stage changed qdd on some joint.
+  FieldResult field;         ///< Per-pair detail of the last field evaluation.
+  FieldResult static_field;  ///< The static obstacles' field (per pair).
+  /// The SSM guard's evaluation at the candidate step's velocity (valid:
+  /// false when the guard is off or there is no obstacle); its speed_scale is
+  /// the sigma the step was scaled by.
+  SsmResult ssm;
   double compute_time_s = 0.0;  ///< Wall time of the call (the only non-deterministic field).
 };
 
@@ -267,6 +295,10 @@ class TrajectoryGenerator {
   // Removes from out.external what would drive a link deeper into a static
   // obstacle it touches (GeneratorInput::guard_static_contact).
   void guard_static_contact(GeneratorOutput& out) noexcept;
+  // The terms for a commanded acceleration (GeneratorInput::commanded_qdd).
+  GeneratorStatus commanded_terms(const GeneratorInput& input, GeneratorOutput& out) noexcept;
+  // The SSM guard on out.qdd_requested (GeneratorParams::ssm_guard).
+  void guard_speed(const GeneratorInput& input, GeneratorOutput& out, double h) noexcept;
   // Limit stage and one semi-implicit Euler step of h seconds from out.qdd_requested.
   bool integrate(GeneratorOutput& out, double h) noexcept;
   void emit_state(GeneratorOutput& out) const noexcept;
@@ -282,6 +314,8 @@ class TrajectoryGenerator {
   VecX q_, qd_;
   Matrix3X contact_jacobian_;  // guard_static_contact's workspace
   VecX contact_gradient_;
+  std::optional<SsmMonitor> ssm_;  // with ssm_guard
+  VecX candidate_qd_;              // the guard's workspace
   bool initialised_ = false;
   bool hold_next_ = false;  // the first update() after reset() emits the reset state
 };

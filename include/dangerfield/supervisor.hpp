@@ -6,11 +6,14 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dangerfield/generator.hpp"
+#include "dangerfield/path.hpp"
 
 namespace dangerfield {
 
@@ -76,7 +79,30 @@ struct Transition {
   char detail[160] = {};
 };
 
+/// What moves the arm (docs/ssm.md compares them), the same supervisor
+/// states, limits and fault handling for each.
+enum class Controller {
+  kDangerField,     ///< `danger_field`: the paper's generator (eqs. 5-7).
+  kDangerFieldSsm,  ///< `danger_field+ssm`: the same, under the SSM guard
+                    ///< (GeneratorParams::ssm_guard).
+  kSsm,             ///< `ssm`: the task's nominal path, its speed scaled so that S >= S_p.
+  kZoneStop,        ///< `zone_stop`: the same path, slowed or stopped by zones about the base.
+};
+/// The controller's name in the files ("danger_field", "danger_field+ssm", "ssm", "zone_stop").
+const char* to_string(Controller controller) noexcept;
+/// The controller of a name; false for an unknown one.
+bool controller_from_string(std::string_view name, Controller& out) noexcept;
+/// The path controllers follow the task's nominal path (`ssm`, `zone_stop`).
+inline bool follows_path(Controller c) noexcept {
+  return c == Controller::kSsm || c == Controller::kZoneStop;
+}
+
 struct SupervisorParams {
+  /// Path controllers (ssm, zone_stop) need joint waypoints, never suspend
+  /// on the field (they scale their speed instead: SSM restarts by itself
+  /// once S >= S_p again) and do not yield to pushes (they simply stop).
+  Controller controller = Controller::kDangerField;
+  ZoneParams zone;                  ///< Controller zone_stop's zones.
   double df_sup = 0.0;              ///< Suspend above this (required, > df_inf).
   double df_inf = 0.0;              ///< Resume below this (required, > 0).
   double min_suspension_s = 1.0;    ///< Shortest suspension before a resume (s), >= 0.
@@ -151,6 +177,10 @@ struct SupervisorOutput {
   GeneratorStatus generator_status = GeneratorStatus::kNotInitialised;
   bool reference_valid = false;  ///< False until the session starts: send nothing then.
   GeneratorOutput generator;     ///< The reference (generator.q, .qd, .qdd) and every term.
+  /// The controller's speed scale this cycle: the path controllers' sigma,
+  /// the SSM guard's (generator.ssm), 1 otherwise.
+  double speed_scale = 1.0;
+  Zone zone = Zone::kClear;  ///< Controller zone_stop's zone.
 };
 
 /// The supervisor owns the generator. update() is noexcept, allocation-free
@@ -218,6 +248,10 @@ class Supervisor {
   void plan_move() noexcept;
   // The stall detector (SupervisorParams::stall_time_s), on a RUNNING cycle.
   void check_stall(double t, const GeneratorOutput& g) noexcept;
+  // One step of a path controller (ssm, zone_stop) towards the waypoint.
+  GeneratorStatus path_step(const SupervisorInput& in, GeneratorOutput& g) noexcept;
+  // The path controllers' speed scale at joint velocity qd along the path.
+  double path_scale(const SupervisorInput& in, const VecX& qd) noexcept;
   // The pieces of update(), in its order.
   void apply_restart(const SupervisorInput& in, double t) noexcept;
   bool start(const SupervisorInput& in, double t, SupervisorOutput& out) noexcept;
@@ -255,6 +289,13 @@ class Supervisor {
   std::size_t log_head_ = 0, log_size_ = 0;
   long dropped_ = 0, total_ = 0;
   FaultCounters faults_;
+  // The path controllers' workspace.
+  RobotData path_data_;
+  std::optional<SsmMonitor> path_ssm_;
+  VecX path_from_, path_dir_, path_qdd_, path_qd_;
+  SsmResult path_ssm_result_;
+  double speed_scale_ = 1.0;
+  Zone zone_ = Zone::kClear;
 };
 
 }  // namespace dangerfield

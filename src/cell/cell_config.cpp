@@ -165,7 +165,9 @@ CellConfig parse_cell_config(const std::string& text, const std::string& path) {
   if (root.has("generator")) io::read_generator(root.map("generator"), c.generator);
   if (root.has("field")) io::read_field(root.map("field"), c.generator.field);
   io::read_supervisor(root.map("supervisor"), c.supervisor);
+  io::read_controller(root, c.supervisor, c.generator);
   io::read_task(root.map("task"), model, c.task, nullptr, c.generator.limits.position_margin);
+  io::check_controller_task(root, c.supervisor, c.task);
   // The robot's protocol: its section (one today).
   c.protocol = RobotProtocol::kEgm;
   read_egm(root.map("egm"), c.egm);

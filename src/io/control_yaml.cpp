@@ -128,6 +128,49 @@ void read_supervisor(YamlMap m, SupervisorParams& s) {
   validated(m, [&] { s.validate(); });
 }
 
+void read_controller(YamlMap& root, SupervisorParams& s, GeneratorParams& g) {
+  const std::string name = root.get_string("controller", to_string(s.controller));
+  if (!controller_from_string(name, s.controller))
+    root.fail("controller",
+              "expected danger_field, danger_field+ssm, ssm or zone_stop, got " + excerpt(name));
+  if (root.has("ssm")) {
+    YamlMap m = root.map("ssm");
+    SsmParams& p = g.ssm;
+    for (auto [key, value] :
+         {std::pair{"human_speed", &p.human_speed},
+          std::pair{"human_speed_near", &p.human_speed_near},
+          std::pair{"near_distance_m", &p.near_distance_m}, std::pair{"reaction_s", &p.reaction_s},
+          std::pair{"stop_delay_s", &p.stop_delay_s}, std::pair{"intrusion_m", &p.intrusion_m},
+          std::pair{"sensor_error_m", &p.sensor_error_m},
+          std::pair{"robot_error_m", &p.robot_error_m}})
+      *value = m.get_double(key, *value);
+    m.finish();
+    validated(m, [&] { p.validate(); });
+  }
+  if (root.has("zone")) {
+    YamlMap m = root.map("zone");
+    ZoneParams& z = s.zone;
+    for (auto [key, value] :
+         {std::pair{"protective_radius_m", &z.protective_radius_m},
+          std::pair{"warning_radius_m", &z.warning_radius_m},
+          std::pair{"hysteresis_m", &z.hysteresis_m}, std::pair{"reduced_speed", &z.reduced_speed}})
+      *value = m.get_double(key, *value);
+    m.finish();
+    validated(m, [&] { z.validate(); });
+  }
+}
+
+void check_controller_task(YamlMap& root, const SupervisorParams& s, const Task& task) {
+  if (!follows_path(s.controller)) return;
+  for (std::size_t i = 0; i < task.waypoints.size(); ++i)
+    if (!task.waypoints[i].by_joints())
+      root.fail("controller", std::string("controller ") + to_string(s.controller) +
+                                  " follows straight lines in joint space: expected joint goals, "
+                                  "but task.waypoints[" +
+                                  std::to_string(i) + "] (" + task.waypoints[i].name +
+                                  ") is kept Cartesian (attraction: cartesian)");
+}
+
 namespace {
 
 Eigen::Isometry3d tool_at(const RobotModel& model, const VecX& q) {

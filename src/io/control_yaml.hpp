@@ -36,6 +36,12 @@ void validated(YamlMap& m, const std::function<void()>& validate);
 void read_generator(YamlMap m, GeneratorParams& p);
 void read_field(YamlMap m, FieldParams& f);
 void read_supervisor(YamlMap m, SupervisorParams& s);
+/// `controller` (danger_field, danger_field+ssm, ssm or zone_stop; default
+/// danger_field) and its sections `ssm` (GeneratorParams::ssm) and `zone`
+/// (SupervisorParams::zone) of a scenario or cell file.
+void read_controller(YamlMap& root, SupervisorParams& s, GeneratorParams& g);
+/// A path controller's task must be joint goals: else a complaint at `controller`.
+void check_controller_task(YamlMap& root, const SupervisorParams& s, const Task& task);
 /// Roll, pitch, yaw (deg, applied x then y then z in the fixed frame) of
 /// `key`, identity if absent.
 Eigen::Matrix3d rotation_rpy_deg(YamlMap& m, const std::string& key);

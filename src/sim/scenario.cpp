@@ -162,7 +162,9 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   if (root.has("generator")) io::read_generator(root.map("generator"), s.generator);
   if (root.has("field")) io::read_field(root.map("field"), s.generator.field);
   io::read_supervisor(root.map("supervisor"), s.supervisor);
+  io::read_controller(root, s.supervisor, s.generator);
   io::read_task(root.map("task"), model, s.task, &s.start_q, s.generator.limits.position_margin);
+  io::check_controller_task(root, s.supervisor, s.task);
   if (root.has("arm")) {
     YamlMap a = root.map("arm");
     s.arm.delay_s = in_range(a, "delay_s", s.arm.delay_s, 0.0, 1.0, "s");

@@ -202,6 +202,7 @@ class SummaryBuilder {
  public:
   explicit SummaryBuilder(SimSummary& sum) : sum_(sum) {
     sum_.min_clearance_m = std::numeric_limits<double>::infinity();
+    sum_.min_separation_m = std::numeric_limits<double>::infinity();
     sum_.min_static_clearance_m = std::numeric_limits<double>::infinity();
   }
   void compute_us(double us) { compute_.add(us); }
@@ -220,6 +221,18 @@ class SummaryBuilder {
     if (g.field_valid) sum_.max_df = std::max(sum_.max_df, g.df);
     sum_.min_static_clearance_m = std::min(sum_.min_static_clearance_m, static_clearance);
     if (static_clearance <= 0.0) ++sum_.static_contacts;
+  }
+  // SSM of one cycle (the truth): violations while moving and at standstill.
+  void ssm(double separation, const SsmResult& r, bool moving, bool guiding, double period) {
+    if (!guiding) sum_.min_separation_m = std::min(sum_.min_separation_m, separation);  // +inf none
+    const bool violated = r.valid && !guiding && r.worst.margin() < 0.0;
+    if (violated && moving) {
+      sum_.ssm_violation_s += period;
+      if (!in_violation_) ++sum_.ssm_violations;
+    } else if (violated) {
+      sum_.ssm_violation_standstill_s += period;
+    }
+    in_violation_ = violated && moving;
   }
   void cycles_completed(int completed, double t) {
     if (completed <= completed_) return;
@@ -255,6 +268,8 @@ class SummaryBuilder {
     sum_.done = supervisor.state() == SupervisorState::kDone;
     sum_.duration_s = duration_s;
     if (completed_ > 0) sum_.cycle_time_mean_s = cycle_time_sum_ / completed_;
+    sum_.controller = to_string(supervisor.params().controller);
+    sum_.throughput_cycles_per_h = duration_s > 0.0 ? completed_ * 3600.0 / duration_s : 0.0;
     sum_.compute_median_us = compute_.percentile(0.5);
     sum_.compute_p99_us = compute_.percentile(0.99);
     sum_.compute_max_us = compute_.percentile(1.0);
@@ -265,6 +280,7 @@ class SummaryBuilder {
   TimeHistogram compute_;
   double cycle_start_ = 0.0, cycle_time_sum_ = 0.0;
   bool suspension_listed_ = false;  // the newest suspension is the list's last
+  bool in_violation_ = false;       // the last cycle violated S_p while moving
   int completed_ = 0;
 };
 
@@ -290,6 +306,10 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   SupervisorOutput out = supervisor.make_output();
   SimulatedArm arm(model, sc.arm, period, sc.start_q);
   RobotData data(model);
+  // SSM whatever the controller, with the braking limits the references keep.
+  SsmMonitor truth_ssm(model, gp.ssm, supervisor.generator().acceleration_bounds(),
+                       PersonModel::kPrimitives);
+  SsmResult truth;
   PersonSource people(sc, options.on_frame);
   const auto tool_state = [&](const VecX& q, const VecX& qd, Vec3* v) {
     forward_kinematics(model, data, q);
@@ -347,6 +367,16 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
                                               : std::numeric_limits<double>::infinity();
     const double static_clearance = min_clearance(model, data, sc.statics.obstacles);
     summary.cycle(g, clearance, static_clearance, people.synthetic(), seen.force);
+    // SSM of the arm where it is, moving as it does, against the person as
+    // the tracker delivered them, T_r counted from their capture (docs/ssm.md).
+    compute_link_jacobians(model, data);
+    truth = SsmResult{};
+    if (!seen.obstacles.empty() && std::isfinite(seen.age) &&
+        truth_ssm.measure(data, seen.obstacles))
+      truth_ssm.evaluate(data, arm.qd(), seen.age + period + gp.ssm.reaction_s, truth);
+    const double separation = truth.min_separation;
+    summary.ssm(separation, truth, arm.qd().cwiseAbs().maxCoeff() > sc.supervisor.standstill_speed,
+                people.synthetic() != nullptr && people.synthetic()->touching_tool(), period);
 
     // The record, the caller's view, the task's cycles and the transitions.
     CycleRecord r{t,
@@ -367,6 +397,10 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
                   seen.age,
                   static_clearance,
                   seen.force,
+                  separation,
+                  truth.valid ? truth.worst.required : std::numeric_limits<double>::quiet_NaN(),
+                  truth.valid ? truth.worst.margin() : std::numeric_limits<double>::quiet_NaN(),
+                  out.speed_scale,
                   us};
     if (options.keep_records) result.records.push_back(r);
     if (options.on_cycle)
@@ -392,7 +426,8 @@ LogWriter::LogWriter(const std::string& path, const RobotModel& model)
     for (int k = 1; k <= dof_; ++k) std::fprintf(file_, ",%s%d", what, k);
   std::fprintf(file_,
                ",tool_x,tool_y,tool_z,tool_speed,sdf,ddf,df,clearance,tracked_clearance,"
-               "person_age,force_x,force_y,force_z,static_clearance\n");
+               "person_age,force_x,force_y,force_z,static_clearance,separation,ssm_required,"
+               "ssm_margin,speed_scale\n");
 }
 
 LogWriter::~LogWriter() {
@@ -404,10 +439,12 @@ void LogWriter::write(const CycleRecord& r) {
                r.waypoint + 1);
   for (const VecX* v : {&r.q, &r.qd, &r.q_ref})
     for (int k = 0; k < dof_; ++k) std::fprintf(file_, ",%.9g", (*v)[k]);
-  std::fprintf(file_, ",%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+  std::fprintf(file_,
+               ",%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%."
+               "6g,%.6g\n",
                r.tool.x(), r.tool.y(), r.tool.z(), r.tool_speed, r.sdf, r.ddf, r.df, r.clearance,
                r.tracked_clearance, r.person_age_s, r.force.x(), r.force.y(), r.force.z(),
-               r.static_clearance);
+               r.static_clearance, r.separation, r.ssm_required, r.ssm_margin, r.speed_scale);
   ++rows_;
 }
 
@@ -483,6 +520,13 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
        {{"median", s.compute_median_us}, {"p99", s.compute_p99_us}, {"max", s.compute_max_us}}},
       {"transitions", transitions},
       {"transitions_total", s.transitions_total},
+      {"controller", s.controller},
+      {"min_separation_m", finite_or_null(s.min_separation_m)},
+      {"ssm_violation_s", s.ssm_violation_s},
+      {"ssm_violations", s.ssm_violations},
+      {"ssm_violation_standstill_s", s.ssm_violation_standstill_s},
+      {"throughput_cycles_per_h", s.throughput_cycles_per_h},
+      {"cycle_time_loss_s", finite_or_null(s.cycle_time_loss_s)},
       {"joint_limits", limits}};
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");

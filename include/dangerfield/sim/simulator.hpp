@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -97,7 +98,14 @@ struct CycleRecord {
   double person_age_s;       ///< Age of the person data the supervisor used.
   double static_clearance;   ///< True: the arm to the nearest static obstacle (m); +inf if none.
   Vec3 force;                ///< Hand force on the tool (N).
-  double compute_us;  ///< Wall time of Supervisor::update (not in log.csv: not deterministic).
+  /// SSM whatever the controller (docs/ssm.md): S, the least over links and
+  /// primitives between the arm where it is and the person as the tracker
+  /// delivered them (m; +inf nobody), and S_p and S - S_p of the pair with
+  /// the least margin at the arm's actual velocity, T_r counted from the
+  /// data's capture (NaN nobody). `clearance` is the true person's.
+  double separation, ssm_required, ssm_margin;
+  double speed_scale;  ///< The controller's (SupervisorOutput::speed_scale).
+  double compute_us;   ///< Wall time of Supervisor::update (not in log.csv: not deterministic).
 };
 
 /// The summary of a run, in memory bounded whatever the run's length: its
@@ -136,6 +144,18 @@ struct SimSummary {
   double duration_s = 0.0;
   std::vector<Transition> transitions;  ///< The first kMaxListed.
   long transitions_total = 0;
+  std::string controller;         ///< Its name (SupervisorParams::controller).
+  double min_separation_m = 0.0;  ///< Least S (CycleRecord::separation; m); +inf nobody.
+  /// Time with S < S_p while the arm moves (s), and its intervals; the time
+  /// with S < S_p at standstill apart (a person may walk up to a stopped
+  /// arm: SSM then only asks it to stay stopped). Hand guiding excluded.
+  double ssm_violation_s = 0.0;
+  long ssm_violations = 0;
+  double ssm_violation_standstill_s = 0.0;
+  double throughput_cycles_per_h = 0.0;  ///< Task cycles completed per hour of the run.
+  /// Mean cycle time less the same scenario's with nobody (s); NaN unless
+  /// the caller ran that baseline (dangerfield sim does).
+  double cycle_time_loss_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SimResult {

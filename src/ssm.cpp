@@ -1,0 +1,159 @@
+// ISO/TS 15066:2016 clause 5.5.4, eq. (1), term by term (docs/ssm.md).
+#include "dangerfield/ssm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "dangerfield/detail/assert.hpp"
+#include "require.hpp"
+
+namespace dangerfield {
+
+using detail::require;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool finite_at_least(double v, double lo) { return std::isfinite(v) && v >= lo; }
+}  // namespace
+
+void SsmParams::validate() const {
+  require(std::isfinite(human_speed) && human_speed > 0.0, "human_speed",
+          "a finite speed > 0 (m/s; ISO 13855: 1.6)", human_speed);
+  require(std::isfinite(human_speed_near) && human_speed_near >= human_speed, "human_speed_near",
+          "a finite speed >= human_speed (m/s; ISO 13855: 2.0)", human_speed_near);
+  require(finite_at_least(near_distance_m, 0.0), "near_distance_m", "a finite distance >= 0 (m)",
+          near_distance_m);
+  require(finite_at_least(reaction_s, 0.0), "reaction_s", "a finite time >= 0 (s)", reaction_s);
+  require(finite_at_least(stop_delay_s, 0.0), "stop_delay_s", "a finite time >= 0 (s)",
+          stop_delay_s);
+  require(finite_at_least(intrusion_m, 0.0), "intrusion_m", "a finite distance >= 0 (m)",
+          intrusion_m);
+  require(finite_at_least(sensor_error_m, 0.0), "sensor_error_m", "a finite distance >= 0 (m)",
+          sensor_error_m);
+  require(finite_at_least(robot_error_m, 0.0), "robot_error_m", "a finite distance >= 0 (m)",
+          robot_error_m);
+}
+
+SsmTerms protective_separation(const SsmParams& p, double separation_m, double approach,
+                               double reaction_s, double braking_s) noexcept {
+  SsmTerms t;
+  t.separation = separation_m;
+  t.approach_speed = std::max(approach, 0.0);
+  t.human_speed = p.human_speed_at(separation_m);
+  t.reaction_time = reaction_s;
+  t.stopping_time = p.stop_delay_s + braking_s;
+  t.s_h = t.human_speed * (t.reaction_time + t.stopping_time);
+  t.s_r = t.approach_speed * t.reaction_time;
+  // Constant deceleration: the approach speed falls linearly to 0 over braking_s.
+  t.s_s = t.approach_speed * (p.stop_delay_s + 0.5 * braking_s);
+  t.constant = p.intrusion_m + p.sensor_error_m + p.robot_error_m;
+  t.required = t.s_h + t.s_r + t.s_s + t.constant;
+  return t;
+}
+
+double braking_time(const Eigen::Ref<const VecX>& qd,
+                    const Eigen::Ref<const VecX>& deceleration) noexcept {
+  DANGERFIELD_ASSERT(qd.size() == deceleration.size(), "braking_time: sizes differ");
+  double t = 0.0;
+  for (Eigen::Index k = 0; k < qd.size(); ++k) t = std::max(t, std::abs(qd[k]) / deceleration[k]);
+  return t;
+}
+
+double speed_scale_human_speed(const SsmParams& p, double separation_m, double reaction_s,
+                               double braking_s) noexcept {
+  // Near already, or near before an arm at full speed could stop: the
+  // near speed, so that crossing near_distance_m does not make S_p jump
+  // past S (ISO 13855's two speeds are a step in S_p).
+  const double window = reaction_s + p.stop_delay_s + braking_s;
+  return separation_m - p.human_speed_near * window <= p.near_distance_m ? p.human_speed_near
+                                                                         : p.human_speed;
+}
+
+double largest_speed_scale(const SsmParams& p, double separation_m, double approach,
+                           double reaction_s, double braking_s) noexcept {
+  // S_p(sigma) = c0 + b sigma + a sigma^2: v_r and the braking time scale with sigma.
+  const double v = std::max(approach, 0.0);
+  const double vh = speed_scale_human_speed(p, separation_m, reaction_s, braking_s);
+  const double c0 =
+      vh * (reaction_s + p.stop_delay_s) + p.intrusion_m + p.sensor_error_m + p.robot_error_m;
+  const double b = vh * braking_s + v * (reaction_s + p.stop_delay_s);
+  const double a = 0.5 * v * braking_s;
+  const double room = separation_m - c0;
+  if (!(room > 0.0)) return 0.0;  // too close even at rest (NaN too)
+  if (a + b <= room) return 1.0;
+  // The positive root, in the form that stays exact as a -> 0.
+  return std::clamp(2.0 * room / (b + std::sqrt(b * b + 4.0 * a * room)), 0.0, 1.0);
+}
+
+double approach_speed(const RobotData& data, int link, double s, const Vec3& toward,
+                      const Eigen::Ref<const VecX>& qd) noexcept {
+  const auto& ja = data.link_jacobian_a[static_cast<std::size_t>(link)];
+  const auto& jb = data.link_jacobian_b[static_cast<std::size_t>(link)];
+  const Vec3 v = (1.0 - s) * (ja * qd) + s * (jb * qd);
+  return toward.isZero(0.0) ? v.norm() : v.dot(toward);
+}
+
+SsmMonitor::SsmMonitor(const RobotModel& model, SsmParams params, const VecX& deceleration,
+                       int max_obstacles)
+    : model_(&model), params_(params), deceleration_(deceleration) {
+  params_.validate();
+  require(deceleration_.size() == model.dof() && (deceleration_.array() > 0.0).all() &&
+              deceleration_.allFinite(),
+          "deceleration", "one finite limit > 0 per joint");
+  require(max_obstacles >= 0, "max_obstacles", "an integer >= 0", max_obstacles);
+  pairs_.resize(model.links().size() * static_cast<std::size_t>(max_obstacles));
+}
+
+bool SsmMonitor::measure(const RobotData& data, std::span<const Obstacle> person) noexcept {
+  DANGERFIELD_ASSERT(is_made_for(data, *model_), "SsmMonitor::measure: data of another model");
+  used_ = 0;
+  const std::size_t links = model_->links().size();
+  if (person.size() * links > pairs_.size()) return false;
+  for (const Obstacle& o : person)
+    if (!is_valid(o)) return false;
+  for (std::size_t i = 0; i < links; ++i) {
+    const Segment& seg = data.link_segments[i];
+    const double radius = model_->links()[i].radius;
+    for (std::size_t j = 0; j < person.size(); ++j) {
+      const ClosestPoints cp = closest_points(seg, person[j]);
+      SsmPair& p = pairs_[used_++];
+      p.link = static_cast<int>(i);
+      p.obstacle = static_cast<int>(j);
+      p.separation = signed_clearance(seg, radius, person[j]);
+      p.s = cp.s;
+      // Overlapping: no direction, every motion counts as approach.
+      p.toward =
+          cp.distance > 1e-12 ? Vec3((cp.on_second - cp.on_first) / cp.distance) : Vec3::Zero();
+      if (p.separation <= 0.0) p.toward.setZero();
+    }
+  }
+  return true;
+}
+
+void SsmMonitor::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                          double reaction_s, SsmResult& out) const noexcept {
+  out = SsmResult{};
+  out.min_separation = kInf;
+  if (used_ == 0) return;
+  out.valid = true;
+  const double braking = braking_time(qd, deceleration_);
+  double worst_margin = kInf;
+  for (std::size_t k = 0; k < used_; ++k) {
+    const SsmPair& p = pairs_[k];
+    const double v = approach_speed(data, p.link, p.s, p.toward, qd);
+    const SsmTerms t = protective_separation(params_, p.separation, v, reaction_s, braking);
+    out.min_separation = std::min(out.min_separation, p.separation);
+    out.speed_scale = std::min(out.speed_scale,
+                               largest_speed_scale(params_, p.separation, v, reaction_s, braking));
+    if (t.margin() < worst_margin) {
+      worst_margin = t.margin();
+      out.worst = t;
+      out.worst_link = p.link;
+      out.worst_obstacle = p.obstacle;
+    }
+  }
+}
+
+}  // namespace dangerfield
