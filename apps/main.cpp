@@ -250,6 +250,13 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--record-person", sim_outputs.record_person,
                       "Also write the person's tracker frames to this file (skeleton stream "
                       "format, JSON lines)");
+  sim_cmd
+      ->add_option("--controller", sim_outputs.controller,
+                   "Run this controller instead of the scenario's (docs/ssm.md)")
+      ->check(CLI::IsMember({"danger_field", "danger_field+ssm", "ssm", "zone_stop"}));
+  bool no_baseline = false;
+  sim_cmd->add_flag("--no-baseline", no_baseline,
+                    "Do not run the scenario with nobody for summary.json's cycle_time_loss_s");
 
   const dangerfield::app::CellCommands cell_commands(app);
 
@@ -265,6 +272,7 @@ int main(int argc, char** argv) {
     if (sim_cmd->parsed()) {
       sim_outputs.replay = !no_replay;
       sim_outputs.figures = !no_figures;
+      sim_outputs.baseline = !no_baseline;
       return dangerfield::app::run_sim(sim_scenario, sim_outputs, run_plot_script);
     }
     const int code = cell_commands.run();

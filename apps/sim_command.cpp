@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -86,6 +87,14 @@ void print_summary(const sim::Scenario& sc, const sim::SimSummary& s) {
         "%d grips lost\n",
         "hand on the tool (cycles)", s.hand_on_tool_cycles, s.guided_contact_cycles,
         s.max_hand_force_n, s.missed_grabs, s.lost_grips);
+  std::printf("%-28s %s\n", "controller", s.controller.c_str());
+  if (std::isfinite(s.min_separation_m))
+    std::printf("%-28s %.3f m; S < S_p %.2f s moving (%ld times), %.2f s at rest\n",
+                "SSM separation", s.min_separation_m, s.ssm_violation_s, s.ssm_violations,
+                s.ssm_violation_standstill_s);
+  if (std::isfinite(s.cycle_time_loss_s))
+    std::printf("%-28s %+.2f s a cycle against nobody (%.0f cycles/h)\n", "cycle time loss",
+                s.cycle_time_loss_s, s.throughput_cycles_per_h);
   std::printf("%-28s %ld\n", "limit violations", s.limit_violations);
   std::printf("%-28s %d\n", "protective stops", s.protective_stops);
   if (s.stalls > 0)
@@ -115,6 +124,35 @@ void write_replay_page(const sim::ReplayRecorder& replay, const std::string& out
   }
 }
 
+// The scenario with another controller (a name of the command line), its
+// path controllers' rule checked at once.
+sim::Scenario with_controller(sim::Scenario sc, const std::string& name) {
+  if (name.empty()) return sc;
+  if (!controller_from_string(name, sc.supervisor.controller))
+    throw Error("--controller", "expected danger_field, danger_field+ssm, ssm or zone_stop");
+  for (const Waypoint& w : sc.task.waypoints)
+    if (follows_path(sc.supervisor.controller) && !w.by_joints())
+      throw Error("--controller", "a task of joint goals: " + name +
+                                      " follows lines in joint "
+                                      "space, and waypoint " +
+                                      w.name + " is kept Cartesian");
+  return sc;
+}
+
+// cycle_time_loss_s: the mean cycle time less that of the same scenario with
+// nobody (run here, without outputs).
+void add_cycle_time_loss(const sim::Scenario& sc, sim::SimSummary& summary) {
+  if (!sc.person && sc.replay.empty()) return;
+  sim::Scenario empty = sc;
+  empty.person.reset();
+  empty.replay.clear();
+  sim::RunOptions quiet;
+  quiet.keep_records = false;
+  const sim::SimResult base = sim::run_scenario(empty, quiet);
+  if (summary.cycles_completed > 0 && base.summary.cycles_completed > 0)
+    summary.cycle_time_loss_s = summary.cycle_time_mean_s - base.summary.cycle_time_mean_s;
+}
+
 }  // namespace
 
 int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
@@ -122,7 +160,7 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
   const std::string& out_dir = outputs.out_dir;
   const std::string& record_person = outputs.record_person;
   const bool with_replay = outputs.replay;
-  const sim::Scenario sc = sim::load_scenario(scenario_path);
+  const sim::Scenario sc = with_controller(sim::load_scenario(scenario_path), outputs.controller);
   std::fprintf(stderr, "sim: %s (%s), %.0f s of simulated time\n", sc.name.c_str(), sc.file.c_str(),
                sc.duration_s);
   // Optionally, the person as the tracker delivered them, in the stream format.
@@ -149,7 +187,8 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
     if (with_replay) replay.observe(c);
   };
   run.keep_records = false;
-  const sim::SimResult result = sim::run_scenario(sc, run);
+  sim::SimResult result = sim::run_scenario(sc, run);
+  if (outputs.baseline) add_cycle_time_loss(sc, result.summary);
   log.close();
   if (!record_person.empty()) {
     record.close();

@@ -15,6 +15,9 @@ struct SimOutputs {
   bool replay = true;         ///< replay.html.
   bool figures = true;        ///< The PNG figures.
   long log_every = 1;         ///< log.csv keeps every log_every-th cycle (>= 1).
+  std::string controller;     ///< Instead of the scenario's `controller:`, or empty.
+  /// Also run the scenario with nobody, for summary.json's cycle_time_loss_s.
+  bool baseline = true;
 };
 
 /// `dangerfield sim`: the log is streamed, so memory does not grow with the

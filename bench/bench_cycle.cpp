@@ -17,7 +17,9 @@ namespace {
 
 using namespace dangerfield;
 
-void BM_FullCycleSkeleton(benchmark::State& state) {
+// The supervisor's cycle with the paper's person walking in and out, under
+// one controller.
+void full_cycle(benchmark::State& state, Controller controller) {
   const RobotModel model = io::load_robot("irb140");
   RobotData data(model);
   VecX qa(6), qb(6);
@@ -32,6 +34,7 @@ void BM_FullCycleSkeleton(benchmark::State& state) {
   SupervisorParams sp;
   sp.df_sup = 32.0;
   sp.df_inf = 22.0;
+  sp.controller = controller;
   Supervisor sup(model, GeneratorParams{}, sp, task);
   SupervisorInput in = sup.make_input();
   SupervisorOutput out = sup.make_output();
@@ -69,6 +72,16 @@ void BM_FullCycleSkeleton(benchmark::State& state) {
   state.counters["max_us"] = samples.back();
   state.counters["cycles"] = static_cast<double>(samples.size());
 }
+void BM_FullCycleSkeleton(benchmark::State& state) { full_cycle(state, Controller::kDangerField); }
 BENCHMARK(BM_FullCycleSkeleton)->MinTime(5.0);
+// The same cycle with the SSM guard under the generator (danger_field+ssm),
+// and the ssm path controller: to be read against BM_FullCycleSkeleton of
+// the same run.
+void BM_FullCycleSsmGuard(benchmark::State& state) {
+  full_cycle(state, Controller::kDangerFieldSsm);
+}
+BENCHMARK(BM_FullCycleSsmGuard)->MinTime(5.0);
+void BM_FullCycleSsmPath(benchmark::State& state) { full_cycle(state, Controller::kSsm); }
+BENCHMARK(BM_FullCycleSsmPath)->MinTime(5.0);
 
 }  // namespace

@@ -33,3 +33,7 @@ person:
   timeline:
     - {at: 4, walk_to: [0.75, 0.05], speed: 1.2, face_deg: 180}
     - {at: 18, walk_to: [3.0, 0.5], speed: 1.2}
+
+# The simulated arm's reaction (arm.delay_s plus its lag's time constant 1 / (2 pi 8 Hz)):
+# the robot's part of the SSM stopping time (docs/ssm.md).
+ssm: {stop_delay_s: 0.032}

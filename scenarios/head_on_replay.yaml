@@ -32,3 +32,7 @@ task:
 person:
   replay: recordings/head_on_person.jsonl
   layout: nite15
+
+# The simulated arm's reaction (arm.delay_s plus its lag's time constant 1 / (2 pi 8 Hz)):
+# the robot's part of the SSM stopping time (docs/ssm.md).
+ssm: {stop_delay_s: 0.032}

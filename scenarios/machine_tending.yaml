@@ -57,3 +57,7 @@ person:
     - {at: 63, reach: [0.45, -0.6, 0.9], arm: right, duration_s: 1.0}
     - {at: 66, lower_arm: right, duration_s: 1.0}
     - {at: 68, walk_to: [1.5, -3.0], speed: 1.2}
+
+# The simulated arm's reaction (arm.delay_s plus its lag's time constant 1 / (2 pi 8 Hz)):
+# the robot's part of the SSM stopping time (docs/ssm.md).
+ssm: {stop_delay_s: 0.032}

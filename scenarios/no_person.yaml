@@ -33,3 +33,7 @@ generator:
 static_obstacles: cell/machine_tending_cell.yaml   # the storage station, the machine and its table
 
 arm: {delay_s: 0.012, natural_frequency_hz: 8.0, damping_ratio: 0.9}
+
+# The simulated arm's reaction (arm.delay_s plus its lag's time constant 1 / (2 pi 8 Hz)):
+# the robot's part of the SSM stopping time (docs/ssm.md).
+ssm: {stop_delay_s: 0.032}

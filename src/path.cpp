@@ -10,11 +10,30 @@ namespace dangerfield {
 
 using detail::require;
 
+namespace {
+// The distance a path speed v covers while braking to rest at `accel`, one
+// semi-implicit Euler step of h at a time: h (v - a h) + h (v - 2 a h) + ...
+// over the steps before the one that reaches 0.
+double braking_distance(double v, double accel, double h) noexcept {
+  if (!(v > 0.0)) return 0.0;
+  const double n = std::max(std::ceil(v / (accel * h) - 1e-12) - 1.0, 0.0);
+  return h * (n * v - accel * h * n * (n + 1.0) / 2.0);
+}
+}  // namespace
+
 double nominal_path_speed(double s, double length, double speed, double accel, double h) noexcept {
+  // The largest speed whose step and braking after it end by `length`:
+  // D(v) = h (v - a h) + D(v - a h), so a speed on this curve has the next
+  // one a step's braking below it, and the line's end is never passed.
   const double left = std::max(length - s, 0.0);
-  // The braking curve at 0.9 accel (the margin absorbs the discretisation),
-  // and never past the end in one step.
-  return std::min({speed, std::sqrt(2.0 * 0.9 * accel * left), left / h});
+  const auto fits = [&](double v) { return h * v + braking_distance(v, accel, h) <= left; };
+  if (fits(speed)) return speed;
+  double lo = 0.0, hi = speed;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (fits(mid) ? lo : hi) = mid;
+  }
+  return lo;
 }
 
 double path_acceleration(double s, double sdot, double length, double speed, double accel,
@@ -25,14 +44,15 @@ double path_acceleration(double s, double sdot, double length, double speed, dou
 }
 
 void ZoneParams::validate() const {
-  require(std::isfinite(protective_radius_m) && protective_radius_m > 0.0, "protective_radius_m",
-          "a finite distance > 0 (m)", protective_radius_m);
-  require(std::isfinite(warning_radius_m) && warning_radius_m > protective_radius_m,
-          "warning_radius_m", "a finite distance > protective_radius_m (m)", warning_radius_m);
-  require(std::isfinite(hysteresis_m) && hysteresis_m >= 0.0, "hysteresis_m",
-          "a finite distance >= 0 (m)", hysteresis_m);
-  require(std::isfinite(reduced_speed) && reduced_speed > 0.0, "reduced_speed",
-          "a finite speed > 0 (m/s; ISO 10218-1: 0.25)", reduced_speed);
+  const auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };  // NaN: no
+  require(in(protective_radius_m, 1e-3, 100.0), "protective_radius_m",
+          "a distance in [0.001, 100] m", protective_radius_m);
+  require(
+      in(warning_radius_m, protective_radius_m, 100.0) && warning_radius_m > protective_radius_m,
+      "warning_radius_m", "a distance in (protective_radius_m, 100] m", warning_radius_m);
+  require(in(hysteresis_m, 0.0, 10.0), "hysteresis_m", "a distance in [0, 10] m", hysteresis_m);
+  require(in(reduced_speed, 1e-3, 10.0), "reduced_speed",
+          "a speed in [0.001, 10] m/s (ISO 10218-1: 0.25)", reduced_speed);
 }
 
 const char* to_string(Zone zone) noexcept {

@@ -15,25 +15,22 @@ using detail::require;
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-bool finite_at_least(double v, double lo) { return std::isfinite(v) && v >= lo; }
 }  // namespace
 
 void SsmParams::validate() const {
-  require(std::isfinite(human_speed) && human_speed > 0.0, "human_speed",
-          "a finite speed > 0 (m/s; ISO 13855: 1.6)", human_speed);
-  require(std::isfinite(human_speed_near) && human_speed_near >= human_speed, "human_speed_near",
-          "a finite speed >= human_speed (m/s; ISO 13855: 2.0)", human_speed_near);
-  require(finite_at_least(near_distance_m, 0.0), "near_distance_m", "a finite distance >= 0 (m)",
+  // Ranges: anything a cell could need, and nothing that makes S_p meaningless.
+  const auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };  // NaN: no
+  require(in(human_speed, 1e-3, 10.0), "human_speed", "a speed in [0.001, 10] m/s (ISO 13855: 1.6)",
+          human_speed);
+  require(in(human_speed_near, human_speed, 10.0), "human_speed_near",
+          "a speed in [human_speed, 10] m/s (ISO 13855: 2.0)", human_speed_near);
+  require(in(near_distance_m, 0.0, 10.0), "near_distance_m", "a distance in [0, 10] m",
           near_distance_m);
-  require(finite_at_least(reaction_s, 0.0), "reaction_s", "a finite time >= 0 (s)", reaction_s);
-  require(finite_at_least(stop_delay_s, 0.0), "stop_delay_s", "a finite time >= 0 (s)",
-          stop_delay_s);
-  require(finite_at_least(intrusion_m, 0.0), "intrusion_m", "a finite distance >= 0 (m)",
-          intrusion_m);
-  require(finite_at_least(sensor_error_m, 0.0), "sensor_error_m", "a finite distance >= 0 (m)",
-          sensor_error_m);
-  require(finite_at_least(robot_error_m, 0.0), "robot_error_m", "a finite distance >= 0 (m)",
-          robot_error_m);
+  require(in(reaction_s, 0.0, 10.0), "reaction_s", "a time in [0, 10] s", reaction_s);
+  require(in(stop_delay_s, 0.0, 10.0), "stop_delay_s", "a time in [0, 10] s", stop_delay_s);
+  require(in(intrusion_m, 0.0, 2.0), "intrusion_m", "a distance in [0, 2] m", intrusion_m);
+  require(in(sensor_error_m, 0.0, 2.0), "sensor_error_m", "a distance in [0, 2] m", sensor_error_m);
+  require(in(robot_error_m, 0.0, 2.0), "robot_error_m", "a distance in [0, 2] m", robot_error_m);
 }
 
 SsmTerms protective_separation(const SsmParams& p, double separation_m, double approach,

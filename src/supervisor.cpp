@@ -494,7 +494,9 @@ double Supervisor::path_scale(const SupervisorInput& in, const VecX& qd) noexcep
   }
   // SSM: the largest scale of the nominal velocity with S >= S_p for every pair.
   if (!path_ssm_->measure(path_data_, in.obstacles)) return 0.0;
-  const double reaction = params_.max_obstacle_age_s + generator_.params().period_s +
+  // One period more than the data's use: the velocity planned now is the
+  // reference's one step later.
+  const double reaction = params_.max_obstacle_age_s + 2.0 * generator_.params().period_s +
                           generator_.params().ssm.reaction_s;
   path_ssm_->evaluate(path_data_, qd, reaction, path_ssm_result_);
   return path_ssm_result_.speed_scale;

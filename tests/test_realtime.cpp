@@ -195,6 +195,58 @@ TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
   EXPECT_GE(popped, 6);
 }
 
+// The comparison's controllers (the SSM guard, the ssm and zone_stop path
+// controllers) through running, slowing for a person, stopping, stale and
+// broken data and recovery: nothing allocated either.
+TEST(RealTime, SsmAndZoneControllersAllocateNothing) {
+  const RobotModel model = io::load_robot("irb140");
+  VecX qa(6), qb(6);
+  qa << -0.6, 0.3, -0.3, 0.0, 0.8, 0.0;
+  qb << 0.6, 0.5, -0.1, 0.0, 0.8, 0.0;
+  Task task;
+  task.waypoints = {{"a", Eigen::Isometry3d::Identity(), 0.1, 0.005, 0.02, 1.745e-3, qa},
+                    {"b", Eigen::Isometry3d::Identity(), 0.1, 0.005, 0.02, 1.745e-3, qb}};
+  task.cycles = 100;
+  const std::vector<Obstacle> broken{Sphere{Vec3(NAN, 0, 0), 0.1}};
+  for (Controller c : {Controller::kDangerFieldSsm, Controller::kSsm, Controller::kZoneStop}) {
+    SupervisorParams sp;
+    sp.df_sup = 40.0;
+    sp.df_inf = 20.0;
+    sp.recovery_hold_s = 0.2;
+    sp.controller = c;
+    Supervisor sup(model, GeneratorParams{}, sp, task);
+    SupervisorInput in = sup.make_input();
+    SupervisorOutput out = sup.make_output();
+    in.measured_q = qa;
+    in.has_measured = true;
+    // The person at 0.3 .. 2.5 m, 1 cm apart (made here: the loop only picks one).
+    std::vector<std::vector<Obstacle>> people;
+    for (int i = 0; i <= 220; ++i)
+      people.push_back(testing::paper_person(Vec3(0.3 + 0.01 * i - 0.5, 0.0, -0.3)));
+    double least_scale = 1.0;
+    Transition tr;
+    AllocationCounter counter;
+    for (int k = 0; k < 3000; ++k) {
+      in.t_s = 0.004 * k;
+      const int phase = k / 500;
+      // The person walks in from 2.5 m to 0.3 m and back; then stale, then broken data.
+      const double x = 0.3 + 2.2 * std::abs(2.0 * std::fmod(in.t_s, 4.0) / 4.0 - 1.0);
+      const auto& person = people[static_cast<std::size_t>(std::lround((x - 0.3) / 0.01))];
+      in.obstacles = phase == 4 ? std::span<const Obstacle>(broken) : person;
+      in.obstacles_age_s = phase == 3 ? 1.0 : 0.05;
+      (void)sup.update(in, out);
+      least_scale = std::min(least_scale, out.speed_scale);
+      if (out.reference_valid) in.measured_q = out.generator.q;
+      while (sup.pop_transition(tr)) {
+      }
+    }
+    EXPECT_EQ(counter.count(), 0) << to_string(c);
+    EXPECT_LT(least_scale, 1.0) << to_string(c) << ": the person slowed it";
+    EXPECT_GE(sup.faults().stale_obstacles, 1) << to_string(c);
+    EXPECT_GE(sup.faults().invalid_input, 1) << to_string(c);
+  }
+}
+
 // A stall (the tool's way is the long way round joint 1, whose limit stops
 // it): detecting it and writing what it found allocates nothing either.
 TEST(RealTime, AStallAllocatesNothing) {

@@ -12,13 +12,14 @@ namespace dangerfield {
 
 /// The path acceleration (rad/s^2 along the line) of one step of h seconds
 /// at arc length s in [0, length] with path speed sdot: towards sigma times
-/// the nominal speed (cruise `speed`, then the braking curve that stops at
-/// `length` braking at 0.9 `accel`, never further than the step can stop),
-/// within +-accel. speed, accel, h > 0; sigma in [0, 1]. Real-time safe.
+/// the nominal speed, within +-accel. Followed from rest, the line's end is
+/// reached and never passed. speed, accel, h > 0; sigma in [0, 1]. Real-time safe.
 double path_acceleration(double s, double sdot, double length, double speed, double accel,
                          double sigma, double h) noexcept;
 
-/// The nominal path speed at s: the speed the move has there unscaled.
+/// The nominal path speed at s: `speed`, or less where the step and the
+/// braking after it at `accel` (step by step, semi-implicit Euler) would
+/// pass `length`. Real-time safe.
 double nominal_path_speed(double s, double length, double speed, double accel, double h) noexcept;
 
 /// A laser scanner's zones about the robot's base (controller `zone_stop`):

@@ -307,9 +307,9 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   SimulatedArm arm(model, sc.arm, period, sc.start_q);
   RobotData data(model);
   // SSM whatever the controller, with the braking limits the references keep.
-  SsmMonitor truth_ssm(model, gp.ssm, supervisor.generator().acceleration_bounds(),
-                       PersonModel::kPrimitives);
-  SsmResult truth;
+  SsmMonitor commanded_ssm(model, gp.ssm, supervisor.generator().acceleration_bounds(),
+                           PersonModel::kPrimitives);
+  SsmResult commanded;
   PersonSource people(sc, options.on_frame);
   const auto tool_state = [&](const VecX& q, const VecX& qd, Vec3* v) {
     forward_kinematics(model, data, q);
@@ -367,41 +367,49 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
                                               : std::numeric_limits<double>::infinity();
     const double static_clearance = min_clearance(model, data, sc.statics.obstacles);
     summary.cycle(g, clearance, static_clearance, people.synthetic(), seen.force);
-    // SSM of the arm where it is, moving as it does, against the person as
-    // the tracker delivered them, T_r counted from their capture (docs/ssm.md).
-    compute_link_jacobians(model, data);
-    truth = SsmResult{};
-    if (!seen.obstacles.empty() && std::isfinite(seen.age) &&
-        truth_ssm.measure(data, seen.obstacles))
-      truth_ssm.evaluate(data, arm.qd(), seen.age + period + gp.ssm.reaction_s, truth);
-    const double separation = truth.min_separation;
-    summary.ssm(separation, truth, arm.qd().cwiseAbs().maxCoeff() > sc.supervisor.standstill_speed,
+    // SSM of the commanded motion (the reference and its velocity) against
+    // the person as the tracker delivered them, T_r counted from their
+    // capture; the robot's lag behind its reference is its part of T_s
+    // (ssm.stop_delay_s). docs/ssm.md.
+    commanded = SsmResult{};
+    if (out.reference_valid && !seen.obstacles.empty() && std::isfinite(seen.age)) {
+      forward_kinematics(model, data, g.q);
+      compute_link_jacobians(model, data);
+      if (commanded_ssm.measure(data, seen.obstacles))
+        commanded_ssm.evaluate(data, g.qd, seen.age + period + gp.ssm.reaction_s, commanded);
+    }
+    const double separation = commanded.min_separation;
+    // Moving: the controller still commands motion (the arm's own stop after
+    // a stop command is the robot's part of T_s, ssm.stop_delay_s).
+    summary.ssm(separation, commanded,
+                out.reference_valid && g.qd.cwiseAbs().maxCoeff() > sc.supervisor.standstill_speed,
                 people.synthetic() != nullptr && people.synthetic()->touching_tool(), period);
 
     // The record, the caller's view, the task's cycles and the transitions.
-    CycleRecord r{t,
-                  state,
-                  out.gamma,
-                  out.cycle,
-                  out.waypoint,
-                  arm.q(),
-                  arm.qd(),
-                  g.q,
-                  tool,
-                  tool_v.norm(),
-                  g.sdf,
-                  g.ddf,
-                  g.df,
-                  clearance,
-                  g.min_clearance,
-                  seen.age,
-                  static_clearance,
-                  seen.force,
-                  separation,
-                  truth.valid ? truth.worst.required : std::numeric_limits<double>::quiet_NaN(),
-                  truth.valid ? truth.worst.margin() : std::numeric_limits<double>::quiet_NaN(),
-                  out.speed_scale,
-                  us};
+    CycleRecord r{
+        t,
+        state,
+        out.gamma,
+        out.cycle,
+        out.waypoint,
+        arm.q(),
+        arm.qd(),
+        g.q,
+        tool,
+        tool_v.norm(),
+        g.sdf,
+        g.ddf,
+        g.df,
+        clearance,
+        g.min_clearance,
+        seen.age,
+        static_clearance,
+        seen.force,
+        separation,
+        commanded.valid ? commanded.worst.required : std::numeric_limits<double>::quiet_NaN(),
+        commanded.valid ? commanded.worst.margin() : std::numeric_limits<double>::quiet_NaN(),
+        out.speed_scale,
+        us};
     if (options.keep_records) result.records.push_back(r);
     if (options.on_cycle)
       options.on_cycle(CycleView{

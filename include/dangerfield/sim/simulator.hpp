@@ -98,11 +98,12 @@ struct CycleRecord {
   double person_age_s;       ///< Age of the person data the supervisor used.
   double static_clearance;   ///< True: the arm to the nearest static obstacle (m); +inf if none.
   Vec3 force;                ///< Hand force on the tool (N).
-  /// SSM whatever the controller (docs/ssm.md): S, the least over links and
-  /// primitives between the arm where it is and the person as the tracker
-  /// delivered them (m; +inf nobody), and S_p and S - S_p of the pair with
-  /// the least margin at the arm's actual velocity, T_r counted from the
-  /// data's capture (NaN nobody). `clearance` is the true person's.
+  /// SSM of the commanded motion whatever the controller (docs/ssm.md): S,
+  /// the least over links and primitives between the reference and the
+  /// person as the tracker delivered them (m; +inf nobody), and S_p and
+  /// S - S_p of the pair with the least margin at the reference's velocity,
+  /// T_r counted from the data's capture (NaN nobody). `clearance` is the
+  /// true arm's to the true person.
   double separation, ssm_required, ssm_margin;
   double speed_scale;  ///< The controller's (SupervisorOutput::speed_scale).
   double compute_us;   ///< Wall time of Supervisor::update (not in log.csv: not deterministic).

@@ -1,0 +1,241 @@
+// The controllers a user compares (docs/ssm.md): the path controllers stay on
+// their nominal path, zone_stop stops and slows in its zones, ssm keeps
+// S >= S_p for random people no faster than v_h, and the controller key is
+// read and checked.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "cli_util.hpp"
+#include "dangerfield/io/config_error.hpp"
+#include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/sim/simulator.hpp"
+#include "test_util.hpp"
+
+namespace dangerfield::sim {
+namespace {
+
+using testing::Rng;
+using testing::test_count;
+
+Scenario head_on(Controller c) {
+  Scenario sc = load_scenario(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/head_on.yaml");
+  sc.supervisor.controller = c;
+  // The simulated arm's reaction (its delay and its lag's time constant) is
+  // the robot's part of T_s, as a real robot's would be (docs/ssm.md).
+  sc.generator.ssm.stop_delay_s = sc.arm.delay_s + 1.0 / (2.0 * M_PI * sc.arm.natural_frequency_hz);
+  return sc;
+}
+
+// Distance of x from the segment a -> b in joint space.
+double distance_to_segment(const VecX& x, const VecX& a, const VecX& b) {
+  const VecX d = b - a;
+  const double len2 = d.squaredNorm();
+  const double s = len2 > 0.0 ? std::clamp((x - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (x - (a + s * d)).norm();
+}
+
+// The reference of ssm and zone_stop lies on the line from where the move to
+// a waypoint began to the waypoint, through every slowdown and stop.
+TEST(Controllers, PathControllersNeverLeaveTheNominalPath) {
+  for (Controller c : {Controller::kSsm, Controller::kZoneStop}) {
+    const Scenario sc = head_on(c);
+    const SimResult r = run_scenario(sc);
+    ASSERT_EQ(r.summary.protective_stops, 0) << to_string(c);
+    ASSERT_TRUE(r.summary.done) << to_string(c);
+    VecX from = sc.start_q;
+    int waypoint = -1;
+    double worst = 0.0, slowest_scale = 1.0;
+    for (std::size_t k = 0; k < r.records.size(); ++k) {
+      const CycleRecord& rec = r.records[k];
+      if (rec.state != SupervisorState::kRunning) continue;
+      if (rec.waypoint != waypoint) {
+        // A new move starts where the cycle that reached the last one left
+        // the reference.
+        if (waypoint >= 0) from = rec.q_ref;
+        waypoint = rec.waypoint;
+      }
+      const VecX& goal = sc.task.waypoints[static_cast<std::size_t>(waypoint)].q;
+      const double off = distance_to_segment(rec.q_ref, from, goal);
+      worst = std::max(worst, off);
+      slowest_scale = std::min(slowest_scale, rec.speed_scale);
+    }
+    std::printf("%s: reference at most %.2e rad off its path; slowest scale %.3f\n", to_string(c),
+                worst, slowest_scale);
+    EXPECT_LE(worst, 1e-9) << to_string(c);
+    EXPECT_EQ(slowest_scale, 0.0) << to_string(c) << ": the person in the way stopped it";
+  }
+}
+
+// zone_stop: at standstill while the person has been in the protective zone
+// for longer than the arm needs to stop, the tool at the reduced speed while
+// they are in the warning zone, and at full speed with nobody near.
+TEST(Controllers, ZoneStopStopsInsideItsZoneAndSlowsInTheWarningZone) {
+  const Scenario sc = head_on(Controller::kZoneStop);
+  const RobotModel model = io::load_robot(sc.robot);
+  RobotData data(model);
+  double protective_since = -1.0, warning_since = -1.0;
+  int stopped_checks = 0, slowed_checks = 0;
+  double worst_stopped = 0.0, worst_warning_speed = 0.0, fastest_clear = 0.0;
+  RunOptions options;
+  options.on_cycle = [&](const CycleView& v) {
+    const double t = v.record.t;
+    const SupervisorOutput& out = v.output;
+    if (out.state != SupervisorState::kRunning) return;
+    protective_since =
+        out.zone == Zone::kProtective ? (protective_since < 0 ? t : protective_since) : -1.0;
+    warning_since = out.zone == Zone::kWarning ? (warning_since < 0 ? t : warning_since) : -1.0;
+    forward_kinematics(model, data, out.generator.q);
+    compute_tool_jacobian(model, data);
+    const double tool_speed = (data.tool_jacobian.topRows<3>() * out.generator.qd).norm();
+    if (protective_since >= 0.0 && t - protective_since > 0.5) {
+      worst_stopped = std::max(worst_stopped, out.generator.qd.cwiseAbs().maxCoeff());
+      ++stopped_checks;
+    }
+    if (warning_since >= 0.0 && t - warning_since > 0.5) {
+      worst_warning_speed = std::max(worst_warning_speed, tool_speed);
+      ++slowed_checks;
+    }
+    if (out.zone == Zone::kClear) fastest_clear = std::max(fastest_clear, tool_speed);
+  };
+  options.keep_records = false;
+  const SimResult r = run_scenario(sc, options);
+  std::printf(
+      "zone_stop: %d cycles in the protective zone (fastest joint %.2e rad/s), %d in the "
+      "warning zone (tool at most %.3f m/s), fastest clear %.2f m/s\n",
+      stopped_checks, worst_stopped, slowed_checks, worst_warning_speed, fastest_clear);
+  EXPECT_GT(stopped_checks, 1000);  // the person stands in the way for 10 s
+  EXPECT_EQ(worst_stopped, 0.0);
+  EXPECT_GT(slowed_checks, 50);
+  EXPECT_LE(worst_warning_speed, sc.supervisor.zone.reduced_speed * (1.0 + 1e-9));
+  EXPECT_GT(fastest_clear, 2.0 * sc.supervisor.zone.reduced_speed);
+  EXPECT_TRUE(r.summary.done);
+}
+
+// ssm: people walking at random toward the arm, no faster than v_h, on a
+// tracker whose data is never older than max_obstacle_age_s: no cycle with
+// S < S_p while the arm moves. The shortened cell of head_on, 6 s per run.
+TEST(Controllers, SsmKeepsTheSeparationForRandomPeople) {
+  Scenario base = head_on(Controller::kSsm);
+  base.duration_s = 6.0;
+  base.task.cycles = 3;
+  Rng rng(15066);
+  const int runs = test_count(200);
+  int slowed = 0, near = 0, stopped = 0;
+  double least_margin_moving = 1e300;
+  for (int r = 0; r < runs; ++r) {
+    Scenario sc = base;
+    sc.seed = static_cast<std::uint64_t>(r + 1);
+    PersonParams p;
+    const double bearing = rng.uniform(-M_PI, M_PI), range = rng.uniform(1.5, 3.0);
+    p.start = Vec3(range * std::cos(bearing), range * std::sin(bearing), 0.0);
+    p.heading_deg = rng.uniform(-180.0, 180.0);
+    for (double at = rng.uniform(0.0, 1.0); at < sc.duration_s; at += rng.uniform(0.8, 2.5)) {
+      PersonAction a;
+      a.at_s = at;
+      const double b = rng.uniform(-M_PI, M_PI), d = rng.uniform(0.35, 2.0);
+      a.point = Vec3(d * std::cos(b), d * std::sin(b), 0.0);
+      a.speed = rng.uniform(0.3, 1.0);  // with the arm swing, below v_h = 1.6 m/s
+      p.timeline.push_back(a);
+    }
+    sc.person = p;
+    sc.tracker.latency_s = rng.uniform(0.0, 0.1);
+    sc.tracker.rate_hz = rng.uniform(15.0, 60.0);
+    sc.tracker.dropout = 0.0;
+    sc.supervisor.max_obstacle_age_s = sc.tracker.latency_s + 1.0 / sc.tracker.rate_hz + 0.02;
+    RunOptions options;
+    options.keep_records = false;
+    double least = 1e300, least_scale = 1.0;
+    options.on_cycle = [&](const CycleView& v) {
+      const bool moving =
+          v.output.generator.qd.cwiseAbs().maxCoeff() > sc.supervisor.standstill_speed;
+      if (moving && std::isfinite(v.record.ssm_margin))
+        least = std::min(least, v.record.ssm_margin);
+      least_scale = std::min(least_scale, v.record.speed_scale);
+    };
+    const SimResult res = run_scenario(sc, options);
+    EXPECT_EQ(res.summary.ssm_violation_s, 0.0) << "run " << r << ": " << res.summary.ssm_violations
+                                                << " violations, least margin " << least << " m";
+    EXPECT_EQ(res.summary.limit_violations, 0) << "run " << r;
+    least_margin_moving = std::min(least_margin_moving, least);
+    slowed += least_scale < 1.0;
+    near += least < 0.1;
+    stopped += res.summary.ssm_violation_standstill_s > 0.0;
+  }
+  std::printf(
+      "ssm: %d runs, %d slowed for the person, %d came within 0.1 m of S_p while moving, "
+      "%d had a person inside S_p at standstill; least margin while moving %.4f m\n",
+      runs, slowed, near, stopped, least_margin_moving);
+  EXPECT_GT(slowed, runs / 3);  // the people came close enough to matter
+  EXPECT_GT(near, runs / 20);   // and some to the edge of S_p
+}
+
+// The controller key: every name reads, an unknown one is refused at its
+// line, and a path controller with a Cartesian waypoint says which.
+TEST(Controllers, TheControllerKeyIsReadAndChecked) {
+  const std::string file = std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/head_on.yaml";
+  std::string text = testing::read_file(file);
+  text.erase(text.find("ssm: {"), text.find('\n', text.find("ssm: {")) - text.find("ssm: {"));
+  for (const char* name : {"danger_field", "danger_field+ssm", "ssm", "zone_stop"}) {
+    const Scenario sc = parse_scenario(text + "controller: " + name + "\n", file);
+    EXPECT_STREQ(to_string(sc.supervisor.controller), name);
+  }
+  try {
+    (void)parse_scenario(text + "controller: iso\n", file);
+    FAIL() << "an unknown controller loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "controller");
+    EXPECT_NE(std::string(e.what()).find("danger_field+ssm"), std::string::npos) << e.what();
+  }
+  const Scenario ssm = parse_scenario(
+      text +
+          "controller: ssm\nssm: {human_speed: 1.8, human_speed_near: 2.2, stop_delay_s: 0.03}\n"
+          "zone: {protective_radius_m: 1.0, warning_radius_m: 1.5}\n",
+      file);
+  EXPECT_EQ(ssm.generator.ssm.human_speed, 1.8);
+  EXPECT_EQ(ssm.generator.ssm.stop_delay_s, 0.03);
+  EXPECT_EQ(ssm.supervisor.zone.warning_radius_m, 1.5);
+  try {
+    (void)parse_scenario(text + "ssm: {human_speed: 2.5}\n", file);  // above human_speed_near
+    FAIL() << "a near speed below the far one loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "ssm") << e.what();  // the mapping's line: the key is not in it
+    EXPECT_NE(std::string(e.what()).find("human_speed_near: expected"), std::string::npos);
+  }
+  try {
+    (void)parse_scenario(text + "zone: {warning_radius_m: 0.5}\n", file);
+    FAIL() << "a warning zone inside the protective one loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "zone.warning_radius_m") << e.what();
+  }
+}
+
+// `dangerfield sim --controller`: the summary names it and has the SSM keys
+// and the loss against nobody; an unknown name is refused.
+TEST(Controllers, TheSimCommandRunsAnyController) {
+  const auto dir = std::filesystem::temp_directory_path() / "dangerfield_test_controller_cli";
+  std::filesystem::remove_all(dir);
+  const std::string scenario = testing::data_path("scenarios/machine_tending_short.yaml");
+  const auto r = testing::run_cli(
+      "sim " + scenario + " --controller ssm --no-replay --no-figures " + "--out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("controller                   ssm"), std::string::npos) << r.out;
+  const auto summary = nlohmann::json::parse(testing::read_file((dir / "summary.json").string()));
+  EXPECT_EQ(summary["controller"], "ssm");
+  for (const char* key : {"min_separation_m", "ssm_violation_s", "ssm_violations",
+                          "ssm_violation_standstill_s", "throughput_cycles_per_h"})
+    EXPECT_TRUE(summary.contains(key)) << key;
+  EXPECT_TRUE(summary["cycle_time_loss_s"].is_number()) << summary["cycle_time_loss_s"];
+  const std::string header = testing::read_file((dir / "log.csv").string()).substr(0, 2000);
+  EXPECT_NE(header.find("separation,ssm_required,ssm_margin,speed_scale\n"), std::string::npos);
+  std::filesystem::remove_all(dir);
+  const auto bad = testing::run_cli("sim " + scenario + " --controller iso");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--controller"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace dangerfield::sim
