@@ -206,7 +206,7 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
   if (!note.empty())
     std::fprintf(stderr, "warning: %s; the data are written\n", note.c_str());
   else
-    std::printf("wrote %s/danger_field.png, clearance.png, joints.png, speed.png\n",
+    std::printf("wrote %s/danger_field.png, clearance.png, separation.png, joints.png, speed.png\n",
                 out_dir.c_str());
   return 0;
 }

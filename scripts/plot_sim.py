@@ -1,5 +1,5 @@
 """Figures of a `dangerfield sim` run: danger_field.png (the paper's Fig. 9),
-clearance.png, joints.png and speed.png, from DIR/log.csv and DIR/summary.json.
+clearance.png, separation.png, joints.png and speed.png, from DIR/log.csv and DIR/summary.json.
 
 Usage: /usr/bin/python3 scripts/plot_sim.py DIR
 """
@@ -36,12 +36,24 @@ def load(out_dir):
         header = next(reader)
         cols = {k: [] for k in header}
         i_df, i_c = header.index("df"), header.index("clearance")
+        # S, S_p and the margin of the bucket's row with the least margin (logs
+        # before speed and separation monitoring have none).
+        ssm = [header.index(k) for k in ("separation", "ssm_required", "ssm_margin")
+               if k in header]
         rows = []  # the bucket being read
+
+        def margin(r):
+            m = float(r[ssm[2]])
+            return m if math.isfinite(m) else math.inf
 
         def flush():
             first = rows[0]
             first[i_df] = repr(max(float(r[i_df]) for r in rows))
             first[i_c] = repr(min(float(r[i_c]) for r in rows))
+            if len(ssm) == 3:
+                worst = min(rows, key=margin)
+                for i in ssm:
+                    first[i] = worst[i]
             for k, x in zip(header, first):
                 cols[k].append(x)
             rows.clear()
@@ -91,6 +103,24 @@ def main(out_dir):
     ax.legend(loc="upper right")
     fig.tight_layout()
     fig.savefig(f"{out_dir}/clearance.png", dpi=120)
+
+    if "separation" in d:
+        fig, ax = plt.subplots(figsize=(9, 3.5))
+        bands(ax, t, s)
+        sep = [x if math.isfinite(x) else float("nan") for x in d["separation"]]
+        req = [x if math.isfinite(x) else float("nan") for x in d["ssm_required"]]
+        ax.plot(t, sep, lw=1.0, label="S: reference to tracked person")
+        ax.plot(t, req, lw=1.0, color="C3",
+                label="S$_p$ (ISO/TS 15066) of the pair with the least margin")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("distance (m)")
+        ax.set_title(f"{s.get('controller', 'danger_field')}: separation and the protective "
+                     f"separation distance ({s.get('ssm_violation_s', 0):.2f} s below it moving)")
+        top = max([x for x in sep + req if math.isfinite(x)], default=1.0)
+        ax.set_ylim(0.0, min(top, 3.0) * 1.05)
+        ax.legend(loc="upper right")
+        fig.tight_layout()
+        fig.savefig(f"{out_dir}/separation.png", dpi=120)
 
     n = sum(1 for k in d if k.startswith("q_ref"))
     fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)

@@ -213,6 +213,34 @@ TEST(Controllers, TheControllerKeyIsReadAndChecked) {
   }
 }
 
+// docs/ssm.md's fast walker (2 m/s straight at the pick-up while the arm
+// heads there): the paper's controller lets S fall below S_p while it moves,
+// the SSM guard under it and the ssm controller do not; nobody is touched.
+TEST(Controllers, AFastWalkerIsKeptOutsideSpOnlyWithSsm) {
+  Scenario sc = load_scenario(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/fast_walker.yaml");
+  sc.duration_s = 20.0;  // the walk, the stand and the leaving
+  double violation[3] = {};
+  const Controller controllers[3] = {Controller::kDangerField, Controller::kDangerFieldSsm,
+                                     Controller::kSsm};
+  for (int i = 0; i < 3; ++i) {
+    sc.supervisor.controller = controllers[i];
+    RunOptions quiet;
+    quiet.keep_records = false;
+    const SimSummary s = run_scenario(sc, quiet).summary;
+    violation[i] = s.ssm_violation_s;
+    EXPECT_EQ(s.contacts, 0) << to_string(controllers[i]);
+    EXPECT_EQ(s.limit_violations, 0) << to_string(controllers[i]);
+    EXPECT_EQ(s.protective_stops, 0) << to_string(controllers[i]);
+  }
+  std::printf(
+      "fast walker, S < S_p while moving: danger_field %.3f s, danger_field+ssm %.3f s, "
+      "ssm %.3f s\n",
+      violation[0], violation[1], violation[2]);
+  EXPECT_GT(violation[0], 0.0);
+  EXPECT_EQ(violation[1], 0.0);
+  EXPECT_EQ(violation[2], 0.0);
+}
+
 // `dangerfield sim --controller`: the summary names it and has the SSM keys
 // and the loss against nobody; an unknown name is refused.
 TEST(Controllers, TheSimCommandRunsAnyController) {

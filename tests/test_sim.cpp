@@ -686,7 +686,8 @@ TEST(Sim, CommandWritesTheLogTheSummaryAndTheFigures) {
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   // Figures need matplotlib; without it the command says so and still succeeds.
   if (r.err.find("figures skipped") == std::string::npos) {
-    for (const char* f : {"danger_field.png", "clearance.png", "joints.png", "speed.png"}) {
+    for (const char* f :
+         {"danger_field.png", "clearance.png", "separation.png", "joints.png", "speed.png"}) {
       EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
     }
   }
