@@ -811,4 +811,22 @@ TEST(CellConfig, TheProtocolsSectionChoosesTheLinkAndItsChecks) {
   }
 }
 
+// A cell runs any controller of docs/ssm.md: `controller:` and its sections
+// are read as in scenarios.
+TEST(CellConfig, ReadsTheControllerAndItsSsmTerms) {
+  const std::string text = testing::read_file(DANGERFIELD_TEST_DATA "/cells/loopback.yaml") +
+                           "controller: danger_field+ssm\nssm: {stop_delay_s: 0.02}\n";
+  const cell::CellConfig c = cell::parse_cell_config(text, DANGERFIELD_TEST_DATA "/cells/x.yaml");
+  EXPECT_EQ(c.supervisor.controller, Controller::kDangerFieldSsm);
+  EXPECT_EQ(c.generator.ssm.stop_delay_s, 0.02);
+  try {
+    (void)cell::parse_cell_config(
+        testing::read_file(DANGERFIELD_TEST_DATA "/cells/loopback.yaml") + "controller: fast\n",
+        "cell.yaml");
+    FAIL() << "an unknown controller loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "controller") << e.what();
+  }
+}
+
 }  // namespace dangerfield
