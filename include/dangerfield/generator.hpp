@@ -93,7 +93,8 @@ struct GeneratorParams {
   /// velocity is scaled to the largest sigma in [0, 1] for which S >= S_p
   /// holds between every link and every obstacle primitive with the terms of
   /// `ssm`; where reaching it needs more than the deceleration limits, the
-  /// limit stage brakes at them. It only removes speed.
+  /// limit stage brakes at them. It only removes speed. A Supervisor sets it
+  /// from SupervisorParams::controller (on for danger_field+ssm only).
   bool ssm_guard = false;
   SsmParams ssm;
   /// Throws Error naming the parameter and what was expected.
