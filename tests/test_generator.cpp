@@ -278,7 +278,7 @@ EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = 
     sim.in.joint_target = {qg, 0.3, 1.0};
   }
   sim.in.obstacles = person;
-  sim.in.ssm_data_age_s = 0.1;
+  sim.in.ssm_data_age_s = 0.3;  // a slow tracker: the guard acts often
   sim.in.gamma = 1.0;
   // A table under the tool and a pillar beside the arm, as static obstacles.
   const std::vector<Obstacle> cell{Box{tool_at(sim.model, q0).translation() - Vec3(0, 0, 0.25),
@@ -349,7 +349,7 @@ TEST(Generator, PassiveFromExternalWrenchToVelocity) {
 // The SSM guard (danger_field+ssm) scales the step's velocity down: it only
 // removes energy, so the audit still holds with it acting.
 TEST(Generator, PassiveWithTheSsmGuard) {
-  const int runs = test_count(20);
+  const int runs = std::max(6, test_count(20));  // a few even in the sanitizer build
   int guarded_runs = 0;
   for (int r = 0; r < runs; ++r) {
     const EnergyAudit a =

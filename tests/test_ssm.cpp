@@ -253,7 +253,7 @@ TEST(Ssm, GuardOnlyRemovesSpeedAndKeepsTheSeparation) {
   GeneratorInput in = a.make_input();
   GeneratorOutput oa = a.make_output(), ob = b.make_output();
   Rng rng(9);
-  const int runs = test_count(20);
+  const int runs = std::max(6, test_count(20));  // a few even in the sanitizer build
   int cut = 0, kept = 0;
   RobotData data(model);
   SsmMonitor check(model, guarded.ssm, b.acceleration_bounds(), guarded.max_obstacles);
@@ -308,8 +308,8 @@ TEST(Ssm, GuardOnlyRemovesSpeedAndKeepsTheSeparation) {
   RecordProperty("steps_cut", cut);
   RecordProperty("cut_and_kept", kept);
   std::printf("steps cut %d, of them reached in one step %d\n", cut, kept);
-  EXPECT_GT(cut, 100);
-  EXPECT_GT(kept, 10);
+  EXPECT_GT(cut, 5 * runs);
+  EXPECT_GT(kept, runs);
 }
 
 // Hand guiding (SUSPENDED) is not SSM: the guard stays off, the arm yields.
