@@ -17,6 +17,7 @@
 #include "dangerfield/io/resources.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/io/text_file.hpp"
+#include "dangerfield/supervisor.hpp"
 #include "sim_command.hpp"
 
 namespace {
@@ -253,7 +254,7 @@ int main(int argc, char** argv) {
   sim_cmd
       ->add_option("--controller", sim_outputs.controller,
                    "Run this controller instead of the scenario's (docs/ssm.md)")
-      ->check(CLI::IsMember({"danger_field", "danger_field+ssm", "ssm", "zone_stop"}));
+      ->check(CLI::IsMember(dangerfield::controller_names()));
   bool no_baseline = false;
   sim_cmd->add_flag("--no-baseline", no_baseline,
                     "Do not run the scenario with nobody for summary.json's cycle_time_loss_s");

@@ -129,7 +129,7 @@ void write_replay_page(const sim::ReplayRecorder& replay, const std::string& out
 sim::Scenario with_controller(sim::Scenario sc, const std::string& name) {
   if (name.empty()) return sc;
   if (!controller_from_string(name, sc.supervisor.controller))
-    throw Error("--controller", "expected danger_field, danger_field+ssm, ssm or zone_stop");
+    throw Error("--controller", "expected " + controller_name_list());
   for (const Waypoint& w : sc.task.waypoints)
     if (follows_path(sc.supervisor.controller) && !w.by_joints())
       throw Error("--controller", "a task of joint goals: " + name +

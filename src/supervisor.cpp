@@ -70,6 +70,20 @@ bool controller_from_string(std::string_view name, Controller& out) noexcept {
   return false;
 }
 
+std::vector<std::string> controller_names() {
+  std::vector<std::string> names;
+  for (const auto& entry : kControllerNames) names.emplace_back(entry.second);
+  return names;
+}
+
+std::string controller_name_list() {
+  const std::vector<std::string> names = controller_names();
+  std::string list;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  return list;
+}
+
 const char* to_string(TransitionReason reason) noexcept {
   switch (reason) {
     case TransitionReason::kStarted:

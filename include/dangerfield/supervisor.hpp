@@ -92,6 +92,11 @@ enum class Controller {
 const char* to_string(Controller controller) noexcept;
 /// The controller of a name; false for an unknown one.
 bool controller_from_string(std::string_view name, Controller& out) noexcept;
+/// Every controller's name, in the enum's order: the one list for the
+/// readers, their messages and the command line.
+std::vector<std::string> controller_names();
+/// The names as a message lists them: "danger_field, danger_field+ssm, ssm or zone_stop".
+std::string controller_name_list();
 /// The path controllers follow the task's nominal path (`ssm`, `zone_stop`).
 inline bool follows_path(Controller c) noexcept {
   return c == Controller::kSsm || c == Controller::kZoneStop;

@@ -131,8 +131,7 @@ void read_supervisor(YamlMap m, SupervisorParams& s) {
 void read_controller(YamlMap& root, SupervisorParams& s, GeneratorParams& g) {
   const std::string name = root.get_string("controller", to_string(s.controller));
   if (!controller_from_string(name, s.controller))
-    root.fail("controller",
-              "expected danger_field, danger_field+ssm, ssm or zone_stop, got " + excerpt(name));
+    root.fail("controller", "expected " + controller_name_list() + ", got " + excerpt(name));
   if (root.has("ssm")) {
     YamlMap m = root.map("ssm");
     SsmParams& p = g.ssm;
