@@ -84,6 +84,7 @@ add_library(dangerfield_core
   src/generator.cpp
   src/supervisor.cpp
   src/person.cpp
+  src/people.cpp
   src/wrench.cpp)
 add_library(dangerfield::core ALIAS dangerfield_core)
 # The cloud kernel vectorises: its reductions with `omp simd` (no OpenMP

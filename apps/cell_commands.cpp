@@ -290,7 +290,7 @@ int CellCommands::fake_person() const {
     if (!sc.replay.empty()) {
       p.layout = sc.replay_layout;
       p.frames = sc.replay;
-    } else if (sc.person) {
+    } else if (!sc.people.empty()) {
       // The scenario's person as its tracker delivers them (the whole run, simulated once).
       p.layout = sim::SyntheticPerson::layout();
       (void)sim::run_scenario(sc, nullptr, [&](const Skeleton& f) { p.frames.push_back(f); });

@@ -142,9 +142,9 @@ sim::Scenario with_controller(sim::Scenario sc, const std::string& name) {
 // cycle_time_loss_s: the mean cycle time less that of the same scenario with
 // nobody (run here, without outputs).
 void add_cycle_time_loss(const sim::Scenario& sc, sim::SimSummary& summary) {
-  if (!sc.person && sc.replay.empty()) return;
+  if (sc.people.empty() && sc.replay.empty()) return;
   sim::Scenario empty = sc;
-  empty.person.reset();
+  empty.people.clear();
   empty.replay.clear();
   sim::RunOptions quiet;
   quiet.keep_records = false;

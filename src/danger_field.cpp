@@ -384,8 +384,8 @@ void reset_field(FieldResult& out) noexcept {
 }
 
 FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
-                                  std::span<const Obstacle> obstacles,
-                                  FieldResult& out) const noexcept {
+                                  std::span<const Obstacle> obstacles, FieldResult& out,
+                                  double growth_m) const noexcept {
   DANGERFIELD_ASSERT(is_made_for(data, *model_), "data built for this field's model");
   DANGERFIELD_ASSERT(qd.size() == model_->dof(), "qd has one value per joint");
   DANGERFIELD_ASSERT(
@@ -394,7 +394,8 @@ FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const 
       "out made by this field's make_result()");
   reset_field(out);
   if (static_cast<int>(obstacles.size()) > max_obstacles_) return FieldStatus::kTooManyObstacles;
-  if (!qd.allFinite()) return FieldStatus::kNonFiniteInput;
+  if (!qd.allFinite() || !(std::isfinite(growth_m) && growth_m >= 0.0))
+    return FieldStatus::kNonFiniteInput;
   for (const Obstacle& o : obstacles)
     if (!is_valid(o)) return FieldStatus::kNonFiniteInput;
 
@@ -406,7 +407,14 @@ FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const 
     const Vec3 vb = data.link_jacobian_b[i] * qd;
     Vec3 ga = Vec3::Zero(), gb = Vec3::Zero(), ka = Vec3::Zero(), kb = Vec3::Zero();
     for (std::size_t j = 0; j < obstacles.size(); ++j) {
-      const ClosestPoints cp = closest_points(seg, obstacles[j]);
+      ClosestPoints cp = closest_points(seg, obstacles[j]);
+      const double clearance = cp.distance - growth_m - links[i].radius;
+      // The grown obstacle's closest point: toward the link, never past its axis.
+      if (growth_m > 0.0 && cp.distance > 0.0) {
+        const double step = std::min(growth_m, cp.distance);
+        cp.on_second += (step / cp.distance) * (cp.on_first - cp.on_second);
+        cp.distance -= step;
+      }
       const LinkField f = link_field(seg, va, vb, cp.on_second, params_, rule_);
       ga += f.dsdf_da;
       gb += f.dsdf_db;
@@ -414,7 +422,6 @@ FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const 
       kb += f.dddf_dvb;
       out.sdf += f.sdf;
       out.ddf += f.ddf;
-      const double clearance = cp.distance - links[i].radius;
       if (clearance < out.min_clearance) {
         out.min_clearance = clearance;
         out.min_clearance_pair = static_cast<int>(out.pairs.size());

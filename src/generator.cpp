@@ -309,9 +309,9 @@ void TrajectoryGenerator::emit_state(GeneratorOutput& out) const noexcept {
 FieldStatus TrajectoryGenerator::evaluate_fields(std::span<const Obstacle> obstacles,
                                                  const PointCloud* cloud,
                                                  std::span<const Obstacle> static_obstacles,
-                                                 GeneratorOutput& out) noexcept {
+                                                 double growth_m, GeneratorOutput& out) noexcept {
   // The person (primitives, then the cloud added), then the cell apart.
-  FieldStatus fs = field_.evaluate(data_, qd_, obstacles, out.field);
+  FieldStatus fs = field_.evaluate(data_, qd_, obstacles, out.field, growth_m);
   if (fs == FieldStatus::kOk && cloud != nullptr)
     fs = field_.evaluate_cloud(data_, qd_, *cloud, params_.cloud, cloud_ws_, out.field, true);
   if (fs == FieldStatus::kOk)
@@ -333,7 +333,8 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   forward_kinematics(*model_, data_, q_);
   compute_tool_jacobian(*model_, data_);
   compute_link_jacobians(*model_, data_);
-  const FieldStatus fs = evaluate_fields(input.obstacles, input.cloud, input.static_obstacles, out);
+  const FieldStatus fs = evaluate_fields(input.obstacles, input.cloud, input.static_obstacles,
+                                         input.obstacle_growth_m, out);
   if (fs == FieldStatus::kTooManyObstacles) return GeneratorStatus::kTooManyObstacles;
   if (fs != FieldStatus::kOk) return GeneratorStatus::kInvalidInput;
   if (input.commanded_qdd != nullptr) return commanded_terms(input, out);
@@ -455,6 +456,7 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
       !obstacles_finite(input.obstacles) || !obstacles_finite(input.static_obstacles) ||
       (input.cloud != nullptr && !input.cloud->valid()) ||
       (input.has_joint_target && !joint_target_valid(input)) ||
+      !(std::isfinite(input.obstacle_growth_m) && input.obstacle_growth_m >= 0.0) ||
       (ssm_ && !input.hand_guiding && !input.obstacles.empty() &&
        !(std::isfinite(input.ssm_data_age_s) && input.ssm_data_age_s >= 0.0)))
     status = GeneratorStatus::kInvalidInput;
@@ -462,7 +464,7 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
       (input.measured_q - q_).cwiseAbs().maxCoeff() > params_.max_tracking_error)
     status = GeneratorStatus::kTrackingError;
   if (status != GeneratorStatus::kOk) {
-    (void)brake(input.obstacles, input.cloud, out, input.static_obstacles);
+    (void)brake(input.obstacles, input.cloud, out, input.static_obstacles, input.obstacle_growth_m);
     out.compute_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return status;
@@ -487,21 +489,24 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
     emit_state(out);
   }
   if (status != GeneratorStatus::kOk && status != GeneratorStatus::kLimitInfeasible)
-    (void)brake(input.obstacles, input.cloud, out, input.static_obstacles);
+    (void)brake(input.obstacles, input.cloud, out, input.static_obstacles, input.obstacle_growth_m);
   out.compute_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return status;
 }
 
 GeneratorStatus TrajectoryGenerator::brake(std::span<const Obstacle> obstacles,
                                            const PointCloud* cloud, GeneratorOutput& out,
-                                           std::span<const Obstacle> static_obstacles) noexcept {
+                                           std::span<const Obstacle> static_obstacles,
+                                           double obstacle_growth_m) noexcept {
   if (!initialised_) return GeneratorStatus::kNotInitialised;
   out.ssm = SsmResult{};
   // Field for reporting only; invalid obstacles leave it marked invalid
   // (DangerField::evaluate checks every obstacle).
   forward_kinematics(*model_, data_, q_);
   compute_link_jacobians(*model_, data_);
-  (void)evaluate_fields(obstacles, cloud, static_obstacles, out);
+  (void)evaluate_fields(obstacles, cloud, static_obstacles,
+                        std::isfinite(obstacle_growth_m) ? std::max(obstacle_growth_m, 0.0) : 0.0,
+                        out);
   for (VecX* v : {&out.attraction, &out.mu, &out.f_mu, &out.damping, &out.brake, &out.external})
     v->setZero();
   out.alpha = out.beta = 0.0;

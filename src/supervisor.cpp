@@ -154,6 +154,8 @@ void SupervisorParams::validate() const {
           "a finite value > 0 (s)", gamma_ramp_s);
   require(std::isfinite(max_obstacle_age_s) && max_obstacle_age_s > 0.0, "max_obstacle_age_s",
           "a finite value > 0 (s)", max_obstacle_age_s);
+  require(std::isfinite(age_growth_mps) && age_growth_mps >= 0.0 && age_growth_mps <= 10.0,
+          "age_growth_mps", "a value in [0, 10] (m/s)", age_growth_mps);
   require(std::isfinite(recovery_hold_s) && recovery_hold_s >= 0.0, "recovery_hold_s",
           "a finite value >= 0 (s)", recovery_hold_s);
   require(std::isfinite(standstill_speed) && standstill_speed > 0.0, "standstill_speed",
@@ -407,6 +409,12 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
   gin_.obstacles = in.obstacles;
   // SSM plans with the oldest data it accepts (GeneratorInput::ssm_data_age_s).
   gin_.ssm_data_age_s = params_.max_obstacle_age_s;
+  // The field: every person as far as they may have come since the capture
+  // (data older than max_obstacle_age_s stop the arm: no growth beyond it).
+  const double age = std::isfinite(in.obstacles_age_s)
+                         ? std::clamp(in.obstacles_age_s, 0.0, params_.max_obstacle_age_s)
+                         : params_.max_obstacle_age_s;
+  gin_.obstacle_growth_m = params_.age_growth_mps * age;
   gin_.cloud = in.cloud;
   gin_.static_obstacles = in.static_obstacles;
   gin_.h_ext = in.h_ext_stale ? Vec6::Zero() : in.h_ext;  // a stale reading is not used
@@ -636,7 +644,8 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
         gin_.guard_static_contact = gin_.hand_guiding = false;
         if (status != GeneratorStatus::kOk) static_stop_ = false;
       } else {
-        status = generator_.brake(in.obstacles, in.cloud, g, in.static_obstacles);
+        status = generator_.brake(in.obstacles, in.cloud, g, in.static_obstacles,
+                                  gin_.obstacle_growth_m);
       }
       break;
     case SupervisorState::kRunning:
@@ -655,7 +664,12 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
       gin_.has_joint_target = false;
       gin_.target.reset();
       gin_.gamma = 0.0;
-      gin_.hand_guiding = true;  // the person may guide it: no SSM guard (ISO/TS 15066 5.5.3)
+      // A hand pushing the tool (above stall_force_n) guides it: no SSM guard
+      // (ISO/TS 15066 5.5.3). Without a push the arm still keeps S >= S_p.
+      // The guiding hand is where the tool is, not somewhere the data's age
+      // allows: no growth either.
+      gin_.hand_guiding = gin_.h_ext.head<3>().norm() > params_.stall_force_n;
+      if (gin_.hand_guiding) gin_.obstacle_growth_m = 0.0;
       status = generator_.update(gin_, g);
       gin_.hand_guiding = false;
       break;

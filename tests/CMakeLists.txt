@@ -40,6 +40,8 @@ add_dependencies(test_sim dangerfield)
 dangerfield_test(test_controllers)
 target_link_libraries(test_controllers PRIVATE dangerfield::sim)
 add_dependencies(test_controllers dangerfield)
+dangerfield_test(test_people)
+target_link_libraries(test_people PRIVATE dangerfield::sim dangerfield::drivers)
 dangerfield_test(test_person)
 target_link_libraries(test_person PRIVATE dangerfield::sim)
 dangerfield_test(test_egm)
@@ -67,6 +69,13 @@ if(NOT DANGERFIELD_SANITIZE)
               --scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/scenarios/machine_tending_short.yaml
               --out ${CMAKE_CURRENT_BINARY_DIR}/viewer_test
               --screenshot ${CMAKE_CURRENT_BINARY_DIR}/viewer_test/replay.png)
+    # Every person of a scenario with two.
+    add_test(NAME Viewer.TwoPeopleInChromium
+      COMMAND ${DANGERFIELD_NODE} ${PROJECT_SOURCE_DIR}/viewer/test/replay_test.mjs
+              --cli $<TARGET_FILE:dangerfield>
+              --scenario ${PROJECT_SOURCE_DIR}/scenarios/two_people.yaml --people 2
+              --out ${CMAKE_CURRENT_BINARY_DIR}/viewer_test_two_people)
+    set_tests_properties(Viewer.TwoPeopleInChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
   else()
     add_test(NAME Viewer.ReplayInChromium
       COMMAND sh -c "echo 'SKIP: the viewer was not built (node or viewer/node_modules missing; run scripts/install-deps.sh)'; exit 77")

@@ -141,11 +141,14 @@ TEST(Controllers, SsmKeepsTheSeparationForRandomPeople) {
       a.speed = rng.uniform(0.3, 1.0);  // with the arm swing, below v_h = 1.6 m/s
       p.timeline.push_back(a);
     }
-    sc.person = p;
-    sc.tracker.latency_s = rng.uniform(0.0, 0.1);
-    sc.tracker.rate_hz = rng.uniform(15.0, 60.0);
-    sc.tracker.dropout = 0.0;
-    sc.supervisor.max_obstacle_age_s = sc.tracker.latency_s + 1.0 / sc.tracker.rate_hz + 0.02;
+    ScenarioPerson person;
+    person.motion = p;
+    TrackerParams& tracker = person.tracker;
+    tracker.latency_s = rng.uniform(0.0, 0.1);
+    tracker.rate_hz = rng.uniform(15.0, 60.0);
+    tracker.dropout = 0.0;
+    sc.supervisor.max_obstacle_age_s = tracker.latency_s + 1.0 / tracker.rate_hz + 0.02;
+    sc.people = {person};
     RunOptions options;
     options.keep_records = false;
     double least = 1e300, least_scale = 1.0;
@@ -258,7 +261,9 @@ TEST(Controllers, TheSimCommandRunsAnyController) {
     EXPECT_TRUE(summary.contains(key)) << key;
   EXPECT_TRUE(summary["cycle_time_loss_s"].is_number()) << summary["cycle_time_loss_s"];
   const std::string header = testing::read_file((dir / "log.csv").string()).substr(0, 2000);
-  EXPECT_NE(header.find("separation,ssm_required,ssm_margin,speed_scale\n"), std::string::npos);
+  EXPECT_NE(
+      header.find("separation,ssm_required,ssm_margin,speed_scale,nearest_person,ssm_person\n"),
+      std::string::npos);
   std::filesystem::remove_all(dir);
   const auto bad = testing::run_cli("sim " + scenario + " --controller iso");
   EXPECT_NE(bad.exit_code, 0);

@@ -196,7 +196,8 @@ TEST(SkeletonStream, RecordingErrorsNameTheLine) {
     (void)io::read_skeleton_file(path.string(), SkeletonLayout::nite15());
     FAIL() << "no error";
   } catch (const io::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(path.string() + ":3: t: expected times to increase"),
+    EXPECT_NE(std::string(e.what()).find(path.string() +
+                                         ":3: t: expected each person's times to increase"),
               std::string::npos)
         << e.what();
   }

@@ -232,7 +232,7 @@ TEST(Sim, HandPushesOnlyWhileItHoldsTheToolWithinReach) {
     });
   };
   const auto walk_to = [](Scenario& sc, double at, const Vec3& point) {
-    for (PersonAction& a : sc.person->timeline)
+    for (PersonAction& a : sc.people.at(0).motion.timeline)
       if (a.kind == PersonAction::Kind::kWalkTo && a.at_s == at) a.point = point;
   };
   double gap = 0.0, last = 0.0;
@@ -254,10 +254,10 @@ TEST(Sim, HandPushesOnlyWhileItHoldsTheToolWithinReach) {
   EXPECT_EQ(last, -1.0);
   // The person walks off at 12 s, holding on: the tool slips out of the hand.
   Scenario off = base;
-  off.person->timeline.push_back({});
-  off.person->timeline.back().at_s = 12.0;
-  off.person->timeline.back().point = Vec3(2.5, 0.0, 0.0);
-  std::stable_sort(off.person->timeline.begin(), off.person->timeline.end(),
+  off.people.at(0).motion.timeline.push_back({});
+  off.people.at(0).motion.timeline.back().at_s = 12.0;
+  off.people.at(0).motion.timeline.back().point = Vec3(2.5, 0.0, 0.0);
+  std::stable_sort(off.people.at(0).motion.timeline.begin(), off.people.at(0).motion.timeline.end(),
                    [](const PersonAction& a, const PersonAction& b) { return a.at_s < b.at_s; });
   const SimResult slipped = run(off, &gap, &last);
   EXPECT_EQ(slipped.summary.lost_grips, 1);
@@ -286,8 +286,8 @@ TEST(Sim, GuidedIntoAFixedObstacleStopsAndIsGuidedOut) {
   out.kind = PersonAction::Kind::kGuide;
   out.point = Vec3(0.45, 0.15, 1.0);
   out.duration_s = 2.0;
-  sc.person->timeline.push_back(out);
-  std::stable_sort(sc.person->timeline.begin(), sc.person->timeline.end(),
+  sc.people.at(0).motion.timeline.push_back(out);
+  std::stable_sort(sc.people.at(0).motion.timeline.begin(), sc.people.at(0).motion.timeline.end(),
                    [](const PersonAction& a, const PersonAction& b) { return a.at_s < b.at_s; });
   const SimResult r = run_scenario(sc);
   const SimSummary& s = r.summary;
@@ -414,7 +414,7 @@ TEST(Sim, PoseWaypointsBecomeJointGoalsInTheBranchBeforeThem) {
   EXPECT_FALSE(cartesian.task.waypoints[1].by_joints());
   // And its run reaches every waypoint.
   Scenario sc = same;
-  sc.person.reset();
+  sc.people.clear();
   const SimResult r = run_scenario(sc);
   EXPECT_TRUE(r.summary.done);
   EXPECT_EQ(r.summary.stalls, 0);
@@ -457,7 +457,7 @@ TEST(Sim, AStallIsReportedInTheSummary) {
   std::ofstream(path) << t;
   Scenario sc = load_scenario(path);
   std::filesystem::remove(path);
-  sc.person.reset();
+  sc.people.clear();
   sc.duration_s = 15.0;
   const SimResult r = run_scenario(sc);
   EXPECT_FALSE(r.summary.done);
@@ -640,7 +640,8 @@ TEST(Sim, ScenarioValuesOutsideTheirRangesAreErrors) {
   // A tracker whose data is never fresh for the supervisor.
   expect("latency_s: 0.05", "latency_s: 0.25",
          "person: the tracker's data is never fresh: person.tracker.latency_s + 1 / rate_hz");
-  expect("rate_hz: 30", "rate_hz: 4", "raise max_obstacle_age_s");
+  expect("rate_hz: 30", "rate_hz: 4",
+         "leave max_obstacle_age_s out (it then follows the tracker), raise it");
   // Names for figures, quoted short.
   expect("name: head_on", "name: " + std::string(300, 'x'),
          "name: expected 1 to 200 printable characters, got 'xxxx");
@@ -793,7 +794,7 @@ TEST(Sim, PersonAsASurfaceCloudIsKeptClearOf) {
   EXPECT_EQ(s.protective_stops, 0);  // never too many points, never invalid
   EXPECT_EQ(s.cycles_completed, 3);
   EXPECT_GT(s.min_clearance_m, 0.2);
-  sc.person.reset();  // the same cell without anybody
+  sc.people.clear();  // the same cell without anybody
   EXPECT_GT(s.max_df, run_scenario(sc).summary.max_df + 5.0);
 }
 

@@ -113,10 +113,15 @@ class DangerField {
 
   /// Field of the robot state against the obstacles. Preconditions:
   /// forward_kinematics() and compute_link_jacobians() ran on data for the
-  /// same q; qd has size dof. Real-time safe.
+  /// same q; qd has size dof. `growth_m` (>= 0, finite, else
+  /// kNonFiniteInput) grows every obstacle by that much toward each link:
+  /// the field is evaluated at the grown surface's closest point (r_ij moved
+  /// that far toward the link, never past its axis) and the clearance is that
+  /// much less; how far a person may have moved since the data's capture
+  /// (SupervisorParams::age_growth_mps). Real-time safe.
   [[nodiscard]] FieldStatus evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
-                                     std::span<const Obstacle> obstacles,
-                                     FieldResult& out) const noexcept;
+                                     std::span<const Obstacle> obstacles, FieldResult& out,
+                                     double growth_m = 0.0) const noexcept;
 
   /// The field of a point cloud (each point an obstacle point for every link,
   /// weighted), with dSDF/dq, dDF/dqd and the minimum clearance; no per-pair

@@ -169,6 +169,11 @@ struct GeneratorInput {
   /// further in (along -dc/dq) is removed; where the way out is unknown (the
   /// link's axis on the obstacle) the push is not used at all.
   bool guard_static_contact = false;
+  /// How far the person may have moved since the obstacles' capture (m,
+  /// >= 0 and finite, else kInvalidInput): the field (not the SSM guard,
+  /// whose T_r holds the age) sees every primitive grown by this much
+  /// (DangerField::evaluate). The supervisor passes age_growth_mps x age.
+  double obstacle_growth_m = 0.0;
   /// The age of the obstacle data the SSM guard plans with (s, capture to
   /// use, the tracker's latency included): T_r = this + period_s +
   /// ssm.reaction_s. The supervisor passes max_obstacle_age_s, the most the
@@ -257,11 +262,12 @@ class TrajectoryGenerator {
                                       GeneratorOutput& out) noexcept {
     return brake(obstacles, nullptr, out);
   }
-  /// The same with a point cloud (or null) and the static obstacles in the
-  /// reported field.
+  /// The same with a point cloud (or null), the static obstacles and the
+  /// obstacles' growth (GeneratorInput::obstacle_growth_m) in the reported field.
   [[nodiscard]] GeneratorStatus brake(std::span<const Obstacle> obstacles, const PointCloud* cloud,
                                       GeneratorOutput& out,
-                                      std::span<const Obstacle> static_obstacles = {}) noexcept;
+                                      std::span<const Obstacle> static_obstacles = {},
+                                      double obstacle_growth_m = 0.0) noexcept;
 
   /// Speed and deceleration of a joint move from `from` to `to` (sizes dof):
   /// the largest along the line that keep every joint within its scaled
@@ -289,7 +295,7 @@ class TrajectoryGenerator {
   // The person's field (primitives and cloud) and the static one at (q_, qd_),
   // after the kinematics; sets field_valid and the summary fields when kOk.
   FieldStatus evaluate_fields(std::span<const Obstacle> obstacles, const PointCloud* cloud,
-                              std::span<const Obstacle> static_obstacles,
+                              std::span<const Obstacle> static_obstacles, double growth_m,
                               GeneratorOutput& out) noexcept;
   // Evaluates kinematics, field and every term at (q_, qd_) into out.
   GeneratorStatus evaluate_terms(const GeneratorInput& input, GeneratorOutput& out) noexcept;

@@ -38,6 +38,17 @@ struct Skeleton {
   static Skeleton for_layout(const SkeletonLayout& layout);
 };
 
+/// One tracker frame of any number of people (docs/skeleton_stream.md): a
+/// one-person frame (`person`, `joints`) names one person and says nothing of
+/// the others; a full list (`bodies`, or "nobody in view") names everyone the
+/// tracker sees, so that anyone not in it is gone.
+struct TrackerFrame {
+  double t_s = 0.0;  ///< Capture time (s).
+  long frame = 0;
+  bool lists_everyone = false;
+  std::vector<Skeleton> bodies;  ///< Each with its `person` id >= 0.
+};
+
 /// Which joints of a layout make the primitives.
 struct PrimitiveJoints {
   std::string head;

@@ -113,6 +113,11 @@ struct SupervisorParams {
   double min_suspension_s = 1.0;    ///< Shortest suspension before a resume (s), >= 0.
   double gamma_ramp_s = 1.0;        ///< gamma 0 -> 1 by a C1 smoothstep on start/resume (s), > 0.
   double max_obstacle_age_s = 0.2;  ///< Older obstacle data is an unknown person (s), > 0.
+  /// How fast a person may move while their data age (m/s, >= 0; ISO 13855's
+  /// 1.6 m/s): the field sees every person's primitives grown by this times
+  /// the data's age (GeneratorInput::obstacle_growth_m), so a late tracker
+  /// makes the arm keep further off, not freeze. 0: the paper's field.
+  double age_growth_mps = 1.6;
   /// Recovery from a protective stop: at standstill, every input valid for
   /// recovery_hold_s and DF < df_inf; then, if auto_recover (or after
   /// acknowledge()), the task resumes from the interrupted waypoint.
@@ -134,8 +139,9 @@ struct SupervisorParams {
   double stall_time_s = 3.0;       ///< (s), > 0; inf: never.
   double stall_speed = 0.01;       ///< (rad/s or m/s), > 0.
   double stall_clearance_m = 0.5;  ///< (m), >= 0.
-  double stall_force_n = 10.0;     ///< (N), > 0.
-  int log_capacity = 1024;         ///< Transitions kept until popped (setup allocation).
+  double stall_force_n =
+      10.0;  ///< A push (N), > 0; also a hand guiding a suspended arm (no SSM guard).
+  int log_capacity = 1024;  ///< Transitions kept until popped (setup allocation).
   /// Throws Error naming the parameter and what was expected.
   void validate() const;
 };

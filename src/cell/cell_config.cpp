@@ -116,6 +116,10 @@ void read_tracker(YamlMap m, TrackerConfig& t) {
   t.layout = io::skeleton_layout(name, m.file(), layout ? io::line_of(layout) : m.line());
   t.joints = PrimitiveJoints::of(t.layout);
   t.latency_s = io::in_range(m, "latency_s", t.latency_s, 0.0, 2.0, "s");
+  if (m.has("rate_hz")) t.rate_hz = io::in_range(m, "rate_hz", 1.0, 1000.0, "Hz");
+  t.max_people = m.get_int("max_people", t.max_people);
+  check(t.max_people >= 1 && t.max_people <= PeopleTracks::kMaxPeople, m, "max_people",
+        "an integer in [1, " + std::to_string(PeopleTracks::kMaxPeople) + "]");
   io::read_body(m, t.radii, t.min_confidence);
   m.finish();
 }
@@ -164,7 +168,8 @@ CellConfig parse_cell_config(const std::string& text, const std::string& path) {
   c.robot_silence_s = positive(root, "robot_silence_s", c.robot_silence_s);
   if (root.has("generator")) io::read_generator(root.map("generator"), c.generator);
   if (root.has("field")) io::read_field(root.map("field"), c.generator.field);
-  io::read_supervisor(root.map("supervisor"), c.supervisor);
+  bool age_given = false;
+  io::read_supervisor(root.map("supervisor"), c.supervisor, &age_given);
   io::read_controller(root, c.supervisor, c.generator);
   io::read_task(root.map("task"), model, c.task, nullptr, c.generator.limits.position_margin);
   io::check_controller_task(root, c.supervisor, c.task);
@@ -177,6 +182,14 @@ CellConfig parse_cell_config(const std::string& text, const std::string& path) {
   io::read_static_obstacles(root, c.statics, c.generator);
   root.finish();
   io::validated(root, [&] { c.generator.validate(); });
+  // Room for everyone the tracker may report.
+  if (c.tracker)
+    c.generator.max_obstacles =
+        std::max(c.generator.max_obstacles, c.tracker->max_people * PersonModel::kPrimitives);
+  // The stale bound from the tracker's settings, when the file leaves it out.
+  if (c.tracker && !age_given && c.tracker->rate_hz > 0.0)
+    c.supervisor.max_obstacle_age_s =
+        stale_bound_s(c.tracker->latency_s, c.tracker->rate_hz, c.generator.period_s);
   // A tracker slower than the supervisor's freshness bound would stop the arm for ever.
   if (c.tracker && c.tracker->latency_s >= c.supervisor.max_obstacle_age_s)
     root.fail("tracker", "tracker.latency_s (" + std::to_string(c.tracker->latency_s) +

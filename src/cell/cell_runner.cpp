@@ -28,30 +28,33 @@ using Clock = std::chrono::steady_clock;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The newest person as primitives, handed from the tracker thread.
+// Everyone the tracker reports, as tracks (PeopleTracks), handed from the
+// tracker thread. Copying one into another of the same max_people does not
+// allocate (every vector within the capacity it was made with).
 struct PersonSlot {
-  std::array<Obstacle, PersonModel::kPrimitives> primitives{};
-  int count = 0;           // 0: nobody in view
-  double stamp_s = -kInf;  // arrival minus the tracker's latency (loop clock)
-  bool any = false;        // a frame has arrived
+  explicit PersonSlot(int max_people) : people(max_people) {}
+  PeopleTracks people;  // stamps: arrival minus the tracker's latency (loop clock)
   drivers::SkeletonReceiverCounters counters;
-  long unknown = 0;
+  long unknown = 0;  // frames naming a person with nothing usable
 };
 
 class PersonFeed {
  public:
   PersonFeed(const TrackerConfig& c, Clock::time_point t0)
-      : receiver_(c.bind, c.allowed, c.layout),
+      : receiver_(c.bind, c.allowed, c.layout, 8192, c.max_people),
         model_(c.layout, c.joints, c.radii, c.min_confidence),
         latency_s_(c.latency_s),
         t0_(t0),
+        slot_(c.max_people),
         thread_([this] { loop(); }) {}
   ~PersonFeed() {
     quit_ = true;
     thread_.join();
   }
   std::uint16_t port() const noexcept { return receiver_.port(); }
-  // The newest slot, unless the tracker thread holds it right now. Real-time safe.
+  int max_people() const noexcept { return slot_.people.max_people(); }
+  // The newest slot, unless the tracker thread holds it right now. Real-time
+  // safe for a slot made with max_people().
   bool take(PersonSlot& out) noexcept {
     std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
     if (!lock.owns_lock()) return false;
@@ -61,7 +64,9 @@ class PersonFeed {
 
  private:
   void loop() {
-    PersonSlot next;
+    PersonPrimitives primitives{};
+    std::vector<int> ids;
+    ids.reserve(static_cast<std::size_t>(slot_.people.max_people()));
     while (!quit_) {
       if (!receiver_.wait(0.02) || receiver_.poll() == 0) {
         const std::lock_guard<std::mutex> lock(mutex_);
@@ -69,23 +74,18 @@ class PersonFeed {
         continue;
       }
       const double now = std::chrono::duration<double>(Clock::now() - t0_).count();
-      const Skeleton& frame = *receiver_.newest();
-      bool known = true;
-      if (frame.person < 0)
-        next.count = 0;  // the tracker sees nobody
-      else if (model_.to_primitives(frame, next.primitives))
-        next.count = PersonModel::kPrimitives;
-      else
-        known = false;  // unknown person: the age keeps growing
       const std::lock_guard<std::mutex> lock(mutex_);
-      if (known) {
-        slot_.primitives = next.primitives;
-        slot_.count = next.count;
-        slot_.stamp_s = now - latency_s_;
-        slot_.any = true;
-      } else {
-        ++slot_.unknown;
+      for (const TrackerFrame& frame : receiver_.received()) {
+        const double stamp = now - latency_s_;
+        ids.clear();
+        for (const Skeleton& body : frame.bodies) {
+          const bool ok = model_.to_primitives(body, primitives);
+          slot_.people.see(body.person, ok ? &primitives : nullptr, stamp);
+          ids.push_back(body.person);
+        }
+        if (frame.lists_everyone) slot_.people.keep_only(ids, stamp);
       }
+      slot_.unknown = slot_.people.unknown_frames();
       slot_.counters = receiver_.counters();
     }
   }
@@ -123,6 +123,7 @@ class CycleLoop {
         joints_(model, c.generator.period_s, checks.joint_tolerance_rad,
                 checks.max_consecutive_invalid),
         recorder_(log_path, model.dof(), c.generator.period_s, hooks.on_transition),
+        person_(person != nullptr ? person->max_people() : 1),
         q_meas_(VecX::Zero(model.dof())),
         q_send_(VecX::Zero(model.dof())),
         v_max_(model.velocity_limits()) {
@@ -289,9 +290,8 @@ class CycleLoop {
     }
     if (feed_) {
       (void)feed_->take(person_);
-      in_.obstacles = std::span<const Obstacle>(person_.primitives.data(),
-                                                static_cast<std::size_t>(person_.count));
-      in_.obstacles_age_s = person_.any ? t - person_.stamp_s : kInf;
+      in_.obstacles = person_.people.obstacles();
+      in_.obstacles_age_s = person_.people.age(t);  // +inf before the first frame
     }
     (void)sup_.update(in_, out_);
   }

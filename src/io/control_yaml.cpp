@@ -111,13 +111,15 @@ void read_field(YamlMap m, FieldParams& f) {
   validated(m, [&] { f.validate(); });
 }
 
-void read_supervisor(YamlMap m, SupervisorParams& s) {
+void read_supervisor(YamlMap m, SupervisorParams& s, bool* max_age_given) {
+  if (max_age_given != nullptr) *max_age_given = m.has("max_obstacle_age_s");
   s.df_sup = m.get_double("df_sup");  // required: no default
   s.df_inf = m.get_double("df_inf");
   for (auto [key, value] :
        {std::pair{"min_suspension_s", &s.min_suspension_s},
         std::pair{"gamma_ramp_s", &s.gamma_ramp_s},
         std::pair{"max_obstacle_age_s", &s.max_obstacle_age_s},
+        std::pair{"age_growth_mps", &s.age_growth_mps},
         std::pair{"recovery_hold_s", &s.recovery_hold_s},
         std::pair{"stall_time_s", &s.stall_time_s}, std::pair{"stall_speed", &s.stall_speed},
         std::pair{"stall_clearance_m", &s.stall_clearance_m},

@@ -35,7 +35,9 @@ void validated(YamlMap& m, const std::function<void()>& validate);
 
 void read_generator(YamlMap m, GeneratorParams& p);
 void read_field(YamlMap m, FieldParams& f);
-void read_supervisor(YamlMap m, SupervisorParams& s);
+/// `max_age_given` (if set) tells whether the file gave max_obstacle_age_s
+/// (else the caller may derive it from the tracker: stale_bound_s()).
+void read_supervisor(YamlMap m, SupervisorParams& s, bool* max_age_given = nullptr);
 /// `controller` (danger_field, danger_field+ssm, ssm or zone_stop; default
 /// danger_field) and its sections `ssm` (GeneratorParams::ssm) and `zone`
 /// (SupervisorParams::zone) of a scenario or cell file.

@@ -1,9 +1,11 @@
 #include "dangerfield/io/skeleton_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "json_checks.hpp"
@@ -45,38 +47,14 @@ std::string skeleton_json(const Skeleton& frame, const SkeletonLayout& layout) {
   return out + "}}";
 }
 
-Skeleton parse_skeleton_json(const std::string& text, const SkeletonLayout& layout,
-                             const std::string& source, int line) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::exception& e) {  // syntax, and numbers out of range
-    fail(source, line, "", std::string("malformed JSON: ") + e.what());
-  }
-  if (!doc.is_object()) fail(source, line, "", "expected a JSON object (one frame)");
-  for (const auto& [key, _] : doc.items())
-    if (key != "t" && key != "frame" && key != "person" && key != "layout" && key != "joints")
-      fail(source, line, key, "unknown key; expected t, frame, person, layout, joints");
-  for (const char* key : {"t", "layout", "joints"})
-    if (!doc.contains(key)) fail(source, line, key, "required key is missing");
-  Skeleton s = Skeleton::for_layout(layout);
-  s.t_s = json_number(doc["t"], source, line, "t");
-  if (doc.contains("frame")) {
-    if (!doc["frame"].is_number_integer()) fail(source, line, "frame", "expected an integer");
-    s.frame = doc["frame"].get<long>();
-  }
-  if (doc.contains("person")) {
-    if (!doc["person"].is_number_integer()) fail(source, line, "person", "expected an integer");
-    s.person = doc["person"].get<int>();
-  }
-  if (!doc["layout"].is_string()) fail(source, line, "layout", "expected a string");
-  if (doc["layout"].get<std::string>() != layout.name)
-    fail(source, line, "layout",
-         "expected '" + layout.name + "', got '" + doc["layout"].get<std::string>() + "'");
-  const json& joints = doc["joints"];
-  if (!joints.is_object()) fail(source, line, "joints", "expected an object of joints");
+namespace {
+
+// The joints object of one body into s (key prefix for messages).
+void parse_joints(const json& joints, const SkeletonLayout& layout, const std::string& source,
+                  int line, const std::string& prefix, Skeleton& s) {
+  if (!joints.is_object()) fail(source, line, prefix + "joints", "expected an object of joints");
   for (const auto& [name, v] : joints.items()) {
-    const std::string key = "joints." + name;
+    const std::string key = prefix + "joints." + name;
     const int i = layout.index(name);
     if (i < 0) fail(source, line, key, "unknown joint of the " + layout.name + " layout");
     if (!v.is_array() || v.size() != 4) fail(source, line, key, "expected [x, y, z, confidence]");
@@ -88,7 +66,123 @@ Skeleton parse_skeleton_json(const std::string& text, const SkeletonLayout& layo
     if (c < 0.0 || c > 1.0) fail(source, line, key + "[3]", "expected a confidence in [0, 1]");
     s.confidence[k] = c;
   }
+}
+
+int parse_person_id(const json& v, const std::string& source, int line, const std::string& key) {
+  if (!v.is_number_integer()) fail(source, line, key, "expected an integer");
+  const long id = v.get<long>();
+  if (id < -1 || id > 1000000000L) fail(source, line, key, "expected -1 or an id in [0, 1e9]");
+  return static_cast<int>(id);
+}
+
+json parse_document(const std::string& text, const SkeletonLayout& layout,
+                    const std::string& source, int line, bool bodies_allowed) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::exception& e) {  // syntax, and numbers out of range
+    fail(source, line, "", std::string("malformed JSON: ") + e.what());
+  }
+  if (!doc.is_object()) fail(source, line, "", "expected a JSON object (one frame)");
+  const bool list = bodies_allowed && doc.contains("bodies");
+  for (const auto& [key, _] : doc.items()) {
+    const bool common = key == "t" || key == "frame" || key == "layout";
+    if (list ? !(common || key == "bodies") : !(common || key == "person" || key == "joints"))
+      fail(source, line, key,
+           list ? "unknown key; expected t, frame, layout, bodies (a list: no person or joints)"
+                : std::string("unknown key; expected t, frame, person, layout, joints") +
+                      (bodies_allowed ? " (or bodies)" : ""));
+  }
+  for (const char* key : {"t", "layout"})
+    if (!doc.contains(key)) fail(source, line, key, "required key is missing");
+  if (!list && !doc.contains("joints")) fail(source, line, "joints", "required key is missing");
+  if (!doc["layout"].is_string()) fail(source, line, "layout", "expected a string");
+  if (doc["layout"].get<std::string>() != layout.name)
+    fail(source, line, "layout",
+         "expected '" + layout.name + "', got '" + doc["layout"].get<std::string>() + "'");
+  if (doc.contains("frame") && !doc["frame"].is_number_integer())
+    fail(source, line, "frame", "expected an integer");
+  return doc;
+}
+
+Skeleton one_person(const json& doc, const SkeletonLayout& layout, const std::string& source,
+                    int line) {
+  Skeleton s = Skeleton::for_layout(layout);
+  s.t_s = json_number(doc["t"], source, line, "t");
+  if (doc.contains("frame")) s.frame = doc["frame"].get<long>();
+  if (doc.contains("person")) s.person = parse_person_id(doc["person"], source, line, "person");
+  parse_joints(doc["joints"], layout, source, line, "", s);
   return s;
+}
+
+}  // namespace
+
+Skeleton parse_skeleton_json(const std::string& text, const SkeletonLayout& layout,
+                             const std::string& source, int line) {
+  return one_person(parse_document(text, layout, source, line, false), layout, source, line);
+}
+
+TrackerFrame parse_tracker_frame(const std::string& text, const SkeletonLayout& layout,
+                                 const std::string& source, int line, int max_bodies) {
+  const json doc = parse_document(text, layout, source, line, true);
+  TrackerFrame f;
+  f.t_s = json_number(doc["t"], source, line, "t");
+  if (doc.contains("frame")) f.frame = doc["frame"].get<long>();
+  if (!doc.contains("bodies")) {
+    Skeleton s = one_person(doc, layout, source, line);
+    if (s.person < 0) {
+      f.lists_everyone = true;  // nobody in view
+    } else {
+      f.bodies.push_back(std::move(s));
+    }
+    return f;
+  }
+  f.lists_everyone = true;
+  const json& bodies = doc["bodies"];
+  if (!bodies.is_array()) fail(source, line, "bodies", "expected a list of bodies");
+  if (bodies.size() > static_cast<std::size_t>(max_bodies))
+    fail(source, line, "bodies",
+         "at most max_people = " + std::to_string(max_bodies) + " bodies, got " +
+             std::to_string(bodies.size()));
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const std::string prefix = "bodies[" + std::to_string(i) + "].";
+    const json& b = bodies[i];
+    if (!b.is_object())
+      fail(source, line, prefix.substr(0, prefix.size() - 1), "expected {person, joints}");
+    for (const auto& [key, _] : b.items())
+      if (key != "person" && key != "joints")
+        fail(source, line, prefix + key, "unknown key; expected person, joints");
+    for (const char* key : {"person", "joints"})
+      if (!b.contains(key)) fail(source, line, prefix + key, "required key is missing");
+    Skeleton s = Skeleton::for_layout(layout);
+    s.t_s = f.t_s;
+    s.frame = f.frame;
+    s.person = parse_person_id(b["person"], source, line, prefix + "person");
+    if (s.person < 0) fail(source, line, prefix + "person", "expected an id >= 0 in a list");
+    for (const Skeleton& other : f.bodies)
+      if (other.person == s.person)
+        fail(source, line, prefix + "person",
+             "expected distinct ids, got " + std::to_string(s.person) + " twice");
+    parse_joints(b["joints"], layout, source, line, prefix, s);
+    f.bodies.push_back(std::move(s));
+  }
+  return f;
+}
+
+std::string tracker_frame_json(const TrackerFrame& frame, const SkeletonLayout& layout) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, R"({"t":%.4f,"frame":%ld,"layout":"%s","bodies":[)", frame.t_s,
+                frame.frame, layout.name.c_str());
+  std::string out = buf;
+  for (std::size_t i = 0; i < frame.bodies.size(); ++i) {
+    // A body is a one-person frame's person and joints.
+    const std::string one = skeleton_json(frame.bodies[i], layout);
+    const std::size_t joints = one.find(R"("joints":)");
+    out += (i > 0 ? "," : "") + std::string(R"({"person":)") +
+           std::to_string(frame.bodies[i].person) + "," +
+           one.substr(joints, one.size() - joints - 1) + "}";
+  }
+  return out + "]}";
 }
 
 std::vector<Skeleton> read_skeleton_file(const std::string& path, const SkeletonLayout& layout) {
@@ -102,14 +196,24 @@ std::vector<Skeleton> read_skeleton_file(const std::string& path, const Skeleton
   std::ifstream in(path);
   if (!in) fail(path, 0, "", "cannot open the recording");
   std::vector<Skeleton> frames;
+  std::map<int, double> last;  // each person's (and "nobody"'s, -1) newest time
   std::string text;
   for (int line = 1; std::getline(in, text); ++line) {
     if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
     frames.push_back(parse_skeleton_json(text, layout, path, line));
-    if (frames.size() > 1 && !(frames.back().t_s > frames[frames.size() - 2].t_s))
-      fail(path, line, "t", "expected times to increase from line to line");
+    const Skeleton& f = frames.back();
+    const int who = f.person < 0 ? -1 : f.person;
+    if (const auto it = last.find(who); it != last.end() && !(f.t_s > it->second))
+      fail(path, line, "t",
+           "expected each person's times to increase from frame to frame (person " +
+               std::to_string(who) + ")");
+    last[who] = f.t_s;
+    if (last.size() > 1024) fail(path, line, "person", "at most 1024 different people");
   }
   if (frames.empty()) fail(path, 0, "", "expected at least one frame");
+  // Several people's trackers interleave: replay them in capture order.
+  std::stable_sort(frames.begin(), frames.end(),
+                   [](const Skeleton& a, const Skeleton& b) { return a.t_s < b.t_s; });
   return frames;
 }
 

@@ -56,7 +56,10 @@ ReplayRecorder::ReplayRecorder(const RobotModel& model, const Scenario& scenario
       scenario_(scenario),
       p_(params),
       field_(model, scenario.generator.field, PersonModel::kPrimitives),
-      data_(model) {
+      data_(model),
+      slots_(!scenario.people.empty()   ? scenario.people.size()
+             : !scenario.replay.empty() ? static_cast<std::size_t>(scenario.max_people)
+                                        : 1) {
   if (p_.slice_df_min <= 0.0) p_.slice_df_min = 0.15 * scenario.supervisor.df_inf;
   if (p_.slice_df_max <= p_.slice_df_min) p_.slice_df_max = 2.0 * scenario.supervisor.df_sup;
   for (const std::size_t cap : {p_.max_frames, p_.max_slices})
@@ -83,8 +86,8 @@ void ReplayRecorder::drop_odd_frames() {
   keep_even(t_, 1);
   keep_even(df_, 1);
   keep_even(links_mm_, 6 * L);
-  keep_even(person_mm_, 3 * 12);
-  keep_even(person_valid_, 1);
+  keep_even(person_mm_, 3 * 12 * slots_);
+  keep_even(person_valid_, slots_);
   keep_even(state_, 1);
   keep_even(waypoint_, 1);
   keep_even(share_, L);
@@ -113,26 +116,29 @@ void ReplayRecorder::observe(const CycleView& c) {
     put_point(links_mm_, s.a);
     put_point(links_mm_, s.b);
   }
-  // The person where they are: 4 capsules (2 points), the torso, the head.
-  const bool person = c.truth.size() == PersonModel::kPrimitives;
-  person_valid_.push_back(person ? 1 : 0);
-  for (std::size_t k = 0; k < PersonModel::kPrimitives; ++k) {
+  // Everyone where they are, slot after slot: 4 capsules (2 points), the
+  // torso, the head (a slot without a person: zeros, not valid).
+  for (std::size_t slot = 0; slot < slots_; ++slot) {
+    const std::size_t first = slot * PersonModel::kPrimitives;
+    const bool person = c.truth.size() >= first + PersonModel::kPrimitives;
+    person_valid_.push_back(person ? 1 : 0);
     if (!person) {
-      const int points = k < 4 ? 2 : k == 4 ? 3 : 1;
-      for (int i = 0; i < 3 * points; ++i) person_mm_.push_back(0);
+      person_mm_.insert(person_mm_.end(), 3 * 12, 0);
       continue;
     }
-    // The layout of PersonModel: std::get throws if it ever changes.
-    const Obstacle& o = c.truth[k];
-    if (k < 4) {
-      put_point(person_mm_, std::get<Capsule>(o).axis.a);
-      put_point(person_mm_, std::get<Capsule>(o).axis.b);
-    } else if (k == 4) {
-      for (const Vec3* v :
-           {&std::get<Triangle>(o).a, &std::get<Triangle>(o).b, &std::get<Triangle>(o).c})
-        put_point(person_mm_, *v);
-    } else {
-      put_point(person_mm_, std::get<Sphere>(o).center);
+    for (std::size_t k = 0; k < PersonModel::kPrimitives; ++k) {
+      // The layout of PersonModel: std::get throws if it ever changes.
+      const Obstacle& o = c.truth[first + k];
+      if (k < 4) {
+        put_point(person_mm_, std::get<Capsule>(o).axis.a);
+        put_point(person_mm_, std::get<Capsule>(o).axis.b);
+      } else if (k == 4) {
+        for (const Vec3* v :
+             {&std::get<Triangle>(o).a, &std::get<Triangle>(o).b, &std::get<Triangle>(o).c})
+          put_point(person_mm_, *v);
+      } else {
+        put_point(person_mm_, std::get<Sphere>(o).center);
+      }
     }
   }
   // The field the generator saw, and each link's share of it.
@@ -253,7 +259,13 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
   const json bands = transition_bands(summary);
   const json states = state_names();
   const std::vector<std::int16_t> cell_mm = cell_triangles_mm(scenario_.statics);
-  const BodyRadii& radii = scenario_.radii;
+  // Each slot's radii: a synthetic person's own, a recording's for all.
+  json person_radii = json::array();
+  for (std::size_t slot = 0; slot < slots_; ++slot) {
+    const BodyRadii& r =
+        slot < scenario_.people.size() ? scenario_.people[slot].radii : scenario_.replay_radii;
+    person_radii.push_back({r.upper_arm, r.forearm, r.upper_arm, r.forearm, 0.0, r.head});
+  }
   const json data = {
       {"version", 1},
       {"cell", {{"names", scenario_.statics.names}, {"triangles", cell_mm.size() / 9}}},
@@ -263,8 +275,8 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
       {"frame_dt", p_.frame_dt_s},
       {"frames", t_.size()},
       {"links", links},
-      {"person_radii",
-       {radii.upper_arm, radii.forearm, radii.upper_arm, radii.forearm, 0.0, radii.head}},
+      {"people", slots_},
+      {"person_radii", person_radii},
       {"df_sup", scenario_.supervisor.df_sup},
       {"df_inf", scenario_.supervisor.df_inf},
       {"states", states},

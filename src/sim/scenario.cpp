@@ -51,35 +51,39 @@ void read_replay(YamlMap m, Scenario& s) {
       io::skeleton_layout(layout ? io::as_string(m.file(), layout, m.child("layout")) : "nite15",
                           m.file(), layout ? io::line_of(layout) : m.line());
   s.replay_latency_s = in_range(m, "latency_s", 0.0, 0.0, 2.0, "s");
-  io::read_body(m, s.radii, s.min_confidence);
+  io::read_body(m, s.replay_radii, s.replay_min_confidence);
   s.surface_cloud_m = read_cloud_spacing(m);
   m.finish();
   s.replay = io::read_skeleton_file(file.string(), s.replay_layout);
 }
 
-void read_person(YamlMap m, Scenario& s) {
-  if (m.has("replay")) {
-    for (const char* k : {"start", "timeline", "tracker", "heading_deg", "height"})
-      if (m.node()[k]) m.fail(k, "not with replay: a recorded person has no timeline or tracker");
-    read_replay(m, s);
-    return;
-  }
-  PersonParams p;
+// One synthetic person (an entry of people:, or person:); `first` reads the
+// cloud spacing every person shares, the others must repeat it or leave it out.
+void read_person(YamlMap m, Scenario& s, bool first) {
+  ScenarioPerson person;
+  person.id = static_cast<int>(s.people.size());
+  PersonParams& p = person.motion;
   const auto start = io::as_doubles(m.file(), m.required("start"), m.child("start"), 2);
   p.start = Vec3(start[0], start[1], 0.0);
   check(p.start.norm() <= kMaxDistance, m, "start", "a point within 100 m of the base (m)");
   p.heading_deg = in_range(m, "heading_deg", p.heading_deg, -360.0, 360.0, "deg");
   p.height = positive(m, "height", p.height);
   check(p.height > 1.0 && p.height < 2.3, m, "height", "a standing height in (1, 2.3) m");
-  io::read_body(m, s.radii, s.min_confidence);
-  s.surface_cloud_m = read_cloud_spacing(m);
+  io::read_body(m, person.radii, person.min_confidence);
+  if (first) {
+    s.surface_cloud_m = read_cloud_spacing(m);
+  } else if (m.has("surface_cloud_m") && read_cloud_spacing(m) != s.surface_cloud_m) {
+    m.fail("surface_cloud_m", "the first person's spacing (" + std::to_string(s.surface_cloud_m) +
+                                  " m): the people's cloud is sampled at one spacing");
+  }
   if (m.has("tracker")) {
     YamlMap t = m.map("tracker");
-    s.tracker.rate_hz = in_range(t, "rate_hz", s.tracker.rate_hz, 1.0, 1000.0, "Hz");
-    s.tracker.latency_s = in_range(t, "latency_s", s.tracker.latency_s, 0.0, 2.0, "s");
-    s.tracker.noise_m = in_range(t, "noise_m", s.tracker.noise_m, 0.0, 0.5, "m");
-    s.tracker.dropout = probability(t, "dropout", s.tracker.dropout);
-    s.tracker.low_confidence = probability(t, "low_confidence", s.tracker.low_confidence);
+    TrackerParams& tr = person.tracker;
+    tr.rate_hz = in_range(t, "rate_hz", tr.rate_hz, 1.0, 1000.0, "Hz");
+    tr.latency_s = in_range(t, "latency_s", tr.latency_s, 0.0, 2.0, "s");
+    tr.noise_m = in_range(t, "noise_m", tr.noise_m, 0.0, 0.5, "m");
+    tr.dropout = probability(t, "dropout", tr.dropout);
+    tr.low_confidence = probability(t, "low_confidence", tr.low_confidence);
     t.finish();
   }
   const char* kinds[] = {"walk_to", "reach", "lower_arm", "guide_to", "release"};
@@ -132,7 +136,83 @@ void read_person(YamlMap m, Scenario& s) {
     p.timeline.push_back(a);
   }
   m.finish();
-  s.person = p;
+  s.people.push_back(std::move(person));
+}
+
+// person: (one, synthetic or a replay) or people: (a list of synthetic ones).
+void read_people(YamlMap& root, Scenario& s) {
+  if (root.has("max_people")) {
+    s.max_people = root.get_int("max_people");
+    check(s.max_people >= 1 && s.max_people <= PeopleTracks::kMaxPeople, root, "max_people",
+          "an integer in [1, " + std::to_string(PeopleTracks::kMaxPeople) + "]");
+  }
+  if (root.has("person") && root.has("people"))
+    root.fail("people", "not with person: give one person as person: or several as people:");
+  if (root.has("person")) {
+    YamlMap m = root.map("person");
+    if (m.has("replay")) {
+      for (const char* k : {"start", "timeline", "tracker", "heading_deg", "height"})
+        if (m.node()[k]) m.fail(k, "not with replay: a recorded person has no timeline or tracker");
+      read_replay(m, s);
+    } else {
+      read_person(m, s, true);
+    }
+    return;
+  }
+  if (!root.has("people")) return;
+  const std::vector<YAML::Node> list = root.seq("people");
+  if (list.empty() || list.size() > static_cast<std::size_t>(s.max_people))
+    root.fail("people", "a list of 1 to max_people = " + std::to_string(s.max_people) +
+                            " people, got " + std::to_string(list.size()));
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    YamlMap m(root.file(), list[i], "people[" + std::to_string(i) + "]");
+    if (m.has("replay"))
+      m.fail("replay", "a recording goes in person: (it may hold several people)");
+    read_person(m, s, i == 0);
+  }
+}
+
+// The stale-data bound from the trackers when the file leaves it out, and a
+// tracker whose data are always older than the bound refused at load, with
+// the keys to change (else the arm would stop for ever).
+void check_trackers(YamlMap& root, Scenario& s, bool age_given) {
+  const double period = s.generator.period_s;
+  if (!age_given && !s.people.empty()) {
+    double bound = 0.0;
+    for (const ScenarioPerson& p : s.people)
+      bound = std::max(bound, stale_bound_s(p.tracker.latency_s, p.tracker.rate_hz, period));
+    s.supervisor.max_obstacle_age_s = bound;
+  }
+  if (!age_given && s.replay.size() > 1) {
+    // A recording's rate: its median frame interval (the frames of one capture
+    // share a time and are one frame).
+    std::vector<double> dt;
+    for (std::size_t i = 1; i < s.replay.size(); ++i)
+      if (s.replay[i].t_s > s.replay[i - 1].t_s)
+        dt.push_back(s.replay[i].t_s - s.replay[i - 1].t_s);
+    if (!dt.empty()) {
+      std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+      s.supervisor.max_obstacle_age_s =
+          stale_bound_s(s.replay_latency_s, 1.0 / dt[dt.size() / 2], period);
+    }
+  }
+  const double max_age = s.supervisor.max_obstacle_age_s;
+  for (const ScenarioPerson& p : s.people) {
+    const double fresh = p.tracker.latency_s + 1.0 / p.tracker.rate_hz;
+    const std::string key =
+        root.has("people") ? "people[" + std::to_string(p.id) + "]" : std::string("person");
+    if (fresh >= max_age)
+      root.fail(key,
+                "the tracker's data is never fresh: " + key +
+                    ".tracker.latency_s + 1 / rate_hz = " + std::to_string(fresh) +
+                    " s, not below supervisor.max_obstacle_age_s = " + std::to_string(max_age) +
+                    " s; leave max_obstacle_age_s out (it then follows the tracker), raise it "
+                    "(docs: choosing it) or use a faster tracker");
+  }
+  if (!s.replay.empty() && s.replay_latency_s >= max_age)
+    root.fail("person", "the replay's latency_s (" + std::to_string(s.replay_latency_s) +
+                            " s) is not below supervisor.max_obstacle_age_s (" +
+                            std::to_string(max_age) + " s): its data is never fresh");
 }
 
 }  // namespace
@@ -161,7 +241,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   s.start_q = io::read_joints_deg(root, model, "start_q_deg");
   if (root.has("generator")) io::read_generator(root.map("generator"), s.generator);
   if (root.has("field")) io::read_field(root.map("field"), s.generator.field);
-  io::read_supervisor(root.map("supervisor"), s.supervisor);
+  bool age_given = false;
+  io::read_supervisor(root.map("supervisor"), s.supervisor, &age_given);
   io::read_controller(root, s.supervisor, s.generator);
   io::read_task(root.map("task"), model, s.task, &s.start_q, s.generator.limits.position_margin);
   io::check_controller_task(root, s.supervisor, s.task);
@@ -183,21 +264,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     s.hand.max_force = in_range(h, "max_force", s.hand.max_force, 1.0, 1000.0, "N");
     h.finish();
   }
-  if (root.has("person")) read_person(root.map("person"), s);
-  // A tracker whose data is always older than the supervisor accepts would
-  // stop the arm for ever: say so at load, with the keys to change.
-  const double max_age = s.supervisor.max_obstacle_age_s;
-  if (s.person && s.tracker.latency_s + 1.0 / s.tracker.rate_hz >= max_age)
-    root.fail("person",
-              "the tracker's data is never fresh: person.tracker.latency_s + 1 / "
-              "rate_hz = " +
-                  std::to_string(s.tracker.latency_s + 1.0 / s.tracker.rate_hz) +
-                  " s, not below supervisor.max_obstacle_age_s = " + std::to_string(max_age) +
-                  " s; raise max_obstacle_age_s (docs: choosing it) or use a faster tracker");
-  if (!s.replay.empty() && s.replay_latency_s >= max_age)
-    root.fail("person", "the replay's latency_s (" + std::to_string(s.replay_latency_s) +
-                            " s) is not below supervisor.max_obstacle_age_s (" +
-                            std::to_string(max_age) + " s): its data is never fresh");
+  read_people(root, s);
+  check_trackers(root, s, age_given);
   io::read_static_obstacles(root, s.statics, s.generator);
   root.finish();
   // The period and anything not in a map above.

@@ -43,12 +43,18 @@ void SimulatedArm::step(const VecX& q_ref) {
 namespace {
 
 // The truth: signed, so a link inside an obstacle reports how deep it is.
+// `nearest` (if set) gets the index of the nearest obstacle (-1: none).
 double min_clearance(const RobotModel& model, const RobotData& data,
-                     std::span<const Obstacle> obstacles) {
+                     std::span<const Obstacle> obstacles, int* nearest = nullptr) {
   double best = std::numeric_limits<double>::infinity();
+  if (nearest != nullptr) *nearest = -1;
   for (std::size_t l = 0; l < data.link_segments.size(); ++l)
-    for (const Obstacle& o : obstacles)
-      best = std::min(best, signed_clearance(data.link_segments[l], model.links()[l].radius, o));
+    for (std::size_t j = 0; j < obstacles.size(); ++j) {
+      const double c =
+          signed_clearance(data.link_segments[l], model.links()[l].radius, obstacles[j]);
+      if (c < best && nearest != nullptr) *nearest = static_cast<int>(j);
+      best = std::min(best, c);
+    }
   return best;
 }
 
@@ -95,32 +101,42 @@ SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& pr
 
 namespace {
 
-// Who is in the cell, as the supervisor sees them and as they are: a
-// synthetic person through the tracker model, or a recording replayed at its
-// capture times plus the latency (then the best truth there is too).
+// Everyone in the cell, as the supervisor sees them and as they are: each
+// synthetic person through their own tracker model, or a recording (of one
+// or several people) replayed at its capture times plus the latency (then
+// the best truth there is too). The tracks (PeopleTracks) are what a cell's
+// receiver keeps: one per person, each with its own age.
 class PersonSource {
  public:
   PersonSource(const Scenario& sc, const std::function<void(const Skeleton&)>& on_frame)
       : sc_(sc),
-        tracker_(sc.tracker, sc.seed),
-        replaying_(!sc.replay.empty()),
-        model_(layout(sc), PrimitiveJoints::of(layout(sc)), sc.radii, sc.min_confidence),
+        tracks_(sc.max_people),
+        replay_model_(layout(sc), PrimitiveJoints::of(layout(sc)), sc.replay_radii,
+                      sc.replay_min_confidence),
         on_frame_(on_frame) {
-    if (sc.person) person_.emplace(*sc.person);
+    people_.reserve(sc.people.size());
+    for (const ScenarioPerson& p : sc.people)
+      people_.push_back(Synthetic{
+          p.id, SyntheticPerson(p.motion),
+          // Person 0 keeps the scenario's seed: one person runs as before.
+          Tracker(p.tracker, sc.seed ^ (static_cast<std::uint64_t>(p.id) * 0x9E3779B97F4A7C15ull)),
+          PersonModel(SyntheticPerson::layout(), PrimitiveJoints::nite15(), p.radii,
+                      p.min_confidence)});
+    truth_.resize(people_.size() * PersonModel::kPrimitives);
   }
 
-  // The tracker runs for a second before the robot starts: the cell is
+  // The trackers run for a second before the robot starts: the cell is
   // watched before anything moves.
   void watch_before_start(double period, const Vec3& tool) {
-    if (!person_) return;
-    for (long k = -static_cast<long>(std::lround(1.0 / period)); k < 0; ++k) {
-      const double t = static_cast<double>(k) * period;
-      deliver(tracker_.update(t, person_->update(t, tool)));
-    }
+    for (Synthetic& p : people_)
+      for (long k = -static_cast<long>(std::lround(1.0 / period)); k < 0; ++k) {
+        const double t = static_cast<double>(k) * period;
+        deliver(p, p.tracker.update(t, p.person.update(t, tool)));
+      }
   }
 
-  // What the supervisor gets at t: the tracked primitives and their age, and
-  // the guiding hand's force on the tool (base frame).
+  // What the supervisor gets at t: every person's tracked primitives and the
+  // oldest data's age, and the guiding hands' force on the tool (base frame).
   struct View {
     std::span<const Obstacle> obstacles;
     double age = 0.0;
@@ -128,72 +144,107 @@ class PersonSource {
   };
   View step(double t, const Vec3& tool, const Vec3& tool_v) {
     View v;
-    if (person_) {
-      const Skeleton& s = person_->update(t, tool);
-      if (!model_.to_primitives(s, truth_))
+    for (std::size_t i = 0; i < people_.size(); ++i) {
+      Synthetic& p = people_[i];
+      const Skeleton& s = p.person.update(t, tool);
+      std::span<Obstacle> truth(truth_.data() + i * PersonModel::kPrimitives,
+                                PersonModel::kPrimitives);
+      if (!p.model.to_primitives(s, candidate_))
         throw std::logic_error("synthetic person produced an invalid skeleton");
-      deliver(tracker_.update(t, s));
-      v.age = t - last_capture_;
-      // Before the tracker's first frame the person is unknown: no obstacles
-      // (never placeholders), and an infinite age.
-      if (std::isfinite(last_capture_)) v.obstacles = tracked_;
-      if (const auto& anchor = person_->guide_anchor()) {
-        v.force = sc_.hand.stiffness * (*anchor - tool) - sc_.hand.damping * tool_v;
-        if (v.force.norm() > sc_.hand.max_force) v.force *= sc_.hand.max_force / v.force.norm();
+      std::copy(candidate_.begin(), candidate_.end(), truth.begin());
+      deliver(p, p.tracker.update(t, s));
+      if (const auto& anchor = p.person.guide_anchor()) {
+        Vec3 f = sc_.hand.stiffness * (*anchor - tool) - sc_.hand.damping * tool_v;
+        if (f.norm() > sc_.hand.max_force) f *= sc_.hand.max_force / f.norm();
+        v.force += f;
       }
-    } else if (replaying_) {
-      while (next_frame_ < sc_.replay.size() &&
-             sc_.replay[next_frame_].t_s + sc_.replay_latency_s <= t + 1e-12) {
-        const Skeleton& f = sc_.replay[next_frame_++];
-        if (f.person < 0) {
-          // "Nobody in view" (docs/skeleton_stream.md): a fresh, empty cell.
-          last_capture_ = f.t_s;
-          seen_person_ = false;
-        } else if (model_.to_primitives(f, candidate_)) {
-          tracked_ = truth_ = candidate_;
-          last_capture_ = f.t_s;
-          seen_person_ = true;
-        }
-        if (on_frame_) on_frame_(f);
-      }
-      v.age = t - last_capture_;
-      if (seen_person_) v.obstacles = tracked_;
     }
+    while (next_frame_ < sc_.replay.size() &&
+           sc_.replay[next_frame_].t_s + sc_.replay_latency_s <= t + 1e-12) {
+      const Skeleton& f = sc_.replay[next_frame_++];
+      if (f.person < 0) {
+        tracks_.keep_only({}, f.t_s);  // "nobody in view" (docs/skeleton_stream.md)
+      } else {
+        const bool ok = replay_model_.to_primitives(f, candidate_);
+        tracks_.see(f.person, ok ? &candidate_ : nullptr, f.t_s);
+      }
+      if (on_frame_) on_frame_(f);
+    }
+    v.obstacles = tracks_.obstacles();
+    // No tracker at all: an empty cell, always fresh.
+    v.age = people_.empty() && sc_.replay.empty() ? 0.0 : tracks_.age(t);
     return v;
   }
 
-  bool someone() const { return person_.has_value() || seen_person_; }
-  std::span<const Obstacle> truth() const { return truth_; }
-  const SyntheticPerson* synthetic() const { return person_ ? &*person_ : nullptr; }
+  bool someone() const { return !people_.empty() || !tracks_.obstacles().empty(); }
+  // The people where they are (a recording: as tracked), and whose each is.
+  std::span<const Obstacle> truth() const {
+    return people_.empty() ? tracks_.obstacles() : std::span<const Obstacle>(truth_);
+  }
+  int truth_person(int obstacle) const {
+    return people_.empty()
+               ? tracks_.person_of(obstacle)
+               : people_[static_cast<std::size_t>(obstacle) / PersonModel::kPrimitives].id;
+  }
+  int tracked_person(int obstacle) const { return tracks_.person_of(obstacle); }
+  bool synthetic() const { return !people_.empty(); }
+  // Hands on the tool: someone holds it, someone touches it on purpose.
+  bool holding_tool() const {
+    return std::any_of(people_.begin(), people_.end(),
+                       [](const Synthetic& p) { return p.person.holding_tool(); });
+  }
+  bool touching_tool() const {
+    return std::any_of(people_.begin(), people_.end(),
+                       [](const Synthetic& p) { return p.person.touching_tool(); });
+  }
+  int missed_grabs() const {
+    int n = 0;
+    for (const Synthetic& p : people_) n += p.person.missed_grabs();
+    return n;
+  }
+  int lost_grips() const {
+    int n = 0;
+    for (const Synthetic& p : people_) n += p.person.lost_grips();
+    return n;
+  }
 
  private:
+  struct Synthetic {
+    int id;
+    SyntheticPerson person;
+    Tracker tracker;
+    PersonModel model;
+    double last_capture = -std::numeric_limits<double>::infinity();
+    double last_recorded = -std::numeric_limits<double>::infinity();
+  };
   static const SkeletonLayout& layout(const Scenario& sc) {
     return sc.replay.empty() ? SyntheticPerson::layout() : sc.replay_layout;
   }
-  // A frame from the tracker: the newest valid one is what the supervisor sees.
-  void deliver(const Skeleton* f) {
+  // A frame from a person's tracker: the newest one updates their track
+  // (an unusable one leaves them unknown, their data ageing).
+  void deliver(Synthetic& p, const Skeleton* f) {
     if (f == nullptr) return;
-    if (f->t_s > last_capture_ && model_.to_primitives(*f, candidate_)) {
-      tracked_ = candidate_;
-      last_capture_ = f->t_s;
+    if (f->t_s > p.last_capture) {
+      const bool ok = p.model.to_primitives(*f, candidate_);
+      if (ok) p.last_capture = f->t_s;
+      tracks_.see(p.id, ok ? &candidate_ : nullptr, f->t_s);
     }
-    if (on_frame_ && f->t_s > last_recorded_) {
-      on_frame_(*f);
-      last_recorded_ = f->t_s;
+    if (on_frame_ && f->t_s > p.last_recorded) {
+      Skeleton named = *f;
+      named.person = p.id;
+      on_frame_(named);
+      p.last_recorded = f->t_s;
     }
   }
 
   const Scenario& sc_;
-  std::optional<SyntheticPerson> person_;
-  Tracker tracker_;
-  bool replaying_;
-  PersonModel model_;
+  std::vector<Synthetic> people_;
+  PeopleTracks tracks_;
+  PersonModel replay_model_;
   const std::function<void(const Skeleton&)>& on_frame_;
   std::size_t next_frame_ = 0;
-  bool seen_person_ = false;  // a replayed person is known once a valid frame arrived
-  std::array<Obstacle, PersonModel::kPrimitives> truth_{}, tracked_{}, candidate_{};
-  double last_capture_ = -std::numeric_limits<double>::infinity();
-  double last_recorded_ = -std::numeric_limits<double>::infinity();
+  std::vector<Obstacle> truth_;  // six per synthetic person
+  PersonPrimitives candidate_{};
 };
 
 // The run's summary, cycle by cycle. Lists keep their first kMaxListed
@@ -207,14 +258,15 @@ class SummaryBuilder {
   }
   void compute_us(double us) { compute_.add(us); }
   // The truth of one cycle: the clearances and contacts, the field's maximum.
-  void cycle(const GeneratorOutput& g, double clearance, double static_clearance,
-             const SyntheticPerson* person, const Vec3& force) {
-    if (person) sum_.max_hand_force_n = std::max(sum_.max_hand_force_n, force.norm());
+  void cycle(const GeneratorOutput& g, double clearance, int nearest, double static_clearance,
+             const PersonSource& people, const Vec3& force) {
+    if (people.synthetic()) sum_.max_hand_force_n = std::max(sum_.max_hand_force_n, force.norm());
     // Touching the tool on purpose (guiding it) is not a collision.
-    if (person && person->holding_tool()) ++sum_.hand_on_tool_cycles;
-    if (person && person->touching_tool()) {
+    if (people.holding_tool()) ++sum_.hand_on_tool_cycles;
+    if (people.touching_tool()) {
       if (clearance <= 0.0) ++sum_.guided_contact_cycles;
     } else {
+      if (clearance < sum_.min_clearance_m) sum_.min_clearance_person = nearest;
       sum_.min_clearance_m = std::min(sum_.min_clearance_m, clearance);
       if (clearance <= 0.0) ++sum_.contacts;
     }
@@ -223,8 +275,12 @@ class SummaryBuilder {
     if (static_clearance <= 0.0) ++sum_.static_contacts;
   }
   // SSM of one cycle (the truth): violations while moving and at standstill.
-  void ssm(double separation, const SsmResult& r, bool moving, bool guiding, double period) {
-    if (!guiding) sum_.min_separation_m = std::min(sum_.min_separation_m, separation);  // +inf none
+  void ssm(double separation, int person, const SsmResult& r, bool moving, bool guiding,
+           double period) {
+    if (!guiding && separation < sum_.min_separation_m) {  // +inf: nobody
+      sum_.min_separation_m = separation;
+      sum_.min_separation_person = person;
+    }
     const bool violated = r.valid && !guiding && r.worst.margin() < 0.0;
     if (violated && moving) {
       sum_.ssm_violation_s += period;
@@ -259,11 +315,9 @@ class SummaryBuilder {
       sum_.goal_not_reached_at_s = tr.t_s;
     }
   }
-  void finish(const Supervisor& supervisor, const SyntheticPerson* person, double duration_s) {
-    if (person) {
-      sum_.missed_grabs = person->missed_grabs();
-      sum_.lost_grips = person->lost_grips();
-    }
+  void finish(const Supervisor& supervisor, const PersonSource& people, double duration_s) {
+    sum_.missed_grabs = people.missed_grabs();
+    sum_.lost_grips = people.lost_grips();
     sum_.cycles_completed = completed_;
     sum_.done = supervisor.state() == SupervisorState::kDone;
     sum_.duration_s = duration_s;
@@ -290,14 +344,15 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   const RobotModel model = io::load_robot(sc.robot);
   const double period = sc.generator.period_s;
   GeneratorParams gp = sc.generator;
-  gp.max_obstacles = std::max(gp.max_obstacles, PersonModel::kPrimitives);
-  // The person as a sampled surface: room for far more points than a person
-  // of these radii gives at this spacing (a frame with more is refused).
+  const int person_primitives = sc.max_people * PersonModel::kPrimitives;
+  gp.max_obstacles = std::max(gp.max_obstacles, person_primitives);
+  // The people as a sampled surface: room for far more points than people
+  // of these radii give at this spacing (a frame with more is refused).
   PointCloud cloud;
   if (sc.surface_cloud_m > 0.0) {
     const double s = sc.surface_cloud_m;
-    gp.max_cloud_points =
-        std::max(gp.max_cloud_points, static_cast<int>(std::min(2e6, 60.0 / (s * s))));
+    gp.max_cloud_points = std::max(gp.max_cloud_points,
+                                   static_cast<int>(std::min(2e6, 60.0 * sc.max_people / (s * s))));
     cloud.reserve(static_cast<std::size_t>(gp.max_cloud_points));
   }
   Supervisor supervisor(model, gp, sc.supervisor, sc.task);
@@ -308,7 +363,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   RobotData data(model);
   // SSM whatever the controller, with the braking limits the references keep.
   SsmMonitor commanded_ssm(model, gp.ssm, supervisor.generator().acceleration_bounds(),
-                           PersonModel::kPrimitives);
+                           person_primitives);
   SsmResult commanded;
   PersonSource people(sc, options.on_frame);
   const auto tool_state = [&](const VecX& q, const VecX& qd, Vec3* v) {
@@ -363,10 +418,11 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
 
     // The truth: the arm where it is against the person where they are.
     forward_kinematics(model, data, arm.q());
-    const double clearance = people.someone() ? min_clearance(model, data, people.truth())
-                                              : std::numeric_limits<double>::infinity();
+    int nearest_obstacle = -1;
+    const double clearance = min_clearance(model, data, people.truth(), &nearest_obstacle);
+    const int nearest = nearest_obstacle < 0 ? -1 : people.truth_person(nearest_obstacle);
     const double static_clearance = min_clearance(model, data, sc.statics.obstacles);
-    summary.cycle(g, clearance, static_clearance, people.synthetic(), seen.force);
+    summary.cycle(g, clearance, nearest, static_clearance, people, seen.force);
     // SSM of the commanded motion (the reference and its velocity) against
     // the person as the tracker delivered them, T_r counted from their
     // capture; the robot's lag behind its reference is its part of T_s
@@ -381,9 +437,10 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     const double separation = commanded.min_separation;
     // Moving: the controller still commands motion (the arm's own stop after
     // a stop command is the robot's part of T_s, ssm.stop_delay_s).
-    summary.ssm(separation, commanded,
+    const int ssm_person = commanded.valid ? people.tracked_person(commanded.worst_obstacle) : -1;
+    summary.ssm(separation, ssm_person, commanded,
                 out.reference_valid && g.qd.cwiseAbs().maxCoeff() > sc.supervisor.standstill_speed,
-                people.synthetic() != nullptr && people.synthetic()->touching_tool(), period);
+                people.touching_tool(), period);
 
     // The record, the caller's view, the task's cycles and the transitions.
     CycleRecord r{
@@ -409,12 +466,13 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
         commanded.valid ? commanded.worst.required : std::numeric_limits<double>::quiet_NaN(),
         commanded.valid ? commanded.worst.margin() : std::numeric_limits<double>::quiet_NaN(),
         out.speed_scale,
+        nearest,
+        ssm_person,
         us};
     if (options.keep_records) result.records.push_back(r);
     if (options.on_cycle)
-      options.on_cycle(CycleView{
-          r, seen.obstacles, people.someone() ? people.truth() : std::span<const Obstacle>(), out,
-          sc.task.waypoints[static_cast<std::size_t>(out.waypoint)].pose});
+      options.on_cycle(CycleView{r, seen.obstacles, people.truth(), out,
+                                 sc.task.waypoints[static_cast<std::size_t>(out.waypoint)].pose});
     summary.cycles_completed(out.cycles_completed, t);
     Transition tr;
     while (supervisor.pop_transition(tr)) summary.transition(tr);
@@ -422,7 +480,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
       options.progress(static_cast<double>(k) / static_cast<double>(steps));
   }
   if (options.progress) options.progress(1.0);
-  summary.finish(supervisor, people.synthetic(), static_cast<double>(steps) * period);
+  summary.finish(supervisor, people, static_cast<double>(steps) * period);
   return result;
 }
 
@@ -435,7 +493,7 @@ LogWriter::LogWriter(const std::string& path, const RobotModel& model)
   std::fprintf(file_,
                ",tool_x,tool_y,tool_z,tool_speed,sdf,ddf,df,clearance,tracked_clearance,"
                "person_age,force_x,force_y,force_z,static_clearance,separation,ssm_required,"
-               "ssm_margin,speed_scale\n");
+               "ssm_margin,speed_scale,nearest_person,ssm_person\n");
 }
 
 LogWriter::~LogWriter() {
@@ -449,10 +507,11 @@ void LogWriter::write(const CycleRecord& r) {
     for (int k = 0; k < dof_; ++k) std::fprintf(file_, ",%.9g", (*v)[k]);
   std::fprintf(file_,
                ",%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%."
-               "6g,%.6g\n",
+               "6g,%.6g,%d,%d\n",
                r.tool.x(), r.tool.y(), r.tool.z(), r.tool_speed, r.sdf, r.ddf, r.df, r.clearance,
                r.tracked_clearance, r.person_age_s, r.force.x(), r.force.y(), r.force.z(),
-               r.static_clearance, r.separation, r.ssm_required, r.ssm_margin, r.speed_scale);
+               r.static_clearance, r.separation, r.ssm_required, r.ssm_margin, r.speed_scale,
+               r.nearest_person, r.ssm_person);
   ++rows_;
 }
 
@@ -509,6 +568,8 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
       {"df_sup", sc.supervisor.df_sup},
       {"df_inf", sc.supervisor.df_inf},
       {"min_clearance_m", finite_or_null(s.min_clearance_m)},
+      {"min_clearance_person", s.min_clearance_person},
+      {"people", sc.people.size()},
       {"contacts", s.contacts},
       {"static_obstacles", sc.statics.names},
       {"min_static_clearance_m", finite_or_null(s.min_static_clearance_m)},
@@ -530,6 +591,7 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
       {"transitions_total", s.transitions_total},
       {"controller", s.controller},
       {"min_separation_m", finite_or_null(s.min_separation_m)},
+      {"min_separation_person", s.min_separation_person},
       {"ssm_violation_s", s.ssm_violation_s},
       {"ssm_violations", s.ssm_violations},
       {"ssm_violation_standstill_s", s.ssm_violation_standstill_s},

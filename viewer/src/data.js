@@ -35,8 +35,11 @@ export function loadReplay(raw) {
   };
   check('t', 1);
   check('links_mm', L * 6);
-  check('person_mm', 12 * 3);
-  check('person_valid', 1);
+  const P = raw.people;
+  if (!Number.isInteger(P) || P < 1 || raw.person_radii.length !== P)
+    throw new Error(`people: ${P}, with ${raw.person_radii.length} sets of radii; expected >= 1 of each, equal`);
+  check('person_mm', P * 12 * 3);
+  check('person_valid', P);
   check('df', 1);
   check('state', 1);
   check('waypoint', 1);

@@ -104,27 +104,33 @@ function main() {
   });
   scene.add(robot);
 
-  // The person: four arm capsules, the torso triangle, the head sphere.
-  const person = new THREE.Group();
-  person.name = 'person';
+  // Everyone: per person four arm capsules, the torso triangle, the head sphere.
+  const P = replay.people;
   const skin = new THREE.MeshStandardMaterial({ color: '#e0a040', roughness: 0.7 });
-  const arms = replay.person_radii.slice(0, 4).map((r, i) => {
-    const m = new CapsuleMesh(r, skin, `person-arm-${i}`);
-    person.add(m);
-    return m;
+  const torsoMaterial = new THREE.MeshStandardMaterial({
+    color: '#e0a040',
+    side: THREE.DoubleSide,
+    roughness: 0.7,
   });
-  const torsoGeometry = new THREE.BufferGeometry();
-  torsoGeometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(9), 3));
-  const torso = new THREE.Mesh(
-    torsoGeometry,
-    new THREE.MeshStandardMaterial({ color: '#e0a040', side: THREE.DoubleSide, roughness: 0.7 }),
-  );
-  torso.name = 'person-torso';
-  person.add(torso);
-  const head = new THREE.Mesh(new THREE.SphereGeometry(replay.person_radii[5], 24, 16), skin);
-  head.name = 'person-head';
-  person.add(head);
-  scene.add(person);
+  const people = replay.person_radii.map((radii, n) => {
+    const group = new THREE.Group();
+    group.name = n === 0 ? 'person' : `person-${n}`;
+    const arms = radii.slice(0, 4).map((r, i) => {
+      const m = new CapsuleMesh(r, skin, `person-${n}-arm-${i}`);
+      group.add(m);
+      return m;
+    });
+    const torsoGeometry = new THREE.BufferGeometry();
+    torsoGeometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(9), 3));
+    const torso = new THREE.Mesh(torsoGeometry, torsoMaterial);
+    torso.name = `person-${n}-torso`;
+    group.add(torso);
+    const head = new THREE.Mesh(new THREE.SphereGeometry(radii[5], 24, 16), skin);
+    head.name = `person-${n}-head`;
+    group.add(head);
+    scene.add(group);
+    return { group, arms, torsoGeometry, head };
+  });
 
   // The cell's fixed obstacles (the machine, tables), drawn once.
   const cell = new THREE.Mesh(
@@ -195,9 +201,11 @@ function main() {
       const level = Number.isFinite(arrays.df[i]) ? Math.min(1, arrays.df[i] / replay.df_sup) : 0;
       linkMaterials[l].color.copy(linkColour).lerp(hotColour, Math.min(1, 2 * share * level));
     }
-    person.visible = arrays.person_valid[i] === 1;
-    if (person.visible) {
-      const p = (k) => point(arrays.person_mm, (i * 12 + k) * 3);
+    for (let n = 0; n < P; ++n) {
+      const { group, arms, torsoGeometry, head } = people[n];
+      group.visible = arrays.person_valid[i * P + n] === 1;
+      if (!group.visible) continue;
+      const p = (k) => point(arrays.person_mm, ((i * P + n) * 12 + k) * 3);
       for (let k = 0; k < 4; ++k) arms[k].setEnds(p(2 * k), p(2 * k + 1));
       const pos = torsoGeometry.attributes.position;
       for (let k = 0; k < 3; ++k) pos.setXYZ(k, ...p(8 + k).toArray());
@@ -282,8 +290,10 @@ function main() {
       links.map((l) => [...l.endA.position.toArray(), ...l.endB.position.toArray()]),
     scene: () => ({
       robotLinks: robot.children.length,
-      personParts: person.children.length,
-      personVisible: person.visible,
+      people: people.length,
+      personParts: people[0].group.children.length,
+      personVisible: people[0].group.visible,
+      peopleVisible: people.filter((p) => p.group.visible).length,
       cellTriangles: cell.geometry.getAttribute('position').count / 3,
       target: target.visible,
       slice: slice.visible,

@@ -127,16 +127,20 @@ try {
   check(after.state.length > 0, `the state is shown (${after.state})`);
 
   // A time with the person in the cell: the person is drawn.
+  // With --people N: every one of them is in the scene, all drawn at once.
+  const people = Number(args.people || 1);
   const seen = await page.evaluate((n) => {
     const v = window.dangerfieldViewer;
     const times = window.DANGERFIELD_REPLAY.duration_s;
-    for (let k = 1; k <= 20; ++k) {
-      v.seek((k / 21) * times);
-      if (v.scene().personVisible) return true;
+    let most = 0;
+    for (let k = 1; k <= 40; ++k) {
+      v.seek((k / 41) * times);
+      most = Math.max(most, v.scene().peopleVisible);
     }
-    return false;
+    return { most, slots: v.scene().people };
   }, replay.frames);
-  check(seen, 'the person is drawn when tracked');
+  check(seen.slots === people, `${seen.slots} people in the scene (${people} expected)`);
+  check(seen.most === people, `the people are drawn when tracked (${seen.most} at once at most)`);
 
   // Clicking the plot seeks there, and play advances time.
   const plotBox = await page.locator('#plot-canvas').boundingBox();

@@ -17,6 +17,7 @@
 #include "dangerfield/drivers/netft.hpp"
 #include "dangerfield/drivers/skeleton_receiver.hpp"
 #include "dangerfield/io/mesh_loader.hpp"
+#include "dangerfield/people.hpp"
 #include "dangerfield/supervisor.hpp"
 
 namespace dangerfield::cell {
@@ -69,6 +70,10 @@ struct TrackerConfig {
   BodyRadii radii;
   double min_confidence = 0.5;
   double latency_s = 0.0;  ///< Added to each frame's age: the tracker's own delay (s).
+  /// Its frame rate (Hz); 0: not given. With it, a cell that leaves
+  /// supervisor.max_obstacle_age_s out gets stale_bound_s() of the tracker.
+  double rate_hz = 0.0;
+  int max_people = PeopleTracks::kDefaultMaxPeople;  ///< People tracked at once.
 };
 
 struct RealtimeConfig {

@@ -25,7 +25,20 @@ std::string skeleton_json(const Skeleton& frame, const SkeletonLayout& layout);
 Skeleton parse_skeleton_json(const std::string& text, const SkeletonLayout& layout,
                              const std::string& source, int line);
 
-/// A recording: every non-blank line a frame, times strictly increasing.
+/// Parses a frame of either form: a one-person frame (as
+/// parse_skeleton_json(); "person": -1 is "nobody in view", an empty full
+/// list) or a full list {"t", "frame", "layout", "bodies": [{"person",
+/// "joints"}, ...]} of at most max_bodies people with distinct ids >= 0.
+/// Throws ConfigError like parse_skeleton_json (keys "bodies[i].joints.NAME").
+TrackerFrame parse_tracker_frame(const std::string& text, const SkeletonLayout& layout,
+                                 const std::string& source, int line, int max_bodies);
+
+/// A full list as one line of JSON (no newline), each body as skeleton_json().
+std::string tracker_frame_json(const TrackerFrame& frame, const SkeletonLayout& layout);
+
+/// A recording of one-person frames, one or several people's: every
+/// non-blank line a frame, each person's times strictly increasing; returned
+/// in capture order (a stable sort: people's trackers may interleave).
 std::vector<Skeleton> read_skeleton_file(const std::string& path, const SkeletonLayout& layout);
 
 }  // namespace dangerfield::io

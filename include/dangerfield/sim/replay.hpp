@@ -61,6 +61,7 @@ class ReplayRecorder {
   std::vector<std::int16_t> links_mm_, person_mm_;
   std::vector<std::uint8_t> person_valid_, state_, waypoint_, share_, slices_;
   std::size_t slice_count_ = 0;
+  std::size_t slots_ = 1;  // people drawn: a scenario's, or a recording's max_people
 };
 
 }  // namespace dangerfield::sim

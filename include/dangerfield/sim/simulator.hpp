@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "dangerfield/io/mesh_loader.hpp"
+#include "dangerfield/people.hpp"
 #include "dangerfield/person.hpp"
 #include "dangerfield/sim/synthetic_person.hpp"
 #include "dangerfield/supervisor.hpp"
@@ -51,6 +52,15 @@ struct HandParams {
   double max_force = 150.0;  ///< N: a person lets go beyond this.
 };
 
+/// One synthetic person of a scenario.
+struct ScenarioPerson {
+  int id = 0;  ///< The tracker's id: the person's index in `people:`.
+  PersonParams motion;
+  TrackerParams tracker;
+  BodyRadii radii;
+  double min_confidence = 0.5;
+};
+
 struct Scenario {
   std::string file;  ///< Where it was read from (for messages and the summary).
   std::string name;
@@ -63,17 +73,22 @@ struct Scenario {
   VecX start_q;
   ArmParams arm;
   HandParams hand;
-  std::optional<PersonParams> person;  ///< A synthetic person; none and no replay: an empty cell.
-  std::vector<Skeleton> replay;        ///< Or a recorded person (frames of replay_layout).
+  /// The synthetic people (`people:`, or `person:` for one), each with its own
+  /// timeline, tracker and body; none and no replay: an empty cell.
+  std::vector<ScenarioPerson> people;
+  /// Or a recording of one or several people (frames of replay_layout, each
+  /// naming its person), with the body every recorded person is given.
+  std::vector<Skeleton> replay;
   SkeletonLayout replay_layout;
   double replay_latency_s = 0.0;  ///< Added to each recorded frame's time.
-  TrackerParams tracker;
-  BodyRadii radii;
-  double min_confidence = 0.5;
-  /// > 0: the tracked person reaches the generator as a cloud sampled over the
+  BodyRadii replay_radii;
+  double replay_min_confidence = 0.5;
+  /// > 0: the tracked people reach the generator as a cloud sampled over the
   /// primitives' surfaces this far apart (m), each primitive weighing 1; 0:
-  /// as the six primitives.
+  /// as their primitives.
   double surface_cloud_m = 0.0;
+  /// Sizes the tracking: at most this many people at once (PeopleTracks).
+  int max_people = PeopleTracks::kDefaultMaxPeople;
   io::StaticObstacles statics;  ///< The cell's fixed obstacles (`static_obstacles:`).
 };
 
@@ -106,7 +121,10 @@ struct CycleRecord {
   /// true arm's to the true person.
   double separation, ssm_required, ssm_margin;
   double speed_scale;  ///< The controller's (SupervisorOutput::speed_scale).
-  double compute_us;   ///< Wall time of Supervisor::update (not in log.csv: not deterministic).
+  /// The tracker id of the person nearest the arm (true clearance), and of
+  /// the person of the SSM pair with the least margin; -1: nobody.
+  int nearest_person, ssm_person;
+  double compute_us;  ///< Wall time of Supervisor::update (not in log.csv: not deterministic).
 };
 
 /// The summary of a run, in memory bounded whatever the run's length: its
@@ -121,6 +139,7 @@ struct SimSummary {
   long suspensions_total = 0;
   double max_df = 0.0;
   double min_clearance_m = 0.0;
+  int min_clearance_person = -1;        ///< Whose it was (tracker id); -1: nobody.
   long contacts = 0;                    ///< Cycles with true clearance <= 0, except while guiding.
   double min_static_clearance_m = 0.0;  ///< The arm to the static obstacles (m); +inf if none.
   long static_contacts = 0;             ///< Cycles with a link touching a static obstacle.
@@ -145,8 +164,9 @@ struct SimSummary {
   double duration_s = 0.0;
   std::vector<Transition> transitions;  ///< The first kMaxListed.
   long transitions_total = 0;
-  std::string controller;         ///< Its name (SupervisorParams::controller).
-  double min_separation_m = 0.0;  ///< Least S (CycleRecord::separation; m); +inf nobody.
+  std::string controller;          ///< Its name (SupervisorParams::controller).
+  double min_separation_m = 0.0;   ///< Least S (CycleRecord::separation; m); +inf nobody.
+  int min_separation_person = -1;  ///< The person of that cycle's least-margin pair; -1: nobody.
   /// Time with S < S_p while the arm moves (s), and its intervals; the time
   /// with S < S_p at standstill apart (a person may walk up to a stopped
   /// arm: SSM then only asks it to stay stopped). Hand guiding excluded.

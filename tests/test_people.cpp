@@ -1,0 +1,391 @@
+// Several people at once (docs/skeleton_stream.md, "Several people"): each a
+// track with its own age; a person a full list no longer names is gone, one
+// whose frame is unusable (hidden, low confidence) is unknown and ages; the
+// field of several people is the sum of theirs; a person's data grown by
+// their age; the simulator and the stream carry everyone.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "dangerfield/danger_field.hpp"
+#include "dangerfield/drivers/skeleton_receiver.hpp"
+#include "dangerfield/io/config_error.hpp"
+#include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/io/skeleton_json.hpp"
+#include "dangerfield/people.hpp"
+#include "dangerfield/sim/simulator.hpp"
+#include "dangerfield/supervisor.hpp"
+#include "test_util.hpp"
+
+namespace dangerfield {
+namespace {
+
+const RobotModel& irb140() {
+  static const RobotModel model = io::load_robot("irb140");
+  return model;
+}
+
+// A person as six primitives about a floor point (x, y).
+PersonPrimitives person_at(double x, double y) {
+  const Vec3 c(x, y, 0.0);
+  const Vec3 ls = c + Vec3(0, 0.2, 1.45), rs = c + Vec3(0, -0.2, 1.45);
+  const Vec3 le = ls + Vec3(0, 0.05, -0.3), re = rs + Vec3(0, -0.05, -0.3);
+  return {Capsule{{ls, le}, 0.06},
+          Capsule{{le, le + Vec3(0, 0, -0.28)}, 0.05},
+          Capsule{{rs, re}, 0.06},
+          Capsule{{re, re + Vec3(0, 0, -0.28)}, 0.05},
+          Triangle{ls, rs, c + Vec3(0, 0, 0.95)},
+          Sphere{c + Vec3(0, 0, 1.65), 0.12}};
+}
+
+TEST(PeopleTracks, TwoPeopleAreTwoTracksEachWithItsAge) {
+  PeopleTracks tracks(6);
+  EXPECT_FALSE(std::isfinite(tracks.age(0.0)));  // no frame yet: unknown
+  const PersonPrimitives near = person_at(0.8, 0.0), far = person_at(3.0, 1.0);
+  tracks.see(7, &near, 1.00);
+  tracks.see(2, &far, 1.03);
+  ASSERT_EQ(tracks.obstacles().size(), 12u);
+  EXPECT_EQ(tracks.count(), 2);
+  EXPECT_EQ(tracks.person_of(0), 7);
+  EXPECT_EQ(tracks.person_of(11), 2);
+  EXPECT_EQ(tracks.person_of(12), -1);
+  // The oldest person's data decide the age.
+  EXPECT_NEAR(tracks.age(1.1), 0.1, 1e-12);
+  // A newer frame of one person moves only theirs, in place.
+  const PersonPrimitives moved = person_at(0.9, 0.0);
+  tracks.see(7, &moved, 1.06);
+  EXPECT_NEAR(tracks.age(1.1), 1.1 - 1.03, 1e-12);
+  EXPECT_DOUBLE_EQ(std::get<Sphere>(tracks.obstacles()[5]).center.x(), 0.9);
+  EXPECT_DOUBLE_EQ(std::get<Sphere>(tracks.obstacles()[11]).center.x(), 3.0);
+}
+
+TEST(PeopleTracks, OneGoesStaleWhileTheOtherIsFresh) {
+  PeopleTracks tracks(6);
+  const PersonPrimitives a = person_at(0.8, 0.0), b = person_at(2.0, 1.0);
+  tracks.see(0, &a, 0.0);
+  tracks.see(1, &b, 0.0);
+  // Person 0 keeps coming, person 1 is seen no more (and not listed as gone).
+  for (double t = 0.03; t < 0.5; t += 0.03) tracks.see(0, &a, t);
+  EXPECT_NEAR(tracks.age(0.5), 0.5, 1e-12);   // person 1's data are 0.5 s old
+  EXPECT_EQ(tracks.obstacles().size(), 12u);  // and still where last seen
+}
+
+TEST(PeopleTracks, APersonAFullListNoLongerNamesIsGone) {
+  PeopleTracks tracks(6);
+  const PersonPrimitives a = person_at(0.8, 0.0), b = person_at(2.0, 1.0);
+  tracks.see(4, &a, 0.0);
+  tracks.see(5, &b, 0.0);
+  tracks.see(4, &a, 0.5);
+  const int listed[] = {4};
+  tracks.keep_only(listed, 0.5);
+  ASSERT_EQ(tracks.obstacles().size(), 6u);
+  EXPECT_EQ(tracks.person_of(0), 4);
+  EXPECT_NEAR(tracks.age(0.6), 0.1, 1e-12);  // person 5's old data no longer count
+  // Nobody in view: an empty, fresh cell.
+  tracks.keep_only({}, 0.7);
+  EXPECT_TRUE(tracks.obstacles().empty());
+  EXPECT_NEAR(tracks.age(0.75), 0.05, 1e-12);
+}
+
+TEST(PeopleTracks, AHiddenPersonIsUnknownNotGone) {
+  PeopleTracks tracks(6);
+  const PersonPrimitives front = person_at(1.0, 0.0), behind = person_at(1.6, 0.0);
+  tracks.see(0, &front, 0.0);
+  tracks.see(1, &behind, 0.0);
+  // Person 1 steps behind person 0: still listed, nothing usable.
+  for (double t = 0.03; t < 0.4; t += 0.03) {
+    tracks.see(0, &front, t);
+    tracks.see(1, nullptr, t);
+    const int listed[] = {0, 1};
+    tracks.keep_only(listed, t);
+  }
+  EXPECT_EQ(tracks.obstacles().size(), 12u);  // their last good primitives stay
+  EXPECT_NEAR(tracks.age(0.4), 0.4, 1e-12);   // and age: the supervisor will stop
+  EXPECT_GT(tracks.unknown_frames(), 10);
+  // A newcomer never seen usable is unknown from their first frame: no
+  // primitives, and their age grows from it.
+  PeopleTracks fresh(6);
+  fresh.see(3, nullptr, 1.0);
+  fresh.see(3, nullptr, 1.1);
+  EXPECT_TRUE(fresh.obstacles().empty());
+  EXPECT_NEAR(fresh.age(1.25), 0.25, 1e-12);
+}
+
+TEST(PeopleTracks, MorePeopleThanMaxPeopleAreUnknownData) {
+  PeopleTracks tracks(2);
+  const PersonPrimitives p = person_at(1.0, 0.0);
+  tracks.see(0, &p, 0.0);
+  tracks.see(1, &p, 0.0);
+  tracks.see(2, &p, 0.0);  // no room: someone is in the cell untracked
+  EXPECT_EQ(tracks.too_many(), 1);
+  EXPECT_FALSE(std::isfinite(tracks.age(0.0)));
+  const int listed[] = {0, 1};  // a list that fits: known again
+  tracks.keep_only(listed, 0.1);
+  EXPECT_NEAR(tracks.age(0.1), 0.1, 1e-12);
+  EXPECT_THROW(PeopleTracks(0), Error);
+  EXPECT_THROW(PeopleTracks(PeopleTracks::kMaxPeople + 1), Error);
+}
+
+// The field of two people is the sum of each one's.
+TEST(PeopleTracks, TheFieldOfTwoPeopleIsTheSum) {
+  testing::Rng rng(18);
+  const DangerField field(irb140(), FieldParams{}, 12);
+  RobotData data(irb140());
+  FieldResult both = field.make_result(), one = field.make_result(), two = field.make_result();
+  for (int trial = 0; trial < std::max(6, testing::test_count(50)); ++trial) {
+    const VecX q = rng.config(irb140());
+    VecX qd(6);
+    for (int k = 0; k < 6; ++k) qd[k] = rng.uniform(-1.0, 1.0);
+    forward_kinematics(irb140(), data, q);
+    compute_link_jacobians(irb140(), data);
+    PeopleTracks tracks(6);
+    const PersonPrimitives a = person_at(rng.uniform(0.5, 1.5), rng.uniform(-1.0, 1.0));
+    const PersonPrimitives b = person_at(rng.uniform(-2.0, -0.5), rng.uniform(-1.0, 1.0));
+    tracks.see(0, &a, 0.0);
+    tracks.see(1, &b, 0.0);
+    const double g = rng.uniform(0.0, 0.2);
+    ASSERT_EQ(field.evaluate(data, qd, tracks.obstacles(), both, g), FieldStatus::kOk);
+    ASSERT_EQ(field.evaluate(data, qd, a, one, g), FieldStatus::kOk);
+    ASSERT_EQ(field.evaluate(data, qd, b, two, g), FieldStatus::kOk);
+    EXPECT_NEAR(both.sdf, one.sdf + two.sdf, 1e-12 * both.sdf);
+    EXPECT_NEAR(both.ddf, one.ddf + two.ddf, 1e-12 * (1.0 + std::abs(both.ddf)));
+    EXPECT_LE((both.grad_sdf_q - one.grad_sdf_q - two.grad_sdf_q).norm(),
+              1e-11 * (1.0 + both.grad_sdf_q.norm()));
+    EXPECT_LE((both.grad_df_qd - one.grad_df_qd - two.grad_df_qd).norm(),
+              1e-11 * (1.0 + both.grad_df_qd.norm()));
+    EXPECT_DOUBLE_EQ(both.min_clearance, std::min(one.min_clearance, two.min_clearance));
+  }
+}
+
+// Growing the obstacles by g is the field of the grown spheres and capsules
+// (their closest point moves g toward the link), and g less clearance for any
+// primitive.
+TEST(PeopleTracks, GrowthIsTheFieldOfTheGrownPrimitives) {
+  testing::Rng rng(19);
+  const DangerField field(irb140(), FieldParams{}, 1);
+  RobotData data(irb140());
+  FieldResult grown = field.make_result(), bigger = field.make_result();
+  for (int trial = 0; trial < std::max(6, testing::test_count(100)); ++trial) {
+    const VecX q = rng.config(irb140());
+    VecX qd(6);
+    for (int k = 0; k < 6; ++k) qd[k] = rng.uniform(-1.0, 1.0);
+    forward_kinematics(irb140(), data, q);
+    compute_link_jacobians(irb140(), data);
+    const Vec3 c = rng.vec3(1.5) + Vec3(0, 0, 0.8);
+    const double r = rng.uniform(0.02, 0.15), g = rng.uniform(0.0, 0.3);
+    const Obstacle shapes[][2] = {
+        {Sphere{c, r}, Sphere{c, r + g}},
+        {Capsule{{c, c + rng.vec3(0.4)}, r}, Capsule{{c, c + rng.vec3(0.4)}, r + g}}};
+    for (int kind = 0; kind < 2; ++kind) {
+      Obstacle small = shapes[kind][0], large = shapes[kind][1];
+      if (kind == 1) std::get<Capsule>(large).axis = std::get<Capsule>(small).axis;
+      ASSERT_EQ(field.evaluate(data, qd, std::span<const Obstacle>(&small, 1), grown, g),
+                FieldStatus::kOk);
+      ASSERT_EQ(field.evaluate(data, qd, std::span<const Obstacle>(&large, 1), bigger),
+                FieldStatus::kOk);
+      // Where the grown shape reaches a link's axis the closest point stops
+      // there (the field's d_min clamp): compare only clear cases.
+      bool clear = true;
+      for (const PairField& p : bigger.pairs) clear = clear && p.distance > 1e-6;
+      if (!clear) continue;
+      EXPECT_NEAR(grown.sdf, bigger.sdf, 1e-9 * bigger.sdf) << kind;
+      EXPECT_NEAR(grown.ddf, bigger.ddf, 1e-9 * (1.0 + std::abs(bigger.ddf))) << kind;
+      EXPECT_NEAR(grown.min_clearance, bigger.min_clearance, 1e-12) << kind;
+      EXPECT_LE((grown.grad_sdf_q - bigger.grad_sdf_q).norm(),
+                1e-8 * (1.0 + bigger.grad_sdf_q.norm()));
+    }
+  }
+  // A negative or non-finite growth is refused, not used.
+  forward_kinematics(irb140(), data, VecX::Zero(6));
+  compute_link_jacobians(irb140(), data);
+  const Obstacle o = Sphere{Vec3(1, 0, 1), 0.1};
+  for (double bad : {-0.1, std::nan(""), std::numeric_limits<double>::infinity()})
+    EXPECT_EQ(field.evaluate(data, VecX::Zero(6), std::span<const Obstacle>(&o, 1), grown, bad),
+              FieldStatus::kNonFiniteInput);
+}
+
+// The supervisor grows the people by age_growth_mps x age: an older picture
+// of the same person is a larger field; with 0, the paper's field.
+TEST(PeopleTracks, TheSupervisorGrowsThePeopleByTheirAge) {
+  GeneratorParams gp;
+  SupervisorParams sp;
+  sp.df_sup = 1e6;
+  sp.df_inf = 1e5;
+  Task task;
+  VecX q0(6);
+  q0 << 0.0, 0.3, -0.3, 0.0, 0.8, 0.0;
+  RobotData data(irb140());
+  forward_kinematics(irb140(), data, q0);
+  task.waypoints = {{"home", tool_pose(irb140(), data), 1e6, 0.005, 0.02, 1.745e-3, q0}};
+  const PersonPrimitives p = person_at(1.0, 0.0);
+  const auto df_at_age = [&](double growth_mps, double age) {
+    sp.age_growth_mps = growth_mps;
+    Supervisor sup(irb140(), gp, sp, task);
+    SupervisorInput in = sup.make_input();
+    SupervisorOutput out = sup.make_output();
+    in.has_measured = true;
+    in.measured_q = q0;
+    in.obstacles = p;
+    in.obstacles_age_s = age;
+    (void)sup.update(in, out);
+    in.t_s = gp.period_s;
+    (void)sup.update(in, out);
+    return out.generator;
+  };
+  const GeneratorOutput fresh = df_at_age(1.6, 0.0), old = df_at_age(1.6, 0.15),
+                        paper = df_at_age(0.0, 0.15);
+  EXPECT_GT(old.sdf, fresh.sdf * 1.05);
+  EXPECT_DOUBLE_EQ(paper.sdf, fresh.sdf);
+  EXPECT_NEAR(old.min_clearance, fresh.min_clearance - 1.6 * 0.15, 1e-9);
+}
+
+// The stream: a full list of bodies, one-person frames of one capture, and
+// their errors.
+TEST(PeopleTracks, TheStreamCarriesAFullListOfBodies) {
+  const SkeletonLayout layout = SkeletonLayout::nite15();
+  TrackerFrame f;
+  f.t_s = 2.5;
+  f.frame = 9;
+  f.lists_everyone = true;
+  for (int id : {3, 8}) {
+    Skeleton s = Skeleton::for_layout(layout);
+    s.person = id;
+    s.position[0] = Vec3(1.0 + id, 0.5, 1.6);
+    s.confidence[0] = 0.9;
+    f.bodies.push_back(s);
+  }
+  const std::string text = io::tracker_frame_json(f, layout);
+  const TrackerFrame back = io::parse_tracker_frame(text, layout, "udp", 0, 6);
+  EXPECT_TRUE(back.lists_everyone);
+  ASSERT_EQ(back.bodies.size(), 2u);
+  EXPECT_EQ(back.bodies[1].person, 8);
+  EXPECT_DOUBLE_EQ(back.bodies[1].position[0].x(), 9.0);
+  EXPECT_EQ(back.bodies[1].t_s, 2.5);
+  // The one-person frame stays valid; person -1 is an empty full list.
+  const TrackerFrame one =
+      io::parse_tracker_frame(io::skeleton_json(f.bodies[0], layout), layout, "udp", 0, 6);
+  EXPECT_FALSE(one.lists_everyone);
+  ASSERT_EQ(one.bodies.size(), 1u);
+  EXPECT_EQ(one.bodies[0].person, 3);
+  const TrackerFrame nobody = io::parse_tracker_frame(
+      R"({"t":1,"person":-1,"layout":"nite15","joints":{}})", layout, "udp", 0, 6);
+  EXPECT_TRUE(nobody.lists_everyone);
+  EXPECT_TRUE(nobody.bodies.empty());
+  // Errors name the body and the key.
+  const auto error = [&](const std::string& t, int max_bodies = 6) {
+    try {
+      (void)io::parse_tracker_frame(t, layout, "udp", 0, max_bodies);
+    } catch (const io::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string two =
+      R"({"t":1,"layout":"nite15","bodies":[{"person":1,"joints":{}},{"person":1,"joints":{}}]})";
+  EXPECT_NE(error(two).find("bodies[1].person: expected distinct ids"), std::string::npos)
+      << error(two);
+  EXPECT_NE(error(text, 1).find("bodies: at most max_people = 1 bodies, got 2"), std::string::npos);
+  EXPECT_NE(error(R"({"t":1,"layout":"nite15","bodies":[{"person":1,"joint":{}}]})")
+                .find("bodies[0].joint: unknown key"),
+            std::string::npos);
+  EXPECT_NE(
+      error(R"({"t":1,"layout":"nite15","bodies":[{"person":1,"joints":{"nose":[0,0,0,1]}}]})")
+          .find("bodies[0].joints.nose: unknown joint"),
+      std::string::npos);
+  EXPECT_NE(
+      error(R"({"t":1,"layout":"nite15","person":2,"bodies":[]})").find("person: unknown key"),
+      std::string::npos);
+}
+
+TEST(PeopleTracks, TheReceiverKeepsEveryPersonOfOneCapture) {
+  const SkeletonLayout layout = SkeletonLayout::nite15();
+  drivers::SkeletonReceiver rx({"127.0.0.1", 0}, {"127.0.0.1"}, layout, 8192, 6);
+  drivers::UdpSocket tx({"127.0.0.1", 0});
+  const sockaddr_in to = drivers::to_sockaddr({"127.0.0.1", rx.port()});
+  const auto send = [&](const std::string& s) {
+    ASSERT_TRUE(tx.send_to(reinterpret_cast<const std::uint8_t*>(s.data()), s.size(), to));
+  };
+  // One capture as a frame per person, then a repeat of person 1 (reordered).
+  send(R"({"t":5,"person":0,"layout":"nite15","joints":{}})");
+  send(R"({"t":5,"person":1,"layout":"nite15","joints":{}})");
+  send(R"({"t":5,"person":1,"layout":"nite15","joints":{}})");
+  send(R"({"t":6,"layout":"nite15","bodies":[{"person":0,"joints":{}}]})");
+  int got = 0;
+  for (int i = 0; i < 100 && got < 3; ++i) {
+    if (rx.wait(0.05)) got += rx.poll();
+  }
+  EXPECT_EQ(got, 3);
+  EXPECT_EQ(rx.counters().accepted, 3);
+  EXPECT_EQ(rx.counters().reordered, 1);
+  ASSERT_TRUE(rx.newest().has_value());
+  EXPECT_TRUE(rx.newest()->lists_everyone);
+}
+
+// The simulator: two people, everyone reported; one hidden from the start
+// (never usable) stops the arm as unknown, even with the other in plain view.
+TEST(PeopleTracks, TheSimulatorTracksEveryPersonAndReportsTheNearest) {
+  using namespace sim;
+  Scenario sc = load_scenario(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/two_people.yaml");
+  ASSERT_EQ(sc.people.size(), 2u);
+  sc.duration_s = 25.0;
+  const SimResult both = run_scenario(sc);
+  // The passer-by (1) crosses nearer the arm than the operator (0) stands.
+  EXPECT_EQ(both.summary.min_clearance_person, 1);
+  bool saw[2] = {false, false};
+  for (const CycleRecord& r : both.records)
+    if (r.nearest_person >= 0) saw[r.nearest_person] = true;
+  EXPECT_TRUE(saw[0] && saw[1]);
+  // The first cycle's field is the sum of each person's alone (the same q).
+  Scenario first = sc, second = sc;
+  first.people = {sc.people[0]};
+  second.people = {sc.people[1]};
+  first.duration_s = second.duration_s = sc.generator.period_s;
+  const double df0 = run_scenario(first).records.at(0).df;
+  const double df1 = run_scenario(second).records.at(0).df;
+  EXPECT_NEAR(both.records.at(0).df, df0 + df1, 1e-9 * (df0 + df1));
+  // Person 1 is hidden all the while (every joint below confidence).
+  Scenario hidden = sc;
+  hidden.people[1].tracker.low_confidence = 1.0;
+  hidden.duration_s = 5.0;
+  const SimResult h = run_scenario(hidden);
+  ASSERT_FALSE(h.summary.transitions.empty());
+  bool stale = false;
+  for (const Transition& t : h.summary.transitions)
+    stale = stale || t.reason == TransitionReason::kStaleObstacles;
+  EXPECT_TRUE(stale);
+  EXPECT_EQ(h.summary.cycles_completed, 0);
+}
+
+// A 0.25 s tracker: the stale bound follows it, and the arm works and SSM
+// holds for the controllers that promise it. A stale stop takes three
+// unusable frames in a row (0.2 s at 15 Hz), which this tracker's dropouts
+// and low-confidence joints give once in the run (at 89.1 s).
+TEST(PeopleTracks, AQuarterSecondTrackerWorksWithEveryController) {
+  using namespace sim;
+  const Scenario base =
+      load_scenario(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/slow_tracker.yaml");
+  EXPECT_NEAR(base.supervisor.max_obstacle_age_s, 0.25 + 3.0 / 15.0 + 0.004, 1e-12);
+  for (Controller c : {Controller::kDangerField, Controller::kDangerFieldSsm, Controller::kSsm,
+                       Controller::kZoneStop}) {
+    Scenario sc = base;
+    sc.supervisor.controller = c;
+    RunOptions o;
+    o.keep_records = false;
+    const SimResult r = run_scenario(sc, o);
+    EXPECT_TRUE(r.summary.done) << to_string(c);
+    EXPECT_EQ(r.summary.contacts, 0) << to_string(c);
+    int stale = 0;
+    for (const Transition& t : r.summary.transitions)
+      stale += t.reason == TransitionReason::kStaleObstacles ? 1 : 0;
+    EXPECT_LE(stale, 1) << to_string(c);
+    if (c == Controller::kSsm || c == Controller::kDangerFieldSsm) {
+      EXPECT_EQ(r.summary.ssm_violation_s, 0.0) << to_string(c);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dangerfield
