@@ -291,9 +291,12 @@ int CellCommands::fake_person() const {
       p.layout = sc.replay_layout;
       p.frames = sc.replay;
     } else if (!sc.people.empty()) {
-      // The scenario's person as its tracker delivers them (the whole run, simulated once).
+      // The scenario's people as their trackers deliver them (the whole run,
+      // simulated once), a frame per person, in capture order.
       p.layout = sim::SyntheticPerson::layout();
       (void)sim::run_scenario(sc, nullptr, [&](const Skeleton& f) { p.frames.push_back(f); });
+      std::stable_sort(p.frames.begin(), p.frames.end(),
+                       [](const Skeleton& a, const Skeleton& b) { return a.t_s < b.t_s; });
     } else {
       throw CLI::ValidationError("source", source.string() + ": the scenario has no person");
     }

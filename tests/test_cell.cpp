@@ -178,15 +178,106 @@ std::vector<std::string> bad_skeleton_datagrams() {
           io::skeleton_json(dim, SkeletonLayout::nite15())};
 }
 
-// The tracker: nobody in view with now and then a bad datagram; then only
-// bad datagrams for 0.6 s; then good frames again from a restarted clock.
-TEST(Cell, SkeletonStreamFaultsAreCountedAndItsLossIsAProtectiveStopUntilItReturns) {
+// The loopback cell with a nite15 tracker on any free loopback port.
+cell::CellConfig loopback_with_tracker() {
   cell::CellConfig config = loopback();
   config.tracker.emplace();
   config.tracker->bind = {"127.0.0.1", 0};
   config.tracker->allowed = {"127.0.0.1"};
   config.tracker->layout = SkeletonLayout::nite15();
   config.tracker->joints = PrimitiveJoints::nite15();
+  return config;
+}
+
+// A standing person of the nite15 layout at (x, y), the nine joints the
+// primitives need at `confidence`.
+Skeleton standing(int id, double x, double y, double confidence) {
+  const SkeletonLayout layout = SkeletonLayout::nite15();
+  Skeleton s = Skeleton::for_layout(layout);
+  s.person = id;
+  const auto put = [&](const char* joint, double dy, double z) {
+    const auto i = static_cast<std::size_t>(layout.index(joint));
+    s.position[i] = Vec3(x, y + dy, z);
+    s.confidence[i] = confidence;
+  };
+  put("head", 0.0, 1.7);
+  put("left_shoulder", 0.2, 1.45);
+  put("right_shoulder", -0.2, 1.45);
+  put("left_elbow", 0.25, 1.15);
+  put("right_elbow", -0.25, 1.15);
+  put("left_hand", 0.25, 0.9);
+  put("right_hand", -0.25, 0.9);
+  put("left_hip", 0.1, 0.95);
+  put("right_hip", -0.1, 0.95);
+  return s;
+}
+
+// Two people in full lists of bodies: both tracked, the arm works; then one
+// stays listed with nothing usable (hidden behind the other): unknown, and
+// the arm stops once their data are stale, the other's fresh data
+// notwithstanding.
+TEST(Cell, EveryPersonOfAFullListIsTrackedAndAHiddenOneStopsTheArm) {
+  const cell::CellConfig config = loopback_with_tracker();
+  peers::FakeRobotParams robot;
+  robot.duration_s = 4.5;
+  std::thread tracker;
+  const CellRun r = run_cell(config, robot, 4.0, [&](cell::CellRunner& runner) {
+    const std::uint16_t port = runner.tracker_port();
+    tracker = std::thread([port] {
+      drivers::UdpSocket tx({"127.0.0.1", 0});
+      const sockaddr_in to = drivers::to_sockaddr({"127.0.0.1", port});
+      for (int k = 0; k < 120; ++k) {  // 4 s at 30 Hz
+        TrackerFrame f;
+        f.t_s = k / 30.0;
+        f.frame = k;
+        f.lists_everyone = true;
+        f.bodies = {standing(0, 3.0, 2.0, 0.9), standing(1, -3.0, -2.0, k < 60 ? 0.9 : 0.1)};
+        const std::string d = io::tracker_frame_json(f, SkeletonLayout::nite15());
+        tx.send_to(reinterpret_cast<const std::uint8_t*>(d.data()), d.size(), to);
+        std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / 30.0));
+      }
+    });
+    std::this_thread::sleep_for(100ms);  // the first frames arrive before the robot
+  });
+  tracker.join();
+  expect_no_jump(r);
+  double stale_t = -1.0;
+  for (const Transition& t : r.transitions)
+    if (t.reason == TransitionReason::kStaleObstacles && stale_t < 0.0) stale_t = t.t_s;
+  // Person 1 hidden from the 60th frame (2 s after the first, the robot
+  // starting 0.1 s after it): stale max_obstacle_age_s later, not before.
+  EXPECT_GT(stale_t, 1.9 + config.supervisor.max_obstacle_age_s - 0.1);
+  EXPECT_LT(stale_t, 2.0 + config.supervisor.max_obstacle_age_s + 0.5);
+  ASSERT_TRUE(r.stats.tracker.has_value());
+  EXPECT_GT(r.stats.tracker->accepted, 90);
+  EXPECT_EQ(r.stats.tracker->malformed, 0);
+  EXPECT_GT(r.stats.person_unknown, 30);
+}
+
+// The tracker's section sizes the people and, with its rate, the stale
+// bound a file leaves out.
+TEST(CellConfig, TheTrackerSizesThePeopleAndTheStaleBound) {
+  const std::string text = testing::read_file(DANGERFIELD_TEST_DATA "/cells/loopback.yaml");
+  const cell::CellConfig c = cell::parse_cell_config(
+      text + "tracker: {allowed: [127.0.0.1], latency_s: 0.2, rate_hz: 15, max_people: 3}\n",
+      "cell.yaml");
+  ASSERT_TRUE(c.tracker);
+  EXPECT_EQ(c.tracker->max_people, 3);
+  EXPECT_NEAR(c.supervisor.max_obstacle_age_s, 0.2 + 3.0 / 15.0 + c.generator.period_s, 1e-12);
+  EXPECT_GE(c.generator.max_obstacles, 3 * PersonModel::kPrimitives);
+  try {
+    (void)cell::parse_cell_config(text + "tracker: {allowed: [127.0.0.1], max_people: 0}\n",
+                                  "cell.yaml");
+    FAIL() << "max_people 0 loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "tracker.max_people") << e.what();
+  }
+}
+
+// The tracker: nobody in view with now and then a bad datagram; then only
+// bad datagrams for 0.6 s; then good frames again from a restarted clock.
+TEST(Cell, SkeletonStreamFaultsAreCountedAndItsLossIsAProtectiveStopUntilItReturns) {
+  const cell::CellConfig config = loopback_with_tracker();
   peers::FakeRobotParams robot;
   robot.duration_s = 5.5;
   std::thread person, junk;

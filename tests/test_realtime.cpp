@@ -14,6 +14,7 @@
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/peers/fake_robot.hpp"
 #include "dangerfield/peers/fake_sensors.hpp"
+#include "dangerfield/people.hpp"
 #include "dangerfield/supervisor.hpp"
 #include "egm.pb.h"
 #include "mesh_shapes.hpp"
@@ -127,17 +128,26 @@ TEST(RealTime, CloudFieldAndVoxelFilterAllocateNothing) {
   EXPECT_TRUE(std::isfinite(sink) && sink < 1e9);
 }
 
+// The home configuration of these tests, and the tool pose there.
+VecX home_q() {
+  VecX q0(6);
+  q0 << 0.0, 0.3, -0.3, 0.0, 0.8, 0.0;
+  return q0;
+}
+Eigen::Isometry3d tool_at(const RobotModel& model, const VecX& q) {
+  RobotData data(model);
+  forward_kinematics(model, data, q);
+  return tool_pose(model, data);
+}
+
 TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
   // Every path of update(): start, running, suspended (hand guiding),
   // protective stop on NaN and on stale data, recovery, done, a static
   // contact guided out by hand; and the log.
   const RobotModel model = io::load_robot("irb140");
-  VecX q0(6);
-  q0 << 0.0, 0.3, -0.3, 0.0, 0.8, 0.0;
-  RobotData data(model);
-  forward_kinematics(model, data, q0);
+  const VecX q0 = home_q();
   Task task;
-  Eigen::Isometry3d goal = tool_pose(model, data);
+  Eigen::Isometry3d goal = tool_at(model, q0);
   // A joint goal, then a Cartesian one: both kinds of attraction.
   task.waypoints = {{"a", goal, 0.1, 0.005, 0.02, 1.745e-3, q0}};
   goal.translation().y() += 0.1;
@@ -245,6 +255,58 @@ TEST(RealTime, SsmAndZoneControllersAllocateNothing) {
     EXPECT_GE(sup.faults().stale_obstacles, 1) << to_string(c);
     EXPECT_GE(sup.faults().invalid_input, 1) << to_string(c);
   }
+}
+
+// Several people through their tracks (six at once, one hidden now and
+// then, one leaving and coming back), the copy the cell hands from its
+// tracker thread, and the supervisor with the field grown by their age:
+// nothing allocated.
+TEST(RealTime, SeveralPeopleAllocateNothing) {
+  const RobotModel model = io::load_robot("irb140");
+  const VecX q0 = home_q();
+  Task task;
+  task.waypoints = {{"a", tool_at(model, q0), 1e6, 0.005, 0.02, 1.745e-3, q0}};
+  SupervisorParams sp;
+  sp.df_sup = 1e6;
+  sp.df_inf = 1e5;
+  GeneratorParams gp;
+  gp.max_obstacles = PeopleTracks::kDefaultMaxPeople * PersonModel::kPrimitives;
+  Supervisor sup(model, gp, sp, task);
+  SupervisorInput in = sup.make_input();
+  SupervisorOutput out = sup.make_output();
+  in.measured_q = q0;
+  in.has_measured = true;
+  std::vector<PersonPrimitives> people;
+  for (int i = 0; i < 6; ++i) {
+    const std::vector<Obstacle> p = testing::paper_person(Vec3(1.0 + 0.3 * i, 0.5 * i - 1.0, -0.3));
+    PersonPrimitives a{};
+    std::copy(p.begin(), p.end(), a.begin());
+    people.push_back(a);
+  }
+  PeopleTracks tracks, handed;  // the tracker thread's, the loop's copy
+  int ids[6] = {0, 1, 2, 3, 4, 5};
+  AllocationCounter counter;
+  for (int k = 0; k < 2000; ++k) {
+    const double t = 0.004 * k;
+    if (k % 8 == 0) {                                 // a 30 Hz-like frame: a full list
+      const int listed = (k / 400) % 2 == 0 ? 6 : 5;  // person 5 leaves, comes back
+      for (int i = 0; i < listed; ++i)
+        tracks.see(i, i == 2 && (k / 80) % 3 == 0 ? nullptr : &people[static_cast<std::size_t>(i)],
+                   t - 0.05);
+      tracks.keep_only(std::span<const int>(ids, static_cast<std::size_t>(listed)), t - 0.05);
+      handed = tracks;
+    }
+    in.t_s = t;
+    in.obstacles = handed.obstacles();
+    in.obstacles_age_s = handed.age(t);
+    (void)sup.update(in, out);
+    if (out.reference_valid) in.measured_q = out.generator.q;
+    Transition tr;
+    while (sup.pop_transition(tr)) {
+    }
+  }
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_GT(tracks.unknown_frames(), 0);
 }
 
 // A stall (the tool's way is the long way round joint 1, whose limit stops

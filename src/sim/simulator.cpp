@@ -309,7 +309,8 @@ class SummaryBuilder {
     if (tr.from == SupervisorState::kSuspended && suspension_listed_)
       sum_.suspensions.back().second = tr.t_s;
     if (tr.to == SupervisorState::kProtectiveStop) ++sum_.protective_stops;
-    if (tr.to == SupervisorState::kDone) sum_.done_at_s = tr.t_s;
+    // The first time: a stop after the task is done and its recovery do not move it.
+    if (tr.to == SupervisorState::kDone && sum_.done_at_s < 0.0) sum_.done_at_s = tr.t_s;
     if (tr.reason == TransitionReason::kStalled && sum_.stalls++ == 0) {
       sum_.goal_not_reached = tr.detail;
       sum_.goal_not_reached_at_s = tr.t_s;
