@@ -130,12 +130,9 @@ sim::Scenario with_controller(sim::Scenario sc, const std::string& name) {
   if (name.empty()) return sc;
   if (!controller_from_string(name, sc.supervisor.controller))
     throw Error("--controller", "expected " + controller_name_list());
-  for (const Waypoint& w : sc.task.waypoints)
-    if (follows_path(sc.supervisor.controller) && !w.by_joints())
-      throw Error("--controller", "a task of joint goals: " + name +
-                                      " follows lines in joint "
-                                      "space, and waypoint " +
-                                      w.name + " is kept Cartesian");
+  if (const std::string problem = controller_task_problem(sc.supervisor.controller, sc.task);
+      !problem.empty())
+    throw Error("--controller", problem);
   return sc;
 }
 

@@ -118,7 +118,7 @@ bool SsmMonitor::measure(const RobotData& data, std::span<const Obstacle> person
       SsmPair& p = pairs_[used_++];
       p.link = static_cast<int>(i);
       p.obstacle = static_cast<int>(j);
-      p.separation = signed_clearance(seg, radius, person[j]);
+      p.separation = signed_clearance(seg, radius, person[j], cp);
       p.s = cp.s;
       // Overlapping: no direction, every motion counts as approach.
       p.toward =
@@ -149,6 +149,7 @@ void SsmMonitor::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& q
       out.worst = t;
       out.worst_link = p.link;
       out.worst_obstacle = p.obstacle;
+      out.worst_s = p.s;
     }
   }
 }

@@ -76,6 +76,17 @@ std::vector<std::string> controller_names() {
   return names;
 }
 
+std::string controller_task_problem(Controller c, const Task& task) {
+  if (!follows_path(c)) return "";
+  for (std::size_t i = 0; i < task.waypoints.size(); ++i)
+    if (!task.waypoints[i].by_joints())
+      return std::string("controller ") + to_string(c) +
+             " follows straight lines in joint space: expected joint goals, but waypoint " +
+             std::to_string(i) + " (" + task.waypoints[i].name +
+             ") is kept Cartesian (attraction: cartesian)";
+  return "";
+}
+
 std::string controller_name_list() {
   const std::vector<std::string> names = controller_names();
   std::string list;
@@ -193,11 +204,9 @@ Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, Super
     path_ssm_.emplace(model, generator_.params().ssm, generator_.acceleration_bounds(),
                       generator_.params().max_obstacles);
   // The path controllers follow lines in joint space: joint goals only.
-  for (std::size_t i = 0; i < task_.waypoints.size() && follows_path(params_.controller); ++i)
-    require_in(task_.waypoints[i].by_joints(),
-               "waypoint " + std::to_string(i) + " (" + task_.waypoints[i].name + ")", "q",
-               std::string("a joint goal: controller ") + to_string(params_.controller) +
-                   " follows straight lines in joint space (no attraction: cartesian)");
+  if (const std::string problem = controller_task_problem(params_.controller, task_);
+      !problem.empty())
+    throw Error("controller", problem);
   // Joint goals: the right size and inside the bounds the references keep.
   const VecX& lo = generator_.lower_bounds();
   const VecX& hi = generator_.upper_bounds();

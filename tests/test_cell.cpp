@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -252,6 +253,53 @@ TEST(Cell, EveryPersonOfAFullListIsTrackedAndAHiddenOneStopsTheArm) {
   EXPECT_GT(r.stats.tracker->accepted, 90);
   EXPECT_EQ(r.stats.tracker->malformed, 0);
   EXPECT_GT(r.stats.person_unknown, 30);
+}
+
+// `dangerfield run` with the ssm controller: a person standing by the arm
+// over the wire slows it on its path (speed_scale < 1 in cycles.csv) and
+// the cell runs on without a protective stop.
+TEST(Cell, TheSsmControllerSlowsForAPersonOverTheWire) {
+  cell::CellConfig config = loopback_with_tracker();
+  config.supervisor.controller = Controller::kSsm;
+  peers::FakeRobotParams robot;
+  robot.duration_s = 4.5;
+  std::thread tracker;
+  const std::string log = (std::filesystem::temp_directory_path() / "df_ssm_cycles.csv").string();
+  const CellRun r = run_cell(
+      config, robot, 4.0,
+      [&](cell::CellRunner& runner) {
+        const std::uint16_t port = runner.tracker_port();
+        tracker = std::thread([port] {
+          drivers::UdpSocket tx({"127.0.0.1", 0});
+          const sockaddr_in to = drivers::to_sockaddr({"127.0.0.1", port});
+          for (int k = 0; k < 120; ++k) {  // 4 s at 30 Hz, 0.9 m in front of the base
+            Skeleton s = standing(0, 0.9, 0.0, 0.9);
+            s.t_s = k / 30.0;
+            const std::string d = io::skeleton_json(s, SkeletonLayout::nite15());
+            tx.send_to(reinterpret_cast<const std::uint8_t*>(d.data()), d.size(), to);
+            std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / 30.0));
+          }
+        });
+        std::this_thread::sleep_for(100ms);
+      },
+      nullptr, log);
+  tracker.join();
+  expect_no_jump(r);
+  EXPECT_EQ(r.count(TransitionReason::kStaleObstacles), 0);
+  std::ifstream in(log);
+  std::string line;
+  std::getline(in, line);
+  ASSERT_EQ(line.substr(line.rfind(',') + 1), "speed_scale");
+  double least = 1.0;
+  long rows = 0;
+  while (std::getline(in, line)) {
+    least = std::min(least, std::stod(line.substr(line.rfind(',') + 1)));
+    ++rows;
+  }
+  std::filesystem::remove(log);
+  std::printf("ssm over the wire: least speed scale %.3f over %ld cycles\n", least, rows);
+  EXPECT_GT(rows, 500);
+  EXPECT_LT(least, 0.9) << "the person slowed the arm";
 }
 
 // The tracker's section sizes the people and, with its rate, the stale

@@ -214,6 +214,32 @@ TEST(Controllers, TheControllerKeyIsReadAndChecked) {
   } catch (const Error& e) {
     EXPECT_EQ(e.key(), "zone.warning_radius_m") << e.what();
   }
+  // A Cartesian waypoint: one message from the file, the library and the
+  // command line (controller_task_problem).
+  std::string cartesian = text;
+  const std::string wp = "{name: above_place, q_deg: [70, 20, -10, 0, 70, 0]";
+  cartesian.replace(cartesian.find(wp), wp.size(),
+                    "{name: above_place, attraction: cartesian, position: [-0.2, 0.5, 0.7], "
+                    "rpy_deg: [180, 0, 0]");
+  const std::string expected =
+      "controller zone_stop follows straight lines in joint space: expected joint goals, but "
+      "waypoint 1 (above_place) is kept Cartesian (attraction: cartesian)";
+  try {
+    (void)parse_scenario(cartesian + "controller: zone_stop\n", file);
+    FAIL() << "a Cartesian waypoint loaded for zone_stop";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.key(), "controller");
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
+  Scenario sc = parse_scenario(cartesian, file);
+  sc.supervisor.controller = Controller::kZoneStop;
+  EXPECT_EQ(controller_task_problem(sc.supervisor.controller, sc.task), expected);
+  try {
+    Supervisor sup(io::load_robot("irb140"), sc.generator, sc.supervisor, sc.task);
+    FAIL() << "the supervisor took a Cartesian waypoint for zone_stop";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
 }
 
 // docs/ssm.md's fast walker (2 m/s straight at the pick-up while the arm

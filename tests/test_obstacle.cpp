@@ -65,6 +65,10 @@ TEST(Obstacle, EveryTypeReadsTheSameFromAScenarioAndFromEval) {
       EXPECT_EQ(a.distance, b.distance) << kEntries[i].type;
       EXPECT_EQ(a.on_second, b.on_second) << kEntries[i].type;
       EXPECT_EQ(signed_clearance(link, 0.05, from_yaml), signed_clearance(link, 0.05, from_json));
+      // Given its closest points, the same clearance (apart and overlapping).
+      EXPECT_NEAR(signed_clearance(link, 0.05, from_yaml, a),
+                  signed_clearance(link, 0.05, from_yaml), 1e-12)
+          << kEntries[i].type;
     }
   }
 }

@@ -61,6 +61,13 @@ ClosestPoints closest_points(const Segment& link, const Obstacle& obstacle) noex
 /// Points, segments, triangles and meshes have no inside: their clearance is
 /// at least -radius (a link crossing a mesh is -radius deep). Real-time safe.
 double signed_clearance(const Segment& link, double radius, const Obstacle& obstacle) noexcept;
+/// The same with `cp` = closest_points(link, obstacle) already computed:
+/// apart, the clearance is cp's distance less the radius; only shapes that
+/// touch or overlap are measured again (their depth). Real-time safe.
+inline double signed_clearance(const Segment& link, double radius, const Obstacle& obstacle,
+                               const ClosestPoints& cp) noexcept {
+  return cp.distance > 0.0 ? cp.distance - radius : signed_clearance(link, radius, obstacle);
+}
 
 /// Samples the surfaces of obstacle primitives about `spacing_m` apart and
 /// appends the points to `out`, each primitive's points weighing

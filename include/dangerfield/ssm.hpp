@@ -104,6 +104,7 @@ struct SsmResult {
   double min_separation = std::numeric_limits<double>::infinity();  ///< min S (m); +inf: no person.
   SsmTerms worst;  ///< The pair with the least S - S_p.
   int worst_link = -1, worst_obstacle = -1;
+  double worst_s = 0.0;      ///< Where on worst_link its closest point is (in [0, 1]).
   double speed_scale = 1.0;  ///< The largest sigma in [0, 1] (1 without a person).
 };
 

@@ -101,6 +101,12 @@ std::string controller_name_list();
 inline bool follows_path(Controller c) noexcept {
   return c == Controller::kSsm || c == Controller::kZoneStop;
 }
+/// What keeps controller c from running a task: a path controller with a
+/// waypoint kept Cartesian ("controller ssm follows straight lines in joint
+/// space: expected joint goals, but waypoint 2 (pick) is kept Cartesian
+/// (attraction: cartesian)"); empty if nothing. The one check behind the
+/// Supervisor's, the readers' and the command line's. Setup: allocates.
+std::string controller_task_problem(Controller c, const Task& task);
 
 struct SupervisorParams {
   /// Path controllers (ssm, zone_stop) need joint waypoints, never suspend

@@ -22,7 +22,7 @@ namespace dangerfield::cell {
 
 // One row of the cycle log.
 struct CycleRow {
-  double t_s, gamma, df, person_age_s, message_age_us, compute_us, period_us;
+  double t_s, gamma, df, person_age_s, message_age_us, compute_us, period_us, speed_scale;
   std::uint32_t seqno;
   SupervisorState state;
   int waypoint, joints;
@@ -41,7 +41,7 @@ class LogWriter {
                "period_us";
       for (int k = 1; k <= dof; ++k) file_ << ",q_ref_" << k;
       for (int k = 1; k <= dof; ++k) file_ << ",q_" << k;
-      file_ << "\n";
+      file_ << ",speed_scale\n";
     }
     thread_ = std::thread([this] { loop(); });
   }
@@ -64,7 +64,7 @@ class LogWriter {
       file_ << line;
       for (int k = 0; k < r.joints; ++k) file_ << "," << r.q_ref[static_cast<std::size_t>(k)];
       for (int k = 0; k < r.joints; ++k) file_ << "," << r.q[static_cast<std::size_t>(k)];
-      file_ << "\n";
+      file_ << "," << r.speed_scale << "\n";
     }
     Transition t;
     while (transitions_.pop(t))
@@ -118,6 +118,7 @@ class CycleRecorder {
     row.message_age_us = msg.age_s * 1e6;
     row.compute_us = (sent - t) * 1e6;
     row.period_us = interval * 1e6;
+    row.speed_scale = out.speed_scale;
     row.seqno = msg.seqno;
     row.state = out.state;
     row.waypoint = out.waypoint;

@@ -162,14 +162,8 @@ void read_controller(YamlMap& root, SupervisorParams& s, GeneratorParams& g) {
 }
 
 void check_controller_task(YamlMap& root, const SupervisorParams& s, const Task& task) {
-  if (!follows_path(s.controller)) return;
-  for (std::size_t i = 0; i < task.waypoints.size(); ++i)
-    if (!task.waypoints[i].by_joints())
-      root.fail("controller", std::string("controller ") + to_string(s.controller) +
-                                  " follows straight lines in joint space: expected joint goals, "
-                                  "but task.waypoints[" +
-                                  std::to_string(i) + "] (" + task.waypoints[i].name +
-                                  ") is kept Cartesian (attraction: cartesian)");
+  if (const std::string problem = controller_task_problem(s.controller, task); !problem.empty())
+    root.fail("controller", problem);
 }
 
 namespace {

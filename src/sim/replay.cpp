@@ -89,6 +89,9 @@ void ReplayRecorder::drop_odd_frames() {
   keep_even(person_mm_, 3 * 12 * slots_);
   keep_even(person_valid_, slots_);
   keep_even(state_, 1);
+  keep_even(ssm_link_, 1);
+  keep_even(ssm_s_, 1);
+  keep_even(ssm_mm_, 1);
   keep_even(waypoint_, 1);
   keep_even(share_, L);
   p_.frame_dt_s *= 2.0;
@@ -141,6 +144,15 @@ void ReplayRecorder::observe(const CycleView& c) {
       }
     }
   }
+  // S_p about the link point nearest a person (the SSM check's worst pair):
+  // its radius (mm, negative when S < S_p), the link, where on it.
+  const SsmResult& ssm = c.ssm;
+  const bool sp = ssm.valid && ssm.worst_link >= 0;
+  ssm_link_.push_back(sp ? static_cast<std::uint8_t>(std::min(ssm.worst_link, 254)) : 255);
+  ssm_s_.push_back(
+      static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(sp ? ssm.worst_s : 0.0, 0.0, 1.0))));
+  const double mm = sp ? std::clamp(1000.0 * ssm.worst.required, 0.0, 32767.0) : 0.0;
+  ssm_mm_.push_back(static_cast<std::int16_t>(std::lround(ssm.worst.margin() < 0.0 ? -mm : mm)));
   // The field the generator saw, and each link's share of it.
   const GeneratorOutput& g = c.output.generator;
   df_.push_back(g.field_valid ? static_cast<float>(g.df) : std::numeric_limits<float>::quiet_NaN());
@@ -305,6 +317,9 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
         {"person_mm", array_json(person_mm_, "i16")},
         {"person_valid", array_json(person_valid_, "u8")},
         {"df", array_json(df_, "f32")},
+        {"ssm_link", array_json(ssm_link_, "u8")},
+        {"ssm_s", array_json(ssm_s_, "u8")},
+        {"ssm_mm", array_json(ssm_mm_, "i16")},
         {"state", array_json(state_, "u8")},
         {"waypoint", array_json(waypoint_, "u8")},
         {"share", array_json(share_, "u8")},

@@ -473,7 +473,8 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     if (options.keep_records) result.records.push_back(r);
     if (options.on_cycle)
       options.on_cycle(CycleView{r, seen.obstacles, people.truth(), out,
-                                 sc.task.waypoints[static_cast<std::size_t>(out.waypoint)].pose});
+                                 sc.task.waypoints[static_cast<std::size_t>(out.waypoint)].pose,
+                                 commanded});
     summary.cycles_completed(out.cycles_completed, t);
     Transition tr;
     while (supervisor.pop_transition(tr)) summary.transition(tr);

@@ -41,6 +41,9 @@ export function loadReplay(raw) {
   check('person_mm', P * 12 * 3);
   check('person_valid', P);
   check('df', 1);
+  check('ssm_link', 1);
+  check('ssm_s', 1);
+  check('ssm_mm', 1);
   check('state', 1);
   check('waypoint', 1);
   check('share', L);

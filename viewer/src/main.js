@@ -1,7 +1,7 @@
 // The replay of a `dangerfield sim` run: the robot's links as capsules
-// coloured by their share of the danger field, the person's primitives, the
-// target waypoint, the cell's fixed obstacles, the floor and a heat-coloured
-// slice of the field; below,
+// coloured by their share of the danger field, every person's primitives,
+// S_p about the link point nearest a person, the target waypoint, the cell's
+// fixed obstacles, the floor and a heat-coloured slice of the field; below,
 // DF over time with the thresholds and the suspensions, its cursor following
 // the 3-D view. Everything is in the page: no network at view time.
 import * as THREE from 'three';
@@ -132,6 +132,18 @@ function main() {
     return { group, arms, torsoGeometry, head };
   });
 
+  // S_p about the link point nearest a person: amber, red while S < S_p.
+  const spMaterial = new THREE.MeshStandardMaterial({
+    color: '#f0b020',
+    transparent: true,
+    opacity: 0.18,
+    depthWrite: false,
+  });
+  const spShell = new THREE.Mesh(new THREE.SphereGeometry(1, 32, 16), spMaterial);
+  spShell.name = 'ssm-protective-separation';
+  spShell.visible = false;
+  scene.add(spShell);
+
   // The cell's fixed obstacles (the machine, tables), drawn once.
   const cell = new THREE.Mesh(
     new THREE.BufferGeometry(),
@@ -214,6 +226,17 @@ function main() {
       torsoGeometry.computeBoundingSphere();
       head.position.copy(p(11));
     }
+    const spLink = arrays.ssm_link[i];
+    spShell.visible = spLink !== 255 && spLink < L && arrays.ssm_mm[i] !== 0;
+    if (spShell.visible) {
+      const o = (i * L + spLink) * 6;
+      const s = arrays.ssm_s[i] / 255;
+      a.copy(point(arrays.links_mm, o));
+      b.copy(point(arrays.links_mm, o + 3));
+      spShell.position.copy(a).lerp(b, s);
+      spShell.scale.setScalar(Math.abs(arrays.ssm_mm[i]) / 1000);
+      spMaterial.color.set(arrays.ssm_mm[i] < 0 ? '#e02020' : '#f0b020');
+    }
     const w = replay.waypoints[arrays.waypoint[i]];
     if (w) target.position.set(...w.position);
     const state = replay.states[arrays.state[i]];
@@ -294,6 +317,7 @@ function main() {
       personParts: people[0].group.children.length,
       personVisible: people[0].group.visible,
       peopleVisible: people.filter((p) => p.group.visible).length,
+      protectiveSeparation: spShell.visible ? spShell.scale.x : 0,
       cellTriangles: cell.geometry.getAttribute('position').count / 3,
       target: target.visible,
       slice: slice.visible,

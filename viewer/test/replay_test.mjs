@@ -133,12 +133,15 @@ try {
     const v = window.dangerfieldViewer;
     const times = window.DANGERFIELD_REPLAY.duration_s;
     let most = 0;
+    let sp = 0;
     for (let k = 1; k <= 40; ++k) {
       v.seek((k / 41) * times);
       most = Math.max(most, v.scene().peopleVisible);
+      sp = Math.max(sp, v.scene().protectiveSeparation);
     }
-    return { most, slots: v.scene().people };
+    return { most, sp, slots: v.scene().people };
   }, replay.frames);
+  check(seen.sp > 0.05 && seen.sp < 3, `S_p is drawn about the arm (up to ${seen.sp.toFixed(2)} m)`);
   check(seen.slots === people, `${seen.slots} people in the scene (${people} expected)`);
   check(seen.most === people, `the people are drawn when tracked (${seen.most} at once at most)`);
 

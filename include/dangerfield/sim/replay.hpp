@@ -58,8 +58,8 @@ class ReplayRecorder {
   RobotData data_;
   double next_frame_t_ = 0.0, next_slice_t_ = 0.0;
   std::vector<float> t_, df_;
-  std::vector<std::int16_t> links_mm_, person_mm_;
-  std::vector<std::uint8_t> person_valid_, state_, waypoint_, share_, slices_;
+  std::vector<std::int16_t> links_mm_, person_mm_, ssm_mm_;
+  std::vector<std::uint8_t> person_valid_, state_, waypoint_, share_, slices_, ssm_link_, ssm_s_;
   std::size_t slice_count_ = 0;
   std::size_t slots_ = 1;  // people drawn: a scenario's, or a recording's max_people
 };

@@ -191,6 +191,8 @@ struct CycleView {
   std::span<const Obstacle> truth;    ///< The person where they are (empty: nobody).
   const SupervisorOutput& output;     ///< Incl. the field's per-pair detail.
   const Eigen::Isometry3d& target;    ///< The waypoint of output.waypoint.
+  /// SSM of the commanded motion (CycleRecord::separation's): its worst pair.
+  const SsmResult& ssm;
 };
 
 /// What a run reports as it goes, and whether it keeps every cycle.
