@@ -165,8 +165,9 @@ void SupervisorParams::validate() const {
           "a finite value > 0 (s)", gamma_ramp_s);
   require(std::isfinite(max_obstacle_age_s) && max_obstacle_age_s > 0.0, "max_obstacle_age_s",
           "a finite value > 0 (s)", max_obstacle_age_s);
-  require(std::isfinite(age_growth_mps) && age_growth_mps >= 0.0 && age_growth_mps <= 10.0,
-          "age_growth_mps", "a value in [0, 10] (m/s)", age_growth_mps);
+  require(age_growth_mps == kAutoGrowth ||
+              (std::isfinite(age_growth_mps) && age_growth_mps >= 0.0 && age_growth_mps <= 10.0),
+          "age_growth_mps", "a value in [0, 10] (m/s), or left out (automatic)", age_growth_mps);
   require(std::isfinite(recovery_hold_s) && recovery_hold_s >= 0.0, "recovery_hold_s",
           "a finite value >= 0 (s)", recovery_hold_s);
   require(std::isfinite(standstill_speed) && standstill_speed > 0.0, "standstill_speed",
@@ -423,7 +424,7 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
   const double age = std::isfinite(in.obstacles_age_s)
                          ? std::clamp(in.obstacles_age_s, 0.0, params_.max_obstacle_age_s)
                          : params_.max_obstacle_age_s;
-  gin_.obstacle_growth_m = params_.age_growth_mps * age;
+  gin_.obstacle_growth_m = params_.growth_speed() * age;
   gin_.cloud = in.cloud;
   gin_.static_obstacles = in.static_obstacles;
   gin_.h_ext = in.h_ext_stale ? Vec6::Zero() : in.h_ext;  // a stale reading is not used

@@ -240,6 +240,18 @@ TEST(PeopleTracks, TheSupervisorGrowsThePeopleByTheirAge) {
   EXPECT_GT(old.sdf, fresh.sdf * 1.05);
   EXPECT_DOUBLE_EQ(paper.sdf, fresh.sdf);
   EXPECT_NEAR(old.min_clearance, fresh.min_clearance - 1.6 * 0.15, 1e-9);
+  // Left out, the growth is the controller's own: the paper's field alone
+  // grows (its only defence against latency); the SSM controllers take the
+  // age in T_r, zone_stop does not move by the field.
+  SupervisorParams automatic;
+  EXPECT_EQ(automatic.age_growth_mps, SupervisorParams::kAutoGrowth);
+  EXPECT_EQ(automatic.growth_speed(), 1.6);
+  for (Controller c : {Controller::kDangerFieldSsm, Controller::kSsm, Controller::kZoneStop}) {
+    automatic.controller = c;
+    EXPECT_EQ(automatic.growth_speed(), 0.0) << to_string(c);
+  }
+  automatic.age_growth_mps = 0.8;
+  EXPECT_EQ(automatic.growth_speed(), 0.8);
 }
 
 // The stream: a full list of bodies, one-person frames of one capture, and

@@ -119,11 +119,21 @@ struct SupervisorParams {
   double min_suspension_s = 1.0;    ///< Shortest suspension before a resume (s), >= 0.
   double gamma_ramp_s = 1.0;        ///< gamma 0 -> 1 by a C1 smoothstep on start/resume (s), > 0.
   double max_obstacle_age_s = 0.2;  ///< Older obstacle data is an unknown person (s), > 0.
-  /// How fast a person may move while their data age (m/s, >= 0; ISO 13855's
-  /// 1.6 m/s): the field sees every person's primitives grown by this times
-  /// the data's age (GeneratorInput::obstacle_growth_m), so a late tracker
-  /// makes the arm keep further off, not freeze. 0: the paper's field.
-  double age_growth_mps = 1.6;
+  /// How fast a person may move while their data age (m/s, in [0, 10]): the
+  /// field sees every person's primitives grown by this times the data's age
+  /// (GeneratorInput::obstacle_growth_m), so a late tracker makes the arm
+  /// keep further off, not freeze. 0: the paper's field. kAutoGrowth (the
+  /// default): ISO 13855's 1.6 m/s for danger_field, whose field is its only
+  /// defence against latency; 0 for the others, whose SSM takes the age in
+  /// T_r (danger_field+ssm's guard, ssm) or which do not use the field to
+  /// move (zone_stop). growth_speed() says which applies.
+  static constexpr double kAutoGrowth = -1.0;
+  double age_growth_mps = kAutoGrowth;
+  /// The growth speed that applies (m/s): age_growth_mps, or its automatic value.
+  double growth_speed() const noexcept {
+    if (age_growth_mps >= 0.0) return age_growth_mps;
+    return controller == Controller::kDangerField ? 1.6 : 0.0;
+  }
   /// Recovery from a protective stop: at standstill, every input valid for
   /// recovery_hold_s and DF < df_inf; then, if auto_recover (or after
   /// acknowledge()), the task resumes from the interrupted waypoint.

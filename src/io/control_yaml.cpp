@@ -125,6 +125,10 @@ void read_supervisor(YamlMap m, SupervisorParams& s, bool* max_age_given) {
         std::pair{"stall_clearance_m", &s.stall_clearance_m},
         std::pair{"stall_force_n", &s.stall_force_n}})
     *value = m.get_double(key, *value);
+  // Left out: automatic (SupervisorParams::growth_speed()); given: a speed.
+  if (m.has("age_growth_mps"))
+    check(s.age_growth_mps >= 0.0 && s.age_growth_mps <= 10.0, m, "age_growth_mps",
+          "a speed in [0, 10] m/s (leave it out for the controller's own)");
   s.auto_recover = m.get_bool("auto_recover", s.auto_recover);
   m.finish();
   validated(m, [&] { s.validate(); });
