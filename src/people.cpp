@@ -39,17 +39,8 @@ void PeopleTracks::see(int id, const PersonPrimitives* primitives, double stamp_
   if (!(stamp_s >= track.stamp_s) && track.good) return;  // older than what the track has
   bodies_[static_cast<std::size_t>(k)] = *primitives;
   track.stamp_s = stamp_s;
-  const bool was_good = track.good;
   track.good = true;
-  if (!was_good) {
-    rebuild();
-  } else {
-    // Same slots as before: copy in place.
-    for (std::size_t j = 0; j < obstacles_.size(); ++j)
-      if (owner_[j] == k)
-        obstacles_[j] = bodies_[static_cast<std::size_t>(k)]
-                               [j % static_cast<std::size_t>(PersonModel::kPrimitives)];
-  }
+  rebuild();
 }
 
 void PeopleTracks::keep_only(std::span<const int> ids, double stamp_s) noexcept {

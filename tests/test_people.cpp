@@ -41,6 +41,16 @@ PersonPrimitives person_at(double x, double y) {
           Sphere{c + Vec3(0, 0, 1.65), 0.12}};
 }
 
+// A random pose of the IRB 140 into data (kinematics and link Jacobians),
+// and a random joint velocity in [-1, 1] rad/s.
+VecX random_state(testing::Rng& rng, RobotData& data) {
+  forward_kinematics(irb140(), data, rng.config(irb140()));
+  compute_link_jacobians(irb140(), data);
+  VecX qd(6);
+  for (int k = 0; k < 6; ++k) qd[k] = rng.uniform(-1.0, 1.0);
+  return qd;
+}
+
 TEST(PeopleTracks, TwoPeopleAreTwoTracksEachWithItsAge) {
   PeopleTracks tracks(6);
   EXPECT_FALSE(std::isfinite(tracks.age(0.0)));  // no frame yet: unknown
@@ -136,11 +146,7 @@ TEST(PeopleTracks, TheFieldOfTwoPeopleIsTheSum) {
   RobotData data(irb140());
   FieldResult both = field.make_result(), one = field.make_result(), two = field.make_result();
   for (int trial = 0; trial < std::max(6, testing::test_count(50)); ++trial) {
-    const VecX q = rng.config(irb140());
-    VecX qd(6);
-    for (int k = 0; k < 6; ++k) qd[k] = rng.uniform(-1.0, 1.0);
-    forward_kinematics(irb140(), data, q);
-    compute_link_jacobians(irb140(), data);
+    const VecX qd = random_state(rng, data);
     PeopleTracks tracks(6);
     const PersonPrimitives a = person_at(rng.uniform(0.5, 1.5), rng.uniform(-1.0, 1.0));
     const PersonPrimitives b = person_at(rng.uniform(-2.0, -0.5), rng.uniform(-1.0, 1.0));
@@ -169,11 +175,7 @@ TEST(PeopleTracks, GrowthIsTheFieldOfTheGrownPrimitives) {
   RobotData data(irb140());
   FieldResult grown = field.make_result(), bigger = field.make_result();
   for (int trial = 0; trial < std::max(6, testing::test_count(100)); ++trial) {
-    const VecX q = rng.config(irb140());
-    VecX qd(6);
-    for (int k = 0; k < 6; ++k) qd[k] = rng.uniform(-1.0, 1.0);
-    forward_kinematics(irb140(), data, q);
-    compute_link_jacobians(irb140(), data);
+    const VecX qd = random_state(rng, data);
     const Vec3 c = rng.vec3(1.5) + Vec3(0, 0, 0.8);
     const double r = rng.uniform(0.02, 0.15), g = rng.uniform(0.0, 0.3);
     const Obstacle shapes[][2] = {

@@ -176,7 +176,6 @@ class PersonSource {
     return v;
   }
 
-  bool someone() const { return !people_.empty() || !tracks_.obstacles().empty(); }
   // The people where they are (a recording: as tracked), and whose each is.
   std::span<const Obstacle> truth() const {
     return people_.empty() ? tracks_.obstacles() : std::span<const Obstacle>(truth_);
