@@ -139,10 +139,15 @@ add_library(dangerfield_sim
   src/sim/synthetic_person.cpp
   src/sim/scenario.cpp
   src/sim/simulator.cpp
-  src/sim/replay.cpp)
+  src/sim/replay.cpp
+  src/sim/campaign.cpp
+  src/sim/campaign_runner.cpp
+  src/sim/campaign_report.cpp
+  src/sim/campaign_search.cpp)
 add_library(dangerfield::sim ALIAS dangerfield_sim)
+find_package(NLopt REQUIRED)  # the worst-case search (libnlopt-cxx-dev)
 target_include_directories(dangerfield_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(dangerfield_sim PUBLIC dangerfield_io PRIVATE $<BUILD_INTERFACE:dangerfield_warnings>)
+target_link_libraries(dangerfield_sim PUBLIC dangerfield_io PRIVATE NLopt::nlopt $<BUILD_INTERFACE:dangerfield_warnings>)
 set_target_properties(dangerfield_sim PROPERTIES EXPORT_NAME sim)
 dangerfield_install_component(sim dangerfield_sim)
 endif()

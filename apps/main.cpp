@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "campaign_command.hpp"
 #include "cell_commands.hpp"
 #include "dangerfield/io/field_grid.hpp"
 #include "dangerfield/io/field_json.hpp"
@@ -260,6 +261,7 @@ int main(int argc, char** argv) {
                     "Do not run the scenario with nobody for summary.json's cycle_time_loss_s");
 
   const dangerfield::app::CellCommands cell_commands(app);
+  const dangerfield::app::CampaignCommand campaign_command(app);
 
   try {
     app.parse(argc, argv);
@@ -276,12 +278,15 @@ int main(int argc, char** argv) {
       sim_outputs.baseline = !no_baseline;
       return dangerfield::app::run_sim(sim_scenario, sim_outputs, run_plot_script);
     }
-    const int code = cell_commands.run();
-    if (code >= 0) return code;
+    if (const int code = cell_commands.run(); code >= 0) return code;
+    if (const int code = campaign_command.run(); code >= 0) return code;
   } catch (const CLI::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
   } catch (const dangerfield::io::ConfigError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const dangerfield::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
   } catch (const BadInput& e) {

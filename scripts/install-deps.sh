@@ -21,6 +21,8 @@ packages=(
   python3-matplotlib
   # the replay viewer's browser test (headless)
   chromium
+  # campaigns: the worst-case search (NLopt) and the one-node Slurm cluster of the tests
+  libnlopt-cxx-dev slurm-wlm munge
 )
 
 missing=()

@@ -201,6 +201,7 @@ Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, Super
       path_data_(model) {
   const int n = model.dof();
   path_from_ = path_dir_ = path_qdd_ = path_qd_ = VecX::Zero(n);
+  person_df_.assign(static_cast<std::size_t>(std::max(generator_.params().max_obstacles, 1)), 0.0);
   if (params_.controller == Controller::kSsm)
     path_ssm_.emplace(model, generator_.params().ssm, generator_.acceleration_bounds(),
                       generator_.params().max_obstacles);
@@ -450,7 +451,8 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   if (!follows_path(params_.controller) && g.ssm.valid) speed_scale_ = g.ssm.speed_scale;
   out.generator_status = status;
   if (status != GeneratorStatus::kOk) count_fault(reason_of(status));
-  if (g.field_valid) last_df_ = g.df;
+  threshold_df_ = threshold_field(in, g);
+  if (g.field_valid) last_df_ = threshold_df_;
   // In a protective stop the generator only brakes: check the input here.
   if (state_ == SupervisorState::kProtectiveStop &&
       (!g.field_valid || !gin_.h_ext.allFinite() ||
@@ -463,7 +465,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   if (static_contact && status == GeneratorStatus::kOk &&
       (state_ == SupervisorState::kRunning || state_ == SupervisorState::kDone ||
        state_ == SupervisorState::kSuspended)) {
-    enter_fault(t, TransitionReason::kStaticContact, g.df);
+    enter_fault(t, TransitionReason::kStaticContact, threshold_df_);
     static_stop_ = true;
   }
 
@@ -472,11 +474,11 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
     case SupervisorState::kRunning:
     case SupervisorState::kDone:
       if (status != GeneratorStatus::kOk) {
-        enter_fault(t, reason_of(status), g.df);
-      } else if (!follows_path(params_.controller) && g.df > params_.df_sup) {
+        enter_fault(t, reason_of(status), threshold_df_);
+      } else if (!follows_path(params_.controller) && threshold_df_ > params_.df_sup) {
         resume_to_ = state_;
         suspended_since_ = t;
-        transition(t, SupervisorState::kSuspended, TransitionReason::kFieldAboveSup, g.df);
+        transition(t, SupervisorState::kSuspended, TransitionReason::kFieldAboveSup, threshold_df_);
       } else if (state_ == SupervisorState::kRunning) {
         advance_waypoint(t, g);
         if (state_ == SupervisorState::kRunning) check_stall(t, g);
@@ -484,9 +486,10 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
       break;
     case SupervisorState::kSuspended:
       if (status != GeneratorStatus::kOk) {
-        enter_fault(t, reason_of(status), g.df);
-      } else if (g.df < params_.df_inf && t - suspended_since_ >= params_.min_suspension_s) {
-        transition(t, resume_to_, TransitionReason::kFieldBelowInf, g.df);
+        enter_fault(t, reason_of(status), threshold_df_);
+      } else if (threshold_df_ < params_.df_inf &&
+                 t - suspended_since_ >= params_.min_suspension_s) {
+        transition(t, resume_to_, TransitionReason::kFieldBelowInf, threshold_df_);
         start_ramp(t);
       }
       break;
@@ -505,6 +508,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   out.dwelling = dwelling_;
   out.speed_scale = speed_scale_;
   out.zone = zone_;
+  out.threshold_df = threshold_df_;
   return state_;
 }
 
@@ -711,25 +715,45 @@ void Supervisor::recover_from_stop(const SupervisorInput& in, double t, bool sta
       acknowledged_ = false;
       static_stop_ = false;
       suspended_since_ = t;
-      transition(t, SupervisorState::kSuspended, TransitionReason::kClearOfStatic, g.df);
+      transition(t, SupervisorState::kSuspended, TransitionReason::kClearOfStatic, threshold_df_);
     }
     return;
   }
   const bool standstill = generator_.qd().cwiseAbs().maxCoeff() <= params_.standstill_speed;
   // A stall's stop waits for the operator: the task would stall again.
   const bool may_recover = stall_stop_ ? acknowledged_ : params_.auto_recover || acknowledged_;
+  // The field controllers wait for a low field; a path controller's own
+  // speed scale keeps the restart safe (it starts at 0 while S < S_p or
+  // someone is in the zone).
+  const bool field_low = follows_path(params_.controller) || threshold_df_ < params_.df_inf;
   if (valid && standstill && !stop_requested_ && t - valid_since_ >= params_.recovery_hold_s &&
-      g.df < params_.df_inf && may_recover) {
+      field_low && may_recover) {
     // Restart from where the arm is: the measured state if there is one.
     const GeneratorStatus r = in.has_measured ? generator_.reset(gin_.measured_q, gin_.measured_qd)
                                               : GeneratorStatus::kOk;
     if (r == GeneratorStatus::kOk) {
       acknowledged_ = false;
       stall_stop_ = false;
-      transition(t, resume_to_, TransitionReason::kRecovered, g.df);
+      transition(t, resume_to_, TransitionReason::kRecovered, threshold_df_);
       start_ramp(t);
     }
   }
+}
+
+// The largest person's DF: the pairs' sdf + ddf summed per person.
+double Supervisor::threshold_field(const SupervisorInput& in, const GeneratorOutput& g) noexcept {
+  const int per = in.person_primitives;
+  if (!g.field_valid || per <= 0 || in.cloud != nullptr || in.obstacles.empty()) return g.df;
+  const std::size_t people =
+      std::min(person_df_.size(), (in.obstacles.size() + static_cast<std::size_t>(per) - 1) /
+                                      static_cast<std::size_t>(per));
+  if (people <= 1) return g.df;  // one person: theirs is the whole field
+  std::fill(person_df_.begin(), person_df_.begin() + static_cast<long>(people), 0.0);
+  for (const PairField& pair : g.field.pairs) {
+    const auto k = static_cast<std::size_t>(pair.obstacle / per);
+    if (k < people) person_df_[k] += pair.sdf + pair.ddf;
+  }
+  return *std::max_element(person_df_.begin(), person_df_.begin() + static_cast<long>(people));
 }
 
 }  // namespace dangerfield

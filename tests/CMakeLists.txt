@@ -37,6 +37,8 @@ dangerfield_test(test_joint_tasks)
 dangerfield_test(test_sim)
 target_link_libraries(test_sim PRIVATE dangerfield::sim dangerfield::cell)
 add_dependencies(test_sim dangerfield)
+dangerfield_test(test_campaign)
+target_link_libraries(test_campaign PRIVATE dangerfield::sim)
 dangerfield_test(test_controllers)
 target_link_libraries(test_controllers PRIVATE dangerfield::sim)
 add_dependencies(test_controllers dangerfield)
@@ -82,6 +84,13 @@ if(NOT DANGERFIELD_SANITIZE)
   endif()
   set_tests_properties(Viewer.ReplayInChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+# A campaign through a one-node Slurm cluster brought up for the test,
+# against the same campaign run locally (skipped without root or Slurm).
+add_test(NAME Campaign.ThroughAOneNodeSlurmClusterAsLocally
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_campaign_test.sh $<TARGET_FILE:dangerfield>
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(Campaign.ThroughAOneNodeSlurmClusterAsLocally PROPERTIES SKIP_RETURN_CODE 77
+  TIMEOUT 900 RESOURCE_LOCK slurm PASS_REGULAR_EXPRESSION "equal the local run's, byte for byte")
 dangerfield_test(test_point_cloud)
 dangerfield_test(test_ssm)
 dangerfield_test(test_obstacle)

@@ -401,5 +401,125 @@ TEST(PeopleTracks, AQuarterSecondTrackerWorksWithEveryController) {
   }
 }
 
+// People standing still at distance r from the base, at these bearings (deg).
+std::vector<sim::ScenarioPerson> standing(double r, std::initializer_list<double> bearings) {
+  std::vector<sim::ScenarioPerson> people;
+  for (double deg : bearings) {
+    sim::ScenarioPerson p;
+    p.id = static_cast<int>(people.size());
+    p.motion.start = Vec3(r * std::cos(deg * M_PI / 180), r * std::sin(deg * M_PI / 180), 0);
+    p.motion.heading_deg = deg + 180.0;
+    people.push_back(p);
+  }
+  return people;
+}
+
+// The field is summed over everyone, but each person's danger is their own:
+// the thresholds see the largest person's DF. Four people at 3 m sum above
+// df_sup, which would suspend the arm for good; each alone is far below.
+TEST(PeopleTracks, TheThresholdsSeeEachPersonsOwnField) {
+  using namespace sim;
+  Scenario sc =
+      load_scenario(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/machine_tending.yaml");
+  sc.people = standing(3.0, {-100, -40, 20, 80});
+  sc.duration_s = 90.0;
+  sc.supervisor.age_growth_mps = 0.0;  // the people as tracked, not grown by their age
+  const RobotModel& model = irb140();
+  RobotData data(model);
+  DangerField field(model, sc.generator.field, PersonModel::kPrimitives);
+  FieldResult alone = field.make_result();
+  double worst_gap = 0.0, worst_sum_gap = 0.0, largest_sum = 0.0;
+  long checked = 0;
+  VecX q, qd;  // the state the cycle's field is of: the reference before its step
+  RunOptions o;
+  o.keep_records = false;
+  o.on_cycle = [&](const CycleView& v) {
+    const GeneratorOutput& g = v.output.generator;
+    if (g.field_valid && v.tracked.size() == 24 && q.size() == 6 && checked < 400 &&
+        v.record.state == SupervisorState::kRunning) {
+      // Each person's DF by an evaluation of their six primitives alone.
+      forward_kinematics(model, data, q);
+      compute_link_jacobians(model, data);
+      double largest = 0.0, sum = 0.0;
+      for (std::size_t k = 0; k < 4; ++k) {
+        ASSERT_EQ(field.evaluate(data, qd, v.tracked.subspan(6 * k, 6), alone), FieldStatus::kOk);
+        largest = std::max(largest, alone.df);
+        sum += alone.df;
+      }
+      worst_sum_gap = std::max(worst_sum_gap, std::abs(g.df - sum) / sum);
+      worst_gap = std::max(worst_gap, std::abs(v.output.threshold_df - largest) / largest);
+      largest_sum = std::max(largest_sum, g.df);
+      ++checked;
+    }
+    q = g.q;
+    qd = g.qd;
+  };
+  const SimResult r = run_scenario(sc, o);
+  EXPECT_GT(checked, 100);
+  EXPECT_LT(worst_sum_gap, 1e-12);  // the same state as the cycle's
+  EXPECT_LT(worst_gap, 1e-12);
+  EXPECT_GT(largest_sum, sc.supervisor.df_sup);  // the sum would have suspended the arm
+  EXPECT_TRUE(r.summary.done);
+  EXPECT_EQ(r.summary.suspensions_total, 0);
+}
+
+// A path controller restarts from a stop on its own rule (its speed scale
+// starts at 0 while S < S_p), not the field's: with df_inf below the DF of a
+// person standing 3 m away, ssm still recovers from each stale stop and
+// finishes the task.
+TEST(PeopleTracks, APathControllerRecoversWhileTheFieldIsHigh) {
+  using namespace sim;
+  Scenario sc =
+      load_scenario(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/machine_tending.yaml");
+  sc.people = standing(3.0, {-60});
+  sc.people[0].tracker.loss_per_min = 4.0;  // occluded for 1 s, 4 times a minute
+  sc.people[0].tracker.loss_s = 1.0;
+  sc.supervisor.df_inf = 4.0;
+  sc.supervisor.df_sup = 5.0;
+  sc.supervisor.controller = Controller::kSsm;
+  RunOptions o;
+  o.keep_records = false;
+  const SimResult r = run_scenario(sc, o);
+  EXPECT_GT(r.summary.max_df, sc.supervisor.df_inf);
+  int stops = 0, recovered = 0;
+  for (const Transition& t : r.summary.transitions) {
+    stops += t.to == SupervisorState::kProtectiveStop ? 1 : 0;
+    recovered += t.reason == TransitionReason::kRecovered ? 1 : 0;
+  }
+  EXPECT_GE(stops, 2);
+  EXPECT_EQ(recovered, stops);
+  EXPECT_TRUE(r.summary.done);
+}
+
+// Periods of loss: Poisson starts at loss_per_min, each loss_s long, every
+// frame captured in them lost; without them the frames are as before.
+TEST(PeopleTracks, ATrackersPeriodsOfLossLoseEveryFrameInThem) {
+  using namespace sim;
+  SyntheticPerson person(PersonParams{});
+  TrackerParams p;
+  p.rate_hz = 30.0;
+  p.loss_per_min = 6.0;
+  p.loss_s = 1.0;
+  Tracker lossy(p, 5), plain(TrackerParams{}, 5);
+  const double minutes = 10.0;
+  double last = 0.0;
+  int gaps = 0;
+  long frames = 0;
+  for (long k = 0; k < static_cast<long>(minutes * 60 / 0.004); ++k) {
+    const double t = k * 0.004;
+    const Skeleton& truth = person.update(t, Vec3::Zero());
+    const Skeleton* f = lossy.update(t, truth);
+    ASSERT_NE(plain.update(t, truth), nullptr);
+    if (f == nullptr || f->t_s == last) continue;
+    ++frames;
+    if (f->t_s - last > 0.9) ++gaps;  // a period of loss (1 s) between two frames
+    EXPECT_TRUE(f->t_s - last < 1.0 / 30 + 1e-9 || f->t_s - last > 0.9) << f->t_s;
+    last = f->t_s;
+  }
+  // 60 periods expected (some overlap into one): within 5 sigma.
+  EXPECT_NEAR(gaps, 60.0, 5.0 * std::sqrt(60.0));
+  EXPECT_NEAR(frames, 30.0 * 60 * minutes * (1.0 - gaps / (60.0 * minutes)), 40.0);
+}
+
 }  // namespace
 }  // namespace dangerfield

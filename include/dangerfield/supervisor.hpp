@@ -171,6 +171,12 @@ struct SupervisorInput {
   std::span<const Obstacle> obstacles;
   const PointCloud* cloud = nullptr;  ///< Obstacle points; none if null (same age as obstacles).
   double obstacles_age_s = 0.0;       ///< Age of the newest obstacle data (s); +inf if none yet.
+  /// > 0: `obstacles` are people of this many primitives each, in turn
+  /// (PeopleTracks::obstacles(): PersonModel::kPrimitives), and the DF
+  /// compared with df_sup and df_inf is the largest person's own (each
+  /// person's danger; the sum would grow with the people far from the arm).
+  /// 0: the DF of all the obstacles (and of a cloud) together.
+  int person_primitives = 0;
   /// The cell's fixed obstacles (GeneratorInput::static_obstacles): never
   /// stale, not in the DF compared with the thresholds.
   std::span<const Obstacle> static_obstacles;
@@ -208,6 +214,9 @@ struct SupervisorOutput {
   /// the SSM guard's (generator.ssm), 1 otherwise.
   double speed_scale = 1.0;
   Zone zone = Zone::kClear;  ///< Controller zone_stop's zone.
+  /// The DF compared with the thresholds: generator.df, or the largest
+  /// person's (SupervisorInput::person_primitives).
+  double threshold_df = 0.0;
 };
 
 /// The supervisor owns the generator. update() is noexcept, allocation-free
@@ -312,6 +321,9 @@ class Supervisor {
   bool fault_pending_ = false;
   TransitionReason pending_fault_ = TransitionReason::kInvalidInput;
   double last_df_ = 0.0;
+  double threshold_df_ = 0.0;      // this cycle's (SupervisorOutput::threshold_df)
+  std::vector<double> person_df_;  // per person, sized once for max_obstacles
+  double threshold_field(const SupervisorInput& in, const GeneratorOutput& g) noexcept;
   std::vector<Transition> log_;  // ring buffer
   std::size_t log_head_ = 0, log_size_ = 0;
   long dropped_ = 0, total_ = 0;

@@ -291,7 +291,8 @@ class CycleLoop {
     if (feed_) {
       (void)feed_->take(person_);
       in_.obstacles = person_.people.obstacles();
-      in_.obstacles_age_s = person_.people.age(t);  // +inf before the first frame
+      in_.obstacles_age_s = person_.people.age(t);       // +inf before the first frame
+      in_.person_primitives = PersonModel::kPrimitives;  // the tracks' obstacles: each person's DF
     }
     (void)sup_.update(in_, out_);
   }

@@ -178,9 +178,12 @@ std::string tracker_frame_json(const TrackerFrame& frame, const SkeletonLayout& 
     // A body is a one-person frame's person and joints.
     const std::string one = skeleton_json(frame.bodies[i], layout);
     const std::size_t joints = one.find(R"("joints":)");
-    out += (i > 0 ? "," : "") + std::string(R"({"person":)") +
-           std::to_string(frame.bodies[i].person) + "," +
-           one.substr(joints, one.size() - joints - 1) + "}";
+    if (i > 0) out += ',';
+    out += R"({"person":)";
+    out += std::to_string(frame.bodies[i].person);
+    out += ',';
+    out.append(one, joints, one.size() - joints - 1);
+    out += '}';
   }
   return out + "]}";
 }

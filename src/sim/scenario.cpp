@@ -84,6 +84,8 @@ void read_person(YamlMap m, Scenario& s, bool first) {
     tr.noise_m = in_range(t, "noise_m", tr.noise_m, 0.0, 0.5, "m");
     tr.dropout = probability(t, "dropout", tr.dropout);
     tr.low_confidence = probability(t, "low_confidence", tr.low_confidence);
+    tr.loss_per_min = in_range(t, "loss_per_min", tr.loss_per_min, 0.0, 600.0, "per minute");
+    tr.loss_s = in_range(t, "loss_s", tr.loss_s, 0.0, 60.0, "s");
     t.finish();
   }
   const char* kinds[] = {"walk_to", "reach", "lower_arm", "guide_to", "release"};

@@ -42,21 +42,105 @@ void SimulatedArm::step(const VecX& q_ref) {
 
 namespace {
 
-// The truth: signed, so a link inside an obstacle reports how deep it is.
-// `nearest` (if set) gets the index of the nearest obstacle (-1: none).
-double min_clearance(const RobotModel& model, const RobotData& data,
-                     std::span<const Obstacle> obstacles, int* nearest = nullptr) {
-  double best = std::numeric_limits<double>::infinity();
-  if (nearest != nullptr) *nearest = -1;
-  for (std::size_t l = 0; l < data.link_segments.size(); ++l)
-    for (std::size_t j = 0; j < obstacles.size(); ++j) {
-      const double c =
-          signed_clearance(data.link_segments[l], model.links()[l].radius, obstacles[j]);
-      if (c < best && nearest != nullptr) *nearest = static_cast<int>(j);
-      best = std::min(best, c);
-    }
-  return best;
+// How far any point of an obstacle moved from `was` to `now` (m); +inf if
+// it changed in a way this does not bound (another type, a box, a mesh).
+double moved(const Obstacle& was, const Obstacle& now) {
+  if (was.index() != now.index()) return std::numeric_limits<double>::infinity();
+  const auto d = [](const Vec3& a, const Vec3& b) { return (a - b).norm(); };
+  return std::visit(
+      [&](const auto& a) -> double {
+        using T = std::decay_t<decltype(a)>;
+        const T& b = std::get<T>(now);
+        if constexpr (std::is_same_v<T, Point>) {
+          return d(a.p, b.p);
+        } else if constexpr (std::is_same_v<T, Segment>) {
+          return std::max(d(a.a, b.a), d(a.b, b.b));
+        } else if constexpr (std::is_same_v<T, Triangle>) {
+          return std::max({d(a.a, b.a), d(a.b, b.b), d(a.c, b.c)});
+        } else if constexpr (std::is_same_v<T, Sphere>) {
+          return d(a.center, b.center) + std::abs(a.radius - b.radius);
+        } else if constexpr (std::is_same_v<T, Capsule>) {
+          return std::max(d(a.axis.a, b.axis.a), d(a.axis.b, b.axis.b)) +
+                 std::abs(a.radius - b.radius);
+        } else if constexpr (std::is_same_v<T, MeshRef>) {
+          return a.mesh == b.mesh ? 0.0 : std::numeric_limits<double>::infinity();
+        } else {  // Box
+          return a.center == b.center && a.rotation == b.rotation &&
+                         a.half_extents == b.half_extents
+                     ? 0.0
+                     : std::numeric_limits<double>::infinity();
+        }
+      },
+      was);
 }
+
+// The truth, cycle after cycle: the least signed clearance (a link inside an
+// obstacle reports how deep) over every link and obstacle, and the first
+// obstacle that has it. Exact, and cheaper than every pair each cycle: a
+// pair's clearance falls at most by how far its link and its obstacle moved,
+// so a pair whose last clearance less that is still above the least found
+// this cycle cannot have the least and is not computed (the nearest pair of
+// the last cycle is computed first). Allocates on the first call and when
+// the number of obstacles changes.
+class LeastClearance {
+ public:
+  double operator()(const RobotModel& model, const RobotData& data,
+                    std::span<const Obstacle> obstacles, int* nearest = nullptr) {
+    const std::size_t nl = data.link_segments.size(), no = obstacles.size();
+    if (nearest != nullptr) *nearest = -1;
+    if (no != last_obstacles_.size() || links_.size() != nl) {  // start over
+      links_ = data.link_segments;
+      last_obstacles_.assign(obstacles.begin(), obstacles.end());
+      bound_.assign(nl * no, -std::numeric_limits<double>::infinity());
+      value_.assign(nl * no, 0.0);
+      warm_ = 0;
+    }
+    // The bounds, lowered by how far each link and obstacle moved.
+    for (std::size_t l = 0; l < nl; ++l) {
+      const Segment& now = data.link_segments[l];
+      const double dl = std::max((now.a - links_[l].a).norm(), (now.b - links_[l].b).norm());
+      links_[l] = now;
+      for (std::size_t j = 0; j < no; ++j) bound_[l * no + j] -= dl;
+    }
+    for (std::size_t j = 0; j < no; ++j) {
+      const double dj = moved(last_obstacles_[j], obstacles[j]);
+      last_obstacles_[j] = obstacles[j];
+      if (dj == 0.0) continue;
+      for (std::size_t l = 0; l < nl; ++l) bound_[l * no + j] -= dj;
+    }
+    double best = std::numeric_limits<double>::infinity();
+    const auto compute = [&](std::size_t k) {
+      const double c = signed_clearance(data.link_segments[k / no], model.links()[k / no].radius,
+                                        obstacles[k % no]);
+      bound_[k] = value_[k] = c;
+      best = std::min(best, c);
+    };
+    if (nl * no == 0) return best;
+    compute(warm_);
+    for (std::size_t k = 0; k < nl * no; ++k) {
+      if (k == warm_) continue;
+      if (bound_[k] > best) {  // strictly: a skipped pair is never the least
+        value_[k] = std::numeric_limits<double>::infinity();
+        continue;
+      }
+      compute(k);
+    }
+    // The first pair in order with the least (as a loop over every pair finds).
+    for (std::size_t k = 0; k < nl * no; ++k)
+      if (value_[k] == best) {
+        warm_ = k;
+        if (nearest != nullptr) *nearest = static_cast<int>(k % no);
+        break;
+      }
+    return best;
+  }
+
+ private:
+  std::vector<Segment> links_;
+  std::vector<Obstacle> last_obstacles_;
+  std::vector<double> bound_, value_;  // per pair (link-major)
+  std::size_t warm_ = 0;
+};
 
 // Percentiles of compute times in fixed memory: log-spaced bins from 0.01 us
 // to 10 s, each 0.5 % wide; a percentile is its bin's geometric centre.
@@ -258,7 +342,7 @@ class SummaryBuilder {
   void compute_us(double us) { compute_.add(us); }
   // The truth of one cycle: the clearances and contacts, the field's maximum.
   void cycle(const GeneratorOutput& g, double clearance, int nearest, double static_clearance,
-             const PersonSource& people, const Vec3& force) {
+             const PersonSource& people, const Vec3& force, bool arm_moving) {
     if (people.synthetic()) sum_.max_hand_force_n = std::max(sum_.max_hand_force_n, force.norm());
     // Touching the tool on purpose (guiding it) is not a collision.
     if (people.holding_tool()) ++sum_.hand_on_tool_cycles;
@@ -268,6 +352,7 @@ class SummaryBuilder {
       if (clearance < sum_.min_clearance_m) sum_.min_clearance_person = nearest;
       sum_.min_clearance_m = std::min(sum_.min_clearance_m, clearance);
       if (clearance <= 0.0) ++sum_.contacts;
+      if (clearance <= 0.0 && !arm_moving) ++sum_.contacts_standstill;
     }
     if (g.field_valid) sum_.max_df = std::max(sum_.max_df, g.df);
     sum_.min_static_clearance_m = std::min(sum_.min_static_clearance_m, static_clearance);
@@ -376,10 +461,12 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   Vec3 tool = tool_state(arm.q(), arm.qd(), &tool_v);
   people.watch_before_start(period, tool);
 
+  LeastClearance person_clearance, cell_clearance;
   SimResult result;
   SummaryBuilder summary(result.summary);
   const long steps = static_cast<long>(std::ceil(sc.duration_s / period));
   if (options.keep_records) result.records.reserve(static_cast<std::size_t>(steps));
+  long run_steps = 0;
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * period;
     tool = tool_state(arm.q(), arm.qd(), &tool_v);
@@ -401,6 +488,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
       in.cloud = &cloud;
     }
     in.obstacles_age_s = seen.age;
+    in.person_primitives = PersonModel::kPrimitives;  // the tracks' obstacles: each person's DF
     in.h_ext.head<3>() = seen.force;
     in.h_ext.tail<3>().setZero();
     const auto t0 = std::chrono::steady_clock::now();
@@ -419,10 +507,14 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     // The truth: the arm where it is against the person where they are.
     forward_kinematics(model, data, arm.q());
     int nearest_obstacle = -1;
-    const double clearance = min_clearance(model, data, people.truth(), &nearest_obstacle);
+    const double clearance = person_clearance(model, data, people.truth(), &nearest_obstacle);
     const int nearest = nearest_obstacle < 0 ? -1 : people.truth_person(nearest_obstacle);
-    const double static_clearance = min_clearance(model, data, sc.statics.obstacles);
-    summary.cycle(g, clearance, nearest, static_clearance, people, seen.force);
+    const double static_clearance = cell_clearance(model, data, sc.statics.obstacles);
+    // Moving: commanded to, or still coasting (a person may walk into a stopped arm).
+    const double still = sc.supervisor.standstill_speed;
+    const bool commanded_moving = out.reference_valid && g.qd.cwiseAbs().maxCoeff() > still;
+    summary.cycle(g, clearance, nearest, static_clearance, people, seen.force,
+                  commanded_moving || arm.qd().cwiseAbs().maxCoeff() > still);
     // SSM of the commanded motion (the reference and its velocity) against
     // the person as the tracker delivered them, T_r counted from their
     // capture; the robot's lag behind its reference is its part of T_s
@@ -438,9 +530,8 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     // Moving: the controller still commands motion (the arm's own stop after
     // a stop command is the robot's part of T_s, ssm.stop_delay_s).
     const int ssm_person = commanded.valid ? people.tracked_person(commanded.worst_obstacle) : -1;
-    summary.ssm(separation, ssm_person, commanded,
-                out.reference_valid && g.qd.cwiseAbs().maxCoeff() > sc.supervisor.standstill_speed,
-                people.touching_tool(), period);
+    summary.ssm(separation, ssm_person, commanded, commanded_moving, people.touching_tool(),
+                period);
 
     // The record, the caller's view, the task's cycles and the transitions.
     CycleRecord r{
@@ -479,9 +570,11 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     while (supervisor.pop_transition(tr)) summary.transition(tr);
     if (options.progress && k % 2500 == 0)
       options.progress(static_cast<double>(k) / static_cast<double>(steps));
+    ++run_steps;
+    if (options.stop_when_done && state == SupervisorState::kDone) break;
   }
   if (options.progress) options.progress(1.0);
-  summary.finish(supervisor, people, static_cast<double>(steps) * period);
+  summary.finish(supervisor, people, static_cast<double>(run_steps) * period);
   return result;
 }
 
@@ -572,6 +665,7 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
       {"min_clearance_person", s.min_clearance_person},
       {"people", sc.people.size()},
       {"contacts", s.contacts},
+      {"contacts_standstill", s.contacts_standstill},
       {"static_obstacles", sc.statics.names},
       {"min_static_clearance_m", finite_or_null(s.min_static_clearance_m)},
       {"static_contacts", s.static_contacts},

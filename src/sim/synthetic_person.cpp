@@ -206,7 +206,19 @@ const Skeleton& SyntheticPerson::update(double t, const Vec3& tool) {
   return skeleton_;
 }
 
-Tracker::Tracker(TrackerParams params, std::uint64_t seed) : params_(params), rng_(seed) {}
+Tracker::Tracker(TrackerParams params, std::uint64_t seed)
+    : params_(params), rng_(seed), loss_rng_(seed ^ 0x6a09e667f3bcc909ULL) {}
+
+bool Tracker::lost(double t) {
+  if (params_.loss_per_min <= 0.0) return false;
+  // The next period after the one that ended: exponential gaps, start to start.
+  while (t >= loss_to_) {
+    std::exponential_distribution<double> gap(params_.loss_per_min / 60.0);
+    loss_from_ = std::max(loss_to_, loss_from_) + gap(loss_rng_);
+    loss_to_ = loss_from_ + params_.loss_s;
+  }
+  return t >= loss_from_;
+}
 
 const Skeleton* Tracker::update(double t, const Skeleton& truth) {
   if (!started_) {
@@ -225,8 +237,8 @@ const Skeleton* Tracker::update(double t, const Skeleton& truth) {
       if (params_.low_confidence > 0.0 && u(rng_) < params_.low_confidence)
         frame.confidence[i] = 0.2;
     }
-    const bool lost = params_.dropout > 0.0 && u(rng_) < params_.dropout;
-    if (!lost) in_flight_.push_back(std::move(frame));
+    const bool dropped = params_.dropout > 0.0 && u(rng_) < params_.dropout;
+    if (!dropped && !lost(frame.t_s)) in_flight_.push_back(std::move(frame));
     next_capture_ += 1.0 / params_.rate_hz;
   }
   // Deliver what has arrived.

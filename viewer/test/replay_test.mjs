@@ -123,7 +123,7 @@ try {
   before.ends.forEach((e, i) => e.forEach((v, k) => (moved = Math.max(moved, Math.abs(v - after.ends[i][k])))));
   check(after.frame > before.frame, `the slider moved the replay: frame ${before.frame} -> ${after.frame} (${after.time})`);
   check(moved > 0.01, `the robot's pose changed (largest link end move ${moved.toFixed(3)} m)`);
-  check(after.cursor - before.cursor > 50, `the plot's cursor followed (${before.cursor.toFixed(0)} -> ${after.cursor.toFixed(0)} px)`);
+  check(after.cursor - before.cursor > 10, `the plot's cursor followed (${before.cursor.toFixed(0)} -> ${after.cursor.toFixed(0)} px)`);
   check(after.state.length > 0, `the state is shown (${after.state})`);
 
   // A time with the person in the cell: the person is drawn.

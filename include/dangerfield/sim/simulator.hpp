@@ -139,8 +139,11 @@ struct SimSummary {
   long suspensions_total = 0;
   double max_df = 0.0;
   double min_clearance_m = 0.0;
-  int min_clearance_person = -1;        ///< Whose it was (tracker id); -1: nobody.
-  long contacts = 0;                    ///< Cycles with true clearance <= 0, except while guiding.
+  int min_clearance_person = -1;  ///< Whose it was (tracker id); -1: nobody.
+  long contacts = 0;              ///< Cycles with true clearance <= 0, except while guiding.
+  /// Of those, the cycles with the arm at rest (neither commanded to move nor
+  /// coasting): a person walked into a stopped arm.
+  long contacts_standstill = 0;
   double min_static_clearance_m = 0.0;  ///< The arm to the static obstacles (m); +inf if none.
   long static_contacts = 0;             ///< Cycles with a link touching a static obstacle.
   long guided_contact_cycles = 0;       ///< Cycles in contact while a hand grabs or holds the tool.
@@ -205,6 +208,9 @@ struct RunOptions {
   /// false: SimResult::records stays empty and the run's memory does not
   /// grow with its length (stream the log through on_cycle and LogWriter).
   bool keep_records = true;
+  /// End the run in the cycle the task is done (campaigns: nothing happens
+  /// after it but the people); SimSummary::duration_s is then the run's.
+  bool stop_when_done = false;
 };
 
 /// Runs a scenario to its duration. Throws std::logic_error on an internal

@@ -47,6 +47,11 @@ struct TrackerParams {
   double noise_m = 0.0;         ///< Standard deviation of each coordinate.
   double dropout = 0.0;         ///< Probability that a frame is lost.
   double low_confidence = 0.0;  ///< Probability that a joint of a frame has confidence 0.2.
+  /// Periods of loss (the person occluded, the tracker lost): they start at
+  /// random (a Poisson process of this rate, per minute) and last loss_s;
+  /// every frame captured in one is lost.
+  double loss_per_min = 0.0;
+  double loss_s = 0.5;
 };
 
 /// The true person: a NiTE-15 skeleton at any time (evaluated forward in time).
@@ -116,8 +121,11 @@ class Tracker {
   const Skeleton* update(double t, const Skeleton& truth);
 
  private:
+  bool lost(double capture_t);  // in a period of loss
   TrackerParams params_;
   std::mt19937_64 rng_;
+  std::mt19937_64 loss_rng_;  // its own stream: without losses the frames are as before
+  double loss_from_ = 0.0, loss_to_ = -1.0;  // the current or next period of loss
   bool started_ = false;
   double next_capture_ = 0.0;  // from the first update's time
   long frame_ = 0;

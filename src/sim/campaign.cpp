@@ -1,0 +1,678 @@
+// Campaign files, the episodes' draws, their scenarios and their outcomes
+// (docs/campaigns.md). The runner is campaign_runner.cpp, the report
+// campaign_report.cpp.
+#include "dangerfield/sim/campaign.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "dangerfield/io/text_file.hpp"
+#include "io/control_yaml.hpp"
+#include "sim/campaign_detail.hpp"
+
+namespace dangerfield::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using io::check;
+using io::ConfigError;
+using io::YamlMap;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr long kMaxEpisodes = 100'000'000;
+constexpr std::size_t kMaxChoices = 100;
+
+// Keys, sane ranges and units, in CampaignParam order (docs/campaigns.md).
+const std::array<CampaignParamInfo, kParamCount> kParams = {{
+    {"people", "count", 1, kMaxCampaignPeople, "people", true},
+    {"tracker", "rate_hz", 5, 120, "Hz", false},
+    {"tracker", "latency_s", 0, 1, "s", false},
+    {"tracker", "noise_m", 0, 0.1, "m", false},
+    {"tracker", "dropout", 0, 0.5, "", false},
+    {"tracker", "low_confidence", 0, 0.5, "", false},
+    {"tracker", "loss_per_min", 0, 60, "per minute", false},
+    {"tracker", "loss_s", 0, 10, "s", false},
+    {"people", "entry", 0, 3, "", true},
+    {"people", "entry_offset_m", -5, 5, "m", false},
+    {"people", "heading_deg", -180, 180, "deg", false},
+    {"people", "speed_mps", 0.1, 3, "m/s", false},
+    {"people", "goal", 0, 0, "", true},  // the vocabulary's size: Campaign::goals
+    {"people", "goal_angle_deg", -180, 180, "deg", false},
+    {"people", "goal_radius_m", 0, 5, "m", false},
+    {"people", "stop_distance_m", 0, 3, "m", false},
+    {"people", "reach", 0, 2, "", true},
+    {"people", "reach_height_m", 0.3, 2, "m", false},
+    {"people", "stay_s", 0, 600, "s", false},
+    {"people", "visits", 1, 10, "visits", true},
+    {"people", "arrival_phase", 0, 10, "task cycles", false},
+    {"people", "height_m", 1.2, 2.2, "m", false},
+}};
+// Each parameter's value when the file leaves it out (documented).
+const std::array<double, kParamCount> kDefaults = {
+    1, 30, 0.05, 0, 0, 0, 0, 0.5, 0, 0, 0, 1.2, 0, 0, 1.0, 0.5, 0, 1.0, 5, 1, 0.5, 1.75};
+const std::vector<std::string> kEntries = {"south", "east", "north", "west"};
+const std::vector<std::string> kReaches = {"none", "left", "right"};
+
+// SplitMix64 (Steele, Lea, Flood 2014): the draws' generator, one stream per
+// (seed, episode, slot), so that a parameter's draw does not move when
+// another's distribution changes. Its uniforms and normals are computed
+// here, not by <random>'s distributions (whose algorithms the standard
+// leaves to the library): the same draws on every machine.
+std::uint64_t mix(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+struct Stream {
+  std::uint64_t state;
+  Stream(std::uint64_t seed, long k, long slot)
+      : state(mix(mix(seed) ^ mix(static_cast<std::uint64_t>(k) * 0x632be59bd9b4e019ULL) ^
+                  mix(static_cast<std::uint64_t>(slot) + 0x165667b19e3779f9ULL))) {}
+  std::uint64_t next() { return mix(state += 0x9e3779b97f4a7c15ULL); }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double normal() {                                                           // Box-Muller
+    const double u1 = 1.0 - uniform(), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+};
+
+// Draws are kept to 1e-4 of their unit: short lines, exact in the files.
+double round4(double v) { return std::round(v * 1e4) / 1e4; }
+
+double draw(const Distribution& d, bool integer, Stream& s) {
+  switch (d.kind) {
+    case Distribution::Kind::kFixed:
+      return d.a;
+    case Distribution::Kind::kUniform:
+      if (integer) return d.a + std::floor(s.uniform() * (d.b - d.a + 1.0));
+      return round4(d.a + (d.b - d.a) * s.uniform());
+    case Distribution::Kind::kNormal: {
+      double v = d.a;
+      for (int i = 0; i < 1000; ++i) {  // truncated by rejection; clamped if it never lands
+        v = d.a + d.b * s.normal();
+        if (v >= d.lo && v <= d.hi) break;
+      }
+      v = std::clamp(v, d.lo, d.hi);
+      return integer ? std::round(v) : round4(v);
+    }
+    case Distribution::Kind::kChoice: {
+      double total = 0.0;
+      for (std::size_t i = 0; i < d.values.size(); ++i)
+        total += d.weights.empty() ? 1.0 : d.weights[i];
+      double u = s.uniform() * total;
+      for (std::size_t i = 0; i < d.values.size(); ++i) {
+        u -= d.weights.empty() ? 1.0 : d.weights[i];
+        if (u < 0.0) return d.values[i];
+      }
+      return d.values.back();
+    }
+  }
+  return d.a;
+}
+
+// The vocabulary of a named parameter; empty for a number.
+const std::vector<std::string>* names_of(const Campaign& c, int param) {
+  if (param == kEntry) return &kEntries;
+  if (param == kReach) return &kReaches;
+  if (param == kGoal) return &c.goals;
+  return nullptr;
+}
+
+// One value of a parameter in the file: a number in its range, or a name of its vocabulary.
+double read_value(const Campaign& c, int param, const std::string& file, const YAML::Node& n,
+                  const std::string& path) {
+  const CampaignParamInfo& info = kParams[static_cast<std::size_t>(param)];
+  if (const auto* names = names_of(c, param)) {
+    const std::string v = io::as_string(file, n, path);
+    const auto it = std::find(names->begin(), names->end(), v);
+    if (it == names->end()) {
+      std::string list;
+      for (const auto& x : *names) list += (list.empty() ? "" : ", ") + x;
+      throw ConfigError(file, io::line_of(n), path,
+                        "expected one of " + list + ", got " + io::excerpt(v));
+    }
+    return static_cast<double>(it - names->begin());
+  }
+  const double v = io::as_double(file, n, path);
+  if (!(v >= info.lo && v <= info.hi))
+    throw ConfigError(file, io::line_of(n), path,
+                      "expected a value in [" + shortest(info.lo) + ", " + shortest(info.hi) +
+                          "] " + info.unit + ", got " + shortest(v));
+  if (info.integer && v != std::round(v))
+    throw ConfigError(file, io::line_of(n), path, "expected an integer, got " + shortest(v));
+  return v;
+}
+
+// A parameter's distribution: a bare value, or one of uniform, normal, choice, fixed.
+Distribution read_distribution(const Campaign& c, YamlMap& section, int param) {
+  const CampaignParamInfo& info = kParams[static_cast<std::size_t>(param)];
+  const std::string key = info.key;
+  const YAML::Node node = section.optional(key);
+  const std::string& file = section.file();
+  const std::string path = section.child(key);
+  Distribution d;
+  if (!node) {
+    d.a = kDefaults[static_cast<std::size_t>(param)];
+    return d;
+  }
+  if (!node.IsMap()) {
+    d.a = read_value(c, param, file, node, path);
+    return d;
+  }
+  YamlMap m(file, node, path);
+  int kinds = 0;
+  for (const char* k : {"uniform", "normal", "choice", "fixed"}) kinds += m.has(k) ? 1 : 0;
+  if (kinds != 1) m.fail("", "expected exactly one of uniform, normal, choice or fixed");
+  const bool named = names_of(c, param) != nullptr;
+  if (m.has("fixed")) {
+    d.a = read_value(c, param, file, m.optional("fixed"), m.child("fixed"));
+  } else if (m.has("choice")) {
+    d.kind = Distribution::Kind::kChoice;
+    const std::vector<YAML::Node> list = m.seq("choice");
+    if (list.empty() || list.size() > kMaxChoices)
+      m.fail("choice", "a list of 1 to " + std::to_string(kMaxChoices) + " values");
+    for (std::size_t i = 0; i < list.size(); ++i)
+      d.values.push_back(
+          read_value(c, param, file, list[i], m.child("choice") + "[" + std::to_string(i) + "]"));
+    if (m.has("weights")) {
+      d.weights = io::as_doubles(file, m.optional("weights"), m.child("weights"),
+                                 static_cast<int>(d.values.size()));
+      double total = 0.0;
+      for (double w : d.weights) {
+        check(std::isfinite(w) && w >= 0.0, m, "weights", "finite weights >= 0");
+        total += w;
+      }
+      check(total > 0.0, m, "weights", "weights with a positive sum");
+    }
+  } else {
+    const bool uniform = m.has("uniform");
+    const std::string k = uniform ? "uniform" : "normal";
+    if (named) m.fail(k, "a name: give choice or fixed");
+    const auto ab = io::as_doubles(file, m.optional(k), m.child(k), 2);
+    d.a = ab[0];
+    d.b = ab[1];
+    const std::string range = "[" + shortest(info.lo) + ", " + shortest(info.hi) + "] " + info.unit;
+    if (uniform) {
+      d.kind = Distribution::Kind::kUniform;
+      check(d.a >= info.lo && d.b <= info.hi && d.a <= d.b, m, k,
+            "[a, b] with a <= b within " + range);
+      if (info.integer)
+        check(d.a == std::round(d.a) && d.b == std::round(d.b), m, k, "integer bounds");
+    } else {
+      d.kind = Distribution::Kind::kNormal;
+      check(d.a >= info.lo && d.a <= info.hi, m, k, "[mean, sd] with the mean within " + range);
+      check(std::isfinite(d.b) && d.b > 0.0, m, k, "[mean, sd] with sd > 0");
+      d.lo = m.has("min") ? m.get_double("min") : info.lo;
+      d.hi = m.has("max") ? m.get_double("max") : info.hi;
+      check(d.lo >= info.lo && d.lo < d.hi, m, "min", "a bound within " + range + " below max");
+      check(d.hi <= info.hi, m, "max", "a bound within " + range);
+    }
+  }
+  m.finish();
+  return d;
+}
+
+std::string campaign_name_check(const std::string& name) {
+  const bool ok =
+      !name.empty() && name.size() <= 100 && std::all_of(name.begin(), name.end(), [](char ch) {
+        return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.';
+      });
+  return ok ? "" : "1 to 100 letters, digits, _ - or .";
+}
+
+}  // namespace
+
+std::string shortest(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? ".nan" : (v > 0 ? ".inf" : "-.inf");
+  char buf[64];
+  // Plain decimals where they are short (-90, 0.0925), else the shortest %g.
+  if (v == 0.0 || (std::abs(v) >= 1e-4 && std::abs(v) < 1e15)) {
+    for (int d = 0; d <= 17; ++d) {
+      std::snprintf(buf, sizeof buf, "%.*f", d, v);
+      if (std::strtod(buf, nullptr) == v) return buf;
+    }
+  }
+  for (int p = 1; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+const CampaignParamInfo& param_info(int param) {
+  return kParams.at(static_cast<std::size_t>(param));
+}
+
+double Distribution::lower() const {
+  switch (kind) {
+    case Kind::kFixed:
+      return a;
+    case Kind::kUniform:
+      return a;
+    case Kind::kNormal:
+      return lo;
+    case Kind::kChoice:
+      return *std::min_element(values.begin(), values.end());
+  }
+  return a;
+}
+
+double Distribution::upper() const {
+  switch (kind) {
+    case Kind::kFixed:
+      return a;
+    case Kind::kUniform:
+      return b;
+    case Kind::kNormal:
+      return hi;
+    case Kind::kChoice:
+      return *std::max_element(values.begin(), values.end());
+  }
+  return a;
+}
+
+Campaign load_campaign(const std::string& path) {
+  return parse_campaign(io::read_text_file(path, io::kMaxYamlBytes), path);
+}
+
+Campaign parse_campaign(const std::string& text, const std::string& path) {
+  Campaign c;
+  c.file = path;
+  YamlMap root(path, io::load_yaml_text(text, path), "");
+  c.name = root.get_string("name", fs::path(path).stem().string());
+  if (const std::string why = campaign_name_check(c.name); !why.empty())
+    root.fail("name", "expected " + why + ", got " + io::excerpt(c.name));
+  // The base scenario, relative to the campaign file.
+  fs::path scenario = root.get_string("scenario");
+  if (scenario.is_relative()) scenario = fs::path(path).parent_path() / scenario;
+  c.scenario_file = scenario.lexically_normal().string();
+  try {
+    c.scenario_text = io::read_text_file(c.scenario_file, io::kMaxYamlBytes);
+    c.base = parse_scenario(c.scenario_text, c.scenario_file);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    root.fail("scenario", e.what());
+  }
+  if (!c.base.replay.empty())
+    root.fail("scenario", "a scenario of synthetic people (or nobody), not a recording");
+  // The controllers: each episode runs every one on the same people.
+  const std::vector<YAML::Node> ctrl = root.seq("controllers");
+  if (ctrl.empty() || ctrl.size() > 16) root.fail("controllers", "a list of 1 to 16 controllers");
+  for (std::size_t i = 0; i < ctrl.size(); ++i) {
+    const std::string key = root.child("controllers") + "[" + std::to_string(i) + "]";
+    const std::string name = io::as_string(path, ctrl[i], key);
+    Controller parsed;
+    if (!controller_from_string(name, parsed))
+      throw ConfigError(path, io::line_of(ctrl[i]), key,
+                        "expected " + controller_name_list() + ", got " + io::excerpt(name));
+    if (const std::string problem = controller_task_problem(parsed, c.base.task); !problem.empty())
+      throw ConfigError(path, io::line_of(ctrl[i]), key, problem);
+    if (std::find(c.controllers.begin(), c.controllers.end(), name) != c.controllers.end())
+      throw ConfigError(path, io::line_of(ctrl[i]), key, "a controller not listed before");
+    c.controllers.push_back(name);
+  }
+  const YAML::Node episodes = root.required("episodes");
+  const double n = io::as_double(path, episodes, root.child("episodes"));
+  check(n >= 1 && n <= kMaxEpisodes && n == std::round(n), root, "episodes",
+        "an integer in [1, " + std::to_string(kMaxEpisodes) + "]");
+  c.episodes = static_cast<long>(n);
+  const double seed = io::as_double(path, root.required("seed"), root.child("seed"));
+  check(seed >= 0 && seed <= 9007199254740992.0 && seed == std::round(seed), root, "seed",
+        "an integer in [0, 2^53]");
+  c.seed = static_cast<std::uint64_t>(seed);
+  c.duration_s = io::in_range(root, "duration_s", c.base.duration_s, 1.0, 3600.0, "s");
+  c.entry_distance_m = io::in_range(root, "entry_distance_m", c.entry_distance_m, 1.0, 20.0, "m");
+  // The named places on the floor: the goal's vocabulary, then across and random.
+  if (root.has("places")) {
+    YamlMap places = root.map("places");
+    for (const auto& kv : places.node()) {
+      const std::string name = kv.first.as<std::string>();
+      if (name == "across" || name == "random")
+        places.fail(name, "a name other than across and random (built in)");
+      const auto xy = io::as_doubles(path, places.optional(name), places.child(name), 2);
+      check(std::hypot(xy[0], xy[1]) <= 20.0, places, name, "a point within 20 m of the base (m)");
+      c.places.push_back({name, {xy[0], xy[1]}});
+    }
+    places.finish();
+  }
+  for (const auto& p : c.places) c.goals.push_back(p.first);
+  c.goals.push_back("across");
+  c.goals.push_back("random");
+  // The distributions, section by section.
+  for (const char* section : {"people", "tracker"}) {
+    if (!root.has(section)) {
+      for (int p = 0; p < kParamCount; ++p)
+        if (std::string(kParams[static_cast<std::size_t>(p)].section) == section)
+          c.dist[static_cast<std::size_t>(p)].a = kDefaults[static_cast<std::size_t>(p)];
+      continue;
+    }
+    YamlMap m = root.map(section);
+    for (int p = 0; p < kParamCount; ++p)
+      if (std::string(kParams[static_cast<std::size_t>(p)].section) == section)
+        c.dist[static_cast<std::size_t>(p)] = read_distribution(c, m, p);
+    m.finish();
+  }
+  c.max_people = static_cast<int>(c.dist[kPeopleCount].upper());
+  root.finish();
+  return c;
+}
+
+EpisodeDraw draw_episode(const Campaign& c, long k) {
+  EpisodeDraw d;
+  d.episode = k;
+  d.seed = static_cast<std::uint32_t>(Stream(c.seed, k, -1).next() & 0x7fffffffU);
+  d.x.resize(static_cast<std::size_t>(c.dimension()));
+  for (int slot = 0; slot < c.dimension(); ++slot) {
+    const int param =
+        slot < kEpisodeParams ? slot : kEntry + (slot - kEpisodeParams) % kPersonParams;
+    Stream s(c.seed, k, slot);
+    d.x[static_cast<std::size_t>(slot)] = draw(c.dist[static_cast<std::size_t>(param)],
+                                               kParams[static_cast<std::size_t>(param)].integer, s);
+  }
+  return d;
+}
+
+std::vector<double> snap_draw(const Campaign& c, std::vector<double> x) {
+  x.resize(static_cast<std::size_t>(c.dimension()), 0.0);
+  for (int slot = 0; slot < c.dimension(); ++slot) {
+    const int param =
+        slot < kEpisodeParams ? slot : kEntry + (slot - kEpisodeParams) % kPersonParams;
+    const Distribution& d = c.dist[static_cast<std::size_t>(param)];
+    double& v = x[static_cast<std::size_t>(slot)];
+    if (!std::isfinite(v)) v = d.lower();
+    v = std::clamp(v, d.lower(), d.upper());
+    if (d.kind == Distribution::Kind::kChoice) {  // the nearest allowed value
+      double best = d.values.front();
+      for (double a : d.values)
+        if (std::abs(a - v) < std::abs(best - v)) best = a;
+      v = best;
+    } else {
+      v = kParams[static_cast<std::size_t>(param)].integer ? std::round(v) : round4(v);
+    }
+  }
+  return x;
+}
+
+CampaignBaseline run_baseline(const Campaign& c) {
+  CampaignBaseline b;
+  Scenario empty = c.base;
+  empty.people.clear();
+  empty.duration_s = c.duration_s;
+  RunOptions quiet;
+  quiet.keep_records = false;
+  quiet.stop_when_done = true;
+  const auto mean_cycle = [&](const Scenario& sc, const std::string& what) {
+    const SimSummary s = run_scenario(sc, quiet).summary;
+    if (s.cycles_completed == 0)
+      throw Error(c.file, 0, "scenario",
+                  what + " completes no task cycle in duration_s = " + shortest(c.duration_s) +
+                      " s with nobody in the cell: no cycle time to compare with");
+    return s.cycle_time_mean_s;
+  };
+  b.nominal_cycle_s = mean_cycle(empty, "the scenario's controller");
+  for (const std::string& name : c.controllers) {
+    Scenario sc = empty;
+    controller_from_string(name, sc.supervisor.controller);
+    b.cycle_time_s.push_back(mean_cycle(sc, name));
+  }
+  return b;
+}
+
+// ---- the episode's people ---------------------------------------------------------------
+
+namespace {
+
+using Vec2 = Eigen::Vector2d;
+
+YAML::Node flow_seq(std::initializer_list<double> v) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (double x : v) n.push_back(shortest(x));
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  return n;
+}
+
+double deg_of(const Vec2& v) { return std::atan2(v.y(), v.x()) * 180.0 / M_PI; }
+
+// One person's entry in people:, from their slots of the draw: they start at
+// their side of the cell and, per visit, walk to their goal (or across),
+// stop short of it, face it (turned by heading), maybe reach to it, stay,
+// and walk back; visit v reaches the goal at (arrival_phase + v) nominal
+// cycles, or as soon as they are back from the one before.
+YAML::Node person_node(const Campaign& c, const double* x, const YAML::Node& body, double cycle_s) {
+  const auto& p = [&](int param) { return x[param - kEntry]; };
+  const std::array<Vec2, 4> sides = {Vec2(0, -1), Vec2(1, 0), Vec2(0, 1), Vec2(-1, 0)};
+  const Vec2 u = sides[static_cast<std::size_t>(p(kEntry))];
+  const Vec2 n(-u.y(), u.x());
+  const Vec2 start = (c.entry_distance_m * u + p(kEntryOffsetM) * n).unaryExpr(&round4);
+  const int goal = static_cast<int>(p(kGoal));
+  const bool across = c.goals[static_cast<std::size_t>(goal)] == "across";
+  const bool random = c.goals[static_cast<std::size_t>(goal)] == "random";
+  Vec2 target;
+  if (random) {
+    const double a = p(kGoalAngleDeg) * M_PI / 180.0;
+    target = (p(kGoalRadiusM) * Vec2(std::cos(a), std::sin(a))).unaryExpr(&round4);
+  } else if (!across) {
+    const auto& xy = c.places[static_cast<std::size_t>(goal)].second;
+    target = Vec2(xy[0], xy[1]);
+  }
+  const double speed = p(kSpeedMps);
+  const int reach = static_cast<int>(p(kReach));
+  const double stay = p(kStayS);
+  YAML::Node person(YAML::NodeType::Map);
+  person["start"] = flow_seq({start.x(), start.y()});
+  person["heading_deg"] = shortest(round4(deg_of(-u)));
+  person["height"] = shortest(p(kHeightM));
+  for (const char* k : {"radii", "min_confidence"})
+    if (body && body[k]) person[k] = YAML::Clone(body[k]);
+  YAML::Node timeline(YAML::NodeType::Sequence);
+  const auto event = [&](double at, const char* kind, const YAML::Node& value) {
+    YAML::Node e(YAML::NodeType::Map);
+    e["at"] = shortest(round4(at));
+    e[kind] = value;
+    e.SetStyle(YAML::EmitterStyle::Flow);
+    timeline.push_back(e);
+    return e;
+  };
+  Vec2 here = start, far = (-c.entry_distance_m * u + p(kEntryOffsetM) * n).unaryExpr(&round4);
+  double free_at = 0.0;  // when they are back at their side
+  for (int v = 0; v < static_cast<int>(p(kVisits)); ++v) {
+    const double due = (p(kArrivalPhase) + v) * cycle_s;
+    if (across) {  // across the cell to the other side, mid-way when due
+      const double walk = (far - here).norm() / speed;
+      const double at = std::max(free_at, due - 0.5 * walk);
+      YAML::Node e = event(at, "walk_to", flow_seq({far.x(), far.y()}));
+      e["speed"] = shortest(speed);
+      std::swap(here, far);
+      free_at = at + walk + stay;
+      continue;
+    }
+    // Stop stop_distance_m short of the goal point, on the way from here.
+    const Vec2 away = (here - target).norm() > 1e-9 ? Vec2((here - target).normalized()) : u;
+    const Vec2 stop = (target + p(kStopDistanceM) * away).unaryExpr(&round4);
+    const double walk = (stop - here).norm() / speed;
+    const double at = std::max(free_at, due - walk);
+    YAML::Node e = event(at, "walk_to", flow_seq({stop.x(), stop.y()}));
+    e["speed"] = shortest(speed);
+    e["face_deg"] =
+        shortest(round4(std::clamp(deg_of(target - stop) + p(kHeadingDeg), -360.0, 360.0)));
+    const double arrive = at + walk;
+    double leave = arrive + stay;
+    if (reach > 0) {
+      const double move = round4(std::clamp(stay / 3.0, 0.2, 1.0));
+      YAML::Node r =
+          event(arrive + 0.1, "reach", flow_seq({target.x(), target.y(), p(kReachHeightM)}));
+      r["arm"] = reach == 1 ? "left" : "right";
+      r["duration_s"] = shortest(round4(move));
+      const double lower = std::max(arrive + 0.1 + move, arrive + stay - move);
+      YAML::Node l = event(lower, "lower_arm", YAML::Node(reach == 1 ? "left" : "right"));
+      l["duration_s"] = shortest(round4(move));
+      leave = std::max(leave, lower + move);
+    }
+    YAML::Node back = event(leave, "walk_to", flow_seq({here.x(), here.y()}));
+    back["speed"] = shortest(speed);
+    free_at = leave + walk;
+  }
+  person["timeline"] = timeline;
+  return person;
+}
+
+// A relative file of the base (relative to its directory) as seen from dir.
+std::string rebased(const std::string& value, const fs::path& base_dir, const fs::path& dir) {
+  const fs::path p(value);
+  if (p.is_absolute()) return value;
+  return fs::relative(fs::absolute(base_dir / p).lexically_normal(), fs::absolute(dir)).string();
+}
+
+}  // namespace
+
+std::string case_file_name(long episode, const std::string& controller) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "ep%06ld-", episode);
+  return buf + controller + ".yaml";
+}
+
+std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& baseline,
+                                  const EpisodeDraw& draw, const std::string& controller,
+                                  const std::string& dir) {
+  YAML::Node root = YAML::Clone(io::load_yaml_text(c.scenario_text, c.scenario_file));
+  const fs::path base_dir = fs::path(c.scenario_file).parent_path();
+  // The body of the base's person (radii, min_confidence) for everyone.
+  YAML::Node body;
+  if (root["person"])
+    body = YAML::Clone(root["person"]);
+  else if (root["people"] && root["people"].size() > 0)
+    body = YAML::Clone(root["people"][0]);
+  root.remove("person");
+  root.remove("people");
+  root.remove("max_people");
+  char name[160];
+  std::snprintf(name, sizeof name, "%s episode %ld", c.name.c_str(), draw.episode);
+  root["name"] = name;
+  root["duration_s"] = shortest(c.duration_s);
+  root["seed"] = std::to_string(draw.seed);
+  root["controller"] = controller;
+  // The stale bound follows each episode's tracker (stale_bound_s).
+  if (root["supervisor"] && root["supervisor"]["max_obstacle_age_s"])
+    root["supervisor"].remove("max_obstacle_age_s");
+  // The base's files, seen from dir.
+  if (YAML::Node s = root["static_obstacles"]; s && s.IsScalar()) {
+    root["static_obstacles"] = rebased(s.as<std::string>(), base_dir, dir);
+  } else if (s && s.IsSequence()) {
+    for (YAML::Node o : s)
+      if (o["file"]) o["file"] = rebased(o["file"].as<std::string>(), base_dir, dir);
+  }
+  const int count = static_cast<int>(draw.x[kPeopleCount]);
+  if (count > 0) {
+    YAML::Node people(YAML::NodeType::Sequence);
+    for (int i = 0; i < count; ++i) {
+      YAML::Node person = person_node(c, draw.x.data() + kEpisodeParams + i * kPersonParams, body,
+                                      baseline.nominal_cycle_s);
+      YAML::Node tracker(YAML::NodeType::Map);
+      const char* keys[] = {"rate_hz",        "latency_s",    "noise_m", "dropout",
+                            "low_confidence", "loss_per_min", "loss_s"};
+      for (int t = 0; t < 7; ++t)
+        tracker[keys[t]] = shortest(draw.x[static_cast<std::size_t>(kRateHz + t)]);
+      tracker.SetStyle(YAML::EmitterStyle::Flow);
+      person["tracker"] = tracker;
+      people.push_back(person);
+    }
+    root["people"] = people;
+  }
+  YAML::Emitter out;
+  out << root;
+  std::string text = "# Episode " + std::to_string(draw.episode) + " of campaign " + c.name + " (" +
+                     c.file + ") under " + controller + ", from " + c.scenario_file +
+                     ".\n# Replay it: dangerfield sim THIS_FILE\n";
+  return text + out.c_str() + "\n";
+}
+
+EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
+                           const EpisodeDraw& draw, int controller, const std::string& cases_dir,
+                           const std::string& case_name) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string& name = c.controllers.at(static_cast<std::size_t>(controller));
+  const std::string dir =
+      cases_dir.empty() ? fs::path(c.scenario_file).parent_path().string() : cases_dir;
+  const std::string base_name = case_name.empty() ? case_file_name(draw.episode, name) : case_name;
+  const std::string file = (fs::path(dir) / base_name).string();
+  const std::string text = episode_scenario_yaml(c, baseline, draw, name, dir);
+  // The episode is its case file's scenario, read as `sim` reads it.
+  const Scenario sc = parse_scenario(text, file);
+  RunOptions quiet;
+  quiet.keep_records = false;
+  quiet.stop_when_done = true;
+  EpisodeOutcome o;
+  o.summary = run_scenario(sc, quiet).summary;
+  const SimSummary& s = o.summary;
+  const long moving_contacts = s.contacts - s.contacts_standstill;
+  if (moving_contacts > 0) o.bad.push_back("contact");
+  if (s.ssm_violation_s > 0.0) o.bad.push_back("ssm");
+  if (s.protective_stops > 0) o.bad.push_back("stop");
+  if (!s.done) o.bad.push_back("not_done");
+  if (s.static_contacts > 0) o.bad.push_back("static_contact");
+  if (s.limit_violations > 0) o.bad.push_back("limits");
+  const double end = s.done ? s.done_at_s : s.duration_s;
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  nlohmann::ordered_json j;
+  j["episode"] = draw.episode;
+  j["controller"] = name;
+  j["seed"] = draw.seed;
+  j["people"] = static_cast<int>(draw.x[kPeopleCount]);
+  j["done"] = s.done;
+  j["done_at_s"] = s.done ? nlohmann::json(s.done_at_s) : nlohmann::json();
+  j["cycles"] = s.cycles_completed;
+  j["cycle_time_mean_s"] =
+      s.cycles_completed > 0 ? nlohmann::json(s.cycle_time_mean_s) : nlohmann::json();
+  j["cycle_time_loss_s"] =
+      s.cycles_completed > 0
+          ? nlohmann::json(s.cycle_time_mean_s -
+                           baseline.cycle_time_s[static_cast<std::size_t>(controller)])
+          : nlohmann::json();
+  j["throughput_cycles_per_h"] = end > 0.0 ? s.cycles_completed * 3600.0 / end : 0.0;
+  j["contacts_moving"] = moving_contacts;
+  j["contacts_standstill"] = s.contacts_standstill;
+  j["min_clearance_m"] = num(s.min_clearance_m);
+  j["min_separation_m"] = num(s.min_separation_m);
+  j["ssm_violation_s"] = s.ssm_violation_s;
+  j["ssm_violations"] = s.ssm_violations;
+  j["ssm_violation_standstill_s"] = s.ssm_violation_standstill_s;
+  j["protective_stops"] = s.protective_stops;
+  j["suspensions"] = s.suspensions_total;
+  j["stalls"] = s.stalls;
+  j["static_contacts"] = s.static_contacts;
+  j["limit_violations"] = s.limit_violations;
+  j["max_df"] = s.max_df;
+  j["sim_s"] = s.duration_s;
+  j["bad"] = o.bad;
+  j["case"] = nlohmann::json();
+  if (!o.bad.empty() && !cases_dir.empty()) {
+    write_file_atomically(file, text);
+    j["case"] = "cases/" + base_name;
+  }
+  j["x"] = draw.x;
+  o.line = j.dump();
+  o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return o;
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) throw std::runtime_error(tmp + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace dangerfield::sim

@@ -1,0 +1,490 @@
+// The campaign's report: campaign.json (per controller and paired against
+// ssm) and report.html (self-contained: the tables and SVG figures inline).
+// docs/campaigns.md says what each number is.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "dangerfield/io/text_file.hpp"
+#include "dangerfield/sim/campaign.hpp"
+#include "sim/campaign_detail.hpp"
+
+namespace dangerfield::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+// The mean and its 95 % confidence interval's half width (normal approximation).
+struct MeanCi {
+  double mean = std::numeric_limits<double>::quiet_NaN(), half = 0.0;
+  long n = 0;
+};
+MeanCi mean_ci(const std::vector<double>& v) {
+  MeanCi r;
+  r.n = static_cast<long>(v.size());
+  if (v.empty()) return r;
+  double s = 0.0;
+  for (double x : v) s += x;
+  r.mean = s / static_cast<double>(v.size());
+  if (v.size() < 2) return r;
+  double ss = 0.0;
+  for (double x : v) ss += (x - r.mean) * (x - r.mean);
+  r.half = 1.96 * std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
+  return r;
+}
+ordered_json ci_json(const MeanCi& m) {
+  ordered_json j;
+  j["mean"] = std::isfinite(m.mean) ? ordered_json(m.mean) : ordered_json();
+  j["ci95"] = std::isfinite(m.mean) ? ordered_json::array({m.mean - m.half, m.mean + m.half})
+                                    : ordered_json();
+  j["n"] = m.n;
+  return j;
+}
+// The q-quantile by nearest rank of sorted values.
+double quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto i =
+      static_cast<std::size_t>(std::clamp(std::ceil(q * static_cast<double>(sorted.size())) - 1.0,
+                                          0.0, static_cast<double>(sorted.size() - 1)));
+  return sorted[i];
+}
+ordered_json num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(); }
+double get(const nlohmann::json& j, const char* key, double fallback) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char ch : s) {
+    if (ch == '<')
+      o += "&lt;";
+    else if (ch == '>')
+      o += "&gt;";
+    else if (ch == '&')
+      o += "&amp;";
+    else if (ch == '"')
+      o += "&quot;";
+    else
+      o += ch;
+  }
+  return o;
+}
+std::string fmt(double v, int digits = 3) {
+  if (!std::isfinite(v)) return "–";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+
+// The histograms of the episodes' least separation, one outline per controller.
+std::string separation_svg(const std::vector<std::string>& names,
+                           const std::vector<std::vector<double>>& seps, double top) {
+  constexpr int W = 720, H = 300, L = 60, R = 20, T = 20, B = 45, kBins = 40;
+  const double bin = top / kBins;
+  std::vector<std::vector<long>> counts(names.size(), std::vector<long>(kBins, 0));
+  long peak = 1;
+  for (std::size_t c = 0; c < names.size(); ++c)
+    for (double s : seps[c]) {
+      const int b = std::clamp(static_cast<int>(std::floor(std::max(s, 0.0) / bin)), 0, kBins - 1);
+      peak = std::max(peak, ++counts[c][static_cast<std::size_t>(b)]);
+    }
+  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + std::to_string(W) +
+                    "' height='" + std::to_string(H) + "' font-family='sans-serif' font-size='12'>";
+  const auto x = [&](double v) { return L + (W - L - R) * v / top; };
+  const auto y = [&](double v) { return H - B - (H - T - B) * v / static_cast<double>(peak); };
+  svg += "<rect x='" + std::to_string(L) + "' y='" + std::to_string(T) + "' width='" +
+         std::to_string(W - L - R) + "' height='" + std::to_string(H - T - B) +
+         "' fill='none' stroke='#999'/>";
+  for (int t = 0; t <= 4; ++t) {
+    const double v = top * t / 4.0;
+    svg += "<text x='" + fmt(x(v), 1) + "' y='" + std::to_string(H - B + 16) +
+           "' text-anchor='middle'>" + fmt(v, 2) + "</text>";
+  }
+  svg += "<text x='" + std::to_string((W + L) / 2) + "' y='" + std::to_string(H - 8) +
+         "' text-anchor='middle'>least separation S of the episode (m; the last bin holds the "
+         "rest)</text>";
+  svg += "<text x='14' y='" + std::to_string(T + (H - T - B) / 2) + "' transform='rotate(-90 14 " +
+         std::to_string(T + (H - T - B) / 2) + ")' text-anchor='middle'>episodes (peak " +
+         std::to_string(peak) + ")</text>";
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    std::string path = "M" + fmt(x(0), 1) + "," + fmt(y(0), 1);
+    for (int b = 0; b < kBins; ++b) {
+      const double h = y(static_cast<double>(counts[c][static_cast<std::size_t>(b)]));
+      path += " L" + fmt(x(b * bin), 1) + "," + fmt(h, 1) + " L" + fmt(x((b + 1) * bin), 1) + "," +
+              fmt(h, 1);
+    }
+    path += " L" + fmt(x(top), 1) + "," + fmt(y(0), 1);
+    svg +=
+        "<path d='" + path + "' fill='none' stroke='" + kColours[c % 6] + "' stroke-width='1.5'/>";
+    svg += "<text x='" + std::to_string(W - R - 150) + "' y='" + std::to_string(T + 16 + 15 * c) +
+           "' fill='" + kColours[c % 6] + "'>" + html_escape(names[c]) + "</text>";
+  }
+  return svg + "</svg>";
+}
+
+// A bar per controller with its 95 % interval.
+std::string bars_svg(const std::vector<std::string>& names, const std::vector<MeanCi>& v,
+                     const std::string& label) {
+  constexpr int W = 720, H = 260, L = 60, R = 20, T = 20, B = 55;
+  double top = 0.0;
+  for (const MeanCi& m : v)
+    if (std::isfinite(m.mean)) top = std::max(top, m.mean + m.half);
+  top = top > 0.0 ? top * 1.1 : 1.0;
+  std::string svg = "<svg xmlns='http://www.w3.org/2000/svg' width='" + std::to_string(W) +
+                    "' height='" + std::to_string(H) + "' font-family='sans-serif' font-size='12'>";
+  const double slot =
+      static_cast<double>(W - L - R) / static_cast<double>(std::max<std::size_t>(1, v.size()));
+  const auto y = [&](double a) { return H - B - (H - T - B) * a / top; };
+  svg += "<line x1='" + std::to_string(L) + "' y1='" + fmt(y(0), 1) + "' x2='" +
+         std::to_string(W - R) + "' y2='" + fmt(y(0), 1) + "' stroke='#999'/>";
+  for (std::size_t c = 0; c < v.size(); ++c) {
+    if (!std::isfinite(v[c].mean)) continue;
+    const double x0 = L + slot * (static_cast<double>(c) + 0.2), w = slot * 0.6;
+    svg += "<rect x='" + fmt(x0, 1) + "' y='" + fmt(y(std::max(v[c].mean, 0.0)), 1) + "' width='" +
+           fmt(w, 1) + "' height='" + fmt(y(0) - y(std::max(v[c].mean, 0.0)), 1) + "' fill='" +
+           kColours[c % 6] + "' opacity='0.8'/>";
+    const double xm = x0 + w / 2;
+    svg += "<line x1='" + fmt(xm, 1) + "' y1='" + fmt(y(v[c].mean - v[c].half), 1) + "' x2='" +
+           fmt(xm, 1) + "' y2='" + fmt(y(v[c].mean + v[c].half), 1) + "' stroke='black'/>";
+    svg += "<text x='" + fmt(xm, 1) + "' y='" + fmt(y(std::max(v[c].mean, 0.0)) - 6, 1) +
+           "' text-anchor='middle'>" + fmt(v[c].mean, 1) + "</text>";
+    svg += "<text x='" + fmt(xm, 1) + "' y='" + std::to_string(H - B + 16) +
+           "' text-anchor='middle'>" + html_escape(names[c]) + "</text>";
+  }
+  svg += "<text x='" + std::to_string((W + L) / 2) + "' y='" + std::to_string(H - 10) +
+         "' text-anchor='middle'>" + html_escape(label) + " (bars: 95 % interval)</text>";
+  return svg + "</svg>";
+}
+
+}  // namespace
+
+std::string write_campaign_report(const std::string& out_dir) {
+  const fs::path dir(out_dir);
+  const std::string results = (dir / "episodes.jsonl").string();
+  if (!fs::exists(results))
+    throw Error(results, 0, "", "no results to report (run the campaign, or --collect its parts)");
+  const Campaign c = load_campaign((dir / "campaign.yaml").string());
+  const std::size_t nc = c.controllers.size();
+  // The runs, by controller, and each episode's runs (for the paired differences).
+  std::vector<std::vector<nlohmann::json>> runs(nc);
+  std::map<long, std::vector<const nlohmann::json*>> by_episode;
+  long errors = 0;
+  {
+    const std::string text = io::read_text_file(results, std::size_t{1} << 36);
+    std::size_t pos = 0;
+    int line = 0;
+    while (pos < text.size()) {
+      const std::size_t end = text.find('\n', pos);
+      if (end == std::string::npos) break;
+      ++line;
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(text.substr(pos, end - pos));
+      } catch (const std::exception&) {
+        throw Error(results, line, "", "not a result line (JSON)");
+      }
+      pos = end + 1;
+      const auto it = std::find(c.controllers.begin(), c.controllers.end(),
+                                j.value("controller", std::string()));
+      if (it == c.controllers.end())
+        throw Error(results, line, "controller", "one of the campaign's");
+      if (j.contains("error")) {
+        ++errors;
+        continue;
+      }
+      runs[static_cast<std::size_t>(it - c.controllers.begin())].push_back(std::move(j));
+    }
+  }
+  for (std::size_t ci = 0; ci < nc; ++ci) {
+    std::sort(runs[ci].begin(), runs[ci].end(), [](const auto& a, const auto& b) {
+      return a["episode"].template get<long>() < b["episode"].template get<long>();
+    });
+    for (const auto& j : runs[ci]) {
+      auto& v = by_episode[j["episode"].get<long>()];
+      v.resize(nc, nullptr);
+      v[ci] = &j;
+    }
+  }
+  ordered_json report;
+  report["campaign"] = c.name;
+  report["file"] = c.file;
+  report["scenario"] = c.scenario_file;
+  report["episodes_planned"] = c.episodes;
+  report["errors"] = errors;
+  const auto ssm_it = std::find(c.controllers.begin(), c.controllers.end(), "ssm");
+  const int ssm =
+      ssm_it == c.controllers.end() ? -1 : static_cast<int>(ssm_it - c.controllers.begin());
+  std::vector<std::vector<double>> seps(nc);
+  std::vector<MeanCi> throughput(nc), loss(nc);
+  ordered_json per = ordered_json::array();
+  for (std::size_t ci = 0; ci < nc; ++ci) {
+    const auto& r = runs[ci];
+    long contact = 0, standstill = 0, ssm_any = 0, stops = 0, stop_eps = 0, not_done = 0,
+         statics = 0;
+    double ssm_total = 0.0, ssm_max = 0.0;
+    std::vector<double> thr, cl;
+    for (const auto& j : r) {
+      if (get(j, "contacts_moving", 0) > 0) ++contact;
+      if (get(j, "contacts_standstill", 0) > 0) ++standstill;
+      const double v = get(j, "ssm_violation_s", 0);
+      ssm_total += v;
+      ssm_max = std::max(ssm_max, v);
+      if (v > 0) ++ssm_any;
+      const double s = get(j, "protective_stops", 0);
+      stops += static_cast<long>(s);
+      if (s > 0) ++stop_eps;
+      if (!j.value("done", false)) ++not_done;
+      if (get(j, "static_contacts", 0) > 0) ++statics;
+      if (j["min_separation_m"].is_number())
+        seps[ci].push_back(j["min_separation_m"].get<double>());
+      thr.push_back(get(j, "throughput_cycles_per_h", 0));
+      if (j["cycle_time_loss_s"].is_number()) cl.push_back(j["cycle_time_loss_s"].get<double>());
+    }
+    std::sort(seps[ci].begin(), seps[ci].end());
+    throughput[ci] = mean_ci(thr);
+    loss[ci] = mean_ci(cl);
+    ordered_json k;
+    k["controller"] = c.controllers[ci];
+    k["episodes"] = static_cast<long>(r.size());
+    k["episodes_with_contact_moving"] = contact;
+    k["episodes_with_contact_standstill"] = standstill;
+    k["min_separation_m"] = {{"p0.1", num(quantile(seps[ci], 0.001))},
+                             {"p1", num(quantile(seps[ci], 0.01))},
+                             {"p50", num(quantile(seps[ci], 0.5))},
+                             {"min", num(seps[ci].empty() ? NAN : seps[ci].front())}};
+    k["ssm_violation_s"] = {
+        {"total", ssm_total},
+        {"max", ssm_max},
+        {"episodes_with_any", ssm_any},
+        {"share_with_any",
+         r.empty() ? 0.0 : static_cast<double>(ssm_any) / static_cast<double>(r.size())}};
+    k["protective_stops"] = {{"total", stops}, {"episodes_with_any", stop_eps}};
+    k["episodes_not_done"] = not_done;
+    k["episodes_with_static_contact"] = statics;
+    k["throughput_cycles_per_h"] = ci_json(throughput[ci]);
+    k["cycle_time_loss_s"] = ci_json(loss[ci]);
+    // Paired with ssm: the same episodes' differences.
+    if (ssm >= 0 && static_cast<int>(ci) != ssm) {
+      std::vector<double> d_thr, d_loss;
+      double ssm_thr = 0.0;
+      for (const auto& [k_ep, v] : by_episode) {
+        if (v[ci] == nullptr || v[static_cast<std::size_t>(ssm)] == nullptr) continue;
+        const auto& a = *v[ci];
+        const auto& b = *v[static_cast<std::size_t>(ssm)];
+        d_thr.push_back(get(a, "throughput_cycles_per_h", 0) -
+                        get(b, "throughput_cycles_per_h", 0));
+        ssm_thr += get(b, "throughput_cycles_per_h", 0);
+        if (a["cycle_time_loss_s"].is_number() && b["cycle_time_loss_s"].is_number())
+          d_loss.push_back(a["cycle_time_loss_s"].get<double>() -
+                           b["cycle_time_loss_s"].get<double>());
+      }
+      const MeanCi dt = mean_ci(d_thr);
+      ordered_json pj;
+      pj["episodes"] = dt.n;
+      pj["throughput_cycles_per_h"] = ci_json(dt);
+      const double base = dt.n > 0 ? ssm_thr / static_cast<double>(dt.n) : NAN;
+      pj["throughput_relative"] = ci_json({dt.mean / base, dt.half / base, dt.n});
+      pj["cycle_time_loss_s"] = ci_json(mean_ci(d_loss));
+      k["paired_vs_ssm"] = pj;
+    }
+    // The ten worst: least separation first (nobody: last), then the longest violation.
+    std::vector<const nlohmann::json*> order;
+    for (const auto& j : r) order.push_back(&j);
+    const auto sep = [](const nlohmann::json* j) {
+      return (*j)["min_separation_m"].is_number() ? (*j)["min_separation_m"].get<double>() : 1e300;
+    };
+    std::stable_sort(order.begin(), order.end(), [&](const auto* a, const auto* b) {
+      if (sep(a) != sep(b)) return sep(a) < sep(b);
+      return get(*a, "ssm_violation_s", 0) > get(*b, "ssm_violation_s", 0);
+    });
+    ordered_json worst = ordered_json::array();
+    for (std::size_t i = 0; i < std::min<std::size_t>(10, order.size()); ++i) {
+      const auto& j = *order[i];
+      worst.push_back({{"episode", j["episode"]},
+                       {"min_separation_m", j["min_separation_m"]},
+                       {"ssm_violation_s", j["ssm_violation_s"]},
+                       {"contacts_moving", j["contacts_moving"]},
+                       {"protective_stops", j["protective_stops"]},
+                       {"done", j["done"]},
+                       {"case", j["case"]}});
+    }
+    k["worst"] = worst;
+    per.push_back(k);
+  }
+  report["controllers"] = per;
+  // The searches beside the random sample: the worst each found, and the
+  // worst of as many sampled episodes (and of all of them).
+  ordered_json searches = ordered_json::array();
+  std::vector<fs::path> search_files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind("search-", 0) == 0 && e.path().extension() == ".jsonl")
+      search_files.push_back(e.path());
+  std::sort(search_files.begin(), search_files.end());
+  for (const fs::path& f : search_files) {
+    const std::string text = io::read_text_file(f.string(), std::size_t{1} << 32);
+    std::string objective, controller;
+    double best = std::numeric_limits<double>::infinity();
+    long n = 0;
+    nlohmann::json best_line;
+    std::size_t pos = 0;
+    while (pos < text.size()) {
+      const std::size_t end = text.find('\n', pos);
+      if (end == std::string::npos) break;
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(text.substr(pos, end - pos));
+      } catch (const std::exception&) {
+        throw Error(f.string(), static_cast<int>(n + 1), "", "not a search line (JSON)");
+      }
+      pos = end + 1;
+      ++n;
+      objective = j.value("search", std::string());
+      controller = j.value("controller", std::string());
+      if (get(j, "value", 1e300) < best) {
+        best = get(j, "value", 1e300);
+        best_line = j;
+      }
+    }
+    if (n == 0) continue;
+    const auto it = std::find(c.controllers.begin(), c.controllers.end(), controller);
+    const bool separation = objective == "worst_separation";
+    // The random sample's worst, by the same objective.
+    double first_n = std::numeric_limits<double>::infinity(), all = first_n;
+    if (it != c.controllers.end()) {
+      for (const auto& j : runs[static_cast<std::size_t>(it - c.controllers.begin())]) {
+        const double v =
+            separation
+                ? (j["min_separation_m"].is_number() ? j["min_separation_m"].get<double>() : 1e3)
+                : -get(j, "ssm_violation_s", 0);
+        all = std::min(all, v);
+        if (j["episode"].get<long>() < n) first_n = std::min(first_n, v);
+      }
+    }
+    const std::string stem = f.stem().string();
+    ordered_json sj;
+    sj["objective"] = objective;
+    sj["controller"] = controller;
+    sj["evaluations"] = n;
+    sj["unit"] = separation ? "least S (m)" : "-(time with S < S_p while moving) (s)";
+    sj["search_worst"] = num(best);
+    sj["random_worst_same_budget"] = num(first_n);
+    sj["random_worst_all"] = num(all);
+    sj["case"] = fs::exists(dir / "cases" / (stem + "-best.yaml"))
+                     ? ordered_json("cases/" + stem + "-best.yaml")
+                     : ordered_json();
+    sj["best_x"] = best_line.contains("x") ? best_line["x"] : nlohmann::json();
+    searches.push_back(sj);
+  }
+  report["searches"] = searches;
+  const std::string json_text = report.dump(2) + "\n";
+  write_file_atomically((dir / "campaign.json").string(), json_text);
+
+  // report.html: the same numbers, and the figures inline.
+  double top = 0.0;
+  for (const auto& s : seps)
+    if (!s.empty()) top = std::max(top, quantile(s, 0.99));
+  top = std::clamp(std::ceil(top * 4.0) / 4.0, 0.5, 5.0);
+  std::string h =
+      "<!doctype html><html><head><meta charset='utf-8'><title>campaign " + html_escape(c.name) +
+      "</title><style>body{font-family:sans-serif;max-width:1000px;margin:2em auto}"
+      "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
+      "th{background:#f4f4f4}td:first-child{text-align:left}</style></head><body>";
+  h += "<h1>Campaign " + html_escape(c.name) + "</h1><p>" + html_escape(c.file) + " on " +
+       html_escape(c.scenario_file) + ": " + std::to_string(by_episode.size()) + " of " +
+       std::to_string(c.episodes) + " episodes, " + std::to_string(errors) +
+       " runs in error. Every controller ran the same people (paired).</p>";
+  h += "<h2>Per controller</h2><table><tr><th>controller</th><th>runs</th><th>contact while "
+       "moving</th><th>contact at rest</th><th>S p0.1 / p1 / p50 (m)</th><th>episodes with S &lt; "
+       "S<sub>p</sub></th><th>max S &lt; S<sub>p</sub> (s)</th><th>episodes with a protective "
+       "stop</th><th>not done</th><th>throughput (cycles/h)</th><th>cycle-time loss (s)</th><th>vs "
+       "ssm (paired)</th></tr>";
+  for (std::size_t ci = 0; ci < nc; ++ci) {
+    const auto& k = per[ci];
+    std::string paired = "–";
+    if (k.contains("paired_vs_ssm")) {
+      const auto& rel = k["paired_vs_ssm"]["throughput_relative"];
+      if (rel["mean"].is_number())
+        paired = fmt(100 * rel["mean"].get<double>(), 1) + " % [" +
+                 fmt(100 * rel["ci95"][0].get<double>(), 1) + ", " +
+                 fmt(100 * rel["ci95"][1].get<double>(), 1) + "]";
+    }
+    const auto q = [&](const char* p) {
+      return k["min_separation_m"][p].is_number() ? fmt(k["min_separation_m"][p].get<double>())
+                                                  : "–";
+    };
+    h += "<tr><td>" + html_escape(c.controllers[ci]) + "</td><td>" +
+         std::to_string(k["episodes"].get<long>()) + "</td><td>" +
+         std::to_string(k["episodes_with_contact_moving"].get<long>()) + "</td><td>" +
+         std::to_string(k["episodes_with_contact_standstill"].get<long>()) + "</td><td>" +
+         q("p0.1") + " / " + q("p1") + " / " + q("p50") + "</td><td>" +
+         std::to_string(k["ssm_violation_s"]["episodes_with_any"].get<long>()) + "</td><td>" +
+         fmt(k["ssm_violation_s"]["max"].get<double>(), 2) + "</td><td>" +
+         std::to_string(k["protective_stops"]["episodes_with_any"].get<long>()) + "</td><td>" +
+         std::to_string(k["episodes_not_done"].get<long>()) + "</td><td>" +
+         fmt(throughput[ci].mean, 1) + " ± " + fmt(throughput[ci].half, 1) + "</td><td>" +
+         fmt(loss[ci].mean, 2) + " ± " + fmt(loss[ci].half, 2) + "</td><td>" + paired +
+         "</td></tr>";
+  }
+  h += "</table><h2>Least separation per episode</h2>" + separation_svg(c.controllers, seps, top);
+  h += "<h2>Throughput</h2>" + bars_svg(c.controllers, throughput, "task cycles per hour");
+  h += "<h2>Cycle-time loss against nobody</h2>" +
+       bars_svg(c.controllers, loss, "mean cycle time less the same controller's with nobody (s)");
+  h += "<h2>The ten worst episodes per controller</h2>";
+  for (std::size_t ci = 0; ci < nc; ++ci) {
+    h += "<h3>" + html_escape(c.controllers[ci]) +
+         "</h3><table><tr><th>episode</th><th>least S (m)</th><th>S &lt; S<sub>p</sub> "
+         "(s)</th><th>contact cycles</th><th>stops</th><th>done</th><th>case</th></tr>";
+    for (const auto& w : per[ci]["worst"]) {
+      const std::string link = w["case"].is_string()
+                                   ? "<a href='" + html_escape(w["case"].get<std::string>()) +
+                                         "'>" + html_escape(w["case"].get<std::string>()) + "</a>"
+                                   : "–";
+      h += "<tr><td>" + std::to_string(w["episode"].get<long>()) + "</td><td>" +
+           (w["min_separation_m"].is_number() ? fmt(w["min_separation_m"].get<double>()) : "–") +
+           "</td><td>" + fmt(w["ssm_violation_s"].get<double>(), 2) + "</td><td>" +
+           std::to_string(w["contacts_moving"].get<long>()) + "</td><td>" +
+           std::to_string(w["protective_stops"].get<long>()) + "</td><td>" +
+           (w["done"].get<bool>() ? "yes" : "no") + "</td><td>" + link + "</td></tr>";
+    }
+    h += "</table>";
+  }
+  if (!searches.empty()) {
+    h += "<h2>The worst case, searched</h2><table><tr><th>objective</th><th>controller</th>"
+         "<th>episodes searched</th><th>searched worst</th><th>random: worst of as many</th>"
+         "<th>random: worst of all</th><th>case</th></tr>";
+    for (const auto& sj : searches) {
+      const auto v = [](const ordered_json& x) {
+        return x.is_number() ? fmt(x.get<double>(), 4) : "–";
+      };
+      const std::string link = sj["case"].is_string()
+                                   ? "<a href='" + html_escape(sj["case"].get<std::string>()) +
+                                         "'>" + html_escape(sj["case"].get<std::string>()) + "</a>"
+                                   : "–";
+      h += "<tr><td>" + html_escape(sj["objective"].get<std::string>()) + "</td><td>" +
+           html_escape(sj["controller"].get<std::string>()) + "</td><td>" +
+           std::to_string(sj["evaluations"].get<long>()) + "</td><td>" + v(sj["search_worst"]) +
+           "</td><td>" + v(sj["random_worst_same_budget"]) + "</td><td>" +
+           v(sj["random_worst_all"]) + "</td><td>" + link + "</td></tr>";
+    }
+    h += "</table><p>Values: the least S (m), or minus the time with S &lt; S<sub>p</sub> while "
+         "moving (s): smaller is worse.</p>";
+  }
+  h += "<p>campaign.json has every number of this page. Rebuild: <code>dangerfield campaign "
+       "--report " +
+       html_escape(out_dir) + "</code>.</p></body></html>\n";
+  write_file_atomically((dir / "report.html").string(), h);
+  // The figures as files too (the README's).
+  fs::create_directories(dir / "figures");
+  write_file_atomically((dir / "figures" / "separation.svg").string(),
+                        separation_svg(c.controllers, seps, top) + "\n");
+  write_file_atomically((dir / "figures" / "throughput.svg").string(),
+                        bars_svg(c.controllers, throughput, "task cycles per hour") + "\n");
+  return json_text;
+}
+
+}  // namespace dangerfield::sim

@@ -1,0 +1,410 @@
+// The campaign's runs in worker processes: the parent hands out (episode,
+// controller) runs over pipes, appends each finished run's line to the
+// results file, and resumes from it (docs/campaigns.md).
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "dangerfield/io/text_file.hpp"
+#include "dangerfield/sim/campaign.hpp"
+#include "io/yaml_map.hpp"
+#include "sim/campaign_detail.hpp"
+
+namespace dangerfield::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// The bad outcomes the progress counts, as in EpisodeOutcome::bad.
+constexpr std::array<const char*, 4> kCounted = {"contact", "ssm", "stop", "not_done"};
+
+void count_bad(const nlohmann::json& line, const Campaign& c, CampaignProgress& p) {
+  const auto it = std::find(c.controllers.begin(), c.controllers.end(),
+                            line.value("controller", std::string()));
+  if (it == c.controllers.end() || !line.contains("bad")) return;
+  auto& counts = p.bad[static_cast<std::size_t>(it - c.controllers.begin())];
+  for (const auto& b : line["bad"])
+    for (std::size_t i = 0; i < kCounted.size(); ++i)
+      if (b == kCounted[i]) ++counts[i];
+}
+
+// DIR keeps copies of the campaign and base scenario files: a resume with
+// other files would mix two campaigns in one results file.
+void check_or_keep(const std::string& path, const std::string& text, const std::string& what) {
+  if (fs::exists(path)) {
+    if (io::read_text_file(path, io::kMaxYamlBytes) != text)
+      throw Error(path, 0, "",
+                  "holds another " + what +
+                      " than this campaign's: its results are another campaign's; use another "
+                      "--out, or restore the file this directory was run with");
+    return;
+  }
+  write_file_atomically(path, text);
+}
+
+// The runs already in the results file; a last line cut off (the run was
+// stopped while writing it) is removed, so that the run is made again.
+std::set<std::pair<long, std::string>> read_done(const std::string& path, const Campaign& c,
+                                                 CampaignProgress& p) {
+  std::set<std::pair<long, std::string>> done;
+  if (!fs::exists(path)) return done;
+  std::string text = io::read_text_file(path, std::size_t{1} << 36);
+  if (!text.empty() && text.back() != '\n') {
+    const std::size_t keep = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
+    fs::resize_file(path, keep);
+    text.resize(keep);
+  }
+  std::size_t pos = 0;
+  int line = 0;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    ++line;
+    const std::string s = text.substr(pos, end - pos);
+    pos = end + 1;
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(s);
+    } catch (const std::exception&) {
+      throw Error(path, line, "", "not a result line (JSON): " + io::excerpt(s));
+    }
+    if (!j.contains("episode") || !j["episode"].is_number_integer() || !j.contains("controller") ||
+        !j["controller"].is_string())
+      throw Error(path, line, "", "a result line without episode and controller");
+    done.insert({j["episode"].get<long>(), j["controller"].get<std::string>()});
+    count_bad(j, c, p);
+  }
+  return done;
+}
+
+struct Worker {
+  pid_t pid = -1;
+  int to = -1, from = -1;
+  bool busy = false;
+  long episode = 0;
+  int controller = 0;
+  std::string buffer;
+};
+
+bool write_all(int fd, const std::string& s) {
+  std::size_t off = 0;
+  while (off < s.size()) {
+    const ssize_t n = ::write(fd, s.data() + off, s.size() - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    off += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+// A worker: reads "EPISODE CONTROLLER" lines, answers "WALL_S\tLINE" lines.
+[[noreturn]] void worker_main(int in, int out, const Campaign& c, const CampaignBaseline& b,
+                              const std::string& cases) {
+  std::string buffer;
+  char chunk[256];
+  for (;;) {
+    std::size_t nl;
+    while ((nl = buffer.find('\n')) == std::string::npos) {
+      const ssize_t n = ::read(in, chunk, sizeof chunk);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) ::_exit(0);
+      buffer.append(chunk, static_cast<std::size_t>(n));
+    }
+    const std::string task = buffer.substr(0, nl);
+    buffer.erase(0, nl + 1);
+    long k = 0;
+    int ctrl = 0;
+    if (std::sscanf(task.c_str(), "%ld %d", &k, &ctrl) != 2) ::_exit(3);
+    std::string reply;
+    try {
+      const EpisodeOutcome o = run_episode(c, b, draw_episode(c, k), ctrl, cases);
+      reply = shortest(o.wall_s) + "\t" + shortest(o.summary.duration_s) + "\t" + o.line + "\n";
+    } catch (const std::exception& e) {
+      nlohmann::ordered_json j;
+      j["episode"] = k;
+      j["controller"] = c.controllers[static_cast<std::size_t>(ctrl)];
+      j["error"] = e.what();
+      reply = "0\t0\t" + j.dump() + "\n";
+    }
+    if (!write_all(out, reply)) ::_exit(4);
+  }
+}
+
+Worker spawn(const Campaign& c, const CampaignBaseline& b, const std::string& cases,
+             const std::vector<Worker>& others) {
+  int down[2], up[2];
+  if (::pipe(down) != 0 || ::pipe(up) != 0)
+    throw std::runtime_error(std::string("campaign: pipe: ") + std::strerror(errno));
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("campaign: fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::close(down[1]);
+    ::close(up[0]);
+    for (const Worker& w : others) {
+      ::close(w.to);
+      ::close(w.from);
+    }
+    worker_main(down[0], up[1], c, b, cases);
+  }
+  ::close(down[0]);
+  ::close(up[1]);
+  Worker w;
+  w.pid = pid;
+  w.to = down[1];
+  w.from = up[0];
+  return w;
+}
+
+}  // namespace
+
+std::string campaign_results_file(const CampaignOptions& o) {
+  if (o.shard_count <= 1) return (fs::path(o.out_dir) / "episodes.jsonl").string();
+  return (fs::path(o.out_dir) / "parts" /
+          ("episodes-" + std::to_string(o.shard_index) + "-of-" + std::to_string(o.shard_count) +
+           ".jsonl"))
+      .string();
+}
+
+void prepare_campaign_dir(const Campaign& c, const std::string& out_dir) {
+  if (out_dir.empty()) throw Error("--out", "a directory for the campaign's results");
+  const fs::path dir(out_dir);
+  fs::create_directories(dir / "cases");
+  fs::create_directories(dir / "parts");
+  check_or_keep((dir / "campaign.yaml").string(), io::read_text_file(c.file, io::kMaxYamlBytes),
+                "campaign file");
+  check_or_keep((dir / "scenario.yaml").string(), c.scenario_text, "base scenario");
+}
+
+std::string slurm_script(const Campaign& c, const SlurmOptions& o) {
+  if (o.array_size < 1 || o.array_size > 100000) throw Error("--array-size", "1 to 100000 tasks");
+  if (o.cpus_per_task < 1 || o.cpus_per_task > 1024) throw Error("--cpus-per-task", "1 to 1024");
+  // Quoted for the shell: single quotes, each one inside closed and escaped.
+  const auto q = [](const std::string& s) {
+    std::string out = "'";
+    for (char ch : s) out += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    return out + "'";
+  };
+  const auto safe = [](const std::string& s, const char* what) {
+    for (char ch : s)
+      if (ch == '\n' || ch == '\r') throw Error(what, "a value on one line");
+    return s;
+  };
+  const std::string out = fs::absolute(o.out_dir).lexically_normal().string();
+  std::string t = "#!/bin/bash\n# The campaign " + c.name + " (" + c.file +
+                  ") as a Slurm job array, written by dangerfield campaign --slurm.\n"
+                  "# Each array task runs its shard of the episodes into parts/; then:\n"
+                  "#   dangerfield campaign --collect " +
+                  out + "\n";
+  t += "#SBATCH --job-name=" + safe("dangerfield-" + c.name, "name") + "\n";
+  t += "#SBATCH --array=0-" + std::to_string(o.array_size - 1) + "\n";
+  t += "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n";
+  t += "#SBATCH --ntasks=1\n";
+  t += "#SBATCH --output=" + safe(out, "--out") + "/slurm/task-%a.log\n";
+  if (!o.partition.empty()) t += "#SBATCH --partition=" + safe(o.partition, "--partition") + "\n";
+  if (!o.time_limit.empty()) t += "#SBATCH --time=" + safe(o.time_limit, "--time") + "\n";
+  t += "set -euo pipefail\n";
+  if (!o.data_dir.empty()) t += "export DANGERFIELD_DATA_DIR=" + q(o.data_dir) + "\n";
+  t += "exec " + q(o.program) + " campaign " + q(fs::absolute(c.file).lexically_normal().string()) +
+       " --out " + q(out) + " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(o.array_size) +
+       "\" --jobs \"${SLURM_CPUS_PER_TASK:-1}\" --quiet\n";
+  return t;
+}
+
+long run_campaign(const Campaign& c, const CampaignOptions& o) {
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
+    throw Error("--shard", "I/K with 0 <= I < K");
+  if (o.jobs < 0 || o.jobs > 1024) throw Error("--jobs", "0 (every core) to 1024 worker processes");
+  prepare_campaign_dir(c, o.out_dir);
+  const fs::path dir(o.out_dir);
+  const std::string results = campaign_results_file(o);
+
+  CampaignProgress p;
+  p.controllers = c.controllers;
+  p.bad.assign(c.controllers.size(), {0, 0, 0, 0});
+  const auto done = read_done(results, c, p);
+  std::vector<std::pair<long, int>> tasks;
+  for (long k = o.shard_index; k < c.episodes; k += o.shard_count)
+    for (int i = 0; i < static_cast<int>(c.controllers.size()); ++i) {
+      ++p.total;
+      if (done.count({k, c.controllers[static_cast<std::size_t>(i)]}) != 0) {
+        ++p.done;
+        ++p.resumed;
+      } else {
+        tasks.push_back({k, i});
+      }
+    }
+  if (tasks.empty()) {
+    if (o.progress) o.progress(p);
+    return 0;
+  }
+  // The reference runs with nobody, before the workers (they inherit it).
+  const CampaignBaseline baseline = run_baseline(c);
+  {
+    nlohmann::ordered_json b;
+    b["nominal_cycle_s"] = baseline.nominal_cycle_s;
+    b["controllers"] = c.controllers;
+    b["cycle_time_s"] = baseline.cycle_time_s;
+    write_file_atomically((dir / "baseline.json").string(), b.dump(2) + "\n");
+  }
+  std::FILE* out = std::fopen(results.c_str(), "a");
+  if (out == nullptr) throw std::runtime_error(results + ": cannot append");
+
+  int jobs =
+      o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  jobs = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), tasks.size()));
+  p.jobs = jobs;
+  const std::string cases = (dir / "cases").string();
+  // A worker that died (it should not) is not fed again: its run is recorded as an error.
+  std::signal(SIGPIPE, SIG_IGN);
+  std::vector<Worker> workers;
+  for (int i = 0; i < jobs; ++i) workers.push_back(spawn(c, baseline, cases, workers));
+
+  const auto start = Clock::now();
+  auto last_sync = start;
+  std::size_t next = 0;
+  long made = 0;
+  const auto feed = [&](Worker& w) {
+    if (next >= tasks.size()) return;
+    w.episode = tasks[next].first;
+    w.controller = tasks[next].second;
+    ++next;
+    w.busy = write_all(w.to, std::to_string(w.episode) + " " + std::to_string(w.controller) + "\n");
+  };
+  const auto record = [&](const std::string& line, double wall, double sim) {
+    std::fwrite(line.data(), 1, line.size(), out);
+    std::fputc('\n', out);
+    std::fflush(out);
+    if (Clock::now() - last_sync > std::chrono::seconds(10)) {
+      ::fsync(::fileno(out));
+      last_sync = Clock::now();
+    }
+    ++made;
+    ++p.done;
+    p.busy_s += wall;
+    p.sim_s += sim;
+    p.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
+    try {
+      count_bad(nlohmann::json::parse(line), c, p);
+    } catch (const std::exception&) {
+    }
+    if (o.progress) o.progress(p);
+  };
+  for (Worker& w : workers) feed(w);
+  while (std::any_of(workers.begin(), workers.end(), [](const Worker& w) { return w.busy; })) {
+    std::vector<pollfd> fds;
+    std::vector<Worker*> who;
+    for (Worker& w : workers)
+      if (w.busy) {
+        fds.push_back({w.from, POLLIN, 0});
+        who.push_back(&w);
+      }
+    if (::poll(fds.data(), fds.size(), -1) < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(std::string("campaign: poll: ") + std::strerror(errno));
+    }
+    for (std::size_t i = 0; i < fds.size(); ++i) {
+      if ((fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
+      Worker& w = *who[i];
+      char chunk[65536];
+      const ssize_t n = ::read(w.from, chunk, sizeof chunk);
+      if (n > 0) {
+        w.buffer.append(chunk, static_cast<std::size_t>(n));
+        const std::size_t nl = w.buffer.find('\n');
+        if (nl == std::string::npos) continue;
+        const std::string reply = w.buffer.substr(0, nl);
+        w.buffer.erase(0, nl + 1);
+        const std::size_t t1 = reply.find('\t'), t2 = reply.find('\t', t1 + 1);
+        record(reply.substr(t2 + 1), std::strtod(reply.c_str(), nullptr),
+               std::strtod(reply.c_str() + t1 + 1, nullptr));
+        w.busy = false;
+        feed(w);
+        continue;
+      }
+      if (n < 0 && errno == EINTR) continue;
+      // The worker died in the middle of a run: the run is recorded as such, a new worker takes
+      // over.
+      int status = 0;
+      ::waitpid(w.pid, &status, 0);
+      ::close(w.to);
+      ::close(w.from);
+      nlohmann::ordered_json j;
+      j["episode"] = w.episode;
+      j["controller"] = c.controllers[static_cast<std::size_t>(w.controller)];
+      j["error"] =
+          WIFSIGNALED(status)
+              ? "the worker process died of signal " + std::to_string(WTERMSIG(status))
+              : "the worker process exited with status " + std::to_string(WEXITSTATUS(status));
+      record(j.dump(), 0.0, 0.0);
+      std::vector<Worker> others;
+      for (const Worker& x : workers)
+        if (&x != &w) others.push_back(x);
+      w = spawn(c, baseline, cases, others);
+      feed(w);
+    }
+  }
+  for (Worker& w : workers) {
+    ::close(w.to);
+    int status = 0;
+    ::waitpid(w.pid, &status, 0);
+    ::close(w.from);
+  }
+  ::fsync(::fileno(out));
+  if (std::fclose(out) != 0) throw std::runtime_error(results + ": write failed");
+  return made;
+}
+
+long collect_campaign(const std::string& out_dir) {
+  const fs::path dir(out_dir), parts = dir / "parts";
+  if (!fs::is_directory(parts)) throw Error(parts.string(), 0, "", "no parts directory to collect");
+  // (episode, controller index) -> line; the controllers' order is the campaign's.
+  const Campaign c = load_campaign((dir / "campaign.yaml").string());
+  std::map<std::pair<long, int>, std::string> runs;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(parts))
+    if (e.path().extension() == ".jsonl") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const fs::path& f : files) {
+    CampaignProgress ignored;
+    ignored.bad.assign(c.controllers.size(), {0, 0, 0, 0});
+    const std::string text = io::read_text_file(f.string(), std::size_t{1} << 36);
+    std::size_t pos = 0;
+    int line = 0;
+    while (pos < text.size()) {
+      std::size_t end = text.find('\n', pos);
+      if (end == std::string::npos) break;  // a line cut off: its run is not done
+      ++line;
+      const std::string s = text.substr(pos, end - pos);
+      pos = end + 1;
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(s);
+      } catch (const std::exception&) {
+        throw Error(f.string(), line, "", "not a result line (JSON): " + io::excerpt(s));
+      }
+      const auto it = std::find(c.controllers.begin(), c.controllers.end(),
+                                j.value("controller", std::string()));
+      if (it == c.controllers.end() || !j.contains("episode"))
+        throw Error(f.string(), line, "", "a result line of another campaign");
+      runs[{j["episode"].get<long>(), static_cast<int>(it - c.controllers.begin())}] = s;
+    }
+  }
+  std::string merged;
+  for (const auto& [key, s] : runs) merged += s + "\n";
+  write_file_atomically((dir / "episodes.jsonl").string(), merged);
+  return static_cast<long>(runs.size());
+}
+
+}  // namespace dangerfield::sim

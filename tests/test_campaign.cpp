@@ -1,0 +1,392 @@
+// Campaigns: the file's checks, the draws (a function of seed and episode
+// only), case files that replay their episode, resuming, shards that merge
+// into the local run byte for byte, and the report's numbers.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "dangerfield/io/config_error.hpp"
+#include "dangerfield/sim/campaign.hpp"
+#include "test_util.hpp"
+
+namespace dangerfield::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::read_file;
+
+// A short campaign on the machine-tending cell: 30 s episodes (one task
+// cycle), two controllers.
+std::string campaign_text(long episodes = 3, const std::string& extra = "") {
+  return "name: test\n"
+         "scenario: " +
+         std::string(DANGERFIELD_SOURCE_DIR) +
+         "/scenarios/machine_tending.yaml\n"
+         "controllers: [danger_field+ssm, ssm]\n"
+         "episodes: " +
+         std::to_string(episodes) +
+         "\n"
+         "seed: 11\n"
+         "duration_s: 30\n"
+         "places: {pick: [0.31, -0.54], place: [0.23, 0.62]}\n"
+         "people:\n"
+         "  count: {choice: [1, 2]}\n"
+         "  entry: {choice: [south, east]}\n"
+         "  speed_mps: {uniform: [0.8, 1.6]}\n"
+         "  goal: {choice: [pick, place, across, random], weights: [2, 2, 1, 1]}\n"
+         "  goal_radius_m: {uniform: [0.6, 1.5]}\n"
+         "  stop_distance_m: {uniform: [0.3, 1.0]}\n"
+         "  reach: {choice: [none, right]}\n"
+         "  stay_s: {uniform: [1, 4]}\n"
+         "  visits: {choice: [1, 2]}\n"
+         "  arrival_phase: {uniform: [0, 0.6]}\n"
+         "  height_m: {normal: [1.75, 0.08], min: 1.5, max: 2.0}\n"
+         "tracker:\n"
+         "  rate_hz: {uniform: [15, 30]}\n"
+         "  latency_s: {uniform: [0.03, 0.2]}\n"
+         "  noise_m: {uniform: [0, 0.01]}\n" +
+         extra;
+}
+
+// A fresh directory for one test.
+std::string temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() /
+                     ("dangerfield_campaign_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+std::string write(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::vector<std::string> sorted_lines(const std::string& path) {
+  std::vector<std::string> lines;
+  std::ifstream in(path);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  std::sort(lines.begin(), lines.end());
+  return lines;
+}
+
+// The error's text for a campaign file, or "" if it loads.
+std::string error_of(const std::string& text) {
+  try {
+    (void)parse_campaign(text, "/tmp/bad_campaign.yaml");
+  } catch (const io::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Campaign, AFileWithAnErrorNamesItsLineAndKey) {
+  EXPECT_EQ(error_of(campaign_text()), "");
+  const std::string base = campaign_text();
+  struct Case {
+    std::string text, expected;
+  } cases[] = {
+      {base + "  rate_hz: {uniform: [30, 15]}\n", "tracker.rate_hz"},  // twice: duplicate key
+      {campaign_text(0), "episodes"},
+      {base + "  dropout: {uniform: [0.3, 0.9]}\n", "tracker.dropout"},
+      {base + "  loss_s: {gamma: [1, 2]}\n", "tracker.loss_s"},
+      {base + "  layout_s: 1\n", "layout_s"},
+      {base + "  latency: {normal: [0.1, 0]}\n", "latency"},
+      {base + "  low_confidence: {choice: [0.1, 0.2], weights: [1]}\n", "weights"},
+      {campaign_text(3, "  loss_s: {normal: [0.5, 0.2], min: 0.9, max: 0.1}\n"),
+       "tracker.loss_s.min"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_of(c.text);
+    EXPECT_NE(e.find(c.expected), std::string::npos) << c.expected << " in: " << e;
+    EXPECT_NE(e.find("/tmp/bad_campaign.yaml:"), std::string::npos) << e;
+  }
+  // A name outside the vocabulary, at its line.
+  std::string goal = base;
+  goal.replace(goal.find("[pick, place, across") + 1, 4, "kitchen");
+  EXPECT_NE(error_of(goal).find(
+                ":12: people.goal.choice[0]: expected one of pick, place, across, random"),
+            std::string::npos)
+      << error_of(goal);
+  std::string ctrl = base;
+  ctrl.replace(ctrl.find("ssm]"), 3, "fast");
+  EXPECT_NE(error_of(ctrl).find("controllers[1]: expected"), std::string::npos) << error_of(ctrl);
+  std::string speed = base;
+  speed.replace(speed.find("[0.8, 1.6]"), 10, "[0.8, 9]");
+  EXPECT_NE(error_of(speed).find(
+                ":11: people.speed_mps.uniform: expected [a, b] with a <= b within [0.1, 3] m/s"),
+            std::string::npos)
+      << error_of(speed);
+}
+
+TEST(Campaign, AnEpisodesDrawDependsOnlyOnTheSeedAndItsIndex) {
+  const Campaign c = parse_campaign(campaign_text(), "/tmp/c.yaml");
+  ASSERT_EQ(c.max_people, 2);
+  ASSERT_EQ(c.dimension(), kEpisodeParams + 2 * kPersonParams);
+  // Deterministic, and another episode is another draw.
+  EXPECT_EQ(draw_episode(c, 5).x, draw_episode(c, 5).x);
+  EXPECT_EQ(draw_episode(c, 5).seed, draw_episode(c, 5).seed);
+  EXPECT_NE(draw_episode(c, 5).x, draw_episode(c, 6).x);
+  // Changing one parameter's distribution moves only its own slots.
+  std::string other = campaign_text();
+  other.replace(other.find("[0.8, 1.6]"), 10, "[0.5, 2.0]");
+  const Campaign c2 = parse_campaign(other, "/tmp/c.yaml");
+  for (long k = 0; k < 20; ++k) {
+    const auto a = draw_episode(c, k).x, b = draw_episode(c2, k).x;
+    for (int slot = 0; slot < c.dimension(); ++slot) {
+      const bool speed =
+          slot >= kEpisodeParams && (slot - kEpisodeParams) % kPersonParams == kSpeedMps - kEntry;
+      if (!speed) {
+        EXPECT_EQ(a[static_cast<std::size_t>(slot)], b[static_cast<std::size_t>(slot)]);
+      }
+    }
+  }
+  // Every value inside its distribution's box; the choices' weights are kept.
+  const int n = std::max(200, testing::test_count(4000));
+  std::map<double, int> goals;
+  double height_sum = 0.0;
+  for (long k = 0; k < n; ++k) {
+    const auto x = draw_episode(c, k).x;
+    ASSERT_EQ(snap_draw(c, x), x) << "a draw is its own snap, episode " << k;
+    for (int slot = 0; slot < c.dimension(); ++slot) {
+      const int p = slot < kEpisodeParams ? slot : kEntry + (slot - kEpisodeParams) % kPersonParams;
+      const double v = x[static_cast<std::size_t>(slot)];
+      ASSERT_GE(v, c.dist[static_cast<std::size_t>(p)].lower()) << param_info(p).key;
+      ASSERT_LE(v, c.dist[static_cast<std::size_t>(p)].upper()) << param_info(p).key;
+    }
+    ++goals[x[kEpisodeParams + kGoal - kEntry]];
+    height_sum += x[kEpisodeParams + kHeightM - kEntry];
+  }
+  // pick, place, across, random with weights 2, 2, 1, 1: within 5 sigma.
+  const double expected[] = {2.0 / 6, 2.0 / 6, 1.0 / 6, 1.0 / 6};
+  for (int g = 0; g < 4; ++g) {
+    const double share = goals[g] / static_cast<double>(n);
+    EXPECT_NEAR(share, expected[g], 5.0 * std::sqrt(expected[g] * (1 - expected[g]) / n)) << g;
+  }
+  EXPECT_NEAR(height_sum / n, 1.75, 5.0 * 0.08 / std::sqrt(n));
+}
+
+TEST(Campaign, ACaseFileReplaysItsEpisode) {
+  const std::string dir = temp_dir("case");
+  const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text()));
+  const CampaignBaseline b = run_baseline(c);
+  EXPECT_GT(b.nominal_cycle_s, 5.0);
+  fs::create_directories(dir + "/cases");
+  const EpisodeDraw d = draw_episode(c, 1);
+  const EpisodeOutcome o = run_episode(c, b, d, 0, dir + "/cases");
+  // Deterministic: the same line again.
+  EXPECT_EQ(run_episode(c, b, d, 0, dir + "/cases").line, o.line);
+  // Not done in 30 s: a bad episode, and its case file.
+  const nlohmann::json j = nlohmann::json::parse(o.line);
+  ASSERT_TRUE(j["case"].is_string()) << o.line;
+  const std::string file = dir + "/" + j["case"].get<std::string>();
+  ASSERT_TRUE(fs::exists(file));
+  // `dangerfield sim CASE` reads it as an ordinary scenario and sees the same episode.
+  const Scenario sc = load_scenario(file);
+  EXPECT_EQ(sc.supervisor.controller, Controller::kDangerFieldSsm);
+  EXPECT_EQ(static_cast<int>(sc.people.size()), j["people"].get<int>());
+  RunOptions quiet;
+  quiet.keep_records = false;
+  const SimSummary s = run_scenario(sc, quiet).summary;
+  EXPECT_EQ(s.min_separation_m, o.summary.min_separation_m);
+  EXPECT_EQ(s.ssm_violation_s, o.summary.ssm_violation_s);
+  EXPECT_EQ(s.protective_stops, o.summary.protective_stops);
+  EXPECT_EQ(s.cycles_completed, o.summary.cycles_completed);
+  fs::remove_all(dir);
+}
+
+TEST(Campaign, AStoppedCampaignResumesAndNeverRunsARunTwice) {
+  const std::string dir = temp_dir("resume");
+  const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text(3)));
+  CampaignOptions o;
+  o.out_dir = dir + "/out";
+  o.jobs = 2;
+  EXPECT_EQ(run_campaign(c, o), 6);
+  const auto all = sorted_lines(o.out_dir + "/episodes.jsonl");
+  ASSERT_EQ(all.size(), 6u);
+  // Stopped after 3 runs, in the middle of writing the 4th.
+  {
+    std::ifstream in(o.out_dir + "/episodes.jsonl");
+    std::string text, l;
+    for (int i = 0; i < 3 && std::getline(in, l); ++i) text += l + "\n";
+    std::getline(in, l);
+    text += l.substr(0, l.size() / 2);
+    std::ofstream(o.out_dir + "/episodes.jsonl") << text;
+  }
+  EXPECT_EQ(run_campaign(c, o), 3);
+  EXPECT_EQ(sorted_lines(o.out_dir + "/episodes.jsonl"), all);
+  EXPECT_EQ(run_campaign(c, o), 0);  // nothing left
+  // A directory of another campaign is refused.
+  const Campaign other = load_campaign(write(dir + "/c2.yaml", campaign_text(4)));
+  try {
+    run_campaign(other, o);
+    ADD_FAILURE() << "another campaign's directory was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("another campaign file"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Campaign, ShardsCollectedAreTheLocalRunByteForByte) {
+  const std::string dir = temp_dir("shards");
+  const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text(5)));
+  CampaignOptions local;
+  local.out_dir = dir + "/local";
+  local.jobs = 2;
+  run_campaign(c, local);
+  CampaignOptions shard;
+  shard.out_dir = dir + "/sharded";
+  shard.jobs = 1;
+  shard.shard_count = 3;
+  for (int i = 0; i < 3; ++i) {
+    shard.shard_index = i;
+    run_campaign(c, shard);
+  }
+  EXPECT_EQ(collect_campaign(shard.out_dir), 10);
+  const auto a = sorted_lines(local.out_dir + "/episodes.jsonl");
+  EXPECT_EQ(a.size(), 10u);
+  EXPECT_EQ(sorted_lines(shard.out_dir + "/episodes.jsonl"), a);
+  // The same cases too.
+  for (const auto& e : fs::directory_iterator(local.out_dir + "/cases"))
+    EXPECT_EQ(read_file(e.path().string()),
+              read_file(shard.out_dir + "/cases/" + e.path().filename().string()));
+  fs::remove_all(dir);
+}
+
+TEST(Campaign, TheReportCountsWhatTheLinesSay) {
+  const std::string dir = temp_dir("report");
+  write(dir + "/c.yaml", campaign_text(4));
+  fs::create_directories(dir + "/out");
+  fs::copy_file(dir + "/c.yaml", dir + "/out/campaign.yaml");
+  // Four episodes by hand: ssm's throughput 100, 110, 120, 130 cycles/h; the
+  // other's 10 % more in each; one contact while moving, one at rest.
+  std::string lines;
+  const double ssm_thr[] = {100, 110, 120, 130};
+  for (int k = 0; k < 4; ++k) {
+    nlohmann::ordered_json a, s;
+    for (auto* j : {&a, &s}) {
+      (*j)["episode"] = k;
+      (*j)["done"] = k != 3;
+      (*j)["contacts_moving"] = 0;
+      (*j)["contacts_standstill"] = 0;
+      (*j)["ssm_violation_s"] = 0.0;
+      (*j)["protective_stops"] = 0;
+      (*j)["static_contacts"] = 0;
+      (*j)["cycle_time_loss_s"] = 1.0 * k;
+      (*j)["case"] = nullptr;
+    }
+    a["controller"] = "danger_field+ssm";
+    s["controller"] = "ssm";
+    a["throughput_cycles_per_h"] = 1.1 * ssm_thr[k];
+    s["throughput_cycles_per_h"] = ssm_thr[k];
+    a["min_separation_m"] = 0.1 * (k + 1);
+    s["min_separation_m"] =
+        k == 2 ? nlohmann::ordered_json() : nlohmann::ordered_json(0.05 * (k + 1));
+    if (k == 1) a["contacts_moving"] = 3;
+    if (k == 2) a["contacts_standstill"] = 2;
+    if (k == 0) s["ssm_violation_s"] = 0.5;
+    if (k == 3) s["protective_stops"] = 2;
+    lines += a.dump() + "\n" + s.dump() + "\n";
+  }
+  write(dir + "/out/episodes.jsonl", lines);
+  const nlohmann::json r = nlohmann::json::parse(write_campaign_report(dir + "/out"));
+  const auto& a = r["controllers"][0];
+  const auto& s = r["controllers"][1];
+  EXPECT_EQ(a["episodes"], 4);
+  EXPECT_EQ(a["episodes_with_contact_moving"], 1);
+  EXPECT_EQ(a["episodes_with_contact_standstill"], 1);
+  EXPECT_EQ(a["episodes_not_done"], 1);
+  EXPECT_DOUBLE_EQ(a["min_separation_m"]["p50"].get<double>(), 0.2);  // nearest rank of 4
+  EXPECT_DOUBLE_EQ(a["min_separation_m"]["min"].get<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(s["min_separation_m"]["min"].get<double>(), 0.05);  // nobody: left out
+  EXPECT_EQ(s["ssm_violation_s"]["episodes_with_any"], 1);
+  EXPECT_DOUBLE_EQ(s["ssm_violation_s"]["share_with_any"].get<double>(), 0.25);
+  EXPECT_EQ(s["protective_stops"]["total"], 2);
+  // Throughput: mean 115 with its 95 % interval (sd of 100..130 = 12.91).
+  EXPECT_DOUBLE_EQ(s["throughput_cycles_per_h"]["mean"].get<double>(), 115.0);
+  const double half = 1.96 * std::sqrt(500.0 / 3.0) / 2.0;
+  EXPECT_NEAR(s["throughput_cycles_per_h"]["ci95"][1].get<double>(), 115.0 + half, 1e-9);
+  // Paired: +10 % of ssm's, episode by episode.
+  EXPECT_NEAR(a["paired_vs_ssm"]["throughput_relative"]["mean"].get<double>(), 0.10, 1e-12);
+  EXPECT_NEAR(a["paired_vs_ssm"]["throughput_cycles_per_h"]["mean"].get<double>(), 11.5, 1e-9);
+  EXPECT_NEAR(a["paired_vs_ssm"]["cycle_time_loss_s"]["mean"].get<double>(), 0.0, 1e-12);
+  // The worst first: least separation.
+  EXPECT_EQ(a["worst"][0]["episode"], 0);
+  EXPECT_EQ(s["worst"][0]["episode"], 0);
+  EXPECT_EQ(s["worst"].back()["episode"], 2);  // nobody seen: last
+  const std::string html = read_file(dir + "/out/report.html");
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("danger_field+ssm"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);  // self-contained, nothing to load
+  fs::remove_all(dir);
+}
+
+// The optimiser on a worst case known by construction: a narrow well at a
+// hidden point of an 8-D box. Within its budget CRS2 comes much closer to it
+// than the best of as many random points (expected ~0.4 for 400 points).
+TEST(CampaignSearch, FindsAKnownWorstCaseThatRandomSamplingMisses) {
+  const std::vector<double> lo(8, 0.0), hi(8, 1.0);
+  const std::vector<double> hidden = {0.83, 0.12, 0.57, 0.91, 0.33, 0.05, 0.68, 0.44};
+  long calls = 0;
+  const auto f = [&](const std::vector<double>& x) {
+    ++calls;
+    double d = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) d += (x[i] - hidden[i]) * (x[i] - hidden[i]);
+    return std::sqrt(d);
+  };
+  const long budget = 400;
+  for (const char* algorithm : {"crs2", "isres"}) {
+    calls = 0;
+    const auto [x, best] = minimise_in_box(f, lo, hi, budget, algorithm, 7);
+    EXPECT_EQ(calls, budget) << algorithm;
+    EXPECT_DOUBLE_EQ(f(x), best);
+    testing::Rng rng(7);
+    double random = 1e9;
+    for (long i = 0; i < budget; ++i) {
+      std::vector<double> y(8);
+      for (double& v : y) v = rng.uniform();
+      random = std::min(random, f(y));
+    }
+    // CRS2 ~4x nearer than random (0.11 against 0.43), ISRES ~1.5x.
+    EXPECT_LT(best, (std::string(algorithm) == "crs2" ? 0.5 : 0.9) * random)
+        << algorithm << ": searched " << best << ", random " << random;
+  }
+  // With 5x the budget CRS2 finds the point itself.
+  EXPECT_LT(minimise_in_box(f, lo, hi, 5 * budget, "crs2", 7).second, 0.01);
+  EXPECT_THROW(minimise_in_box(f, lo, hi, budget, "simplex", 7), Error);
+}
+
+// The search on a campaign: each evaluation an episode of the box (fixed
+// parameters held), the worst written as a scenario that replays it.
+TEST(CampaignSearch, TheWorstEpisodeFoundIsACaseThatReplaysIt) {
+  const std::string dir = temp_dir("search");
+  const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text(2)));
+  const CampaignBaseline b = run_baseline(c);
+  SearchOptions o;
+  o.objective = SearchObjective::kWorstSeparation;
+  o.controller = 1;  // ssm
+  o.budget = 12;
+  o.out_dir = dir + "/out";
+  const SearchResult r = search_worst(c, b, o);
+  EXPECT_EQ(r.evaluations, 12);
+  EXPECT_EQ(sorted_lines(dir + "/out/search-worst_separation-ssm.jsonl").size(), 12u);
+  // Every point tried is a draw the campaign could make.
+  EXPECT_EQ(snap_draw(c, r.best_x), r.best_x);
+  ASSERT_EQ(r.best_case, "cases/search-worst_separation-ssm-best.yaml");
+  RunOptions quiet;
+  quiet.keep_records = false;
+  quiet.stop_when_done = true;
+  const SimSummary s = run_scenario(load_scenario(dir + "/out/" + r.best_case), quiet).summary;
+  EXPECT_EQ(search_value(o.objective, s), r.best);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace dangerfield::sim
