@@ -8,8 +8,9 @@ add_executable(dangerfield_bench
   bench_kinematics.cpp
   bench_field.cpp
   bench_cycle.cpp
-  bench_parsers.cpp)
-target_link_libraries(dangerfield_bench PRIVATE dangerfield::io dangerfield::drivers dangerfield_testing fcl
+  bench_parsers.cpp
+  bench_episode.cpp)
+target_link_libraries(dangerfield_bench PRIVATE dangerfield::io dangerfield::sim dangerfield::drivers dangerfield_testing fcl
   benchmark::benchmark_main dangerfield_warnings)
 
 # Goal achievement for chosen gains (docs/generator.md).

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "dangerfield/detail/assert.hpp"
+#include "dangerfield/mesh.hpp"
 #include "require.hpp"
 
 namespace dangerfield {
@@ -371,6 +372,7 @@ FieldResult DangerField::make_result() const {
   r.grad_sdf_q = VecX::Zero(model_->dof());
   r.grad_df_qd = VecX::Zero(model_->dof());
   r.pairs.reserve(model_->links().size() * static_cast<std::size_t>(max_obstacles_));
+  r.mesh_hints.assign(model_->links().size() * static_cast<std::size_t>(max_obstacles_), -1);
   return r;
 }
 
@@ -407,7 +409,12 @@ FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const 
     const Vec3 vb = data.link_jacobian_b[i] * qd;
     Vec3 ga = Vec3::Zero(), gb = Vec3::Zero(), ka = Vec3::Zero(), kb = Vec3::Zero();
     for (std::size_t j = 0; j < obstacles.size(); ++j) {
-      ClosestPoints cp = closest_points(seg, obstacles[j]);
+      // A mesh starts from its last nearest triangle (any result's hints are valid).
+      const std::size_t pair = i * static_cast<std::size_t>(max_obstacles_) + j;
+      const auto* mesh = std::get_if<MeshRef>(&obstacles[j]);
+      ClosestPoints cp = mesh != nullptr && pair < out.mesh_hints.size()
+                             ? closest_points(seg, *mesh->mesh, nullptr, &out.mesh_hints[pair])
+                             : closest_points(seg, obstacles[j]);
       const double clearance = cp.distance - growth_m - links[i].radius;
       // The grown obstacle's closest point: toward the link, never past its axis.
       if (growth_m > 0.0 && cp.distance > 0.0) {

@@ -99,8 +99,8 @@ int TriangleMesh::build_node(int first, int count, int depth, std::vector<Vec3>&
   return index;
 }
 
-ClosestPoints closest_points(const Segment& seg, const TriangleMesh& mesh,
-                             MeshQueryStats* stats) noexcept {
+ClosestPoints closest_points(const Segment& seg, const TriangleMesh& mesh, MeshQueryStats* stats,
+                             int* hint) noexcept {
   const auto nodes = mesh.nodes();
   const auto tris = mesh.triangles();
   struct Entry {
@@ -112,6 +112,13 @@ ClosestPoints closest_points(const Segment& seg, const TriangleMesh& mesh,
   int top = 0;
   MeshQueryStats local;
   ClosestPoints best{std::numeric_limits<double>::infinity(), seg.a, seg.a, 0.0};
+  int best_triangle = -1;
+  // The hinted triangle first: its distance prunes from the root.
+  if (hint != nullptr && *hint >= 0 && *hint < static_cast<int>(tris.size())) {
+    ++local.triangles_tested;
+    best = closest_points(seg, tris[static_cast<std::size_t>(*hint)]);
+    best_triangle = *hint;
+  }
   stack[top++] = {0, closest_points(seg, nodes[0].box).distance};
   ++local.nodes_visited;
   while (top > 0) {
@@ -121,8 +128,12 @@ ClosestPoints closest_points(const Segment& seg, const TriangleMesh& mesh,
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
         ++local.triangles_tested;
+        if (i == best_triangle) continue;
         const ClosestPoints c = closest_points(seg, tris[i]);
-        if (c.distance < best.distance) best = c;
+        if (c.distance < best.distance) {
+          best = c;
+          best_triangle = i;
+        }
       }
       if (best.distance == 0.0) break;
       continue;
@@ -138,6 +149,7 @@ ClosestPoints closest_points(const Segment& seg, const TriangleMesh& mesh,
     if (near.bound < best.distance) stack[top++] = near;
   }
   if (stats != nullptr) *stats = local;
+  if (hint != nullptr) *hint = best_triangle;
   return best;
 }
 

@@ -156,7 +156,7 @@ TEST(Campaign, AnEpisodesDrawDependsOnlyOnTheSeedAndItsIndex) {
     const auto x = draw_episode(c, k).x;
     ASSERT_EQ(snap_draw(c, x), x) << "a draw is its own snap, episode " << k;
     for (int slot = 0; slot < c.dimension(); ++slot) {
-      const int p = slot < kEpisodeParams ? slot : kEntry + (slot - kEpisodeParams) % kPersonParams;
+      const int p = param_of_slot(slot);
       const double v = x[static_cast<std::size_t>(slot)];
       ASSERT_GE(v, c.dist[static_cast<std::size_t>(p)].lower()) << param_info(p).key;
       ASSERT_LE(v, c.dist[static_cast<std::size_t>(p)].upper()) << param_info(p).key;

@@ -74,6 +74,30 @@ TEST(MeshClosest, MatchesBruteForceAndFclOnClosedAndOpenSurfaces) {
   expect_matches_references(testing::height_field(20, 0.8, 0.1, 0.2), rng, test_count(1000));
 }
 
+// The hint (the last query's nearest triangle, or any index) changes the
+// work, never the answer: the same minimum, and the hint out is a triangle at
+// it. (What it saves is measured by BM_EpisodeDefaultScenario.)
+TEST(MeshClosest, AHintedQueryFindsTheSameMinimum) {
+  Rng rng(405);
+  const auto tris = testing::sphere_triangles(Vec3(0.3, -0.2, 0.5), 0.4, 12, 24);
+  const TriangleMesh mesh(tris);
+  int hint = -1;
+  Segment s = random_query(rng, mesh);
+  for (int i = 0; i < test_count(2000); ++i) {
+    // A segment that moves a little each query, as a link does; now and then a jump.
+    const Vec3 step = rng.chance(0.05) ? rng.vec3(0.5) : rng.vec3(0.01);
+    s = {s.a + step, s.b + step};
+    if (rng.chance(0.02)) hint = rng.integer(-5, static_cast<int>(tris.size()) + 5);  // any index
+    const ClosestPoints plain = closest_points(s, mesh);
+    const ClosestPoints hinted = closest_points(s, mesh, nullptr, &hint);
+    ASSERT_EQ(hinted.distance, plain.distance) << i;
+    ASSERT_GE(hint, 0);
+    ASSERT_EQ(closest_points(s, mesh.triangles()[static_cast<std::size_t>(hint)]).distance,
+              plain.distance);  // an index of the mesh's (reordered) triangles
+    ASSERT_NEAR(hinted.distance, (hinted.on_first - hinted.on_second).norm(), 1e-12);
+  }
+}
+
 TEST(MeshClosest, WorkGrowsFarSlowerThanTheTriangleCount) {
   // A segment 5 cm outside a sphere: the triangles tested stay a few dozen
   // while the mesh grows 1000x (the query cost is about log T plus the

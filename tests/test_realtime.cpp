@@ -299,6 +299,7 @@ TEST(RealTime, SeveralPeopleAllocateNothing) {
     in.t_s = t;
     in.obstacles = handed.obstacles();
     in.obstacles_age_s = handed.age(t);
+    in.person_primitives = PersonModel::kPrimitives;  // each person's DF for the thresholds
     (void)sup.update(in, out);
     if (out.reference_valid) in.measured_q = out.generator.q;
     Transition tr;

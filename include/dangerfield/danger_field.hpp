@@ -92,6 +92,9 @@ struct FieldResult {
   double min_clearance = 0.0;  ///< Over all pairs (m); +inf without obstacles.
   int min_clearance_pair = -1;
   std::vector<PairField> pairs;  ///< Capacity links x max_obstacles; size = used pairs.
+  /// Per (link, obstacle): the mesh triangle nearest at the last evaluation,
+  /// tried first at the next (closest_points' hint); sized by make_result().
+  std::vector<int> mesh_hints;
 };
 
 /// Resets a result to the field of no obstacle (zeros, infinite clearance,

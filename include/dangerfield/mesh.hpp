@@ -70,9 +70,12 @@ struct MeshQueryStats {
 /// distance of each child is its lower bound, the nearer child first, pruned
 /// against the best triangle so far; stops at contact. The result is the
 /// exact minimum over all triangles (a tie may pick another minimiser).
+/// `hint` (optional): in, a triangle to try first (any index; -1 none), whose
+/// distance then prunes from the root (the last cycle's nearest triangle is
+/// usually still the nearest); out, the nearest triangle's index.
 /// Real-time safe.
 ClosestPoints closest_points(const Segment& segment, const TriangleMesh& mesh,
-                             MeshQueryStats* stats = nullptr) noexcept;
+                             MeshQueryStats* stats = nullptr, int* hint = nullptr) noexcept;
 ClosestPoints closest_points(const Capsule& capsule, const TriangleMesh& mesh) noexcept;
 
 /// The 12 triangles of a box's surface (2 per face, outward winding).

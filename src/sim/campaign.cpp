@@ -25,7 +25,6 @@ using io::check;
 using io::ConfigError;
 using io::YamlMap;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr long kMaxEpisodes = 100'000'000;
 constexpr std::size_t kMaxChoices = 100;
 
@@ -251,32 +250,23 @@ const CampaignParamInfo& param_info(int param) {
   return kParams.at(static_cast<std::size_t>(param));
 }
 
-double Distribution::lower() const {
+std::pair<double, double> Distribution::box() const {
   switch (kind) {
-    case Kind::kFixed:
-      return a;
     case Kind::kUniform:
-      return a;
+      return {a, b};
     case Kind::kNormal:
-      return lo;
+      return {lo, hi};
     case Kind::kChoice:
-      return *std::min_element(values.begin(), values.end());
+      return {*std::min_element(values.begin(), values.end()),
+              *std::max_element(values.begin(), values.end())};
+    case Kind::kFixed:
+      break;
   }
-  return a;
+  return {a, a};
 }
 
-double Distribution::upper() const {
-  switch (kind) {
-    case Kind::kFixed:
-      return a;
-    case Kind::kUniform:
-      return b;
-    case Kind::kNormal:
-      return hi;
-    case Kind::kChoice:
-      return *std::max_element(values.begin(), values.end());
-  }
-  return a;
+int param_of_slot(int slot) {
+  return slot < kEpisodeParams ? slot : kEntry + (slot - kEpisodeParams) % kPersonParams;
 }
 
 Campaign load_campaign(const std::string& path) {
@@ -372,8 +362,7 @@ EpisodeDraw draw_episode(const Campaign& c, long k) {
   d.seed = static_cast<std::uint32_t>(Stream(c.seed, k, -1).next() & 0x7fffffffU);
   d.x.resize(static_cast<std::size_t>(c.dimension()));
   for (int slot = 0; slot < c.dimension(); ++slot) {
-    const int param =
-        slot < kEpisodeParams ? slot : kEntry + (slot - kEpisodeParams) % kPersonParams;
+    const int param = param_of_slot(slot);
     Stream s(c.seed, k, slot);
     d.x[static_cast<std::size_t>(slot)] = draw(c.dist[static_cast<std::size_t>(param)],
                                                kParams[static_cast<std::size_t>(param)].integer, s);
@@ -384,8 +373,7 @@ EpisodeDraw draw_episode(const Campaign& c, long k) {
 std::vector<double> snap_draw(const Campaign& c, std::vector<double> x) {
   x.resize(static_cast<std::size_t>(c.dimension()), 0.0);
   for (int slot = 0; slot < c.dimension(); ++slot) {
-    const int param =
-        slot < kEpisodeParams ? slot : kEntry + (slot - kEpisodeParams) % kPersonParams;
+    const int param = param_of_slot(slot);
     const Distribution& d = c.dist[static_cast<std::size_t>(param)];
     double& v = x[static_cast<std::size_t>(slot)];
     if (!std::isfinite(v)) v = d.lower();

@@ -1,7 +1,9 @@
 // What the campaign's files share (not installed).
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace dangerfield::sim {
 
@@ -9,5 +11,9 @@ namespace dangerfield::sim {
 std::string shortest(double v);
 /// Writes a file whole or not at all (a temporary file renamed over it).
 void write_file_atomically(const std::string& path, const std::string& text);
+/// The complete lines of a JSON-lines file (results, parts, searches), parsed;
+/// a last line without its newline (cut off by a stop) is left out. A line
+/// that is not a JSON object is an Error naming the file and line.
+std::vector<nlohmann::ordered_json> read_json_lines(const std::string& path);
 
 }  // namespace dangerfield::sim

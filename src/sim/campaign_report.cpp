@@ -52,7 +52,7 @@ double quantile(const std::vector<double>& sorted, double q) {
   return sorted[i];
 }
 ordered_json num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(); }
-double get(const nlohmann::json& j, const char* key, double fallback) {
+double get(const ordered_json& j, const char* key, double fallback) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
 }
 
@@ -171,34 +171,21 @@ std::string write_campaign_report(const std::string& out_dir) {
   const Campaign c = load_campaign((dir / "campaign.yaml").string());
   const std::size_t nc = c.controllers.size();
   // The runs, by controller, and each episode's runs (for the paired differences).
-  std::vector<std::vector<nlohmann::json>> runs(nc);
-  std::map<long, std::vector<const nlohmann::json*>> by_episode;
+  std::vector<std::vector<ordered_json>> runs(nc);
+  std::map<long, std::vector<const ordered_json*>> by_episode;
   long errors = 0;
-  {
-    const std::string text = io::read_text_file(results, std::size_t{1} << 36);
-    std::size_t pos = 0;
-    int line = 0;
-    while (pos < text.size()) {
-      const std::size_t end = text.find('\n', pos);
-      if (end == std::string::npos) break;
-      ++line;
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(text.substr(pos, end - pos));
-      } catch (const std::exception&) {
-        throw Error(results, line, "", "not a result line (JSON)");
-      }
-      pos = end + 1;
-      const auto it = std::find(c.controllers.begin(), c.controllers.end(),
-                                j.value("controller", std::string()));
-      if (it == c.controllers.end())
-        throw Error(results, line, "controller", "one of the campaign's");
-      if (j.contains("error")) {
-        ++errors;
-        continue;
-      }
-      runs[static_cast<std::size_t>(it - c.controllers.begin())].push_back(std::move(j));
+  int line = 0;
+  for (ordered_json& j : read_json_lines(results)) {
+    ++line;
+    const auto it =
+        std::find(c.controllers.begin(), c.controllers.end(), j.value("controller", std::string()));
+    if (it == c.controllers.end())
+      throw Error(results, line, "controller", "one of the campaign's");
+    if (j.contains("error")) {
+      ++errors;
+      continue;
     }
+    runs[static_cast<std::size_t>(it - c.controllers.begin())].push_back(std::move(j));
   }
   for (std::size_t ci = 0; ci < nc; ++ci) {
     std::sort(runs[ci].begin(), runs[ci].end(), [](const auto& a, const auto& b) {
@@ -293,9 +280,9 @@ std::string write_campaign_report(const std::string& out_dir) {
       k["paired_vs_ssm"] = pj;
     }
     // The ten worst: least separation first (nobody: last), then the longest violation.
-    std::vector<const nlohmann::json*> order;
+    std::vector<const ordered_json*> order;
     for (const auto& j : r) order.push_back(&j);
-    const auto sep = [](const nlohmann::json* j) {
+    const auto sep = [](const ordered_json* j) {
       return (*j)["min_separation_m"].is_number() ? (*j)["min_separation_m"].get<double>() : 1e300;
     };
     std::stable_sort(order.begin(), order.end(), [&](const auto* a, const auto* b) {
@@ -326,22 +313,11 @@ std::string write_campaign_report(const std::string& out_dir) {
       search_files.push_back(e.path());
   std::sort(search_files.begin(), search_files.end());
   for (const fs::path& f : search_files) {
-    const std::string text = io::read_text_file(f.string(), std::size_t{1} << 32);
     std::string objective, controller;
     double best = std::numeric_limits<double>::infinity();
     long n = 0;
-    nlohmann::json best_line;
-    std::size_t pos = 0;
-    while (pos < text.size()) {
-      const std::size_t end = text.find('\n', pos);
-      if (end == std::string::npos) break;
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(text.substr(pos, end - pos));
-      } catch (const std::exception&) {
-        throw Error(f.string(), static_cast<int>(n + 1), "", "not a search line (JSON)");
-      }
-      pos = end + 1;
+    ordered_json best_line;
+    for (const ordered_json& j : read_json_lines(f.string())) {
       ++n;
       objective = j.value("search", std::string());
       controller = j.value("controller", std::string());
@@ -377,7 +353,7 @@ std::string write_campaign_report(const std::string& out_dir) {
     sj["case"] = fs::exists(dir / "cases" / (stem + "-best.yaml"))
                      ? ordered_json("cases/" + stem + "-best.yaml")
                      : ordered_json();
-    sj["best_x"] = best_line.contains("x") ? best_line["x"] : nlohmann::json();
+    sj["best_x"] = best_line.contains("x") ? best_line["x"] : ordered_json();
     searches.push_back(sj);
   }
   report["searches"] = searches;

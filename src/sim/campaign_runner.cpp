@@ -3,6 +3,7 @@
 // results file, and resumes from it (docs/campaigns.md).
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -32,7 +33,7 @@ using Clock = std::chrono::steady_clock;
 // The bad outcomes the progress counts, as in EpisodeOutcome::bad.
 constexpr std::array<const char*, 4> kCounted = {"contact", "ssm", "stop", "not_done"};
 
-void count_bad(const nlohmann::json& line, const Campaign& c, CampaignProgress& p) {
+void count_bad(const nlohmann::ordered_json& line, const Campaign& c, CampaignProgress& p) {
   const auto it = std::find(c.controllers.begin(), c.controllers.end(),
                             line.value("controller", std::string()));
   if (it == c.controllers.end() || !line.contains("bad")) return;
@@ -62,25 +63,14 @@ std::set<std::pair<long, std::string>> read_done(const std::string& path, const 
                                                  CampaignProgress& p) {
   std::set<std::pair<long, std::string>> done;
   if (!fs::exists(path)) return done;
-  std::string text = io::read_text_file(path, std::size_t{1} << 36);
-  if (!text.empty() && text.back() != '\n') {
-    const std::size_t keep = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
-    fs::resize_file(path, keep);
-    text.resize(keep);
+  {
+    const std::string text = io::read_text_file(path, std::size_t{1} << 36);
+    if (!text.empty() && text.back() != '\n')
+      fs::resize_file(path, text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);
   }
-  std::size_t pos = 0;
   int line = 0;
-  while (pos < text.size()) {
-    const std::size_t end = text.find('\n', pos);
+  for (const nlohmann::ordered_json& j : read_json_lines(path)) {
     ++line;
-    const std::string s = text.substr(pos, end - pos);
-    pos = end + 1;
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(s);
-    } catch (const std::exception&) {
-      throw Error(path, line, "", "not a result line (JSON): " + io::excerpt(s));
-    }
     if (!j.contains("episode") || !j["episode"].is_number_integer() || !j.contains("controller") ||
         !j["controller"].is_string())
       throw Error(path, line, "", "a result line without episode and controller");
@@ -170,6 +160,26 @@ Worker spawn(const Campaign& c, const CampaignBaseline& b, const std::string& ca
 
 }  // namespace
 
+std::vector<nlohmann::ordered_json> read_json_lines(const std::string& path) {
+  const std::string text = io::read_text_file(path, std::size_t{1} << 36);
+  std::vector<nlohmann::ordered_json> lines;
+  std::size_t pos = 0;
+  for (int line = 1;; ++line) {
+    const std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) break;  // the end, or a line cut off
+    const std::string s = text.substr(pos, end - pos);
+    pos = end + 1;
+    try {
+      lines.push_back(nlohmann::ordered_json::parse(s));
+    } catch (const std::exception&) {
+      throw Error(path, line, "", "not a line of JSON: " + io::excerpt(s));
+    }
+    if (!lines.back().is_object())
+      throw Error(path, line, "", "not a JSON object: " + io::excerpt(s));
+  }
+  return lines;
+}
+
 std::string campaign_results_file(const CampaignOptions& o) {
   if (o.shard_count <= 1) return (fs::path(o.out_dir) / "episodes.jsonl").string();
   return (fs::path(o.out_dir) / "parts" /
@@ -230,6 +240,17 @@ long run_campaign(const Campaign& c, const CampaignOptions& o) {
   prepare_campaign_dir(c, o.out_dir);
   const fs::path dir(o.out_dir);
   const std::string results = campaign_results_file(o);
+  // One run at a time appends to a results file (held until this process ends).
+  const std::string lock = results + ".lock";
+  const int lock_fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0)
+    throw Error(results, 0, "",
+                "another run of this campaign is appending to it (" + lock +
+                    " is locked); wait for it, or stop it first");
+  struct Unlock {
+    int fd;
+    ~Unlock() { ::close(fd); }
+  } unlock{lock_fd};
 
   CampaignProgress p;
   p.controllers = c.controllers;
@@ -297,7 +318,7 @@ long run_campaign(const Campaign& c, const CampaignOptions& o) {
     p.sim_s += sim;
     p.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
     try {
-      count_bad(nlohmann::json::parse(line), c, p);
+      count_bad(nlohmann::ordered_json::parse(line), c, p);
     } catch (const std::exception&) {
     }
     if (o.progress) o.progress(p);
@@ -377,28 +398,14 @@ long collect_campaign(const std::string& out_dir) {
     if (e.path().extension() == ".jsonl") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   for (const fs::path& f : files) {
-    CampaignProgress ignored;
-    ignored.bad.assign(c.controllers.size(), {0, 0, 0, 0});
-    const std::string text = io::read_text_file(f.string(), std::size_t{1} << 36);
-    std::size_t pos = 0;
     int line = 0;
-    while (pos < text.size()) {
-      std::size_t end = text.find('\n', pos);
-      if (end == std::string::npos) break;  // a line cut off: its run is not done
+    for (const nlohmann::ordered_json& j : read_json_lines(f.string())) {
       ++line;
-      const std::string s = text.substr(pos, end - pos);
-      pos = end + 1;
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(s);
-      } catch (const std::exception&) {
-        throw Error(f.string(), line, "", "not a result line (JSON): " + io::excerpt(s));
-      }
       const auto it = std::find(c.controllers.begin(), c.controllers.end(),
                                 j.value("controller", std::string()));
       if (it == c.controllers.end() || !j.contains("episode"))
         throw Error(f.string(), line, "", "a result line of another campaign");
-      runs[{j["episode"].get<long>(), static_cast<int>(it - c.controllers.begin())}] = s;
+      runs[{j["episode"].get<long>(), static_cast<int>(it - c.controllers.begin())}] = j.dump();
     }
   }
   std::string merged;

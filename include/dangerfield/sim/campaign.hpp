@@ -28,9 +28,10 @@ struct Distribution {
   double hi = std::numeric_limits<double>::infinity();
   std::vector<double> values;   ///< choice: the values.
   std::vector<double> weights;  ///< choice: their weights (empty: equal).
-  /// The box the values lie in (the search's bounds).
-  double lower() const;
-  double upper() const;
+  /// The box the values lie in (the search's bounds): [lower, upper].
+  std::pair<double, double> box() const;
+  double lower() const { return box().first; }
+  double upper() const { return box().second; }
 };
 
 /// The parameters of an episode, in the order of its draw vector: the number
@@ -74,6 +75,8 @@ struct CampaignParamInfo {
   bool integer;
 };
 const CampaignParamInfo& param_info(int param);
+/// The parameter of a slot of the draw vector.
+int param_of_slot(int slot);
 
 struct Campaign {
   std::string file;  ///< The campaign file (messages, the report).
