@@ -262,9 +262,7 @@ TEST(Campaign, ShardsCollectedAreTheLocalRunByteForByte) {
 
 TEST(Campaign, TheReportCountsWhatTheLinesSay) {
   const std::string dir = temp_dir("report");
-  write(dir + "/c.yaml", campaign_text(4));
-  fs::create_directories(dir + "/out");
-  fs::copy_file(dir + "/c.yaml", dir + "/out/campaign.yaml");
+  prepare_campaign_dir(load_campaign(write(dir + "/c.yaml", campaign_text(4))), dir + "/out");
   // Four episodes by hand: ssm's throughput 100, 110, 120, 130 cycles/h; the
   // other's 10 % more in each; one contact while moving, one at rest.
   std::string lines;
@@ -325,6 +323,31 @@ TEST(Campaign, TheReportCountsWhatTheLinesSay) {
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("danger_field+ssm"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);  // self-contained, nothing to load
+  fs::remove_all(dir);
+}
+
+// A campaign file naming its scenario relative to itself (as the shipped one
+// does): the report is built from the directory alone, and every one of the
+// ten worst episodes links a case file, written for it if it was not bad.
+TEST(Campaign, TheReportOfARelativeCampaignLinksEveryWorstEpisode) {
+  const std::string dir = temp_dir("relative");
+  std::string text = campaign_text(3);
+  const std::string absolute =
+      std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/machine_tending.yaml";
+  text.replace(text.find(absolute), absolute.size(), fs::relative(absolute, dir).string());
+  text.replace(text.find("duration_s: 30"), 14, "duration_s: 80");  // the task done: good runs
+  const Campaign c = load_campaign(write(dir + "/c.yaml", text));
+  CampaignOptions o;
+  o.out_dir = dir + "/out";
+  o.jobs = 2;
+  run_campaign(c, o);
+  const nlohmann::json r = nlohmann::json::parse(write_campaign_report(o.out_dir));
+  for (const auto& k : r["controllers"])
+    for (const auto& w : k["worst"]) {
+      ASSERT_TRUE(w["case"].is_string()) << w.dump();
+      EXPECT_TRUE(fs::exists(o.out_dir + "/" + w["case"].get<std::string>())) << w.dump();
+    }
+  EXPECT_EQ(r["controllers"][0]["worst"].size(), 3u);
   fs::remove_all(dir);
 }
 

@@ -653,7 +653,11 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
 }
 
 void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  // The temporary file's name is the host's and process's: shards on several
+  // nodes may write the same file (baseline.json) into one shared directory.
+  char host[256] = "host";
+  (void)::gethostname(host, sizeof host - 1);
+  const std::string tmp = path + ".tmp." + host + "." + std::to_string(::getpid());
   {
     std::ofstream f(tmp, std::ios::binary);
     f << text;

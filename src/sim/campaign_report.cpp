@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "dangerfield/io/text_file.hpp"
 #include "dangerfield/sim/campaign.hpp"
@@ -168,7 +169,7 @@ std::string write_campaign_report(const std::string& out_dir) {
   const std::string results = (dir / "episodes.jsonl").string();
   if (!fs::exists(results))
     throw Error(results, 0, "", "no results to report (run the campaign, or --collect its parts)");
-  const Campaign c = load_campaign((dir / "campaign.yaml").string());
+  const CampaignSpec c = read_campaign_spec(out_dir);
   const std::size_t nc = c.controllers.size();
   // The runs, by controller, and each episode's runs (for the paired differences).
   std::vector<std::vector<ordered_json>> runs(nc);
@@ -203,6 +204,34 @@ std::string write_campaign_report(const std::string& out_dir) {
   report["scenario"] = c.scenario_file;
   report["episodes_planned"] = c.episodes;
   report["errors"] = errors;
+  // A worst episode without a case file (it was not bad) gets one now, if the
+  // campaign's files are still where it was run from and draw the same episode.
+  std::optional<Campaign> campaign;
+  CampaignBaseline baseline;
+  bool loaded = false;
+  const auto case_of = [&](const ordered_json& j, const std::string& controller) -> ordered_json {
+    if (j["case"].is_string() || !j.contains("x")) return j["case"];
+    if (!loaded) {
+      loaded = true;
+      try {
+        campaign = load_campaign(c.file);
+        const auto b = nlohmann::json::parse(
+            io::read_text_file((dir / "baseline.json").string(), std::size_t{1} << 20));
+        baseline.nominal_cycle_s = b.at("nominal_cycle_s").get<double>();
+        baseline.cycle_time_s = b.at("cycle_time_s").get<std::vector<double>>();
+      } catch (const std::exception&) {
+        campaign.reset();
+      }
+    }
+    if (!campaign) return nullptr;
+    const EpisodeDraw d = draw_episode(*campaign, j["episode"].get<long>());
+    if (ordered_json(d.x) != j["x"]) return nullptr;  // another campaign now
+    const std::string name = case_file_name(d.episode, controller);
+    write_file_atomically(
+        (dir / "cases" / name).string(),
+        episode_scenario_yaml(*campaign, baseline, d, controller, (dir / "cases").string()));
+    return "cases/" + name;
+  };
   const auto ssm_it = std::find(c.controllers.begin(), c.controllers.end(), "ssm");
   const int ssm =
       ssm_it == c.controllers.end() ? -1 : static_cast<int>(ssm_it - c.controllers.begin());
@@ -298,7 +327,7 @@ std::string write_campaign_report(const std::string& out_dir) {
                        {"contacts_moving", j["contacts_moving"]},
                        {"protective_stops", j["protective_stops"]},
                        {"done", j["done"]},
-                       {"case", j["case"]}});
+                       {"case", case_of(j, c.controllers[ci])}});
     }
     k["worst"] = worst;
     per.push_back(k);

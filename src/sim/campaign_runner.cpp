@@ -196,6 +196,35 @@ void prepare_campaign_dir(const Campaign& c, const std::string& out_dir) {
   check_or_keep((dir / "campaign.yaml").string(), io::read_text_file(c.file, io::kMaxYamlBytes),
                 "campaign file");
   check_or_keep((dir / "scenario.yaml").string(), c.scenario_text, "base scenario");
+  write_campaign_spec(c, out_dir);
+}
+
+void write_campaign_spec(const Campaign& c, const std::string& out_dir) {
+  nlohmann::ordered_json j;
+  j["name"] = c.name;
+  j["file"] = fs::absolute(c.file).lexically_normal().string();
+  j["scenario"] = fs::absolute(c.scenario_file).lexically_normal().string();
+  j["controllers"] = c.controllers;
+  j["episodes"] = c.episodes;
+  write_file_atomically((fs::path(out_dir) / "spec.json").string(), j.dump(2) + "\n");
+}
+
+CampaignSpec read_campaign_spec(const std::string& out_dir) {
+  const std::string path = (fs::path(out_dir) / "spec.json").string();
+  if (!fs::exists(path))
+    throw Error(path, 0, "", "missing: not the results directory of a campaign");
+  CampaignSpec s;
+  try {
+    const auto j = nlohmann::json::parse(io::read_text_file(path, std::size_t{1} << 20));
+    s.name = j.at("name").get<std::string>();
+    s.file = j.at("file").get<std::string>();
+    s.scenario_file = j.at("scenario").get<std::string>();
+    s.controllers = j.at("controllers").get<std::vector<std::string>>();
+    s.episodes = j.at("episodes").get<long>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path, 0, "", std::string("not a campaign's spec.json: ") + e.what());
+  }
+  return s;
 }
 
 std::string slurm_script(const Campaign& c, const SlurmOptions& o) {
@@ -391,7 +420,7 @@ long collect_campaign(const std::string& out_dir) {
   const fs::path dir(out_dir), parts = dir / "parts";
   if (!fs::is_directory(parts)) throw Error(parts.string(), 0, "", "no parts directory to collect");
   // (episode, controller index) -> line; the controllers' order is the campaign's.
-  const Campaign c = load_campaign((dir / "campaign.yaml").string());
+  const CampaignSpec c = read_campaign_spec(out_dir);
   std::map<std::pair<long, int>, std::string> runs;
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(parts))
