@@ -127,8 +127,8 @@ ClosestPoints closest_points(const Segment& seg, const TriangleMesh& mesh, MeshQ
     const TriangleMesh::Node& node = nodes[e.node];
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
+        if (i == best_triangle) continue;  // the hint, tested already
         ++local.triangles_tested;
-        if (i == best_triangle) continue;
         const ClosestPoints c = closest_points(seg, tris[i]);
         if (c.distance < best.distance) {
           best = c;

@@ -394,6 +394,9 @@ std::string write_campaign_report(const std::string& out_dir) {
   for (const auto& s : seps)
     if (!s.empty()) top = std::max(top, quantile(s, 0.99));
   top = std::clamp(std::ceil(top * 4.0) / 4.0, 0.5, 5.0);
+  // The figures, for the page and as files (the README's).
+  const std::string separation_figure = separation_svg(c.controllers, seps, top);
+  const std::string throughput_figure = bars_svg(c.controllers, throughput, "task cycles per hour");
   std::string h =
       "<!doctype html><html><head><meta charset='utf-8'><title>campaign " + html_escape(c.name) +
       "</title><style>body{font-family:sans-serif;max-width:1000px;margin:2em auto}"
@@ -435,8 +438,8 @@ std::string write_campaign_report(const std::string& out_dir) {
          fmt(loss[ci].mean, 2) + " ± " + fmt(loss[ci].half, 2) + "</td><td>" + paired +
          "</td></tr>";
   }
-  h += "</table><h2>Least separation per episode</h2>" + separation_svg(c.controllers, seps, top);
-  h += "<h2>Throughput</h2>" + bars_svg(c.controllers, throughput, "task cycles per hour");
+  h += "</table><h2>Least separation per episode</h2>" + separation_figure;
+  h += "<h2>Throughput</h2>" + throughput_figure;
   h += "<h2>Cycle-time loss against nobody</h2>" +
        bars_svg(c.controllers, loss, "mean cycle time less the same controller's with nobody (s)");
   h += "<h2>The ten worst episodes per controller</h2>";
@@ -485,10 +488,8 @@ std::string write_campaign_report(const std::string& out_dir) {
   write_file_atomically((dir / "report.html").string(), h);
   // The figures as files too (the README's).
   fs::create_directories(dir / "figures");
-  write_file_atomically((dir / "figures" / "separation.svg").string(),
-                        separation_svg(c.controllers, seps, top) + "\n");
-  write_file_atomically((dir / "figures" / "throughput.svg").string(),
-                        bars_svg(c.controllers, throughput, "task cycles per hour") + "\n");
+  write_file_atomically((dir / "figures" / "separation.svg").string(), separation_figure + "\n");
+  write_file_atomically((dir / "figures" / "throughput.svg").string(), throughput_figure + "\n");
   return json_text;
 }
 
