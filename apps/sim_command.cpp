@@ -166,8 +166,10 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
     record.open(record_person);
     if (!record) throw std::runtime_error(record_person + ": cannot write");
   }
-  const SkeletonLayout layout =
-      sc.replay.empty() ? sim::SyntheticPerson::layout() : sc.replay_layout;
+  // The frames as the camera delivered them (one layout for everyone: the scenario checks it).
+  const SkeletonLayout layout = !sc.replay.empty()  ? sc.replay_layout
+                                : sc.people.empty() ? sim::SyntheticPerson::layout()
+                                                    : sc.people.front().tracker.layout;
   const auto on_frame = [&](const Skeleton& f) { record << io::skeleton_json(f, layout) << "\n"; };
   // The log is streamed and the replay page records 25 frames per second as
   // the run goes: memory does not grow with the run's length.

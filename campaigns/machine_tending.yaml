@@ -38,3 +38,4 @@ tracker:
   low_confidence: {uniform: [0, 0.003]}    # per joint and frame
   loss_per_min: {uniform: [0, 0.5]}        # periods of loss (occlusions): Poisson starts
   loss_s: {uniform: [0.1, 1.0]}            # and how long each lasts
+  layout: {choice: [nite15, azure_kinect32]}  # NiTE (hands) or Azure Kinect (forearms end at the wrist)

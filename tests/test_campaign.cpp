@@ -51,7 +51,8 @@ std::string campaign_text(long episodes = 3, const std::string& extra = "") {
          "tracker:\n"
          "  rate_hz: {uniform: [15, 30]}\n"
          "  latency_s: {uniform: [0.03, 0.2]}\n"
-         "  noise_m: {uniform: [0, 0.01]}\n" +
+         "  noise_m: {uniform: [0, 0.01]}\n"
+         "  layout: {choice: [nite15, azure_kinect32]}\n" +
          extra;
 }
 
@@ -151,7 +152,7 @@ TEST(Campaign, AnEpisodesDrawDependsOnlyOnTheSeedAndItsIndex) {
   // Every value inside its distribution's box; the choices' weights are kept.
   const int n = std::max(200, testing::test_count(4000));
   std::map<double, int> goals;
-  double height_sum = 0.0;
+  double height_sum = 0.0, azure = 0.0;
   for (long k = 0; k < n; ++k) {
     const auto x = draw_episode(c, k).x;
     ASSERT_EQ(snap_draw(c, x), x) << "a draw is its own snap, episode " << k;
@@ -163,7 +164,9 @@ TEST(Campaign, AnEpisodesDrawDependsOnlyOnTheSeedAndItsIndex) {
     }
     ++goals[x[kEpisodeParams + kGoal - kEntry]];
     height_sum += x[kEpisodeParams + kHeightM - kEntry];
+    azure += x[kLayout];
   }
+  EXPECT_NEAR(azure / n, 0.5, 5.0 * 0.5 / std::sqrt(n));
   // pick, place, across, random with weights 2, 2, 1, 1: within 5 sigma.
   const double expected[] = {2.0 / 6, 2.0 / 6, 1.0 / 6, 1.0 / 6};
   for (int g = 0; g < 4; ++g) {
@@ -179,7 +182,10 @@ TEST(Campaign, ACaseFileReplaysItsEpisode) {
   const CampaignBaseline b = run_baseline(c);
   EXPECT_GT(b.nominal_cycle_s, 5.0);
   fs::create_directories(dir + "/cases");
-  const EpisodeDraw d = draw_episode(c, 1);
+  // The first episode tracked by an Azure Kinect (its layout in the case too).
+  long k = 1;
+  while (draw_episode(c, k).x[kLayout] != 1.0) ++k;
+  const EpisodeDraw d = draw_episode(c, k);
   const EpisodeOutcome o = run_episode(c, b, d, 0, dir + "/cases");
   // Deterministic: the same line again.
   EXPECT_EQ(run_episode(c, b, d, 0, dir + "/cases").line, o.line);
@@ -192,6 +198,7 @@ TEST(Campaign, ACaseFileReplaysItsEpisode) {
   const Scenario sc = load_scenario(file);
   EXPECT_EQ(sc.supervisor.controller, Controller::kDangerFieldSsm);
   EXPECT_EQ(static_cast<int>(sc.people.size()), j["people"].get<int>());
+  for (const ScenarioPerson& p : sc.people) EXPECT_EQ(p.tracker.layout.name, "azure_kinect32");
   RunOptions quiet;
   quiet.keep_records = false;
   const SimSummary s = run_scenario(sc, quiet).summary;

@@ -521,5 +521,109 @@ TEST(PeopleTracks, ATrackersPeriodsOfLossLoseEveryFrameInThem) {
   EXPECT_NEAR(frames, 30.0 * 60 * minutes * (1.0 - gaps / (60.0 * minutes)), 40.0);
 }
 
+// An Azure Kinect tracker sees the same body with its own joints: the arms,
+// torso and head primitives as NiTE's, the forearm ending at the wrist, 0.07 m
+// x height / 1.75 short of the hand, along the forearm.
+TEST(PeopleTracks, AnAzureKinectTrackerSeesTheBodyWithTheForearmEndingAtTheWrist) {
+  using namespace sim;
+  PersonParams body;
+  body.start = Vec3(1.5, -1.0, 0.0);
+  body.height = 1.9;
+  PersonAction reach;
+  reach.at_s = 0.5;
+  reach.kind = PersonAction::Kind::kReach;
+  reach.point = Vec3(0.8, -0.6, 1.0);
+  reach.duration_s = 1.0;
+  PersonAction walk;
+  walk.at_s = 3.0;
+  walk.point = Vec3(0.0, -2.0, 0.0);
+  body.timeline = {reach, walk};
+  SyntheticPerson person(body);
+  TrackerParams azure;
+  azure.layout = SkeletonLayout::azure_kinect32();
+  Tracker tracker(azure, 3);
+  const PersonModel nite(SkeletonLayout::nite15(), PrimitiveJoints::nite15(), BodyRadii{}, 0.5);
+  const PersonModel kinect(azure.layout, PrimitiveJoints::azure_kinect32(), BodyRadii{}, 0.5);
+  const double k = body.height / 1.75;
+  std::array<Obstacle, PersonModel::kPrimitives> a, b;
+  int frames = 0;
+  long last_frame = -1;
+  for (double t = 0.0; t < 6.0; t += 0.004) {
+    const Skeleton& truth = person.update(t, Vec3::Zero());
+    const Skeleton* f = tracker.update(t, truth);
+    ASSERT_NE(f, nullptr);
+    if (f->frame == last_frame) continue;  // a frame captured now: the same body
+    last_frame = f->frame;
+    ++frames;
+    ASSERT_EQ(f->position.size(), 32u);
+    for (std::size_t i = 0; i < 32; ++i) {
+      EXPECT_TRUE(f->position[i].allFinite()) << azure.layout.joints[i];
+      EXPECT_EQ(f->confidence[i], 1.0) << azure.layout.joints[i];
+    }
+    ASSERT_TRUE(nite.to_primitives(truth, a));
+    ASSERT_TRUE(kinect.to_primitives(*f, b));
+    for (const int i : {0, 2}) {
+      EXPECT_EQ(std::get<Capsule>(a[i]).axis.a, std::get<Capsule>(b[i]).axis.a);
+      EXPECT_EQ(std::get<Capsule>(a[i]).axis.b, std::get<Capsule>(b[i]).axis.b);
+    }
+    EXPECT_EQ(std::get<Triangle>(a[4]).a, std::get<Triangle>(b[4]).a);
+    EXPECT_EQ(std::get<Triangle>(a[4]).c, std::get<Triangle>(b[4]).c);
+    EXPECT_EQ(std::get<Sphere>(a[5]).center, std::get<Sphere>(b[5]).center);
+    for (const int i : {1, 3}) {
+      const Segment& hand = std::get<Capsule>(a[i]).axis;
+      const Segment& wrist = std::get<Capsule>(b[i]).axis;
+      EXPECT_EQ(hand.a, wrist.a);  // the elbow
+      const Vec3 along = (hand.b - hand.a).normalized();
+      EXPECT_LT((wrist.b - (hand.b - 0.07 * k * along)).norm(), 1e-12);
+    }
+    // The hand tip past the hand, the pelvis between the hips.
+    const auto at = [&](const char* j) { return f->position[azure.layout.index(j)]; };
+    EXPECT_NEAR((at("HANDTIP_RIGHT") - at("HAND_RIGHT")).norm(), 0.07 * k, 1e-12);
+    EXPECT_LT((at("PELVIS") - 0.5 * (at("HIP_LEFT") + at("HIP_RIGHT"))).norm(), 1e-12);
+  }
+  EXPECT_GT(frames, 150);
+  EXPECT_THROW((void)tracked_joints(person.update(6.0, Vec3::Zero()), SkeletonLayout{"coco17", {}}),
+               Error);
+}
+
+// tracker.layout in a scenario: a shipped layout, the same for everyone.
+TEST(PeopleTracks, AScenarioNamesItsTrackersLayout) {
+  using namespace sim;
+  // The bystander's cell and task, its person replaced.
+  const std::string file = std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/bystander.yaml";
+  std::string head = testing::read_file(file);
+  const std::size_t from = head.find("\nperson:"), to = head.find("\n\n", from + 1);
+  ASSERT_NE(to, std::string::npos);
+  head.erase(from, to - from);
+  head.replace(head.find("duration_s: 60"), 14, "duration_s: 5");
+  head += "people:\n";
+  const std::string one = "  - {start: [2, 0], timeline: [], tracker: {layout: azure_kinect32}}\n";
+  const Scenario sc = parse_scenario(head + one, file);
+  EXPECT_EQ(sc.people.at(0).tracker.layout.name, "azure_kinect32");
+  EXPECT_EQ(parse_scenario(head + "  - {start: [2, 0], timeline: []}\n", file)
+                .people.at(0)
+                .tracker.layout.name,
+            "nite15");
+  const auto error = [&](const std::string& people) {
+    try {
+      (void)parse_scenario(head + people, file);
+    } catch (const io::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error(one + "  - {start: [3, 0], timeline: []}\n")
+                .find("people[1].tracker.layout: expected the first person's (azure_kinect32)"),
+            std::string::npos)
+      << error(one + "  - {start: [3, 0], timeline: []}\n");
+  EXPECT_NE(error("  - {start: [2, 0], timeline: [], tracker: {layout: kinect1}}\n")
+                .find("expected nite15 or azure_kinect32"),
+            std::string::npos);
+  // It runs: the arm sees the tracked (Azure) person.
+  RunOptions o;
+  o.keep_records = false;
+  EXPECT_NO_THROW((void)run_scenario(sc, o));
+}
+
 }  // namespace
 }  // namespace dangerfield

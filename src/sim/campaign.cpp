@@ -38,6 +38,7 @@ const std::array<CampaignParamInfo, kParamCount> kParams = {{
     {"tracker", "low_confidence", 0, 0.5, "", false},
     {"tracker", "loss_per_min", 0, 60, "per minute", false},
     {"tracker", "loss_s", 0, 10, "s", false},
+    {"tracker", "layout", 0, 1, "", true},
     {"people", "entry", 0, 3, "", true},
     {"people", "entry_offset_m", -5, 5, "m", false},
     {"people", "heading_deg", -180, 180, "deg", false},
@@ -55,9 +56,10 @@ const std::array<CampaignParamInfo, kParamCount> kParams = {{
 }};
 // Each parameter's value when the file leaves it out (documented).
 const std::array<double, kParamCount> kDefaults = {
-    1, 30, 0.05, 0, 0, 0, 0, 0.5, 0, 0, 0, 1.2, 0, 0, 1.0, 0.5, 0, 1.0, 5, 1, 0.5, 1.75};
+    1, 30, 0.05, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 1.2, 0, 0, 1.0, 0.5, 0, 1.0, 5, 1, 0.5, 1.75};
 const std::vector<std::string> kEntries = {"south", "east", "north", "west"};
 const std::vector<std::string> kReaches = {"none", "left", "right"};
+const std::vector<std::string> kLayouts = {"nite15", "azure_kinect32"};
 
 // SplitMix64 (Steele, Lea, Flood 2014): the draws' generator, one stream per
 // (seed, episode, slot), so that a parameter's draw does not move when
@@ -121,6 +123,7 @@ double draw(const Distribution& d, bool integer, Stream& s) {
 const std::vector<std::string>* names_of(const Campaign& c, int param) {
   if (param == kEntry) return &kEntries;
   if (param == kReach) return &kReaches;
+  if (param == kLayout) return &kLayouts;
   if (param == kGoal) return &c.goals;
   return nullptr;
 }
@@ -569,6 +572,7 @@ std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& bas
                             "low_confidence", "loss_per_min", "loss_s"};
       for (int t = 0; t < 7; ++t)
         tracker[keys[t]] = shortest(draw.x[static_cast<std::size_t>(kRateHz + t)]);
+      tracker["layout"] = kLayouts.at(static_cast<std::size_t>(draw.x[kLayout]));
       tracker.SetStyle(YAML::EmitterStyle::Flow);
       person["tracker"] = tracker;
       people.push_back(person);

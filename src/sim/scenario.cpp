@@ -86,8 +86,15 @@ void read_person(YamlMap m, Scenario& s, bool first) {
     tr.low_confidence = probability(t, "low_confidence", tr.low_confidence);
     tr.loss_per_min = in_range(t, "loss_per_min", tr.loss_per_min, 0.0, 600.0, "per minute");
     tr.loss_s = in_range(t, "loss_s", tr.loss_s, 0.0, 60.0, "s");
+    if (const YAML::Node layout = t.optional("layout"))
+      tr.layout = io::skeleton_layout(io::as_string(t.file(), layout, t.child("layout")), t.file(),
+                                      io::line_of(layout));
     t.finish();
   }
+  if (!first && person.tracker.layout.name != s.people.front().tracker.layout.name)
+    m.fail("tracker.layout", "expected the first person's (" +
+                                 s.people.front().tracker.layout.name + "), got " +
+                                 person.tracker.layout.name + ": one camera sees everyone");
   const char* kinds[] = {"walk_to", "reach", "lower_arm", "guide_to", "release"};
   double last = -1e300;
   const std::vector<YAML::Node> events = m.seq("timeline");

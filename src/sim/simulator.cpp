@@ -204,8 +204,10 @@ class PersonSource {
           p.id, SyntheticPerson(p.motion),
           // Person 0 keeps the scenario's seed: one person runs as before.
           Tracker(p.tracker, sc.seed ^ (static_cast<std::uint64_t>(p.id) * 0x9E3779B97F4A7C15ull)),
-          PersonModel(SyntheticPerson::layout(), PrimitiveJoints::nite15(), p.radii,
-                      p.min_confidence)});
+          // As tracked (the camera's joints), and as they are (the body's).
+          PersonModel(p.tracker.layout, PrimitiveJoints::of(p.tracker.layout), p.radii,
+                      p.min_confidence),
+          PersonModel(SyntheticPerson::layout(), PrimitiveJoints::nite15(), p.radii, 0.0)});
     truth_.resize(people_.size() * PersonModel::kPrimitives);
   }
 
@@ -233,7 +235,7 @@ class PersonSource {
       const Skeleton& s = p.person.update(t, tool);
       std::span<Obstacle> truth(truth_.data() + i * PersonModel::kPrimitives,
                                 PersonModel::kPrimitives);
-      if (!p.model.to_primitives(s, candidate_))
+      if (!p.body.to_primitives(s, candidate_))
         throw std::logic_error("synthetic person produced an invalid skeleton");
       std::copy(candidate_.begin(), candidate_.end(), truth.begin());
       deliver(p, p.tracker.update(t, s));
@@ -296,7 +298,8 @@ class PersonSource {
     int id;
     SyntheticPerson person;
     Tracker tracker;
-    PersonModel model;
+    PersonModel model;  // the tracker's frames
+    PersonModel body;   // the true skeleton
     double last_capture = -std::numeric_limits<double>::infinity();
     double last_recorded = -std::numeric_limits<double>::infinity();
   };

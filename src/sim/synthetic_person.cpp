@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dangerfield/error.hpp"
+
 namespace dangerfield::sim {
 namespace {
 
@@ -206,8 +208,71 @@ const Skeleton& SyntheticPerson::update(double t, const Vec3& tool) {
   return skeleton_;
 }
 
+Skeleton tracked_joints(const Skeleton& body, const SkeletonLayout& layout) {
+  const SkeletonLayout& own = SyntheticPerson::layout();
+  if (layout.name == own.name) return body;
+  if (layout.name != "azure_kinect32")
+    throw Error("tracker.layout", "expected nite15 or azure_kinect32, got '" + layout.name + "'");
+  const auto at = [&](const char* name) -> const Vec3& {
+    return body.position[static_cast<std::size_t>(own.index(name))];
+  };
+  // The body's scale (neck 1.50 k, hips 0.93 k above the floor) and frame.
+  const double k = (at("neck").z() - at("left_hip").z()) / 0.57;
+  Vec3 left = at("left_hip") - at("right_hip");
+  left.z() = 0.0;
+  left = left.norm() > 1e-9 ? Vec3(left.normalized()) : Vec3::UnitY();
+  const Vec3 fwd(left.y(), -left.x(), 0.0), up = Vec3::UnitZ();
+  Skeleton out = Skeleton::for_layout(layout);
+  out.t_s = body.t_s;
+  out.frame = body.frame;
+  out.person = body.person;
+  const auto set = [&](const char* name, const Vec3& p) {
+    const auto i = static_cast<std::size_t>(layout.index(name));
+    out.position[i] = p;
+    out.confidence[i] = 1.0;
+  };
+  const Vec3 pelvis = 0.5 * (at("left_hip") + at("right_hip"));
+  set("PELVIS", pelvis);
+  set("SPINE_NAVEL", pelvis + 0.45 * (at("torso") - pelvis));
+  set("SPINE_CHEST", at("torso") + 0.4 * (at("neck") - at("torso")));
+  set("NECK", at("neck"));
+  set("HEAD", at("head"));
+  set("NOSE", at("head") + 0.10 * k * fwd - 0.03 * k * up);
+  for (int side = 0; side < 2; ++side) {
+    const bool l = side == 0;
+    const double lat = l ? 1.0 : -1.0;
+    const Vec3 &shoulder = at(l ? "left_shoulder" : "right_shoulder"),
+               &elbow = at(l ? "left_elbow" : "right_elbow"),
+               &hand = at(l ? "left_hand" : "right_hand");
+    // Along the forearm: the wrist before the hand (the palm), the tip past it.
+    const Vec3 fore = hand - elbow;
+    const Vec3 along = fore.norm() > 1e-9 ? Vec3(fore.normalized()) : Vec3(-up);
+    set(l ? "CLAVICLE_LEFT" : "CLAVICLE_RIGHT", 0.5 * (at("neck") + shoulder));
+    set(l ? "SHOULDER_LEFT" : "SHOULDER_RIGHT", shoulder);
+    set(l ? "ELBOW_LEFT" : "ELBOW_RIGHT", elbow);
+    set(l ? "WRIST_LEFT" : "WRIST_RIGHT", hand - 0.07 * k * along);
+    set(l ? "HAND_LEFT" : "HAND_RIGHT", hand);
+    set(l ? "HANDTIP_LEFT" : "HANDTIP_RIGHT", hand + 0.07 * k * along);
+    set(l ? "THUMB_LEFT" : "THUMB_RIGHT", hand + 0.03 * k * along + 0.03 * k * lat * left);
+    set(l ? "HIP_LEFT" : "HIP_RIGHT", at(l ? "left_hip" : "right_hip"));
+    set(l ? "KNEE_LEFT" : "KNEE_RIGHT", at(l ? "left_knee" : "right_knee"));
+    const Vec3& foot = at(l ? "left_foot" : "right_foot");
+    set(l ? "ANKLE_LEFT" : "ANKLE_RIGHT", foot + 0.03 * k * up);
+    set(l ? "FOOT_LEFT" : "FOOT_RIGHT", foot + 0.12 * k * fwd - 0.03 * k * up);
+    set(l ? "EYE_LEFT" : "EYE_RIGHT", at("head") + 0.08 * k * fwd + 0.03 * k * lat * left);
+    set(l ? "EAR_LEFT" : "EAR_RIGHT", at("head") + 0.07 * k * lat * left);
+  }
+  return out;
+}
+
 Tracker::Tracker(TrackerParams params, std::uint64_t seed)
-    : params_(params), rng_(seed), loss_rng_(seed ^ 0x6a09e667f3bcc909ULL) {}
+    : params_(std::move(params)),
+      same_layout_(params_.layout.name == SyntheticPerson::layout().name),
+      rng_(seed),
+      loss_rng_(seed ^ 0x6a09e667f3bcc909ULL) {
+  if (!same_layout_)
+    (void)tracked_joints(Skeleton::for_layout(SyntheticPerson::layout()), params_.layout);
+}
 
 bool Tracker::lost(double t) {
   if (params_.loss_per_min <= 0.0) return false;
@@ -227,7 +292,7 @@ const Skeleton* Tracker::update(double t, const Skeleton& truth) {
   }
   // Capture at the frame rate.
   while (next_capture_ <= t + 1e-12) {
-    Skeleton frame = truth;
+    Skeleton frame = same_layout_ ? truth : tracked_joints(truth, params_.layout);
     frame.t_s = next_capture_;
     frame.frame = frame_++;
     std::normal_distribution<double> noise(0.0, params_.noise_m);

@@ -45,6 +45,7 @@ enum CampaignParam : int {
   kLowConfidence,
   kLossPerMin,
   kLossS,
+  kLayout,         ///< nite15, azure_kinect32: the joints the camera reports.
   kEntry,          ///< south, east, north, west: the side of the cell they come from.
   kEntryOffsetM,   ///< Along that side, from the line through the base (m).
   kHeadingDeg,     ///< Facing while they stay, from facing the goal (deg).

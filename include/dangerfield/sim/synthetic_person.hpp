@@ -52,7 +52,18 @@ struct TrackerParams {
   /// every frame captured in one is lost.
   double loss_per_min = 0.0;
   double loss_s = 0.5;
+  /// The joints the camera reports (nite15 or azure_kinect32): the frames'
+  /// layout, and so which joints make the primitives (the Azure Kinect's
+  /// forearm ends at the wrist, short of the hand).
+  SkeletonLayout layout = SkeletonLayout::nite15();
 };
+
+/// The synthetic body (a NiTE-15 skeleton) as a tracker of `layout` reports
+/// it: the same body, its joints named and placed as that layout's
+/// (azure_kinect32: the wrist 0.07 m x height/1.75 before the hand along the
+/// forearm, the hand tip as far past it, clavicles, spine, feet and face from
+/// the body's frame). Throws Error for another layout. Not real-time safe.
+Skeleton tracked_joints(const Skeleton& body, const SkeletonLayout& layout);
 
 /// The true person: a NiTE-15 skeleton at any time (evaluated forward in time).
 class SyntheticPerson {
@@ -123,6 +134,7 @@ class Tracker {
  private:
   bool lost(double capture_t);  // in a period of loss
   TrackerParams params_;
+  bool same_layout_;  // the body's (NiTE-15): frames copied as they are
   std::mt19937_64 rng_;
   std::mt19937_64 loss_rng_;  // its own stream: without losses the frames are as before
   double loss_from_ = 0.0, loss_to_ = -1.0;  // the current or next period of loss
