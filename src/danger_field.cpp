@@ -244,7 +244,7 @@ void add_velocity_break(const Vec3& va, const Vec3& vb, Breaks& brk, double& s_v
 }  // namespace
 
 LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const Vec3& r,
-                     const FieldParams& prm, const GaussLegendre& rule) noexcept {
+                     const FieldParams& prm, const GaussLegendre& rule, FieldTerms terms) noexcept {
   LinkField out;
   const Vec3 e = link.b - link.a;
   const double l2 = e.squaredNorm();
@@ -257,6 +257,8 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
   // break where the speed along the link is least.
   Breaks brk = clamp_and_foot(p, e, l2, prm.d_min);
   if (closed) add_closed_static(link, e, p, r, len, brk, prm, out);
+  const bool kinetic = terms == FieldTerms::kStaticAndKinetic;
+  if (closed && !kinetic) return out;  // nothing left to integrate
   double s_v = -1.0, delta_v = 0.0;
   add_velocity_break(va, vb, brk, s_v, delta_v);
   const int n_brk = brk.n;
@@ -353,15 +355,21 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
       graded(lo, hi, scale_lo <= scale_hi, std::min(scale_lo, scale_hi));
     }
   }
+  if (!kinetic) {  // the static part integrated, the kinetic one dropped
+    out.ddf = 0.0;
+    return out;
+  }
   out.dddf_dva = kin_sum - kin_s_sum;
   out.dddf_dvb = kin_s_sum;
   return out;
 }
 
-DangerField::DangerField(const RobotModel& model, FieldParams params, int max_obstacles)
+DangerField::DangerField(const RobotModel& model, FieldParams params, int max_obstacles,
+                         FieldTerms terms)
     : model_(&model),
       params_(params),
       max_obstacles_(max_obstacles),
+      terms_(terms),
       rule_(std::clamp(params.quadrature_order, 1, 64)) {
   params_.validate();
   detail::require(max_obstacles >= 0, "max_obstacles", "an integer >= 0", max_obstacles);
@@ -422,7 +430,7 @@ FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const 
         cp.on_second += (step / cp.distance) * (cp.on_first - cp.on_second);
         cp.distance -= step;
       }
-      const LinkField f = link_field(seg, va, vb, cp.on_second, params_, rule_);
+      const LinkField f = link_field(seg, va, vb, cp.on_second, params_, rule_, terms_);
       ga += f.dsdf_da;
       gb += f.dsdf_db;
       ka += f.dddf_dva;

@@ -169,7 +169,8 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
     : model_(&model),
       params_((params.validate(), params)),
       field_(model, params.field, params.max_obstacles),
-      static_field_(model, params.field, params.max_static_obstacles),
+      // The cell's SDF only: the control law never uses its kinetic field.
+      static_field_(model, params.field, params.max_static_obstacles, FieldTerms::kStaticOnly),
       cloud_ws_(static_cast<std::size_t>(std::max(params.max_cloud_points, 0))),
       data_(model) {
   const int n = model.dof();

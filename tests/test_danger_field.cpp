@@ -399,6 +399,49 @@ TEST(FieldInvariants, RigidMotionSdfIndependentOfQdNonNegativeAndEuler) {
   }
 }
 
+// A static-only field is the full field's static part bit for bit (closed
+// forms), and the same to rounding where the static part is integrated; its
+// DDF and dDF/dqd are 0.
+TEST(FieldInvariants, AStaticOnlyFieldIsTheFullFieldsStaticPart) {
+  const RobotModel model = io::load_robot("irb140");
+  RobotData data(model);
+  Rng rng(305);
+  const int n = test_count(1000);
+  for (const bool closed : {true, false}) {
+    FieldParams p;
+    p.use_closed_forms = closed;
+    const DangerField full(model, p, 8), still(model, p, 8, FieldTerms::kStaticOnly);
+    FieldResult a = full.make_result(), b = still.make_result();
+    for (int i = 0; i < n; ++i) {
+      const VecX q = rng.config(model);
+      VecX qd(model.dof());
+      for (int k = 0; k < model.dof(); ++k) qd[k] = rng.uniform(-2, 2);
+      forward_kinematics(model, data, q);
+      compute_link_jacobians(model, data);
+      const auto obs = random_person(rng, data);
+      ASSERT_EQ(full.evaluate(data, qd, obs, a), FieldStatus::kOk);
+      ASSERT_EQ(still.evaluate(data, qd, obs, b), FieldStatus::kOk);
+      if (closed) {
+        EXPECT_EQ(a.sdf, b.sdf);
+        EXPECT_EQ(a.grad_sdf_q, b.grad_sdf_q);
+      } else {
+        EXPECT_NEAR(a.sdf, b.sdf, 1e-12 * a.sdf);
+        EXPECT_LT((a.grad_sdf_q - b.grad_sdf_q).norm(), 1e-12 * (1 + a.grad_sdf_q.norm()));
+      }
+      EXPECT_EQ(a.min_clearance, b.min_clearance);
+      EXPECT_EQ(b.ddf, 0.0);
+      EXPECT_EQ(b.df, b.sdf);
+      EXPECT_TRUE(b.grad_df_qd.isZero(0.0));
+      ASSERT_EQ(a.pairs.size(), b.pairs.size());
+      for (std::size_t k = 0; k < a.pairs.size(); ++k) {
+        EXPECT_EQ(a.pairs[k].point, b.pairs[k].point);
+        EXPECT_EQ(b.pairs[k].ddf, 0.0);
+      }
+      if (::testing::Test::HasFailure()) FAIL() << "case " << i << (closed ? " closed" : "");
+    }
+  }
+}
+
 TEST(FieldInvariants, EulerHoldsForOtherExponents) {
   FieldParams p;
   p.lambda2 = 2.0;

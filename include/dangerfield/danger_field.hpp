@@ -66,10 +66,15 @@ struct GaussLegendre {
   std::vector<double> weights;
 };
 
+/// Which terms a field computes: both, or the static (SDF) alone, whose
+/// kinetic integral is then never evaluated (DDF and dDF/dqd are 0).
+enum class FieldTerms { kStaticAndKinetic, kStaticOnly };
+
 /// Field of the link segment (a -> b, end velocities va, vb in m/s) at point r.
 /// Zero-length links contribute nothing. Real-time safe.
 LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const Vec3& r,
-                     const FieldParams& params, const GaussLegendre& rule) noexcept;
+                     const FieldParams& params, const GaussLegendre& rule,
+                     FieldTerms terms = FieldTerms::kStaticAndKinetic) noexcept;
 
 /// One (link, obstacle) pair of an evaluation.
 struct PairField {
@@ -107,8 +112,11 @@ enum class FieldStatus { kOk, kTooManyObstacles, kNonFiniteInput };
 /// noexcept and allocation-free for up to max_obstacles primitives.
 class DangerField {
  public:
-  /// Throws Error for invalid parameters.
-  DangerField(const RobotModel& model, FieldParams params, int max_obstacles);
+  /// Throws Error for invalid parameters. kStaticOnly: evaluate() leaves DDF
+  /// and dDF/dqd at 0, at about a third of the cost (the generator's static
+  /// obstacles: the control law uses their SDF gradient only).
+  DangerField(const RobotModel& model, FieldParams params, int max_obstacles,
+              FieldTerms terms = FieldTerms::kStaticAndKinetic);
 
   const FieldParams& params() const noexcept { return params_; }
   int max_obstacles() const noexcept { return max_obstacles_; }
@@ -148,6 +156,7 @@ class DangerField {
   const RobotModel* model_;
   FieldParams params_;
   int max_obstacles_;
+  FieldTerms terms_;
   GaussLegendre rule_;
   GaussLegendre cloud_rule_{16};  // the fixed rule of evaluate_cloud()'s fast points
 };
