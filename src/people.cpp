@@ -89,6 +89,13 @@ double PeopleTracks::age(double now_s) const noexcept {
   return now_s - oldest;
 }
 
+double PeopleTracks::age_of(int obstacle, double now_s) const noexcept {
+  if (refused_ || obstacle < 0 || obstacle >= static_cast<int>(owner_.size()))
+    return std::numeric_limits<double>::infinity();
+  return now_s -
+         tracks_[static_cast<std::size_t>(owner_[static_cast<std::size_t>(obstacle)])].stamp_s;
+}
+
 int PeopleTracks::person_of(int obstacle) const noexcept {
   if (obstacle < 0 || obstacle >= static_cast<int>(owner_.size())) return -1;
   return tracks_[static_cast<std::size_t>(owner_[static_cast<std::size_t>(obstacle)])].id;

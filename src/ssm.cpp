@@ -131,6 +131,23 @@ bool SsmMonitor::measure(const RobotData& data, std::span<const Obstacle> person
 
 void SsmMonitor::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                           double reaction_s, SsmResult& out) const noexcept {
+  evaluate_pairs(
+      data, qd, [reaction_s](const SsmPair&) { return reaction_s; }, out);
+}
+
+void SsmMonitor::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                          std::span<const double> reaction_s_per_obstacle,
+                          SsmResult& out) const noexcept {
+  const auto of = [reaction_s_per_obstacle](const SsmPair& p) {
+    const auto j = static_cast<std::size_t>(p.obstacle);
+    return j < reaction_s_per_obstacle.size() ? reaction_s_per_obstacle[j] : kInf;
+  };
+  evaluate_pairs(data, qd, of, out);
+}
+
+template <class ReactionOf>
+void SsmMonitor::evaluate_pairs(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                const ReactionOf& reaction_of, SsmResult& out) const noexcept {
   out = SsmResult{};
   out.min_separation = kInf;
   if (used_ == 0) return;
@@ -139,11 +156,18 @@ void SsmMonitor::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& q
   double worst_margin = kInf;
   for (std::size_t k = 0; k < used_; ++k) {
     const SsmPair& p = pairs_[k];
+    const double reaction_s = reaction_of(p);
     const double v = approach_speed(data, p.link, p.s, p.toward, qd);
-    const SsmTerms t = protective_separation(params_, p.separation, v, reaction_s, braking);
+    SsmTerms t = protective_separation(params_, p.separation, v, reaction_s, braking);
     out.min_separation = std::min(out.min_separation, p.separation);
     out.speed_scale = std::min(out.speed_scale,
                                largest_speed_scale(params_, p.separation, v, reaction_s, braking));
+    // No bounded T_r (data of unknown age): no separation is enough (0 x inf
+    // terms would be NaN and compare as nothing).
+    if (!(reaction_s >= 0.0 && reaction_s < kInf)) {
+      t.required = kInf;
+      out.speed_scale = 0.0;
+    }
     if (t.margin() < worst_margin) {
       worst_margin = t.margin();
       out.worst = t;

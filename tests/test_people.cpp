@@ -586,6 +586,25 @@ TEST(PeopleTracks, AnAzureKinectTrackerSeesTheBodyWithTheForearmEndingAtTheWrist
                Error);
 }
 
+// Each obstacle's age is its own person's: a fresh frame of one person
+// leaves the other's age growing; age() is the oldest.
+TEST(PeopleTracks, EachObstacleIsAsOldAsItsOwnPersonsFrame) {
+  PeopleTracks tracks(3);
+  PersonPrimitives a{}, b{};
+  for (auto* p : {&a, &b})
+    for (Obstacle& o : *p) o = Sphere{Vec3(2, 0, 1), 0.1};
+  tracks.see(4, &a, 1.0);
+  tracks.see(7, &b, 1.5);
+  ASSERT_EQ(tracks.obstacles().size(), 12u);
+  for (int j = 0; j < 12; ++j) {
+    const double own = tracks.person_of(j) == 4 ? 1.0 : 0.5;
+    EXPECT_EQ(tracks.age_of(j, 2.0), own) << j;
+  }
+  EXPECT_EQ(tracks.age(2.0), 1.0);
+  EXPECT_TRUE(std::isinf(tracks.age_of(12, 2.0)));
+  EXPECT_TRUE(std::isinf(tracks.age_of(-1, 2.0)));
+}
+
 // tracker.layout in a scenario: a shipped layout, the same for everyone.
 TEST(PeopleTracks, AScenarioNamesItsTrackersLayout) {
   using namespace sim;

@@ -24,6 +24,18 @@ const RobotModel& irb140() {
   return model;
 }
 
+// A random pose and velocity (|qd| <= 2 rad/s) of the IRB 140, kinematics
+// and link Jacobians computed, and the paper's person somewhere in reach.
+std::vector<Obstacle> random_state(Rng& rng, RobotData& data, VecX& qd) {
+  const RobotModel& model = irb140();
+  const VecX q = rng.config(model);
+  qd.resize(model.dof());
+  for (int k = 0; k < model.dof(); ++k) qd[k] = rng.uniform(-2.0, 2.0);
+  forward_kinematics(model, data, q);
+  compute_link_jacobians(model, data);
+  return testing::paper_person(rng.vec3(0.6));
+}
+
 SsmParams hand_params() {
   SsmParams p;
   p.stop_delay_s = 0.1;
@@ -183,12 +195,8 @@ TEST(Ssm, MonitorFindsTheWorstPairAndASafeScale) {
   const int runs = test_count(300);
   int scaled = 0;
   for (int r = 0; r < runs; ++r) {
-    const VecX q = rng.config(model);
-    VecX qd(model.dof());
-    for (int k = 0; k < model.dof(); ++k) qd[k] = rng.uniform(-2.0, 2.0);
-    forward_kinematics(model, data, q);
-    compute_link_jacobians(model, data);
-    const auto person = testing::paper_person(rng.vec3(0.6));
+    VecX qd;
+    const auto person = random_state(rng, data, qd);
     ASSERT_TRUE(monitor.measure(data, person));
     SsmResult res;
     const double tr = rng.uniform(0.0, 0.3);
@@ -239,6 +247,55 @@ TEST(Ssm, MonitorFindsTheWorstPairAndASafeScale) {
   monitor.evaluate(data, VecX::Zero(model.dof()), 0.1, inside);
   EXPECT_LT(inside.min_separation, 0.0);
   EXPECT_EQ(inside.speed_scale, 0.0);
+}
+
+// Each obstacle with its own T_r (several people, each as old as their own
+// frame): all equal is the single-T_r evaluation bit for bit; apart, the
+// worst margin is the least over the pairs of their own S_p, and the speed
+// scale keeps every pair.
+TEST(Ssm, EachObstacleWithItsOwnReactionTime) {
+  const RobotModel& model = irb140();
+  RobotData data(model);
+  const VecX decel = model.acceleration_limits();
+  SsmMonitor monitor(model, SsmParams{}, decel, 6);
+  Rng rng(6);
+  for (int r = 0; r < test_count(200); ++r) {
+    VecX qd;
+    const auto person = random_state(rng, data, qd);
+    ASSERT_TRUE(monitor.measure(data, person));
+    const double tr = rng.uniform(0.0, 0.3);
+    const std::vector<double> same(person.size(), tr);
+    SsmResult a, b;
+    monitor.evaluate(data, qd, tr, a);
+    monitor.evaluate(data, qd, same, b);
+    EXPECT_EQ(a.worst.margin(), b.worst.margin());
+    EXPECT_EQ(a.speed_scale, b.speed_scale);
+    std::vector<double> own(person.size());
+    for (double& t : own) t = rng.uniform(0.0, 0.5);
+    SsmResult c;
+    monitor.evaluate(data, qd, own, c);
+    const double tb = braking_time(qd, decel);
+    double least = 1e300;
+    for (const SsmPair& p : monitor.pairs()) {
+      const double v = approach_speed(data, p.link, p.s, p.toward, qd);
+      least = std::min(least, protective_separation(monitor.params(), p.separation, v,
+                                                    own[static_cast<std::size_t>(p.obstacle)], tb)
+                                  .margin());
+    }
+    EXPECT_EQ(c.worst.margin(), least);
+    EXPECT_EQ(c.worst.reaction_time, own[static_cast<std::size_t>(c.worst_obstacle)]);
+    SsmResult at_scale;
+    monitor.evaluate(data, c.speed_scale * qd, own, at_scale);
+    if (c.speed_scale > 0.0) {
+      EXPECT_GE(at_scale.worst.margin(), -1e-12) << "run " << r;
+    }
+    // Too few values: the others' T_r is unbounded, their S_p infinite.
+    SsmResult short_list;
+    monitor.evaluate(data, qd, std::span<const double>(own).first(1), short_list);
+    ASSERT_GT(person.size(), 1u);
+    EXPECT_EQ(short_list.speed_scale, 0.0);
+    EXPECT_TRUE(std::isinf(short_list.worst.required));
+  }
 }
 
 // The generator's guard: with a person in reach, each step's velocity is cut

@@ -63,6 +63,9 @@ class PeopleTracks {
   /// obstacles() index belongs to (-1 out of range).
   int count() const noexcept { return count_; }
   int person_of(int obstacle) const noexcept;
+  /// The age at now_s (s) of an obstacles() index's data: its person's last
+  /// good frame; +inf out of range or after a refused person.
+  double age_of(int obstacle, double now_s) const noexcept;
   /// Frames of a person who was unusable, and people refused for max_people.
   long unknown_frames() const noexcept { return unknown_frames_; }
   long too_many() const noexcept { return too_many_; }

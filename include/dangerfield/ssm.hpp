@@ -130,10 +130,19 @@ class SsmMonitor {
   /// the same state. Real-time safe.
   void evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd, double reaction_s,
                 SsmResult& out) const noexcept;
+  /// The same with each obstacle's own T_r (s; one per obstacle of
+  /// measure(), e.g. each person's data age plus the controller's reaction):
+  /// several people tracked apart, each as old as their own last frame.
+  /// Real-time safe.
+  void evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                std::span<const double> reaction_s_per_obstacle, SsmResult& out) const noexcept;
 
   std::span<const SsmPair> pairs() const noexcept { return {pairs_.data(), used_}; }
 
  private:
+  template <class ReactionOf>
+  void evaluate_pairs(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                      const ReactionOf& reaction_of, SsmResult& out) const noexcept;
   const RobotModel* model_;
   SsmParams params_;
   VecX deceleration_;

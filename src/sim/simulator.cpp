@@ -209,6 +209,7 @@ class PersonSource {
                       p.min_confidence),
           PersonModel(SyntheticPerson::layout(), PrimitiveJoints::nite15(), p.radii, 0.0)});
     truth_.resize(people_.size() * PersonModel::kPrimitives);
+    ages_.reserve(static_cast<std::size_t>(sc.max_people) * PersonModel::kPrimitives);
   }
 
   // The trackers run for a second before the robot starts: the cell is
@@ -272,6 +273,13 @@ class PersonSource {
                : people_[static_cast<std::size_t>(obstacle) / PersonModel::kPrimitives].id;
   }
   int tracked_person(int obstacle) const { return tracks_.person_of(obstacle); }
+  // Each tracked obstacle's data age at t (its person's last good frame).
+  std::span<const double> obstacle_ages(double t) {
+    const std::span<const Obstacle> o = tracks_.obstacles();
+    ages_.resize(o.size());  // within the capacity reserved at setup
+    for (std::size_t j = 0; j < o.size(); ++j) ages_[j] = tracks_.age_of(static_cast<int>(j), t);
+    return ages_;
+  }
   bool synthetic() const { return !people_.empty(); }
   // Hands on the tool: someone holds it, someone touches it on purpose.
   bool holding_tool() const {
@@ -330,6 +338,7 @@ class PersonSource {
   const std::function<void(const Skeleton&)>& on_frame_;
   std::size_t next_frame_ = 0;
   std::vector<Obstacle> truth_;  // six per synthetic person
+  std::vector<double> ages_;     // obstacle_ages()' buffer
   PersonPrimitives candidate_{};
 };
 
@@ -453,6 +462,8 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   SsmMonitor commanded_ssm(model, gp.ssm, supervisor.generator().acceleration_bounds(),
                            person_primitives);
   SsmResult commanded;
+  std::vector<double> reaction;  // T_r of each tracked obstacle
+  reaction.reserve(static_cast<std::size_t>(person_primitives));
   PersonSource people(sc, options.on_frame);
   const auto tool_state = [&](const VecX& q, const VecX& qd, Vec3* v) {
     forward_kinematics(model, data, q);
@@ -519,15 +530,19 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     summary.cycle(g, clearance, nearest, static_clearance, people, seen.force,
                   commanded_moving || arm.qd().cwiseAbs().maxCoeff() > still);
     // SSM of the commanded motion (the reference and its velocity) against
-    // the person as the tracker delivered them, T_r counted from their
-    // capture; the robot's lag behind its reference is its part of T_s
-    // (ssm.stop_delay_s). docs/ssm.md.
+    // the people as the tracker delivered them, each one's T_r counted from
+    // their own capture; the robot's lag behind its reference is its part of
+    // T_s (ssm.stop_delay_s). docs/ssm.md.
     commanded = SsmResult{};
     if (out.reference_valid && !seen.obstacles.empty() && std::isfinite(seen.age)) {
       forward_kinematics(model, data, g.q);
       compute_link_jacobians(model, data);
-      if (commanded_ssm.measure(data, seen.obstacles))
-        commanded_ssm.evaluate(data, g.qd, seen.age + period + gp.ssm.reaction_s, commanded);
+      if (commanded_ssm.measure(data, seen.obstacles)) {
+        reaction.clear();
+        for (const double a : people.obstacle_ages(t))
+          reaction.push_back(a + period + gp.ssm.reaction_s);
+        commanded_ssm.evaluate(data, g.qd, reaction, commanded);
+      }
     }
     const double separation = commanded.min_separation;
     // Moving: the controller still commands motion (the arm's own stop after
