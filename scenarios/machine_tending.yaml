@@ -59,5 +59,6 @@ person:
     - {at: 68, walk_to: [1.5, -3.0], speed: 1.2}
 
 # The simulated arm's reaction (arm.delay_s plus its lag's time constant 1 / (2 pi 8 Hz)):
-# the robot's part of the SSM stopping time (docs/ssm.md).
-ssm: {stop_delay_s: 0.032}
+# the robot's part of the SSM stopping time (docs/ssm.md). The guards keep 4 cm beyond S_p
+# for the next frame's noise (3 sigma sqrt 2 at about 1 cm per coordinate; docs/campaigns.md).
+ssm: {stop_delay_s: 0.032, guard_margin_m: 0.04}

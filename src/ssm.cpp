@@ -31,6 +31,7 @@ void SsmParams::validate() const {
   require(in(intrusion_m, 0.0, 2.0), "intrusion_m", "a distance in [0, 2] m", intrusion_m);
   require(in(sensor_error_m, 0.0, 2.0), "sensor_error_m", "a distance in [0, 2] m", sensor_error_m);
   require(in(robot_error_m, 0.0, 2.0), "robot_error_m", "a distance in [0, 2] m", robot_error_m);
+  require(in(guard_margin_m, 0.0, 2.0), "guard_margin_m", "a distance in [0, 2] m", guard_margin_m);
 }
 
 SsmTerms protective_separation(const SsmParams& p, double separation_m, double approach,
@@ -77,7 +78,7 @@ double largest_speed_scale(const SsmParams& p, double separation_m, double appro
       vh * (reaction_s + p.stop_delay_s) + p.intrusion_m + p.sensor_error_m + p.robot_error_m;
   const double b = vh * braking_s + v * (reaction_s + p.stop_delay_s);
   const double a = 0.5 * v * braking_s;
-  const double room = separation_m - c0;
+  const double room = separation_m - p.guard_margin_m - c0;
   if (!(room > 0.0)) return 0.0;  // too close even at rest (NaN too)
   if (a + b <= room) return 1.0;
   // The positive root, in the form that stays exact as a -> 0.

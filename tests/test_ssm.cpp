@@ -90,26 +90,29 @@ TEST(Ssm, SpeedScaleIsTheLargestThatKeepsTheSeparation) {
     p.reaction_s = rng.uniform(0.0, 0.1);
     p.stop_delay_s = rng.chance(0.3) ? 0.0 : rng.uniform(0.0, 0.2);
     p.intrusion_m = rng.uniform(0.0, 0.1);
+    p.guard_margin_m = rng.chance(0.5) ? 0.0 : rng.uniform(0.0, 0.1);
     const double s = rng.uniform(-0.1, 2.0), v = rng.uniform(-0.5, 2.5);
     const double tr = rng.uniform(0.0, 0.4), tb = rng.chance(0.2) ? 0.0 : rng.uniform(0.0, 0.8);
     const double sigma = largest_speed_scale(p, s, v, tr, tb);
     ASSERT_GE(sigma, 0.0);
     ASSERT_LE(sigma, 1.0);
-    // S_p at the v_h the scale plans with (near ahead of near_distance_m).
+    // S_p at the v_h the scale plans with (near ahead of near_distance_m),
+    // kept with the guard's margin to spare.
     SsmParams q = p;
     q.human_speed = q.human_speed_near = speed_scale_human_speed(p, s, tr, tb);
+    const double keep = s - p.guard_margin_m;
     const auto sp = [&](double x) {
       return protective_separation(q, s, x * v, tr, x * tb).required;
     };
-    if (sp(0.0) > s) {
+    if (sp(0.0) > keep) {
       EXPECT_EQ(sigma, 0.0) << "run " << r;
       continue;
     }
-    EXPECT_LE(sp(sigma), s + 1e-12) << "run " << r;
+    EXPECT_LE(sp(sigma), keep + 1e-12) << "run " << r;
     if (sigma < 1.0) {
       ++interior;
-      EXPECT_NEAR(sp(sigma), s, 1e-12) << "run " << r;
-      EXPECT_GT(sp(std::min(1.0, sigma + 1e-6)), s) << "run " << r;
+      EXPECT_NEAR(sp(sigma), keep, 1e-12) << "run " << r;
+      EXPECT_GT(sp(std::min(1.0, sigma + 1e-6)), keep) << "run " << r;
     }
   }
   EXPECT_GT(interior, runs / 10);  // the root was exercised, not only the ends
@@ -151,6 +154,9 @@ TEST(Ssm, InvalidParametersNameTheParameter) {
   p = {};
   p.sensor_error_m = std::nan("");
   EXPECT_EQ(key_of(p), "sensor_error_m");
+  p = {};
+  p.guard_margin_m = -0.01;
+  EXPECT_EQ(key_of(p), "guard_margin_m");
 }
 
 // v_r is minus the rate of change of the distance from the link point to a

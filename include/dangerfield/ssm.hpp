@@ -38,6 +38,10 @@ struct SsmParams {
   double intrusion_m = 0.0;      ///< C: how far a body part reaches past its primitive (m), >= 0.
   double sensor_error_m = 0.05;  ///< Z_d: the tracker's position uncertainty (m), >= 0.
   double robot_error_m = 0.01;   ///< Z_r: the robot's position uncertainty (m), >= 0.
+  /// The controllers keep S >= S_p + guard_margin_m (m, >= 0): a reserve for
+  /// what the next frame may show (the tracker's noise from frame to frame, a
+  /// hand faster than v_h). S_p as reported and checked leaves it out.
+  double guard_margin_m = 0.0;
   /// Throws Error naming the parameter and what was expected.
   void validate() const;
   /// v_h at separation S (m): human_speed_near when S <= near_distance_m.

@@ -147,7 +147,8 @@ void read_controller(YamlMap& root, SupervisorParams& s, GeneratorParams& g) {
           std::pair{"near_distance_m", &p.near_distance_m}, std::pair{"reaction_s", &p.reaction_s},
           std::pair{"stop_delay_s", &p.stop_delay_s}, std::pair{"intrusion_m", &p.intrusion_m},
           std::pair{"sensor_error_m", &p.sensor_error_m},
-          std::pair{"robot_error_m", &p.robot_error_m}})
+          std::pair{"robot_error_m", &p.robot_error_m},
+          std::pair{"guard_margin_m", &p.guard_margin_m}})
       *value = m.get_double(key, *value);
     m.finish();
     validated(m, [&] { p.validate(); });
