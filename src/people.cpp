@@ -89,16 +89,19 @@ double PeopleTracks::age(double now_s) const noexcept {
   return now_s - oldest;
 }
 
+const PeopleTracks::Track* PeopleTracks::track_of(int obstacle) const noexcept {
+  if (obstacle < 0 || obstacle >= static_cast<int>(owner_.size())) return nullptr;
+  return &tracks_[static_cast<std::size_t>(owner_[static_cast<std::size_t>(obstacle)])];
+}
+
 double PeopleTracks::age_of(int obstacle, double now_s) const noexcept {
-  if (refused_ || obstacle < 0 || obstacle >= static_cast<int>(owner_.size()))
-    return std::numeric_limits<double>::infinity();
-  return now_s -
-         tracks_[static_cast<std::size_t>(owner_[static_cast<std::size_t>(obstacle)])].stamp_s;
+  const Track* t = track_of(obstacle);
+  return refused_ || t == nullptr ? std::numeric_limits<double>::infinity() : now_s - t->stamp_s;
 }
 
 int PeopleTracks::person_of(int obstacle) const noexcept {
-  if (obstacle < 0 || obstacle >= static_cast<int>(owner_.size())) return -1;
-  return tracks_[static_cast<std::size_t>(owner_[static_cast<std::size_t>(obstacle)])].id;
+  const Track* t = track_of(obstacle);
+  return t == nullptr ? -1 : t->id;
 }
 
 }  // namespace dangerfield

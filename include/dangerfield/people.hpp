@@ -76,7 +76,8 @@ class PeopleTracks {
     double stamp_s = -std::numeric_limits<double>::infinity();  // last good (or first) frame
     bool good = false;                                          // has primitives
   };
-  void rebuild() noexcept;  // obstacles_ from the tracks
+  void rebuild() noexcept;                             // obstacles_ from the tracks
+  const Track* track_of(int obstacle) const noexcept;  // null out of range
 
   int max_people_;
   std::vector<Track> tracks_;             // count_ used

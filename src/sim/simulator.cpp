@@ -209,7 +209,6 @@ class PersonSource {
                       p.min_confidence),
           PersonModel(SyntheticPerson::layout(), PrimitiveJoints::nite15(), p.radii, 0.0)});
     truth_.resize(people_.size() * PersonModel::kPrimitives);
-    ages_.reserve(static_cast<std::size_t>(sc.max_people) * PersonModel::kPrimitives);
   }
 
   // The trackers run for a second before the robot starts: the cell is
@@ -273,13 +272,8 @@ class PersonSource {
                : people_[static_cast<std::size_t>(obstacle) / PersonModel::kPrimitives].id;
   }
   int tracked_person(int obstacle) const { return tracks_.person_of(obstacle); }
-  // Each tracked obstacle's data age at t (its person's last good frame).
-  std::span<const double> obstacle_ages(double t) {
-    const std::span<const Obstacle> o = tracks_.obstacles();
-    ages_.resize(o.size());  // within the capacity reserved at setup
-    for (std::size_t j = 0; j < o.size(); ++j) ages_[j] = tracks_.age_of(static_cast<int>(j), t);
-    return ages_;
-  }
+  // A tracked obstacle's data age at t (its person's last good frame).
+  double tracked_age(int obstacle, double t) const { return tracks_.age_of(obstacle, t); }
   bool synthetic() const { return !people_.empty(); }
   // Hands on the tool: someone holds it, someone touches it on purpose.
   bool holding_tool() const {
@@ -338,7 +332,6 @@ class PersonSource {
   const std::function<void(const Skeleton&)>& on_frame_;
   std::size_t next_frame_ = 0;
   std::vector<Obstacle> truth_;  // six per synthetic person
-  std::vector<double> ages_;     // obstacle_ages()' buffer
   PersonPrimitives candidate_{};
 };
 
@@ -539,8 +532,9 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
       compute_link_jacobians(model, data);
       if (commanded_ssm.measure(data, seen.obstacles)) {
         reaction.clear();
-        for (const double a : people.obstacle_ages(t))
-          reaction.push_back(a + period + gp.ssm.reaction_s);
+        for (std::size_t j = 0; j < seen.obstacles.size(); ++j)
+          reaction.push_back(people.tracked_age(static_cast<int>(j), t) + period +
+                             gp.ssm.reaction_s);
         commanded_ssm.evaluate(data, g.qd, reaction, commanded);
       }
     }
