@@ -14,6 +14,7 @@ option(DANGERFIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSa
 option(DANGERFIELD_BUILD_TESTS "Build the tests" ON)
 option(DANGERFIELD_BUILD_BENCH "Build the benchmarks" ON)
 option(DANGERFIELD_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OFF)
+option(DANGERFIELD_PYTHON "Build the Python module (pybind11; needs the simulator)" ON)
 # The core needs Eigen only; each further part is a component of the package
 # (find_package(dangerfield COMPONENTS io sim drivers cell)) with its own
 # dependencies. The CLI, the tests, the benchmarks and the examples need all.
@@ -30,6 +31,13 @@ if(NOT DANGERFIELD_WITH_IO OR NOT DANGERFIELD_WITH_SIM OR NOT DANGERFIELD_WITH_D
   endif()
 else()
   set(DANGERFIELD_WITH_APPS ON)
+endif()
+if(NOT DANGERFIELD_WITH_SIM OR DANGERFIELD_FUZZ)
+  set(DANGERFIELD_PYTHON OFF)
+endif()
+# The Python module links the static libraries into a shared object.
+if(DANGERFIELD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -260,6 +268,9 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dangerfield-config.cmake
 if(DANGERFIELD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(DANGERFIELD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(DANGERFIELD_WITH_APPS)
   add_subdirectory(examples)

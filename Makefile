@@ -34,7 +34,7 @@ test: build
 
 test-asan: deps
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \
-	  -DDANGERFIELD_SANITIZE=ON \
+	  -DDANGERFIELD_SANITIZE=ON -DDANGERFIELD_PYTHON=OFF \
 	  -DDANGERFIELD_BUILD_BENCH=OFF $(CMAKE_COMMON)
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -78,6 +78,7 @@ bench: release
 	$(RELEASE_BUILD)/bench/dangerfield_bench --benchmark_repetitions=5 \
 	  --benchmark_report_aggregates_only=true \
 	  --benchmark_out=bench/results.json --benchmark_out_format=json
+	PYTHONPATH=$(RELEASE_BUILD)/python /usr/bin/python3 bench/python_overhead.py
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')

@@ -114,16 +114,7 @@ int run_eval(const std::string& input) {
   std::string source;
   const json doc = read_json(input, &source);
   const auto e = dangerfield::io::evaluate_field_query(doc, source);
-  json answer = dangerfield::io::field_result_json(e->model, e->data, e->result, &e->query.cloud,
-                                                   &e->cloud_stats);
-  // The field is defined outside the joint limits too: flagged, not refused.
-  json outside = json::array();
-  for (int k = 0; k < e->model.dof(); ++k) {
-    const auto& l = e->model.joints()[static_cast<std::size_t>(k)].limits;
-    if (e->query.q[k] < l.lower || e->query.q[k] > l.upper) outside.push_back(k);
-  }
-  answer["within_limits"] = outside.empty();
-  answer["joints_outside_limits"] = outside;
+  const json answer = dangerfield::io::eval_answer_json(*e);
   std::cout << answer.dump(2) << "\n";
   return 0;
 }

@@ -124,32 +124,6 @@ void write_replay_page(const sim::ReplayRecorder& replay, const std::string& out
   }
 }
 
-// The scenario with another controller (a name of the command line), its
-// path controllers' rule checked at once.
-sim::Scenario with_controller(sim::Scenario sc, const std::string& name) {
-  if (name.empty()) return sc;
-  if (!controller_from_string(name, sc.supervisor.controller))
-    throw Error("--controller", "expected " + controller_name_list());
-  if (const std::string problem = controller_task_problem(sc.supervisor.controller, sc.task);
-      !problem.empty())
-    throw Error("--controller", problem);
-  return sc;
-}
-
-// cycle_time_loss_s: the mean cycle time less that of the same scenario with
-// nobody (run here, without outputs).
-void add_cycle_time_loss(const sim::Scenario& sc, sim::SimSummary& summary) {
-  if (sc.people.empty() && sc.replay.empty()) return;
-  sim::Scenario empty = sc;
-  empty.people.clear();
-  empty.replay.clear();
-  sim::RunOptions quiet;
-  quiet.keep_records = false;
-  const sim::SimResult base = sim::run_scenario(empty, quiet);
-  if (summary.cycles_completed > 0 && base.summary.cycles_completed > 0)
-    summary.cycle_time_loss_s = summary.cycle_time_mean_s - base.summary.cycle_time_mean_s;
-}
-
 }  // namespace
 
 int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
@@ -157,7 +131,8 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
   const std::string& out_dir = outputs.out_dir;
   const std::string& record_person = outputs.record_person;
   const bool with_replay = outputs.replay;
-  const sim::Scenario sc = with_controller(sim::load_scenario(scenario_path), outputs.controller);
+  const sim::Scenario sc =
+      sim::with_controller(sim::load_scenario(scenario_path), outputs.controller, "--controller");
   std::fprintf(stderr, "sim: %s (%s), %.0f s of simulated time\n", sc.name.c_str(), sc.file.c_str(),
                sc.duration_s);
   // Optionally, the person as the tracker delivered them, in the stream format.
@@ -187,7 +162,7 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
   };
   run.keep_records = false;
   sim::SimResult result = sim::run_scenario(sc, run);
-  if (outputs.baseline) add_cycle_time_loss(sc, result.summary);
+  if (outputs.baseline) sim::add_cycle_time_loss(sc, result.summary);
   log.close();
   if (!record_person.empty()) {
     record.close();

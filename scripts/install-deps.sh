@@ -19,6 +19,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libfcl-dev liborocos-kdl-dev
   # figures (run with the system interpreter /usr/bin/python3)
   python3-matplotlib
+  # the Python module (pybind11, against /usr/bin/python3 and its numpy) and its tests
+  pybind11-dev python3-pybind11 python3-numpy python3-pytest
   # the replay viewer's browser test (headless)
   chromium
   # campaigns: the worst-case search (NLopt) and the one-node Slurm cluster of the tests

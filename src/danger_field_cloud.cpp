@@ -63,7 +63,7 @@ struct Sorted {
 
 // Sorts the points: beyond the cut-off (skipped), nearer than `near2` to the
 // axis (exact), the rest (fast).
-Sorted sort_points(const PointCloud& cloud, const Segment& seg, const Vec3& e, double l2,
+Sorted sort_points(const PointCloudView& cloud, const Segment& seg, const Vec3& e, double l2,
                    double cut2, double near2, CloudWorkspace& ws) noexcept {
   Sorted r;
   for (std::size_t k = 0; k < cloud.size(); ++k) {
@@ -128,7 +128,7 @@ void add_fast_points(const CloudWorkspace& ws, std::size_t n_fast, const Vec3& e
 }
 
 // The exact (graded) integration of link_field() for the near points.
-void add_exact_points(const PointCloud& cloud, const CloudWorkspace& ws, std::size_t n_exact,
+void add_exact_points(const PointCloudView& cloud, const CloudWorkspace& ws, std::size_t n_exact,
                       const Segment& seg, const Vec3& va, const Vec3& vb, const FieldParams& prm,
                       const GaussLegendre& rule, double& sdf, double& ddf,
                       EndGradients& g) noexcept {
@@ -149,6 +149,20 @@ void add_exact_points(const PointCloud& cloud, const CloudWorkspace& ws, std::si
 
 FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                                         const PointCloud& cloud, const CloudParams& cp,
+                                        CloudWorkspace& ws, FieldResult& out, bool accumulate,
+                                        CloudStats* stats) const noexcept {
+  // Four vectors of different sizes are not a cloud (the view cannot tell).
+  if (!cloud.valid()) {
+    if (!accumulate) reset_field(out);
+    if (stats != nullptr) *stats = {};
+    return cloud.size() > ws.capacity ? FieldStatus::kTooManyObstacles
+                                      : FieldStatus::kNonFiniteInput;
+  }
+  return evaluate_cloud(data, qd, cloud.view(), cp, ws, out, accumulate, stats);
+}
+
+FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                        const PointCloudView& cloud, const CloudParams& cp,
                                         CloudWorkspace& ws, FieldResult& out, bool accumulate,
                                         CloudStats* stats) const noexcept {
   DANGERFIELD_ASSERT(is_made_for(data, *model_), "data built for this field's model");

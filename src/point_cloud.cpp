@@ -32,7 +32,12 @@ void PointCloud::push_back(const Vec3& p, double weight) {
 
 bool PointCloud::valid() const noexcept {
   if (y.size() != x.size() || z.size() != x.size() || w.size() != x.size()) return false;
-  for (std::size_t i = 0; i < x.size(); ++i)
+  return view().valid();
+}
+
+bool PointCloudView::valid() const noexcept {
+  if (n > 0 && (x == nullptr || y == nullptr || z == nullptr || w == nullptr)) return false;
+  for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(z[i]) ||
         !std::isfinite(w[i]) || w[i] < 0.0)
       return false;

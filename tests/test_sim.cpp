@@ -610,8 +610,10 @@ TEST(Sim, ScenarioValuesOutsideTheirRangesAreErrors) {
   {
     std::string laughs = "x0: &x0 [1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
     for (int i = 1; i < 9; ++i) {
-      laughs += "x" + std::to_string(i) + ": &x" + std::to_string(i) + " [";
-      for (int k = 0; k < 9; ++k) laughs += (k ? ", *x" : "*x") + std::to_string(i - 1);
+      // Appends only: GCC 12 at -O3 warns falsely (-Wrestrict) on chains of operator+.
+      laughs.append("x").append(std::to_string(i)).append(": &x").append(std::to_string(i));
+      laughs.append(" [");
+      for (int k = 0; k < 9; ++k) laughs.append(k ? ", *x" : "*x").append(std::to_string(i - 1));
       laughs += "]\n";
     }
     expect("seed: 5", "seed: 5\n" + laughs,

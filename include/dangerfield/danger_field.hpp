@@ -145,6 +145,12 @@ class DangerField {
                                            CloudWorkspace& workspace, FieldResult& out,
                                            bool accumulate = false,
                                            CloudStats* stats = nullptr) const noexcept;
+  /// The same for points where they are (no copy: a binding's arrays).
+  [[nodiscard]] FieldStatus evaluate_cloud(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                           const PointCloudView& cloud, const CloudParams& params,
+                                           CloudWorkspace& workspace, FieldResult& out,
+                                           bool accumulate = false,
+                                           CloudStats* stats = nullptr) const noexcept;
 
   /// Static and kinetic field of the whole robot at a point of space (for the
   /// volumetric view), after forward_kinematics() and compute_link_jacobians().

@@ -12,6 +12,21 @@
 
 namespace dangerfield {
 
+/// A cloud's points where they already are, without a copy: four arrays of
+/// `n` values (x, y, z in m, base frame; the weights), e.g. a PointCloud's
+/// vectors or the rows of a (4, N) array. The arrays must outlive the view.
+struct PointCloudView {
+  const double* x = nullptr;
+  const double* y = nullptr;
+  const double* z = nullptr;
+  const double* w = nullptr;
+  std::size_t n = 0;
+  std::size_t size() const noexcept { return n; }
+  Vec3 point(std::size_t i) const noexcept { return {x[i], y[i], z[i]}; }
+  /// Every coordinate finite and every weight finite and >= 0. Real-time safe.
+  bool valid() const noexcept;
+};
+
 /// Points (m, base frame) with weights: a weight is how many sensor points a
 /// point stands for (1 for raw points, the count for a voxel's centroid), and
 /// multiplies its field.
@@ -25,8 +40,13 @@ struct PointCloud {
   /// Setup or offline (may allocate beyond the reserved capacity).
   void push_back(const Vec3& p, double weight = 1.0);
   Vec3 point(std::size_t i) const noexcept { return {x[i], y[i], z[i]}; }
-  /// Every coordinate finite and every weight finite and >= 0. Real-time safe.
+  /// Every coordinate finite and every weight finite and >= 0 (and the four
+  /// vectors of one size). Real-time safe.
   bool valid() const noexcept;
+  /// The points as a view (valid while the cloud is not changed). Real-time safe.
+  PointCloudView view() const noexcept {
+    return {x.data(), y.data(), z.data(), w.data(), x.size()};
+  }
 };
 
 /// How evaluate_cloud() treats the points of each link.

@@ -162,17 +162,11 @@ CellConfig parse_cell_config(const std::string& text, const std::string& path) {
   YamlMap root(path, io::load_yaml_text(text, path), "");
   c.robot = root.get_string("robot");
   const RobotModel model = io::read_robot(root, "robot");
-  c.generator.period_s = io::in_range(root, "period_s", c.generator.period_s, 5e-4, 0.05, "s");
   c.duration_s = io::in_range(root, "duration_s", 0.0, 0.0, 1e7, "s (0: no limit)");
   c.stop_when_done = root.get_bool("stop_when_done", c.stop_when_done);
   c.robot_silence_s = positive(root, "robot_silence_s", c.robot_silence_s);
-  if (root.has("generator")) io::read_generator(root.map("generator"), c.generator);
-  if (root.has("field")) io::read_field(root.map("field"), c.generator.field);
   bool age_given = false;
-  io::read_supervisor(root.map("supervisor"), c.supervisor, &age_given);
-  io::read_controller(root, c.supervisor, c.generator);
-  io::read_task(root.map("task"), model, c.task, nullptr, c.generator.limits.position_margin);
-  io::check_controller_task(root, c.supervisor, c.task);
+  io::read_control(root, model, c.generator, c.supervisor, c.task, nullptr, &age_given);
   // The robot's protocol: its section (one today).
   c.protocol = RobotProtocol::kEgm;
   read_egm(root.map("egm"), c.egm);

@@ -44,6 +44,14 @@ void read_supervisor(YamlMap m, SupervisorParams& s, bool* max_age_given = nullp
 void read_controller(YamlMap& root, SupervisorParams& s, GeneratorParams& g);
 /// A path controller's task must be joint goals: else a complaint at `controller`.
 void check_controller_task(YamlMap& root, const SupervisorParams& s, const Task& task);
+/// The control sections of a scenario, a cell file or a binding's mapping:
+/// `period_s`, `generator`, `field`, `supervisor` (required), `controller`
+/// with `ssm` and `zone`, and `task` (required; joint goals from poses in
+/// the branch of `start_q` if given), in that order. `max_age_given` as for
+/// read_supervisor().
+void read_control(YamlMap& root, const RobotModel& model, GeneratorParams& generator,
+                  SupervisorParams& supervisor, Task& task, const VecX* start_q = nullptr,
+                  bool* max_age_given = nullptr);
 /// Roll, pitch, yaw (deg, applied x then y then z in the fixed frame) of
 /// `key`, identity if absent.
 Eigen::Matrix3d rotation_rpy_deg(YamlMap& m, const std::string& key);

@@ -313,6 +313,18 @@ FieldAnswer::FieldAnswer(FieldQuery q, RobotModel m)
     throw std::runtime_error("field evaluation failed on validated input");
 }
 
+json eval_answer_json(const FieldAnswer& e) {
+  json answer = field_result_json(e.model, e.data, e.result, &e.query.cloud, &e.cloud_stats);
+  json outside = json::array();
+  for (int k = 0; k < e.model.dof(); ++k) {
+    const auto& l = e.model.joints()[static_cast<std::size_t>(k)].limits;
+    if (e.query.q[k] < l.lower || e.query.q[k] > l.upper) outside.push_back(k);
+  }
+  answer["within_limits"] = outside.empty();
+  answer["joints_outside_limits"] = outside;
+  return answer;
+}
+
 std::unique_ptr<FieldAnswer> evaluate_field_query(const json& doc, const std::string& source) {
   FieldQuery query = parse_field_query_header(doc, source);
   RobotModel model = load_robot(query.robot);

@@ -31,7 +31,14 @@ bool inside(const fs::path& file, const fs::path& dir) {
   return end == d.end();
 }
 
+std::string& fallback_dir() {
+  static std::string dir;
+  return dir;
+}
+
 }  // namespace
+
+void set_data_dir_fallback(std::string dir) { fallback_dir() = std::move(dir); }
 
 std::string data_dir() {
   std::error_code ec;
@@ -42,6 +49,7 @@ std::string data_dir() {
     const fs::path beside = exe.parent_path().parent_path() / "share" / "dangerfield";
     if (fs::is_directory(beside, ec)) return beside.string();
   }
+  if (!fallback_dir().empty() && fs::is_directory(fallback_dir(), ec)) return fallback_dir();
   if (fs::is_directory(DANGERFIELD_INSTALL_DATA_DIR, ec)) return DANGERFIELD_INSTALL_DATA_DIR;
   if (!exe.empty() && inside(exe, DANGERFIELD_BUILD_DIR)) return DANGERFIELD_SOURCE_DATA_DIR;
   throw Error("data directory",

@@ -311,6 +311,24 @@ long run_campaign(const Campaign& c, const CampaignOptions& o) {
   }
   std::FILE* out = std::fopen(results.c_str(), "a");
   if (out == nullptr) throw std::runtime_error(results + ": cannot append");
+  // On an exception (a progress callback's: a binding's caller interrupted
+  // it), the workers are stopped and reaped and the file closed; every run
+  // recorded is already flushed, so a resume goes on from there.
+  std::vector<Worker> workers;
+  struct Cleanup {
+    std::vector<Worker>& workers;
+    std::FILE*& out;
+    ~Cleanup() {
+      for (Worker& w : workers) {
+        ::kill(w.pid, SIGTERM);
+        ::close(w.to);
+        ::close(w.from);
+        int status = 0;
+        ::waitpid(w.pid, &status, 0);
+      }
+      if (out != nullptr) std::fclose(out);
+    }
+  } cleanup{workers, out};
 
   int jobs =
       o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -319,7 +337,6 @@ long run_campaign(const Campaign& c, const CampaignOptions& o) {
   const std::string cases = (dir / "cases").string();
   // A worker that died (it should not) is not fed again: its run is recorded as an error.
   std::signal(SIGPIPE, SIG_IGN);
-  std::vector<Worker> workers;
   for (int i = 0; i < jobs; ++i) workers.push_back(spawn(c, baseline, cases, workers));
 
   const auto start = Clock::now();
@@ -411,8 +428,11 @@ long run_campaign(const Campaign& c, const CampaignOptions& o) {
     ::waitpid(w.pid, &status, 0);
     ::close(w.from);
   }
+  workers.clear();
   ::fsync(::fileno(out));
-  if (std::fclose(out) != 0) throw std::runtime_error(results + ": write failed");
+  std::FILE* f = out;
+  out = nullptr;
+  if (std::fclose(f) != 0) throw std::runtime_error(results + ": write failed");
   return made;
 }
 

@@ -246,15 +246,9 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   const int seed = root.get_int("seed", 1);
   check(seed >= 0, root, "seed", "an integer >= 0");
   s.seed = static_cast<std::uint64_t>(seed);
-  s.generator.period_s = in_range(root, "period_s", s.generator.period_s, 5e-4, 0.05, "s");
   s.start_q = io::read_joints_deg(root, model, "start_q_deg");
-  if (root.has("generator")) io::read_generator(root.map("generator"), s.generator);
-  if (root.has("field")) io::read_field(root.map("field"), s.generator.field);
   bool age_given = false;
-  io::read_supervisor(root.map("supervisor"), s.supervisor, &age_given);
-  io::read_controller(root, s.supervisor, s.generator);
-  io::read_task(root.map("task"), model, s.task, &s.start_q, s.generator.limits.position_margin);
-  io::check_controller_task(root, s.supervisor, s.task);
+  io::read_control(root, model, s.generator, s.supervisor, s.task, &s.start_q, &age_given);
   if (root.has("arm")) {
     YamlMap a = root.map("arm");
     s.arm.delay_s = in_range(a, "delay_s", s.arm.delay_s, 0.0, 1.0, "s");

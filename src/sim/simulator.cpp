@@ -635,8 +635,29 @@ void write_log_csv(const std::string& path, const RobotModel& model, const SimRe
   log.close();
 }
 
-void write_summary_json(const std::string& path, const RobotModel& model, const Scenario& sc,
-                        const SimResult& result) {
+Scenario with_controller(Scenario sc, const std::string& name, const std::string& key) {
+  if (name.empty()) return sc;
+  if (!controller_from_string(name, sc.supervisor.controller))
+    throw Error(key, "expected " + controller_name_list() + ", got " + io::excerpt(name));
+  if (const std::string problem = controller_task_problem(sc.supervisor.controller, sc.task);
+      !problem.empty())
+    throw Error(key, problem);
+  return sc;
+}
+
+void add_cycle_time_loss(const Scenario& sc, SimSummary& summary) {
+  if (sc.people.empty() && sc.replay.empty()) return;
+  Scenario empty = sc;
+  empty.people.clear();
+  empty.replay.clear();
+  RunOptions quiet;
+  quiet.keep_records = false;
+  const SimResult base = run_scenario(empty, quiet);
+  if (summary.cycles_completed > 0 && base.summary.cycles_completed > 0)
+    summary.cycle_time_loss_s = summary.cycle_time_mean_s - base.summary.cycle_time_mean_s;
+}
+
+nlohmann::json summary_json(const RobotModel& model, const Scenario& sc, const SimResult& result) {
   const SimSummary& s = result.summary;
   using nlohmann::json;
   json limits = json::array();
@@ -705,9 +726,14 @@ void write_summary_json(const std::string& path, const RobotModel& model, const 
       {"throughput_cycles_per_h", s.throughput_cycles_per_h},
       {"cycle_time_loss_s", finite_or_null(s.cycle_time_loss_s)},
       {"joint_limits", limits}};
+  return doc;
+}
+
+void write_summary_json(const std::string& path, const RobotModel& model, const Scenario& sc,
+                        const SimResult& result) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");
-  out << doc.dump(2) << "\n";
+  out << summary_json(model, sc, result).dump(2) << "\n";
 }
 
 }  // namespace dangerfield::sim

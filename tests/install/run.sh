@@ -22,4 +22,18 @@ grep -q "from $prefix/share/dangerfield/robots/irb140/irb140.yaml" "$work/with_i
 # The installed CLI finds the robots beside it, by name.
 "$prefix/bin/dangerfield" robot irb140 | grep -q '"dof": 6' ||
   { echo "the installed CLI did not find its robots"; exit 1; }
+# The installed Python package (when the build has it) imports from the
+# moved install and finds the install's robots.
+pydir=$(sed -n 's/^DANGERFIELD_PYTHON_INSTALL_DIR:STRING=//p' "$build/CMakeCache.txt")
+if [ -n "$pydir" ] && grep -q '^DANGERFIELD_PYTHON:BOOL=ON' "$build/CMakeCache.txt"; then
+  PYTHONPATH="$prefix/$pydir" /usr/bin/python3 -c "
+import dangerfield, sys
+assert dangerfield.__file__.startswith('$prefix/'), dangerfield.__file__
+assert dangerfield.data_dir() == '$prefix/share/dangerfield', dangerfield.data_dir()
+robot = dangerfield.load_robot('irb140')
+r = dangerfield.evaluate(robot, [0.3, 0.2, -0.1, 0, 0.5, 0], None, [dangerfield.Sphere([0.8, 0.25, 1.5], 0.12)])
+assert r.sdf > 0 and robot.dof == 6
+print('the installed Python package', dangerfield.__version__, 'from', dangerfield.__file__)
+" || { echo "the installed Python package did not work from the moved install"; exit 1; }
+fi
 echo "installed, moved and used from $prefix"

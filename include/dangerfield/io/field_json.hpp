@@ -59,6 +59,11 @@ struct FieldAnswer {
 std::unique_ptr<FieldAnswer> evaluate_field_query(const nlohmann::json& doc,
                                                   const std::string& source);
 
+/// The whole answer of `dangerfield eval` to a query: field_result_json()
+/// with "within_limits" and "joints_outside_limits" (the field is defined
+/// outside the joint limits too: flagged, not refused).
+nlohmann::json eval_answer_json(const FieldAnswer& answer);
+
 /// Reads {"k1",...,"d_min","quadrature_order"} over defaults; unknown keys are errors.
 FieldParams parse_field_params(const nlohmann::json& j, const std::string& source,
                                const std::string& key, FieldParams defaults = {});

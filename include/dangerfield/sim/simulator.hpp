@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <string>
@@ -241,6 +242,21 @@ class LogWriter {
   std::FILE* file_ = nullptr;
   long rows_ = 0;
 };
+
+/// The scenario with another controller (by its name; "" keeps the
+/// scenario's), checked for its task at once: an Error at `key` names what
+/// keeps it from running (a path controller's Cartesian waypoint).
+Scenario with_controller(Scenario scenario, const std::string& controller,
+                         const std::string& key = "controller");
+
+/// Sets summary.cycle_time_loss_s: the mean cycle time less that of the same
+/// scenario with nobody, run here without outputs (nothing for a scenario
+/// with nobody). What `dangerfield sim` reports.
+void add_cycle_time_loss(const Scenario& scenario, SimSummary& summary);
+
+/// summary.json's document (keys: docs/formats.md).
+nlohmann::json summary_json(const RobotModel& model, const Scenario& scenario,
+                            const SimResult& result);
 
 /// Writes DIR/log.csv and DIR/summary.json (columns and keys: docs/formats.md).
 void write_log_csv(const std::string& path, const RobotModel& model, const SimResult& result);

@@ -1,0 +1,169 @@
+// The simulator and the campaigns from Python: a run's summary as a dict and
+// its log as numpy columns (no CSV round trip), campaigns with a progress
+// callback.
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include <filesystem>
+
+#include "common.hpp"
+#include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/sim/campaign.hpp"
+#include "dangerfield/sim/simulator.hpp"
+
+namespace dangerfield::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+sim::Scenario scenario_of(py::handle scenario, const std::string& base_dir) {
+  if (py::isinstance<py::str>(scenario) ||
+      py::isinstance(scenario, py::module_::import("os").attr("PathLike")))
+    return sim::load_scenario(py::str(scenario).cast<std::string>());
+  // A dict: its relative files are relative to base_dir (default: the working directory).
+  const fs::path dir = base_dir.empty() ? fs::current_path() : fs::path(base_dir);
+  return sim::parse_scenario(yaml_text(scenario, "scenario"), (dir / "<dict>").string());
+}
+
+// log.csv's columns (docs/formats.md) as arrays, cycle and waypoint 1-based as there.
+py::dict log_columns(const RobotModel& model, const std::vector<sim::CycleRecord>& records) {
+  const auto n = static_cast<py::ssize_t>(records.size());
+  py::dict d;
+  const auto column = [&](const char* name, auto get) {
+    Array a = new_array({n});
+    double* p = a.mutable_data();
+    for (py::ssize_t i = 0; i < n; ++i) p[i] = get(records[static_cast<std::size_t>(i)]);
+    d[name] = a;
+  };
+  const auto int_column = [&](const char* name, auto get) {
+    py::array_t<int> a(n);
+    int* p = a.mutable_data();
+    for (py::ssize_t i = 0; i < n; ++i) p[i] = get(records[static_cast<std::size_t>(i)]);
+    d[name] = a;
+  };
+  column("t", [](const sim::CycleRecord& r) { return r.t; });
+  py::list states;
+  for (const sim::CycleRecord& r : records) states.append(to_string(r.state));
+  d["state"] = py::module_::import("numpy").attr("array")(states);
+  column("gamma", [](const sim::CycleRecord& r) { return r.gamma; });
+  int_column("cycle", [](const sim::CycleRecord& r) { return r.cycle + 1; });
+  int_column("waypoint", [](const sim::CycleRecord& r) { return r.waypoint + 1; });
+  for (const auto& [what, member] :
+       {std::pair{"q", &sim::CycleRecord::q}, std::pair{"qd", &sim::CycleRecord::qd},
+        std::pair{"q_ref", &sim::CycleRecord::q_ref}})
+    for (int k = 0; k < model.dof(); ++k)
+      column((std::string(what) + std::to_string(k + 1)).c_str(),
+             [member = member, k](const sim::CycleRecord& r) { return (r.*member)[k]; });
+  for (int k = 0; k < 3; ++k)
+    column((std::string("tool_") + "xyz"[k]).c_str(),
+           [k](const sim::CycleRecord& r) { return r.tool[k]; });
+  column("tool_speed", [](const sim::CycleRecord& r) { return r.tool_speed; });
+  column("sdf", [](const sim::CycleRecord& r) { return r.sdf; });
+  column("ddf", [](const sim::CycleRecord& r) { return r.ddf; });
+  column("df", [](const sim::CycleRecord& r) { return r.df; });
+  column("clearance", [](const sim::CycleRecord& r) { return r.clearance; });
+  column("tracked_clearance", [](const sim::CycleRecord& r) { return r.tracked_clearance; });
+  column("person_age", [](const sim::CycleRecord& r) { return r.person_age_s; });
+  for (int k = 0; k < 3; ++k)
+    column((std::string("force_") + "xyz"[k]).c_str(),
+           [k](const sim::CycleRecord& r) { return r.force[k]; });
+  column("static_clearance", [](const sim::CycleRecord& r) { return r.static_clearance; });
+  column("separation", [](const sim::CycleRecord& r) { return r.separation; });
+  column("ssm_required", [](const sim::CycleRecord& r) { return r.ssm_required; });
+  column("ssm_margin", [](const sim::CycleRecord& r) { return r.ssm_margin; });
+  column("speed_scale", [](const sim::CycleRecord& r) { return r.speed_scale; });
+  int_column("nearest_person", [](const sim::CycleRecord& r) { return r.nearest_person; });
+  int_column("ssm_person", [](const sim::CycleRecord& r) { return r.ssm_person; });
+  column("compute_us", [](const sim::CycleRecord& r) { return r.compute_us; });
+  return d;
+}
+
+py::object json_object(const std::string& text) {
+  return py::module_::import("json").attr("loads")(text);
+}
+
+}  // namespace
+
+void bind_sim(py::module_& m) {
+  m.def(
+      "run_scenario",
+      [](py::handle scenario, const std::string& controller, bool baseline, bool log,
+         const std::string& base_dir) {
+        const sim::Scenario sc = sim::with_controller(scenario_of(scenario, base_dir), controller);
+        const RobotModel model = io::load_robot(sc.robot);
+        sim::RunOptions options;
+        options.keep_records = log;
+        sim::SimResult result;
+        {
+          py::gil_scoped_release release;
+          result = sim::run_scenario(sc, options);
+          if (baseline) sim::add_cycle_time_loss(sc, result.summary);
+        }
+        py::object summary = json_object(sim::summary_json(model, sc, result).dump());
+        if (!log) return py::make_tuple(summary, py::none());
+        return py::make_tuple(summary, log_columns(model, result.records));
+      },
+      py::arg("scenario"), py::arg("controller") = "", py::arg("baseline") = true,
+      py::arg("log") = true, py::arg("base_dir") = "",
+      "Runs a scenario (a file, or a dict of its keys, its relative files under base_dir or the "
+      "working directory) as `dangerfield sim` does: returns (summary, log), the summary as "
+      "summary.json's dict (with cycle_time_loss_s from a run with nobody if baseline) and the "
+      "log as a dict of numpy columns named as log.csv's (plus compute_us), or None without "
+      "log. controller: another controller than the scenario's. The GIL is released.");
+
+  m.def(
+      "run_campaign",
+      [](const std::string& campaign_file, const std::string& out, int jobs,
+         const std::function<void(py::dict)>& progress) {
+        const sim::Campaign c = sim::load_campaign(campaign_file);
+        sim::CampaignOptions o;
+        o.out_dir = out;
+        o.jobs = jobs;
+        // After every run: Ctrl-C (or an exception of the callback) ends the
+        // campaign there; the runs made are kept, and the next call resumes.
+        o.progress = [&progress](const sim::CampaignProgress& p) {
+          py::gil_scoped_acquire acquire;
+          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          if (!progress) return;
+          py::dict d;
+          d["done"] = p.done;
+          d["total"] = p.total;
+          d["resumed"] = p.resumed;
+          d["elapsed_s"] = p.elapsed_s;
+          d["sim_s"] = p.sim_s;
+          py::dict bad;
+          for (std::size_t i = 0; i < p.controllers.size(); ++i)
+            bad[py::str(p.controllers[i])] =
+                py::dict(py::arg("contact") = p.bad[i][0], py::arg("ssm") = p.bad[i][1],
+                         py::arg("stop") = p.bad[i][2], py::arg("not_done") = p.bad[i][3]);
+          d["bad"] = bad;
+          progress(d);
+        };
+        py::gil_scoped_release release;
+        return sim::run_campaign(c, o);
+      },
+      py::arg("campaign"), py::arg("out"), py::arg("jobs") = 0, py::arg("progress") = nullptr,
+      "Runs a campaign file's remaining episodes into the directory out (resumed if it holds "
+      "them) in `jobs` worker processes (0: every core), as `dangerfield campaign`. progress "
+      "(optional) is called after each run with a dict: done, total, resumed, elapsed_s, sim_s, "
+      "bad (per controller: contact, ssm, stop, not_done). Ctrl-C or an exception of progress "
+      "stops the workers and propagates; the runs recorded stay, and a second call resumes. "
+      "Returns the runs made now.");
+
+  m.def(
+      "campaign_report",
+      [](const std::string& out) {
+        std::string text;
+        {
+          py::gil_scoped_release release;
+          text = sim::write_campaign_report(out);
+        }
+        return json_object(text);
+      },
+      py::arg("out"),
+      "Rebuilds out/campaign.json and out/report.html from out/episodes.jsonl; returns "
+      "campaign.json as a dict.");
+}
+
+}  // namespace dangerfield::python

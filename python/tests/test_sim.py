@@ -1,0 +1,198 @@
+# The simulator and the campaigns from Python: run_scenario equals `dangerfield
+# sim` (summary.json bit for bit, log.csv's columns at its printed precision),
+# a dict scenario equals its file, campaigns run with a progress callback and
+# load into arrays equal to the CLI's results.
+import csv
+import json
+import math
+import subprocess
+
+import numpy as np
+import pytest
+import yaml
+
+import dangerfield as df
+
+
+def printf_g(value, fmt):
+    text = fmt % value
+    return {"nan": "nan", "inf": "inf", "-inf": "-inf"}.get(text, text)
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    import os
+    cli = os.environ["DANGERFIELD_CLI"]
+    from conftest import SOURCE
+    scenario = SOURCE / "tests" / "data" / "scenarios" / "machine_tending_short.yaml"
+    out = tmp_path_factory.mktemp("sim")
+    subprocess.run([cli, "sim", str(scenario), "--out", str(out), "--no-figures", "--no-replay"],
+                   check=True, capture_output=True)
+    summary, log = df.run_scenario(str(scenario))
+    return scenario, out, summary, log
+
+
+def test_run_scenario_equals_the_clis_summary_bit_for_bit(short_run):
+    _, out, summary, _ = short_run
+    cli = json.loads((out / "summary.json").read_text())
+    # Wall times differ between runs; everything else is the same run.
+    for s in (cli, summary):
+        s.pop("compute_us")
+    assert summary == cli
+    assert summary["task_done"] and summary["cycles_completed"] == 3
+    assert summary["cycle_time_loss_s"] is not None
+
+
+def test_the_log_columns_are_log_csvs(short_run):
+    _, out, _, log = short_run
+    with open(out / "log.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    header, rows = rows[0], rows[1:]
+    assert set(header) <= set(log) and set(log) - set(header) == {"compute_us"}
+    n = len(rows)
+    assert all(len(v) == n for v in log.values())
+    assert log["q1"].dtype == np.float64 and log["cycle"].dtype.kind == "i"
+    for j, column in enumerate(header):
+        values = log[column]
+        for i in range(0, n, 37):  # every 37th row of each column
+            v = values[i]
+            if column == "state":
+                assert v == rows[i][j]
+            elif column in ("cycle", "waypoint", "nearest_person", "ssm_person"):
+                assert str(v) == rows[i][j]
+            else:
+                assert printf_g(v, csv_text_format(column)) == rows[i][j], (column, i)
+
+
+def csv_text_format(column):
+    if column == "t":
+        return "%.3f"
+    if column in ("tool_x", "tool_y", "tool_z"):
+        return "%.6f"
+    if column[0] == "q" and column != "q":
+        return "%.9g"
+    return "%.6g"
+
+
+def test_a_dict_scenario_equals_its_file(short_run):
+    scenario, _, summary, log = short_run
+    as_dict = yaml.safe_load(scenario.read_text())
+    s2, log2 = df.run_scenario(as_dict, base_dir=str(scenario.parent))
+    for s in (s2, summary):
+        s.pop("compute_us", None)
+        s.pop("file")
+    assert s2 == summary
+    for k in log:
+        if k != "compute_us":
+            np.testing.assert_array_equal(log2[k], log[k], err_msg=k)
+
+
+def test_another_controller_and_no_log():
+    from conftest import SOURCE
+    scenario = str(SOURCE / "tests" / "data" / "scenarios" / "machine_tending_short.yaml")
+    summary, log = df.run_scenario(scenario, controller="ssm", baseline=False, log=False)
+    assert log is None and summary["controller"] == "ssm" and summary["cycle_time_loss_s"] is None
+    with pytest.raises(df.Error) as e:
+        df.run_scenario(scenario, controller="nope")
+    assert e.value.key == "controller" and "danger_field" in e.value.expected
+
+
+def test_scenario_errors_name_file_line_and_key(tmp_path):
+    from conftest import SOURCE
+    text = (SOURCE / "tests" / "data" / "scenarios" / "machine_tending_short.yaml").read_text()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text.replace("df_sup: 25.0", "df_sup: -25.0"))
+    with pytest.raises(df.ConfigError) as e:
+        df.run_scenario(str(bad))
+    assert e.value.file == str(bad) and e.value.line > 0 and e.value.key == "supervisor.df_sup"
+    as_dict = yaml.safe_load(text)
+    as_dict["supervisor"]["df_inff"] = 3.0
+    with pytest.raises(df.ConfigError) as e:
+        df.run_scenario(as_dict)
+    assert e.value.key == "supervisor.df_inff" and "unknown key" in str(e.value)
+    as_dict["supervisor"].pop("df_inff")
+    as_dict["duration_s"] = object()
+    with pytest.raises(TypeError, match="duration_s: expected a number"):
+        df.run_scenario(as_dict)
+
+
+CAMPAIGN = """name: py
+scenario: {scenario}
+controllers: [danger_field+ssm, ssm]
+episodes: 3
+seed: 5
+duration_s: 20
+places: {{pick: [0.31, -0.54], place: [0.23, 0.62]}}
+people:
+  count: {{choice: [1, 2]}}
+  speed_mps: {{uniform: [0.8, 1.6]}}
+  goal: {{choice: [pick, place]}}
+  stay_s: {{uniform: [1, 3]}}
+tracker:
+  latency_s: {{uniform: [0.03, 0.2]}}
+"""
+
+
+def children():
+    """This process's live child processes (worker processes left behind)."""
+    import os
+    pid = os.getpid()
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                fields = open(f"/proc/{entry}/stat").read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid and fields[0] != "Z":
+                found.append(int(entry))
+    return found
+
+
+def test_a_campaign_runs_with_progress_and_equals_the_clis(cli, tmp_path):
+    from conftest import SOURCE
+    path = tmp_path / "c.yaml"
+    path.write_text(CAMPAIGN.format(scenario=SOURCE / "tests" / "data" / "scenarios" / "machine_tending_short.yaml"))
+    seen = []
+    made = df.run_campaign(str(path), str(tmp_path / "py"), jobs=2, progress=seen.append)
+    assert made == 6 and len(seen) == 6 and seen[-1]["done"] == 6 and seen[-1]["total"] == 6
+    assert set(seen[-1]["bad"]) == {"danger_field+ssm", "ssm"}
+    assert df.run_campaign(str(path), str(tmp_path / "py"), jobs=1) == 0  # resumed: nothing left
+    subprocess.run([cli, "campaign", str(path), "--out", str(tmp_path / "cli"), "--jobs", "2", "--quiet"],
+                   check=True, capture_output=True)
+    key = lambda line: (json.loads(line)["episode"], json.loads(line)["controller"])
+    py_lines = sorted((tmp_path / "py" / "episodes.jsonl").read_text().splitlines(), key=key)
+    cli_lines = sorted((tmp_path / "cli" / "episodes.jsonl").read_text().splitlines(), key=key)
+    assert py_lines == cli_lines
+    eps = df.load_episodes(str(tmp_path / "py"))
+    assert len(eps["episode"]) == 6 and eps["controller"].dtype.kind == "U"
+    assert eps["x"].ndim == 2 and eps["x"].shape[0] == 6
+    assert eps["done"].dtype == bool
+    rows = [json.loads(l) for l in py_lines]
+    order = sorted(range(6), key=lambda i: (eps["episode"][i], eps["controller"][i]))
+    for i, row in zip(order, rows):
+        assert eps["throughput_cycles_per_h"][i] == row["throughput_cycles_per_h"]
+        m = row["min_separation_m"]
+        assert (math.isnan(eps["min_separation_m"][i]) if m is None else eps["min_separation_m"][i] == m)
+    report = df.campaign_report(str(tmp_path / "py"))
+    assert (tmp_path / "py" / "report.html").exists() and "controllers" in json.dumps(report)
+    # Interrupted by its callback: the workers are reaped, the runs made kept, the rest resumed.
+    class Stop(Exception):
+        pass
+
+    def stop_after_two(p):
+        if p["done"] - p["resumed"] >= 2:
+            raise Stop()
+
+    with pytest.raises(Stop):
+        df.run_campaign(str(path), str(tmp_path / "stopped"), jobs=2, progress=stop_after_two)
+    assert children() == []
+    kept = (tmp_path / "stopped" / "episodes.jsonl").read_text().splitlines()
+    assert 2 <= len(kept) < 6
+    assert df.run_campaign(str(path), str(tmp_path / "stopped"), jobs=2) == 6 - len(kept)
+    resumed = sorted((tmp_path / "stopped" / "episodes.jsonl").read_text().splitlines(), key=key)
+    assert resumed == cli_lines
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"episode": 1}\n')
+    with pytest.raises(ValueError, match="bad.jsonl:1: expected a run's line"):
+        df.load_episodes(str(bad))
