@@ -35,9 +35,13 @@ endif()
 if(NOT DANGERFIELD_WITH_SIM OR DANGERFIELD_FUZZ)
   set(DANGERFIELD_PYTHON OFF)
 endif()
-# The Python module links the static libraries into a shared object.
+# The Python module links the static libraries into a shared object. They
+# are never interposed (static), so calls between their functions may still
+# be inlined: -fno-semantic-interposition (the PIC release build runs the
+# short machine-tending scenario in 0.5 % more instructions without it).
 if(DANGERFIELD_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
 endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

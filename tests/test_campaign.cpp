@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -68,6 +69,11 @@ std::string temp_dir(const std::string& name) {
 std::string write(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
   return path;
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 std::vector<std::string> sorted_lines(const std::string& path) {
@@ -355,6 +361,24 @@ TEST(Campaign, TheReportOfARelativeCampaignLinksEveryWorstEpisode) {
       EXPECT_TRUE(fs::exists(o.out_dir + "/" + w["case"].get<std::string>())) << w.dump();
     }
   EXPECT_EQ(r["controllers"][0]["worst"].size(), 3u);
+  // Results moved without their cases/ (episodes.jsonl alone): the report
+  // writes the worst episodes' case files again, the same text.
+  std::map<std::string, std::string> before;
+  for (const auto& f : fs::directory_iterator(o.out_dir + "/cases"))
+    before[f.path().filename().string()] = read(f.path().string());
+  ASSERT_FALSE(before.empty());
+  fs::remove_all(o.out_dir + "/cases");
+  fs::create_directories(o.out_dir + "/cases");
+  const nlohmann::json again = nlohmann::json::parse(write_campaign_report(o.out_dir));
+  EXPECT_EQ(again["controllers"], r["controllers"]);
+  for (const auto& k : again["controllers"])
+    for (const auto& w : k["worst"]) {
+      const std::string name = fs::path(w["case"].get<std::string>()).filename().string();
+      ASSERT_TRUE(fs::exists(o.out_dir + "/cases/" + name)) << w.dump();
+      if (before.count(name) != 0) {
+        EXPECT_EQ(read(o.out_dir + "/cases/" + name), before[name]);
+      }
+    }
   fs::remove_all(dir);
 }
 

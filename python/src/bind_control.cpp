@@ -247,11 +247,15 @@ void bind_control(py::module_& m) {
              VecX start;
              const bool has_start = root.has("start_q_deg");
              if (has_start) start = io::read_joints_deg(root, *robot->model, "start_q_deg");
-             io::read_control(root, *robot->model, g, s, task, has_start ? &start : nullptr);
+             {
+               py::gil_scoped_release release;  // inverse kinematics of pose waypoints
+               io::read_control(root, *robot->model, g, s, task, has_start ? &start : nullptr);
+             }
              root.finish();
              g.max_obstacles = max_obstacles;
              g.max_static_obstacles = max_static_obstacles;
              g.max_cloud_points = max_cloud_points;
+             py::gil_scoped_release release;
              return std::make_unique<PySupervisor>(robot->model, g, s, task);
            }),
            py::arg("robot"), py::arg("config"), py::arg("max_obstacles") = 16,

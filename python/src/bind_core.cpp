@@ -387,7 +387,10 @@ void bind_core(py::module_& m) {
       "load_robot",
       [](const std::string& name_or_path) {
         auto r = std::make_shared<Robot>();
-        r->model = std::make_shared<const RobotModel>(io::load_robot(name_or_path));
+        {
+          py::gil_scoped_release release;  // URDF and YAML parsing: milliseconds
+          r->model = std::make_shared<const RobotModel>(io::load_robot(name_or_path));
+        }
         r->source = name_or_path;
         return r;
       },
@@ -486,6 +489,7 @@ void bind_core(py::module_& m) {
              std::vector<std::array<int, 3>> fs(static_cast<std::size_t>(f.shape(0)));
              for (std::size_t i = 0; i < fs.size(); ++i)
                fs[i] = {f.data()[3 * i], f.data()[3 * i + 1], f.data()[3 * i + 2]};
+             py::gil_scoped_release release;  // the hierarchy's build
              return std::make_shared<TriangleMesh>(vs, fs);
            }),
            py::arg("vertices"), py::arg("faces"),
@@ -497,6 +501,7 @@ void bind_core(py::module_& m) {
             if (!position.is_none()) pose.translation() = as_vec3(position, "position");
             if (!rpy_deg.is_none())
               pose.linear() = io::rotation_rpy(as_vec3(rpy_deg, "rpy_deg") * (M_PI / 180.0));
+            py::gil_scoped_release release;
             return std::make_shared<TriangleMesh>(io::load_mesh(file, scale, pose));
           },
           py::arg("file"), py::arg("scale") = 1.0, py::arg("position") = py::none(),

@@ -204,13 +204,16 @@ std::string write_campaign_report(const std::string& out_dir) {
   report["scenario"] = c.scenario_file;
   report["episodes_planned"] = c.episodes;
   report["errors"] = errors;
-  // A worst episode without a case file (it was not bad) gets one now, if the
-  // campaign's files are still where it was run from and draw the same episode.
+  // A worst episode without a case file (it was not bad, or its results were
+  // moved to another machine without cases/) gets one now, if the campaign's
+  // files are still where it was run from and draw the same episode.
   std::optional<Campaign> campaign;
   CampaignBaseline baseline;
   bool loaded = false;
   const auto case_of = [&](const ordered_json& j, const std::string& controller) -> ordered_json {
-    if (j["case"].is_string() || !j.contains("x")) return j["case"];
+    const bool named = j["case"].is_string();
+    if ((named && fs::exists(dir / j["case"].get<std::string>())) || !j.contains("x"))
+      return j["case"];
     if (!loaded) {
       loaded = true;
       try {
@@ -226,7 +229,8 @@ std::string write_campaign_report(const std::string& out_dir) {
     if (!campaign) return nullptr;
     const EpisodeDraw d = draw_episode(*campaign, j["episode"].get<long>());
     if (ordered_json(d.x) != j["x"]) return nullptr;  // another campaign now
-    const std::string name = case_file_name(d.episode, controller);
+    const std::string name = named ? fs::path(j["case"].get<std::string>()).filename().string()
+                                   : case_file_name(d.episode, controller);
     write_file_atomically(
         (dir / "cases" / name).string(),
         episode_scenario_yaml(*campaign, baseline, d, controller, (dir / "cases").string()));
