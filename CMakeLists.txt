@@ -37,8 +37,9 @@ if(NOT DANGERFIELD_WITH_SIM OR DANGERFIELD_FUZZ)
 endif()
 # The Python module links the static libraries into a shared object. They
 # are never interposed (static), so calls between their functions may still
-# be inlined: -fno-semantic-interposition (the PIC release build runs the
-# short machine-tending scenario in 0.5 % more instructions without it).
+# be inlined: -fno-semantic-interposition. The short machine-tending
+# scenario (callgrind, release): 6.289e9 instructions without PIC, 6.321e9
+# with PIC alone, 6.289e9 with PIC and this flag.
 if(DANGERFIELD_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
   add_compile_options(-fno-semantic-interposition)
