@@ -151,12 +151,13 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
                                         const PointCloud& cloud, const CloudParams& cp,
                                         CloudWorkspace& ws, FieldResult& out, bool accumulate,
                                         CloudStats* stats) const noexcept {
-  // Four vectors of different sizes are not a cloud (the view cannot tell).
-  if (!cloud.valid()) {
+  // Four vectors of different sizes are not a cloud (the view cannot tell);
+  // the view's evaluation checks the values themselves.
+  const std::size_t n = cloud.size();
+  if (cloud.y.size() != n || cloud.z.size() != n || cloud.w.size() != n) {
     if (!accumulate) reset_field(out);
     if (stats != nullptr) *stats = {};
-    return cloud.size() > ws.capacity ? FieldStatus::kTooManyObstacles
-                                      : FieldStatus::kNonFiniteInput;
+    return n > ws.capacity ? FieldStatus::kTooManyObstacles : FieldStatus::kNonFiniteInput;
   }
   return evaluate_cloud(data, qd, cloud.view(), cp, ws, out, accumulate, stats);
 }

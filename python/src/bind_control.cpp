@@ -63,9 +63,7 @@ GeneratorParams generator_params(py::handle config, int max_obstacles, int max_s
                                  int max_cloud) {
   GeneratorParams g;
   io::YamlMap root = yaml_map(config, "config");
-  g.period_s = io::in_range(root, "period_s", g.period_s, 5e-4, 0.05, "s");
-  if (root.has("generator")) io::read_generator(root.map("generator"), g);
-  if (root.has("field")) io::read_field(root.map("field"), g.field);
+  io::read_generator_sections(root, g);
   SupervisorParams s;
   io::read_controller(root, s, g);
   root.finish();

@@ -26,16 +26,24 @@ std::string shape_text(const py::array& a) {
   return s + (a.ndim() == 1 ? ",)" : ")");
 }
 
+// True if `a` has `shape` (-1: any size).
+bool has_shape(const py::array& a, std::initializer_list<py::ssize_t> shape) {
+  if (a.ndim() != static_cast<py::ssize_t>(shape.size())) return false;
+  py::ssize_t i = 0;
+  for (const py::ssize_t d : shape) {
+    if (d >= 0 && a.shape(i) != d) return false;
+    ++i;
+  }
+  return true;
+}
+
 }  // namespace
 
 Array as_array(py::handle obj, const char* name, std::initializer_list<py::ssize_t> shape) {
   // The usual case first: already float64 in C order of the shape.
   if (Array::check_(obj)) {
     auto a = py::reinterpret_borrow<Array>(obj);
-    bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
-    py::ssize_t i = 0;
-    for (const py::ssize_t d : shape) ok = ok && (d < 0 || a.shape(i++) == d);
-    if (ok) return a;
+    if (has_shape(a, shape)) return a;
   }
   py::array a;
   if (py::isinstance<py::array>(obj)) {
@@ -54,14 +62,7 @@ Array as_array(py::handle obj, const char* name, std::initializer_list<py::ssize
     throw py::value_error(std::string(name) + ": expected float64 numbers of shape " +
                           shape_text(shape) + ", got dtype " +
                           py::str(a.dtype()).cast<std::string>());
-  bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
-  py::ssize_t i = 0;
-  for (const py::ssize_t d : shape) {
-    if (!ok) break;
-    ok = d < 0 || a.shape(i) == d;
-    ++i;
-  }
-  if (!ok)
+  if (!has_shape(a, shape))
     throw py::value_error(std::string(name) + ": expected shape " + shape_text(shape) + ", got " +
                           shape_text(a));
   return Array::ensure(a);
@@ -168,11 +169,9 @@ void emit(YAML::Emitter& e, py::handle v, const std::string& path, int depth) {
     e << v.cast<bool>();
   } else if (py::isinstance<py::int_>(v)) {
     e << v.cast<long long>();
+  } else if (py::isinstance<py::array>(v)) {
+    emit(e, v.attr("tolist")(), path, depth);  // nested lists, or a scalar for 0-d
   } else if (py::isinstance<py::float_>(v) || py::hasattr(v, "__float__")) {
-    if (py::isinstance<py::array>(v) && py::reinterpret_borrow<py::array>(v).ndim() > 0) {
-      emit(e, v.attr("tolist")(), path, depth);
-      return;
-    }
     const double d = v.cast<double>();
     if (std::isnan(d))
       e << ".nan";
@@ -193,11 +192,8 @@ void emit(YAML::Emitter& e, py::handle v, const std::string& path, int depth) {
       emit(e, value, path.empty() ? k : path + "." + k, depth + 1);
     }
     e << YAML::EndMap;
-  } else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) ||
-             py::isinstance<py::array>(v)) {
-    const py::list items = py::isinstance<py::array>(v)
-                               ? py::list(v.attr("tolist")())
-                               : py::list(py::reinterpret_borrow<py::object>(v));
+  } else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
+    const py::list items(py::reinterpret_borrow<py::object>(v));
     e << YAML::Flow << YAML::BeginSeq;
     for (std::size_t i = 0; i < items.size(); ++i)
       emit(e, items[i], path + "[" + std::to_string(i) + "]", depth + 1);

@@ -171,11 +171,15 @@ void check_controller_task(YamlMap& root, const SupervisorParams& s, const Task&
     root.fail("controller", problem);
 }
 
-void read_control(YamlMap& root, const RobotModel& model, GeneratorParams& g, SupervisorParams& s,
-                  Task& task, const VecX* start_q, bool* max_age_given) {
+void read_generator_sections(YamlMap& root, GeneratorParams& g) {
   g.period_s = in_range(root, "period_s", g.period_s, 5e-4, 0.05, "s");
   if (root.has("generator")) read_generator(root.map("generator"), g);
   if (root.has("field")) read_field(root.map("field"), g.field);
+}
+
+void read_control(YamlMap& root, const RobotModel& model, GeneratorParams& g, SupervisorParams& s,
+                  Task& task, const VecX* start_q, bool* max_age_given) {
+  read_generator_sections(root, g);
   read_supervisor(root.map("supervisor"), s, max_age_given);
   read_controller(root, s, g);
   read_task(root.map("task"), model, task, start_q, g.limits.position_margin);

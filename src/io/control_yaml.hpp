@@ -44,6 +44,9 @@ void read_supervisor(YamlMap m, SupervisorParams& s, bool* max_age_given = nullp
 void read_controller(YamlMap& root, SupervisorParams& s, GeneratorParams& g);
 /// A path controller's task must be joint goals: else a complaint at `controller`.
 void check_controller_task(YamlMap& root, const SupervisorParams& s, const Task& task);
+/// `period_s`, `generator` and `field` of a scenario, a cell file or a
+/// binding's mapping: the generator's own sections.
+void read_generator_sections(YamlMap& root, GeneratorParams& generator);
 /// The control sections of a scenario, a cell file or a binding's mapping:
 /// `period_s`, `generator`, `field`, `supervisor` (required), `controller`
 /// with `ssm` and `zone`, and `task` (required; joint goals from poses in
