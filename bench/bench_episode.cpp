@@ -21,10 +21,13 @@ const sim::Scenario& default_scenario() {
   return sc;
 }
 
+// Arg 1: as a campaign runs it; arg 0: the cell's mesh queries without the
+// bounds of the last cycles (the baseline; the same results bit for bit).
 void BM_EpisodeDefaultScenario(benchmark::State& state) {
   const sim::Scenario& sc = default_scenario();
   sim::RunOptions quiet;
   quiet.keep_records = false;
+  quiet.mesh_query_bounds = state.range(0) == 1;
   double supervisor_us = 0.0, simulated = 0.0;
   for (auto _ : state) {
     const sim::SimResult r = sim::run_scenario(sc, quiet);
@@ -37,6 +40,6 @@ void BM_EpisodeDefaultScenario(benchmark::State& state) {
   state.counters["supervisor_s"] =
       benchmark::Counter(supervisor_us * 1e-6, benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_EpisodeDefaultScenario)->Unit(benchmark::kMillisecond)->MinTime(5.0);
+BENCHMARK(BM_EpisodeDefaultScenario)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(5.0);
 
 }  // namespace

@@ -2,6 +2,7 @@
 // inputs (tests/fcl_reference.hpp: the calls the tests use as reference).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <map>
 #include <memory>
 #include <vector>
@@ -133,6 +134,41 @@ void BM_MeshClosest_FCL(benchmark::State& st) {
   st.counters["triangles"] = static_cast<double>(tris.size());
 }
 
+// A link moving as in a control loop: 4 mm per query (1 m/s at 4 ms), its
+// centre 5-40 cm outside the sphere mesh, turning as it goes round. Arg 0:
+// the last nearest triangle as the hint (as before the cache); 1: the hint and
+// a MeshQueryCache (what the field does). The results are identical (tests).
+void BM_MeshClosestMovingLink(benchmark::State& st) {
+  const auto& tris = sphere_mesh_triangles(static_cast<int>(st.range(1)));
+  const TriangleMesh mesh(tris);
+  MeshQueryCache cache(mesh);
+  const bool cached = st.range(0) == 1;
+  constexpr int kSteps = 4096;
+  std::vector<Segment> path(kSteps);
+  for (int k = 0; k < kSteps; ++k) {
+    const double t = 0.004 * k;  // s
+    const double phi = t * 1.0 / kMeshRadius, r = kMeshRadius + 0.225 + 0.175 * std::sin(1.3 * t);
+    const Vec3 c(r * std::cos(phi), r * std::sin(phi), 0.2 * std::sin(0.7 * t));
+    const Vec3 axis = Vec3(std::cos(2.1 * t), std::sin(2.1 * t), 0.5).normalized();
+    path[static_cast<std::size_t>(k)] = {c - 0.2 * axis, c + 0.2 * axis};
+  }
+  long tested = 0, visited = 0, queries = 0;
+  int hint = -1, k = 0;
+  for (auto _ : st) {
+    MeshQueryStats stats;
+    benchmark::DoNotOptimize(closest_points(path[static_cast<std::size_t>(k)], mesh, &stats, &hint,
+                                            cached ? &cache : nullptr)
+                                 .distance);
+    tested += stats.triangles_tested;
+    visited += stats.nodes_visited;
+    ++queries;
+    k = (k + 1) % kSteps;
+  }
+  st.counters["triangles"] = static_cast<double>(tris.size());
+  st.counters["tested_per_query"] = static_cast<double>(tested) / static_cast<double>(queries);
+  st.counters["nodes_per_query"] = static_cast<double>(visited) / static_cast<double>(queries);
+}
+
 BENCHMARK(BM_SegmentPoint_Ours);
 BENCHMARK(BM_SegmentPoint_FCL);
 BENCHMARK(BM_SegmentSegment_Ours);
@@ -146,5 +182,6 @@ BENCHMARK(BM_SegmentBox_FCL);
 BENCHMARK(BM_MeshClosest)->RangeMultiplier(10)->Range(100, 100000);
 BENCHMARK(BM_MeshClosest_FCL)->RangeMultiplier(10)->Range(100, 100000);
 BENCHMARK(BM_MeshClosestBruteForce)->RangeMultiplier(10)->Range(100, 100000);
+BENCHMARK(BM_MeshClosestMovingLink)->ArgsProduct({{0, 1}, {100, 1000, 10000, 100000}});
 
 }  // namespace

@@ -309,7 +309,16 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
     }
     const double inv_nv = 1.0 / nv;
     const double uv = u.dot(v);
-    // g(v) = |v|^l2 + |v|^(l2-1) u.v, homogeneous of degree l2 in v.
+    // g(v) = |v|^l2 + |v|^(l2-1) u.v, homogeneous of degree l2 in v. For
+    // l2 = 1 (the paper's) the general lines below multiply by 1 and add 0:
+    // the same bits without those operations.
+    if (prm.lambda2 == 1.0) {
+      out.ddf += wk * (nv + uv);
+      const Vec3 dg = inv_nv * v + u;
+      kin_sum += wk * dg;
+      kin_s_sum += (wk * s) * dg;
+      return;
+    }
     const double nv_l2m1 = power(nv, prm.lambda2 - 1.0);
     out.ddf += wk * nv_l2m1 * (nv + uv);
     const Vec3 dg =
@@ -381,7 +390,22 @@ FieldResult DangerField::make_result() const {
   r.grad_df_qd = VecX::Zero(model_->dof());
   r.pairs.reserve(model_->links().size() * static_cast<std::size_t>(max_obstacles_));
   r.mesh_hints.assign(model_->links().size() * static_cast<std::size_t>(max_obstacles_), -1);
+  r.mesh_caches.resize(r.mesh_hints.size());
   return r;
+}
+
+void DangerField::prepare_mesh_queries(FieldResult& result,
+                                       std::span<const Obstacle> obstacles) const {
+  detail::require(static_cast<int>(obstacles.size()) <= max_obstacles_, "obstacles",
+                  "at most max_obstacles", static_cast<int>(obstacles.size()));
+  const std::size_t links = model_->links().size();
+  result.mesh_caches.resize(links * static_cast<std::size_t>(max_obstacles_));
+  for (std::size_t j = 0; j < obstacles.size(); ++j)
+    if (const auto* mesh = std::get_if<MeshRef>(&obstacles[j]);
+        mesh != nullptr && mesh->mesh && mesh->mesh->triangles().size() <= kMaxCachedMeshTriangles)
+      for (std::size_t i = 0; i < links; ++i)
+        result.mesh_caches[i * static_cast<std::size_t>(max_obstacles_) + j] =
+            MeshQueryCache(*mesh->mesh);
 }
 
 void reset_field(FieldResult& out) noexcept {
@@ -420,9 +444,11 @@ FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const 
       // A mesh starts from its last nearest triangle (any result's hints are valid).
       const std::size_t pair = i * static_cast<std::size_t>(max_obstacles_) + j;
       const auto* mesh = std::get_if<MeshRef>(&obstacles[j]);
-      ClosestPoints cp = mesh != nullptr && pair < out.mesh_hints.size()
-                             ? closest_points(seg, *mesh->mesh, nullptr, &out.mesh_hints[pair])
-                             : closest_points(seg, obstacles[j]);
+      MeshQueryCache* cache = pair < out.mesh_caches.size() ? &out.mesh_caches[pair] : nullptr;
+      ClosestPoints cp =
+          mesh != nullptr && pair < out.mesh_hints.size()
+              ? closest_points(seg, *mesh->mesh, nullptr, &out.mesh_hints[pair], cache)
+              : closest_points(seg, obstacles[j]);
       const double clearance = cp.distance - growth_m - links[i].radius;
       // The grown obstacle's closest point: toward the link, never past its axis.
       if (growth_m > 0.0 && cp.distance > 0.0) {

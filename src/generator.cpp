@@ -228,6 +228,12 @@ GeneratorOutput TrajectoryGenerator::make_output() const {
   return out;
 }
 
+GeneratorOutput TrajectoryGenerator::make_output(std::span<const Obstacle> static_obstacles) const {
+  GeneratorOutput out = make_output();
+  static_field_.prepare_mesh_queries(out.static_field, static_obstacles);
+  return out;
+}
+
 GeneratorStatus TrajectoryGenerator::reset(const Eigen::Ref<const VecX>& q,
                                            const Eigen::Ref<const VecX>& qd) noexcept {
   const int n = model_->dof();

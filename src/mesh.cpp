@@ -1,6 +1,7 @@
 #include "dangerfield/mesh.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -63,6 +64,49 @@ void TriangleMesh::build() {
   // Median splits bound the depth by ceil(log2(T / kLeafSize)) + 1 (~30 for
   // 2^31 triangles): the query's stack holds kMaxDepth + 1 entries.
   if (depth_ > kMaxDepth) throw std::logic_error("mesh: hierarchy deeper than kMaxDepth");
+  static std::atomic<std::uint64_t> next_id{1};
+  id_ = next_id.fetch_add(1, std::memory_order_relaxed);
+}
+
+MeshQueryCache::MeshQueryCache(const TriangleMesh& mesh)
+    : mesh_id_(mesh.id()),
+      node_key_(mesh.nodes().size()),
+      subtree_key_(mesh.nodes().size()),
+      triangle_key_(mesh.triangles().size()) {
+  clear();
+}
+
+void MeshQueryCache::clear() noexcept {
+  has_last_ = false;
+  travel_ = 0.0;
+  backoff_ = skip_ = 0;
+  std::fill(node_key_.begin(), node_key_.end(), -std::numeric_limits<double>::infinity());
+  std::fill(subtree_key_.begin(), subtree_key_.end(), -std::numeric_limits<double>::infinity());
+  std::fill(triangle_key_.begin(), triangle_key_.end(), -std::numeric_limits<double>::infinity());
+}
+
+double MeshQueryCache::move_to(const Segment& segment) noexcept {
+  // Every point a + s (b - a) moves by (1 - s) da + s db: at most max(|da|, |db|).
+  if (has_last_) {
+    const double moved = std::max((segment.a - last_.a).norm(), (segment.b - last_.b).norm());
+    if (!std::isfinite(moved)) {
+      clear();
+    } else {
+      travel_ += moved;
+    }
+  }
+  // Re-base now and then so that the travel, and its rounding, stay small:
+  // key - travel is kept, rounded (covered by the query's margin).
+  constexpr double kRebase_m = 0.1;
+  if (travel_ > kRebase_m) {
+    for (double& k : node_key_) k -= travel_;
+    for (double& k : subtree_key_) k -= travel_;
+    for (double& k : triangle_key_) k -= travel_;
+    travel_ = 0.0;
+  }
+  last_ = segment;
+  has_last_ = true;
+  return travel_;
 }
 
 // Builds the subtree of triangles [first, first + count) and returns its index.
@@ -100,36 +144,111 @@ int TriangleMesh::build_node(int first, int count, int depth, std::vector<Vec3>&
 }
 
 ClosestPoints closest_points(const Segment& seg, const TriangleMesh& mesh, MeshQueryStats* stats,
-                             int* hint) noexcept {
+                             int* hint, MeshQueryCache* cache) noexcept {
   const auto nodes = mesh.nodes();
   const auto tris = mesh.triangles();
   struct Entry {
     int node;
     double bound;
   };
+  // The cache's bounds, if it is this mesh's: a box or triangle whose bound
+  // is at least the best so far is skipped, as the exact distance (never
+  // below the bound) would have been rejected. The margin covers the rounding
+  // of the distances and of the travel (a few ulp of metres).
+  const bool cached =
+      cache != nullptr && cache->is_for(mesh) && seg.a.allFinite() && seg.b.allFinite();
+  const double travel = cached ? cache->move_to(seg) : 0.0;
+  const auto beaten = [&](double key, double best) {
+    return key - travel - (1e-9 + 1e-12 * std::abs(key)) >= best;
+  };
+  MeshQueryStats local;
+  // The exact distances, recorded as keys.
+  const auto box_distance = [&](int n) {
+    ++local.nodes_visited;
+    const double d = closest_points(seg, nodes[static_cast<std::size_t>(n)].box).distance;
+    if (cached) cache->node_key_[static_cast<std::size_t>(n)] = d + travel;
+    return d;
+  };
+  const auto triangle = [&](int t) {
+    ++local.triangles_tested;
+    const ClosestPoints c = closest_points(seg, tris[static_cast<std::size_t>(t)]);
+    if (cached) cache->triangle_key_[static_cast<std::size_t>(t)] = c.distance + travel;
+    return c;
+  };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   // Depth-first, the nearer child on top: at most one pending sibling per level.
   std::array<Entry, TriangleMesh::kMaxDepth + 1> stack;
   int top = 0;
-  MeshQueryStats local;
-  ClosestPoints best{std::numeric_limits<double>::infinity(), seg.a, seg.a, 0.0};
+  ClosestPoints best{kInf, seg.a, seg.a, 0.0};
   int best_triangle = -1;
   // The hinted triangle first: its distance prunes from the root.
   if (hint != nullptr && *hint >= 0 && *hint < static_cast<int>(tris.size())) {
-    ++local.triangles_tested;
-    best = closest_points(seg, tris[static_cast<std::size_t>(*hint)]);
+    best = triangle(*hint);
     best_triangle = *hint;
   }
-  stack[top++] = {0, closest_points(seg, nodes[0].box).distance};
-  ++local.nodes_visited;
+  // With bounds, first try to show that no triangle is nearer than the hint:
+  // the walk would then keep the hint. Most cycles it is still the nearest,
+  // and only its tied neighbours (whose bounds cannot tell) and the triangles
+  // the link came close to are computed. A subtree is passed over on its
+  // triangles' bounds (their least key, kept per node), or on its box's; a
+  // box distance is computed only above triangles never computed. After a
+  // few triangles without a proof, the walk takes over.
+  // Where the hint is often beaten (a fine mesh), a failed proof is work
+  // thrown away: after each failure the next few queries go straight to the
+  // walk, twice as many after each failure in a row.
+  if (cached && best_triangle >= 0 && cache->skip_ > 0) {
+    --cache->skip_;
+  } else if (cached && best_triangle >= 0) {
+    const double d = best.distance;
+    int budget = 4 * TriangleMesh::kLeafSize;
+    bool nearer = false;
+    constexpr double kNone = -std::numeric_limits<double>::infinity();
+    const auto verify = [&](const auto& self, int n) -> double {
+      double& sub = cache->subtree_key_[static_cast<std::size_t>(n)];
+      if (beaten(sub, d) || beaten(cache->node_key_[static_cast<std::size_t>(n)], d)) return sub;
+      if (cache->node_key_[static_cast<std::size_t>(n)] == kNone && sub == kNone &&
+          beaten(box_distance(n) + travel, d))
+        return sub;
+      const TriangleMesh::Node& node = nodes[static_cast<std::size_t>(n)];
+      double least = std::numeric_limits<double>::infinity();
+      if (node.count == 0) {
+        least = self(self, n + 1);
+        if (nearer) return sub;
+        least = std::min(least, self(self, node.right));
+        if (nearer) return sub;
+      } else {
+        for (int i = node.first; i < node.first + node.count; ++i) {
+          const double key = cache->triangle_key_[static_cast<std::size_t>(i)];
+          if (i != best_triangle && !beaten(key, d)) {
+            nearer = --budget < 0 || triangle(i).distance < d;
+            if (nearer) return sub;
+          }
+          least = std::min(least, cache->triangle_key_[static_cast<std::size_t>(i)]);
+        }
+      }
+      sub = least;
+      return least;
+    };
+    (void)verify(verify, 0);
+    if (!nearer) {
+      cache->backoff_ = 0;
+      if (stats != nullptr) *stats = local;
+      return best;
+    }
+    cache->backoff_ = std::min(2 * cache->backoff_ + 1, 31);
+    cache->skip_ = cache->backoff_;
+  }
+  if (!(cached && beaten(cache->node_key_[0], best.distance))) stack[top++] = {0, box_distance(0)};
   while (top > 0) {
     const Entry e = stack[--top];
     if (e.bound >= best.distance) continue;
-    const TriangleMesh::Node& node = nodes[e.node];
+    const TriangleMesh::Node& node = nodes[static_cast<std::size_t>(e.node)];
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
         if (i == best_triangle) continue;  // the hint, tested already
-        ++local.triangles_tested;
-        const ClosestPoints c = closest_points(seg, tris[i]);
+        if (cached && beaten(cache->triangle_key_[static_cast<std::size_t>(i)], best.distance))
+          continue;
+        const ClosestPoints c = triangle(i);
         if (c.distance < best.distance) {
           best = c;
           best_triangle = i;
@@ -138,10 +257,14 @@ ClosestPoints closest_points(const Segment& seg, const TriangleMesh& mesh, MeshQ
       if (best.distance == 0.0) break;
       continue;
     }
+    // A child skipped by its bound is one the exact distance would not push.
     const int left = e.node + 1, right = node.right;
-    const double dl = closest_points(seg, nodes[left].box).distance;
-    const double dr = closest_points(seg, nodes[right].box).distance;
-    local.nodes_visited += 2;
+    const bool skip_l =
+        cached && beaten(cache->node_key_[static_cast<std::size_t>(left)], best.distance);
+    const bool skip_r =
+        cached && beaten(cache->node_key_[static_cast<std::size_t>(right)], best.distance);
+    const double dl = skip_l ? kInf : box_distance(left);
+    const double dr = skip_r ? kInf : box_distance(right);
     const bool left_first = dl <= dr;
     const Entry near{left_first ? left : right, left_first ? dl : dr};
     const Entry far{left_first ? right : left, left_first ? dr : dl};

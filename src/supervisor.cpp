@@ -240,6 +240,12 @@ SupervisorOutput Supervisor::make_output() const {
   return out;
 }
 
+SupervisorOutput Supervisor::make_output(std::span<const Obstacle> static_obstacles) const {
+  SupervisorOutput out;
+  out.generator = generator_.make_output(static_obstacles);
+  return out;
+}
+
 bool Supervisor::stopped() const noexcept {
   return stop_requested_ && state_ == SupervisorState::kProtectiveStop &&
          (!generator_.initialised() ||

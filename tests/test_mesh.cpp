@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -95,6 +96,158 @@ TEST(MeshClosest, AHintedQueryFindsTheSameMinimum) {
     ASSERT_EQ(closest_points(s, mesh.triangles()[static_cast<std::size_t>(hint)]).distance,
               plain.distance);  // an index of the mesh's (reordered) triangles
     ASSERT_NEAR(hinted.distance, (hinted.on_first - hinted.on_second).norm(), 1e-12);
+  }
+}
+
+// Bit for bit: distance, parameter and both witnesses.
+void expect_same_bits(const ClosestPoints& a, const ClosestPoints& b) {
+  ASSERT_EQ(a.distance, b.distance);
+  ASSERT_EQ(a.s, b.s);
+  ASSERT_EQ(a.on_first, b.on_first);
+  ASSERT_EQ(a.on_second, b.on_second);
+}
+
+// A link's path as a control loop sees it: steps of 0.1-10 mm turning as
+// they go, now and then a jump (a new session), a standstill, a pass through
+// the mesh (contact) or a point-like segment.
+struct MovingLink {
+  Segment s;
+  Vec3 velocity = Vec3::Zero(), spin = Vec3::Zero();
+  Segment next(Rng& rng, const TriangleMesh& mesh) {
+    if (rng.chance(0.01)) {
+      s = random_query(rng, mesh);
+    } else if (!rng.chance(0.05)) {                     // else it stands still
+      if (rng.chance(0.05)) velocity = rng.vec3(0.01);  // m per query
+      if (rng.chance(0.05)) spin = rng.vec3(0.05);      // rad per query
+      const Vec3 c = 0.5 * (s.a + s.b) + velocity, h = 0.5 * (s.b - s.a);
+      const Vec3 ht = h + spin.cross(h);
+      s = {c - ht, c + ht};
+    }
+    return s;
+  }
+};
+
+// The cache changes the work, never the answer: along moving links, a query
+// with it returns the very bits of the same query without it, and the same
+// hint, on closed, open and degenerate meshes, and the box faces of a
+// machine-like mesh whose nearest feature is mostly an edge or corner shared
+// by several triangles (ties).
+TEST(MeshQueryCache, AQueryWithItIsBitForBitTheQueryWithout) {
+  Rng rng(406);
+  std::vector<std::vector<Triangle>> meshes{
+      testing::sphere_triangles(Vec3(0.3, -0.2, 0.5), 0.4, 12, 24),
+      testing::height_field(20, 0.8, 0.1, 0.2), testing::triangle_soup(rng, 200)};
+  std::vector<Triangle> boxes;
+  for (const Box& b : {Box{Vec3(0.6, 0.5, 0.4), Eigen::Matrix3d::Identity(), Vec3(0.3, 0.2, 0.4)},
+                       Box{Vec3(0.3, -0.5, 0.2), rng.rotation(), Vec3(0.2, 0.2, 0.2)}})
+    for (const Triangle& t : box_triangles(b)) boxes.push_back(t);
+  meshes.push_back(boxes);
+  long with = 0, without = 0;
+  for (std::size_t m = 0; m < meshes.size(); ++m) {
+    SCOPED_TRACE(m);
+    const TriangleMesh mesh(meshes[m]);
+    MeshQueryCache cache(mesh);
+    ASSERT_TRUE(cache.is_for(mesh));
+    MovingLink link{random_query(rng, mesh)};
+    int hint_plain = -1, hint_cached = -1;
+    for (int i = 0; i < test_count(20000); ++i) {
+      const Segment s = link.next(rng, mesh);
+      if (rng.chance(0.002)) hint_plain = hint_cached = rng.integer(-3, 400);  // any index
+      if (rng.chance(0.001)) cache.clear();
+      MeshQueryStats a, b;
+      const ClosestPoints plain = closest_points(s, mesh, &a, &hint_plain);
+      const ClosestPoints cached = closest_points(s, mesh, &b, &hint_cached, &cache);
+      expect_same_bits(plain, cached);
+      ASSERT_EQ(hint_plain, hint_cached) << i;
+      without += a.nodes_visited + a.triangles_tested;
+      with += b.nodes_visited + b.triangles_tested;
+    }
+  }
+  // And it saves work, though these links move fast (up to 17 mm and 0.05 rad
+  // a query) and jump (BM_MeshClosestMovingLink: the time at 4 mm a query).
+  EXPECT_LT(with, 0.8 * without) << with << " against " << without;
+}
+
+// A link that travels far (the bounds re-based every 0.1 m) and back, and
+// one that stays in contact: still the same bits.
+TEST(MeshQueryCache, LongTravelAndContactKeepTheBits) {
+  Rng rng(407);
+  const TriangleMesh mesh(testing::sphere_triangles(Vec3::Zero(), 0.4, 10, 20));
+  MeshQueryCache cache(mesh);
+  int hp = -1, hc = -1;
+  for (int i = 0; i < test_count(20000); ++i) {
+    const double t = 0.004 * i;  // 40 m of travel in all, at 0.5 m/s
+    const Vec3 c(0.7 * std::cos(0.7 * t), 0.7 * std::sin(0.7 * t), 0.1 * std::sin(3.0 * t));
+    const Segment s = i % 4000 < 3000 ? Segment{c, 0.5 * c}         // outside, then
+                                      : Segment{0.3 * c, 0.9 * c};  // through the surface
+    expect_same_bits(closest_points(s, mesh, nullptr, &hp),
+                     closest_points(s, mesh, nullptr, &hc, &cache));
+    ASSERT_EQ(hp, hc);
+  }
+}
+
+// A cache is its mesh's: one made for another mesh (or none) is ignored, a
+// copy of the mesh shares it, a non-finite segment is answered as without
+// it and then forgotten.
+TEST(MeshQueryCache, IsUsedOnlyForItsOwnMesh) {
+  Rng rng(408);
+  const auto tris = testing::sphere_triangles(Vec3::Zero(), 0.4, 8, 16);
+  const TriangleMesh mesh(tris), other(tris);
+  const TriangleMesh copy = mesh;
+  MeshQueryCache cache(mesh), none;
+  EXPECT_TRUE(cache.is_for(mesh));
+  EXPECT_TRUE(cache.is_for(copy));
+  EXPECT_FALSE(cache.is_for(other));
+  EXPECT_FALSE(none.is_for(mesh));
+  EXPECT_NE(mesh.id(), other.id());
+  MovingLink link{random_query(rng, mesh)};
+  int h0 = -1, h1 = -1, h2 = -1;
+  for (int i = 0; i < test_count(2000); ++i) {
+    const Segment s = link.next(rng, mesh);
+    const ClosestPoints plain = closest_points(s, mesh, nullptr, &h0);
+    expect_same_bits(plain, closest_points(s, other, nullptr, &h1, &cache));  // ignored
+    expect_same_bits(plain, closest_points(s, copy, nullptr, &h2, &none));
+  }
+  const Segment bad{Vec3(NAN, 0, 0), Vec3::Zero()};
+  int hp = 0, hc = 0;
+  const ClosestPoints p = closest_points(bad, mesh, nullptr, &hp);
+  const ClosestPoints c = closest_points(bad, mesh, nullptr, &hc, &cache);
+  EXPECT_EQ(std::isnan(p.distance), std::isnan(c.distance));
+  EXPECT_EQ(hp, hc);
+}
+
+// The field with its meshes' bounds prepared is the field without them, bit
+// for bit, along a moving arm; the preparation refuses more obstacles than
+// the field holds.
+TEST(MeshQueryCache, ThePreparedFieldIsTheFieldWithout) {
+  const RobotModel model = io::load_robot("irb140");
+  RobotData data(model);
+  Rng rng(409);
+  const TriangleMesh mesh(testing::sphere_triangles(Vec3(0.5, 0.3, 0.4), 0.2, 10, 20));
+  const std::vector<Obstacle> cell{
+      Box{Vec3(0.5, -0.4, 0.1), Eigen::Matrix3d::Identity(), Vec3(0.2, 0.2, 0.1)}, MeshRef{&mesh}};
+  const DangerField field(model, FieldParams{}, 3);
+  FieldResult plain = field.make_result(), prepared = field.make_result();
+  field.prepare_mesh_queries(prepared, cell);
+  EXPECT_THROW(field.prepare_mesh_queries(prepared, std::vector<Obstacle>(4, cell[0])), Error);
+  VecX q = rng.config(model), qd = VecX::Zero(model.dof());
+  for (int i = 0; i < test_count(2000); ++i) {
+    if (i % 100 == 0) qd = VecX::Constant(model.dof(), rng.uniform(-1.0, 1.0));
+    q = (q + 0.004 * qd).cwiseMax(model.lower_limits()).cwiseMin(model.upper_limits());
+    forward_kinematics(model, data, q);
+    compute_link_jacobians(model, data);
+    ASSERT_EQ(field.evaluate(data, qd, cell, plain), FieldStatus::kOk);
+    ASSERT_EQ(field.evaluate(data, qd, cell, prepared), FieldStatus::kOk);
+    ASSERT_EQ(plain.sdf, prepared.sdf);
+    ASSERT_EQ(plain.ddf, prepared.ddf);
+    ASSERT_EQ(plain.grad_sdf_q, prepared.grad_sdf_q);
+    ASSERT_EQ(plain.grad_df_qd, prepared.grad_df_qd);
+    ASSERT_EQ(plain.min_clearance, prepared.min_clearance);
+    ASSERT_EQ(plain.pairs.size(), prepared.pairs.size());
+    for (std::size_t k = 0; k < plain.pairs.size(); ++k) {
+      ASSERT_EQ(plain.pairs[k].point, prepared.pairs[k].point);
+      ASSERT_EQ(plain.pairs[k].sdf, prepared.pairs[k].sdf);
+    }
   }
 }
 

@@ -161,12 +161,13 @@ TEST(RealTime, SupervisorCycleAllocatesNothingInAnyState) {
   gp.max_static_obstacles = 2;
   Supervisor sup(model, gp, sp, task);
   SupervisorInput in = sup.make_input();
-  SupervisorOutput out = sup.make_output();
-  // The cell: a table (box) and a machine (a 1000-triangle mesh).
+  // The cell: a table (box) and a machine (a 1000-triangle mesh), its
+  // queries' bounds in the output (the cycle updates them in place).
   const TriangleMesh machine(testing::sphere_of_about(1000, Vec3(0.3, 0.6, 0.4), 0.25));
   const std::vector<Obstacle> cell{
       Box{Vec3(0.5, 0.0, 0.1), Eigen::Matrix3d::Identity(), Vec3(0.3, 0.4, 0.1)},
       MeshRef{&machine}};
+  SupervisorOutput out = sup.make_output(cell);
   in.static_obstacles = cell;
   // Phase 6: a fixture around the tool (a static contact), pushed into.
   const std::vector<Obstacle> fixture{

@@ -100,6 +100,10 @@ struct FieldResult {
   /// Per (link, obstacle): the mesh triangle nearest at the last evaluation,
   /// tried first at the next (closest_points' hint); sized by make_result().
   std::vector<int> mesh_hints;
+  /// Per (link, obstacle): the bounds of the link's earlier queries of that
+  /// mesh (closest_points' cache), made by DangerField::prepare_mesh_queries();
+  /// empty ones are ignored. They change the work, never the result.
+  std::vector<MeshQueryCache> mesh_caches;
 };
 
 /// Resets a result to the field of no obstacle (zeros, infinite clearance,
@@ -121,6 +125,17 @@ class DangerField {
   const FieldParams& params() const noexcept { return params_; }
   int max_obstacles() const noexcept { return max_obstacles_; }
   FieldResult make_result() const;
+  /// Setup (allocates): readies `result` for evaluations against obstacle
+  /// lists whose meshes are those of `obstacles`, at the same indices (the
+  /// cell's, which do not change): each (link, mesh) pair keeps the bounds
+  /// that let the next query skip most of the mesh. Without it, or for other
+  /// obstacles at those indices, the evaluation is the same, at more work.
+  /// Meshes of more than kMaxCachedMeshTriangles are left out: there, the
+  /// bounds' memory traffic costs more than they save
+  /// (BM_MeshClosestMovingLink). Throws Error for more obstacles than
+  /// max_obstacles.
+  static constexpr std::size_t kMaxCachedMeshTriangles = 4096;
+  void prepare_mesh_queries(FieldResult& result, std::span<const Obstacle> obstacles) const;
 
   /// Field of the robot state against the obstacles. Preconditions:
   /// forward_kinematics() and compute_link_jacobians() ran on data for the

@@ -240,6 +240,11 @@ class TrajectoryGenerator {
   const DangerField& danger_field() const noexcept { return field_; }
   GeneratorInput make_input() const;
   GeneratorOutput make_output() const;
+  /// An output readied for the cell's static obstacles, those passed as
+  /// GeneratorInput::static_obstacles every cycle: its meshes' queries start
+  /// from the last cycle's bounds (DangerField::prepare_mesh_queries). The
+  /// references are the same as with make_output(), at less work.
+  GeneratorOutput make_output(std::span<const Obstacle> static_obstacles) const;
 
   /// Starts a session at the measured state: the next update() returns exactly
   /// (q, qd) with qdd = 0, so the first reference never jumps. Returns

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -49,6 +50,9 @@ class TriangleMesh {
   std::span<const Node> nodes() const noexcept { return nodes_; }
   const Aabb& bounds() const noexcept { return nodes_.front().box; }
   int depth() const noexcept { return depth_; }
+  /// Distinct for every mesh built (copies share it: same triangles), so that
+  /// a MeshQueryCache knows the mesh it was made for.
+  std::uint64_t id() const noexcept { return id_; }
 
  private:
   void build();
@@ -57,12 +61,55 @@ class TriangleMesh {
   std::vector<Triangle> triangles_;
   std::vector<Node> nodes_;
   int depth_ = 0;
+  std::uint64_t id_ = 0;
 };
 
 /// Work done by one mesh query.
 struct MeshQueryStats {
   int nodes_visited = 0;     ///< Hierarchy nodes whose box was reached.
   int triangles_tested = 0;  ///< Segment-triangle queries.
+};
+
+/// What earlier queries of one moving segment (a link) learnt of one mesh:
+/// lower bounds on the segment's distance to each node and triangle. A
+/// distance found at an earlier query, less how far the segment has moved
+/// since, bounds it now (the distance to a fixed set is 1-Lipschitz in the
+/// segment's end points, and the motion is max(|da|, |db|), summed over the
+/// queries in between). A query given the cache skips the box and triangle
+/// distances that its bound already shows cannot beat the best so far, and
+/// makes the same decisions as without it, so its result is bit for bit the
+/// same. Made at setup (allocates one double per node and triangle); the
+/// query never allocates.
+class MeshQueryCache {
+ public:
+  MeshQueryCache() = default;  ///< for no mesh: a query ignores it
+  explicit MeshQueryCache(const TriangleMesh& mesh);
+
+  bool is_for(const TriangleMesh& mesh) const noexcept {
+    return mesh_id_ != 0 && mesh_id_ == mesh.id() && node_key_.size() == mesh.nodes().size() &&
+           subtree_key_.size() == mesh.nodes().size() &&
+           triangle_key_.size() == mesh.triangles().size();
+  }
+  /// Forgets every bound (the next query computes what a query without the
+  /// cache does). Real-time safe.
+  void clear() noexcept;
+
+ private:
+  friend ClosestPoints closest_points(const Segment&, const TriangleMesh&, MeshQueryStats*, int*,
+                                      MeshQueryCache*) noexcept;
+  // Moves to `segment`; returns the travel the keys are relative to.
+  double move_to(const Segment& segment) noexcept;
+
+  std::uint64_t mesh_id_ = 0;
+  bool has_last_ = false;
+  Segment last_{};
+  // Each key is a distance found plus the travel when it was found (-inf:
+  // none), so that its bound now is key - travel_.
+  double travel_ = 0.0;
+  int backoff_ = 0, skip_ = 0;       // queries without the hint's proof, after failures
+  std::vector<double> node_key_;     // the node's box
+  std::vector<double> subtree_key_;  // the least of its triangles' keys
+  std::vector<double> triangle_key_;
 };
 
 /// The mesh's point closest to the segment (witnesses and s as for the
@@ -73,9 +120,13 @@ struct MeshQueryStats {
 /// `hint` (optional): in, a triangle to try first (any index; -1 none), whose
 /// distance then prunes from the root (the last cycle's nearest triangle is
 /// usually still the nearest); out, the nearest triangle's index.
+/// `cache` (optional; ignored unless made for this mesh): the bounds of this
+/// segment's earlier queries, updated; the result is the same with or
+/// without it, at less work when the segment moved little.
 /// Real-time safe.
 ClosestPoints closest_points(const Segment& segment, const TriangleMesh& mesh,
-                             MeshQueryStats* stats = nullptr, int* hint = nullptr) noexcept;
+                             MeshQueryStats* stats = nullptr, int* hint = nullptr,
+                             MeshQueryCache* cache = nullptr) noexcept;
 ClosestPoints closest_points(const Capsule& capsule, const TriangleMesh& mesh) noexcept;
 
 /// The 12 triangles of a box's surface (2 per face, outward winding).

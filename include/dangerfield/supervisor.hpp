@@ -229,6 +229,10 @@ class Supervisor {
 
   SupervisorInput make_input() const;
   SupervisorOutput make_output() const;
+  /// An output readied for the cell's static obstacles, as
+  /// TrajectoryGenerator::make_output(static_obstacles): the same references,
+  /// at less work per cycle.
+  SupervisorOutput make_output(std::span<const Obstacle> static_obstacles) const;
 
   /// One control period. Returns the state after the cycle. Real-time safe.
   SupervisorState update(const SupervisorInput& input, SupervisorOutput& out) noexcept;

@@ -118,7 +118,7 @@ class CycleLoop {
         t0_(t0),
         sup_(model, c.generator, c.supervisor, c.task),
         in_(sup_.make_input()),
-        out_(sup_.make_output()),
+        out_(sup_.make_output(c.statics.obstacles)),
         data_(model),
         joints_(model, c.generator.period_s, checks.joint_tolerance_rad,
                 checks.max_consecutive_invalid),

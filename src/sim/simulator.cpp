@@ -448,7 +448,8 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   Supervisor supervisor(model, gp, sc.supervisor, sc.task);
   SupervisorInput in = supervisor.make_input();
   in.static_obstacles = sc.statics.obstacles;  // the cell does not move
-  SupervisorOutput out = supervisor.make_output();
+  SupervisorOutput out = options.mesh_query_bounds ? supervisor.make_output(sc.statics.obstacles)
+                                                   : supervisor.make_output();
   SimulatedArm arm(model, sc.arm, period, sc.start_q);
   RobotData data(model);
   // SSM whatever the controller, with the braking limits the references keep.

@@ -212,6 +212,11 @@ struct RunOptions {
   /// End the run in the cycle the task is done (campaigns: nothing happens
   /// after it but the people); SimSummary::duration_s is then the run's.
   bool stop_when_done = false;
+  /// false: the cell's mesh queries start from their last nearest triangle
+  /// only, not from the bounds the last cycles left (Supervisor::make_output
+  /// with the static obstacles). The results are the same, bit for bit; a
+  /// benchmark's baseline.
+  bool mesh_query_bounds = true;
 };
 
 /// Runs a scenario to its duration. Throws std::logic_error on an internal
