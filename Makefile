@@ -42,7 +42,8 @@ test-asan: deps
 
 # libFuzzer (clang) on the three device parsers, the scenario/cell reader and
 # eval's JSON, under ASan + UBSan, for FUZZ_SECONDS each (make fuzz
-# FUZZ_SECONDS=600 for a longer run).
+# FUZZ_SECONDS=600 for a longer run). Crashes and slow inputs land in
+# $(FUZZ_BUILD)/fuzz_TARGET-*, not in the working tree.
 fuzz: deps
 	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DDANGERFIELD_FUZZ=ON -DDANGERFIELD_BUILD_TESTS=OFF -DDANGERFIELD_BUILD_BENCH=OFF \
@@ -52,6 +53,7 @@ fuzz: deps
 	  mkdir -p $(FUZZ_BUILD)/corpus/$$t; cp -n fuzz/corpus/$$t/* $(FUZZ_BUILD)/corpus/$$t/ 2>/dev/null || true; \
 	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
 	  $(FUZZ_BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/fuzz_$$t- \
 	    $(FUZZ_BUILD)/corpus/$$t > $(FUZZ_BUILD)/fuzz_$$t.log 2>&1 || { tail -60 $(FUZZ_BUILD)/fuzz_$$t.log; exit 1; }; \
 	  grep -E "^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))" $(FUZZ_BUILD)/fuzz_$$t.log; done
 
