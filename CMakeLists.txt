@@ -92,6 +92,7 @@ add_library(dangerfield_core
   src/danger_field.cpp
   src/point_cloud.cpp
   src/danger_field_cloud.cpp
+  src/danger_field_kinetic.cpp
   src/ssm.cpp
   src/path.cpp
   src/generator.cpp
@@ -100,10 +101,14 @@ add_library(dangerfield_core
   src/people.cpp
   src/wrench.cpp)
 add_library(dangerfield::core ALIAS dangerfield_core)
-# The cloud kernel vectorises: its reductions with `omp simd` (no OpenMP
-# runtime), its square roots once errno need not be set.
+# The cloud and kinetic kernels vectorise: the cloud's reductions with `omp
+# simd` (no OpenMP runtime), the square roots once errno need not be set.
+# The kinetic kernel must round as the scalar code it replaces (the field's
+# bits): no fused multiply-add in its AVX2 and AVX-512 clones.
 set_source_files_properties(src/danger_field_cloud.cpp src/point_cloud.cpp PROPERTIES COMPILE_OPTIONS
   "-fopenmp-simd;-fno-math-errno")
+set_source_files_properties(src/danger_field_kinetic.cpp PROPERTIES COMPILE_OPTIONS
+  "-fopenmp-simd;-fno-math-errno;-ffp-contract=off")
 target_include_directories(dangerfield_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "danger_field_kinetic.hpp"
 #include "dangerfield/detail/assert.hpp"
 #include "dangerfield/mesh.hpp"
 #include "require.hpp"
@@ -327,11 +328,28 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
     kin_s_sum += (wk * s) * dg;
   };
 
-  // One Gauss-Legendre rule on [lo, hi].
+  // One Gauss-Legendre rule on [lo, hi]. The paper's exponents with the
+  // static part closed: all nodes at once (vector units), then summed in
+  // node order as node() sums them: the same bits.
+  const bool batched = closed && prm.lambda2 == 1.0 && prm.lambda3 == 2.0 &&
+                       rule.nodes.size() <= detail::kMaxPieceNodes;
+  detail::KineticPiece piece;
+  const double pa[3] = {p.x(), p.y(), p.z()}, ea[3] = {e.x(), e.y(), e.z()},
+               vaa[3] = {va.x(), va.y(), va.z()}, vba[3] = {vb.x(), vb.y(), vb.z()};
   const auto gauss = [&](double lo, double hi) {
     const double w = hi - lo;
-    for (std::size_t q = 0; q < rule.nodes.size(); ++q)
-      node(lo + w * rule.nodes[q], w * rule.weights[q]);
+    if (!batched) {
+      for (std::size_t q = 0; q < rule.nodes.size(); ++q)
+        node(lo + w * rule.nodes[q], w * rule.weights[q]);
+      return;
+    }
+    detail::kinetic_piece(rule.nodes.data(), rule.weights.data(), rule.nodes.size(), lo, w, pa, ea,
+                          vaa, vba, dmin, prm.k2, piece);
+    for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
+      if (piece.moving[q] != 0.0) out.ddf += piece.ddf[q];
+      kin_sum += Vec3(piece.gx[q], piece.gy[q], piece.gz[q]);
+      kin_s_sum += Vec3(piece.hx[q], piece.hy[q], piece.hz[q]);
+    }
   };
   // Each piece is graded geometrically (ratio 4) away from an end near a
   // singularity, starting at that end's distance to it, so that a nearly

@@ -29,6 +29,8 @@ dangerfield_test(test_inverse_kinematics)
 dangerfield_test(test_cli)
 add_dependencies(test_cli dangerfield)
 dangerfield_test(test_danger_field)
+dangerfield_test(test_kinetic_kernel)
+target_include_directories(test_kinetic_kernel PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the kernel
 dangerfield_test(test_realtime)
 target_link_libraries(test_realtime PRIVATE dangerfield::drivers dangerfield::cell dangerfield::peers)
 dangerfield_test(test_generator)
