@@ -243,7 +243,8 @@ class TrajectoryGenerator {
   /// An output readied for the cell's static obstacles, those passed as
   /// GeneratorInput::static_obstacles every cycle: its meshes' queries start
   /// from the last cycle's bounds (DangerField::prepare_mesh_queries). The
-  /// references are the same as with make_output(), at less work.
+  /// references are the same as with make_output(), at less work. Setup
+  /// (allocates); throws Error for more than max_static_obstacles.
   GeneratorOutput make_output(std::span<const Obstacle> static_obstacles) const;
 
   /// Starts a session at the measured state: the next update() returns exactly

@@ -231,7 +231,8 @@ class Supervisor {
   SupervisorOutput make_output() const;
   /// An output readied for the cell's static obstacles, as
   /// TrajectoryGenerator::make_output(static_obstacles): the same references,
-  /// at less work per cycle.
+  /// at less work per cycle. Setup (allocates); throws Error for more than
+  /// max_static_obstacles.
   SupervisorOutput make_output(std::span<const Obstacle> static_obstacles) const;
 
   /// One control period. Returns the state after the cycle. Real-time safe.
