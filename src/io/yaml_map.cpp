@@ -2,11 +2,14 @@
 
 #include <yaml-cpp/eventhandler.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "dangerfield/io/text_file.hpp"
 
@@ -35,25 +38,71 @@ const char* kind_of(const YAML::Node& node) {
   throw ConfigError(file, line_of(node), path, "expected " + expected + ", got " + got);
 }
 
-// Where the parser starts each document (the first two), and nothing else.
+// Where the parser starts each document (the first two), and how many nodes
+// the first has once its aliases are expanded: each anchored node's expanded
+// size is kept, so an alias adds it in one step (a "billion laughs" file is
+// measured in the time it takes to parse, not to walk).
 struct DocumentStarts : YAML::EventHandler {
   int count = 0;
   YAML::Mark first, second;
+  long expanded = 0;           // nodes so far, saturating above kMaxYamlNodes
+  YAML::Mark too_many;         // where `expanded` first passed kMaxYamlNodes
+  std::vector<long> anchored;  // expanded size by anchor id
+  std::vector<std::pair<YAML::anchor_t, long>> open;  // containers: anchor, size so far
+
   void OnDocumentStart(const YAML::Mark& mark) override {
     (count == 0 ? first : second) = mark;
     ++count;
   }
   void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                       YAML::EmitterStyle::value) override {}
-  void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                  YAML::EmitterStyle::value) override {}
-  void OnMapEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { node(mark, anchor, 1); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    node(mark, 0, anchor < anchored.size() ? anchored[anchor] : 1);
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                const std::string&) override {
+    node(mark, anchor, 1);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    start(mark, anchor);
+  }
+  void OnSequenceEnd() override { end(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    start(mark, anchor);
+  }
+  void OnMapEnd() override { end(); }
+
+ private:
+  static long add(long a, long b) { return std::min(a + b, kMaxYamlNodes + 1); }
+  void count_nodes(const YAML::Mark& mark, long n) {
+    if (count != 1) return;  // the first document only
+    const bool below = expanded <= kMaxYamlNodes;
+    expanded = add(expanded, n);
+    if (below && expanded > kMaxYamlNodes) too_many = mark;
+  }
+  void record(YAML::anchor_t anchor, long size) {
+    if (anchor == 0) return;
+    if (anchored.size() <= anchor) anchored.resize(anchor + 1, 1);
+    anchored[anchor] = size;
+  }
+  void node(const YAML::Mark& mark, YAML::anchor_t anchor, long size) {
+    count_nodes(mark, size);
+    record(anchor, size);
+    if (!open.empty()) open.back().second = add(open.back().second, size);
+  }
+  void start(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    count_nodes(mark, 1);
+    open.emplace_back(anchor, 1);
+  }
+  void end() {
+    if (open.empty()) return;
+    const auto [anchor, size] = open.back();
+    open.pop_back();
+    record(anchor, size);
+    if (!open.empty()) open.back().second = add(open.back().second, size);
+  }
 };
 
 // Every mapping's keys once, no nesting deeper than kMaxYamlDepth, and at
@@ -119,6 +168,10 @@ YAML::Node load_yaml_text(const std::string& text, const std::string& file) {
   if (starts.count > 1)
     throw ConfigError(file, starts.second.line + 1, "",
                       "a second YAML document; expected one document per file");
+  if (starts.expanded > kMaxYamlNodes)
+    throw ConfigError(file, starts.too_many.line + 1, "",
+                      "more than " + std::to_string(kMaxYamlNodes) +
+                          " nodes once aliases are expanded; expected a smaller file");
   long budget = kMaxYamlNodes;
   check_tree(file, root, "", 0, budget);
   return root;
