@@ -86,9 +86,7 @@ class MeshQueryCache {
   explicit MeshQueryCache(const TriangleMesh& mesh);
 
   bool is_for(const TriangleMesh& mesh) const noexcept {
-    return mesh_id_ != 0 && mesh_id_ == mesh.id() && node_key_.size() == mesh.nodes().size() &&
-           subtree_key_.size() == mesh.nodes().size() &&
-           triangle_key_.size() == mesh.triangles().size();
+    return mesh_id_ != 0 && mesh_id_ == mesh.id();  // the id's mesh sized the keys
   }
   /// Forgets every bound (the next query computes what a query without the
   /// cache does). Real-time safe.

@@ -105,21 +105,18 @@ struct DocumentStarts : YAML::EventHandler {
   }
 };
 
-// Every mapping's keys once, no nesting deeper than kMaxYamlDepth, and at
-// most kMaxYamlNodes nodes with aliases expanded (`budget` counts down).
-void check_tree(const std::string& file, const YAML::Node& node, const std::string& path, int depth,
-                long& budget) {
-  if (--budget < 0)
-    throw ConfigError(file, line_of(node), path,
-                      "more than " + std::to_string(kMaxYamlNodes) +
-                          " nodes once aliases are expanded; expected a smaller file");
+// Every mapping's keys once and no nesting deeper than kMaxYamlDepth. (The
+// expanded size is bounded before: DocumentStarts counts at least as many
+// nodes as this walk visits.)
+void check_tree(const std::string& file, const YAML::Node& node, const std::string& path,
+                int depth) {
   if (!node.IsMap() && !node.IsSequence()) return;
   if (depth > kMaxYamlDepth)
     throw ConfigError(file, line_of(node), path,
                       "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
   if (node.IsSequence()) {
     for (std::size_t i = 0; i < node.size(); ++i)
-      check_tree(file, node[i], path + "[" + std::to_string(i) + "]", depth + 1, budget);
+      check_tree(file, node[i], path + "[" + std::to_string(i) + "]", depth + 1);
     return;
   }
   std::map<std::string, int> lines;
@@ -133,7 +130,7 @@ void check_tree(const std::string& file, const YAML::Node& node, const std::stri
       throw ConfigError(file, line_of(it->first), child,
                         "duplicate key (first at line " + std::to_string(at->second) +
                             "); each key may appear once");
-    check_tree(file, it->second, child, depth + 1, budget);
+    check_tree(file, it->second, child, depth + 1);
   }
 }
 
@@ -172,8 +169,7 @@ YAML::Node load_yaml_text(const std::string& text, const std::string& file) {
     throw ConfigError(file, starts.too_many.line + 1, "",
                       "more than " + std::to_string(kMaxYamlNodes) +
                           " nodes once aliases are expanded; expected a smaller file");
-  long budget = kMaxYamlNodes;
-  check_tree(file, root, "", 0, budget);
+  check_tree(file, root, "", 0);
   return root;
 }
 
