@@ -294,15 +294,15 @@ int CellCommands::fake_person() const {
       // The scenario's people as their trackers deliver them (the whole run,
       // simulated once), a frame per person, in capture order.
       p.layout = sim::SyntheticPerson::layout();
-      (void)sim::run_scenario(sc, nullptr, [&](const Skeleton& f) { p.frames.push_back(f); });
+      (void)sim::run_scenario(sc, nullptr, [&](const TrackerFrame& f) { p.frames.push_back(f); });
       std::stable_sort(p.frames.begin(), p.frames.end(),
-                       [](const Skeleton& a, const Skeleton& b) { return a.t_s < b.t_s; });
+                       [](const TrackerFrame& a, const TrackerFrame& b) { return a.t_s < b.t_s; });
     } else {
       throw CLI::ValidationError("source", source.string() + ": the scenario has no person");
     }
   } else {
     p.layout = io::skeleton_layout(person_layout_);
-    p.frames = io::read_skeleton_file(source.string(), p.layout);
+    p.frames = io::read_tracker_file(source.string(), p.layout, PeopleTracks::kMaxPeople);
   }
   install_signal_handlers();
   std::fprintf(stderr, "fake-person: %zu frames to %s:%u\n", p.frames.size(), p.to.address.c_str(),

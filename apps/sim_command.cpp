@@ -135,6 +135,7 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
       sim::with_controller(sim::load_scenario(scenario_path), outputs.controller, "--controller");
   std::fprintf(stderr, "sim: %s (%s), %.0f s of simulated time\n", sc.name.c_str(), sc.file.c_str(),
                sc.duration_s);
+  for (const std::string& w : sc.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   // Optionally, the person as the tracker delivered them, in the stream format.
   std::ofstream record;
   if (!record_person.empty()) {
@@ -145,7 +146,9 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
   const SkeletonLayout layout = !sc.replay.empty()  ? sc.replay_layout
                                 : sc.people.empty() ? sim::SyntheticPerson::layout()
                                                     : sc.people.front().tracker.layout;
-  const auto on_frame = [&](const Skeleton& f) { record << io::skeleton_json(f, layout) << "\n"; };
+  const auto on_frame = [&](const TrackerFrame& f) {
+    record << io::tracker_frame_line(f, layout) << "\n";
+  };
   // The log is streamed and the replay page records 25 frames per second as
   // the run goes: memory does not grow with the run's length.
   const RobotModel model = io::load_robot(sc.robot);

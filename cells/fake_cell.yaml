@@ -39,8 +39,8 @@ realtime:
   lock_memory: true
 
 supervisor:
-  df_sup: 25.0
-  df_inf: 18.0
+  df_sup: 42.0
+  df_inf: 30.0
   min_suspension_s: 1.0
   gamma_ramp_s: 1.0
   max_obstacle_age_s: 0.2

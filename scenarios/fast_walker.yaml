@@ -9,8 +9,8 @@ period_s: 0.004
 start_q_deg: [70, 20, -10, 0, 70, 0]   # above the place: each cycle starts with the long move to the pick-up
 
 supervisor:
-  df_sup: 25.0
-  df_inf: 18.0
+  df_sup: 42.0
+  df_inf: 30.0
   min_suspension_s: 1.0
   gamma_ramp_s: 1.0
   max_obstacle_age_s: 0.2
@@ -42,7 +42,3 @@ person:
   timeline:
     - {at: 2, walk_to: [0.55, -0.95], speed: 2.0, face_deg: 120}
     - {at: 12, walk_to: [3.2, -2.6], speed: 1.2}
-
-# The simulated arm's reaction (arm.delay_s plus its lag's time constant 1 / (2 pi 8 Hz)):
-# the robot's part of the SSM stopping time (docs/ssm.md).
-ssm: {stop_delay_s: 0.032}

@@ -14,8 +14,8 @@ generator:
   velocity_scale: 0.5
 
 supervisor:
-  df_sup: 25.0
-  df_inf: 18.0
+  df_sup: 42.0
+  df_inf: 30.0
   min_suspension_s: 1.0
   gamma_ramp_s: 1.0
   max_obstacle_age_s: 0.2
@@ -38,7 +38,3 @@ person:
     - {at: 10, guide_to: [0.45, 0.45, 1.0], arm: right, duration_s: 4.0}
     - {at: 17, release: right, duration_s: 0.8}
     - {at: 18.5, walk_to: [2.5, 0.0], speed: 1.2}
-
-# The simulated arm's reaction (arm.delay_s plus its lag's time constant 1 / (2 pi 8 Hz)):
-# the robot's part of the SSM stopping time (docs/ssm.md).
-ssm: {stop_delay_s: 0.032}

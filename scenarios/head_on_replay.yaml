@@ -16,8 +16,8 @@ generator:
   max_brake: 60.0
 
 supervisor:
-  df_sup: 25.0
-  df_inf: 18.0
+  df_sup: 42.0
+  df_inf: 30.0
   min_suspension_s: 1.0
   gamma_ramp_s: 1.0
   max_obstacle_age_s: 0.2
@@ -32,7 +32,3 @@ task:
 person:
   replay: recordings/head_on_person.jsonl
   layout: nite15
-
-# The simulated arm's reaction (arm.delay_s plus its lag's time constant 1 / (2 pi 8 Hz)):
-# the robot's part of the SSM stopping time (docs/ssm.md).
-ssm: {stop_delay_s: 0.032}

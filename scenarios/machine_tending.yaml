@@ -10,8 +10,10 @@ period_s: 0.004
 start_q_deg: [70, 20, -10, 0, 70, 0]   # above the place: each cycle starts with the long move to the pick-up
 
 supervisor:
-  df_sup: 25.0
-  df_inf: 18.0
+  # The paper's person's 25 and 18, times 1.7: the legs add about 70 % to the
+  # field of a person 1-2 m from the arm (docs/ssm.md, "The person's body").
+  df_sup: 42.0
+  df_inf: 30.0
   min_suspension_s: 1.0
   gamma_ramp_s: 1.0
   max_obstacle_age_s: 0.2
@@ -58,7 +60,7 @@ person:
     - {at: 66, lower_arm: right, duration_s: 1.0}
     - {at: 68, walk_to: [1.5, -3.0], speed: 1.2}
 
-# The simulated arm's reaction (arm.delay_s plus its lag's time constant 1 / (2 pi 8 Hz)):
-# the robot's part of the SSM stopping time (docs/ssm.md). The guards keep 4 cm beyond S_p
-# for the next frame's noise (3 sigma sqrt 2 at about 1 cm per coordinate; docs/campaigns.md).
-ssm: {stop_delay_s: 0.032, guard_margin_m: 0.04}
+# ssm.stop_delay_s follows the simulated arm (its delay, lag and coast: 0.048 s; docs/ssm.md).
+# The guards keep 4 cm beyond S_p for the next frame's noise (3 sigma sqrt 2 at about
+# 1 cm per coordinate; docs/campaigns.md).
+ssm: {guard_margin_m: 0.04}

@@ -11,8 +11,8 @@ period_s: 0.004
 start_q_deg: [70, 20, -10, 0, 70, 0]   # above the place: each cycle starts with the long move to the pick-up
 
 supervisor:
-  df_sup: 25.0
-  df_inf: 18.0
+  df_sup: 42.0
+  df_inf: 30.0
   min_suspension_s: 1.0
   gamma_ramp_s: 1.0
   recovery_hold_s: 1.0
@@ -57,7 +57,3 @@ person:
     - {at: 63, reach: [0.45, -0.6, 0.9], arm: right, duration_s: 1.0}
     - {at: 66, lower_arm: right, duration_s: 1.0}
     - {at: 68, walk_to: [1.5, -3.0], speed: 1.2}
-
-# The simulated arm's reaction (arm.delay_s plus its lag's time constant 1 / (2 pi 8 Hz)):
-# the robot's part of the SSM stopping time (docs/ssm.md).
-ssm: {stop_delay_s: 0.032}

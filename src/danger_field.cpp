@@ -438,6 +438,25 @@ void reset_field(FieldResult& out) noexcept {
 FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                                   std::span<const Obstacle> obstacles, FieldResult& out,
                                   double growth_m) const noexcept {
+  return evaluate_grown(data, qd, obstacles, out, std::isfinite(growth_m) && growth_m >= 0.0,
+                        [growth_m](std::size_t) { return growth_m; });
+}
+
+FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                  std::span<const Obstacle> obstacles, FieldResult& out,
+                                  std::span<const double> growth_per_obstacle_m) const noexcept {
+  bool valid = growth_per_obstacle_m.size() == obstacles.size();
+  for (const double g : growth_per_obstacle_m) valid = valid && std::isfinite(g) && g >= 0.0;
+  return evaluate_grown(data, qd, obstacles, out, valid, [growth_per_obstacle_m](std::size_t j) {
+    return growth_per_obstacle_m[j];
+  });
+}
+
+template <class GrowthOf>
+FieldStatus DangerField::evaluate_grown(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                        std::span<const Obstacle> obstacles, FieldResult& out,
+                                        bool growth_valid,
+                                        const GrowthOf& growth_of) const noexcept {
   DANGERFIELD_ASSERT(is_made_for(data, *model_), "data built for this field's model");
   DANGERFIELD_ASSERT(qd.size() == model_->dof(), "qd has one value per joint");
   DANGERFIELD_ASSERT(
@@ -446,8 +465,7 @@ FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const 
       "out made by this field's make_result()");
   reset_field(out);
   if (static_cast<int>(obstacles.size()) > max_obstacles_) return FieldStatus::kTooManyObstacles;
-  if (!qd.allFinite() || !(std::isfinite(growth_m) && growth_m >= 0.0))
-    return FieldStatus::kNonFiniteInput;
+  if (!qd.allFinite() || !growth_valid) return FieldStatus::kNonFiniteInput;
   for (const Obstacle& o : obstacles)
     if (!is_valid(o)) return FieldStatus::kNonFiniteInput;
 
@@ -467,6 +485,7 @@ FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const 
           mesh != nullptr && pair < out.mesh_hints.size()
               ? closest_points(seg, *mesh->mesh, nullptr, &out.mesh_hints[pair], cache)
               : closest_points(seg, obstacles[j]);
+      const double growth_m = growth_of(j);
       const double clearance = cp.distance - growth_m - links[i].radius;
       // The grown obstacle's closest point: toward the link, never past its axis.
       if (growth_m > 0.0 && cp.distance > 0.0) {

@@ -276,8 +276,12 @@ void TrajectoryGenerator::guard_speed(const GeneratorInput& input, GeneratorOutp
   if (input.hand_guiding || input.obstacles.empty() || !ssm_->measure(data_, input.obstacles))
     return;
   candidate_qd_ = qd_ + h * out.qdd_requested;
-  const double reaction = input.ssm_data_age_s + params_.period_s + params_.ssm.reaction_s;
-  ssm_->evaluate(data_, candidate_qd_, reaction, out.ssm);
+  if (input.ssm_obstacles.empty()) {
+    const double reaction = input.ssm_data_age_s + params_.period_s + params_.ssm.reaction_s;
+    ssm_->evaluate(data_, candidate_qd_, reaction, out.ssm);
+  } else {
+    ssm_->evaluate(data_, candidate_qd_, input.ssm_obstacles, out.ssm);
+  }
   if (out.ssm.speed_scale < 1.0)
     out.qdd_requested = (out.ssm.speed_scale * candidate_qd_ - qd_) / h;
 }
@@ -299,6 +303,22 @@ bool TrajectoryGenerator::integrate(GeneratorOutput& out, double h) noexcept {
   return feasible_all;
 }
 
+bool TrajectoryGenerator::per_obstacle_valid(const GeneratorInput& input) const noexcept {
+  const std::size_t n = input.obstacles.size();
+  if (!input.obstacle_growth_each_m.empty()) {
+    if (input.obstacle_growth_each_m.size() != n) return false;
+    for (const double g : input.obstacle_growth_each_m)
+      if (!(std::isfinite(g) && g >= 0.0)) return false;
+  }
+  if (!input.ssm_obstacles.empty()) {
+    if (input.ssm_obstacles.size() != n) return false;
+    for (const SsmObstacleTerms& o : input.ssm_obstacles)
+      if (!(o.reaction_s >= 0.0) || !(std::isfinite(o.intrusion_m) && o.intrusion_m >= 0.0))
+        return false;
+  }
+  return true;
+}
+
 bool TrajectoryGenerator::joint_target_valid(const GeneratorInput& input) const noexcept {
   const JointTarget& jt = input.joint_target;
   if (input.target || jt.q.size() != model_->dof() || !jt.q.allFinite()) return false;
@@ -316,9 +336,12 @@ void TrajectoryGenerator::emit_state(GeneratorOutput& out) const noexcept {
 FieldStatus TrajectoryGenerator::evaluate_fields(std::span<const Obstacle> obstacles,
                                                  const PointCloud* cloud,
                                                  std::span<const Obstacle> static_obstacles,
-                                                 double growth_m, GeneratorOutput& out) noexcept {
+                                                 double growth_m, GeneratorOutput& out,
+                                                 std::span<const double> growth_each_m) noexcept {
   // The person (primitives, then the cloud added), then the cell apart.
-  FieldStatus fs = field_.evaluate(data_, qd_, obstacles, out.field, growth_m);
+  FieldStatus fs = growth_each_m.empty()
+                       ? field_.evaluate(data_, qd_, obstacles, out.field, growth_m)
+                       : field_.evaluate(data_, qd_, obstacles, out.field, growth_each_m);
   if (fs == FieldStatus::kOk && cloud != nullptr)
     fs = field_.evaluate_cloud(data_, qd_, *cloud, params_.cloud, cloud_ws_, out.field, true);
   if (fs == FieldStatus::kOk)
@@ -340,8 +363,9 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   forward_kinematics(*model_, data_, q_);
   compute_tool_jacobian(*model_, data_);
   compute_link_jacobians(*model_, data_);
-  const FieldStatus fs = evaluate_fields(input.obstacles, input.cloud, input.static_obstacles,
-                                         input.obstacle_growth_m, out);
+  const FieldStatus fs =
+      evaluate_fields(input.obstacles, input.cloud, input.static_obstacles, input.obstacle_growth_m,
+                      out, input.obstacle_growth_each_m);
   if (fs == FieldStatus::kTooManyObstacles) return GeneratorStatus::kTooManyObstacles;
   if (fs != FieldStatus::kOk) return GeneratorStatus::kInvalidInput;
   if (input.commanded_qdd != nullptr) return commanded_terms(input, out);
@@ -464,7 +488,8 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
       (input.cloud != nullptr && !input.cloud->valid()) ||
       (input.has_joint_target && !joint_target_valid(input)) ||
       !(std::isfinite(input.obstacle_growth_m) && input.obstacle_growth_m >= 0.0) ||
-      (ssm_ && !input.hand_guiding && !input.obstacles.empty() &&
+      !per_obstacle_valid(input) ||
+      (ssm_ && !input.hand_guiding && !input.obstacles.empty() && input.ssm_obstacles.empty() &&
        !(std::isfinite(input.ssm_data_age_s) && input.ssm_data_age_s >= 0.0)))
     status = GeneratorStatus::kInvalidInput;
   if (status == GeneratorStatus::kOk && input.has_measured &&

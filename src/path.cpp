@@ -67,11 +67,16 @@ const char* to_string(Zone zone) noexcept {
   return "?";
 }
 
-double distance_from_base_axis(std::span<const Obstacle> person) noexcept {
+double distance_from_base_axis(std::span<const Obstacle> person,
+                               std::span<const ObstacleInfo> info) noexcept {
   // A vertical segment far longer than any cell stands for the axis.
   const Segment axis{Vec3(0.0, 0.0, -1e3), Vec3(0.0, 0.0, 1e3)};
   double d = std::numeric_limits<double>::infinity();
-  for (const Obstacle& o : person) d = std::min(d, closest_points(axis, o).distance);
+  for (std::size_t j = 0; j < person.size(); ++j) {
+    // An untracked part may reach its C past its primitive.
+    const double c = info.size() == person.size() ? info[j].intrusion_m : 0.0;
+    d = std::min(d, closest_points(axis, person[j]).distance - c);
+  }
   return d;
 }
 

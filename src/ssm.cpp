@@ -35,7 +35,8 @@ void SsmParams::validate() const {
 }
 
 SsmTerms protective_separation(const SsmParams& p, double separation_m, double approach,
-                               double reaction_s, double braking_s) noexcept {
+                               double reaction_s, double braking_s,
+                               double extra_intrusion_m) noexcept {
   SsmTerms t;
   t.separation = separation_m;
   t.approach_speed = std::max(approach, 0.0);
@@ -46,7 +47,7 @@ SsmTerms protective_separation(const SsmParams& p, double separation_m, double a
   t.s_r = t.approach_speed * t.reaction_time;
   // Constant deceleration: the approach speed falls linearly to 0 over braking_s.
   t.s_s = t.approach_speed * (p.stop_delay_s + 0.5 * braking_s);
-  t.constant = p.intrusion_m + p.sensor_error_m + p.robot_error_m;
+  t.constant = p.intrusion_m + extra_intrusion_m + p.sensor_error_m + p.robot_error_m;
   t.required = t.s_h + t.s_r + t.s_s + t.constant;
   return t;
 }
@@ -70,12 +71,12 @@ double speed_scale_human_speed(const SsmParams& p, double separation_m, double r
 }
 
 double largest_speed_scale(const SsmParams& p, double separation_m, double approach,
-                           double reaction_s, double braking_s) noexcept {
+                           double reaction_s, double braking_s, double extra_intrusion_m) noexcept {
   // S_p(sigma) = c0 + b sigma + a sigma^2: v_r and the braking time scale with sigma.
   const double v = std::max(approach, 0.0);
   const double vh = speed_scale_human_speed(p, separation_m, reaction_s, braking_s);
-  const double c0 =
-      vh * (reaction_s + p.stop_delay_s) + p.intrusion_m + p.sensor_error_m + p.robot_error_m;
+  const double c0 = vh * (reaction_s + p.stop_delay_s) + p.intrusion_m + extra_intrusion_m +
+                    p.sensor_error_m + p.robot_error_m;
   const double b = vh * braking_s + v * (reaction_s + p.stop_delay_s);
   const double a = 0.5 * v * braking_s;
   const double room = separation_m - p.guard_margin_m - c0;
@@ -133,7 +134,7 @@ bool SsmMonitor::measure(const RobotData& data, std::span<const Obstacle> person
 void SsmMonitor::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                           double reaction_s, SsmResult& out) const noexcept {
   evaluate_pairs(
-      data, qd, [reaction_s](const SsmPair&) { return reaction_s; }, out);
+      data, qd, [reaction_s](const SsmPair&) { return SsmObstacleTerms{reaction_s}; }, out);
 }
 
 void SsmMonitor::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
@@ -141,28 +142,41 @@ void SsmMonitor::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& q
                           SsmResult& out) const noexcept {
   const auto of = [reaction_s_per_obstacle](const SsmPair& p) {
     const auto j = static_cast<std::size_t>(p.obstacle);
-    return j < reaction_s_per_obstacle.size() ? reaction_s_per_obstacle[j] : kInf;
+    return SsmObstacleTerms{j < reaction_s_per_obstacle.size() ? reaction_s_per_obstacle[j] : kInf};
   };
   evaluate_pairs(data, qd, of, out);
 }
 
-template <class ReactionOf>
+void SsmMonitor::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                          std::span<const SsmObstacleTerms> per_obstacle,
+                          SsmResult& out) const noexcept {
+  const auto of = [per_obstacle](const SsmPair& p) {
+    const auto j = static_cast<std::size_t>(p.obstacle);
+    return j < per_obstacle.size() ? per_obstacle[j] : SsmObstacleTerms{kInf};
+  };
+  evaluate_pairs(data, qd, of, out);
+}
+
+template <class TermsOf>
 void SsmMonitor::evaluate_pairs(const RobotData& data, const Eigen::Ref<const VecX>& qd,
-                                const ReactionOf& reaction_of, SsmResult& out) const noexcept {
+                                const TermsOf& terms_of, SsmResult& out) const noexcept {
   out = SsmResult{};
   out.min_separation = kInf;
   if (used_ == 0) return;
-  out.valid = true;
   const double braking = braking_time(qd, deceleration_);
   double worst_margin = kInf;
   for (std::size_t k = 0; k < used_; ++k) {
     const SsmPair& p = pairs_[k];
-    const double reaction_s = reaction_of(p);
+    const SsmObstacleTerms o = terms_of(p);
+    if (o.exempt) continue;  // the guiding person's: not SSM
+    out.valid = true;
+    const double reaction_s = o.reaction_s;
+    const double c = std::max(o.intrusion_m, 0.0);
     const double v = approach_speed(data, p.link, p.s, p.toward, qd);
-    SsmTerms t = protective_separation(params_, p.separation, v, reaction_s, braking);
+    SsmTerms t = protective_separation(params_, p.separation, v, reaction_s, braking, c);
     out.min_separation = std::min(out.min_separation, p.separation);
-    out.speed_scale = std::min(out.speed_scale,
-                               largest_speed_scale(params_, p.separation, v, reaction_s, braking));
+    out.speed_scale = std::min(
+        out.speed_scale, largest_speed_scale(params_, p.separation, v, reaction_s, braking, c));
     // No bounded T_r (data of unknown age): no separation is enough (0 x inf
     // terms would be NaN and compare as nothing).
     if (!(reaction_s >= 0.0 && reaction_s < kInf)) {
@@ -177,6 +191,7 @@ void SsmMonitor::evaluate_pairs(const RobotData& data, const Eigen::Ref<const Ve
       out.worst_s = p.s;
     }
   }
+  if (!out.valid) out = SsmResult{};  // every pair exempt: nobody to monitor
 }
 
 }  // namespace dangerfield

@@ -202,6 +202,8 @@ Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, Super
   const int n = model.dof();
   path_from_ = path_dir_ = path_qdd_ = path_qd_ = VecX::Zero(n);
   person_df_.assign(static_cast<std::size_t>(std::max(generator_.params().max_obstacles, 1)), 0.0);
+  ssm_terms_.resize(static_cast<std::size_t>(std::max(generator_.params().max_obstacles, 0)));
+  growth_each_.resize(ssm_terms_.size());
   if (params_.controller == Controller::kSsm)
     path_ssm_.emplace(model, generator_.params().ssm, generator_.acceleration_bounds(),
                       generator_.params().max_obstacles);
@@ -432,6 +434,35 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
                          ? std::clamp(in.obstacles_age_s, 0.0, params_.max_obstacle_age_s)
                          : params_.max_obstacle_age_s;
   gin_.obstacle_growth_m = params_.growth_speed() * age;
+  // Each primitive's own C and extra age for SSM (the guard's T_r as above;
+  // a path controller's one period later: path_scale()) and the growth. A
+  // list of another size, or a bad value, is invalid input: the generator
+  // refuses the mismatched span.
+  const std::size_t n = in.obstacles.size();
+  info_ok_ = in.obstacle_info.empty() || in.obstacle_info.size() == n;
+  for (const ObstacleInfo& o : in.obstacle_info)
+    info_ok_ = info_ok_ && std::isfinite(o.intrusion_m) && o.intrusion_m >= 0.0 &&
+               std::isfinite(o.extra_age_s) && o.extra_age_s >= 0.0;
+  gin_.ssm_obstacles = {};
+  gin_.obstacle_growth_each_m = {};
+  // More obstacles than the workspace: the generator says so (kTooManyObstacles).
+  if (!in.obstacle_info.empty() && n > 0 && n <= ssm_terms_.size()) {
+    if (!info_ok_) {
+      // A span of another size: the generator refuses it (kInvalidInput).
+      gin_.ssm_obstacles = {ssm_terms_.data(), n == ssm_terms_.size() ? n - 1 : n + 1};
+    } else {
+      const double reaction =
+          params_.max_obstacle_age_s +
+          (follows_path(params_.controller) ? 2.0 : 1.0) * generator_.params().period_s +
+          generator_.params().ssm.reaction_s;
+      for (std::size_t j = 0; j < n; ++j) {
+        const ObstacleInfo& o = in.obstacle_info[j];
+        ssm_terms_[j] = SsmObstacleTerms{reaction + o.extra_age_s, o.intrusion_m, false};
+      }
+      gin_.ssm_obstacles = {ssm_terms_.data(), n};
+      exempt_guide(in, false);
+    }
+  }
   gin_.cloud = in.cloud;
   gin_.static_obstacles = in.static_obstacles;
   gin_.h_ext = in.h_ext_stale ? Vec6::Zero() : in.h_ext;  // a stale reading is not used
@@ -461,7 +492,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   if (g.field_valid) last_df_ = threshold_df_;
   // In a protective stop the generator only brakes: check the input here.
   if (state_ == SupervisorState::kProtectiveStop &&
-      (!g.field_valid || !gin_.h_ext.allFinite() ||
+      (!g.field_valid || !gin_.h_ext.allFinite() || !info_ok_ ||
        (in.has_measured && !(gin_.measured_q.allFinite() && gin_.measured_qd.allFinite()))))
     count_fault(TransitionReason::kInvalidInput);
 
@@ -527,7 +558,10 @@ double Supervisor::path_scale(const SupervisorInput& in, const VecX& qd) noexcep
   if (params_.controller == Controller::kZoneStop) {
     // Zones about the base: stop in the protective one, the tool at the
     // reduced speed in the warning one.
-    zone_ = next_zone(params_.zone, zone_, distance_from_base_axis(in.obstacles));
+    zone_ =
+        next_zone(params_.zone, zone_,
+                  distance_from_base_axis(
+                      in.obstacles, info_ok_ ? in.obstacle_info : std::span<const ObstacleInfo>{}));
     if (zone_ == Zone::kProtective) return 0.0;
     if (zone_ == Zone::kClear) return 1.0;
     compute_tool_jacobian(generator_.model(), path_data_);
@@ -540,7 +574,10 @@ double Supervisor::path_scale(const SupervisorInput& in, const VecX& qd) noexcep
   // reference's one step later.
   const double reaction = params_.max_obstacle_age_s + 2.0 * generator_.params().period_s +
                           generator_.params().ssm.reaction_s;
-  path_ssm_->evaluate(path_data_, qd, reaction, path_ssm_result_);
+  if (gin_.ssm_obstacles.size() == in.obstacles.size())
+    path_ssm_->evaluate(path_data_, qd, gin_.ssm_obstacles, path_ssm_result_);
+  else
+    path_ssm_->evaluate(path_data_, qd, reaction, path_ssm_result_);
   return path_ssm_result_.speed_scale;
 }
 
@@ -659,9 +696,11 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
       if (static_stop_) {
         // Guided out by hand, as when suspended, never further in.
         gin_.target.reset();
-        gin_.guard_static_contact = gin_.hand_guiding = true;
+        gin_.guard_static_contact = true;
+        exempt_guide(in, true);
         status = generator_.update(gin_, g);
-        gin_.guard_static_contact = gin_.hand_guiding = false;
+        exempt_guide(in, false);
+        gin_.guard_static_contact = false;
         if (status != GeneratorStatus::kOk) static_stop_ = false;
       } else {
         status = generator_.brake(in.obstacles, in.cloud, g, in.static_obstacles,
@@ -684,14 +723,13 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
       gin_.has_joint_target = false;
       gin_.target.reset();
       gin_.gamma = 0.0;
-      // A hand pushing the tool (above stall_force_n) guides it: no SSM guard
-      // (ISO/TS 15066 5.5.3). Without a push the arm still keeps S >= S_p.
-      // The guiding hand is where the tool is, not somewhere the data's age
-      // allows: no growth either.
-      gin_.hand_guiding = gin_.h_ext.head<3>().norm() > params_.stall_force_n;
-      if (gin_.hand_guiding) gin_.obstacle_growth_m = 0.0;
+      // A hand pushing the tool (above stall_force_n) guides it: its person
+      // leaves the SSM guard (ISO/TS 15066 5.5.3) and the growth (the hand
+      // is where the tool is, not where the data's age allows); everyone
+      // else keeps S >= S_p. Without a push the arm keeps S >= S_p of all.
+      exempt_guide(in, gin_.h_ext.head<3>().norm() > params_.stall_force_n);
       status = generator_.update(gin_, g);
-      gin_.hand_guiding = false;
+      exempt_guide(in, false);
       break;
     case SupervisorState::kStarting:
       break;
@@ -699,11 +737,28 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
   return status;
 }
 
+void Supervisor::exempt_guide(const SupervisorInput& in, bool guiding) noexcept {
+  const std::size_t n = gin_.ssm_obstacles.size();
+  if (!info_ok_ || n == 0 || n != in.obstacle_info.size()) return;  // no one known: no one exempt
+  // Each obstacle grown by its own extra age too; the guide not at all.
+  const double speed = params_.growth_speed();
+  bool own = false;
+  for (std::size_t j = 0; j < n; ++j) {
+    const ObstacleInfo& o = in.obstacle_info[j];
+    const bool guide = guiding && o.on_tool;
+    ssm_terms_[j].exempt = guide;
+    growth_each_[j] = guide ? 0.0 : gin_.obstacle_growth_m + speed * o.extra_age_s;
+    own = own || guide || (speed > 0.0 && o.extra_age_s > 0.0);
+  }
+  gin_.obstacle_growth_each_m =
+      own ? std::span<const double>(growth_each_.data(), n) : std::span<const double>{};
+}
+
 void Supervisor::recover_from_stop(const SupervisorInput& in, double t, bool stale,
                                    GeneratorStatus status, const GeneratorOutput& g,
                                    bool static_contact) noexcept {
   const bool valid =
-      std::isfinite(t) && !stale && !in.h_ext_stale && status == GeneratorStatus::kOk &&
+      std::isfinite(t) && !stale && !in.h_ext_stale && info_ok_ && status == GeneratorStatus::kOk &&
       g.field_valid && gin_.h_ext.allFinite() &&
       (!in.has_measured || (gin_.measured_q.allFinite() && gin_.measured_qd.allFinite()));
   // A static contact's stop also holds while the arm still touches.

@@ -312,7 +312,7 @@ TEST(CellConfig, TheTrackerSizesThePeopleAndTheStaleBound) {
   ASSERT_TRUE(c.tracker);
   EXPECT_EQ(c.tracker->max_people, 3);
   EXPECT_NEAR(c.supervisor.max_obstacle_age_s, 0.2 + 3.0 / 15.0 + c.generator.period_s, 1e-12);
-  EXPECT_GE(c.generator.max_obstacles, 3 * PersonModel::kPrimitives);
+  EXPECT_GE(c.generator.max_obstacles, 3 * PersonModel::kMaxPrimitives);
   try {
     (void)cell::parse_cell_config(text + "tracker: {allowed: [127.0.0.1], max_people: 0}\n",
                                   "cell.yaml");
@@ -796,9 +796,9 @@ CellRun run_with_stranger_tracker(const Skeleton* real_person, const Skeleton& s
       p.duration_s = 3.8;
       if (real_person != nullptr) {
         for (int k = 0; k < 30; ++k) {
-          Skeleton f = *real_person;
-          f.t_s = k / 30.0;
-          f.frame = k;
+          TrackerFrame f{k / 30.0, k, false, {*real_person}};
+          f.bodies.front().t_s = f.t_s;
+          f.bodies.front().frame = k;
           p.frames.push_back(f);
         }
         p.loop = true;
@@ -921,7 +921,7 @@ TEST(CellConfig, ErrorsNameFileLineAndKey) {
   expect("  latency_s: 0.05", "  latency_s: 0.05\n  colour: red", "tracker.colour: unknown key");
   expect("fifo_priority: 80", "fifo_priority: 120",
          "realtime.fifo_priority: expected 0 (normal scheduling) or a SCHED_FIFO priority 1-99");
-  expect("  df_inf: 18.0", "  df_inf: 30.0", "supervisor.df_sup: expected a finite value > df_inf");
+  expect("  df_inf: 30.0", "  df_inf: 42.0", "supervisor.df_sup: expected a finite value > df_inf");
   expect("egm:", "egmm:", "egm: required key is missing");
   expect("  reply_deadline_s: 0.002", "  reply_deadline_s: 0",
          "egm.reply_deadline_s: expected a finite value > 0");

@@ -181,7 +181,7 @@ TEST(Controllers, SsmKeepsTheSeparationForRandomPeople) {
 TEST(Controllers, TheControllerKeyIsReadAndChecked) {
   const std::string file = std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/head_on.yaml";
   std::string text = testing::read_file(file);
-  text.erase(text.find("ssm: {"), text.find('\n', text.find("ssm: {")) - text.find("ssm: {"));
+  ASSERT_EQ(text.find("ssm: {"), std::string::npos);  // the ssm: section below is the only one
   for (const char* name : {"danger_field", "danger_field+ssm", "ssm", "zone_stop"}) {
     const Scenario sc = parse_scenario(text + "controller: " + name + "\n", file);
     EXPECT_STREQ(to_string(sc.supervisor.controller), name);
@@ -243,12 +243,15 @@ TEST(Controllers, TheControllerKeyIsReadAndChecked) {
 }
 
 // docs/ssm.md's fast walker (2 m/s straight at the pick-up while the arm
-// heads there): the paper's controller lets S fall below S_p while it moves,
-// the SSM guard under it and the ssm controller do not; nobody is touched.
+// heads there, faster than SSM's v_h of 1.6 m/s): as the controllers saw
+// the person, the SSM guard under the paper's generator and the ssm
+// controller keep S >= S_p while they move the arm; the truth sees S <
+// S_p_true for a moment, and puts it down to the person's speed, not to a
+// controller; nobody is touched.
 TEST(Controllers, AFastWalkerIsKeptOutsideSpOnlyWithSsm) {
   Scenario sc = load_scenario(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/fast_walker.yaml");
   sc.duration_s = 20.0;  // the walk, the stand and the leaving
-  double violation[3] = {};
+  double violation[3] = {}, truth[3] = {}, within[3] = {};
   const Controller controllers[3] = {Controller::kDangerField, Controller::kDangerFieldSsm,
                                      Controller::kSsm};
   for (int i = 0; i < 3; ++i) {
@@ -257,17 +260,21 @@ TEST(Controllers, AFastWalkerIsKeptOutsideSpOnlyWithSsm) {
     quiet.keep_records = false;
     const SimSummary s = run_scenario(sc, quiet).summary;
     violation[i] = s.ssm_violation_s;
+    truth[i] = s.true_ssm_violation_s;
+    within[i] = s.true_ssm_violation_by_reason_s[2];
     EXPECT_EQ(s.contacts, 0) << to_string(controllers[i]);
+    EXPECT_EQ(s.true_contacts_moving, 0) << to_string(controllers[i]);
     EXPECT_EQ(s.limit_violations, 0) << to_string(controllers[i]);
     EXPECT_EQ(s.protective_stops, 0) << to_string(controllers[i]);
   }
   std::printf(
-      "fast walker, S < S_p while moving: danger_field %.3f s, danger_field+ssm %.3f s, "
-      "ssm %.3f s\n",
-      violation[0], violation[1], violation[2]);
-  EXPECT_GT(violation[0], 0.0);
+      "fast walker, S < S_p while moving (as seen / true): danger_field %.3f / %.3f s, "
+      "danger_field+ssm %.3f / %.3f s, ssm %.3f / %.3f s\n",
+      violation[0], truth[0], violation[1], truth[1], violation[2], truth[2]);
   EXPECT_EQ(violation[1], 0.0);
   EXPECT_EQ(violation[2], 0.0);
+  EXPECT_GT(truth[0] + truth[1] + truth[2], 0.0);  // 2 m/s is faster than SSM assumes
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(within[i], 0.0) << to_string(controllers[i]);
 }
 
 // `dangerfield sim --controller`: the summary names it and has the SSM keys
@@ -287,9 +294,9 @@ TEST(Controllers, TheSimCommandRunsAnyController) {
     EXPECT_TRUE(summary.contains(key)) << key;
   EXPECT_TRUE(summary["cycle_time_loss_s"].is_number()) << summary["cycle_time_loss_s"];
   const std::string header = testing::read_file((dir / "log.csv").string()).substr(0, 2000);
-  EXPECT_NE(
-      header.find("separation,ssm_required,ssm_margin,speed_scale,nearest_person,ssm_person\n"),
-      std::string::npos);
+  EXPECT_NE(header.find("separation,ssm_required,ssm_margin,speed_scale,nearest_person,ssm_person,"
+                        "true_separation,true_ssm_required,true_ssm_margin\n"),
+            std::string::npos);
   std::filesystem::remove_all(dir);
   const auto bad = testing::run_cli("sim " + scenario + " --controller iso");
   EXPECT_NE(bad.exit_code, 0);

@@ -28,7 +28,8 @@ const RobotModel& irb140() {
   return model;
 }
 
-// A person as six primitives about a floor point (x, y).
+// A person as the paper's six primitives about a floor point (x, y) (the
+// tracks below hold people of six).
 PersonPrimitives person_at(double x, double y) {
   const Vec3 c(x, y, 0.0);
   const Vec3 ls = c + Vec3(0, 0.2, 1.45), rs = c + Vec3(0, -0.2, 1.45);
@@ -52,7 +53,7 @@ VecX random_state(testing::Rng& rng, RobotData& data) {
 }
 
 TEST(PeopleTracks, TwoPeopleAreTwoTracksEachWithItsAge) {
-  PeopleTracks tracks(6);
+  PeopleTracks tracks(6, PersonModel::kPaperPrimitives);
   EXPECT_FALSE(std::isfinite(tracks.age(0.0)));  // no frame yet: unknown
   const PersonPrimitives near = person_at(0.8, 0.0), far = person_at(3.0, 1.0);
   tracks.see(7, &near, 1.00);
@@ -73,7 +74,7 @@ TEST(PeopleTracks, TwoPeopleAreTwoTracksEachWithItsAge) {
 }
 
 TEST(PeopleTracks, OneGoesStaleWhileTheOtherIsFresh) {
-  PeopleTracks tracks(6);
+  PeopleTracks tracks(6, PersonModel::kPaperPrimitives);
   const PersonPrimitives a = person_at(0.8, 0.0), b = person_at(2.0, 1.0);
   tracks.see(0, &a, 0.0);
   tracks.see(1, &b, 0.0);
@@ -84,7 +85,7 @@ TEST(PeopleTracks, OneGoesStaleWhileTheOtherIsFresh) {
 }
 
 TEST(PeopleTracks, APersonAFullListNoLongerNamesIsGone) {
-  PeopleTracks tracks(6);
+  PeopleTracks tracks(6, PersonModel::kPaperPrimitives);
   const PersonPrimitives a = person_at(0.8, 0.0), b = person_at(2.0, 1.0);
   tracks.see(4, &a, 0.0);
   tracks.see(5, &b, 0.0);
@@ -101,7 +102,7 @@ TEST(PeopleTracks, APersonAFullListNoLongerNamesIsGone) {
 }
 
 TEST(PeopleTracks, AHiddenPersonIsUnknownNotGone) {
-  PeopleTracks tracks(6);
+  PeopleTracks tracks(6, PersonModel::kPaperPrimitives);
   const PersonPrimitives front = person_at(1.0, 0.0), behind = person_at(1.6, 0.0);
   tracks.see(0, &front, 0.0);
   tracks.see(1, &behind, 0.0);
@@ -117,7 +118,7 @@ TEST(PeopleTracks, AHiddenPersonIsUnknownNotGone) {
   EXPECT_GT(tracks.unknown_frames(), 10);
   // A newcomer never seen usable is unknown from their first frame: no
   // primitives, and their age grows from it.
-  PeopleTracks fresh(6);
+  PeopleTracks fresh(6, PersonModel::kPaperPrimitives);
   fresh.see(3, nullptr, 1.0);
   fresh.see(3, nullptr, 1.1);
   EXPECT_TRUE(fresh.obstacles().empty());
@@ -125,7 +126,7 @@ TEST(PeopleTracks, AHiddenPersonIsUnknownNotGone) {
 }
 
 TEST(PeopleTracks, MorePeopleThanMaxPeopleAreUnknownData) {
-  PeopleTracks tracks(2);
+  PeopleTracks tracks(2, PersonModel::kPaperPrimitives);
   const PersonPrimitives p = person_at(1.0, 0.0);
   tracks.see(0, &p, 0.0);
   tracks.see(1, &p, 0.0);
@@ -147,15 +148,17 @@ TEST(PeopleTracks, TheFieldOfTwoPeopleIsTheSum) {
   FieldResult both = field.make_result(), one = field.make_result(), two = field.make_result();
   for (int trial = 0; trial < std::max(6, testing::test_count(50)); ++trial) {
     const VecX qd = random_state(rng, data);
-    PeopleTracks tracks(6);
+    PeopleTracks tracks(6, PersonModel::kPaperPrimitives);
     const PersonPrimitives a = person_at(rng.uniform(0.5, 1.5), rng.uniform(-1.0, 1.0));
     const PersonPrimitives b = person_at(rng.uniform(-2.0, -0.5), rng.uniform(-1.0, 1.0));
     tracks.see(0, &a, 0.0);
     tracks.see(1, &b, 0.0);
     const double g = rng.uniform(0.0, 0.2);
     ASSERT_EQ(field.evaluate(data, qd, tracks.obstacles(), both, g), FieldStatus::kOk);
-    ASSERT_EQ(field.evaluate(data, qd, a, one, g), FieldStatus::kOk);
-    ASSERT_EQ(field.evaluate(data, qd, b, two, g), FieldStatus::kOk);
+    ASSERT_EQ(field.evaluate(data, qd, std::span<const Obstacle>(a.data(), 6), one, g),
+              FieldStatus::kOk);
+    ASSERT_EQ(field.evaluate(data, qd, std::span<const Obstacle>(b.data(), 6), two, g),
+              FieldStatus::kOk);
     EXPECT_NEAR(both.sdf, one.sdf + two.sdf, 1e-12 * both.sdf);
     EXPECT_NEAR(both.ddf, one.ddf + two.ddf, 1e-12 * (1.0 + std::abs(both.ddf)));
     EXPECT_LE((both.grad_sdf_q - one.grad_sdf_q - two.grad_sdf_q).norm(),
@@ -398,6 +401,11 @@ TEST(PeopleTracks, AQuarterSecondTrackerWorksWithEveryController) {
     if (c == Controller::kSsm || c == Controller::kDangerFieldSsm) {
       EXPECT_EQ(r.summary.ssm_violation_s, 0.0) << to_string(c);
     }
+    // The paper's controller knows the age only through its field's growth,
+    // not the person's possible approach during T_r + T_s.
+    if (c == Controller::kDangerField) {
+      EXPECT_GT(r.summary.ssm_violation_s, 1.0);
+    }
   }
 }
 
@@ -426,7 +434,7 @@ TEST(PeopleTracks, TheThresholdsSeeEachPersonsOwnField) {
   sc.supervisor.age_growth_mps = 0.0;  // the people as tracked, not grown by their age
   const RobotModel& model = irb140();
   RobotData data(model);
-  DangerField field(model, sc.generator.field, PersonModel::kPrimitives);
+  DangerField field(model, sc.generator.field, PersonModel::kMaxPrimitives);
   FieldResult alone = field.make_result();
   double worst_gap = 0.0, worst_sum_gap = 0.0, largest_sum = 0.0;
   long checked = 0;
@@ -435,14 +443,14 @@ TEST(PeopleTracks, TheThresholdsSeeEachPersonsOwnField) {
   o.keep_records = false;
   o.on_cycle = [&](const CycleView& v) {
     const GeneratorOutput& g = v.output.generator;
-    if (g.field_valid && v.tracked.size() == 24 && q.size() == 6 && checked < 400 &&
+    if (g.field_valid && v.tracked.size() == 40 && q.size() == 6 && checked < 400 &&
         v.record.state == SupervisorState::kRunning) {
-      // Each person's DF by an evaluation of their six primitives alone.
+      // Each person's DF by an evaluation of their ten primitives alone.
       forward_kinematics(model, data, q);
       compute_link_jacobians(model, data);
       double largest = 0.0, sum = 0.0;
       for (std::size_t k = 0; k < 4; ++k) {
-        ASSERT_EQ(field.evaluate(data, qd, v.tracked.subspan(6 * k, 6), alone), FieldStatus::kOk);
+        ASSERT_EQ(field.evaluate(data, qd, v.tracked.subspan(10 * k, 10), alone), FieldStatus::kOk);
         largest = std::max(largest, alone.df);
         sum += alone.df;
       }
@@ -545,7 +553,7 @@ TEST(PeopleTracks, AnAzureKinectTrackerSeesTheBodyWithTheForearmEndingAtTheWrist
   const PersonModel nite(SkeletonLayout::nite15(), PrimitiveJoints::nite15(), BodyRadii{}, 0.5);
   const PersonModel kinect(azure.layout, PrimitiveJoints::azure_kinect32(), BodyRadii{}, 0.5);
   const double k = body.height / 1.75;
-  std::array<Obstacle, PersonModel::kPrimitives> a, b;
+  PersonPrimitives a, b;
   int frames = 0;
   long last_frame = -1;
   for (double t = 0.0; t < 6.0; t += 0.004) {
@@ -589,7 +597,7 @@ TEST(PeopleTracks, AnAzureKinectTrackerSeesTheBodyWithTheForearmEndingAtTheWrist
 // Each obstacle's age is its own person's: a fresh frame of one person
 // leaves the other's age growing; age() is the oldest.
 TEST(PeopleTracks, EachObstacleIsAsOldAsItsOwnPersonsFrame) {
-  PeopleTracks tracks(3);
+  PeopleTracks tracks(3, PersonModel::kPaperPrimitives);
   PersonPrimitives a{}, b{};
   for (auto* p : {&a, &b})
     for (Obstacle& o : *p) o = Sphere{Vec3(2, 0, 1), 0.1};
@@ -611,9 +619,10 @@ TEST(PeopleTracks, AScenarioNamesItsTrackersLayout) {
   // The bystander's cell and task, its person replaced.
   const std::string file = std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/bystander.yaml";
   std::string head = testing::read_file(file);
-  const std::size_t from = head.find("\nperson:"), to = head.find("\n\n", from + 1);
-  ASSERT_NE(to, std::string::npos);
-  head.erase(from, to - from);
+  const std::size_t from = head.find("\nperson:");
+  ASSERT_NE(from, std::string::npos);
+  head.erase(from, std::min(head.find("\n\n", from + 1), head.size()) - from);
+  head += "\n";
   head.replace(head.find("duration_s: 60"), 14, "duration_s: 5");
   head += "people:\n";
   const std::string one = "  - {start: [2, 0], timeline: [], tracker: {layout: azure_kinect32}}\n";

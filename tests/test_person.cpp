@@ -77,7 +77,11 @@ TEST(Person, NiteAndAzureKinectLayoutsGiveTheSamePrimitives) {
                                                        {"right_elbow", "ELBOW_RIGHT"},
                                                        {"right_hand", "WRIST_RIGHT"},
                                                        {"left_hip", "HIP_LEFT"},
-                                                       {"right_hip", "HIP_RIGHT"}};
+                                                       {"right_hip", "HIP_RIGHT"},
+                                                       {"left_knee", "KNEE_LEFT"},
+                                                       {"left_foot", "ANKLE_LEFT"},
+                                                       {"right_knee", "KNEE_RIGHT"},
+                                                       {"right_foot", "ANKLE_RIGHT"}};
   for (const auto& [from, to] : table) {
     const auto i = static_cast<std::size_t>(nite.index(from));
     const auto j = static_cast<std::size_t>(azure.index(to));
@@ -86,30 +90,113 @@ TEST(Person, NiteAndAzureKinectLayoutsGiveTheSamePrimitives) {
   }
   const PersonModel pn(nite, PrimitiveJoints::nite15(), BodyRadii{}, 0.5);
   const PersonModel pa(azure, PrimitiveJoints::azure_kinect32(), BodyRadii{}, 0.5);
-  std::array<Obstacle, 6> on{}, oa{};
-  ASSERT_TRUE(pn.to_primitives(n, on));
-  ASSERT_TRUE(pa.to_primitives(a, oa));
-  for (int k = 0; k < 6; ++k)
+  PersonPrimitives on{}, oa{};
+  PersonIntrusions cn{}, ca{};
+  ASSERT_TRUE(pn.to_primitives(n, on, &cn));
+  ASSERT_TRUE(pa.to_primitives(a, oa, &ca));
+  ASSERT_EQ(pn.primitives(), 10);
+  for (int k = 0; k < 10; ++k) {
     expect_same(on[static_cast<std::size_t>(k)], oa[static_cast<std::size_t>(k)]);
-  // The paper's model: 4 limb capsules, the torso triangle, the head sphere.
+    EXPECT_EQ(cn[static_cast<std::size_t>(k)], 0.0);  // every part tracked: no C
+  }
+  // The paper's six (4 arm capsules, the torso triangle, the head sphere),
+  // then the legs: thigh and shank capsules, hip -> knee -> foot.
   EXPECT_TRUE(std::holds_alternative<Capsule>(on[0]) && std::holds_alternative<Capsule>(on[3]));
   EXPECT_TRUE(std::holds_alternative<Triangle>(on[4]));
   EXPECT_EQ(std::get<Sphere>(on[5]).radius, BodyRadii{}.head);
   EXPECT_EQ(std::get<Capsule>(on[1]).radius, BodyRadii{}.forearm);
+  const auto at = [&](const char* joint) {
+    return n.position[static_cast<std::size_t>(nite.index(joint))];
+  };
+  EXPECT_EQ(std::get<Capsule>(on[6]).axis.a, at("left_hip"));
+  EXPECT_EQ(std::get<Capsule>(on[6]).axis.b, at("left_knee"));
+  EXPECT_EQ(std::get<Capsule>(on[6]).radius, BodyRadii{}.thigh);
+  EXPECT_EQ(std::get<Capsule>(on[9]).axis.a, at("right_knee"));
+  EXPECT_EQ(std::get<Capsule>(on[9]).axis.b, at("right_foot"));
+  EXPECT_EQ(std::get<Capsule>(on[9]).radius, BodyRadii{}.shank);
+}
+
+// The paper's person: its six primitives as they were, and the legs it does
+// not model counted as the torso's C (their reach from the hips).
+TEST(Person, ThePapersPersonHasNoLegsAndCountsTheirReachAsC) {
+  const SkeletonLayout nite = SkeletonLayout::nite15();
+  const PersonModel full(nite, PrimitiveJoints::nite15(), BodyRadii{}, 0.5);
+  const PersonModel paper(nite, PrimitiveJoints::nite15(), BodyRadii{}, 0.5, BodyParts::kPaper);
+  EXPECT_EQ(paper.primitives(), 6);
+  const Skeleton n = nite_frame();
+  PersonPrimitives a{}, b{};
+  PersonIntrusions ca{}, cb{};
+  ASSERT_TRUE(full.to_primitives(n, a, &ca));
+  ASSERT_TRUE(paper.to_primitives(n, b, &cb));
+  for (int k = 0; k < 6; ++k)
+    expect_same(a[static_cast<std::size_t>(k)], b[static_cast<std::size_t>(k)]);
+  const double hips = (n.position[static_cast<std::size_t>(nite.index("left_hip"))] -
+                       n.position[static_cast<std::size_t>(nite.index("right_hip"))])
+                          .norm();
+  EXPECT_DOUBLE_EQ(cb[4], BodyRadii{}.leg_reach + 0.5 * hips);
+  for (const int k : {0, 1, 2, 3, 5}) EXPECT_EQ(cb[static_cast<std::size_t>(k)], 0.0);
+  // A person without legs in the paper's model no longer holds a frame up
+  // for a knee it does not use.
+  Skeleton knee = n;
+  knee.confidence[static_cast<std::size_t>(nite.index("left_knee"))] = 0.0;
+  EXPECT_TRUE(paper.to_primitives(knee, b, &cb));
+}
+
+// A leg the tracker does not see (below confidence, or not in the layout)
+// is where it can be: within its reach of its hip (or, the foot alone, of
+// the knee), its C that reach; the frame stays usable.
+TEST(Person, AnUntrackedLegIsItsReachFromTheHip) {
+  const SkeletonLayout nite = SkeletonLayout::nite15();
+  const PersonModel model(nite, PrimitiveJoints::nite15(), BodyRadii{}, 0.5);
+  const Skeleton n = nite_frame();
+  const auto at = [&](const char* joint) {
+    return n.position[static_cast<std::size_t>(nite.index(joint))];
+  };
+  PersonPrimitives out{};
+  PersonIntrusions c{};
+  Skeleton knee = n;
+  knee.confidence[static_cast<std::size_t>(nite.index("left_knee"))] = 0.2;
+  ASSERT_TRUE(model.to_primitives(knee, out, &c));
+  EXPECT_EQ(std::get<Capsule>(out[6]).axis.a, at("left_hip"));
+  EXPECT_EQ(std::get<Capsule>(out[6]).axis.b, at("left_hip"));
+  EXPECT_EQ(std::get<Capsule>(out[7]).axis.b, at("left_hip"));
+  EXPECT_EQ(c[6], BodyRadii{}.leg_reach);
+  EXPECT_EQ(c[7], BodyRadii{}.leg_reach);
+  EXPECT_EQ(c[8], 0.0);  // the other leg is seen
+  EXPECT_EQ(c[9], 0.0);
+  Skeleton foot = n;
+  foot.position[static_cast<std::size_t>(nite.index("right_foot"))].z() = NAN;
+  ASSERT_TRUE(model.to_primitives(foot, out, &c));
+  EXPECT_EQ(std::get<Capsule>(out[8]).axis.b, at("right_knee"));  // the thigh as seen
+  EXPECT_EQ(c[8], 0.0);
+  EXPECT_EQ(std::get<Capsule>(out[9]).axis.a, at("right_knee"));
+  EXPECT_EQ(std::get<Capsule>(out[9]).axis.b, at("right_knee"));
+  const double thigh = (at("right_knee") - at("right_hip")).norm();
+  EXPECT_DOUBLE_EQ(c[9], std::max(BodyRadii{}.leg_reach - thigh, 0.5 * BodyRadii{}.leg_reach));
+  // A layout without legs: never tracked, C every frame.
+  PrimitiveJoints no_legs = PrimitiveJoints::nite15();
+  no_legs.left_knee = no_legs.left_foot = no_legs.right_knee = no_legs.right_foot = "";
+  const PersonModel legless(nite, no_legs, BodyRadii{}, 0.5);
+  ASSERT_TRUE(legless.to_primitives(n, out, &c));
+  for (const int k : {6, 7, 8, 9}) EXPECT_EQ(c[static_cast<std::size_t>(k)], BodyRadii{}.leg_reach);
+  for (const int k : {0, 1, 2, 3, 4, 5}) EXPECT_EQ(c[static_cast<std::size_t>(k)], 0.0);
 }
 
 TEST(Person, LowConfidenceOrBrokenFramesAreAnUnknownPerson) {
   const SkeletonLayout nite = SkeletonLayout::nite15();
   const PersonModel model(nite, PrimitiveJoints::nite15(), BodyRadii{}, 0.5);
-  std::array<Obstacle, 6> out{};
+  PersonPrimitives out{};
   Skeleton s = nite_frame();
   ASSERT_TRUE(model.to_primitives(s, out));
   Skeleton low = s;
   low.confidence[static_cast<std::size_t>(nite.index("left_elbow"))] = 0.4;
   EXPECT_FALSE(model.to_primitives(low, out));
-  Skeleton knee = s;  // a joint the primitives do not use does not matter
-  knee.confidence[static_cast<std::size_t>(nite.index("left_knee"))] = 0.0;
-  EXPECT_TRUE(model.to_primitives(knee, out));
+  Skeleton neck = s;  // a joint the primitives do not use does not matter
+  neck.confidence[static_cast<std::size_t>(nite.index("neck"))] = 0.0;
+  EXPECT_TRUE(model.to_primitives(neck, out));
+  Skeleton hip = s;  // the hips hold the torso and the legs
+  hip.confidence[static_cast<std::size_t>(nite.index("left_hip"))] = 0.0;
+  EXPECT_FALSE(model.to_primitives(hip, out));
   Skeleton nan = s;
   nan.position[static_cast<std::size_t>(nite.index("head"))].x() = NAN;
   EXPECT_FALSE(model.to_primitives(nan, out));

@@ -1,5 +1,6 @@
 // Real-time discipline: the per-cycle calls allocate nothing. Global operator
-// new is replaced in this test binary and counts while a guard is active.
+// new and malloc are replaced in this test binary and count while a guard is
+// active.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -26,14 +27,59 @@ std::atomic<bool> g_counting{false};
 thread_local bool t_counted = false;  // only the threads being audited count
 }  // namespace
 
+// Eigen's dynamic matrices allocate with malloc, not operator new: malloc
+// is replaced too (glibc's own underneath; not in sanitizer builds, whose
+// runtime replaces malloc itself), and each allocation counts once.
+#if !defined(__SANITIZE_ADDRESS__) && defined(__GLIBC__)
+#define DANGERFIELD_COUNT_MALLOC 1
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+}
+#endif
+
+namespace {
+void count_allocation() {
+  if (t_counted && g_counting.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+void* raw_malloc(std::size_t size) {
+#ifdef DANGERFIELD_COUNT_MALLOC
+  return __libc_malloc(size);
+#else
+  count_allocation();
+  return std::malloc(size);
+#endif
+}
+}  // namespace
+
+#ifdef DANGERFIELD_COUNT_MALLOC
+extern "C" {
+void* malloc(std::size_t size) {
+  count_allocation();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  count_allocation();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  count_allocation();
+  return __libc_realloc(p, size);
+}
+}
+#endif
+
 // A replacement allocator on malloc/free: GCC's pairing check does not know
 // that these are the replacements of each other.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
-  if (t_counted && g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+#ifdef DANGERFIELD_COUNT_MALLOC
+  count_allocation();
+#endif
+  if (void* p = raw_malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
 void operator delete(void* p) noexcept { std::free(p); }
@@ -62,6 +108,13 @@ TEST(RealTime, CounterSeesAllocations) {
   auto* v = new std::vector<double>(100);
   EXPECT_GE(counter.count(), 2);  // the vector and its buffer: the counter works
   delete v;
+#ifdef DANGERFIELD_COUNT_MALLOC
+  // And Eigen's heap (malloc): one dynamic vector is one allocation.
+  const long before = counter.count();
+  const Eigen::VectorXd w = Eigen::VectorXd::Constant(100, 1.0);
+  EXPECT_EQ(counter.count(), before + 1);
+  EXPECT_EQ(w.sum(), 100.0);
+#endif
 }
 
 TEST(RealTime, KinematicsAndFieldCycleAllocatesNothing) {
@@ -112,9 +165,16 @@ TEST(RealTime, CloudFieldAndVoxelFilterAllocateNothing) {
   VoxelFilter voxels(0.03, cloud.size());
   const std::vector<Obstacle> person = testing::paper_person();
   double sink = 0.0;
+  // The states drawn before counting: drawing allocates, the cycle may not.
+  std::vector<VecX> qs, qds;
+  for (int i = 0; i < 20; ++i) {
+    qs.push_back(rng.config(model));
+    qds.push_back(VecX::Constant(6, rng.uniform(-1, 1)));
+  }
   AllocationCounter counter;
   for (int i = 0; i < 20; ++i) {
-    const VecX q = rng.config(model), qd = VecX::Constant(6, rng.uniform(-1, 1));
+    const VecX& q = qs[static_cast<std::size_t>(i)];
+    const VecX& qd = qds[static_cast<std::size_t>(i)];
     forward_kinematics(model, data, q);
     compute_link_jacobians(model, data);
     if (!voxels.filter(cloud, filtered)) sink += 1e9;
@@ -262,6 +322,40 @@ TEST(RealTime, SsmAndZoneControllersAllocateNothing) {
 // then, one leaving and coming back), the copy the cell hands from its
 // tracker thread, and the supervisor with the field grown by their age:
 // nothing allocated.
+// A standing person of the NiTE layout at floor point (x, y), every joint seen.
+Skeleton standing_skeleton(double x, double y, int id) {
+  const SkeletonLayout nite = SkeletonLayout::nite15();
+  Skeleton s = Skeleton::for_layout(nite);
+  s.person = id;
+  const Vec3 c(x, y, 0.0);
+  const std::pair<const char*, Vec3> joints[] = {{"head", {0, 0, 1.65}},
+                                                 {"neck", {0, 0, 1.5}},
+                                                 {"torso", {0, 0, 1.2}},
+                                                 {"left_shoulder", {0, 0.2, 1.45}},
+                                                 {"left_elbow", {0, 0.25, 1.15}},
+                                                 {"left_hand", {0.05, 0.25, 0.9}},
+                                                 {"right_shoulder", {0, -0.2, 1.45}},
+                                                 {"right_elbow", {0, -0.25, 1.15}},
+                                                 {"right_hand", {0.05, -0.25, 0.9}},
+                                                 {"left_hip", {0, 0.1, 0.93}},
+                                                 {"left_knee", {0.03, 0.1, 0.5}},
+                                                 {"left_foot", {0, 0.1, 0.05}},
+                                                 {"right_hip", {0, -0.1, 0.93}},
+                                                 {"right_knee", {0.03, -0.1, 0.5}},
+                                                 {"right_foot", {0, -0.1, 0.05}}};
+  for (const auto& [name, p] : joints) {
+    const auto i = static_cast<std::size_t>(nite.index(name));
+    s.position[i] = c + p;
+    s.confidence[i] = 1.0;
+  }
+  return s;
+}
+
+// Six people with legs, fed frame by frame through the one frames -> tracks
+// path (PersonModel, PeopleTracks::see_frame: a person leaving and coming
+// back, one unusable now and then, a leg unseen, an identity jump), their
+// own C and a guide's hand on the tool, under danger_field+ssm: nothing
+// allocates, in the tracks, the projection of the guide nor the supervisor.
 TEST(RealTime, SeveralPeopleAllocateNothing) {
   const RobotModel model = io::load_robot("irb140");
   const VecX q0 = home_q();
@@ -270,45 +364,63 @@ TEST(RealTime, SeveralPeopleAllocateNothing) {
   SupervisorParams sp;
   sp.df_sup = 1e6;
   sp.df_inf = 1e5;
+  sp.controller = Controller::kDangerFieldSsm;
   GeneratorParams gp;
-  gp.max_obstacles = PeopleTracks::kDefaultMaxPeople * PersonModel::kPrimitives;
+  gp.max_obstacles = 2 * PeopleTracks::kDefaultMaxPeople * PersonModel::kMaxPrimitives;
   Supervisor sup(model, gp, sp, task);
-  SupervisorInput in = sup.make_input();
+  SupervisorParams suspended_sp = sp;  // suspended at once, for good: the hand guides it
+  suspended_sp.df_sup = 1e-6;
+  suspended_sp.df_inf = 1e-7;
+  Supervisor suspended(model, gp, suspended_sp, task);
+  SupervisorOutput suspended_out = suspended.make_output();
+  SupervisorInput in = sup.make_input(), suspended_in = suspended.make_input();
   SupervisorOutput out = sup.make_output();
-  in.measured_q = q0;
+  in.measured_q = suspended_in.measured_q = q0;
   in.has_measured = true;
-  std::vector<PersonPrimitives> people;
-  for (int i = 0; i < 6; ++i) {
-    const std::vector<Obstacle> p = testing::paper_person(Vec3(1.0 + 0.3 * i, 0.5 * i - 1.0, -0.3));
-    PersonPrimitives a{};
-    std::copy(p.begin(), p.end(), a.begin());
-    people.push_back(a);
+  const PersonModel body(SkeletonLayout::nite15(), PrimitiveJoints::nite15(), BodyRadii{}, 0.5);
+  std::vector<TrackerFrame> frames(4);
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    frames[f].lists_everyone = true;
+    for (int i = 0; i < 6; ++i)
+      frames[f].bodies.push_back(standing_skeleton(1.0 + 0.3 * i, 0.5 * i - 1.0, i));
   }
-  PeopleTracks tracks, handed;  // the tracker thread's, the loop's copy
-  int ids[6] = {0, 1, 2, 3, 4, 5};
+  frames[1].bodies.pop_back();               // person 5 leaves, comes back
+  frames[2].bodies[2].confidence[0] = 0.0;   // person 2 unusable: their head unseen
+  frames[2].bodies[3].confidence[10] = 0.0;  // person 3's left knee unseen: C for that leg
+  frames[3].bodies[4] = standing_skeleton(-1.5, 1.5, 4);  // person 4 jumps: two bodies
+  PeopleTracks tracks, handed;                            // the tracker thread's, the loop's copy
+  const int guide[1] = {1};
+  VecX q_suspended = q0;
   AllocationCounter counter;
   for (int k = 0; k < 2000; ++k) {
     const double t = 0.004 * k;
-    if (k % 8 == 0) {                                 // a 30 Hz-like frame: a full list
-      const int listed = (k / 400) % 2 == 0 ? 6 : 5;  // person 5 leaves, comes back
-      for (int i = 0; i < listed; ++i)
-        tracks.see(i, i == 2 && (k / 80) % 3 == 0 ? nullptr : &people[static_cast<std::size_t>(i)],
-                   t - 0.05);
-      tracks.keep_only(std::span<const int>(ids, static_cast<std::size_t>(listed)), t - 0.05);
+    if (k % 8 == 0) {  // a 30 Hz-like frame: a full list
+      const TrackerFrame& f = frames[static_cast<std::size_t>((k / 8) % 4)];
+      tracks.see_frame(f, body, t - 0.05);
       handed = tracks;
     }
     in.t_s = t;
     in.obstacles = handed.obstacles();
+    in.obstacle_info = handed.obstacle_info(guide);
     in.obstacles_age_s = handed.age(t);
-    in.person_primitives = PersonModel::kPrimitives;  // each person's DF for the thresholds
+    in.person_primitives = handed.primitives_per_person();  // each person's DF for the thresholds
+    in.h_ext.head<3>() = Vec3(0.0, (k / 100) % 2 == 0 ? 40.0 : 0.0, 0.0);  // a push on and off
+    (void)handed.nearest_hand(Vec3(1.0, 0.0, 0.9), 0.3);
     (void)sup.update(in, out);
+    q_suspended = suspended_in.measured_q;
+    suspended_in = in;  // the same people and push, its own arm
+    suspended_in.measured_q = q_suspended;
+    (void)suspended.update(suspended_in, suspended_out);
     if (out.reference_valid) in.measured_q = out.generator.q;
+    if (suspended_out.reference_valid) suspended_in.measured_q = suspended_out.generator.q;
     Transition tr;
-    while (sup.pop_transition(tr)) {
+    while (sup.pop_transition(tr) || suspended.pop_transition(tr)) {
     }
   }
   EXPECT_EQ(counter.count(), 0);
   EXPECT_GT(tracks.unknown_frames(), 0);
+  EXPECT_GT(tracks.identity_jumps(), 0);
+  EXPECT_EQ(suspended.state(), SupervisorState::kSuspended);
 }
 
 // A stall (the tool's way is the long way round joint 1, whose limit stops

@@ -148,6 +148,12 @@ class DangerField {
   [[nodiscard]] FieldStatus evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                                      std::span<const Obstacle> obstacles, FieldResult& out,
                                      double growth_m = 0.0) const noexcept;
+  /// The same with each obstacle grown by its own amount (m): one value per
+  /// obstacle, each >= 0 and finite (else kNonFiniteInput): people tracked
+  /// apart, or the one guiding the arm by hand not grown. Real-time safe.
+  [[nodiscard]] FieldStatus evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                                     std::span<const Obstacle> obstacles, FieldResult& out,
+                                     std::span<const double> growth_per_obstacle_m) const noexcept;
 
   /// The field of a point cloud (each point an obstacle point for every link,
   /// weighted), with dSDF/dq, dDF/dqd and the minimum clearance; no per-pair
@@ -180,6 +186,10 @@ class DangerField {
   FieldTerms terms_;
   GaussLegendre rule_;
   GaussLegendre cloud_rule_{16};  // the fixed rule of evaluate_cloud()'s fast points
+  template <class GrowthOf>
+  FieldStatus evaluate_grown(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                             std::span<const Obstacle> obstacles, FieldResult& out,
+                             bool growth_valid, const GrowthOf& growth_of) const noexcept;
 };
 
 }  // namespace dangerfield

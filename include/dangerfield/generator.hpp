@@ -174,6 +174,10 @@ struct GeneratorInput {
   /// whose T_r holds the age) sees every primitive grown by this much
   /// (DangerField::evaluate). The supervisor passes age_growth_mps x age.
   double obstacle_growth_m = 0.0;
+  /// Each obstacle's own growth (m; empty: obstacle_growth_m for every one),
+  /// one per `obstacles` entry, each >= 0 and finite (else kInvalidInput):
+  /// the supervisor leaves the person guiding the arm by hand ungrown.
+  std::span<const double> obstacle_growth_each_m;
   /// The age of the obstacle data the SSM guard plans with (s, capture to
   /// use, the tracker's latency included): T_r = this + period_s +
   /// ssm.reaction_s. The supervisor passes max_obstacle_age_s, the most the
@@ -181,14 +185,23 @@ struct GeneratorInput {
   /// between frames faster than any brake (v_h per second of age). >= 0 and
   /// finite when the guard is on and there are obstacles, else kInvalidInput.
   double ssm_data_age_s = 0.0;
+  /// The SSM guard's terms of each obstacle (empty: every one with T_r from
+  /// ssm_data_age_s, no C of its own, monitored): one per `obstacles` entry,
+  /// with T_r >= 0 (+inf: unknown age, nothing may move toward it) and C
+  /// finite and >= 0, else kInvalidInput. The supervisor sets each
+  /// primitive's own C (ObstacleInfo::intrusion_m) and exempts the person
+  /// guiding the arm by hand, and no one else.
+  std::span<const SsmObstacleTerms> ssm_obstacles;
   /// A path controller's step (the supervisor's `ssm` and `zone_stop`
   /// controllers): when set (size dof), this acceleration replaces the terms
   /// of eq. 5, which are then zero; the field is still evaluated (for the
   /// record and the supervisor), the limit stage still applies, the SSM
   /// guard does not (the path controller scales its own speed).
   const VecX* commanded_qdd = nullptr;
-  /// The person guides the arm by hand (the supervisor's SUSPENDED state):
-  /// the SSM guard is off, as ISO/TS 15066 5.5.3 hand guiding is not SSM.
+  /// Every obstacle is the person guiding the arm by hand: the SSM guard is
+  /// off, as ISO/TS 15066 5.5.3 hand guiding is not SSM. With others in the
+  /// cell, exempt the guide alone instead (ssm_obstacles[j].exempt): the
+  /// supervisor does.
   bool hand_guiding = false;
 };
 
@@ -302,7 +315,8 @@ class TrajectoryGenerator {
   // after the kinematics; sets field_valid and the summary fields when kOk.
   FieldStatus evaluate_fields(std::span<const Obstacle> obstacles, const PointCloud* cloud,
                               std::span<const Obstacle> static_obstacles, double growth_m,
-                              GeneratorOutput& out) noexcept;
+                              GeneratorOutput& out,
+                              std::span<const double> growth_each_m = {}) noexcept;
   // Evaluates kinematics, field and every term at (q_, qd_) into out.
   GeneratorStatus evaluate_terms(const GeneratorInput& input, GeneratorOutput& out) noexcept;
   // Removes from out.external what would drive a link deeper into a static
@@ -316,6 +330,8 @@ class TrajectoryGenerator {
   bool integrate(GeneratorOutput& out, double h) noexcept;
   void emit_state(GeneratorOutput& out) const noexcept;
   bool joint_target_valid(const GeneratorInput& input) const noexcept;
+  bool per_obstacle_valid(
+      const GeneratorInput& input) const noexcept;  // the spans' sizes and values
 
   const RobotModel* model_;
   GeneratorParams params_;

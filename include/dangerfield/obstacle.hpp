@@ -33,6 +33,24 @@ struct MeshRef {
 };
 using Obstacle = std::variant<Point, Segment, Triangle, Sphere, Capsule, Box, MeshRef>;
 
+/// What a controller knows of one obstacle primitive beside its shape: one
+/// per primitive, beside the obstacle list (PeopleTracks::obstacle_info()).
+struct ObstacleInfo {
+  /// C of ISO 13855 for this primitive (m, >= 0 and finite): how far the body
+  /// part it stands for may reach past it (an untracked leg from its hip, the
+  /// legs of the paper's person past the torso); SSM adds it to S_p.
+  double intrusion_m = 0.0;
+  /// How much older this primitive's data are than its person's (s, >= 0
+  /// and finite): a part the last frames did not see, kept from the frame
+  /// that did (PeopleTracks). T_r and the growth count it on top of the
+  /// person's age.
+  double extra_age_s = 0.0;
+  /// Its person has a hand on the tool: while the supervisor is hand guiding
+  /// (suspended under a push), this person's pairs leave the SSM guard and
+  /// the field's growth, and no one else's do.
+  bool on_tool = false;
+};
+
 /// The names of the obstacle types in the file formats, in the variant's
 /// order: one table for type_name() and the readers' messages.
 inline constexpr std::string_view kObstacleTypeNames[] = {

@@ -40,8 +40,10 @@ const char* to_string(Zone zone) noexcept;
 
 /// The person's distance from the base's vertical axis (the z axis of the
 /// base frame), in the horizontal plane: what a scanner at the base sees
-/// (m); +inf without a primitive. Real-time safe.
-double distance_from_base_axis(std::span<const Obstacle> person) noexcept;
+/// (m); +inf without a primitive. `info` (one per primitive, or empty): each
+/// primitive's C counts as that much nearer. Real-time safe.
+double distance_from_base_axis(std::span<const Obstacle> person,
+                               std::span<const ObstacleInfo> info = {}) noexcept;
 
 /// The zone after `previous` for a person at distance d (m), with hysteresis.
 /// Real-time safe.

@@ -1,8 +1,9 @@
 // The tracked person (docs/design.md sec. 4): a skeleton of named joints with
-// positions and confidences, mapped through a joint-name table onto the
-// paper's primitives: four arm capsules (upper arms shoulder -> elbow,
-// forearms elbow -> hand), the torso triangle (both shoulders and the mid-hip
-// point) and the head sphere.
+// positions and confidences, mapped through a joint-name table onto
+// primitives: four arm capsules (upper arms shoulder -> elbow, forearms
+// elbow -> hand), the torso triangle (both shoulders and the mid-hip point),
+// the head sphere (the paper's six), and four leg capsules (thighs hip ->
+// knee, shanks knee -> foot).
 #pragma once
 
 #include <array>
@@ -49,54 +50,100 @@ struct TrackerFrame {
   std::vector<Skeleton> bodies;  ///< Each with its `person` id >= 0.
 };
 
-/// Which joints of a layout make the primitives.
+/// Which body parts make a person.
+enum class BodyParts {
+  /// Arms, torso, head and legs (thigh and shank capsules): ten primitives.
+  /// The default: a low transit meets legs.
+  kFull,
+  /// The paper's person (arms, torso, head): six primitives, for the paper's
+  /// figures. The legs are not modelled, so SSM counts their reach as the
+  /// torso's C (ISO 13855's intrusion distance; docs/ssm.md).
+  kPaper,
+};
+/// "full" or "paper".
+const char* to_string(BodyParts parts) noexcept;
+
+/// Which joints of a layout make the primitives. A leg's knee or foot left
+/// empty: the layout has no such joint, and the leg is never tracked (its
+/// reach counts as C, as for a leg below confidence).
 struct PrimitiveJoints {
   std::string head;
   std::string left_shoulder, left_elbow, left_hand;
   std::string right_shoulder, right_elbow, right_hand;
   std::string left_hip, right_hip;
+  std::string left_knee, left_foot, right_knee, right_foot;
   static PrimitiveJoints nite15();
-  static PrimitiveJoints azure_kinect32();  ///< Hands at the wrists.
+  static PrimitiveJoints azure_kinect32();  ///< Hands at the wrists, shanks to the ankles.
   /// The joints of a shipped layout (by its name): the one table of which
   /// joints make which primitive. Throws Error for another layout.
   static PrimitiveJoints of(const SkeletonLayout& layout);
 };
 
-/// Body radii (m): what a real body adds around the skeleton's lines.
+/// Body dimensions (m): what a real body adds around the skeleton's lines.
+/// The legs' defaults are about the 95th percentile of men's thigh and calf
+/// girths (0.63-0.70 m and 0.40-0.44 m in DIN 33402-2 / ISO 7250-1 style
+/// tables): a safety model errs large (docs/ssm.md).
 struct BodyRadii {
   double upper_arm = 0.06;
   double forearm = 0.05;
   double head = 0.12;
+  double thigh = 0.10;  ///< Hip to knee.
+  double shank = 0.07;  ///< Knee to foot (NiTE) or ankle (Azure Kinect).
+  /// How far a leg reaches from its hip joint (m): the C of a leg the
+  /// tracker does not see (hip joint to sole, a tall man's, rounded up).
+  double leg_reach = 1.0;
   /// Throws Error naming the radius.
   void validate() const;
 };
 
-/// Maps skeleton frames onto the six primitives. Immutable; to_primitives()
-/// is real-time safe.
+/// The primitives of one person, and each one's own C (m): slots 0 left
+/// upper arm, 1 left forearm, 2 right upper arm, 3 right forearm (capsules),
+/// 4 torso (triangle), 5 head (sphere), then with the legs 6 left thigh, 7
+/// left shank, 8 right thigh, 9 right shank (capsules).
+using PersonPrimitives = std::array<Obstacle, 10>;
+using PersonIntrusions = std::array<double, 10>;
+
+/// Maps skeleton frames onto the person's primitives. Immutable;
+/// to_primitives() is real-time safe.
 class PersonModel {
  public:
-  static constexpr int kPrimitives = 6;
+  static constexpr int kMaxPrimitives = 10;
+  static constexpr int kPaperPrimitives = 6;
   /// Throws Error if a joint of `joints` is not in the layout.
   PersonModel(const SkeletonLayout& layout, const PrimitiveJoints& joints, BodyRadii radii,
-              double min_confidence);
+              double min_confidence, BodyParts parts = BodyParts::kFull);
 
   const SkeletonLayout& layout() const noexcept { return layout_; }
   const BodyRadii& radii() const noexcept { return radii_; }
   double min_confidence() const noexcept { return min_confidence_; }
+  BodyParts parts() const noexcept { return parts_; }
+  /// Primitives per person: 10 (kFull) or 6 (kPaper).
+  int primitives() const noexcept {
+    return parts_ == BodyParts::kFull ? kMaxPrimitives : kPaperPrimitives;
+  }
 
-  /// The primitives of a frame: 0 left upper arm, 1 left forearm, 2 right upper
-  /// arm, 3 right forearm (capsules), 4 torso (triangle), 5 head (sphere).
+  /// The primitives of a frame (the first primitives() slots of `out`) and,
+  /// if `intrusion` is given, each one's C (m): 0 for a part as tracked.
+  /// A leg whose knee or foot is missing from the layout, not finite or
+  /// below min_confidence is not tracked: its primitives shrink to its hip
+  /// (or its knee, when only the foot is missing) with C = the reach from
+  /// there (leg_reach, or leg_reach less the thigh, at least half of it).
+  /// The paper's person's torso has C = leg_reach + half the hips' width.
   /// Returns false, leaving `out` unspecified, when the frame has the wrong
-  /// size, a non-finite position, or a needed joint below min_confidence: the
-  /// person is then unknown (docs/design.md sec. 4), not absent.
-  bool to_primitives(const Skeleton& frame, std::array<Obstacle, kPrimitives>& out) const noexcept;
+  /// size, or a joint of the arms, the torso or the head is not finite or
+  /// below min_confidence: the person is then unknown (docs/design.md sec.
+  /// 4), not absent.
+  bool to_primitives(const Skeleton& frame, PersonPrimitives& out,
+                     PersonIntrusions* intrusion = nullptr) const noexcept;
 
  private:
   SkeletonLayout layout_;
   BodyRadii radii_;
   double min_confidence_;
-  // Layout indices: head, l shoulder, l elbow, l hand, r shoulder, r elbow, r hand, l hip, r hip.
-  std::array<int, 9> index_{};
+  BodyParts parts_;
+  // Layout indices: head, l shoulder, l elbow, l hand, r shoulder, r elbow, r hand, l hip, r hip;
+  // then l knee, l foot, r knee, r foot (-1: not in the layout).
+  std::array<int, 13> index_{};
 };
 
 }  // namespace dangerfield

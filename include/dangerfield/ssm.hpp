@@ -65,10 +65,12 @@ struct SsmTerms {
 
 /// S_p from its inputs: S_h = v_h (T_r + T_s), S_r = v_r T_r and, braking at
 /// constant deceleration after stop_delay_s, S_s = v_r (stop_delay_s +
-/// braking_s / 2), braking_s = T_s - stop_delay_s. v_r < 0 (moving away)
-/// counts as 0. Real-time safe.
+/// braking_s / 2), braking_s = T_s - stop_delay_s; C is intrusion_m plus the
+/// primitive's own `extra_intrusion_m` (m, >= 0: SsmObstacleTerms). v_r < 0
+/// (moving away) counts as 0. Real-time safe.
 SsmTerms protective_separation(const SsmParams& params, double separation_m, double approach_speed,
-                               double reaction_s, double braking_s) noexcept;
+                               double reaction_s, double braking_s,
+                               double extra_intrusion_m = 0.0) noexcept;
 
 /// The braking time of a synchronised stop at the deceleration limits from
 /// joint velocity qd: max_k |qd_k| / a_k (s). Sizes equal, a_k > 0. Real-time safe.
@@ -87,9 +89,25 @@ double speed_scale_human_speed(const SsmParams& params, double separation_m, dou
 /// S >= S_p when the arm's velocity is scaled by sigma (v_r and the braking
 /// time both scale with it), v_h of speed_scale_human_speed(): the root of a
 /// quadratic in sigma. 0 when even an arm at rest is too close (S < S_p(0)).
-/// Real-time safe.
+/// `extra_intrusion_m` as for protective_separation(). Real-time safe.
 double largest_speed_scale(const SsmParams& params, double separation_m, double approach_speed,
-                           double reaction_s, double braking_s) noexcept;
+                           double reaction_s, double braking_s,
+                           double extra_intrusion_m = 0.0) noexcept;
+
+/// One obstacle primitive's own part of S_p, beside its geometry (the
+/// per-obstacle form of SsmMonitor::evaluate()).
+struct SsmObstacleTerms {
+  /// T_r (s): the age of this primitive's data + one period + reaction_s;
+  /// not finite or < 0: data of unknown age, for which no separation is enough.
+  double reaction_s = 0.0;
+  /// Its own C (m, >= 0), added to SsmParams::intrusion_m: how far the body
+  /// part it stands for may reach past it (PersonModel: an untracked leg
+  /// from its hip, the legs of the paper's person past the torso).
+  double intrusion_m = 0.0;
+  /// Not monitored: the person guiding the arm by hand (ISO/TS 15066 5.5.3
+  /// hand guiding is not SSM). Everyone else's pairs still bound the speed.
+  bool exempt = false;
+};
 
 /// One (link, primitive) pair's geometry, kept between measure() and the
 /// speed queries of the same cycle.
@@ -140,13 +158,19 @@ class SsmMonitor {
   /// Real-time safe.
   void evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                 std::span<const double> reaction_s_per_obstacle, SsmResult& out) const noexcept;
+  /// The same with each obstacle's own T_r, C and exemption (one per obstacle
+  /// of measure(); an obstacle beyond the span has an unknown age). Exempt
+  /// obstacles' pairs are left out of everything, min_separation included;
+  /// with every pair exempt the result is that of no person. Real-time safe.
+  void evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
+                std::span<const SsmObstacleTerms> per_obstacle, SsmResult& out) const noexcept;
 
   std::span<const SsmPair> pairs() const noexcept { return {pairs_.data(), used_}; }
 
  private:
-  template <class ReactionOf>
+  template <class TermsOf>
   void evaluate_pairs(const RobotData& data, const Eigen::Ref<const VecX>& qd,
-                      const ReactionOf& reaction_of, SsmResult& out) const noexcept;
+                      const TermsOf& terms_of, SsmResult& out) const noexcept;
   const RobotModel* model_;
   SsmParams params_;
   VecX deceleration_;

@@ -177,6 +177,14 @@ struct SupervisorInput {
   /// person's danger; the sum would grow with the people far from the arm).
   /// 0: the DF of all the obstacles (and of a cloud) together.
   int person_primitives = 0;
+  /// Empty, or one per `obstacles` entry (another size, or a C that is not
+  /// finite and >= 0, is invalid input): each primitive's own C of ISO 13855
+  /// and whether its person has a hand on the tool (PeopleTracks::
+  /// obstacle_info()). While the arm is hand guided, only the people marked
+  /// on_tool leave the SSM guard and the growth; a push with nobody marked
+  /// (or with this empty) is a push by someone unknown, and the guard and
+  /// the growth stay on for everyone.
+  std::span<const ObstacleInfo> obstacle_info;
   /// The cell's fixed obstacles (GeneratorInput::static_obstacles): never
   /// stale, not in the DF compared with the thresholds.
   std::span<const Obstacle> static_obstacles;
@@ -284,6 +292,9 @@ class Supervisor {
   double ramp_gamma(double t) const noexcept;
   void advance_waypoint(double t, const GeneratorOutput& g) noexcept;
   void fill_generator_input(const SupervisorInput& in) noexcept;
+  // The guide's exemption from the SSM guard and the growth while a hand
+  // guides the arm (only the people marked on_tool), or nobody's.
+  void exempt_guide(const SupervisorInput& in, bool guiding) noexcept;
   void count_fault(TransitionReason reason) noexcept;
   // Speed and deceleration of the move to the current waypoint from where the reference is.
   void plan_move() noexcept;
@@ -328,6 +339,10 @@ class Supervisor {
   double last_df_ = 0.0;
   double threshold_df_ = 0.0;      // this cycle's (SupervisorOutput::threshold_df)
   std::vector<double> person_df_;  // per person, sized once for max_obstacles
+  // Per obstacle, sized once for max_obstacles: the SSM terms and the growth.
+  std::vector<SsmObstacleTerms> ssm_terms_;
+  std::vector<double> growth_each_;
+  bool info_ok_ = true;  // SupervisorInput::obstacle_info is empty or fits
   double threshold_field(const SupervisorInput& in, const GeneratorOutput& g) noexcept;
   std::vector<Transition> log_;  // ring buffer
   std::size_t log_head_ = 0, log_size_ = 0;

@@ -75,6 +75,9 @@ py::dict log_columns(const RobotModel& model, const std::vector<sim::CycleRecord
   column("speed_scale", [](const sim::CycleRecord& r) { return r.speed_scale; });
   int_column("nearest_person", [](const sim::CycleRecord& r) { return r.nearest_person; });
   int_column("ssm_person", [](const sim::CycleRecord& r) { return r.ssm_person; });
+  column("true_separation", [](const sim::CycleRecord& r) { return r.true_separation; });
+  column("true_ssm_required", [](const sim::CycleRecord& r) { return r.true_ssm_required; });
+  column("true_ssm_margin", [](const sim::CycleRecord& r) { return r.true_ssm_margin; });
   column("compute_us", [](const sim::CycleRecord& r) { return r.compute_us; });
   return d;
 }

@@ -101,7 +101,7 @@ def test_scenario_errors_name_file_line_and_key(tmp_path):
     from conftest import SOURCE
     text = (SOURCE / "tests" / "data" / "scenarios" / "machine_tending_short.yaml").read_text()
     bad = tmp_path / "bad.yaml"
-    bad.write_text(text.replace("df_sup: 25.0", "df_sup: -25.0"))
+    bad.write_text(text.replace("df_sup: 42.0", "df_sup: -42.0"))
     with pytest.raises(df.ConfigError) as e:
         df.run_scenario(str(bad))
     assert e.value.file == str(bad) and e.value.line > 0 and e.value.key == "supervisor.df_sup"

@@ -120,7 +120,8 @@ void read_tracker(YamlMap m, TrackerConfig& t) {
   t.max_people = m.get_int("max_people", t.max_people);
   check(t.max_people >= 1 && t.max_people <= PeopleTracks::kMaxPeople, m, "max_people",
         "an integer in [1, " + std::to_string(PeopleTracks::kMaxPeople) + "]");
-  io::read_body(m, t.radii, t.min_confidence);
+  io::read_body(m, t.radii, t.min_confidence, &t.parts);
+  t.guide_distance_m = io::in_range(m, "guide_distance_m", t.guide_distance_m, 0.0, 2.0, "m");
   m.finish();
 }
 
@@ -135,6 +136,14 @@ void read_realtime(YamlMap m, RealtimeConfig& r) {
 }
 
 }  // namespace
+
+int obstacle_capacity(const CellConfig& c) noexcept {
+  if (!c.tracker) return c.generator.max_obstacles;
+  const int per = c.tracker->parts == BodyParts::kFull ? PersonModel::kMaxPrimitives
+                                                       : PersonModel::kPaperPrimitives;
+  // Everyone, and the ghosts of identity jumps beside them (PeopleTracks).
+  return std::max(c.generator.max_obstacles, 2 * c.tracker->max_people * per);
+}
 
 std::unique_ptr<RobotLink> open_robot_link(const CellConfig& c) {
   switch (c.protocol) {
@@ -177,9 +186,7 @@ CellConfig parse_cell_config(const std::string& text, const std::string& path) {
   root.finish();
   io::validated(root, [&] { c.generator.validate(); });
   // Room for everyone the tracker may report.
-  if (c.tracker)
-    c.generator.max_obstacles =
-        std::max(c.generator.max_obstacles, c.tracker->max_people * PersonModel::kPrimitives);
+  c.generator.max_obstacles = obstacle_capacity(c);
   // The stale bound from the tracker's settings, when the file leaves it out.
   if (c.tracker && !age_given && c.tracker->rate_hz > 0.0)
     c.supervisor.max_obstacle_age_s =

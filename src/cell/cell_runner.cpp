@@ -32,7 +32,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // tracker thread. Copying one into another of the same max_people does not
 // allocate (every vector within the capacity it was made with).
 struct PersonSlot {
-  explicit PersonSlot(int max_people) : people(max_people) {}
+  PersonSlot(int max_people, int per_person) : people(max_people, per_person) {}
   PeopleTracks people;  // stamps: arrival minus the tracker's latency (loop clock)
   drivers::SkeletonReceiverCounters counters;
   long unknown = 0;  // frames naming a person with nothing usable
@@ -42,10 +42,10 @@ class PersonFeed {
  public:
   PersonFeed(const TrackerConfig& c, Clock::time_point t0)
       : receiver_(c.bind, c.allowed, c.layout, 8192, c.max_people),
-        model_(c.layout, c.joints, c.radii, c.min_confidence),
+        model_(c.layout, c.joints, c.radii, c.min_confidence, c.parts),
         latency_s_(c.latency_s),
         t0_(t0),
-        slot_(c.max_people),
+        slot_(c.max_people, model_.primitives()),
         thread_([this] { loop(); }) {}
   ~PersonFeed() {
     quit_ = true;
@@ -53,6 +53,7 @@ class PersonFeed {
   }
   std::uint16_t port() const noexcept { return receiver_.port(); }
   int max_people() const noexcept { return slot_.people.max_people(); }
+  int per_person() const noexcept { return slot_.people.primitives_per_person(); }
   // The newest slot, unless the tracker thread holds it right now. Real-time
   // safe for a slot made with max_people().
   bool take(PersonSlot& out) noexcept {
@@ -64,9 +65,6 @@ class PersonFeed {
 
  private:
   void loop() {
-    PersonPrimitives primitives{};
-    std::vector<int> ids;
-    ids.reserve(static_cast<std::size_t>(slot_.people.max_people()));
     while (!quit_) {
       if (!receiver_.wait(0.02) || receiver_.poll() == 0) {
         const std::lock_guard<std::mutex> lock(mutex_);
@@ -75,16 +73,8 @@ class PersonFeed {
       }
       const double now = std::chrono::duration<double>(Clock::now() - t0_).count();
       const std::lock_guard<std::mutex> lock(mutex_);
-      for (const TrackerFrame& frame : receiver_.received()) {
-        const double stamp = now - latency_s_;
-        ids.clear();
-        for (const Skeleton& body : frame.bodies) {
-          const bool ok = model_.to_primitives(body, primitives);
-          slot_.people.see(body.person, ok ? &primitives : nullptr, stamp);
-          ids.push_back(body.person);
-        }
-        if (frame.lists_everyone) slot_.people.keep_only(ids, stamp);
-      }
+      for (const TrackerFrame& frame : receiver_.received())
+        slot_.people.see_frame(frame, model_, now - latency_s_);
       slot_.unknown = slot_.people.unknown_frames();
       slot_.counters = receiver_.counters();
     }
@@ -99,6 +89,12 @@ class PersonFeed {
   std::atomic<bool> quit_{false};
   std::thread thread_;
 };
+
+// The generator's parameters with room for `obstacles` primitives.
+GeneratorParams sized(GeneratorParams p, int obstacles) {
+  p.max_obstacles = obstacles;
+  return p;
+}
 
 // The pieces of one run, allocated before the first message; cycle() is one
 // robot message's path through the loop, top-down. Only the loop thread
@@ -116,14 +112,15 @@ class CycleLoop {
         feed_(person),
         hooks_(hooks),
         t0_(t0),
-        sup_(model, c.generator, c.supervisor, c.task),
+        sup_(model, sized(c.generator, obstacle_capacity(c)), c.supervisor, c.task),
         in_(sup_.make_input()),
         out_(sup_.make_output(c.statics.obstacles)),
         data_(model),
         joints_(model, c.generator.period_s, checks.joint_tolerance_rad,
                 checks.max_consecutive_invalid),
         recorder_(log_path, model.dof(), c.generator.period_s, hooks.on_transition),
-        person_(person != nullptr ? person->max_people() : 1),
+        person_(person != nullptr ? person->max_people() : 1,
+                person != nullptr ? person->per_person() : PersonModel::kMaxPrimitives),
         q_meas_(VecX::Zero(model.dof())),
         q_send_(VecX::Zero(model.dof())),
         v_max_(model.velocity_limits()) {
@@ -198,6 +195,7 @@ class CycleLoop {
       (void)feed_->take(person_);
       stats_.tracker = person_.counters;
       stats_.person_unknown = person_.unknown;
+      stats_.identity_jumps = person_.people.identity_jumps();
     }
     stats_.robot_rejected = joints_.rejected();
     stats_.missed_cycles += stats_.late + stats_.robot_rejected;
@@ -291,10 +289,31 @@ class CycleLoop {
     if (feed_) {
       (void)feed_->take(person_);
       in_.obstacles = person_.people.obstacles();
-      in_.obstacles_age_s = person_.people.age(t);       // +inf before the first frame
-      in_.person_primitives = PersonModel::kPrimitives;  // the tracks' obstacles: each person's DF
+      in_.obstacles_age_s = person_.people.age(t);  // +inf before the first frame
+      // The tracks' obstacles: each person's DF.
+      in_.person_primitives = person_.people.primitives_per_person();
+      note_guide(v);
+      in_.obstacle_info = person_.people.obstacle_info({&guide_, guide_ >= 0 ? 1u : 0u});
     }
     (void)sup_.update(in_, out_);
+  }
+
+  // Who guides the tool: when a push appears, the person whose tracked hand
+  // is nearest the tool (within guide_distance_m); kept while it lasts.
+  void note_guide(const MeasuredJointFilter::Verdict& v) {
+    const bool push = force_ && std::isfinite(in_.h_ext.head<3>().norm()) &&
+                      in_.h_ext.head<3>().norm() > c_.supervisor.stall_force_n;
+    if (!push) {
+      guide_ = -1;
+      pushing_ = false;
+      return;
+    }
+    if (pushing_) return;
+    pushing_ = true;
+    forward_kinematics(model_, data_, v.ok ? q_meas_ : q_send_);
+    guide_ = person_.people.nearest_hand(tool_pose(model_, data_).translation(),
+                                         c_.tracker->guide_distance_m);
+    if (guide_ < 0) ++stats_.unknown_pushes;
   }
 
   // Reads every waiting F/T record, whatever the robot's message: the queue
@@ -343,6 +362,8 @@ class CycleLoop {
   const VecX v_max_;
   RobotState msg_;
   bool have_sent_ = false, stopping_ = false, had_message_ = false;
+  int guide_ = -1;        // the tracker id of the person guiding the tool; -1: nobody known
+  bool pushing_ = false;  // a push above stall_force_n is on
   double start_t_ = 0.0, first_message_t_ = -1.0, last_message_t_ = 0.0, last_sent_t_ = 0.0;
   long last_ft_records_ = 0;
 };

@@ -164,7 +164,9 @@ std::string RunStats::to_json() const {
               {"malformed", tracker->malformed},
               {"reordered", tracker->reordered},
               {"restarts", tracker->restarts},
-              {"unknown_person", person_unknown}});
+              {"unknown_person", person_unknown},
+              {"identity_jumps", identity_jumps},
+              {"unknown_pushes", unknown_pushes}});
     j["tracker"] = t;
   }
   return j.dump(2);
@@ -208,9 +210,10 @@ std::string RunStats::to_text() const {
   if (tracker) {
     std::snprintf(line, sizeof line,
                   "  tracker: %ld frames, %ld malformed, %ld reordered, %ld restarts, %ld unknown "
-                  "person, %ld foreign, %ld oversized\n",
+                  "person, %ld foreign, %ld oversized, %ld identity jumps, %ld unknown pushes\n",
                   tracker->accepted, tracker->malformed, tracker->reordered, tracker->restarts,
-                  person_unknown, tracker->foreign, tracker->oversized);
+                  person_unknown, tracker->foreign, tracker->oversized, identity_jumps,
+                  unknown_pushes);
     o << line;
   }
   std::snprintf(line, sizeof line,

@@ -343,15 +343,27 @@ void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start
   m.finish();
 }
 
-void read_body(YamlMap& m, BodyRadii& radii, double& min_confidence) {
+void read_body(YamlMap& m, BodyRadii& radii, double& min_confidence, BodyParts* parts) {
   if (m.has("radii")) {
     YamlMap r = m.map("radii");
     radii.upper_arm = in_range(r, "upper_arm", radii.upper_arm, 0.0, 0.5, "m");
     radii.forearm = in_range(r, "forearm", radii.forearm, 0.0, 0.5, "m");
     radii.head = in_range(r, "head", radii.head, 0.0, 0.5, "m");
+    radii.thigh = in_range(r, "thigh", radii.thigh, 0.0, 0.5, "m");
+    radii.shank = in_range(r, "shank", radii.shank, 0.0, 0.5, "m");
+    radii.leg_reach = in_range(r, "leg_reach", radii.leg_reach, 0.3, 1.5, "m");
     r.finish();
   }
   min_confidence = probability(m, "min_confidence", min_confidence);
+  if (parts != nullptr && m.has("parts")) {
+    const std::string v = m.get_string("parts");
+    if (v != "full" && v != "paper")
+      m.fail("parts",
+             "expected full (arms, torso, head, legs) or paper (the paper's person: no legs), "
+             "got " +
+                 excerpt(v));
+    *parts = v == "full" ? BodyParts::kFull : BodyParts::kPaper;
+  }
 }
 
 RobotModel read_robot(YamlMap& m, const std::string& key) {

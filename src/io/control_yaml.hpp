@@ -65,8 +65,9 @@ Eigen::Matrix3d rotation_rpy_deg(YamlMap& m, const std::string& key);
 /// position_margin (rad or m; the generator's) inside the limits.
 void read_task(YamlMap m, const RobotModel& model, Task& task, const VecX* start_q = nullptr,
                double position_margin = 0.0);
-/// The optional radii mapping and min_confidence of a person section.
-void read_body(YamlMap& m, BodyRadii& radii, double& min_confidence);
+/// The optional radii mapping (upper_arm, forearm, head, thigh, shank,
+/// leg_reach), min_confidence and parts (full or paper) of a person section.
+void read_body(YamlMap& m, BodyRadii& radii, double& min_confidence, BodyParts* parts = nullptr);
 /// The robot named by `key`, its loader's complaint at that key's line.
 RobotModel read_robot(YamlMap& m, const std::string& key);
 /// Joint angles in degrees of `key`, as radians, checked against the limits.

@@ -188,8 +188,25 @@ std::string tracker_frame_json(const TrackerFrame& frame, const SkeletonLayout& 
   return out + "]}";
 }
 
-std::vector<Skeleton> read_skeleton_file(const std::string& path, const SkeletonLayout& layout) {
-  // At most 256 MiB (a day at 30 Hz of compact frames); a device is refused.
+std::string tracker_frame_line(const TrackerFrame& frame, const SkeletonLayout& layout) {
+  if (!frame.lists_everyone && frame.bodies.size() == 1)
+    return skeleton_json(frame.bodies.front(), layout);
+  if (frame.lists_everyone && frame.bodies.empty()) {
+    Skeleton nobody = Skeleton::for_layout(layout);
+    nobody.t_s = frame.t_s;
+    nobody.frame = frame.frame;
+    nobody.person = -1;
+    return skeleton_json(nobody, layout);
+  }
+  return tracker_frame_json(frame, layout);
+}
+
+namespace {
+
+// A recording's lines, each through `parse` (at most 256 MiB: a day at 30 Hz
+// of compact frames; a device is refused).
+template <class Parse>
+void read_lines(const std::string& path, const Parse& parse) {
   constexpr std::uintmax_t kMaxBytes = std::uintmax_t{256} << 20;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
@@ -198,26 +215,80 @@ std::vector<Skeleton> read_skeleton_file(const std::string& path, const Skeleton
     fail(path, 0, "", "larger than the limit of " + std::to_string(kMaxBytes) + " bytes");
   std::ifstream in(path);
   if (!in) fail(path, 0, "", "cannot open the recording");
+  std::string text;
+  for (int line = 1; std::getline(in, text); ++line)
+    if (text.find_first_not_of(" \t\r") != std::string::npos) parse(text, line);
+}
+
+// Each person's (and the full lists', -1) newest time: strictly increasing.
+void check_time(std::map<int, double>& last, int who, double t, const std::string& path, int line) {
+  if (const auto it = last.find(who); it != last.end() && !(t > it->second))
+    fail(path, line, "t",
+         who < 0 ? std::string("expected the full lists' times to increase from list to list")
+                 : "expected each person's times to increase from frame to frame (person " +
+                       std::to_string(who) + ")");
+  last[who] = t;
+  if (last.size() > 1024) fail(path, line, "person", "at most 1024 different people");
+}
+
+}  // namespace
+
+std::vector<Skeleton> read_skeleton_file(const std::string& path, const SkeletonLayout& layout) {
   std::vector<Skeleton> frames;
   std::map<int, double> last;  // each person's (and "nobody"'s, -1) newest time
-  std::string text;
-  for (int line = 1; std::getline(in, text); ++line) {
-    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+  read_lines(path, [&](const std::string& text, int line) {
     frames.push_back(parse_skeleton_json(text, layout, path, line));
     const Skeleton& f = frames.back();
-    const int who = f.person < 0 ? -1 : f.person;
-    if (const auto it = last.find(who); it != last.end() && !(f.t_s > it->second))
-      fail(path, line, "t",
-           "expected each person's times to increase from frame to frame (person " +
-               std::to_string(who) + ")");
-    last[who] = f.t_s;
-    if (last.size() > 1024) fail(path, line, "person", "at most 1024 different people");
-  }
+    check_time(last, f.person < 0 ? -1 : f.person, f.t_s, path, line);
+  });
   if (frames.empty()) fail(path, 0, "", "expected at least one frame");
   // Several people's trackers interleave: replay them in capture order.
   std::stable_sort(frames.begin(), frames.end(),
                    [](const Skeleton& a, const Skeleton& b) { return a.t_s < b.t_s; });
   return frames;
+}
+
+std::vector<TrackerFrame> read_tracker_file(const std::string& path, const SkeletonLayout& layout,
+                                            int max_people, const std::string& max_people_key) {
+  std::vector<TrackerFrame> frames;
+  std::vector<int> lines;
+  std::map<int, double> last;
+  read_lines(path, [&](const std::string& text, int line) {
+    // A list longer than the tracks could ever hold is refused below, by line.
+    frames.push_back(parse_tracker_frame(text, layout, path, line, 1024));
+    lines.push_back(line);
+    const TrackerFrame& f = frames.back();
+    if (f.lists_everyone) check_time(last, -1, f.t_s, path, line);
+    for (const Skeleton& b : f.bodies)
+      if (!f.lists_everyone) check_time(last, b.person, f.t_s, path, line);
+  });
+  if (frames.empty()) fail(path, 0, "", "expected at least one frame");
+  std::vector<std::size_t> order(frames.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return frames[a].t_s < frames[b].t_s; });
+  // In view at once, as the tracks count them: more than max_people is refused.
+  std::vector<int> in_view;
+  for (const std::size_t i : order) {
+    const TrackerFrame& f = frames[i];
+    if (f.lists_everyone) in_view.clear();
+    for (const Skeleton& b : f.bodies)
+      if (std::find(in_view.begin(), in_view.end(), b.person) == in_view.end())
+        in_view.push_back(b.person);
+    if (static_cast<int>(in_view.size()) > max_people) {
+      std::string ids;
+      for (std::size_t k = 0; k < in_view.size() && k < 12; ++k)
+        ids += (k == 0 ? "" : ", ") + std::to_string(in_view[k]);
+      fail(path, lines[i], max_people_key,
+           std::to_string(in_view.size()) + " people in view at once (ids " + ids +
+               (in_view.size() > 12 ? ", ..." : "") + "), more than " + max_people_key + " = " +
+               std::to_string(max_people) + ": raise " + max_people_key + " (at most 64)");
+    }
+  }
+  std::vector<TrackerFrame> sorted;
+  sorted.reserve(frames.size());
+  for (const std::size_t i : order) sorted.push_back(std::move(frames[i]));
+  return sorted;
 }
 
 }  // namespace dangerfield::io

@@ -120,9 +120,10 @@ FakePersonReport run_fake_person(const FakePersonParams& p, const std::atomic<bo
   const sockaddr_in to = drivers::to_sockaddr(p.to);
   FakePersonReport report;
   const auto start = Clock::now();
-  const auto send = [&](Skeleton frame, double t) {
+  const auto send = [&](TrackerFrame frame, double t) {
     frame.t_s = t;  // the sender's clock: strictly increasing, also when looping
-    const std::string text = io::skeleton_json(frame, p.layout);
+    for (Skeleton& body : frame.bodies) body.t_s = t;
+    const std::string text = io::tracker_frame_line(frame, p.layout);
     if (socket.send_to(reinterpret_cast<const std::uint8_t*>(text.data()), text.size(), to))
       ++report.frames_sent;
   };
@@ -130,8 +131,8 @@ FakePersonReport run_fake_person(const FakePersonParams& p, const std::atomic<bo
     return (stop != nullptr && stop->load()) || (p.duration_s > 0.0 && t >= p.duration_s);
   };
   if (p.frames.empty()) {
-    Skeleton nobody = Skeleton::for_layout(p.layout);
-    nobody.person = -1;
+    TrackerFrame nobody;
+    nobody.lists_everyone = true;
     for (long k = 0;; ++k) {
       const double t = static_cast<double>(k) / p.nobody_rate_hz;
       if (stopped(t) || (p.duration_s <= 0.0 && stop == nullptr)) break;
@@ -144,7 +145,7 @@ FakePersonReport run_fake_person(const FakePersonParams& p, const std::atomic<bo
   const double first = p.frames.front().t_s;
   const double length = p.frames.back().t_s - first + 1.0 / p.nobody_rate_hz;
   for (int pass = 0;; ++pass) {
-    for (const Skeleton& frame : p.frames) {
+    for (const TrackerFrame& frame : p.frames) {
       const double t = static_cast<double>(pass) * length + frame.t_s - first;
       if (stopped(t)) return report;
       std::this_thread::sleep_until(at(start, t));

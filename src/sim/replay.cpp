@@ -13,6 +13,8 @@ namespace dangerfield::sim {
 namespace {
 
 constexpr const char* kDataMarker = "/*@@REPLAY_DATA@@*/";
+// A person's points: 4 arm capsules (8), the torso (3), the head (1), 4 leg capsules (8).
+constexpr std::size_t kPersonPoints = 20;
 
 std::int16_t mm(double metres) {
   return static_cast<std::int16_t>(std::clamp(std::lround(metres * 1000.0), -32767L, 32767L));
@@ -55,7 +57,7 @@ ReplayRecorder::ReplayRecorder(const RobotModel& model, const Scenario& scenario
     : model_(model),
       scenario_(scenario),
       p_(params),
-      field_(model, scenario.generator.field, PersonModel::kPrimitives),
+      field_(model, scenario.generator.field, PersonModel::kMaxPrimitives),
       data_(model),
       slots_(!scenario.people.empty()   ? scenario.people.size()
              : !scenario.replay.empty() ? static_cast<std::size_t>(scenario.max_people)
@@ -86,7 +88,7 @@ void ReplayRecorder::drop_odd_frames() {
   keep_even(t_, 1);
   keep_even(df_, 1);
   keep_even(links_mm_, 6 * L);
-  keep_even(person_mm_, 3 * 12 * slots_);
+  keep_even(person_mm_, 3 * kPersonPoints * slots_);
   keep_even(person_valid_, slots_);
   keep_even(state_, 1);
   keep_even(ssm_link_, 1);
@@ -119,20 +121,28 @@ void ReplayRecorder::observe(const CycleView& c) {
     put_point(links_mm_, s.a);
     put_point(links_mm_, s.b);
   }
-  // Everyone where they are, slot after slot: 4 capsules (2 points), the
-  // torso, the head (a slot without a person: zeros, not valid).
+  // Everyone where they are, slot after slot: 4 arm capsules (2 points), the
+  // torso, the head, 4 leg capsules (a slot without a person, or legs the
+  // body does not have: zeros; the slot not valid without a person).
+  const std::size_t per = scenario_.people.empty() && scenario_.body_parts == BodyParts::kPaper
+                              ? PersonModel::kPaperPrimitives
+                              : PersonModel::kMaxPrimitives;
   for (std::size_t slot = 0; slot < slots_; ++slot) {
-    const std::size_t first = slot * PersonModel::kPrimitives;
-    const bool person = c.truth.size() >= first + PersonModel::kPrimitives;
+    const std::size_t first = slot * per;
+    const bool person = c.truth.size() >= first + per;
     person_valid_.push_back(person ? 1 : 0);
     if (!person) {
-      person_mm_.insert(person_mm_.end(), 3 * 12, 0);
+      person_mm_.insert(person_mm_.end(), 3 * kPersonPoints, 0);
       continue;
     }
-    for (std::size_t k = 0; k < PersonModel::kPrimitives; ++k) {
+    for (std::size_t k = 0; k < PersonModel::kMaxPrimitives; ++k) {
+      if (k >= per) {  // no legs
+        person_mm_.insert(person_mm_.end(), 3 * 2, 0);
+        continue;
+      }
       // The layout of PersonModel: std::get throws if it ever changes.
       const Obstacle& o = c.truth[first + k];
-      if (k < 4) {
+      if (k < 4 || k >= 6) {
         put_point(person_mm_, std::get<Capsule>(o).axis.a);
         put_point(person_mm_, std::get<Capsule>(o).axis.b);
       } else if (k == 4) {
@@ -276,10 +286,14 @@ void ReplayRecorder::write_html(const std::string& path, const std::string& temp
   for (std::size_t slot = 0; slot < slots_; ++slot) {
     const BodyRadii& r =
         slot < scenario_.people.size() ? scenario_.people[slot].radii : scenario_.replay_radii;
-    person_radii.push_back({r.upper_arm, r.forearm, r.upper_arm, r.forearm, 0.0, r.head});
+    // Legs the body does not have: radius 0, not drawn.
+    const double legs =
+        scenario_.people.empty() && scenario_.body_parts == BodyParts::kPaper ? 0.0 : 1.0;
+    person_radii.push_back({r.upper_arm, r.forearm, r.upper_arm, r.forearm, 0.0, r.head,
+                            legs * r.thigh, legs * r.shank, legs * r.thigh, legs * r.shank});
   }
   const json data = {
-      {"version", 1},
+      {"version", 2},
       {"cell", {{"names", scenario_.statics.names}, {"triangles", cell_mm.size() / 9}}},
       {"scenario", scenario_.name},
       {"robot", model_.name()},

@@ -51,10 +51,10 @@ void read_replay(YamlMap m, Scenario& s) {
       io::skeleton_layout(layout ? io::as_string(m.file(), layout, m.child("layout")) : "nite15",
                           m.file(), layout ? io::line_of(layout) : m.line());
   s.replay_latency_s = in_range(m, "latency_s", 0.0, 0.0, 2.0, "s");
-  io::read_body(m, s.replay_radii, s.replay_min_confidence);
+  io::read_body(m, s.replay_radii, s.replay_min_confidence, &s.body_parts);
   s.surface_cloud_m = read_cloud_spacing(m);
   m.finish();
-  s.replay = io::read_skeleton_file(file.string(), s.replay_layout);
+  s.replay = io::read_tracker_file(file.string(), s.replay_layout, s.max_people);
 }
 
 // One synthetic person (an entry of people:, or person:); `first` reads the
@@ -69,7 +69,13 @@ void read_person(YamlMap m, Scenario& s, bool first) {
   p.heading_deg = in_range(m, "heading_deg", p.heading_deg, -360.0, 360.0, "deg");
   p.height = positive(m, "height", p.height);
   check(p.height > 1.0 && p.height < 2.3, m, "height", "a standing height in (1, 2.3) m");
-  io::read_body(m, person.radii, person.min_confidence);
+  BodyParts parts = BodyParts::kFull;
+  io::read_body(m, person.radii, person.min_confidence, &parts);
+  if (first)
+    s.body_parts = parts;
+  else if (parts != s.body_parts)
+    m.fail("parts", std::string("the first person's (") + to_string(s.body_parts) +
+                        "): everyone is tracked with one body model");
   if (first) {
     s.surface_cloud_m = read_cloud_spacing(m);
   } else if (m.has("surface_cloud_m") && read_cloud_spacing(m) != s.surface_cloud_m) {
@@ -224,6 +230,39 @@ void check_trackers(YamlMap& root, Scenario& s, bool age_given) {
                             std::to_string(max_age) + " s): its data is never fresh");
 }
 
+// ssm.stop_delay_s follows the simulated arm when the file leaves it out
+// (ArmParams::stop_delay_s(): its delay, lag and coast); a smaller one is a
+// warning: the check would then assume a quicker stop than the arm makes.
+void read_stop_delay(YamlMap& root, Scenario& s) {
+  const double arm = s.arm.stop_delay_s();
+  const YAML::Node ssm = root.node()["ssm"];
+  if (!(ssm && ssm.IsMap() && ssm["stop_delay_s"])) {
+    s.generator.ssm.stop_delay_s = arm;
+  } else if (s.generator.ssm.stop_delay_s < arm - 1e-9) {
+    s.warnings.push_back("ssm.stop_delay_s = " + std::to_string(s.generator.ssm.stop_delay_s) +
+                         " s is below the simulated arm's stop delay (arm: " + std::to_string(arm) +
+                         " s, its delay, lag and coast): S_p assumes a quicker stop than the arm "
+                         "makes; leave stop_delay_s out to follow the arm");
+  }
+}
+
+// What the file may say but a careful user should know.
+void warn_assumptions(Scenario& s) {
+  const SsmParams& p = s.generator.ssm;
+  if (p.human_speed < 1.6)
+    s.warnings.push_back("ssm.human_speed = " + std::to_string(p.human_speed) +
+                         " m/s is below ISO 13855's approach speed of 1.6 m/s: S_p holds only "
+                         "for people slower than that");
+  double noise = 0.0;
+  for (const ScenarioPerson& person : s.people) noise = std::max(noise, person.tracker.noise_m);
+  // Three standard deviations of the noise along the separation.
+  if (p.sensor_error_m < 3.0 * noise)
+    s.warnings.push_back(
+        "ssm.sensor_error_m (Z_d) = " + std::to_string(p.sensor_error_m) +
+        " m is below the tracker's noise (3 x noise_m = " + std::to_string(3.0 * noise) +
+        " m): a frame's error may exceed what S_p allows for");
+}
+
 }  // namespace
 
 Scenario load_scenario(const std::string& path) {
@@ -269,6 +308,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   }
   read_people(root, s);
   check_trackers(root, s, age_given);
+  read_stop_delay(root, s);
+  warn_assumptions(s);
   io::read_static_obstacles(root, s.statics, s.generator);
   root.finish();
   // The period and anything not in a map above.

@@ -7,12 +7,24 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "dangerfield/detail/visit.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 
 namespace dangerfield::sim {
+
+double ArmParams::stop_delay_s() const noexcept {
+  // Behind a ramp a second-order follower lags 2 zeta / omega; underdamped,
+  // it coasts past the reference's stop by its overshoot, at most
+  // exp(-zeta pi / sqrt(1 - zeta^2)) / omega per unit of speed.
+  const double w = 2.0 * M_PI * natural_frequency_hz;
+  const double z = damping_ratio;
+  const double coast = z < 1.0 ? std::exp(-z * M_PI / std::sqrt(1.0 - z * z)) / w : 0.0;
+  return delay_s + 2.0 * z / w + coast;
+}
 
 SimulatedArm::SimulatedArm(const RobotModel& model, ArmParams params, double period_s,
                            const VecX& q0)
@@ -64,11 +76,13 @@ double moved(const Obstacle& was, const Obstacle& now) {
                  std::abs(a.radius - b.radius);
         } else if constexpr (std::is_same_v<T, MeshRef>) {
           return a.mesh == b.mesh ? 0.0 : std::numeric_limits<double>::infinity();
-        } else {  // Box
+        } else if constexpr (std::is_same_v<T, Box>) {
           return a.center == b.center && a.rotation == b.rotation &&
                          a.half_extents == b.half_extents
                      ? 0.0
                      : std::numeric_limits<double>::infinity();
+        } else {
+          static_assert(detail::always_false<T>, "moved: an obstacle type not handled");
         }
       },
       was);
@@ -85,7 +99,8 @@ double moved(const Obstacle& was, const Obstacle& now) {
 class LeastClearance {
  public:
   double operator()(const RobotModel& model, const RobotData& data,
-                    std::span<const Obstacle> obstacles, int* nearest = nullptr) {
+                    std::span<const Obstacle> obstacles, int* nearest = nullptr,
+                    std::span<const std::uint8_t> skip = {}) {
     const std::size_t nl = data.link_segments.size(), no = obstacles.size();
     if (nearest != nullptr) *nearest = -1;
     if (no != last_obstacles_.size() || links_.size() != nl) {  // start over
@@ -109,6 +124,9 @@ class LeastClearance {
       for (std::size_t l = 0; l < nl; ++l) bound_[l * no + j] -= dj;
     }
     double best = std::numeric_limits<double>::infinity();
+    // Obstacles left out (the guiding person's) keep their bounds, lowered as
+    // they move, for when they count again.
+    const auto skipped = [&](std::size_t k) { return k % no < skip.size() && skip[k % no] != 0; };
     const auto compute = [&](std::size_t k) {
       const double c = signed_clearance(data.link_segments[k / no], model.links()[k / no].radius,
                                         obstacles[k % no]);
@@ -116,17 +134,17 @@ class LeastClearance {
       best = std::min(best, c);
     };
     if (nl * no == 0) return best;
-    compute(warm_);
+    if (!skipped(warm_)) compute(warm_);
     for (std::size_t k = 0; k < nl * no; ++k) {
-      if (k == warm_) continue;
-      if (bound_[k] > best) {  // strictly: a skipped pair is never the least
+      if (k == warm_ && !skipped(k)) continue;
+      if (skipped(k) || bound_[k] > best) {  // strictly: a bounded-out pair is never the least
         value_[k] = std::numeric_limits<double>::infinity();
         continue;
       }
       compute(k);
     }
     // The first pair in order with the least (as a loop over every pair finds).
-    for (std::size_t k = 0; k < nl * no; ++k)
+    for (std::size_t k = 0; k < nl * no && std::isfinite(best); ++k)
       if (value_[k] == best) {
         warm_ = k;
         if (nearest != nullptr) *nearest = static_cast<int>(k % no);
@@ -178,7 +196,7 @@ class TimeHistogram {
 }  // namespace
 
 SimResult run_scenario(const Scenario& sc, const std::function<void(double)>& progress,
-                       const std::function<void(const Skeleton&)>& on_frame,
+                       const std::function<void(const TrackerFrame&)>& on_frame,
                        const std::function<void(const CycleView&)>& on_cycle) {
   return run_scenario(sc, RunOptions{progress, on_frame, on_cycle, true});
 }
@@ -187,16 +205,17 @@ namespace {
 
 // Everyone in the cell, as the supervisor sees them and as they are: each
 // synthetic person through their own tracker model, or a recording (of one
-// or several people) replayed at its capture times plus the latency (then
-// the best truth there is too). The tracks (PeopleTracks) are what a cell's
-// receiver keeps: one per person, each with its own age.
+// or several people, in either form of the stream) replayed at its capture
+// times plus the latency (then the best truth there is too). The tracks
+// (PeopleTracks, fed frame by frame as a cell's receiver feeds them) are
+// what the supervisor gets: one per person, each with its own age.
 class PersonSource {
  public:
-  PersonSource(const Scenario& sc, const std::function<void(const Skeleton&)>& on_frame)
+  PersonSource(const Scenario& sc, const std::function<void(const TrackerFrame&)>& on_frame)
       : sc_(sc),
-        tracks_(sc.max_people),
+        tracks_(sc.max_people, body_primitives(sc.body_parts)),
         replay_model_(layout(sc), PrimitiveJoints::of(layout(sc)), sc.replay_radii,
-                      sc.replay_min_confidence),
+                      sc.replay_min_confidence, sc.body_parts),
         on_frame_(on_frame) {
     people_.reserve(sc.people.size());
     for (const ScenarioPerson& p : sc.people)
@@ -204,11 +223,20 @@ class PersonSource {
           p.id, SyntheticPerson(p.motion),
           // Person 0 keeps the scenario's seed: one person runs as before.
           Tracker(p.tracker, sc.seed ^ (static_cast<std::uint64_t>(p.id) * 0x9E3779B97F4A7C15ull)),
-          // As tracked (the camera's joints), and as they are (the body's).
+          // As tracked (the camera's joints, the scenario's body), and as
+          // they are (the whole body, legs included).
           PersonModel(p.tracker.layout, PrimitiveJoints::of(p.tracker.layout), p.radii,
-                      p.min_confidence),
+                      p.min_confidence, sc.body_parts),
           PersonModel(SyntheticPerson::layout(), PrimitiveJoints::nite15(), p.radii, 0.0)});
-    truth_.resize(people_.size() * PersonModel::kPrimitives);
+    truth_.resize(people_.size() * kTruthPrimitives);
+    truth_prev_.resize(truth_.size());
+    guides_.reserve(people_.size());
+    guide_skip_.assign(truth_.size(), 0);
+    frame_.bodies.reserve(1);
+  }
+
+  static int body_primitives(BodyParts parts) {
+    return parts == BodyParts::kFull ? PersonModel::kMaxPrimitives : PersonModel::kPaperPrimitives;
   }
 
   // The trackers run for a second before the robot starts: the cell is
@@ -221,68 +249,83 @@ class PersonSource {
       }
   }
 
-  // What the supervisor gets at t: every person's tracked primitives and the
-  // oldest data's age, and the guiding hands' force on the tool (base frame).
+  // What the supervisor gets at t: every person's tracked primitives, their
+  // own C and whose hand is on the tool, the oldest data's age, and the
+  // guiding hands' force on the tool (base frame).
   struct View {
     std::span<const Obstacle> obstacles;
+    std::span<const ObstacleInfo> info;
     double age = 0.0;
     Vec3 force = Vec3::Zero();
   };
   View step(double t, const Vec3& tool, const Vec3& tool_v) {
     View v;
+    guides_.clear();
+    std::copy(truth_.begin(), truth_.end(), truth_prev_.begin());
     for (std::size_t i = 0; i < people_.size(); ++i) {
       Synthetic& p = people_[i];
       const Skeleton& s = p.person.update(t, tool);
-      std::span<Obstacle> truth(truth_.data() + i * PersonModel::kPrimitives,
-                                PersonModel::kPrimitives);
+      std::span<Obstacle> truth(truth_.data() + i * kTruthPrimitives, kTruthPrimitives);
       if (!p.body.to_primitives(s, candidate_))
         throw std::logic_error("synthetic person produced an invalid skeleton");
-      std::copy(candidate_.begin(), candidate_.end(), truth.begin());
+      std::copy(candidate_.begin(), candidate_.begin() + kTruthPrimitives, truth.begin());
       deliver(p, p.tracker.update(t, s));
       if (const auto& anchor = p.person.guide_anchor()) {
         Vec3 f = sc_.hand.stiffness * (*anchor - tool) - sc_.hand.damping * tool_v;
         if (f.norm() > sc_.hand.max_force) f *= sc_.hand.max_force / f.norm();
         v.force += f;
       }
+      // A hand on the tool on purpose: this person guides (and only they).
+      const bool guiding = p.person.touching_tool();
+      std::fill_n(guide_skip_.begin() + static_cast<long>(i * kTruthPrimitives), kTruthPrimitives,
+                  guiding ? 1 : 0);
+      if (guiding) guides_.push_back(p.id);
     }
     while (next_frame_ < sc_.replay.size() &&
            sc_.replay[next_frame_].t_s + sc_.replay_latency_s <= t + 1e-12) {
-      const Skeleton& f = sc_.replay[next_frame_++];
-      if (f.person < 0) {
-        tracks_.keep_only({}, f.t_s);  // "nobody in view" (docs/skeleton_stream.md)
-      } else {
-        const bool ok = replay_model_.to_primitives(f, candidate_);
-        tracks_.see(f.person, ok ? &candidate_ : nullptr, f.t_s);
-      }
+      const TrackerFrame& f = sc_.replay[next_frame_++];
+      tracks_.see_frame(f, replay_model_, f.t_s);
       if (on_frame_) on_frame_(f);
     }
     v.obstacles = tracks_.obstacles();
+    v.info = tracks_.obstacle_info(guides_);
     // No tracker at all: an empty cell, always fresh.
     v.age = people_.empty() && sc_.replay.empty() ? 0.0 : tracks_.age(t);
     return v;
   }
 
-  // The people where they are (a recording: as tracked), and whose each is.
+  // The people where they are (a recording: as tracked), whose each is, and
+  // the guides' (1) to leave out of what is counted against the arm.
   std::span<const Obstacle> truth() const {
     return people_.empty() ? tracks_.obstacles() : std::span<const Obstacle>(truth_);
   }
+  // The truth one cycle before (empty for a recording: no truth between frames).
+  std::span<const Obstacle> truth_before() const {
+    return people_.empty() ? std::span<const Obstacle>{} : std::span<const Obstacle>(truth_prev_);
+  }
+  std::span<const std::uint8_t> guide_skip() const {
+    return people_.empty() ? std::span<const std::uint8_t>{}
+                           : std::span<const std::uint8_t>(guide_skip_);
+  }
   int truth_person(int obstacle) const {
-    return people_.empty()
-               ? tracks_.person_of(obstacle)
-               : people_[static_cast<std::size_t>(obstacle) / PersonModel::kPrimitives].id;
+    return people_.empty() ? tracks_.person_of(obstacle)
+                           : people_[static_cast<std::size_t>(obstacle) / kTruthPrimitives].id;
   }
   int tracked_person(int obstacle) const { return tracks_.person_of(obstacle); }
   // A tracked obstacle's data age at t (its person's last good frame).
   double tracked_age(int obstacle, double t) const { return tracks_.age_of(obstacle, t); }
+  // A person's data age at t (+inf: not tracked).
+  double person_age(int id, double t) const { return tracks_.age_of_person(id, t); }
+  std::span<const int> guides() const { return guides_; }
+  bool is_guide(int id) const {
+    return std::find(guides_.begin(), guides_.end(), id) != guides_.end();
+  }
   bool synthetic() const { return !people_.empty(); }
-  // Hands on the tool: someone holds it, someone touches it on purpose.
+  const PeopleTracks& tracks() const { return tracks_; }
+  // Hands on the tool: someone holds it.
   bool holding_tool() const {
     return std::any_of(people_.begin(), people_.end(),
                        [](const Synthetic& p) { return p.person.holding_tool(); });
-  }
-  bool touching_tool() const {
-    return std::any_of(people_.begin(), people_.end(),
-                       [](const Synthetic& p) { return p.person.touching_tool(); });
   }
   int missed_grabs() const {
     int n = 0;
@@ -294,6 +337,7 @@ class PersonSource {
     for (const Synthetic& p : people_) n += p.person.lost_grips();
     return n;
   }
+  static constexpr std::size_t kTruthPrimitives = PersonModel::kMaxPrimitives;
 
  private:
   struct Synthetic {
@@ -313,14 +357,17 @@ class PersonSource {
   void deliver(Synthetic& p, const Skeleton* f) {
     if (f == nullptr) return;
     if (f->t_s > p.last_capture) {
-      const bool ok = p.model.to_primitives(*f, candidate_);
+      const bool ok = p.model.to_primitives(*f, candidate_, &intrusion_);
       if (ok) p.last_capture = f->t_s;
-      tracks_.see(p.id, ok ? &candidate_ : nullptr, f->t_s);
+      tracks_.see(p.id, ok ? &candidate_ : nullptr, f->t_s, &intrusion_);
     }
     if (on_frame_ && f->t_s > p.last_recorded) {
-      Skeleton named = *f;
-      named.person = p.id;
-      on_frame_(named);
+      frame_.t_s = f->t_s;
+      frame_.frame = f->frame;
+      frame_.lists_everyone = false;
+      frame_.bodies.assign(1, *f);
+      frame_.bodies.front().person = p.id;
+      on_frame_(frame_);
       p.last_recorded = f->t_s;
     }
   }
@@ -329,10 +376,155 @@ class PersonSource {
   std::vector<Synthetic> people_;
   PeopleTracks tracks_;
   PersonModel replay_model_;
-  const std::function<void(const Skeleton&)>& on_frame_;
+  const std::function<void(const TrackerFrame&)>& on_frame_;
   std::size_t next_frame_ = 0;
-  std::vector<Obstacle> truth_;  // six per synthetic person
+  std::vector<Obstacle> truth_, truth_prev_;  // kTruthPrimitives per synthetic person
+  std::vector<std::uint8_t> guide_skip_;      // beside truth_: 1 for a guide's
+  std::vector<int> guides_;                   // the guides' tracker ids
   PersonPrimitives candidate_{};
+  PersonIntrusions intrusion_{};
+  TrackerFrame frame_;
+};
+
+// The truth of SSM (docs/ssm.md, "Ground truth"): the arm where it is, at
+// its measured speed, against the people where they are, at their true
+// speed toward it, T_r the true age of what the controller had, T_s the
+// arm's own stop (ArmParams::stop_delay_s()); C = Z_d = Z_r = 0. Each cycle
+// with S_true < S_p_true while the arm moves is put down to a reason: the
+// person came faster than v_h, or was unseen (stale or not yet tracked)
+// within T_r + T_s of it, or neither (within SSM's assumptions).
+class TruthMonitor {
+ public:
+  enum Reason { kFaster = 0, kUnseen = 1, kWithin = 2 };
+  struct Result {
+    bool valid = false;  // someone who counts was there
+    double separation = std::numeric_limits<double>::infinity();
+    double required = std::numeric_limits<double>::quiet_NaN();
+    double margin = std::numeric_limits<double>::quiet_NaN();
+    int person = -1;
+    Reason reason = kWithin;
+  };
+
+  TruthMonitor(const RobotModel& model, const Scenario& sc, const VecX& deceleration)
+      : sc_(sc),
+        params_(truth_params(sc)),
+        monitor_(model, params_, deceleration,
+                 static_cast<int>(std::max<std::size_t>(
+                     sc.people.size() * PersonSource::kTruthPrimitives,
+                     static_cast<std::size_t>(sc.max_people) * PersonModel::kMaxPrimitives * 2))) {}
+
+  // After forward_kinematics() and compute_link_jacobians() of the measured q.
+  const Result& evaluate(const RobotData& data, const VecX& qd, const PersonSource& people,
+                         double t) {
+    result_ = Result{};
+    const std::span<const Obstacle> truth = people.truth();
+    const std::span<const Obstacle> before = people.truth_before();
+    const std::span<const std::uint8_t> skip = people.guide_skip();
+    if (truth.empty() || !monitor_.measure(data, truth)) return result_;
+    const double period = sc_.generator.period_s;
+    const double braking = braking_time(qd, monitor_.deceleration());
+    const double stopping = params_.stop_delay_s + braking;
+    double worst = std::numeric_limits<double>::infinity();
+    for (const SsmPair& pair : monitor_.pairs()) {
+      const auto j = static_cast<std::size_t>(pair.obstacle);
+      if (j < skip.size() && skip[j] != 0) continue;  // the guide's hand on the tool
+      const int person = people.truth_person(pair.obstacle);
+      const double reaction = people.person_age(person, t) + period + sc_.generator.ssm.reaction_s;
+      // The person's speed toward the arm: of their primitive's fastest
+      // point along the pair's normal (a recording: ISO's v_h).
+      const double iso = sc_.generator.ssm.human_speed_at(pair.separation);
+      const double vh = before.size() == truth.size()
+                            ? speed_toward(before[j], truth[j], -pair.toward, period)
+                            : iso;
+      const double vr = approach_speed(data, pair.link, pair.s, pair.toward, qd);
+      SsmParams p = params_;
+      p.human_speed = p.human_speed_near = vh;
+      SsmTerms terms = protective_separation(p, pair.separation, vr, reaction, braking);
+      if (!(reaction < std::numeric_limits<double>::infinity())) terms.required = reaction;
+      // Unseen: stale now, or (a recording's person) seen for the first time.
+      note(person, t, vh > iso,
+           !(people.person_age(person, t) <= sc_.supervisor.max_obstacle_age_s) ||
+               (!people.synthetic() && seen_.find(person) == seen_.end()));
+      result_.valid = true;
+      result_.separation = std::min(result_.separation, pair.separation);
+      if (terms.margin() < worst) {
+        worst = terms.margin();
+        result_.required = terms.required;
+        result_.margin = terms.margin();
+        result_.person = person;
+        result_.reason = reason(person, t, reaction + stopping);
+      }
+    }
+    return result_;
+  }
+
+ private:
+  static SsmParams truth_params(const Scenario& sc) {
+    SsmParams p = sc.generator.ssm;
+    p.stop_delay_s = sc.arm.stop_delay_s();
+    p.intrusion_m = p.sensor_error_m = p.robot_error_m = p.guard_margin_m = 0.0;
+    return p;
+  }
+  // The largest speed (m/s) along unit n of a primitive's defining points
+  // from `was` to `now` over dt; their full speed for a zero n (overlap).
+  static double speed_toward(const Obstacle& was, const Obstacle& now, const Vec3& n, double dt) {
+    if (was.index() != now.index()) return 0.0;
+    double best = 0.0;
+    const auto point = [&](const Vec3& a, const Vec3& b) {
+      const Vec3 v = (b - a) / dt;
+      best = std::max(best, n.isZero(0.0) ? v.norm() : v.dot(n));
+    };
+    std::visit(
+        [&](const auto& a) {
+          using T = std::decay_t<decltype(a)>;
+          const T& b = std::get<T>(now);
+          if constexpr (std::is_same_v<T, Point>) {
+            point(a.p, b.p);
+          } else if constexpr (std::is_same_v<T, Segment>) {
+            point(a.a, b.a);
+            point(a.b, b.b);
+          } else if constexpr (std::is_same_v<T, Triangle>) {
+            point(a.a, b.a);
+            point(a.b, b.b);
+            point(a.c, b.c);
+          } else if constexpr (std::is_same_v<T, Sphere>) {
+            point(a.center, b.center);
+          } else if constexpr (std::is_same_v<T, Capsule>) {
+            point(a.axis.a, b.axis.a);
+            point(a.axis.b, b.axis.b);
+          } else if constexpr (std::is_same_v<T, Box> || std::is_same_v<T, MeshRef>) {
+            // A person is never one.
+          } else {
+            static_assert(detail::always_false<T>, "speed_toward: an obstacle type not handled");
+          }
+        },
+        was);
+    return best;
+  }
+  // When each person was last faster than v_h, or unseen.
+  void note(int person, double t, bool faster, bool unseen) {
+    if (person < 0) return;
+    auto& s = seen_[person];
+    if (faster) s.fast_t = t;
+    if (unseen) s.unseen_t = t;
+  }
+  Reason reason(int person, double t, double window) const {
+    const auto it = seen_.find(person);
+    if (it == seen_.end()) return kWithin;
+    if (t - it->second.fast_t <= window) return kFaster;
+    if (t - it->second.unseen_t <= window) return kUnseen;
+    return kWithin;
+  }
+
+  struct Seen {
+    double fast_t = -std::numeric_limits<double>::infinity();
+    double unseen_t = -std::numeric_limits<double>::infinity();
+  };
+  const Scenario& sc_;
+  SsmParams params_;
+  SsmMonitor monitor_;
+  std::map<int, Seen> seen_;
+  Result result_;
 };
 
 // The run's summary, cycle by cycle. Lists keep their first kMaxListed
@@ -343,34 +535,36 @@ class SummaryBuilder {
     sum_.min_clearance_m = std::numeric_limits<double>::infinity();
     sum_.min_separation_m = std::numeric_limits<double>::infinity();
     sum_.min_static_clearance_m = std::numeric_limits<double>::infinity();
+    sum_.true_min_separation_m = std::numeric_limits<double>::infinity();
+    sum_.true_min_ssm_margin_m = std::numeric_limits<double>::infinity();
   }
   void compute_us(double us) { compute_.add(us); }
-  // The truth of one cycle: the clearances and contacts, the field's maximum.
-  void cycle(const GeneratorOutput& g, double clearance, int nearest, double static_clearance,
-             const PersonSource& people, const Vec3& force, bool arm_moving) {
+  // The truth of one cycle: the clearances and contacts, the field's
+  // maximum. `clearance` leaves the guides out (their hand on the tool is
+  // on purpose), `guide_clearance` is theirs alone.
+  void cycle(const GeneratorOutput& g, double clearance, int nearest, double guide_clearance,
+             double static_clearance, const PersonSource& people, const Vec3& force,
+             bool arm_moving, bool measured_moving) {
     if (people.synthetic()) sum_.max_hand_force_n = std::max(sum_.max_hand_force_n, force.norm());
-    // Touching the tool on purpose (guiding it) is not a collision.
     if (people.holding_tool()) ++sum_.hand_on_tool_cycles;
-    if (people.touching_tool()) {
-      if (clearance <= 0.0) ++sum_.guided_contact_cycles;
-    } else {
-      if (clearance < sum_.min_clearance_m) sum_.min_clearance_person = nearest;
-      sum_.min_clearance_m = std::min(sum_.min_clearance_m, clearance);
-      if (clearance <= 0.0) ++sum_.contacts;
-      if (clearance <= 0.0 && !arm_moving) ++sum_.contacts_standstill;
-    }
+    if (guide_clearance <= 0.0) ++sum_.guided_contact_cycles;
+    if (clearance < sum_.min_clearance_m) sum_.min_clearance_person = nearest;
+    sum_.min_clearance_m = std::min(sum_.min_clearance_m, clearance);
+    if (clearance <= 0.0) ++sum_.contacts;
+    if (clearance <= 0.0 && !arm_moving) ++sum_.contacts_standstill;
+    if (clearance <= 0.0 && measured_moving) ++sum_.true_contacts_moving;
     if (g.field_valid) sum_.max_df = std::max(sum_.max_df, g.df);
     sum_.min_static_clearance_m = std::min(sum_.min_static_clearance_m, static_clearance);
     if (static_clearance <= 0.0) ++sum_.static_contacts;
   }
-  // SSM of one cycle (the truth): violations while moving and at standstill.
-  void ssm(double separation, int person, const SsmResult& r, bool moving, bool guiding,
-           double period) {
-    if (!guiding && separation < sum_.min_separation_m) {  // +inf: nobody
+  // SSM of one cycle as the controller saw it (the guides' pairs left out):
+  // violations while moving and at standstill.
+  void ssm(double separation, int person, const SsmResult& r, bool moving, double period) {
+    if (separation < sum_.min_separation_m) {  // +inf: nobody
       sum_.min_separation_m = separation;
       sum_.min_separation_person = person;
     }
-    const bool violated = r.valid && !guiding && r.worst.margin() < 0.0;
+    const bool violated = r.valid && r.worst.margin() < 0.0;
     if (violated && moving) {
       sum_.ssm_violation_s += period;
       if (!in_violation_) ++sum_.ssm_violations;
@@ -378,6 +572,25 @@ class SummaryBuilder {
       sum_.ssm_violation_standstill_s += period;
     }
     in_violation_ = violated && moving;
+  }
+  // SSM's truth of one cycle (TruthMonitor), while the measured arm moves.
+  void truth(const TruthMonitor::Result& r, bool measured_moving, double period) {
+    if (!r.valid || !measured_moving) {
+      in_true_violation_ = false;
+      return;
+    }
+    sum_.true_min_separation_m = std::min(sum_.true_min_separation_m, r.separation);
+    if (r.margin < sum_.true_min_ssm_margin_m) {
+      sum_.true_min_ssm_margin_m = r.margin;
+      sum_.true_min_ssm_margin_person = r.person;
+    }
+    const bool violated = !(r.margin >= 0.0);
+    if (violated) {
+      sum_.true_ssm_violation_s += period;
+      sum_.true_ssm_violation_by_reason_s[static_cast<std::size_t>(r.reason)] += period;
+      if (!in_true_violation_) ++sum_.true_ssm_violations;
+    }
+    in_true_violation_ = violated;
   }
   void cycles_completed(int completed, double t) {
     if (completed <= completed_) return;
@@ -406,6 +619,7 @@ class SummaryBuilder {
     }
   }
   void finish(const Supervisor& supervisor, const PersonSource& people, double duration_s) {
+    sum_.identity_jumps = people.tracks().identity_jumps();
     sum_.missed_grabs = people.missed_grabs();
     sum_.lost_grips = people.lost_grips();
     sum_.cycles_completed = completed_;
@@ -425,6 +639,7 @@ class SummaryBuilder {
   double cycle_start_ = 0.0, cycle_time_sum_ = 0.0;
   bool suspension_listed_ = false;  // the newest suspension is the list's last
   bool in_violation_ = false;       // the last cycle violated S_p while moving
+  bool in_true_violation_ = false;  // the same of the truth
   int completed_ = 0;
 };
 
@@ -434,7 +649,9 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   const RobotModel model = io::load_robot(sc.robot);
   const double period = sc.generator.period_s;
   GeneratorParams gp = sc.generator;
-  const int person_primitives = sc.max_people * PersonModel::kPrimitives;
+  const int per_person = PersonSource::body_primitives(sc.body_parts);
+  // Room for everyone, and the ghosts of identity jumps beside them.
+  const int person_primitives = 2 * sc.max_people * per_person;
   gp.max_obstacles = std::max(gp.max_obstacles, person_primitives);
   // The people as a sampled surface: room for far more points than people
   // of these radii give at this spacing (a frame with more is refused).
@@ -442,7 +659,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   if (sc.surface_cloud_m > 0.0) {
     const double s = sc.surface_cloud_m;
     gp.max_cloud_points = std::max(gp.max_cloud_points,
-                                   static_cast<int>(std::min(2e6, 60.0 * sc.max_people / (s * s))));
+                                   static_cast<int>(std::min(2e6, 90.0 * sc.max_people / (s * s))));
     cloud.reserve(static_cast<std::size_t>(gp.max_cloud_points));
   }
   Supervisor supervisor(model, gp, sc.supervisor, sc.task);
@@ -456,8 +673,9 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   SsmMonitor commanded_ssm(model, gp.ssm, supervisor.generator().acceleration_bounds(),
                            person_primitives);
   SsmResult commanded;
-  std::vector<double> reaction;  // T_r of each tracked obstacle
-  reaction.reserve(static_cast<std::size_t>(person_primitives));
+  std::vector<SsmObstacleTerms> terms;  // T_r, C and the guide's exemption of each tracked obstacle
+  terms.reserve(static_cast<std::size_t>(person_primitives));
+  TruthMonitor truth_ssm(model, sc, supervisor.generator().acceleration_bounds());
   PersonSource people(sc, options.on_frame);
   const auto tool_state = [&](const VecX& q, const VecX& qd, Vec3* v) {
     forward_kinematics(model, data, q);
@@ -469,7 +687,8 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   Vec3 tool = tool_state(arm.q(), arm.qd(), &tool_v);
   people.watch_before_start(period, tool);
 
-  LeastClearance person_clearance, cell_clearance;
+  LeastClearance person_clearance, guide_clearance, cell_clearance;
+  std::vector<std::uint8_t> not_guides;  // the complement of people.guide_skip()
   SimResult result;
   SummaryBuilder summary(result.summary);
   const long steps = static_cast<long>(std::ceil(sc.duration_s / period));
@@ -488,15 +707,17 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     in.measured_q = arm.q();
     in.measured_qd = arm.qd();
     in.obstacles = seen.obstacles;
+    in.obstacle_info = seen.info;
     in.cloud = nullptr;
     if (sc.surface_cloud_m > 0.0 && !seen.obstacles.empty()) {
       cloud.clear();
       sample_surfaces(seen.obstacles, sc.surface_cloud_m, cloud);
       in.obstacles = {};
+      in.obstacle_info = {};
       in.cloud = &cloud;
     }
     in.obstacles_age_s = seen.age;
-    in.person_primitives = PersonModel::kPrimitives;  // the tracks' obstacles: each person's DF
+    in.person_primitives = per_person;  // the tracks' obstacles: each person's DF
     in.h_ext.head<3>() = seen.force;
     in.h_ext.tail<3>().setZero();
     const auto t0 = std::chrono::steady_clock::now();
@@ -512,39 +733,50 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
       arm.step(arm.q());
     }
 
-    // The truth: the arm where it is against the person where they are.
+    // The truth: the arm where it is against the people where they are, the
+    // guides apart (their hand on the tool is on purpose).
     forward_kinematics(model, data, arm.q());
+    const std::span<const std::uint8_t> guide_skip = people.guide_skip();
+    not_guides.resize(guide_skip.size());
+    for (std::size_t j = 0; j < guide_skip.size(); ++j) not_guides[j] = guide_skip[j] == 0 ? 1 : 0;
     int nearest_obstacle = -1;
-    const double clearance = person_clearance(model, data, people.truth(), &nearest_obstacle);
+    const double clearance =
+        person_clearance(model, data, people.truth(), &nearest_obstacle, guide_skip);
+    const double guided = people.guides().empty()
+                              ? std::numeric_limits<double>::infinity()
+                              : guide_clearance(model, data, people.truth(), nullptr, not_guides);
     const int nearest = nearest_obstacle < 0 ? -1 : people.truth_person(nearest_obstacle);
     const double static_clearance = cell_clearance(model, data, sc.statics.obstacles);
     // Moving: commanded to, or still coasting (a person may walk into a stopped arm).
     const double still = sc.supervisor.standstill_speed;
     const bool commanded_moving = out.reference_valid && g.qd.cwiseAbs().maxCoeff() > still;
-    summary.cycle(g, clearance, nearest, static_clearance, people, seen.force,
-                  commanded_moving || arm.qd().cwiseAbs().maxCoeff() > still);
+    const bool measured_moving = arm.qd().cwiseAbs().maxCoeff() > still;
+    summary.cycle(g, clearance, nearest, guided, static_clearance, people, seen.force,
+                  commanded_moving || measured_moving, measured_moving);
+    compute_link_jacobians(model, data);
+    const TruthMonitor::Result& truth = truth_ssm.evaluate(data, arm.qd(), people, t);
+    summary.truth(truth, measured_moving, period);
     // SSM of the commanded motion (the reference and its velocity) against
     // the people as the tracker delivered them, each one's T_r counted from
-    // their own capture; the robot's lag behind its reference is its part of
-    // T_s (ssm.stop_delay_s). docs/ssm.md.
+    // their own capture, C their own, the guides left out; the robot's lag
+    // behind its reference is its part of T_s (ssm.stop_delay_s). docs/ssm.md.
     commanded = SsmResult{};
     if (out.reference_valid && !seen.obstacles.empty() && std::isfinite(seen.age)) {
       forward_kinematics(model, data, g.q);
       compute_link_jacobians(model, data);
       if (commanded_ssm.measure(data, seen.obstacles)) {
-        reaction.clear();
+        terms.clear();
         for (std::size_t j = 0; j < seen.obstacles.size(); ++j)
-          reaction.push_back(people.tracked_age(static_cast<int>(j), t) + period +
-                             gp.ssm.reaction_s);
-        commanded_ssm.evaluate(data, g.qd, reaction, commanded);
+          terms.push_back({people.tracked_age(static_cast<int>(j), t) + period + gp.ssm.reaction_s,
+                           seen.info[j].intrusion_m, seen.info[j].on_tool});
+        commanded_ssm.evaluate(data, g.qd, terms, commanded);
       }
     }
     const double separation = commanded.min_separation;
     // Moving: the controller still commands motion (the arm's own stop after
     // a stop command is the robot's part of T_s, ssm.stop_delay_s).
     const int ssm_person = commanded.valid ? people.tracked_person(commanded.worst_obstacle) : -1;
-    summary.ssm(separation, ssm_person, commanded, commanded_moving, people.touching_tool(),
-                period);
+    summary.ssm(separation, ssm_person, commanded, commanded_moving, period);
 
     // The record, the caller's view, the task's cycles and the transitions.
     CycleRecord r{
@@ -561,7 +793,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
         g.sdf,
         g.ddf,
         g.df,
-        clearance,
+        std::min(clearance, guided),
         g.min_clearance,
         seen.age,
         static_clearance,
@@ -572,6 +804,9 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
         out.speed_scale,
         nearest,
         ssm_person,
+        truth.separation,
+        truth.required,
+        truth.margin,
         us};
     if (options.keep_records) result.records.push_back(r);
     if (options.on_cycle)
@@ -600,7 +835,8 @@ LogWriter::LogWriter(const std::string& path, const RobotModel& model)
   std::fprintf(file_,
                ",tool_x,tool_y,tool_z,tool_speed,sdf,ddf,df,clearance,tracked_clearance,"
                "person_age,force_x,force_y,force_z,static_clearance,separation,ssm_required,"
-               "ssm_margin,speed_scale,nearest_person,ssm_person\n");
+               "ssm_margin,speed_scale,nearest_person,ssm_person,true_separation,"
+               "true_ssm_required,true_ssm_margin\n");
 }
 
 LogWriter::~LogWriter() {
@@ -614,11 +850,12 @@ void LogWriter::write(const CycleRecord& r) {
     for (int k = 0; k < dof_; ++k) std::fprintf(file_, ",%.9g", (*v)[k]);
   std::fprintf(file_,
                ",%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%."
-               "6g,%.6g,%d,%d\n",
+               "6g,%.6g,%d,%d,%.6g,%.6g,%.6g\n",
                r.tool.x(), r.tool.y(), r.tool.z(), r.tool_speed, r.sdf, r.ddf, r.df, r.clearance,
                r.tracked_clearance, r.person_age_s, r.force.x(), r.force.y(), r.force.z(),
                r.static_clearance, r.separation, r.ssm_required, r.ssm_margin, r.speed_scale,
-               r.nearest_person, r.ssm_person);
+               r.nearest_person, r.ssm_person, r.true_separation, r.true_ssm_required,
+               r.true_ssm_margin);
   ++rows_;
 }
 
@@ -724,6 +961,19 @@ nlohmann::json summary_json(const RobotModel& model, const Scenario& sc, const S
       {"ssm_violation_s", s.ssm_violation_s},
       {"ssm_violations", s.ssm_violations},
       {"ssm_violation_standstill_s", s.ssm_violation_standstill_s},
+      {"true_min_separation_m", finite_or_null(s.true_min_separation_m)},
+      {"true_min_ssm_margin_m", finite_or_null(s.true_min_ssm_margin_m)},
+      {"true_min_ssm_margin_person", s.true_min_ssm_margin_person},
+      {"true_ssm_violation_s", s.true_ssm_violation_s},
+      {"true_ssm_violations", s.true_ssm_violations},
+      {"true_ssm_violation_by_reason_s",
+       {{"faster_than_v_h", s.true_ssm_violation_by_reason_s[0]},
+        {"unseen", s.true_ssm_violation_by_reason_s[1]},
+        {"within_assumptions", s.true_ssm_violation_by_reason_s[2]}}},
+      {"true_contacts_moving", s.true_contacts_moving},
+      {"identity_jumps", s.identity_jumps},
+      {"body", to_string(sc.body_parts)},
+      {"warnings", sc.warnings},
       {"throughput_cycles_per_h", s.throughput_cycles_per_h},
       {"cycle_time_loss_s", finite_or_null(s.cycle_time_loss_s)},
       {"joint_limits", limits}};

@@ -17,7 +17,7 @@ const kinds = {
 
 /** Decodes the embedded run; throws with a clear message if it is not there. */
 export function loadReplay(raw) {
-  if (!raw || raw.version !== 1) throw new Error('no replay data of version 1 in this page');
+  if (!raw || raw.version !== 2) throw new Error('no replay data of version 2 in this page');
   const arrays = {};
   for (const [name, { type, data }] of Object.entries(raw.arrays)) {
     if (!kinds[type]) throw new Error(`array ${name}: unknown type ${type}`);
@@ -38,7 +38,10 @@ export function loadReplay(raw) {
   const P = raw.people;
   if (!Number.isInteger(P) || P < 1 || raw.person_radii.length !== P)
     throw new Error(`people: ${P}, with ${raw.person_radii.length} sets of radii; expected >= 1 of each, equal`);
-  check('person_mm', P * 12 * 3);
+  // A person: 4 arm capsules, the torso, the head, 4 leg capsules (20 points, 10 radii).
+  if (raw.person_radii.some((r) => r.length !== 10))
+    throw new Error('person_radii: expected 10 radii a person (arms, torso, head, legs)');
+  check('person_mm', P * 20 * 3);
   check('person_valid', P);
   check('df', 1);
   check('ssm_link', 1);

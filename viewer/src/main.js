@@ -104,7 +104,8 @@ function main() {
   });
   scene.add(robot);
 
-  // Everyone: per person four arm capsules, the torso triangle, the head sphere.
+  // Everyone: per person four arm capsules, the torso triangle, the head
+  // sphere, four leg capsules (radius 0: a body without legs, not drawn).
   const P = replay.people;
   const skin = new THREE.MeshStandardMaterial({ color: '#e0a040', roughness: 0.7 });
   const torsoMaterial = new THREE.MeshStandardMaterial({
@@ -120,6 +121,12 @@ function main() {
       group.add(m);
       return m;
     });
+    const legs = radii.slice(6, 10).map((r, i) => {
+      const m = new CapsuleMesh(Math.max(r, 1e-3), skin, `person-${n}-leg-${i}`);
+      m.visible = r > 0;
+      if (r > 0) group.add(m);
+      return m;
+    });
     const torsoGeometry = new THREE.BufferGeometry();
     torsoGeometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(9), 3));
     const torso = new THREE.Mesh(torsoGeometry, torsoMaterial);
@@ -129,7 +136,7 @@ function main() {
     head.name = `person-${n}-head`;
     group.add(head);
     scene.add(group);
-    return { group, arms, torsoGeometry, head };
+    return { group, arms, legs, torsoGeometry, head };
   });
 
   // S_p about the link point nearest a person: amber, red while S < S_p.
@@ -214,11 +221,12 @@ function main() {
       linkMaterials[l].color.copy(linkColour).lerp(hotColour, Math.min(1, 2 * share * level));
     }
     for (let n = 0; n < P; ++n) {
-      const { group, arms, torsoGeometry, head } = people[n];
+      const { group, arms, legs, torsoGeometry, head } = people[n];
       group.visible = arrays.person_valid[i * P + n] === 1;
       if (!group.visible) continue;
-      const p = (k) => point(arrays.person_mm, ((i * P + n) * 12 + k) * 3);
+      const p = (k) => point(arrays.person_mm, ((i * P + n) * 20 + k) * 3);
       for (let k = 0; k < 4; ++k) arms[k].setEnds(p(2 * k), p(2 * k + 1));
+      for (let k = 0; k < 4; ++k) if (legs[k].visible) legs[k].setEnds(p(12 + 2 * k), p(13 + 2 * k));
       const pos = torsoGeometry.attributes.position;
       for (let k = 0; k < 3; ++k) pos.setXYZ(k, ...p(8 + k).toArray());
       pos.needsUpdate = true;

@@ -79,7 +79,7 @@ try {
     cellTriangles: window.DANGERFIELD_REPLAY.cell.triangles,
   }));
   check(scene.robotLinks === replay.links && replay.links > 0, `the robot's ${replay.links} links are in the scene`);
-  check(scene.personParts === 6, 'the person: 4 arm capsules, torso, head');
+  check(scene.personParts === 10, 'the person: 4 arm capsules, torso, head, 4 leg capsules');
   check(scene.target && scene.slice, 'the target waypoint and the field slice');
   // The machine-tending cell: two boxes (12 triangles each) and the machine (108).
   check(

@@ -74,6 +74,11 @@ struct TrackerConfig {
   /// supervisor.max_obstacle_age_s out gets stale_bound_s() of the tracker.
   double rate_hz = 0.0;
   int max_people = PeopleTracks::kDefaultMaxPeople;  ///< People tracked at once.
+  BodyParts parts = BodyParts::kFull;                ///< The body everyone is tracked with.
+  /// Who guides the tool: when a push appears (above supervisor.stall_force_n),
+  /// the person whose tracked hand is nearest the tool, if within this (m);
+  /// nobody's within it: a push by someone unknown (docs/drivers.md).
+  double guide_distance_m = 0.3;
 };
 
 struct RealtimeConfig {
@@ -104,6 +109,12 @@ struct CellConfig {
 CellConfig load_cell_config(const std::string& path);
 /// The same from text already read; `path` names it and anchors relative files.
 CellConfig parse_cell_config(const std::string& text, const std::string& path);
+
+/// The obstacle primitives the generator must hold for the cell's tracker:
+/// generator.max_obstacles, or room for max_people people of the tracker's
+/// body and as many ghosts of identity jumps, whichever is more. The loop
+/// sizes its generator with it. Real-time safe.
+int obstacle_capacity(const CellConfig& config) noexcept;
 
 class RobotLink;
 /// The link to the robot of c.protocol. Setup: binds its socket, throws
@@ -153,8 +164,10 @@ struct RunStats {
   long force_out_of_range = 0;  ///< F/T readings beyond the rated range.
   double max_external_force_n = 0.0;  ///< Largest |force| given to the supervisor (N).
   long person_unknown = 0;            ///< Frames giving no primitives (confidence, non-finite).
-  long log_dropped = 0;               ///< Cycle rows the log writer could not keep up with.
-  LatencyStats compute;               ///< Message read to reply sent.
+  long identity_jumps = 0;            ///< Tracker ids that jumped between bodies (PeopleTracks).
+  long unknown_pushes = 0;   ///< Pushes with no tracked hand near the tool: guided for no one.
+  long log_dropped = 0;      ///< Cycle rows the log writer could not keep up with.
+  LatencyStats compute;      ///< Message read to reply sent.
   LatencyStats jitter;       ///< |interval between replies - the robot's (seqno spacing x period)|.
   LatencyStats message_age;  ///< Kernel arrival to read.
   // The robot link's counters (RobotLink::report). EGM's keep these names, the

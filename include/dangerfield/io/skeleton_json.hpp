@@ -36,9 +36,24 @@ TrackerFrame parse_tracker_frame(const std::string& text, const SkeletonLayout& 
 /// A full list as one line of JSON (no newline), each body as skeleton_json().
 std::string tracker_frame_json(const TrackerFrame& frame, const SkeletonLayout& layout);
 
+/// A frame in its own form: a one-person frame as skeleton_json() ("person":
+/// -1 for an empty full list), any other full list as tracker_frame_json().
+std::string tracker_frame_line(const TrackerFrame& frame, const SkeletonLayout& layout);
+
 /// A recording of one-person frames, one or several people's: every
 /// non-blank line a frame, each person's times strictly increasing; returned
 /// in capture order (a stable sort: people's trackers may interleave).
 std::vector<Skeleton> read_skeleton_file(const std::string& path, const SkeletonLayout& layout);
+
+/// A recording in either form of the stream, lines of one-person frames and
+/// full lists (`bodies`, which say who left) mixed: each person's times, and
+/// the full lists' times, strictly increasing; returned in capture order (a
+/// stable sort). People in view at once are counted as a cell's tracks
+/// count them (a one-person frame adds its person, a full list is everyone):
+/// more than max_people at any line is refused, naming the line and the key
+/// to change (`max_people_key`).
+std::vector<TrackerFrame> read_tracker_file(const std::string& path, const SkeletonLayout& layout,
+                                            int max_people,
+                                            const std::string& max_people_key = "max_people");
 
 }  // namespace dangerfield::io

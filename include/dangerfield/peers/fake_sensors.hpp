@@ -65,9 +65,10 @@ struct FakePersonParams {
   drivers::UdpEndpoint to{"127.0.0.1", 5005};
   drivers::UdpEndpoint bind{"127.0.0.1", 0};
   SkeletonLayout layout = SkeletonLayout::nite15();
-  /// Frames sent at their times (relative to the first). Empty: frames saying
-  /// that nobody is in view (person -1), at nobody_rate_hz.
-  std::vector<Skeleton> frames;
+  /// Frames sent at their times (relative to the first), each in its own form
+  /// (io::tracker_frame_line). Empty: frames saying that nobody is in view
+  /// (person -1), at nobody_rate_hz.
+  std::vector<TrackerFrame> frames;
   bool loop = false;  ///< Start again after the last frame.
   double nobody_rate_hz = 30.0;
   double duration_s = 0.0;  ///< 0: until the last frame (or *stop when looping / nobody).

@@ -3,6 +3,7 @@
 // faster than real time through the same Supervisor a real cell uses.
 #pragma once
 
+#include <array>
 #include <cstdio>
 #include <functional>
 #include <limits>
@@ -27,6 +28,12 @@ struct ArmParams {
   double delay_s = 0.012;             ///< 10-20 ms on an IRC5.
   double natural_frequency_hz = 8.0;  ///< Of the lag.
   double damping_ratio = 0.9;
+  /// How late the arm's stop is behind its reference's (s): the pure delay,
+  /// the lag of the second-order follower behind a ramp (2 zeta / omega)
+  /// and the coast past the reference's stop (its overshoot per unit of
+  /// speed, exp(-zeta pi / sqrt(1 - zeta^2)) / omega for zeta < 1). The
+  /// default of ssm.stop_delay_s (docs/ssm.md); tests measure it.
+  double stop_delay_s() const noexcept;
 };
 
 class SimulatedArm {
@@ -77,9 +84,10 @@ struct Scenario {
   /// The synthetic people (`people:`, or `person:` for one), each with its own
   /// timeline, tracker and body; none and no replay: an empty cell.
   std::vector<ScenarioPerson> people;
-  /// Or a recording of one or several people (frames of replay_layout, each
-  /// naming its person), with the body every recorded person is given.
-  std::vector<Skeleton> replay;
+  /// Or a recording of one or several people (frames of replay_layout, in
+  /// either form of the stream: a full list says who left), with the body
+  /// every recorded person is given.
+  std::vector<TrackerFrame> replay;
   SkeletonLayout replay_layout;
   double replay_latency_s = 0.0;  ///< Added to each recorded frame's time.
   BodyRadii replay_radii;
@@ -90,6 +98,12 @@ struct Scenario {
   double surface_cloud_m = 0.0;
   /// Sizes the tracking: at most this many people at once (PeopleTracks).
   int max_people = PeopleTracks::kDefaultMaxPeople;
+  /// The body everyone is tracked with (one for all: the tracks hold people
+  /// of one size); the truth is always the whole body, legs included.
+  BodyParts body_parts = BodyParts::kFull;
+  /// What the file allows but a careful user should know (ISO 13855's
+  /// speeds, a sensor error below the tracker's noise): printed by `sim`.
+  std::vector<std::string> warnings;
   io::StaticObstacles statics;  ///< The cell's fixed obstacles (`static_obstacles:`).
 };
 
@@ -125,6 +139,10 @@ struct CycleRecord {
   /// The tracker id of the person nearest the arm (true clearance), and of
   /// the person of the SSM pair with the least margin; -1: nobody.
   int nearest_person, ssm_person;
+  /// SSM's truth (docs/ssm.md, "Ground truth"): S between the measured arm
+  /// and the true people (the guide apart; m, +inf nobody), S_p_true and
+  /// S - S_p_true of the pair with the least margin (NaN nobody).
+  double true_separation, true_ssm_required, true_ssm_margin;
   double compute_us;  ///< Wall time of Supervisor::update (not in log.csv: not deterministic).
 };
 
@@ -141,17 +159,20 @@ struct SimSummary {
   double max_df = 0.0;
   double min_clearance_m = 0.0;
   int min_clearance_person = -1;  ///< Whose it was (tracker id); -1: nobody.
-  long contacts = 0;              ///< Cycles with true clearance <= 0, except while guiding.
+  /// Cycles with true clearance <= 0 between the arm and anyone but the
+  /// person guiding it by hand (whose hand on the tool is on purpose).
+  long contacts = 0;
   /// Of those, the cycles with the arm at rest (neither commanded to move nor
   /// coasting): a person walked into a stopped arm.
   long contacts_standstill = 0;
   double min_static_clearance_m = 0.0;  ///< The arm to the static obstacles (m); +inf if none.
   long static_contacts = 0;             ///< Cycles with a link touching a static obstacle.
-  long guided_contact_cycles = 0;       ///< Cycles in contact while a hand grabs or holds the tool.
-  long hand_on_tool_cycles = 0;         ///< Cycles with a hand holding the tool.
-  double max_hand_force_n = 0.0;        ///< The largest hand force on the tool (N).
-  int missed_grabs = 0;                 ///< Guide actions whose tool was out of the person's reach.
-  int lost_grips = 0;  ///< Tools that slipped out of the hand (further than kLoseGrip).
+  long guided_contact_cycles =
+      0;  ///< Cycles the guide (a hand grabbing or holding the tool) touches.
+  long hand_on_tool_cycles = 0;   ///< Cycles with a hand holding the tool.
+  double max_hand_force_n = 0.0;  ///< The largest hand force on the tool (N).
+  int missed_grabs = 0;           ///< Guide actions whose tool was out of the person's reach.
+  int lost_grips = 0;             ///< Tools that slipped out of the hand (further than kLoseGrip).
   long limit_violations = 0;
   int protective_stops = 0;
   /// Stalls (TransitionReason::kStalled): the first one's time and what it
@@ -177,6 +198,20 @@ struct SimSummary {
   double ssm_violation_s = 0.0;
   long ssm_violations = 0;
   double ssm_violation_standstill_s = 0.0;
+  /// SSM's truth (docs/ssm.md, "Ground truth"), while the measured arm
+  /// moves: the least S between the arm and the true people (m; +inf
+  /// nobody), the least S - S_p_true and whose, the time and intervals with
+  /// S < S_p_true, that time by reason (0 the person came faster than v_h,
+  /// 1 they were unseen within T_r + T_s, 2 neither: within SSM's
+  /// assumptions), and the cycles in true contact.
+  double true_min_separation_m = 0.0;
+  double true_min_ssm_margin_m = 0.0;
+  int true_min_ssm_margin_person = -1;
+  double true_ssm_violation_s = 0.0;
+  long true_ssm_violations = 0;
+  std::array<double, 3> true_ssm_violation_by_reason_s{};
+  long true_contacts_moving = 0;
+  long identity_jumps = 0;               ///< Tracker ids that jumped between bodies (PeopleTracks).
   double throughput_cycles_per_h = 0.0;  ///< Task cycles completed per hour of the run.
   /// Mean cycle time less the same scenario's with nobody (s); NaN unless
   /// the caller ran that baseline (dangerfield sim does).
@@ -204,7 +239,7 @@ struct RunOptions {
   std::function<void(double)> progress;  ///< Called now and then with the fraction done.
   /// Every tracker frame delivered to the supervisor (to record the person
   /// in the skeleton stream format).
-  std::function<void(const Skeleton&)> on_frame;
+  std::function<void(const TrackerFrame&)> on_frame;
   std::function<void(const CycleView&)> on_cycle;  ///< Every cycle.
   /// false: SimResult::records stays empty and the run's memory does not
   /// grow with its length (stream the log through on_cycle and LogWriter).
@@ -225,7 +260,7 @@ SimResult run_scenario(const Scenario& scenario, const RunOptions& options);
 /// The same, keeping every cycle's record.
 SimResult run_scenario(const Scenario& scenario,
                        const std::function<void(double)>& progress = nullptr,
-                       const std::function<void(const Skeleton&)>& on_frame = nullptr,
+                       const std::function<void(const TrackerFrame&)>& on_frame = nullptr,
                        const std::function<void(const CycleView&)>& on_cycle = nullptr);
 
 /// log.csv written a row at a time (columns: docs/formats.md): a run of any length in

@@ -7,8 +7,8 @@ egm:
   session_timeout_s: 0.5   # a shared CI machine may starve a thread for a while
   reply_deadline_s: 0.003
 supervisor:
-  df_sup: 25.0
-  df_inf: 18.0
+  df_sup: 42.0
+  df_inf: 30.0
   min_suspension_s: 0.5
   recovery_hold_s: 0.5
 generator:

@@ -11,8 +11,8 @@ period_s: 0.004
 start_q_deg: [70, 20, -10, 0, 70, 0]   # above the place: each cycle starts with the long move to the pick-up
 
 supervisor:
-  df_sup: 25.0
-  df_inf: 18.0
+  df_sup: 42.0
+  df_inf: 30.0
   min_suspension_s: 1.0
   gamma_ramp_s: 1.0
   max_obstacle_age_s: 0.2
