@@ -92,6 +92,15 @@ void print_summary(const sim::Scenario& sc, const sim::SimSummary& s) {
     std::printf("%-28s %.3f m; S < S_p %.2f s moving (%ld times), %.2f s at rest\n",
                 "SSM separation", s.min_separation_m, s.ssm_violation_s, s.ssm_violations,
                 s.ssm_violation_standstill_s);
+  if (std::isfinite(s.true_min_separation_m))
+    std::printf(
+        "%-28s %.3f m moving; S < S_p %.2f s (%.2f within SSM's assumptions, %.2f faster "
+        "than v_h, %.2f unseen); %ld contact cycles moving\n",
+        "SSM truth", s.true_min_separation_m, s.true_ssm_violation_s,
+        s.true_ssm_violation_by_reason_s[2], s.true_ssm_violation_by_reason_s[0],
+        s.true_ssm_violation_by_reason_s[1], s.true_contacts_moving);
+  if (s.identity_jumps > 0)
+    std::printf("%-28s %ld (one tracker id, two bodies)\n", "identity jumps", s.identity_jumps);
   if (std::isfinite(s.cycle_time_loss_s))
     std::printf("%-28s %+.2f s a cycle against nobody (%.0f cycles/h)\n", "cycle time loss",
                 s.cycle_time_loss_s, s.throughput_cycles_per_h);

@@ -19,7 +19,7 @@ using namespace dangerfield;
 
 // The supervisor's cycle with the paper's person walking in and out, under
 // one controller.
-void full_cycle(benchmark::State& state, Controller controller) {
+void full_cycle(benchmark::State& state, Controller controller, bool legs = false) {
   const RobotModel model = io::load_robot("irb140");
   RobotData data(model);
   VecX qa(6), qb(6);
@@ -32,8 +32,10 @@ void full_cycle(benchmark::State& state, Controller controller) {
   task.waypoints.push_back({"place", tool_pose(model, data), 0.3, 0.005, 0.02, 1.745e-3, qb});
   task.cycles = 1 << 30;
   SupervisorParams sp;
-  sp.df_sup = 32.0;
-  sp.df_inf = 22.0;
+  // With legs the person's field is about 1.7 times the paper person's: the
+  // thresholds scaled alike, so that both suspend about as often.
+  sp.df_sup = legs ? 54.0 : 32.0;
+  sp.df_inf = legs ? 37.0 : 22.0;
   sp.controller = controller;
   Supervisor sup(model, GeneratorParams{}, sp, task);
   SupervisorInput in = sup.make_input();
@@ -49,7 +51,8 @@ void full_cycle(benchmark::State& state, Controller controller) {
     const double t = 0.004 * static_cast<double>(k++);
     const double phase = std::fmod(t, 20.0) / 20.0;
     const double x = 0.3 + 2.2 * std::abs(2.0 * phase - 1.0);
-    person = testing::paper_person(Vec3(x - 0.5, 0.0, -0.3));
+    person = legs ? testing::person_with_legs(Vec3(x - 0.5, 0.0, -0.3))
+                  : testing::paper_person(Vec3(x - 0.5, 0.0, -0.3));
     in.t_s = t;
     in.obstacles = person;
     const auto t0 = std::chrono::steady_clock::now();
@@ -74,6 +77,12 @@ void full_cycle(benchmark::State& state, Controller controller) {
 }
 void BM_FullCycleSkeleton(benchmark::State& state) { full_cycle(state, Controller::kDangerField); }
 BENCHMARK(BM_FullCycleSkeleton)->MinTime(5.0);
+// The same person with legs (the default body, 10 primitives): to be read
+// against BM_FullCycleSkeleton of the same run.
+void BM_FullCycleSkeletonWithLegs(benchmark::State& state) {
+  full_cycle(state, Controller::kDangerField, true);
+}
+BENCHMARK(BM_FullCycleSkeletonWithLegs)->MinTime(5.0);
 // The same cycle with the SSM guard under the generator (danger_field+ssm),
 // and the ssm path controller: to be read against BM_FullCycleSkeleton of
 // the same run.

@@ -28,9 +28,11 @@ struct Setup {
   }
 };
 
+// The paper's person (6 primitives), and the same with legs (10: the
+// default body): the legs' cost (state.range(0) = 1).
 void BM_FieldSkeleton(benchmark::State& state) {
   Setup s(21);
-  const auto person = paper_person();
+  const auto person = state.range(0) == 0 ? paper_person() : testing::person_with_legs();
   const DangerField field(s.model, FieldParams{}, static_cast<int>(person.size()));
   FieldResult r = field.make_result();
   std::size_t i = 0;
@@ -150,7 +152,7 @@ void BM_FieldCloudAsPrimitives(benchmark::State& state) {
   set_pair_counters(state, s.model, n);
 }
 
-BENCHMARK(BM_FieldSkeleton);
+BENCHMARK(BM_FieldSkeleton)->Arg(0)->Arg(1);
 BENCHMARK(BM_FieldNaive);
 BENCHMARK(BM_StaticClosedForm);
 BENCHMARK(BM_StaticQuadrature);

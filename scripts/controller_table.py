@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Runs shipped scenarios with every controller and prints the rows of the
-tables of docs/ssm.md (markdown), from each run's summary.json.
+tables of docs/ssm.md (markdown), from each run's summary.json: what the
+controller saw, then SSM's truth (docs/ssm.md, "Ground truth").
 
   scripts/controller_table.py [--cli build/apps/dangerfield] [--jobs N] SCENARIO...
 
@@ -33,10 +34,14 @@ def row(name, controller, s):
     cycles = ", ".join(f"{c:.2f}" for c in s["cycle_times_s"])
     loss = s["cycle_time_loss_s"]
     loss = "–" if loss is None else f"{loss:+.2f}"
+    why = s["true_ssm_violation_by_reason_s"]
+    truth = (f"{s['true_ssm_violation_s']:.2f} ({why['within_assumptions']:.2f} / "
+             f"{why['faster_than_v_h']:.2f} / {why['unseen']:.2f})")
     return (f"| {name} | `{controller}` | {done} | {cycles} | {s['suspensions_total']} / "
             f"{s['protective_stops']} | {m(s['min_separation_m'])} | {m(s['min_clearance_m'])} | "
             f"{s['ssm_violation_s']:.2f}, {s['ssm_violations']} | "
-            f"{s['ssm_violation_standstill_s']:.2f} | {loss} |")
+            f"{s['ssm_violation_standstill_s']:.2f} | {truth} | {s['true_contacts_moving']} | "
+            f"{loss} |")
 
 
 def main():

@@ -50,7 +50,7 @@ PrimitiveJoints PrimitiveJoints::nite15() {
 PrimitiveJoints PrimitiveJoints::azure_kinect32() {
   return {"HEAD",        "SHOULDER_LEFT", "ELBOW_LEFT", "WRIST_LEFT", "SHOULDER_RIGHT",
           "ELBOW_RIGHT", "WRIST_RIGHT",   "HIP_LEFT",   "HIP_RIGHT",  "KNEE_LEFT",
-          "ANKLE_LEFT",  "KNEE_RIGHT",    "ANKLE_RIGHT"};
+          "ANKLE_LEFT",  "KNEE_RIGHT",    "ANKLE_RIGHT", 0.1};
 }
 
 PrimitiveJoints PrimitiveJoints::of(const SkeletonLayout& layout) {
@@ -71,8 +71,14 @@ void BodyRadii::validate() const {
 
 PersonModel::PersonModel(const SkeletonLayout& layout, const PrimitiveJoints& joints,
                          BodyRadii radii, double min_confidence, BodyParts parts)
-    : layout_(layout), radii_(radii), min_confidence_(min_confidence), parts_(parts) {
+    : layout_(layout),
+      radii_(radii),
+      min_confidence_(min_confidence),
+      parts_(parts),
+      hand_past_m_(joints.hand_past_m) {
   radii_.validate();
+  detail::require(std::isfinite(hand_past_m_) && hand_past_m_ >= 0.0 && hand_past_m_ <= 0.5,
+                  "hand_past_m", "a value in [0, 0.5] (m)", hand_past_m_);
   detail::require(std::isfinite(min_confidence) && min_confidence >= 0.0 && min_confidence <= 1.0,
                   "min_confidence", "a value in [0, 1]", min_confidence);
   const std::string* names[] = {&joints.head,       &joints.left_shoulder,  &joints.left_elbow,
@@ -109,6 +115,7 @@ bool PersonModel::to_primitives(const Skeleton& frame, PersonPrimitives& out,
     return frame.position[static_cast<std::size_t>(index_[static_cast<std::size_t>(slot)])];
   };
   PersonIntrusions c{};
+  c[1] = c[3] = hand_past_m_;  // the hand past the forearm's end joint
   out[0] = Capsule{{p(1), p(2)}, radii_.upper_arm};
   out[1] = Capsule{{p(2), p(3)}, radii_.forearm};
   out[2] = Capsule{{p(4), p(5)}, radii_.upper_arm};

@@ -198,6 +198,11 @@ TEST(Campaign, ACaseFileReplaysItsEpisode) {
   // Not done in 30 s: a bad episode, and its case file.
   const nlohmann::json j = nlohmann::json::parse(o.line);
   ASSERT_TRUE(j["case"].is_string()) << o.line;
+  // The line carries the truth beside what the controller saw.
+  for (const char* key : {"true_contacts_moving", "true_min_separation_m", "true_ssm_violation_s",
+                          "true_ssm_violation_by_reason_s", "identity_jumps"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["true_ssm_violation_s"].get<double>(), o.summary.true_ssm_violation_s);
   const std::string file = dir + "/" + j["case"].get<std::string>();
   ASSERT_TRUE(fs::exists(file));
   // `dangerfield sim CASE` reads it as an ordinary scenario and sees the same episode.
@@ -212,6 +217,7 @@ TEST(Campaign, ACaseFileReplaysItsEpisode) {
   EXPECT_EQ(s.ssm_violation_s, o.summary.ssm_violation_s);
   EXPECT_EQ(s.protective_stops, o.summary.protective_stops);
   EXPECT_EQ(s.cycles_completed, o.summary.cycles_completed);
+  EXPECT_EQ(s.true_ssm_violation_s, o.summary.true_ssm_violation_s);
   fs::remove_all(dir);
 }
 
@@ -304,6 +310,13 @@ TEST(Campaign, TheReportCountsWhatTheLinesSay) {
     if (k == 2) a["contacts_standstill"] = 2;
     if (k == 0) s["ssm_violation_s"] = 0.5;
     if (k == 3) s["protective_stops"] = 2;
+    // The truth: a's episode 1 a contact; s's 0 faster than v_h, 2 unseen and within.
+    a["true_contacts_moving"] = k == 1 ? 3 : 0;
+    const double faster = k == 0 ? 0.2 : 0.0, unseen = k == 2 ? 0.1 : 0.0,
+                 within = k == 2 ? 0.05 : 0.0;
+    s["true_ssm_violation_s"] = faster + unseen + within;
+    s["true_ssm_violation_by_reason_s"] = {
+        {"faster_than_v_h", faster}, {"unseen", unseen}, {"within_assumptions", within}};
     lines += a.dump() + "\n" + s.dump() + "\n";
   }
   write(dir + "/out/episodes.jsonl", lines);
@@ -320,6 +333,14 @@ TEST(Campaign, TheReportCountsWhatTheLinesSay) {
   EXPECT_EQ(s["ssm_violation_s"]["episodes_with_any"], 1);
   EXPECT_DOUBLE_EQ(s["ssm_violation_s"]["share_with_any"].get<double>(), 0.25);
   EXPECT_EQ(s["protective_stops"]["total"], 2);
+  EXPECT_EQ(a["true_episodes_with_contact_moving"], 1);
+  EXPECT_EQ(a["true_ssm_violation_s"]["episodes_with_any"], 0);  // no truth keys: 0
+  EXPECT_EQ(s["true_ssm_violation_s"]["episodes_with_any"], 2);
+  EXPECT_EQ(s["true_ssm_violation_s"]["episodes_faster_than_v_h"], 1);
+  EXPECT_EQ(s["true_ssm_violation_s"]["episodes_unseen"], 1);
+  EXPECT_EQ(s["true_ssm_violation_s"]["episodes_within_assumptions"], 1);
+  EXPECT_DOUBLE_EQ(s["true_ssm_violation_s"]["max_within_assumptions"].get<double>(), 0.05);
+  EXPECT_NEAR(s["true_ssm_violation_s"]["total"].get<double>(), 0.35, 1e-12);
   // Throughput: mean 115 with its 95 % interval (sd of 100..130 = 12.91).
   EXPECT_DOUBLE_EQ(s["throughput_cycles_per_h"]["mean"].get<double>(), 115.0);
   const double half = 1.96 * std::sqrt(500.0 / 3.0) / 2.0;

@@ -124,8 +124,8 @@ TEST(Controllers, SsmKeepsTheSeparationForRandomPeople) {
   base.task.cycles = 3;
   Rng rng(15066);
   const int runs = test_count(200);
-  int slowed = 0, near = 0, stopped = 0;
-  double least_margin_moving = 1e300;
+  int slowed = 0, near = 0, stopped = 0, truth_faster = 0;
+  double least_margin_moving = 1e300, truth_least = 1e300;
   for (int r = 0; r < runs; ++r) {
     Scenario sc = base;
     sc.seed = static_cast<std::uint64_t>(r + 1);
@@ -163,6 +163,12 @@ TEST(Controllers, SsmKeepsTheSeparationForRandomPeople) {
     EXPECT_EQ(res.summary.ssm_violation_s, 0.0) << "run " << r << ": " << res.summary.ssm_violations
                                                 << " violations, least margin " << least << " m";
     EXPECT_EQ(res.summary.limit_violations, 0) << "run " << r;
+    // The truth: no contact while moving, and no S < S_p_true within SSM's
+    // assumptions (a hand swung toward the arm faster than v_h is not one).
+    EXPECT_EQ(res.summary.true_contacts_moving, 0) << "run " << r;
+    EXPECT_EQ(res.summary.true_ssm_violation_by_reason_s[2], 0.0) << "run " << r;
+    truth_faster += res.summary.true_ssm_violation_by_reason_s[0] > 0.0;
+    truth_least = std::min(truth_least, res.summary.true_min_ssm_margin_m);
     least_margin_moving = std::min(least_margin_moving, least);
     slowed += least_scale < 1.0;
     near += least < 0.1;
@@ -170,8 +176,9 @@ TEST(Controllers, SsmKeepsTheSeparationForRandomPeople) {
   }
   std::printf(
       "ssm: %d runs, %d slowed for the person, %d came within 0.1 m of S_p while moving, "
-      "%d had a person inside S_p at standstill; least margin while moving %.4f m\n",
-      runs, slowed, near, stopped, least_margin_moving);
+      "%d had a person inside S_p at standstill; least margin while moving %.4f m; the truth: "
+      "least margin %.4f m, %d runs with a part faster than v_h\n",
+      runs, slowed, near, stopped, least_margin_moving, truth_least, truth_faster);
   EXPECT_GT(slowed, runs / 3);  // the people came close enough to matter
   EXPECT_GT(near, runs / 20);   // and some to the edge of S_p
 }
@@ -243,11 +250,11 @@ TEST(Controllers, TheControllerKeyIsReadAndChecked) {
 }
 
 // docs/ssm.md's fast walker (2 m/s straight at the pick-up while the arm
-// heads there, faster than SSM's v_h of 1.6 m/s): as the controllers saw
-// the person, the SSM guard under the paper's generator and the ssm
-// controller keep S >= S_p while they move the arm; the truth sees S <
-// S_p_true for a moment, and puts it down to the person's speed, not to a
-// controller; nobody is touched.
+// heads there): as the controllers saw the person, the SSM guard under the
+// paper's generator and the ssm controller keep S >= S_p while they move
+// the arm, and the truth never sees S < S_p_true within SSM's assumptions;
+// nobody is touched. Where the cell assumes slower people, the truth
+// sees S < S_p_true and puts it down to the person's speed.
 TEST(Controllers, AFastWalkerIsKeptOutsideSpOnlyWithSsm) {
   Scenario sc = load_scenario(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/fast_walker.yaml");
   sc.duration_s = 20.0;  // the walk, the stand and the leaving
@@ -273,8 +280,19 @@ TEST(Controllers, AFastWalkerIsKeptOutsideSpOnlyWithSsm) {
       violation[0], truth[0], violation[1], truth[1], violation[2], truth[2]);
   EXPECT_EQ(violation[1], 0.0);
   EXPECT_EQ(violation[2], 0.0);
-  EXPECT_GT(truth[0] + truth[1] + truth[2], 0.0);  // 2 m/s is faster than SSM assumes
   for (int i = 0; i < 3; ++i) EXPECT_EQ(within[i], 0.0) << to_string(controllers[i]);
+  // A cell that assumes people no faster than 1.2 m/s (a warning at load):
+  // the walker breaks it, and the truth says so.
+  sc.generator.ssm.human_speed = 1.0;
+  sc.generator.ssm.human_speed_near = 1.2;
+  sc.supervisor.controller = Controller::kSsm;
+  RunOptions quiet;
+  quiet.keep_records = false;
+  const SimSummary slow = run_scenario(sc, quiet).summary;
+  std::printf("v_h 1.0-1.2 m/s: true S < S_p %.3f s, %.3f s of it faster than v_h\n",
+              slow.true_ssm_violation_s, slow.true_ssm_violation_by_reason_s[0]);
+  EXPECT_GT(slow.true_ssm_violation_s, 0.0);
+  EXPECT_EQ(slow.true_ssm_violation_by_reason_s[0], slow.true_ssm_violation_s);
 }
 
 // `dangerfield sim --controller`: the summary names it and has the SSM keys

@@ -132,6 +132,21 @@ inline std::vector<Obstacle> paper_person(const Eigen::Vector3d& offset = Eigen:
       Sphere{Vec3(0.80, 0.25, 1.55) + o, 0.12}};
 }
 
+/// The same person with legs (docs/ssm.md): thigh and shank capsules from
+/// hips beside the torso's lowest point down to the floor, 0.3 m below it.
+inline std::vector<Obstacle> person_with_legs(
+    const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+  std::vector<Obstacle> p = paper_person(offset);
+  const Eigen::Vector3d o = offset;
+  for (const double side : {0.1, -0.1}) {
+    const Vec3 hip = Vec3(0.80, 0.25 + side, 0.90) + o, knee = Vec3(0.77, 0.25 + side, 0.47) + o,
+               foot = Vec3(0.80, 0.25 + side, 0.02) + o;
+    p.push_back(Capsule{{hip, knee}, 0.10});
+    p.push_back(Capsule{{knee, foot}, 0.07});
+  }
+  return p;
+}
+
 inline std::string read_file(const std::string& path) {
   std::ifstream f(path);
   std::stringstream s;

@@ -72,6 +72,10 @@ struct PrimitiveJoints {
   std::string right_shoulder, right_elbow, right_hand;
   std::string left_hip, right_hip;
   std::string left_knee, left_foot, right_knee, right_foot;
+  /// How far the hand reaches past the forearm's end joint (m, >= 0): the
+  /// forearms' C (0 for NiTE's hand joint, the palm; the Azure Kinect's
+  /// forearm ends at the wrist, 0.1 m short of the palm).
+  double hand_past_m = 0.0;
   static PrimitiveJoints nite15();
   static PrimitiveJoints azure_kinect32();  ///< Hands at the wrists, shanks to the ankles.
   /// The joints of a shipped layout (by its name): the one table of which
@@ -123,7 +127,8 @@ class PersonModel {
   }
 
   /// The primitives of a frame (the first primitives() slots of `out`) and,
-  /// if `intrusion` is given, each one's C (m): 0 for a part as tracked.
+  /// if `intrusion` is given, each one's C (m): 0 for a part as tracked, the
+  /// forearms' PrimitiveJoints::hand_past_m.
   /// A leg whose knee or foot is missing from the layout, not finite or
   /// below min_confidence is not tracked: its primitives shrink to its hip
   /// (or its knee, when only the foot is missing) with C = the reach from
@@ -141,6 +146,7 @@ class PersonModel {
   BodyRadii radii_;
   double min_confidence_;
   BodyParts parts_;
+  double hand_past_m_;
   // Layout indices: head, l shoulder, l elbow, l hand, r shoulder, r elbow, r hand, l hip, r hip;
   // then l knee, l foot, r knee, r foot (-1: not in the layout).
   std::array<int, 13> index_{};

@@ -612,6 +612,10 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
   if (!s.done) o.bad.push_back("not_done");
   if (s.static_contacts > 0) o.bad.push_back("static_contact");
   if (s.limit_violations > 0) o.bad.push_back("limits");
+  // The truth: a contact, or S < S_p_true within SSM's assumptions (a
+  // controller's failure; the others are counted apart).
+  if (s.true_contacts_moving > 0) o.bad.push_back("true_contact");
+  if (s.true_ssm_violation_by_reason_s[2] > 0.0) o.bad.push_back("true_ssm");
   const double end = s.done ? s.done_at_s : s.duration_s;
   const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::ordered_json j;
@@ -637,6 +641,14 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
   j["ssm_violation_s"] = s.ssm_violation_s;
   j["ssm_violations"] = s.ssm_violations;
   j["ssm_violation_standstill_s"] = s.ssm_violation_standstill_s;
+  j["true_contacts_moving"] = s.true_contacts_moving;
+  j["true_min_separation_m"] = num(s.true_min_separation_m);
+  j["true_ssm_violation_s"] = s.true_ssm_violation_s;
+  j["true_ssm_violation_by_reason_s"] = {
+      {"faster_than_v_h", s.true_ssm_violation_by_reason_s[0]},
+      {"unseen", s.true_ssm_violation_by_reason_s[1]},
+      {"within_assumptions", s.true_ssm_violation_by_reason_s[2]}};
+  j["identity_jumps"] = s.identity_jumps;
   j["protective_stops"] = s.protective_stops;
   j["suspensions"] = s.suspensions_total;
   j["stalls"] = s.stalls;

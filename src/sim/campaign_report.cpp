@@ -245,8 +245,9 @@ std::string write_campaign_report(const std::string& out_dir) {
   for (std::size_t ci = 0; ci < nc; ++ci) {
     const auto& r = runs[ci];
     long contact = 0, standstill = 0, ssm_any = 0, stops = 0, stop_eps = 0, not_done = 0,
-         statics = 0;
-    double ssm_total = 0.0, ssm_max = 0.0;
+         statics = 0, true_contact = 0, true_any = 0;
+    long true_reason[3] = {};  // episodes with true S < S_p_true for each reason
+    double ssm_total = 0.0, ssm_max = 0.0, true_total = 0.0, true_within_max = 0.0;
     std::vector<double> thr, cl;
     for (const auto& j : r) {
       if (get(j, "contacts_moving", 0) > 0) ++contact;
@@ -262,6 +263,20 @@ std::string write_campaign_report(const std::string& out_dir) {
       if (get(j, "static_contacts", 0) > 0) ++statics;
       if (j["min_separation_m"].is_number())
         seps[ci].push_back(j["min_separation_m"].get<double>());
+      // The truth (lines of campaigns before it have none: they count 0).
+      if (get(j, "true_contacts_moving", 0) > 0) ++true_contact;
+      const double tv = get(j, "true_ssm_violation_s", 0);
+      true_total += tv;
+      if (tv > 0) ++true_any;
+      if (j.contains("true_ssm_violation_by_reason_s")) {
+        const auto& why = j["true_ssm_violation_by_reason_s"];
+        int r = 0;
+        for (const char* reason : {"faster_than_v_h", "unseen", "within_assumptions"}) {
+          if (get(why, reason, 0) > 0) ++true_reason[r];
+          ++r;
+        }
+        true_within_max = std::max(true_within_max, get(why, "within_assumptions", 0));
+      }
       thr.push_back(get(j, "throughput_cycles_per_h", 0));
       if (j["cycle_time_loss_s"].is_number()) cl.push_back(j["cycle_time_loss_s"].get<double>());
     }
@@ -283,6 +298,15 @@ std::string write_campaign_report(const std::string& out_dir) {
         {"episodes_with_any", ssm_any},
         {"share_with_any",
          r.empty() ? 0.0 : static_cast<double>(ssm_any) / static_cast<double>(r.size())}};
+    // SSM's truth (docs/ssm.md): the episodes that break SSM's assumptions
+    // (a person faster than v_h, or first seen inside S_p) apart.
+    k["true_episodes_with_contact_moving"] = true_contact;
+    k["true_ssm_violation_s"] = {{"total", true_total},
+                                 {"episodes_with_any", true_any},
+                                 {"episodes_faster_than_v_h", true_reason[0]},
+                                 {"episodes_unseen", true_reason[1]},
+                                 {"episodes_within_assumptions", true_reason[2]},
+                                 {"max_within_assumptions", true_within_max}};
     k["protective_stops"] = {{"total", stops}, {"episodes_with_any", stop_eps}};
     k["episodes_not_done"] = not_done;
     k["episodes_with_static_contact"] = statics;
@@ -412,7 +436,9 @@ std::string write_campaign_report(const std::string& out_dir) {
        " runs in error. Every controller ran the same people (paired).</p>";
   h += "<h2>Per controller</h2><table><tr><th>controller</th><th>runs</th><th>contact while "
        "moving</th><th>contact at rest</th><th>S p0.1 / p1 / p50 (m)</th><th>episodes with S &lt; "
-       "S<sub>p</sub></th><th>max S &lt; S<sub>p</sub> (s)</th><th>episodes with a protective "
+       "S<sub>p</sub></th><th>max S &lt; S<sub>p</sub> (s)</th><th>true: contact while moving / "
+       "S &lt; S<sub>p</sub> within the assumptions / faster than v<sub>h</sub> / unseen "
+       "(episodes)</th><th>episodes with a protective "
        "stop</th><th>not done</th><th>throughput (cycles/h)</th><th>cycle-time loss (s)</th><th>vs "
        "ssm (paired)</th></tr>";
   for (std::size_t ci = 0; ci < nc; ++ci) {
@@ -436,6 +462,12 @@ std::string write_campaign_report(const std::string& out_dir) {
          q("p0.1") + " / " + q("p1") + " / " + q("p50") + "</td><td>" +
          std::to_string(k["ssm_violation_s"]["episodes_with_any"].get<long>()) + "</td><td>" +
          fmt(k["ssm_violation_s"]["max"].get<double>(), 2) + "</td><td>" +
+         std::to_string(k["true_episodes_with_contact_moving"].get<long>()) + " / " +
+         std::to_string(k["true_ssm_violation_s"]["episodes_within_assumptions"].get<long>()) +
+         " / " +
+         std::to_string(k["true_ssm_violation_s"]["episodes_faster_than_v_h"].get<long>()) +
+         " / " + std::to_string(k["true_ssm_violation_s"]["episodes_unseen"].get<long>()) +
+         "</td><td>" +
          std::to_string(k["protective_stops"]["episodes_with_any"].get<long>()) + "</td><td>" +
          std::to_string(k["episodes_not_done"].get<long>()) + "</td><td>" +
          fmt(throughput[ci].mean, 1) + " ± " + fmt(throughput[ci].half, 1) + "</td><td>" +

@@ -230,6 +230,12 @@ class PersonSource {
           PersonModel(SyntheticPerson::layout(), PrimitiveJoints::nite15(), p.radii, 0.0)});
     truth_.resize(people_.size() * kTruthPrimitives);
     truth_prev_.resize(truth_.size());
+    truth_seen_.resize(truth_.size());
+    // The truth of the last kHistoryS, cycle by cycle: where each person was
+    // when the data the controller has were captured.
+    history_.resize(static_cast<std::size_t>(std::ceil(kHistoryS / sc.generator.period_s)) + 1);
+    for (auto& h : history_) h.resize(truth_.size());
+    history_t_.assign(history_.size(), -std::numeric_limits<double>::infinity());
     guides_.reserve(people_.size());
     guide_skip_.assign(truth_.size(), 0);
     frame_.bodies.reserve(1);
@@ -287,6 +293,11 @@ class PersonSource {
       tracks_.see_frame(f, replay_model_, f.t_s);
       if (on_frame_) on_frame_(f);
     }
+    if (!people_.empty()) {
+      head_ = (head_ + 1) % history_.size();
+      history_[head_] = truth_;
+      history_t_[head_] = t;
+    }
     v.obstacles = tracks_.obstacles();
     v.info = tracks_.obstacle_info(guides_);
     // No tracker at all: an empty cell, always fresh.
@@ -303,6 +314,29 @@ class PersonSource {
   std::span<const Obstacle> truth_before() const {
     return people_.empty() ? std::span<const Obstacle>{} : std::span<const Obstacle>(truth_prev_);
   }
+  // Everyone where they truly were when the controller's data of them were
+  // captured (a recording: as tracked, which is then the truth), at t; false
+  // for a person's data older than the history (then their oldest there).
+  std::span<const Obstacle> truth_when_captured(double t, std::vector<std::uint8_t>& too_old) {
+    too_old.assign(people_.size(), 0);
+    if (people_.empty()) return tracks_.obstacles();
+    for (std::size_t i = 0; i < people_.size(); ++i) {
+      const double captured = t - tracks_.age_of_person(people_[i].id, t);
+      // The cycle that captured it: the first one at or after its stamp.
+      std::size_t k = head_, steps = 0;
+      while (steps + 1 < history_.size()) {
+        const std::size_t before = (k + history_.size() - 1) % history_.size();
+        if (!(history_t_[before] >= captured - 1e-9)) break;
+        k = before;
+        ++steps;
+      }
+      if (steps + 1 == history_.size() || !std::isfinite(captured)) too_old[i] = 1;
+      std::copy_n(history_[k].begin() + static_cast<long>(i * kTruthPrimitives), kTruthPrimitives,
+                  truth_seen_.begin() + static_cast<long>(i * kTruthPrimitives));
+    }
+    return truth_seen_;
+  }
+  static constexpr double kHistoryS = 1.5;
   std::span<const std::uint8_t> guide_skip() const {
     return people_.empty() ? std::span<const std::uint8_t>{}
                            : std::span<const std::uint8_t>(guide_skip_);
@@ -379,6 +413,10 @@ class PersonSource {
   const std::function<void(const TrackerFrame&)>& on_frame_;
   std::size_t next_frame_ = 0;
   std::vector<Obstacle> truth_, truth_prev_;  // kTruthPrimitives per synthetic person
+  std::vector<Obstacle> truth_seen_;          // truth_when_captured()'s
+  std::vector<std::vector<Obstacle>> history_;  // a ring of truth_, cycle by cycle
+  std::vector<double> history_t_;
+  std::size_t head_ = 0;
   std::vector<std::uint8_t> guide_skip_;      // beside truth_: 1 for a guide's
   std::vector<int> guides_;                   // the guides' tracker ids
   PersonPrimitives candidate_{};
@@ -414,11 +452,10 @@ class TruthMonitor {
                      static_cast<std::size_t>(sc.max_people) * PersonModel::kMaxPrimitives * 2))) {}
 
   // After forward_kinematics() and compute_link_jacobians() of the measured q.
-  const Result& evaluate(const RobotData& data, const VecX& qd, const PersonSource& people,
-                         double t) {
+  const Result& evaluate(const RobotData& data, const VecX& qd, PersonSource& people, double t) {
     result_ = Result{};
-    const std::span<const Obstacle> truth = people.truth();
-    const std::span<const Obstacle> before = people.truth_before();
+    const std::span<const Obstacle> truth = people.truth_when_captured(t, too_old_);
+    const std::span<const Obstacle> now = people.truth(), before = people.truth_before();
     const std::span<const std::uint8_t> skip = people.guide_skip();
     if (truth.empty() || !monitor_.measure(data, truth)) return result_;
     const double period = sc_.generator.period_s;
@@ -433,17 +470,20 @@ class TruthMonitor {
       // The person's speed toward the arm: of their primitive's fastest
       // point along the pair's normal (a recording: ISO's v_h).
       const double iso = sc_.generator.ssm.human_speed_at(pair.separation);
-      const double vh = before.size() == truth.size()
-                            ? speed_toward(before[j], truth[j], -pair.toward, period)
+      const double vh = before.size() == now.size() && now.size() == truth.size()
+                            ? speed_toward(before[j], now[j], -pair.toward, period)
                             : iso;
       const double vr = approach_speed(data, pair.link, pair.s, pair.toward, qd);
       SsmParams p = params_;
       p.human_speed = p.human_speed_near = vh;
       SsmTerms terms = protective_separation(p, pair.separation, vr, reaction, braking);
       if (!(reaction < std::numeric_limits<double>::infinity())) terms.required = reaction;
-      // Unseen: stale now, or (a recording's person) seen for the first time.
+      // Unseen: stale now (or older than the history), or (a recording's
+      // person) seen for the first time.
+      const std::size_t who = j / PersonSource::kTruthPrimitives;
       note(person, t, vh > iso,
            !(people.person_age(person, t) <= sc_.supervisor.max_obstacle_age_s) ||
+               (who < too_old_.size() && too_old_[who] != 0) ||
                (!people.synthetic() && seen_.find(person) == seen_.end()));
       result_.valid = true;
       result_.separation = std::min(result_.separation, pair.separation);
@@ -524,6 +564,7 @@ class TruthMonitor {
   SsmParams params_;
   SsmMonitor monitor_;
   std::map<int, Seen> seen_;
+  std::vector<std::uint8_t> too_old_;  // per synthetic person: data older than the history
   Result result_;
 };
 
@@ -694,6 +735,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   const long steps = static_cast<long>(std::ceil(sc.duration_s / period));
   if (options.keep_records) result.records.reserve(static_cast<std::size_t>(steps));
   long run_steps = 0;
+  double last_commanded_moving_t = -std::numeric_limits<double>::infinity();
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * period;
     tool = tool_state(arm.q(), arm.qd(), &tool_v);
@@ -750,9 +792,15 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     // Moving: commanded to, or still coasting (a person may walk into a stopped arm).
     const double still = sc.supervisor.standstill_speed;
     const bool commanded_moving = out.reference_valid && g.qd.cwiseAbs().maxCoeff() > still;
-    const bool measured_moving = arm.qd().cwiseAbs().maxCoeff() > still;
+    // The measured arm moves until its own stop is over: its stop delay after
+    // its reference came to rest (what is left of the lag's tail is not
+    // motion; a person may walk into a stopped arm).
+    if (commanded_moving) last_commanded_moving_t = t;
+    const bool coasting = arm.qd().cwiseAbs().maxCoeff() > still;
+    const bool measured_moving =
+        coasting && t - last_commanded_moving_t <= sc.arm.stop_delay_s() + period;
     summary.cycle(g, clearance, nearest, guided, static_clearance, people, seen.force,
-                  commanded_moving || measured_moving, measured_moving);
+                  commanded_moving || coasting, measured_moving);
     compute_link_jacobians(model, data);
     const TruthMonitor::Result& truth = truth_ssm.evaluate(data, arm.qd(), people, t);
     summary.truth(truth, measured_moving, period);
