@@ -612,6 +612,56 @@ void use_sensor(cell::CellConfig& config, std::uint16_t port) {
   config.force->max_torque_nm = 50.0;
 }
 
+// Who guides, in a cell: when a push appears, the person whose tracked hand
+// is at the tool. A push with the hand there guides for that person; the
+// same push after they stepped away finds no hand near the tool, and is
+// counted as a push by someone unknown.
+TEST(CellForce, APushGuidesForThePersonWhoseHandIsAtTheTool) {
+  cell::CellConfig config = loopback_with_tracker();
+  config.task.waypoints.resize(1);  // the arm stays where it starts
+  config.task.waypoints[0].q = start_q();
+  config.task.waypoints[0].dwell_s = 1e6;
+  config.supervisor.max_obstacle_age_s = 0.5;
+  peers::FakeFtParams ft = quiet_sensor(4.0);
+  // Two pushes (sensor frame, 40 N): with the hand at the tool, then without.
+  ft.pushes = {{1.2, 1.6, drivers::Wrench::Zero()}, {2.8, 3.2, drivers::Wrench::Zero()}};
+  for (peers::FtPush& p : ft.pushes) p.wrench[0] = 40.0;
+  peers::FakeFtSensor sensor_peer(ft);
+  use_sensor(config, sensor_peer.port());
+  RobotData data(irb140());
+  forward_kinematics(irb140(), data, start_q());
+  const Vec3 tool = tool_pose(irb140(), data).translation();
+  std::thread sensor([&] { (void)sensor_peer.run(); });
+  peers::FakeRobotParams robot;
+  robot.duration_s = 4.0;
+  std::thread tracker;
+  const auto t0 = std::chrono::steady_clock::now();
+  const CellRun r = run_cell(config, robot, 3.7, [&](cell::CellRunner& runner) {
+    const std::uint16_t port = runner.tracker_port();
+    tracker = std::thread([port, tool, t0] {
+      drivers::UdpSocket tx({"127.0.0.1", 0});
+      const sockaddr_in to = drivers::to_sockaddr({"127.0.0.1", port});
+      const SkeletonLayout nite = SkeletonLayout::nite15();
+      for (int k = 0; k < 115; ++k) {  // 3.8 s at 30 Hz
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        // The person's right hand at the tool until 2.2 s, then 2 m away.
+        Skeleton s = standing(3, t < 2.2 ? tool.x() + 0.3 : 2.5, tool.y() + 0.25, 0.9);
+        if (t < 2.2) s.position[static_cast<std::size_t>(nite.index("right_hand"))] = tool;
+        const TrackerFrame f{t, k, true, {s}};
+        const std::string d = io::tracker_frame_json(f, nite);
+        tx.send_to(reinterpret_cast<const std::uint8_t*>(d.data()), d.size(), to);
+        std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / 30.0));
+      }
+    });
+  });
+  tracker.join();
+  sensor.join();
+  expect_no_jump(r);
+  ASSERT_TRUE(r.stats.tracker.has_value());
+  EXPECT_GT(r.stats.max_external_force_n, 30.0);  // both pushes reached the supervisor
+  EXPECT_EQ(r.stats.unknown_pushes, 1);          // the second: nobody's hand at the tool
+}
+
 TEST(Cell, ForceSensorFaultsAreCountedAndItsSilenceStopsTheArm) {
   cell::CellConfig config = loopback();
   peers::FakeFtParams ft = quiet_sensor(2.5);  // then the sensor falls silent
