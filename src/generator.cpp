@@ -45,6 +45,8 @@ void GeneratorGains::validate() const {
   require(std::isfinite(alpha) && alpha >= 0.0, "alpha", "a finite value >= 0", alpha);
   require(std::isfinite(alpha_gradient) && alpha_gradient > 0.0, "alpha_gradient",
           "a finite value > 0", alpha_gradient);
+  require(static_band_m > 0.0, "static_band_m", "a value > 0 (m; inf: everywhere)",
+          static_band_m);
   require(std::isfinite(beta) && beta >= 0.0, "beta", "a finite value >= 0", beta);
   require(std::isfinite(beta_speed) && beta_speed > 0.0, "beta_speed", "a finite value > 0",
           beta_speed);
@@ -393,8 +395,11 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
     out.joint_error_max = (jt.q - q_).cwiseAbs().maxCoeff();
   }
 
-  // Evasive action (eq. 6) with gamma grad U = -attraction^T, and its weighting (eq. 7).
-  out.grad_sdf_total = out.field.grad_sdf_q + out.static_field.grad_sdf_q;
+  // Evasive action (eq. 6) with gamma grad U = -attraction^T, and its weighting
+  // (eq. 7); the cell's obstacles only within static_band_m of them.
+  const double near = std::clamp(1.0 - out.static_min_clearance / g.static_band_m, 0.0, 1.0);
+  out.grad_sdf_total = out.field.grad_sdf_q;
+  if (near > 0.0) out.grad_sdf_total += (near * near * (3.0 - 2.0 * near)) * out.static_field.grad_sdf_q;
   const VecX& grad_sdf = out.grad_sdf_total;
   const double gu_norm = out.attraction.norm();
   const double gs_norm = grad_sdf.norm();

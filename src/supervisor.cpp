@@ -265,6 +265,13 @@ bool Supervisor::pop_transition(Transition& out) noexcept {
 void Supervisor::transition(double t, SupervisorState to, TransitionReason reason, double df,
                             const char* detail) noexcept {
   ++total_;
+  // A dwell interrupted: it pauses, with the time it has done.
+  if (state_ == SupervisorState::kRunning && dwelling_ && !dwell_paused_ &&
+      (to == SupervisorState::kSuspended || to == SupervisorState::kProtectiveStop)) {
+    dwell_done_s_ += t - dwell_start_;
+    dwell_paused_ = true;
+    dwell_held_ = true;
+  }
   if (log_size_ < log_.size()) {
     Transition& tr = log_[(log_head_ + log_size_++) % log_.size()];
     tr = {t, state_, to, reason, df, cycle_, waypoint_};
@@ -320,8 +327,27 @@ void Supervisor::enter_fault(double t, TransitionReason reason, double df,
 
 void Supervisor::start_ramp(double t) noexcept {
   ramp_start_ = t;
-  dwelling_ = false;  // the arm may have moved: approach the waypoint again
+  // Dwell is work: an interrupted dwell goes on where it stopped if the arm
+  // stayed within the waypoint's tolerances; else (it was guided or pushed
+  // off) the waypoint is approached again.
+  if (dwell_paused_ && dwell_held_) {
+    dwell_start_ = t;
+  } else {
+    dwelling_ = false;
+    dwell_done_s_ = 0.0;
+  }
+  dwell_paused_ = false;
   plan_move();
+}
+
+bool Supervisor::within_waypoint() noexcept {
+  const Waypoint& w = task_.waypoints[static_cast<std::size_t>(waypoint_)];
+  const VecX& q = generator_.q();
+  if (w.by_joints()) return (q - w.q).cwiseAbs().maxCoeff() <= w.tolerance_joint_rad;
+  forward_kinematics(generator_.model(), path_data_, q);
+  const TaskError e = task_error(tool_pose(generator_.model(), path_data_), w.pose,
+                                 generator_.params().gains);
+  return e.position_error <= w.tolerance_m && e.orientation_error <= w.tolerance_rad;
 }
 
 void Supervisor::plan_move() noexcept {
@@ -398,9 +424,11 @@ void Supervisor::advance_waypoint(double t, const GeneratorOutput& g) noexcept {
   if (!dwelling_ && reached) {
     dwelling_ = true;
     dwell_start_ = t;
+    dwell_done_s_ = 0.0;
   }
-  if (!dwelling_ || t - dwell_start_ < w.dwell_s) return;
+  if (!dwelling_ || dwell_done_s_ + (t - dwell_start_) < w.dwell_s) return;
   dwelling_ = false;
+  dwell_done_s_ = 0.0;
   if (waypoint_ + 1 < static_cast<int>(task_.waypoints.size())) {
     ++waypoint_;
     plan_move();
@@ -505,6 +533,9 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
     enter_fault(t, TransitionReason::kStaticContact, threshold_df_);
     static_stop_ = true;
   }
+
+  // A paused dwell holds only while the arm stays within the waypoint's tolerances.
+  if (dwell_paused_ && dwell_held_ && !within_waypoint()) dwell_held_ = false;
 
   // Transitions on the outcome.
   switch (state_) {

@@ -404,9 +404,28 @@ TEST(Generator, StaticObstaclesEnterTheEvasionNotDfNorTheBrake) {
   EXPECT_GT(b.out.static_field.sdf, 0.0);
   EXPECT_TRUE(std::isfinite(b.out.static_min_clearance));
   EXPECT_FALSE(std::isfinite(a.out.static_min_clearance));
-  EXPECT_LT((b.out.grad_sdf_total - b.out.field.grad_sdf_q - b.out.static_field.grad_sdf_q).norm(),
-            1e-12);
+  // Within static_band_m of the cell its grad SDF weighs smoothstep(1 - c / band).
+  const double c = b.out.static_min_clearance, band = p.gains.static_band_m;
+  const double x = std::clamp(1.0 - c / band, 0.0, 1.0);
+  ASSERT_GT(x, 0.0) << "the table within the band: " << c << " m";
+  EXPECT_LT((b.out.grad_sdf_total - b.out.field.grad_sdf_q -
+             x * x * (3.0 - 2.0 * x) * b.out.static_field.grad_sdf_q)
+                .norm(),
+            1e-12 * (1.0 + b.out.grad_sdf_total.norm()));
   EXPECT_GT((b.out.mu - a.out.mu).norm(), 0.0);
+  // Beyond the band the cell does not deflect the arm at all.
+  Sim far(p);
+  const std::vector<Obstacle> far_table{
+      Box{tool_at(far.model, q0).translation() - Vec3(0, 0, band + 0.6),
+          Eigen::Matrix3d::Identity(), Vec3(0.1, 0.1, 0.05)}};
+  far.in.target = a.in.target;
+  far.in.obstacles = person;
+  ASSERT_EQ(far.gen.reset(q0, qd0), GeneratorStatus::kOk);
+  ASSERT_EQ(far.gen.update(far.in, far.out), GeneratorStatus::kOk);
+  far.in.static_obstacles = far_table;
+  ASSERT_EQ(far.gen.update(far.in, far.out), GeneratorStatus::kOk);
+  ASSERT_GT(far.out.static_min_clearance, band);
+  EXPECT_TRUE(bit_equal(far.out.mu, a.out.mu));
   // Invalid or too many static obstacles stop the step like any bad input.
   const std::vector<Obstacle> bad{Box{Vec3(0, 0, NAN), Eigen::Matrix3d::Identity(), Vec3::Ones()}};
   b.in.static_obstacles = bad;

@@ -2,6 +2,8 @@
 // scenarios and in cells alike), the dispatch, and the drawings of the replay.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <filesystem>
 #include <fstream>
 
@@ -81,6 +83,9 @@ TEST(Obstacle, EveryTypeIsAnObstacleOfTheSimulation) {
       sim::parse_scenario(scenario_with_every_type(), (dir / "every_type.yaml").string());
   sc.task.cycles = 1;
   sc.duration_s = 30.0;
+  // Deflecting from any distance (the paper's field), so that every type
+  // moves the arm wherever it stands.
+  sc.generator.gains.static_band_m = std::numeric_limits<double>::infinity();
   const sim::SimResult r = sim::run_scenario(sc);
   std::printf("with every type: done %d, static contacts %ld, min static clearance %.3f m\n",
               r.summary.done, r.summary.static_contacts, r.summary.min_static_clearance_m);

@@ -43,6 +43,12 @@ struct GeneratorGains {
   /// where |grad SDF| >> alpha_gradient and fading out far from obstacles.
   double alpha = 1.0;           ///< Dimensionless, >= 0.
   double alpha_gradient = 5.0;  ///< |grad SDF| scale of the fade-in (1/m per rad), > 0.
+  /// The cell's static obstacles deflect the arm only within this of them
+  /// (m, > 0; inf: everywhere, the paper's field): their grad SDF in eq. 6
+  /// weighs smoothstep(1 - c / static_band_m) at the arm's least static
+  /// clearance c. A taught path that keeps clear of the cell is then not
+  /// bent by it; an arm deflected toward it is pushed back.
+  double static_band_m = 0.2;
   /// beta(q, qd) = beta min(1, |qd| / beta_speed), reduced further so that
   /// |beta dDF/dqd| <= max_brake: the brake vanishes at rest (no equilibrium
   /// away from the goal) and never exceeds a set deceleration.
@@ -54,9 +60,11 @@ struct GeneratorGains {
   /// (below it the braking curve and the core do not meet).
   double joint_damping_ratio = 1.0;
   /// The share of the move's deceleration limit its braking curve is planned
-  /// with (plan_joint_move()); the rest absorbs the lag of the damped system
-  /// behind its gradient flow. In (0, 1].
-  double joint_braking_scale = 0.7;
+  /// with (plan_joint_move()); the rest would absorb the lag of the damped
+  /// system behind its gradient flow, which the curve already subtracts. 1:
+  /// the synchronised trapezoid's own braking, as the path controllers'. In
+  /// (0, 1].
+  double joint_braking_scale = 1.0;
 
   /// Throws Error naming the gain and what was expected.
   void validate() const;

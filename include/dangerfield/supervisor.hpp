@@ -323,6 +323,12 @@ class Supervisor {
   int waypoint_ = 0;
   bool dwelling_ = false;
   double dwell_start_ = 0.0;
+  // An interrupted dwell (suspension, protective stop): the time it had
+  // done, and whether the arm stayed within the waypoint's tolerances since.
+  double dwell_done_s_ = 0.0;
+  bool dwell_paused_ = false;
+  bool dwell_held_ = false;
+  bool within_waypoint() noexcept;  // the reference within the waypoint's tolerances
   double ramp_start_ = 0.0;
   double suspended_since_ = 0.0;
   double valid_since_ = 0.0;

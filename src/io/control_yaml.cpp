@@ -87,6 +87,7 @@ void read_generator(YamlMap m, GeneratorParams& p) {
         std::pair{"position_saturation", &g.position_saturation},
         std::pair{"orientation_saturation", &g.orientation_saturation},
         std::pair{"alpha", &g.alpha}, std::pair{"alpha_gradient", &g.alpha_gradient},
+        std::pair{"static_band_m", &g.static_band_m},
         std::pair{"beta", &g.beta}, std::pair{"beta_speed", &g.beta_speed},
         std::pair{"max_brake", &g.max_brake},
         std::pair{"joint_damping_ratio", &g.joint_damping_ratio},
