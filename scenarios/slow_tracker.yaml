@@ -14,7 +14,7 @@ supervisor:
   df_sup: 42.0
   df_inf: 30.0
   min_suspension_s: 1.0
-  gamma_ramp_s: 1.0
+  gamma_ramp_s: 0.3
   recovery_hold_s: 1.0
 
 task:

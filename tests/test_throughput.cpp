@@ -2,9 +2,12 @@
 // (docs/generator.md, "Dwell is work"; docs/campaigns.md).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include "dangerfield/sim/simulator.hpp"
 #include "test_util.hpp"
@@ -112,6 +115,40 @@ TEST(Throughput, ADwellTheArmWasGuidedAwayFromStartsAgain) {
   // Past `right` (the last waypoint): the task is done.
   ASSERT_TRUE(r.summary.done);
   EXPECT_GT(r.summary.done_at_s - resumed, 4.0);  // back to it, then the whole dwell
+}
+
+// Nominal parity: with nobody in the cell the paper's generator makes the
+// path controllers' cycle, within 1 %, on every shipped scenario (its joint
+// moves brake at the trapezoid's own deceleration, the cell deflects it only
+// near the cell's obstacles, and its gamma ramp is 0.3 s). The sanitizer
+// build runs the three distinct cells.
+TEST(Throughput, NobodyInTheCellEveryControllerMakesTheSameCycle) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(DANGERFIELD_SOURCE_DIR) +
+                                                           "/scenarios"))
+    if (e.path().extension() == ".yaml" && e.path().filename().string()[0] != '.')
+      names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  if (testing::test_count(100) < 100) names = {"hand_guiding", "head_on", "machine_tending"};
+  for (const std::string& name : names) {
+    Scenario sc = load_scenario(scenario_path(name));
+    sc.people.clear();
+    sc.replay.clear();
+    double cycle[2] = {};
+    int i = 0;
+    for (const Controller c : {Controller::kDangerField, Controller::kSsm}) {
+      sc.supervisor.controller = c;
+      RunOptions quiet;
+      quiet.keep_records = false;
+      quiet.stop_when_done = true;
+      const SimSummary s = run_scenario(sc, quiet).summary;
+      ASSERT_TRUE(s.done) << name << ", " << to_string(c);
+      cycle[i++] = s.cycle_time_mean_s;
+    }
+    std::printf("%s: empty-cell cycle %.3f s (danger_field) against %.3f s (ssm): %+.2f %%\n",
+                name.c_str(), cycle[0], cycle[1], 100.0 * (cycle[0] / cycle[1] - 1.0));
+    EXPECT_LT(std::abs(cycle[0] / cycle[1] - 1.0), 0.01) << name;
+  }
 }
 
 }  // namespace

@@ -117,7 +117,7 @@ struct SupervisorParams {
   double df_sup = 0.0;              ///< Suspend above this (required, > df_inf).
   double df_inf = 0.0;              ///< Resume below this (required, > 0).
   double min_suspension_s = 1.0;    ///< Shortest suspension before a resume (s), >= 0.
-  double gamma_ramp_s = 1.0;        ///< gamma 0 -> 1 by a C1 smoothstep on start/resume (s), > 0.
+  double gamma_ramp_s = 0.3;        ///< gamma 0 -> 1 by a C1 smoothstep on start/resume (s), > 0.
   double max_obstacle_age_s = 0.2;  ///< Older obstacle data is an unknown person (s), > 0.
   /// How fast a person may move while their data age (m/s, in [0, 10]): the
   /// field sees every person's primitives grown by this times the data's age

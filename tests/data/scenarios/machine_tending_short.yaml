@@ -14,7 +14,7 @@ supervisor:
   df_sup: 42.0
   df_inf: 30.0
   min_suspension_s: 1.0
-  gamma_ramp_s: 1.0
+  gamma_ramp_s: 0.3
   max_obstacle_age_s: 0.2
   recovery_hold_s: 1.0
 
