@@ -144,6 +144,7 @@ void PeopleTracks::see(int id, const PersonPrimitives* primitives, double stamp_
   }
   tracks_[a].stamp_s = stamp_s;
   tracks_[a].good = true;
+  ++tracks_[a].good_frames;
   if (has_centre) forget_ghosts(id, centre, stamp_s);
   rebuild();
 }
@@ -202,17 +203,18 @@ void PeopleTracks::rebuild() noexcept {
 
 std::span<const Obstacle> PeopleTracks::obstacles() const noexcept { return obstacles_; }
 
-std::span<const ObstacleInfo> PeopleTracks::obstacle_info(
-    std::span<const int> on_tool_ids) noexcept {
+std::span<const ObstacleInfo> PeopleTracks::obstacle_info(double now_s,
+                                                          std::span<const int> on_tool_ids) noexcept {
   info_.clear();
   for (std::size_t j = 0; j < owner_.size(); ++j) {
     const auto k = static_cast<std::size_t>(owner_[j]);
-    const std::size_t slot = j % static_cast<std::size_t>(per_person_);
     const Track& t = tracks_[k];
     const bool on_tool =
         !t.ghost && std::find(on_tool_ids.begin(), on_tool_ids.end(), t.id) != on_tool_ids.end();
-    info_.push_back(
-        {intrusions_[k][slot], std::max(t.stamp_s - part_stamps_[k][slot], 0.0), on_tool});
+    const double age = age_of(static_cast<int>(j), now_s);
+    info_.push_back({intrusions_[k][j % static_cast<std::size_t>(per_person_)],
+                     std::isnan(age) ? std::numeric_limits<double>::infinity() : std::max(age, 0.0),
+                     on_tool, t.good_frames == 1});
   }
   return info_;
 }

@@ -104,7 +104,7 @@ const char* to_string(TransitionReason reason) noexcept {
     case TransitionReason::kFieldBelowInf:
       return "danger field below DF_inf";
     case TransitionReason::kStaleObstacles:
-      return "obstacle data stale (unknown person)";
+      return "obstacle data older than max_blind_s (unknown person)";
     case TransitionReason::kInvalidInput:
       return "invalid input (NaN, Inf or malformed)";
     case TransitionReason::kTooManyObstacles:
@@ -131,6 +131,8 @@ const char* to_string(TransitionReason reason) noexcept {
       return "guided clear of the static obstacles";
     case TransitionReason::kStalled:
       return "goal not reached: stalled";
+    case TransitionReason::kFirstSeenInside:
+      return "a person first seen inside S_p of the moving arm";
   }
   return "unknown";
 }
@@ -165,6 +167,10 @@ void SupervisorParams::validate() const {
           "a finite value > 0 (s)", gamma_ramp_s);
   require(std::isfinite(max_obstacle_age_s) && max_obstacle_age_s > 0.0, "max_obstacle_age_s",
           "a finite value > 0 (s)", max_obstacle_age_s);
+  require(std::isfinite(max_blind_s) && max_blind_s >= max_obstacle_age_s && max_blind_s <= 60.0,
+          "max_blind_s",
+          "a value in [max_obstacle_age_s = " + std::to_string(max_obstacle_age_s) + ", 60] (s)",
+          max_blind_s);
   require(age_growth_mps == kAutoGrowth ||
               (std::isfinite(age_growth_mps) && age_growth_mps >= 0.0 && age_growth_mps <= 10.0),
           "age_growth_mps", "a value in [0, 10] (m/s), or left out (automatic)", age_growth_mps);
@@ -204,9 +210,11 @@ Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, Super
   person_df_.assign(static_cast<std::size_t>(std::max(generator_.params().max_obstacles, 1)), 0.0);
   ssm_terms_.resize(static_cast<std::size_t>(std::max(generator_.params().max_obstacles, 0)));
   growth_each_.resize(ssm_terms_.size());
-  if (params_.controller == Controller::kSsm)
+  // The ssm controller's own monitor; danger_field+ssm's for its newcomers.
+  if (params_.controller == Controller::kSsm || params_.controller == Controller::kDangerFieldSsm)
     path_ssm_.emplace(model, generator_.params().ssm, generator_.acceleration_bounds(),
                       generator_.params().max_obstacles);
+  first_terms_.resize(ssm_terms_.size());
   // The path controllers follow lines in joint space: joint goals only.
   if (const std::string problem = controller_task_problem(params_.controller, task_);
       !problem.empty())
@@ -307,6 +315,9 @@ void Supervisor::count_fault(TransitionReason reason) noexcept {
       break;
     case TransitionReason::kStalled:
       ++faults_.stalled;
+      break;
+    case TransitionReason::kFirstSeenInside:
+      ++faults_.first_seen_inside;
       break;
     default:
       ++faults_.invalid_input;
@@ -454,23 +465,21 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
     gin_.measured_q.setConstant(std::numeric_limits<double>::quiet_NaN());  // reported as invalid
   }
   gin_.obstacles = in.obstacles;
-  // SSM plans with the oldest data it accepts (GeneratorInput::ssm_data_age_s).
-  gin_.ssm_data_age_s = params_.max_obstacle_age_s;
-  // The field: every person as far as they may have come since the capture
-  // (data older than max_obstacle_age_s stop the arm: no growth beyond it).
-  const double age = std::isfinite(in.obstacles_age_s)
-                         ? std::clamp(in.obstacles_age_s, 0.0, params_.max_obstacle_age_s)
-                         : params_.max_obstacle_age_s;
-  gin_.obstacle_growth_m = params_.growth_speed() * age;
-  // Each primitive's own C and extra age for SSM (the guard's T_r as above;
-  // a path controller's one period later: path_scale()) and the growth. A
-  // list of another size, or a bad value, is invalid input: the generator
-  // refuses the mismatched span.
+  // SSM plans with each primitive's own age one period ahead, at least
+  // max_obstacle_age_s (GeneratorInput::ssm_data_age_s): fresh data keep the
+  // margin of the oldest fresh ones, older data (a tracker that lost its
+  // frames) are the reachable set of their age. The field sees every person
+  // as far as they may have come since the capture, up to max_blind_s.
+  gin_.ssm_data_age_s = std::min(planning_age(in.obstacles_age_s), params_.max_blind_s);
+  gin_.obstacle_growth_m = growth_of(in.obstacles_age_s);
+  // Each primitive's own C and age for SSM (the guard's T_r; a path
+  // controller's one period later) and the growth. A list of another size,
+  // or a bad value, is invalid input: the generator refuses the mismatched span.
   const std::size_t n = in.obstacles.size();
   info_ok_ = in.obstacle_info.empty() || in.obstacle_info.size() == n;
   for (const ObstacleInfo& o : in.obstacle_info)
     info_ok_ = info_ok_ && std::isfinite(o.intrusion_m) && o.intrusion_m >= 0.0 &&
-               std::isfinite(o.extra_age_s) && o.extra_age_s >= 0.0;
+               o.age_s >= 0.0;  // +inf: unknown age (nothing may move toward it); NaN: invalid
   gin_.ssm_obstacles = {};
   gin_.obstacle_growth_each_m = {};
   // More obstacles than the workspace: the generator says so (kTooManyObstacles).
@@ -479,13 +488,12 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
       // A span of another size: the generator refuses it (kInvalidInput).
       gin_.ssm_obstacles = {ssm_terms_.data(), n == ssm_terms_.size() ? n - 1 : n + 1};
     } else {
-      const double reaction =
-          params_.max_obstacle_age_s +
-          (follows_path(params_.controller) ? 2.0 : 1.0) * generator_.params().period_s +
-          generator_.params().ssm.reaction_s;
+      const double later = (follows_path(params_.controller) ? 2.0 : 1.0) *
+                               generator_.params().period_s +
+                           generator_.params().ssm.reaction_s;
       for (std::size_t j = 0; j < n; ++j) {
         const ObstacleInfo& o = in.obstacle_info[j];
-        ssm_terms_[j] = SsmObstacleTerms{reaction + o.extra_age_s, o.intrusion_m, false};
+        ssm_terms_[j] = SsmObstacleTerms{planning_age(o.age_s) + later, o.intrusion_m, false};
       }
       gin_.ssm_obstacles = {ssm_terms_.data(), n};
       exempt_guide(in, false);
@@ -500,7 +508,10 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   fill_generator_input(in);
   GeneratorOutput& g = out.generator;
   const double t = in.t_s;
-  const bool stale = !(in.obstacles_age_s <= params_.max_obstacle_age_s);  // NaN is stale
+  // Older than max_obstacle_age_s the people are their reachable sets (the
+  // field grown, SSM's T_r their age); blind for longer than max_blind_s, or
+  // of unknown age, the arm stops. NaN is blind.
+  const bool stale = !(in.obstacles_age_s <= params_.max_blind_s);
 
   // A new session, then the start: from the measured state.
   apply_restart(in, t);
@@ -532,6 +543,13 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
        state_ == SupervisorState::kSuspended)) {
     enter_fault(t, TransitionReason::kStaticContact, threshold_df_);
     static_stop_ = true;
+  }
+
+  // An SSM controller's moving arm, and a person first seen inside S_p.
+  if ((state_ == SupervisorState::kRunning || state_ == SupervisorState::kDone) &&
+      status == GeneratorStatus::kOk && first_seen_inside(in)) {
+    count_fault(TransitionReason::kFirstSeenInside);
+    enter_fault(t, TransitionReason::kFirstSeenInside, threshold_df_);
   }
 
   // A paused dwell holds only while the arm stays within the waypoint's tolerances.
@@ -603,7 +621,7 @@ double Supervisor::path_scale(const SupervisorInput& in, const VecX& qd) noexcep
   if (!path_ssm_->measure(path_data_, in.obstacles)) return 0.0;
   // One period more than the data's use: the velocity planned now is the
   // reference's one step later.
-  const double reaction = params_.max_obstacle_age_s + 2.0 * generator_.params().period_s +
+  const double reaction = planning_age(in.obstacles_age_s) + 2.0 * generator_.params().period_s +
                           generator_.params().ssm.reaction_s;
   if (gin_.ssm_obstacles.size() == in.obstacles.size())
     path_ssm_->evaluate(path_data_, qd, gin_.ssm_obstacles, path_ssm_result_);
@@ -768,18 +786,51 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
   return status;
 }
 
+bool Supervisor::first_seen_inside(const SupervisorInput& in) noexcept {
+  const std::size_t n = in.obstacles.size();
+  if (!path_ssm_ || gin_.ssm_obstacles.size() != n || in.obstacle_info.size() != n) return false;
+  bool any = false;
+  for (const ObstacleInfo& o : in.obstacle_info) any = any || o.first_frame;
+  const VecX& qd = generator_.qd();
+  if (!any || qd.cwiseAbs().maxCoeff() <= params_.standstill_speed) return false;
+  // Only the newcomers' pairs, at the reference's velocity.
+  for (std::size_t j = 0; j < n; ++j) {
+    first_terms_[j] = ssm_terms_[j];
+    first_terms_[j].exempt = !in.obstacle_info[j].first_frame;
+  }
+  const RobotModel& model = generator_.model();
+  forward_kinematics(model, path_data_, generator_.q());
+  compute_link_jacobians(model, path_data_);
+  if (!path_ssm_->measure(path_data_, in.obstacles)) return false;
+  path_ssm_->evaluate(path_data_, qd, std::span<const SsmObstacleTerms>(first_terms_.data(), n),
+                      first_result_);
+  return first_result_.valid && first_result_.worst.margin() < 0.0;
+}
+
+double Supervisor::planning_age(double age_s) const noexcept {
+  // NaN and +inf: unknown (+inf); the check of the input stops the arm on them.
+  if (!(age_s < std::numeric_limits<double>::infinity()))
+    return std::numeric_limits<double>::infinity();
+  return std::max(std::max(age_s, 0.0) + generator_.params().period_s,
+                  params_.max_obstacle_age_s);
+}
+
+double Supervisor::growth_of(double age_s) const noexcept {
+  const double age = age_s >= 0.0 ? std::min(age_s, params_.max_blind_s) : params_.max_blind_s;
+  return params_.growth_speed() * age;
+}
+
 void Supervisor::exempt_guide(const SupervisorInput& in, bool guiding) noexcept {
   const std::size_t n = gin_.ssm_obstacles.size();
   if (!info_ok_ || n == 0 || n != in.obstacle_info.size()) return;  // no one known: no one exempt
-  // Each obstacle grown by its own extra age too; the guide not at all.
-  const double speed = params_.growth_speed();
-  bool own = false;
+  // Each obstacle grown by its own age; the guide not at all.
+  bool own = params_.growth_speed() > 0.0;
   for (std::size_t j = 0; j < n; ++j) {
     const ObstacleInfo& o = in.obstacle_info[j];
     const bool guide = guiding && o.on_tool;
     ssm_terms_[j].exempt = guide;
-    growth_each_[j] = guide ? 0.0 : gin_.obstacle_growth_m + speed * o.extra_age_s;
-    own = own || guide || (speed > 0.0 && o.extra_age_s > 0.0);
+    growth_each_[j] = guide ? 0.0 : growth_of(o.age_s);
+    own = own || guide;
   }
   gin_.obstacle_growth_each_m =
       own ? std::span<const double>(growth_each_.data(), n) : std::span<const double>{};

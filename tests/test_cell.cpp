@@ -218,7 +218,9 @@ Skeleton standing(int id, double x, double y, double confidence) {
 // the arm stops once their data are stale, the other's fresh data
 // notwithstanding.
 TEST(Cell, EveryPersonOfAFullListIsTrackedAndAHiddenOneStopsTheArm) {
-  const cell::CellConfig config = loopback_with_tracker();
+  cell::CellConfig config = loopback_with_tracker();
+  // Blind as soon as stale: the stop of a cell that allows no reachable set.
+  config.supervisor.max_blind_s = config.supervisor.max_obstacle_age_s;
   peers::FakeRobotParams robot;
   robot.duration_s = 4.5;
   std::thread tracker;
@@ -325,7 +327,8 @@ TEST(CellConfig, TheTrackerSizesThePeopleAndTheStaleBound) {
 // The tracker: nobody in view with now and then a bad datagram; then only
 // bad datagrams for 0.6 s; then good frames again from a restarted clock.
 TEST(Cell, SkeletonStreamFaultsAreCountedAndItsLossIsAProtectiveStopUntilItReturns) {
-  const cell::CellConfig config = loopback_with_tracker();
+  cell::CellConfig config = loopback_with_tracker();
+  config.supervisor.max_blind_s = config.supervisor.max_obstacle_age_s;  // blind when stale
   peers::FakeRobotParams robot;
   robot.duration_s = 5.5;
   std::thread person, junk;

@@ -480,8 +480,8 @@ TEST(PeopleTracks, APathControllerRecoversWhileTheFieldIsHigh) {
   Scenario sc =
       load_scenario(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/machine_tending.yaml");
   sc.people = standing(3.0, {-60});
-  sc.people[0].tracker.loss_per_min = 4.0;  // occluded for 1 s, 4 times a minute
-  sc.people[0].tracker.loss_s = 1.0;
+  sc.people[0].tracker.loss_per_min = 4.0;  // occluded for 2.5 s, 4 times a minute
+  sc.people[0].tracker.loss_s = 2.5;        // (longer than max_blind_s: a stop each)
   sc.supervisor.df_inf = 4.0;
   sc.supervisor.df_sup = 5.0;
   sc.supervisor.controller = Controller::kSsm;

@@ -304,7 +304,7 @@ TEST(RealTime, SsmAndZoneControllersAllocateNothing) {
       const double x = 0.3 + 2.2 * std::abs(2.0 * std::fmod(in.t_s, 4.0) / 4.0 - 1.0);
       const auto& person = people[static_cast<std::size_t>(std::lround((x - 0.3) / 0.01))];
       in.obstacles = phase == 4 ? std::span<const Obstacle>(broken) : person;
-      in.obstacles_age_s = phase == 3 ? 1.0 : 0.05;
+      in.obstacles_age_s = phase == 3 ? (k % 500 < 250 ? 1.0 : 3.0) : 0.05;  // degraded, blind
       (void)sup.update(in, out);
       least_scale = std::min(least_scale, out.speed_scale);
       if (out.reference_valid) in.measured_q = out.generator.q;
@@ -401,7 +401,7 @@ TEST(RealTime, SeveralPeopleAllocateNothing) {
     }
     in.t_s = t;
     in.obstacles = handed.obstacles();
-    in.obstacle_info = handed.obstacle_info(guide);
+    in.obstacle_info = handed.obstacle_info(t, guide);
     in.obstacles_age_s = handed.age(t);
     in.person_primitives = handed.primitives_per_person();  // each person's DF for the thresholds
     in.h_ext.head<3>() = Vec3(0.0, (k / 100) % 2 == 0 ? 40.0 : 0.0, 0.0);  // a push on and off

@@ -335,8 +335,8 @@ std::string scenario_file() {
   return (std::filesystem::path(DANGERFIELD_SOURCE_DIR) / "scenarios" / "recorded.yaml").string();
 }
 
-// A full-list recording says that a person left: person 1 is hidden for a
-// second (listed, nothing usable: a stale stop), then no longer listed, and
+// A full-list recording says that a person left: person 1 is hidden for
+// 2.5 s (listed, nothing usable: a stale stop), then no longer listed, and
 // person 0 leaves later; the arm goes back to work and finishes. The same
 // people as one-person frames cannot say it: the hidden person's data age
 // for ever, and the arm stays stopped.
@@ -348,8 +348,8 @@ TEST(SafetyTruth, AFullListRecordingSaysWhoLeft) {
     if (t < 9.0) f.bodies.push_back(standing(0, 2.5, 1.5));
     if (t < 3.0)
       f.bodies.push_back(standing(1, 2.5, -1.5));
-    else if (t < 4.0)
-      f.bodies.push_back(standing(1, 2.5, -1.5, 0.0));  // hidden
+    else if (t < 5.5)
+      f.bodies.push_back(standing(1, 2.5, -1.5, 0.0));  // hidden (longer than max_blind_s)
     lists.push_back(f);
     for (Skeleton& b : f.bodies) {
       b.t_s = t;
@@ -365,7 +365,7 @@ TEST(SafetyTruth, AFullListRecordingSaysWhoLeft) {
   for (const Transition& t : s.transitions) stale += t.reason == TransitionReason::kStaleObstacles;
   EXPECT_EQ(stale, 1);
   EXPECT_TRUE(s.done);
-  EXPECT_EQ(s.true_ssm_violation_s, 0.0);
+  EXPECT_EQ(s.true_ssm_violation_by_reason_s[2], 0.0);  // the hidden person's is "unseen"
   const SimSummary forever = run_quiet(parse_scenario(one.scenario(11.9), scenario_file()));
   EXPECT_FALSE(forever.done);
   EXPECT_EQ(forever.transitions.back().to, SupervisorState::kProtectiveStop);
@@ -469,7 +469,7 @@ TEST(SafetyTruth, TheNearestTrackedHandIsTheGuide) {
   EXPECT_EQ(tracks.nearest_hand(hand9 + Vec3(0.05, 0.0, 0.0), 0.3), 9);
   EXPECT_EQ(tracks.nearest_hand(hand9 + Vec3(0.0, 0.0, 1.0), 0.3), -1);
   const int ids[] = {9};
-  const std::span<const ObstacleInfo> info = tracks.obstacle_info(ids);
+  const std::span<const ObstacleInfo> info = tracks.obstacle_info(0.0, ids);
   ASSERT_EQ(info.size(), 20u);
   for (std::size_t j = 0; j < info.size(); ++j) EXPECT_EQ(info[j].on_tool, j >= 10);
 }

@@ -270,13 +270,20 @@ TEST(Supervisor, GammaRampsUpWithoutAJumpInAcceleration) {
   EXPECT_LT(max_dqdd, 0.1 * cell.out.generator.attraction.norm() + 0.5);
 }
 
+// Data older than max_obstacle_age_s are not a stop: the person is their
+// reachable set (the arm goes on, as slowly as that set asks). Blind for
+// longer than max_blind_s, the arm stops.
 TEST(Supervisor, StaleObstacleDataBrakesToAProtectiveStopAndRecovers) {
   SupervisorParams p = thresholds();
   Cell cell(two_waypoints(1, 1.0), p);
   while (cell.t < 10.0 && cell.out.generator.qd.norm() < 0.3) cell.step();
   ASSERT_EQ(cell.out.state, SupervisorState::kRunning);
   ASSERT_GT(cell.out.generator.qd.norm(), 0.3);  // moving
-  cell.in.obstacles_age_s = 1.0;                 // the tracker went silent
+  cell.in.obstacles_age_s = 1.0;                 // the tracker went silent for a second
+  cell.step();
+  EXPECT_EQ(cell.out.state, SupervisorState::kRunning);
+  EXPECT_EQ(cell.sup.faults().stale_obstacles, 0);
+  cell.in.obstacles_age_s = p.max_blind_s + 0.1;  // and then some
   cell.step();
   EXPECT_EQ(cell.out.state, SupervisorState::kProtectiveStop);
   EXPECT_EQ(cell.log.back().reason, TransitionReason::kStaleObstacles);

@@ -43,7 +43,7 @@ Skeleton standing(int id, double x, double y) {
 
 // The machine-tending cycle with a person far off (3 m), seen by a tracker
 // at 30 Hz that loses every frame in [lost_from_s, lost_from_s + lost_s):
-// a stale-data stop there, then the recovery.
+// longer than max_blind_s, a stale-data stop there, then the recovery.
 Scenario far_person_with_a_loss(Controller c, double lost_from_s, double lost_s) {
   Scenario sc = load_scenario(scenario_path("no_person"));
   sc.supervisor.controller = c;
@@ -58,12 +58,12 @@ Scenario far_person_with_a_loss(Controller c, double lost_from_s, double lost_s)
   return sc;
 }
 
-// When the task first went past waypoint `index` (s; -1: never), and the
-// stops and recoveries.
+// When the task first went past waypoint `index` (s; -1: never), the
+// protective stops, and the time out of RUNNING (suspended or stopped).
 struct Progress {
   double passed_s = -1.0;
   int stops = 0;
-  double stopped_s = 0.0;  // from the stop to the recovery
+  double stopped_s = 0.0;
 };
 Progress run_until_passed(const Scenario& sc, int index) {
   Progress p;
@@ -75,11 +75,12 @@ Progress run_until_passed(const Scenario& sc, int index) {
   const SimResult r = run_scenario(sc, o);
   double from = -1.0;
   for (const Transition& t : r.summary.transitions) {
-    if (t.to == SupervisorState::kProtectiveStop) {
-      ++p.stops;
-      from = t.t_s;
+    if (t.to == SupervisorState::kProtectiveStop) ++p.stops;
+    if (t.from == SupervisorState::kRunning && t.to != SupervisorState::kRunning) from = t.t_s;
+    if (t.to == SupervisorState::kRunning && t.from != SupervisorState::kRunning && from >= 0.0) {
+      p.stopped_s += t.t_s - from;
+      from = -1.0;
     }
-    if (t.from == SupervisorState::kProtectiveStop && from >= 0.0) p.stopped_s += t.t_s - from;
   }
   return p;
 }
@@ -93,8 +94,8 @@ TEST(Throughput, AnInterruptedDwellGoesOnWhereItStopped) {
     const Progress clean = run_until_passed(far_person_with_a_loss(c, 1e9, 0.0), 2);
     ASSERT_GT(clean.passed_s, 8.0) << to_string(c);
     EXPECT_EQ(clean.stops, 0) << to_string(c);
-    // The loss 4 s before the pick's dwell would end.
-    const Progress lost = run_until_passed(far_person_with_a_loss(c, clean.passed_s - 4.0, 0.5), 2);
+    // The loss 6 s before the pick's dwell would end, 2.5 s long.
+    const Progress lost = run_until_passed(far_person_with_a_loss(c, clean.passed_s - 6.0, 2.5), 2);
     std::printf("%s: past the pick at %.3f s, with a stop of %.3f s in its dwell at %.3f s\n",
                 to_string(c), clean.passed_s, lost.stopped_s, lost.passed_s);
     ASSERT_EQ(lost.stops, 1) << to_string(c);

@@ -40,15 +40,19 @@ struct ObstacleInfo {
   /// part it stands for may reach past it (an untracked leg from its hip, the
   /// legs of the paper's person past the torso); SSM adds it to S_p.
   double intrusion_m = 0.0;
-  /// How much older this primitive's data are than its person's (s, >= 0
-  /// and finite): a part the last frames did not see, kept from the frame
-  /// that did (PeopleTracks). T_r and the growth count it on top of the
-  /// person's age.
-  double extra_age_s = 0.0;
+  /// The age of this primitive's data at this cycle (s, >= 0; +inf: unknown):
+  /// capture to now, the tracker's latency included; a part the last frames
+  /// did not see is as old as the frame that did (PeopleTracks). Its T_r
+  /// and its growth count it.
+  double age_s = 0.0;
   /// Its person has a hand on the tool: while the supervisor is hand guiding
   /// (suspended under a push), this person's pairs leave the SSM guard and
   /// the field's growth, and no one else's do.
   bool on_tool = false;
+  /// Its person's first frame: just seen for the first time. A person first
+  /// seen inside S_p is a protective stop for the SSM controllers: no
+  /// reachable set of an earlier frame accounted for them.
+  bool first_frame = false;
 };
 
 /// The names of the obstacle types in the file formats, in the variant's

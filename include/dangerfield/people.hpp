@@ -51,7 +51,7 @@ class PeopleTracks {
   /// are then unknown (age() is +inf) until a full list fits again.
   /// A part the frame does not see (a C > 0 in `intrusions`: PersonModel's
   /// untracked leg) keeps its primitive from the last frame that saw it, as
-  /// old as that frame (age_of(), ObstacleInfo::extra_age_s), while that
+  /// old as that frame (age_of(), ObstacleInfo::age_s), while that
   /// part could not have gone further (kJumpSpeedMps x its extra age) than
   /// the frame's own C for it; then it takes the frame's (its reach from
   /// the joint it hangs from).
@@ -80,9 +80,12 @@ class PeopleTracks {
   /// (primitives_per_person() each; unknown people with no good frame yet
   /// have none). Valid until the next call of a non-const member.
   std::span<const Obstacle> obstacles() const noexcept;
-  /// One per obstacles() entry: its C, and whether its person is one of
-  /// `on_tool_ids` (tracker ids; a ghost never is). Valid as obstacles().
-  std::span<const ObstacleInfo> obstacle_info(std::span<const int> on_tool_ids = {}) noexcept;
+  /// One per obstacles() entry at now_s (s): its C, its data's age
+  /// (age_of()), whether its person is one of `on_tool_ids` (tracker ids; a
+  /// ghost never is), and whether this is its person's first good frame.
+  /// Valid as obstacles().
+  std::span<const ObstacleInfo> obstacle_info(double now_s,
+                                              std::span<const int> on_tool_ids = {}) noexcept;
   /// The age at now_s (s) of the oldest data: the oldest person's last good
   /// frame (an unknown newcomer's first frame), or the newest frame if nobody
   /// is tracked; +inf before any frame, or after a refused person.
@@ -114,6 +117,7 @@ class PeopleTracks {
     double stamp_s = -std::numeric_limits<double>::infinity();  // last good (or first) frame
     bool good = false;                                          // has primitives
     bool ghost = false;  // the id's former body after an identity jump
+    long good_frames = 0;  // frames that gave primitives
   };
   void rebuild() noexcept;                             // obstacles_ from the tracks
   const Track* track_of(int obstacle) const noexcept;  // null out of range

@@ -49,7 +49,7 @@ enum class TransitionReason {
   kStarted,           ///< First valid measured state: the session begins.
   kFieldAboveSup,     ///< DF > DF_sup: task suspended.
   kFieldBelowInf,     ///< DF < DF_inf (for min_suspension_s): task resumed.
-  kStaleObstacles,    ///< Obstacle data older than max_obstacle_age_s: unknown person.
+  kStaleObstacles,    ///< Obstacle data older than max_blind_s: unknown person.
   kInvalidInput,      ///< NaN/Inf or malformed input (generator kInvalidInput).
   kTooManyObstacles,  ///< More primitives than the workspace holds.
   kTrackingError,     ///< Measured joints too far from the reference.
@@ -63,6 +63,7 @@ enum class TransitionReason {
   kStaticContact,     ///< A link touches a static obstacle (the reference's clearance <= 0).
   kClearOfStatic,     ///< Guided out of a static contact: suspended again (see SupervisorParams).
   kStalled,           ///< At rest away from the goal, nothing explaining it (Transition::detail).
+  kFirstSeenInside,   ///< An SSM controller's moving arm: a person first seen inside S_p.
 };
 const char* to_string(TransitionReason reason) noexcept;
 
@@ -118,7 +119,16 @@ struct SupervisorParams {
   double df_inf = 0.0;              ///< Resume below this (required, > 0).
   double min_suspension_s = 1.0;    ///< Shortest suspension before a resume (s), >= 0.
   double gamma_ramp_s = 0.3;        ///< gamma 0 -> 1 by a C1 smoothstep on start/resume (s), > 0.
-  double max_obstacle_age_s = 0.2;  ///< Older obstacle data is an unknown person (s), > 0.
+  /// Obstacle data up to this old are fresh (s, > 0): SSM plans with at least
+  /// this age, so that data ageing between frames does not make S_p overtake
+  /// S. Older, a person is their reachable set (the field's growth, SSM's
+  /// T_r their own age) until max_blind_s.
+  double max_obstacle_age_s = 0.2;
+  /// Blind for longer than this (s, >= max_obstacle_age_s): the person is
+  /// unknown and the arm makes a protective stop (kStaleObstacles). 2 s: the
+  /// reachable set of a person at a cell's edge (1.6 m/s x 2 s) then covers
+  /// a whole arm's workspace, and would hold the arm anyway.
+  double max_blind_s = 2.0;
   /// How fast a person may move while their data age (m/s, in [0, 10]): the
   /// field sees every person's primitives grown by this times the data's age
   /// (GeneratorInput::obstacle_growth_m), so a late tracker makes the arm
@@ -198,7 +208,7 @@ struct SupervisorInput {
 /// already stopped), so that rejected input is never silent.
 struct FaultCounters {
   long invalid_input = 0;    ///< NaN/Inf or malformed input (incl. the time).
-  long stale_obstacles = 0;  ///< Obstacle data older than max_obstacle_age_s.
+  long stale_obstacles = 0;  ///< Obstacle data older than max_blind_s (or of unknown age).
   long too_many_obstacles = 0;
   long tracking_error = 0;
   long limit = 0;
@@ -206,7 +216,24 @@ struct FaultCounters {
   long session_mismatch = 0;  ///< protective_stop(kSessionMismatch) calls.
   long static_contact = 0;    ///< A link touching a static obstacle.
   long stalled = 0;           ///< Stalls (one per kStalled stop).
+  long first_seen_inside = 0;  ///< People first seen inside S_p of the moving arm.
 };
+
+/// Calls f(name, count) for every counter of FaultCounters, in order: the
+/// one list the cell's run_stats.json, the simulator and Python write.
+template <class F>
+void for_each_fault(const FaultCounters& c, F&& f) {
+  f("invalid_input", c.invalid_input);
+  f("stale_obstacles", c.stale_obstacles);
+  f("too_many_obstacles", c.too_many_obstacles);
+  f("tracking_error", c.tracking_error);
+  f("limit", c.limit);
+  f("stale_force", c.stale_force);
+  f("session_mismatch", c.session_mismatch);
+  f("static_contact", c.static_contact);
+  f("stalled", c.stalled);
+  f("first_seen_inside", c.first_seen_inside);
+}
 
 struct SupervisorOutput {
   SupervisorState state = SupervisorState::kStarting;
@@ -295,9 +322,15 @@ class Supervisor {
   // The guide's exemption from the SSM guard and the growth while a hand
   // guides the arm (only the people marked on_tool), or nobody's.
   void exempt_guide(const SupervisorInput& in, bool guiding) noexcept;
+  // The age SSM plans with for data this old (s), and the field's growth (m).
+  double planning_age(double age_s) const noexcept;
+  double growth_of(double age_s) const noexcept;
   void count_fault(TransitionReason reason) noexcept;
   // Speed and deceleration of the move to the current waypoint from where the reference is.
   void plan_move() noexcept;
+  // A person whose first frame puts them inside S_p of the moving arm (the
+  // SSM controllers): no reachable set accounted for them.
+  bool first_seen_inside(const SupervisorInput& in) noexcept;
   // The stall detector (SupervisorParams::stall_time_s), on a RUNNING cycle.
   void check_stall(double t, const GeneratorOutput& g) noexcept;
   // One step of a path controller (ssm, zone_stop) towards the waypoint.
@@ -359,6 +392,8 @@ class Supervisor {
   std::optional<SsmMonitor> path_ssm_;
   VecX path_from_, path_dir_, path_qdd_, path_qd_;
   SsmResult path_ssm_result_;
+  std::vector<SsmObstacleTerms> first_terms_;  // first_seen_inside()'s
+  SsmResult first_result_;
   double speed_scale_ = 1.0;
   Zone zone_ = Zone::kClear;
 };

@@ -315,15 +315,7 @@ void bind_control(py::module_& m) {
       .def_property_readonly("faults", [](const PySupervisor& p) {
         const FaultCounters& f = p.engine.faults();
         py::dict d;
-        d["invalid_input"] = f.invalid_input;
-        d["stale_obstacles"] = f.stale_obstacles;
-        d["too_many_obstacles"] = f.too_many_obstacles;
-        d["tracking_error"] = f.tracking_error;
-        d["limit"] = f.limit;
-        d["stale_force"] = f.stale_force;
-        d["session_mismatch"] = f.session_mismatch;
-        d["static_contact"] = f.static_contact;
-        d["stalled"] = f.stalled;
+        for_each_fault(f, [&](const char* name, long count) { d[name] = count; });
         return d;
       });
 }

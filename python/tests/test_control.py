@@ -103,7 +103,8 @@ def test_the_supervisor_stops_on_bad_and_stale_input():
     q = np.radians(short_config()["start_q_deg"])
     sup.update(0.0, q, obstacles_age_s=0.0)
     out = sup.update(0.004, q, obstacles=[df.Sphere([0.6, 0, 0.8], 0.1)], obstacles_age_s=5.0)
-    assert out.state == "PROTECTIVE_STOP" and out.transitions[-1]["reason"] == "obstacle data stale (unknown person)"
+    assert out.state == "PROTECTIVE_STOP"
+    assert out.transitions[-1]["reason"] == "obstacle data older than max_blind_s (unknown person)"
     assert sup.faults["stale_obstacles"] == 1
     with pytest.raises(ValueError, match=r"h_ext: expected shape \(6,\)"):
         sup.update(0.008, q, h_ext=np.zeros(3))

@@ -293,7 +293,7 @@ class CycleLoop {
       // The tracks' obstacles: each person's DF.
       in_.person_primitives = person_.people.primitives_per_person();
       note_guide(v);
-      in_.obstacle_info = person_.people.obstacle_info({&guide_, guide_ >= 0 ? 1u : 0u});
+      in_.obstacle_info = person_.people.obstacle_info(t, {&guide_, guide_ >= 0 ? 1u : 0u});
     }
     (void)sup_.update(in_, out_);
   }

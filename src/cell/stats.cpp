@@ -88,6 +88,17 @@ RealtimeReport apply_realtime(const RealtimeConfig& c) {
 
 namespace {
 
+// Every counter of FaultCounters, from its one list (for_each_fault).
+nlohmann::json faults_json(const FaultCounters& f) {
+  nlohmann::json j = nlohmann::json::object();
+  for_each_fault(f, [&](const char* name, long count) { j[name] = count; });
+  return j;
+}
+
+}  // namespace
+
+namespace {
+
 nlohmann::json latency_json(const LatencyStats& s) {
   return {{"count", s.count},
           {"p50_us", s.p50_us},
@@ -128,15 +139,7 @@ std::string RunStats::to_json() const {
                       {"jitter", latency_json(jitter)},
                       {"message_age", latency_json(message_age)},
                       {"egm", egm_json},
-                      {"faults",
-                       {{"invalid_input", faults.invalid_input},
-                        {"stale_obstacles", faults.stale_obstacles},
-                        {"too_many_obstacles", faults.too_many_obstacles},
-                        {"tracking_error", faults.tracking_error},
-                        {"limit", faults.limit},
-                        {"stale_force", faults.stale_force},
-                        {"session_mismatch", faults.session_mismatch},
-                        {"static_contact", faults.static_contact}}},
+                      {"faults", faults_json(faults)},
                       {"transitions", transitions},
                       {"final_state", to_string(final_state)},
                       {"cycles_completed", cycles_completed},
@@ -216,12 +219,9 @@ std::string RunStats::to_text() const {
                   unknown_pushes);
     o << line;
   }
-  std::snprintf(line, sizeof line,
-                "  faults: %ld invalid input, %ld stale person, %ld stale force, %ld session "
-                "mismatch, %ld tracking, %ld limit, %ld static contact; %ld transitions\n",
-                faults.invalid_input, faults.stale_obstacles, faults.stale_force,
-                faults.session_mismatch, faults.tracking_error, faults.limit, faults.static_contact,
-                transitions);
+  o << "  faults:";
+  for_each_fault(faults, [&](const char* name, long count) { o << ' ' << name << ' ' << count; });
+  std::snprintf(line, sizeof line, "; %ld transitions\n", transitions);
   o << line;
   std::snprintf(line, sizeof line, "  real time: SCHED_FIFO %s, memory locked %s\n",
                 realtime.fifo ? "yes" : "no", realtime.locked ? "yes" : "no");

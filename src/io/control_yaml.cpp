@@ -120,6 +120,7 @@ void read_supervisor(YamlMap m, SupervisorParams& s, bool* max_age_given) {
        {std::pair{"min_suspension_s", &s.min_suspension_s},
         std::pair{"gamma_ramp_s", &s.gamma_ramp_s},
         std::pair{"max_obstacle_age_s", &s.max_obstacle_age_s},
+        std::pair{"max_blind_s", &s.max_blind_s},
         std::pair{"age_growth_mps", &s.age_growth_mps},
         std::pair{"recovery_hold_s", &s.recovery_hold_s},
         std::pair{"stall_time_s", &s.stall_time_s}, std::pair{"stall_speed", &s.stall_speed},

@@ -299,7 +299,7 @@ class PersonSource {
       history_t_[head_] = t;
     }
     v.obstacles = tracks_.obstacles();
-    v.info = tracks_.obstacle_info(guides_);
+    v.info = tracks_.obstacle_info(t, guides_);
     // No tracker at all: an empty cell, always fresh.
     v.age = people_.empty() && sc_.replay.empty() ? 0.0 : tracks_.age(t);
     return v;
@@ -568,6 +568,48 @@ class TruthMonitor {
   Result result_;
 };
 
+// The oracle of false stops (docs/ssm.md, "False stops"): SSM seeing the
+// true people (the guide apart) with no latency and no sensor error (T_r one
+// period + reaction_s, Z_d = 0, no reserve), at the held arm at rest: would
+// it have let the arm move?
+class StopOracle {
+ public:
+  StopOracle(const RobotModel& model, const Scenario& sc, const VecX& deceleration)
+      : sc_(sc),
+        params_(oracle_params(sc)),
+        monitor_(model, params_, deceleration,
+                 static_cast<int>(std::max<std::size_t>(
+                     sc.people.size() * PersonSource::kTruthPrimitives,
+                     static_cast<std::size_t>(sc.max_people) * PersonModel::kMaxPrimitives * 2))) {}
+
+  // After forward_kinematics() of the held reference.
+  bool allows_motion(const RobotData& data, const PersonSource& people) {
+    const std::span<const Obstacle> truth = people.truth();
+    const std::span<const std::uint8_t> skip = people.guide_skip();
+    if (truth.empty()) return true;
+    if (!monitor_.measure(data, truth)) return false;
+    const double reaction = sc_.generator.period_s + sc_.generator.ssm.reaction_s;
+    for (const SsmPair& pair : monitor_.pairs()) {
+      const auto j = static_cast<std::size_t>(pair.obstacle);
+      if (j < skip.size() && skip[j] != 0) continue;
+      if (protective_separation(params_, pair.separation, 0.0, reaction, 0.0).margin() < 0.0)
+        return false;
+    }
+    return true;
+  }
+
+ private:
+  static SsmParams oracle_params(const Scenario& sc) {
+    SsmParams p = sc.generator.ssm;
+    p.stop_delay_s = sc.arm.stop_delay_s();
+    p.sensor_error_m = p.guard_margin_m = 0.0;
+    return p;
+  }
+  const Scenario& sc_;
+  SsmParams params_;
+  SsmMonitor monitor_;
+};
+
 // The run's summary, cycle by cycle. Lists keep their first kMaxListed
 // entries; the totals count all.
 class SummaryBuilder {
@@ -613,6 +655,31 @@ class SummaryBuilder {
       sum_.ssm_violation_standstill_s += period;
     }
     in_violation_ = violated && moving;
+  }
+  // A cycle the arm was held for people (a protective stop for stale data or
+  // a person first seen inside S_p, or a controller's hold to standstill),
+  // and whether the oracle would have let it move; an interval of them the
+  // oracle would have let it move throughout is a false stop.
+  void held(bool held, bool oracle_allows, double period) {
+    if (held) {
+      if (!in_hold_) {
+        in_hold_ = true;
+        hold_s_ = 0.0;
+        hold_false_ = true;
+      }
+      hold_s_ += period;
+      hold_false_ = hold_false_ && oracle_allows;
+      return;
+    }
+    end_hold();
+  }
+  void end_hold() {
+    if (in_hold_ && hold_false_) {
+      ++sum_.false_stops;
+      sum_.false_stop_s += hold_s_;
+    }
+    if (in_hold_) ++sum_.holds;
+    in_hold_ = false;
   }
   // SSM's truth of one cycle (TruthMonitor), while the measured arm moves.
   void truth(const TruthMonitor::Result& r, bool measured_moving, double period) {
@@ -660,6 +727,7 @@ class SummaryBuilder {
     }
   }
   void finish(const Supervisor& supervisor, const PersonSource& people, double duration_s) {
+    end_hold();
     sum_.identity_jumps = people.tracks().identity_jumps();
     sum_.missed_grabs = people.missed_grabs();
     sum_.lost_grips = people.lost_grips();
@@ -681,6 +749,8 @@ class SummaryBuilder {
   bool suspension_listed_ = false;  // the newest suspension is the list's last
   bool in_violation_ = false;       // the last cycle violated S_p while moving
   bool in_true_violation_ = false;  // the same of the truth
+  bool in_hold_ = false, hold_false_ = false;  // held(): the current interval
+  double hold_s_ = 0.0;
   int completed_ = 0;
 };
 
@@ -717,6 +787,8 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   std::vector<SsmObstacleTerms> terms;  // T_r, C and the guide's exemption of each tracked obstacle
   terms.reserve(static_cast<std::size_t>(person_primitives));
   TruthMonitor truth_ssm(model, sc, supervisor.generator().acceleration_bounds());
+  StopOracle oracle(model, sc, supervisor.generator().acceleration_bounds());
+  bool stopped_for_people = false;  // the current protective stop's reason is a person's
   PersonSource people(sc, options.on_frame);
   const auto tool_state = [&](const VecX& q, const VecX& qd, Vec3* v) {
     forward_kinematics(model, data, q);
@@ -825,6 +897,17 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     // a stop command is the robot's part of T_s, ssm.stop_delay_s).
     const int ssm_person = commanded.valid ? people.tracked_person(commanded.worst_obstacle) : -1;
     summary.ssm(separation, ssm_person, commanded, commanded_moving, period);
+    // Held for people: stopped for them, or a controller's hold at rest short
+    // of its waypoint; would the oracle have let the arm move?
+    const bool hold = state == SupervisorState::kRunning && !out.dwelling &&
+                      out.speed_scale <= 0.0 && !commanded_moving;
+    const bool held = (state == SupervisorState::kProtectiveStop && stopped_for_people) || hold;
+    bool allows = false;
+    if (held && out.reference_valid) {
+      forward_kinematics(model, data, g.q);
+      allows = oracle.allows_motion(data, people);
+    }
+    summary.held(held, allows, period);
 
     // The record, the caller's view, the task's cycles and the transitions.
     CycleRecord r{
@@ -863,7 +946,12 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
                                  commanded});
     summary.cycles_completed(out.cycles_completed, t);
     Transition tr;
-    while (supervisor.pop_transition(tr)) summary.transition(tr);
+    while (supervisor.pop_transition(tr)) {
+      if (tr.to == SupervisorState::kProtectiveStop)
+        stopped_for_people = tr.reason == TransitionReason::kStaleObstacles ||
+                             tr.reason == TransitionReason::kFirstSeenInside;
+      summary.transition(tr);
+    }
     if (options.progress && k % 2500 == 0)
       options.progress(static_cast<double>(k) / static_cast<double>(steps));
     ++run_steps;
@@ -1020,6 +1108,9 @@ nlohmann::json summary_json(const RobotModel& model, const Scenario& sc, const S
         {"within_assumptions", s.true_ssm_violation_by_reason_s[2]}}},
       {"true_contacts_moving", s.true_contacts_moving},
       {"identity_jumps", s.identity_jumps},
+      {"holds", s.holds},
+      {"false_stops", s.false_stops},
+      {"false_stop_s", s.false_stop_s},
       {"body", to_string(sc.body_parts)},
       {"warnings", sc.warnings},
       {"throughput_cycles_per_h", s.throughput_cycles_per_h},

@@ -212,6 +212,14 @@ struct SimSummary {
   std::array<double, 3> true_ssm_violation_by_reason_s{};
   long true_contacts_moving = 0;
   long identity_jumps = 0;               ///< Tracker ids that jumped between bodies (PeopleTracks).
+  /// Intervals the arm was held for people (a protective stop for stale data
+  /// or a person first seen inside S_p, or a controller's hold at rest short
+  /// of its waypoint), and of them the false stops: those an oracle SSM,
+  /// seeing the true people with no latency, would have let the arm move
+  /// throughout (docs/ssm.md, "False stops"), and their time (s).
+  long holds = 0;
+  long false_stops = 0;
+  double false_stop_s = 0.0;
   double throughput_cycles_per_h = 0.0;  ///< Task cycles completed per hour of the run.
   /// Mean cycle time less the same scenario's with nobody (s); NaN unless
   /// the caller ran that baseline (dangerfield sim does).
