@@ -344,6 +344,7 @@ void Supervisor::start_ramp(double t) noexcept {
   if (dwell_paused_ && dwell_held_) {
     dwell_start_ = t;
   } else {
+    if (dwell_paused_) dwell_lost_s_ += dwell_done_s_;
     dwelling_ = false;
     dwell_done_s_ = 0.0;
   }

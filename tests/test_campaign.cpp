@@ -317,6 +317,11 @@ TEST(Campaign, TheReportCountsWhatTheLinesSay) {
     s["true_ssm_violation_s"] = faster + unseen + within;
     s["true_ssm_violation_by_reason_s"] = {
         {"faster_than_v_h", faster}, {"unseen", unseen}, {"within_assumptions", within}};
+    // False stops: ssm's episodes 0 and 3, one each; a's time moving 10 s, dwelling 4 s.
+    s["false_stops"] = k == 0 || k == 3 ? 1 : 0;
+    a["state_s"] = {{"moving", 10.0}, {"dwelling", 4.0}, {"held", 0.0},
+                    {"suspended", 1.0 * k}, {"protective_stop", 0.0}, {"other", 0.0}};
+    a["dwell_lost_s"] = k == 2 ? 2.0 : 0.0;
     lines += a.dump() + "\n" + s.dump() + "\n";
   }
   write(dir + "/out/episodes.jsonl", lines);
@@ -341,6 +346,11 @@ TEST(Campaign, TheReportCountsWhatTheLinesSay) {
   EXPECT_EQ(s["true_ssm_violation_s"]["episodes_within_assumptions"], 1);
   EXPECT_DOUBLE_EQ(s["true_ssm_violation_s"]["max_within_assumptions"].get<double>(), 0.05);
   EXPECT_NEAR(s["true_ssm_violation_s"]["total"].get<double>(), 0.35, 1e-12);
+  EXPECT_EQ(s["false_stops"]["episodes_with_any"], 2);
+  EXPECT_EQ(a["false_stops"]["episodes_with_any"], 0);
+  EXPECT_DOUBLE_EQ(a["state_s_per_episode"]["moving"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(a["state_s_per_episode"]["suspended"].get<double>(), 1.5);  // 0 1 2 3
+  EXPECT_DOUBLE_EQ(a["dwell_lost_s_per_episode"].get<double>(), 0.5);
   // Throughput: mean 115 with its 95 % interval (sd of 100..130 = 12.91).
   EXPECT_DOUBLE_EQ(s["throughput_cycles_per_h"]["mean"].get<double>(), 115.0);
   const double half = 1.96 * std::sqrt(500.0 / 3.0) / 2.0;

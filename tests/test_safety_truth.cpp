@@ -401,8 +401,9 @@ TEST(SafetyTruth, ASevenPersonRecordingIsRefusedAtLoad) {
 }
 
 // A person first seen inside S_p (out of an occlusion) breaks any SSM: a
-// recording where someone appears beside the moving arm. The truth counts
-// the time, put down to the person's being unseen, apart from the rest.
+// recording where someone appears beside the moving arm. The arm makes a
+// protective stop (kFirstSeenInside); the truth counts the time, put down to
+// the person's being unseen, apart from the rest.
 TEST(SafetyTruth, APersonFirstSeenInsideSpIsCountedApart) {
   std::vector<TrackerFrame> frames;
   for (int k = 0; k < 30 * 8; ++k) {
@@ -421,6 +422,11 @@ TEST(SafetyTruth, APersonFirstSeenInsideSpIsCountedApart) {
   EXPECT_GT(s.true_ssm_violation_s, 0.0);
   EXPECT_EQ(s.true_ssm_violation_by_reason_s[1], s.true_ssm_violation_s);
   EXPECT_EQ(s.true_ssm_violation_by_reason_s[2], 0.0);
+  // No reachable set of an earlier frame accounted for them: a protective stop.
+  int first_seen = 0;
+  for (const Transition& t : s.transitions)
+    first_seen += t.reason == TransitionReason::kFirstSeenInside ? 1 : 0;
+  EXPECT_EQ(first_seen, 1);
 }
 
 // One tracker id, two bodies 2.9 m apart, alternating: two people to the

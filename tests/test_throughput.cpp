@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "dangerfield/geometry.hpp"
+#include "dangerfield/people.hpp"
 #include "dangerfield/sim/simulator.hpp"
 #include "test_util.hpp"
 
@@ -150,6 +152,138 @@ TEST(Throughput, NobodyInTheCellEveryControllerMakesTheSameCycle) {
                 name.c_str(), cycle[0], cycle[1], 100.0 * (cycle[0] / cycle[1] - 1.0));
     EXPECT_LT(std::abs(cycle[0] / cycle[1] - 1.0), 0.01) << name;
   }
+}
+
+// The distance from point p to a primitive's defining geometry (a capsule's
+// or a segment's axis, a triangle, a sphere's centre) (m).
+double to_axis(const Vec3& p, const Obstacle& o) {
+  const Segment at{p, p};
+  if (const auto* c = std::get_if<Capsule>(&o)) return closest_points(at, c->axis).distance;
+  if (const auto* t = std::get_if<Triangle>(&o)) return closest_points(at, *t).distance;
+  if (const auto* s = std::get_if<Sphere>(&o)) return (p - s->center).norm();
+  return closest_points(at, o).distance;
+}
+// The defining points of a primitive.
+std::vector<Vec3> points_of(const Obstacle& o) {
+  if (const auto* c = std::get_if<Capsule>(&o)) return {c->axis.a, c->axis.b};
+  if (const auto* t = std::get_if<Triangle>(&o)) return {t->a, t->b, t->c};
+  if (const auto* s = std::get_if<Sphere>(&o)) return {s->center};
+  return {};
+}
+
+// A person walking at random, slowly enough that every part of them (the
+// hands swing) stays below v_h = 1.6 m/s, seen by a tracker with periods of
+// loss of 0.2-1.5 s.
+ScenarioPerson random_walker(testing::Rng& rng, double duration_s) {
+  ScenarioPerson person;
+  PersonParams& p = person.motion;
+  const double bearing = rng.uniform(-M_PI, M_PI), range = rng.uniform(1.2, 2.5);
+  p.start = Vec3(range * std::cos(bearing), range * std::sin(bearing), 0.0);
+  p.heading_deg = rng.uniform(-180.0, 180.0);
+  for (double at = rng.uniform(0.0, 1.0); at < duration_s; at += rng.uniform(0.8, 2.5)) {
+    PersonAction a;
+    a.at_s = at;
+    const double b = rng.uniform(-M_PI, M_PI), d = rng.uniform(0.4, 2.0);
+    a.point = Vec3(d * std::cos(b), d * std::sin(b), 0.0);
+    a.speed = rng.uniform(0.3, 0.7);
+    p.timeline.push_back(a);
+  }
+  TrackerParams& t = person.tracker;
+  t.latency_s = rng.uniform(0.0, 0.1);
+  t.rate_hz = rng.uniform(15.0, 60.0);
+  t.loss_per_min = rng.uniform(10.0, 30.0);
+  t.loss_s = rng.uniform(0.2, 1.5);
+  return person;
+}
+
+// The reachable set holds the true person: data older than the stale bound
+// are the last seen body grown by v_h x their age, and every point of the
+// true body lies within it, through every period of loss (random walks).
+TEST(Throughput, TheGrownSetHoldsTheTruePersonThroughLosses) {
+  Scenario base = load_scenario(scenario_path("head_on"));
+  base.duration_s = 8.0;
+  testing::Rng rng(3434);
+  const int runs = testing::test_count(40);
+  double worst = -1e300;  // the largest excess over v_h x age (m), < 0: inside
+  long stale_cycles = 0, checked_cycles = 0;
+  for (int r = 0; r < runs; ++r) {
+    Scenario sc = base;
+    sc.seed = static_cast<std::uint64_t>(r + 1);
+    sc.people = {random_walker(rng, sc.duration_s)};
+    sc.supervisor.max_obstacle_age_s = stale_bound_s(
+        sc.people[0].tracker.latency_s, sc.people[0].tracker.rate_hz, sc.generator.period_s);
+    RunOptions o;
+    o.keep_records = false;
+    std::vector<Obstacle> before;
+    double fast_t = -1e300;  // when a part of the person last moved faster than v_h
+    o.on_cycle = [&](const CycleView& v) {
+      const double t = v.record.t, v_h = sc.generator.ssm.human_speed;
+      for (std::size_t k = 0; k < v.truth.size() && before.size() == v.truth.size(); ++k) {
+        const std::vector<Vec3> now = points_of(v.truth[k]), was = points_of(before[k]);
+        for (std::size_t i = 0; i < now.size(); ++i)
+          if ((now[i] - was[i]).norm() > v_h * sc.generator.period_s) fast_t = t;
+      }
+      before.assign(v.truth.begin(), v.truth.end());
+      const double age = v.record.person_age_s;
+      if (v.tracked.size() != v.truth.size() || !std::isfinite(age)) return;
+      if (age > sc.supervisor.max_obstacle_age_s) ++stale_cycles;
+      if (fast_t >= t - age) return;  // a hand flung faster than v_h: no reachable set holds
+      ++checked_cycles;
+      for (std::size_t k = 0; k < v.truth.size(); ++k)
+        for (const Vec3& p : points_of(v.truth[k]))
+          worst = std::max(worst, to_axis(p, v.tracked[k]) - v_h * age);
+    };
+    const SimSummary s = run_scenario(sc, o).summary;
+    EXPECT_EQ(s.protective_stops, 0) << "run " << r;  // every loss shorter than max_blind_s
+  }
+  std::printf("%d runs, %ld cycles with stale data, %ld cycles checked (every part of the person "
+              "below v_h since the capture); the true body at most %.4f m beyond v_h x age (< 0: "
+              "inside the grown set)\n",
+              runs, stale_cycles, checked_cycles, worst);
+  EXPECT_GT(stale_cycles, 1000);
+  EXPECT_GT(checked_cycles, 10000);
+  EXPECT_LT(worst, 0.0);
+}
+
+// Losses of a tracker degrade and do not stop: with every loss shorter than
+// max_blind_s no controller makes a protective stop, the SSM controllers keep
+// S >= S_p while they move and the truth holds within SSM's assumptions;
+// the same losses stop every controller when the cell allows no reachable
+// set (max_blind_s = max_obstacle_age_s, the stop of before).
+TEST(Throughput, TrackerLossesDegradeAndDoNotStopTheArm) {
+  testing::Rng rng(1313);
+  const int runs = testing::test_count(10);
+  long stops_blind_at_once = 0;
+  for (int r = 0; r < runs; ++r) {
+    Scenario sc = load_scenario(scenario_path("head_on"));
+    sc.duration_s = 20.0;
+    sc.seed = static_cast<std::uint64_t>(r + 1);
+    sc.people = {random_walker(rng, sc.duration_s)};
+    sc.supervisor.max_obstacle_age_s = stale_bound_s(
+        sc.people[0].tracker.latency_s, sc.people[0].tracker.rate_hz, sc.generator.period_s);
+    for (const Controller c : {Controller::kDangerField, Controller::kDangerFieldSsm,
+                               Controller::kSsm, Controller::kZoneStop}) {
+      sc.supervisor.controller = c;
+      sc.supervisor.max_blind_s = 2.0;
+      const SimSummary s = run_scenario(sc, RunOptions{nullptr, nullptr, nullptr, false}).summary;
+      EXPECT_EQ(s.protective_stops, 0) << "run " << r << ", " << to_string(c);
+      // The paper's controller alone promises no S_p: a walker may reach its
+      // suspended arm as the kinetic brake drifts it away (docs/ssm.md).
+      if (c != Controller::kDangerField) {
+        EXPECT_EQ(s.true_contacts_moving, 0) << "run " << r << ", " << to_string(c);
+        EXPECT_EQ(s.true_ssm_violation_by_reason_s[2], 0.0) << "run " << r << ", " << to_string(c);
+      }
+      if (c == Controller::kDangerFieldSsm || c == Controller::kSsm) {
+        EXPECT_EQ(s.ssm_violation_s, 0.0) << "run " << r << ", " << to_string(c);
+      }
+      sc.supervisor.max_blind_s = sc.supervisor.max_obstacle_age_s;
+      stops_blind_at_once +=
+          run_scenario(sc, RunOptions{nullptr, nullptr, nullptr, false}).summary.protective_stops;
+    }
+  }
+  std::printf("%d runs x 4 controllers: 0 protective stops; blind at once: %ld\n", runs,
+              stops_blind_at_once);
+  EXPECT_GT(stops_blind_at_once, 4 * runs);
 }
 
 }  // namespace

@@ -304,6 +304,9 @@ class Supervisor {
   long transitions_dropped() const noexcept { return dropped_; }
   long transitions_total() const noexcept { return total_; }
   const FaultCounters& faults() const noexcept { return faults_; }
+  /// Dwell time thrown away (s): dwells started anew because the arm left the
+  /// waypoint's tolerances while they were interrupted (it was guided off).
+  double dwell_lost_s() const noexcept { return dwell_lost_s_; }
 
   SupervisorState state() const noexcept { return state_; }
   const TrajectoryGenerator& generator() const noexcept { return generator_; }
@@ -361,6 +364,7 @@ class Supervisor {
   double dwell_done_s_ = 0.0;
   bool dwell_paused_ = false;
   bool dwell_held_ = false;
+  double dwell_lost_s_ = 0.0;
   bool within_waypoint() noexcept;  // the reference within the waypoint's tolerances
   double ramp_start_ = 0.0;
   double suspended_since_ = 0.0;

@@ -649,6 +649,13 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
       {"unseen", s.true_ssm_violation_by_reason_s[1]},
       {"within_assumptions", s.true_ssm_violation_by_reason_s[2]}};
   j["identity_jumps"] = s.identity_jumps;
+  j["holds"] = s.holds;
+  j["false_stops"] = s.false_stops;
+  j["false_stop_s"] = s.false_stop_s;
+  j["state_s"] = {{"moving", s.moving_s},   {"dwelling", s.dwelling_s},
+                  {"held", s.held_s},       {"suspended", s.suspended_s},
+                  {"protective_stop", s.stopped_s}, {"other", s.other_s}};
+  j["dwell_lost_s"] = s.dwell_lost_s;
   j["protective_stops"] = s.protective_stops;
   j["suspensions"] = s.suspensions_total;
   j["stalls"] = s.stalls;

@@ -245,7 +245,10 @@ std::string write_campaign_report(const std::string& out_dir) {
   for (std::size_t ci = 0; ci < nc; ++ci) {
     const auto& r = runs[ci];
     long contact = 0, standstill = 0, ssm_any = 0, stops = 0, stop_eps = 0, not_done = 0,
-         statics = 0, true_contact = 0, true_any = 0;
+         statics = 0, true_contact = 0, true_any = 0, false_eps = 0, false_total = 0;
+    // Mean seconds per episode in each state, and of dwell thrown away.
+    const char* kStates[] = {"moving", "dwelling", "held", "suspended", "protective_stop", "other"};
+    double state_sum[6] = {}, dwell_lost = 0.0;
     long true_reason[3] = {};  // episodes with true S < S_p_true for each reason
     double ssm_total = 0.0, ssm_max = 0.0, true_total = 0.0, true_within_max = 0.0;
     std::vector<double> thr, cl;
@@ -263,6 +266,13 @@ std::string write_campaign_report(const std::string& out_dir) {
       if (get(j, "static_contacts", 0) > 0) ++statics;
       if (j["min_separation_m"].is_number())
         seps[ci].push_back(j["min_separation_m"].get<double>());
+      // False stops, and where the time went (lines before them count 0).
+      const double fs = get(j, "false_stops", 0);
+      false_total += static_cast<long>(fs);
+      if (fs > 0) ++false_eps;
+      if (j.contains("state_s"))
+        for (int i = 0; i < 6; ++i) state_sum[i] += get(j["state_s"], kStates[i], 0);
+      dwell_lost += get(j, "dwell_lost_s", 0);
       // The truth (lines of campaigns before it have none: they count 0).
       if (get(j, "true_contacts_moving", 0) > 0) ++true_contact;
       const double tv = get(j, "true_ssm_violation_s", 0);
@@ -308,6 +318,13 @@ std::string write_campaign_report(const std::string& out_dir) {
                                  {"episodes_within_assumptions", true_reason[2]},
                                  {"max_within_assumptions", true_within_max}};
     k["protective_stops"] = {{"total", stops}, {"episodes_with_any", stop_eps}};
+    // Stops and holds an oracle SSM (true people, no latency) would not have made.
+    k["false_stops"] = {{"total", false_total}, {"episodes_with_any", false_eps}};
+    const double n_eps = r.empty() ? 1.0 : static_cast<double>(r.size());
+    ordered_json per_state;
+    for (int i = 0; i < 6; ++i) per_state[kStates[i]] = state_sum[i] / n_eps;
+    k["state_s_per_episode"] = per_state;
+    k["dwell_lost_s_per_episode"] = dwell_lost / n_eps;
     k["episodes_not_done"] = not_done;
     k["episodes_with_static_contact"] = statics;
     k["throughput_cycles_per_h"] = ci_json(throughput[ci]);
@@ -439,7 +456,7 @@ std::string write_campaign_report(const std::string& out_dir) {
        "S<sub>p</sub></th><th>max S &lt; S<sub>p</sub> (s)</th><th>true: contact while moving / "
        "S &lt; S<sub>p</sub> within the assumptions / faster than v<sub>h</sub> / unseen "
        "(episodes)</th><th>episodes with a protective "
-       "stop</th><th>not done</th><th>throughput (cycles/h)</th><th>cycle-time loss (s)</th><th>vs "
+       "stop</th><th>episodes with a false stop</th><th>not done</th><th>throughput (cycles/h)</th><th>cycle-time loss (s)</th><th>vs "
        "ssm (paired)</th></tr>";
   for (std::size_t ci = 0; ci < nc; ++ci) {
     const auto& k = per[ci];
@@ -469,10 +486,22 @@ std::string write_campaign_report(const std::string& out_dir) {
          " / " + std::to_string(k["true_ssm_violation_s"]["episodes_unseen"].get<long>()) +
          "</td><td>" +
          std::to_string(k["protective_stops"]["episodes_with_any"].get<long>()) + "</td><td>" +
+         std::to_string(k["false_stops"]["episodes_with_any"].get<long>()) + "</td><td>" +
          std::to_string(k["episodes_not_done"].get<long>()) + "</td><td>" +
          fmt(throughput[ci].mean, 1) + " ± " + fmt(throughput[ci].half, 1) + "</td><td>" +
          fmt(loss[ci].mean, 2) + " ± " + fmt(loss[ci].half, 2) + "</td><td>" + paired +
          "</td></tr>";
+  }
+  // Where each controller's time went, per episode.
+  h += "</table><h2>Where the time went (s per episode)</h2><table><tr><th>controller</th>"
+       "<th>moving</th><th>dwelling</th><th>held</th><th>suspended</th><th>protective "
+       "stop</th><th>other</th><th>dwell thrown away</th></tr>";
+  for (std::size_t ci = 0; ci < nc; ++ci) {
+    const auto& k = per[ci];
+    h += "<tr><td>" + html_escape(c.controllers[ci]) + "</td>";
+    for (const char* st : {"moving", "dwelling", "held", "suspended", "protective_stop", "other"})
+      h += "<td>" + fmt(k["state_s_per_episode"][st].get<double>(), 2) + "</td>";
+    h += "<td>" + fmt(k["dwell_lost_s_per_episode"].get<double>(), 2) + "</td></tr>";
   }
   h += "</table><h2>Least separation per episode</h2>" + separation_figure;
   h += "<h2>Throughput</h2>" + throughput_figure;

@@ -681,6 +681,22 @@ class SummaryBuilder {
     if (in_hold_) ++sum_.holds;
     in_hold_ = false;
   }
+  // Where the cycle's time went.
+  void state_time(SupervisorState state, bool dwelling, bool held, double period) {
+    switch (state) {
+      case SupervisorState::kRunning:
+        (dwelling ? sum_.dwelling_s : held ? sum_.held_s : sum_.moving_s) += period;
+        break;
+      case SupervisorState::kSuspended:
+        sum_.suspended_s += period;
+        break;
+      case SupervisorState::kProtectiveStop:
+        sum_.stopped_s += period;
+        break;
+      default:
+        sum_.other_s += period;
+    }
+  }
   // SSM's truth of one cycle (TruthMonitor), while the measured arm moves.
   void truth(const TruthMonitor::Result& r, bool measured_moving, double period) {
     if (!r.valid || !measured_moving) {
@@ -728,6 +744,7 @@ class SummaryBuilder {
   }
   void finish(const Supervisor& supervisor, const PersonSource& people, double duration_s) {
     end_hold();
+    sum_.dwell_lost_s = supervisor.dwell_lost_s();
     sum_.identity_jumps = people.tracks().identity_jumps();
     sum_.missed_grabs = people.missed_grabs();
     sum_.lost_grips = people.lost_grips();
@@ -908,6 +925,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
       allows = oracle.allows_motion(data, people);
     }
     summary.held(held, allows, period);
+    summary.state_time(state, out.dwelling, hold, period);
 
     // The record, the caller's view, the task's cycles and the transitions.
     CycleRecord r{
@@ -1111,6 +1129,14 @@ nlohmann::json summary_json(const RobotModel& model, const Scenario& sc, const S
       {"holds", s.holds},
       {"false_stops", s.false_stops},
       {"false_stop_s", s.false_stop_s},
+      {"state_s",
+       {{"moving", s.moving_s},
+        {"dwelling", s.dwelling_s},
+        {"held", s.held_s},
+        {"suspended", s.suspended_s},
+        {"protective_stop", s.stopped_s},
+        {"other", s.other_s}}},
+      {"dwell_lost_s", s.dwell_lost_s},
       {"body", to_string(sc.body_parts)},
       {"warnings", sc.warnings},
       {"throughput_cycles_per_h", s.throughput_cycles_per_h},

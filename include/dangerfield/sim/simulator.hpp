@@ -220,6 +220,13 @@ struct SimSummary {
   long holds = 0;
   long false_stops = 0;
   double false_stop_s = 0.0;
+  /// Where the run's time went (s): moving in RUNNING, dwelling at a
+  /// waypoint, held in RUNNING short of it (a controller's hold at rest),
+  /// SUSPENDED, PROTECTIVE_STOP, and the rest (STARTING, DONE); and the
+  /// dwell time thrown away by dwells started anew (Supervisor::dwell_lost_s).
+  double moving_s = 0.0, dwelling_s = 0.0, held_s = 0.0, suspended_s = 0.0, stopped_s = 0.0,
+         other_s = 0.0;
+  double dwell_lost_s = 0.0;
   double throughput_cycles_per_h = 0.0;  ///< Task cycles completed per hour of the run.
   /// Mean cycle time less the same scenario's with nobody (s); NaN unless
   /// the caller ran that baseline (dangerfield sim does).
