@@ -45,9 +45,12 @@ void GeneratorGains::validate() const {
   require(std::isfinite(alpha) && alpha >= 0.0, "alpha", "a finite value >= 0", alpha);
   require(std::isfinite(alpha_gradient) && alpha_gradient > 0.0, "alpha_gradient",
           "a finite value > 0", alpha_gradient);
-  require(static_band_m > 0.0, "static_band_m", "a value > 0 (m; inf: everywhere)",
-          static_band_m);
+  require(static_band_m > 0.0, "static_band_m", "a value > 0 (m; inf: everywhere)", static_band_m);
   require(std::isfinite(beta) && beta >= 0.0, "beta", "a finite value >= 0", beta);
+  require(std::isfinite(guard_alpha) && guard_alpha >= 0.0, "guard_alpha", "a finite value >= 0",
+          guard_alpha);
+  require(std::isfinite(guard_beta) && guard_beta >= 0.0, "guard_beta", "a finite value >= 0",
+          guard_beta);
   require(std::isfinite(beta_speed) && beta_speed > 0.0, "beta_speed", "a finite value > 0",
           beta_speed);
   require(std::isfinite(max_brake) && max_brake > 0.0, "max_brake", "a finite value > 0",
@@ -399,7 +402,8 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   // (eq. 7); the cell's obstacles only within static_band_m of them.
   const double near = std::clamp(1.0 - out.static_min_clearance / g.static_band_m, 0.0, 1.0);
   out.grad_sdf_total = out.field.grad_sdf_q;
-  if (near > 0.0) out.grad_sdf_total += (near * near * (3.0 - 2.0 * near)) * out.static_field.grad_sdf_q;
+  if (near > 0.0)
+    out.grad_sdf_total += (near * near * (3.0 - 2.0 * near)) * out.static_field.grad_sdf_q;
   const VecX& grad_sdf = out.grad_sdf_total;
   const double gu_norm = out.attraction.norm();
   const double gs_norm = grad_sdf.norm();
@@ -411,12 +415,15 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   // 1e-150 rad/s, F = I: the power q̇ᵀμ left is below 1e-150 |μ|.
   const double qd_norm = qd_.stableNorm();
   if (mu_qd > 0.0 && qd_norm > 1e-150) out.f_mu -= ((mu_qd / qd_norm) / qd_norm) * qd_;
-  out.alpha = g.alpha / (gs_norm * gs_norm + g.alpha_gradient * g.alpha_gradient);
+  // Under the SSM guard the field's evasion and brake take their own gains.
+  const double alpha = params_.ssm_guard ? g.guard_alpha : g.alpha;
+  const double beta = params_.ssm_guard ? g.guard_beta : g.beta;
+  out.alpha = alpha / (gs_norm * gs_norm + g.alpha_gradient * g.alpha_gradient);
 
   // Kinetic brake, vanishing at rest and bounded.
   const double speed = qd_.norm();
   const double dqd_norm = out.field.grad_df_qd.norm();
-  out.beta = g.beta * std::min(1.0, speed / g.beta_speed);
+  out.beta = beta * std::min(1.0, speed / g.beta_speed);
   if (out.beta * dqd_norm > g.max_brake) out.beta = g.max_brake / dqd_norm;
   out.brake = -out.beta * out.field.grad_df_qd;
 

@@ -70,6 +70,17 @@ bool controller_from_string(std::string_view name, Controller& out) noexcept {
   return false;
 }
 
+const char* to_string(SsmSuspend s) noexcept { return s == SsmSuspend::kField ? "field" : "push"; }
+
+bool ssm_suspend_from_string(std::string_view name, SsmSuspend& out) noexcept {
+  for (const SsmSuspend s : {SsmSuspend::kField, SsmSuspend::kPush})
+    if (name == to_string(s)) {
+      out = s;
+      return true;
+    }
+  return false;
+}
+
 std::vector<std::string> controller_names() {
   std::vector<std::string> names;
   for (const auto& entry : kControllerNames) names.emplace_back(entry.second);
@@ -133,6 +144,10 @@ const char* to_string(TransitionReason reason) noexcept {
       return "goal not reached: stalled";
     case TransitionReason::kFirstSeenInside:
       return "a person first seen inside S_p of the moving arm";
+    case TransitionReason::kSsmClear:
+      return "S >= S_p again, the field falling: resumed under the SSM guard";
+    case TransitionReason::kPushEnded:
+      return "the guiding hand let go: resumed under the SSM guard";
   }
   return "unknown";
 }
@@ -215,6 +230,7 @@ Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, Super
     path_ssm_.emplace(model, generator_.params().ssm, generator_.acceleration_bounds(),
                       generator_.params().max_obstacles);
   first_terms_.resize(ssm_terms_.size());
+  rest_qd_ = VecX::Zero(n);
   // The path controllers follow lines in joint space: joint goals only.
   if (const std::string problem = controller_task_problem(params_.controller, task_);
       !problem.empty())
@@ -357,8 +373,8 @@ bool Supervisor::within_waypoint() noexcept {
   const VecX& q = generator_.q();
   if (w.by_joints()) return (q - w.q).cwiseAbs().maxCoeff() <= w.tolerance_joint_rad;
   forward_kinematics(generator_.model(), path_data_, q);
-  const TaskError e = task_error(tool_pose(generator_.model(), path_data_), w.pose,
-                                 generator_.params().gains);
+  const TaskError e =
+      task_error(tool_pose(generator_.model(), path_data_), w.pose, generator_.params().gains);
   return e.position_error <= w.tolerance_m && e.orientation_error <= w.tolerance_rad;
 }
 
@@ -489,9 +505,9 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
       // A span of another size: the generator refuses it (kInvalidInput).
       gin_.ssm_obstacles = {ssm_terms_.data(), n == ssm_terms_.size() ? n - 1 : n + 1};
     } else {
-      const double later = (follows_path(params_.controller) ? 2.0 : 1.0) *
-                               generator_.params().period_s +
-                           generator_.params().ssm.reaction_s;
+      const double later =
+          (follows_path(params_.controller) ? 2.0 : 1.0) * generator_.params().period_s +
+          generator_.params().ssm.reaction_s;
       for (std::size_t j = 0; j < n; ++j) {
         const ObstacleInfo& o = in.obstacle_info[j];
         ssm_terms_[j] = SsmObstacleTerms{planning_age(o.age_s) + later, o.intrusion_m, false};
@@ -562,7 +578,8 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
     case SupervisorState::kDone:
       if (status != GeneratorStatus::kOk) {
         enter_fault(t, reason_of(status), threshold_df_);
-      } else if (!follows_path(params_.controller) && threshold_df_ > params_.df_sup) {
+      } else if (!follows_path(params_.controller) && threshold_df_ > params_.df_sup &&
+                 (!push_suspends() || pushed())) {
         resume_to_ = state_;
         suspended_since_ = t;
         transition(t, SupervisorState::kSuspended, TransitionReason::kFieldAboveSup, threshold_df_);
@@ -574,9 +591,22 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
     case SupervisorState::kSuspended:
       if (status != GeneratorStatus::kOk) {
         enter_fault(t, reason_of(status), threshold_df_);
-      } else if (threshold_df_ < params_.df_inf &&
-                 t - suspended_since_ >= params_.min_suspension_s) {
+      } else if (push_suspends()) {
+        // Hand guiding only: resumed under the guard once the hand has let go.
+        if (pushed()) last_push_t_ = t;
+        if (t - suspended_since_ >= params_.min_suspension_s &&
+            t - last_push_t_ >= params_.min_suspension_s) {
+          transition(t, resume_to_, TransitionReason::kPushEnded, threshold_df_);
+          start_ramp(t);
+        }
+      } else if (t - suspended_since_ >= params_.min_suspension_s &&
+                 threshold_df_ < params_.df_inf) {
         transition(t, resume_to_, TransitionReason::kFieldBelowInf, threshold_df_);
+        start_ramp(t);
+      } else if (t - suspended_since_ >= params_.min_suspension_s && ssm_clear(in)) {
+        // Under the SSM guard: as soon as S >= S_p + the guard's reserve holds
+        // for everyone at rest, the field falling and no hand on the tool.
+        transition(t, resume_to_, TransitionReason::kSsmClear, threshold_df_);
         start_ramp(t);
       }
       break;
@@ -585,6 +615,13 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
       break;
     case SupervisorState::kStarting:
       break;
+  }
+
+  // The field's trend: a first-order filter of 0.1 s.
+  if (g.field_valid) {
+    const double a = std::min(1.0, generator_.params().period_s / 0.1);
+    df_smoothed_ = std::isfinite(df_smoothed_) ? df_smoothed_ + a * (threshold_df_ - df_smoothed_)
+                                               : threshold_df_;
   }
 
   out.state = state_;
@@ -787,6 +824,30 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
   return status;
 }
 
+bool Supervisor::ssm_clear(const SupervisorInput& in) noexcept {
+  if (params_.controller != Controller::kDangerFieldSsm || !path_ssm_ || !params_.ssm_resume)
+    return false;
+  // Between the thresholds and falling: resumed above df_sup it would suspend again.
+  const bool falling = threshold_df_ < df_smoothed_ && threshold_df_ < params_.df_sup;
+  if (!falling || pushed() || in.cloud != nullptr) return false;
+  if (in.obstacles.empty()) return true;
+  const RobotModel& model = generator_.model();
+  forward_kinematics(model, path_data_, generator_.q());
+  compute_link_jacobians(model, path_data_);
+  if (!path_ssm_->measure(path_data_, in.obstacles)) return false;
+  rest_qd_.setZero();
+  const std::size_t n = in.obstacles.size();
+  if (gin_.ssm_obstacles.size() == n)
+    path_ssm_->evaluate(path_data_, rest_qd_, gin_.ssm_obstacles, first_result_);
+  else
+    path_ssm_->evaluate(
+        path_data_, rest_qd_,
+        gin_.ssm_data_age_s + generator_.params().period_s + generator_.params().ssm.reaction_s,
+        first_result_);
+  return !first_result_.valid ||
+         first_result_.worst.margin() >= generator_.params().ssm.guard_margin_m;
+}
+
 bool Supervisor::first_seen_inside(const SupervisorInput& in) noexcept {
   const std::size_t n = in.obstacles.size();
   if (!path_ssm_ || gin_.ssm_obstacles.size() != n || in.obstacle_info.size() != n) return false;
@@ -812,8 +873,7 @@ double Supervisor::planning_age(double age_s) const noexcept {
   // NaN and +inf: unknown (+inf); the check of the input stops the arm on them.
   if (!(age_s < std::numeric_limits<double>::infinity()))
     return std::numeric_limits<double>::infinity();
-  return std::max(std::max(age_s, 0.0) + generator_.params().period_s,
-                  params_.max_obstacle_age_s);
+  return std::max(std::max(age_s, 0.0) + generator_.params().period_s, params_.max_obstacle_age_s);
 }
 
 double Supervisor::growth_of(double age_s) const noexcept {

@@ -183,6 +183,42 @@ TEST(Controllers, SsmKeepsTheSeparationForRandomPeople) {
   EXPECT_GT(near, runs / 20);   // and some to the edge of S_p
 }
 
+// danger_field+ssm's keys (docs/formats.md): the suspension's rule and the
+// field's gains under the guard read, a wrong value is refused at its key.
+TEST(Controllers, TheGuardsSuspensionAndGainsAreReadAndChecked) {
+  const std::string file = std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/head_on.yaml";
+  const std::string text = testing::read_file(file);
+  const auto with = [&](const std::string& sup, const std::string& gen) {
+    std::string t = text;
+    t.replace(t.find("\nsupervisor:\n"), 13, "\nsupervisor:\n" + sup);
+    t.replace(t.find("\ngenerator:\n"), 12, "\ngenerator:\n" + gen);
+    return parse_scenario(t, file);
+  };
+  const Scenario defaults = with("", "");
+  EXPECT_EQ(defaults.supervisor.ssm_suspend, SsmSuspend::kPush);
+  EXPECT_TRUE(defaults.supervisor.ssm_resume);
+  EXPECT_EQ(defaults.generator.gains.guard_alpha, 0.0);
+  EXPECT_EQ(defaults.generator.gains.guard_beta, 0.0);
+  const Scenario set = with("  ssm_suspend: field\n  ssm_resume: false\n",
+                            "  guard_alpha: 1.5\n  guard_beta: 2.0\n");
+  EXPECT_EQ(set.supervisor.ssm_suspend, SsmSuspend::kField);
+  EXPECT_FALSE(set.supervisor.ssm_resume);
+  EXPECT_EQ(set.generator.gains.guard_alpha, 1.5);
+  EXPECT_EQ(set.generator.gains.guard_beta, 2.0);
+  const std::pair<std::string, std::string> bad[] = {{"  ssm_suspend: sometimes\n", ""},
+                                                     {"", "  guard_alpha: -1\n"},
+                                                     {"", "  guard_beta: .nan\n"}};
+  const char* keys[] = {"ssm_suspend", "guard_alpha", "guard_beta"};
+  for (int i = 0; i < 3; ++i) {
+    try {
+      (void)with(bad[i].first, bad[i].second);
+      ADD_FAILURE() << keys[i] << " loaded a wrong value";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(keys[i]), std::string::npos) << e.what();
+    }
+  }
+}
+
 // The controller key: every name reads, an unknown one is refused at its
 // line, and a path controller with a Cartesian waypoint says which.
 TEST(Controllers, TheControllerKeyIsReadAndChecked) {

@@ -260,6 +260,8 @@ EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = 
   GeneratorParams params = audit_params();
   params.max_static_obstacles = 2;
   params.ssm_guard = ssm_guard;
+  params.gains.guard_alpha = params.gains.alpha;  // every term of eq. 5 audited under the guard too
+  params.gains.guard_beta = params.gains.beta;
   Sim sim(params, irb140_unlimited_acceleration());
   RobotData data(sim.model);
   Rng rng(seed);
@@ -596,6 +598,8 @@ TEST(Generator, LimitsHoldUnderAdversarialInput) {
 TEST(Generator, LimitsHoldUnderAdversarialInputWithTheSsmGuard) {
   GeneratorParams p;
   p.ssm_guard = true;
+  p.gains.guard_alpha = p.gains.alpha;  // the field's evasion and brake act under the guard too
+  p.gains.guard_beta = p.gains.beta;
   (void)adversarial_limits_run(p);
 }
 

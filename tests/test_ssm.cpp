@@ -312,6 +312,8 @@ TEST(Ssm, GuardOnlyRemovesSpeedAndKeepsTheSeparation) {
   const RobotModel& model = irb140();
   GeneratorParams plain, guarded;
   guarded.ssm_guard = true;
+  guarded.gains.guard_alpha = plain.gains.alpha;  // the same field's terms: only the guard differs
+  guarded.gains.guard_beta = plain.gains.beta;
   TrajectoryGenerator a(model, plain), b(model, guarded);
   GeneratorInput in = a.make_input();
   GeneratorOutput oa = a.make_output(), ob = b.make_output();

@@ -26,15 +26,21 @@ Skeleton standing(int id, double x, double y) {
   const SkeletonLayout nite = SkeletonLayout::nite15();
   Skeleton s = Skeleton::for_layout(nite);
   s.person = id;
-  const std::pair<const char*, Vec3> joints[] = {
-      {"head", {0, 0, 1.65}},           {"neck", {0, 0, 1.5}},
-      {"torso", {0, 0, 1.2}},           {"left_shoulder", {0, 0.2, 1.45}},
-      {"left_elbow", {0, 0.25, 1.15}},  {"left_hand", {0.05, 0.25, 0.9}},
-      {"right_shoulder", {0, -0.2, 1.45}}, {"right_elbow", {0, -0.25, 1.15}},
-      {"right_hand", {0.05, -0.25, 0.9}},  {"left_hip", {0, 0.1, 0.93}},
-      {"left_knee", {0.03, 0.1, 0.5}},  {"left_foot", {0, 0.1, 0.05}},
-      {"right_hip", {0, -0.1, 0.93}},   {"right_knee", {0.03, -0.1, 0.5}},
-      {"right_foot", {0, -0.1, 0.05}}};
+  const std::pair<const char*, Vec3> joints[] = {{"head", {0, 0, 1.65}},
+                                                 {"neck", {0, 0, 1.5}},
+                                                 {"torso", {0, 0, 1.2}},
+                                                 {"left_shoulder", {0, 0.2, 1.45}},
+                                                 {"left_elbow", {0, 0.25, 1.15}},
+                                                 {"left_hand", {0.05, 0.25, 0.9}},
+                                                 {"right_shoulder", {0, -0.2, 1.45}},
+                                                 {"right_elbow", {0, -0.25, 1.15}},
+                                                 {"right_hand", {0.05, -0.25, 0.9}},
+                                                 {"left_hip", {0, 0.1, 0.93}},
+                                                 {"left_knee", {0.03, 0.1, 0.5}},
+                                                 {"left_foot", {0, 0.1, 0.05}},
+                                                 {"right_hip", {0, -0.1, 0.93}},
+                                                 {"right_knee", {0.03, -0.1, 0.5}},
+                                                 {"right_foot", {0, -0.1, 0.05}}};
   for (const auto& [name, p] : joints) {
     const auto i = static_cast<std::size_t>(nite.index(name));
     s.position[i] = Vec3(x, y, 0.0) + p;
@@ -127,8 +133,8 @@ TEST(Throughput, ADwellTheArmWasGuidedAwayFromStartsAgain) {
 // build runs the three distinct cells.
 TEST(Throughput, NobodyInTheCellEveryControllerMakesTheSameCycle) {
   std::vector<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(std::string(DANGERFIELD_SOURCE_DIR) +
-                                                           "/scenarios"))
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios"))
     if (e.path().extension() == ".yaml" && e.path().filename().string()[0] != '.')
       names.push_back(e.path().stem().string());
   std::sort(names.begin(), names.end());
@@ -236,12 +242,13 @@ TEST(Throughput, TheGrownSetHoldsTheTruePersonThroughLosses) {
     const SimSummary s = run_scenario(sc, o).summary;
     EXPECT_EQ(s.protective_stops, 0) << "run " << r;  // every loss shorter than max_blind_s
   }
-  std::printf("%d runs, %ld cycles with stale data, %ld cycles checked (every part of the person "
-              "below v_h since the capture); the true body at most %.4f m beyond v_h x age (< 0: "
-              "inside the grown set)\n",
-              runs, stale_cycles, checked_cycles, worst);
-  EXPECT_GT(stale_cycles, 1000);
-  EXPECT_GT(checked_cycles, 10000);
+  std::printf(
+      "%d runs, %ld cycles with stale data, %ld cycles checked (every part of the person "
+      "below v_h since the capture); the true body at most %.4f m beyond v_h x age (< 0: "
+      "inside the grown set)\n",
+      runs, stale_cycles, checked_cycles, worst);
+  EXPECT_GT(stale_cycles, 25L * runs);  // the counts scale with the runs (sanitizer runs fewer)
+  EXPECT_GT(checked_cycles, 250L * runs);
   EXPECT_LT(worst, 0.0);
 }
 
@@ -284,6 +291,74 @@ TEST(Throughput, TrackerLossesDegradeAndDoNotStopTheArm) {
   std::printf("%d runs x 4 controllers: 0 protective stops; blind at once: %ld\n", runs,
               stops_blind_at_once);
   EXPECT_GT(stops_blind_at_once, 4 * runs);
+}
+
+// The suspension of danger_field+ssm on SSM's terms (docs/ssm.md, "The field
+// under the guard"). A person walks up to the arm and stays (head_on): with
+// ssm_suspend `field` the field suspends the arm above df_sup, and it resumes
+// as soon as S >= S_p + the guard's margin holds at rest and the field is
+// falling, while it is still above df_inf; without ssm_resume only below
+// df_inf. With `push` (the default) the field suspends nobody: the guard
+// alone slows and holds, and the arm keeps S >= S_p throughout.
+TEST(Throughput, UnderTheGuardTheSuspensionResumesOnSsmsTerms) {
+  Scenario base = load_scenario(scenario_path("head_on"));
+  base.supervisor.controller = Controller::kDangerFieldSsm;
+  const auto run = [&](SsmSuspend suspend, bool resume) {
+    Scenario sc = base;
+    sc.supervisor.ssm_suspend = suspend;
+    sc.supervisor.ssm_resume = resume;
+    return run_scenario(sc).summary;
+  };
+  const auto resumed_by = [](const SimSummary& s, TransitionReason why) -> const Transition* {
+    for (const Transition& t : s.transitions)
+      if (t.from == SupervisorState::kSuspended && t.reason == why) return &t;
+    return nullptr;
+  };
+  const SimSummary field = run(SsmSuspend::kField, true);
+  const SimSummary field_inf = run(SsmSuspend::kField, false);
+  const SimSummary push = run(SsmSuspend::kPush, true);
+  ASSERT_GE(field.suspensions_total, 1);
+  const Transition* clear = resumed_by(field, TransitionReason::kSsmClear);
+  ASSERT_NE(clear, nullptr);
+  EXPECT_GT(clear->df, base.supervisor.df_inf);  // earlier than the paper's rule
+  EXPECT_LT(clear->df, base.supervisor.df_sup);
+  EXPECT_EQ(resumed_by(field_inf, TransitionReason::kSsmClear), nullptr);
+  EXPECT_EQ(push.suspensions_total, 0);
+  std::printf(
+      "head_on, danger_field+ssm: done at %.3f s (field, resumed on SSM's terms at %.3f s, "
+      "DF %.2f), %.3f s (field, resumed below df_inf), %.3f s (push)\n",
+      field.done_at_s, clear->t_s, clear->df, field_inf.done ? field_inf.done_at_s : -1.0,
+      push.done_at_s);
+  ASSERT_TRUE(field.done && push.done);
+  if (field_inf.done) {
+    EXPECT_LT(field.done_at_s, field_inf.done_at_s);
+  }
+  EXPECT_LE(push.done_at_s, field.done_at_s);
+  for (const SimSummary* s : {&field, &field_inf, &push}) {
+    EXPECT_EQ(s->ssm_violation_s, 0.0);
+    EXPECT_EQ(s->true_contacts_moving, 0);
+    EXPECT_EQ(s->protective_stops, 0);
+  }
+}
+
+// Hand guiding stays as it is under the guard: with ssm_suspend `push` a
+// person pulling the tool suspends the arm (they guide it), and it resumes
+// once their hand has let go for min_suspension_s.
+TEST(Throughput, UnderTheGuardAPushStillSuspendsAndTheLetGoResumes) {
+  Scenario sc = load_scenario(scenario_path("hand_guiding"));
+  sc.supervisor.controller = Controller::kDangerFieldSsm;
+  sc.supervisor.ssm_suspend = SsmSuspend::kPush;
+  sc.task.cycles = 1;
+  const SimSummary s = run_scenario(sc).summary;
+  ASSERT_EQ(s.suspensions_total, 1);
+  const Transition* resumed = nullptr;
+  for (const Transition& t : s.transitions)
+    if (t.from == SupervisorState::kSuspended) resumed = &t;
+  ASSERT_NE(resumed, nullptr);
+  EXPECT_EQ(resumed->reason, TransitionReason::kPushEnded);
+  EXPECT_GE(resumed->t_s - s.suspensions[0].first, sc.supervisor.min_suspension_s);
+  EXPECT_TRUE(s.done);
+  EXPECT_EQ(s.protective_stops, 0);
 }
 
 }  // namespace

@@ -65,6 +65,14 @@ struct GeneratorGains {
   /// the synchronised trapezoid's own braking, as the path controllers'. In
   /// (0, 1].
   double joint_braking_scale = 1.0;
+  /// alpha and beta while the SSM guard is on (GeneratorParams::ssm_guard,
+  /// danger_field+ssm), >= 0. The guard keeps S >= S_p; a second veto of the
+  /// field only costs time: on machine_tending (100 paired episodes against
+  /// ssm) beta 10 made -6.2 %, beta 0 -0.6 %, and with beta 0 alpha 1 gave
+  /// the guard a mean sigma of 0.695 and -0.6 %, alpha 3 0.697 and -1.6 %,
+  /// alpha 0 0.689 and +0.1 % (docs/ssm.md, "The field under the guard").
+  double guard_alpha = 0.0;
+  double guard_beta = 0.0;
 
   /// Throws Error naming the gain and what was expected.
   void validate() const;

@@ -64,6 +64,8 @@ enum class TransitionReason {
   kClearOfStatic,     ///< Guided out of a static contact: suspended again (see SupervisorParams).
   kStalled,           ///< At rest away from the goal, nothing explaining it (Transition::detail).
   kFirstSeenInside,   ///< An SSM controller's moving arm: a person first seen inside S_p.
+  kSsmClear,   ///< danger_field+ssm: S >= S_p + the reserve at rest, the field falling: resumed.
+  kPushEnded,  ///< danger_field+ssm, SsmSuspend::kPush: the guiding hand let go: resumed.
 };
 const char* to_string(TransitionReason reason) noexcept;
 
@@ -89,6 +91,16 @@ enum class Controller {
   kSsm,             ///< `ssm`: the task's nominal path, its speed scaled so that S >= S_p.
   kZoneStop,        ///< `zone_stop`: the same path, slowed or stopped by zones about the base.
 };
+/// danger_field+ssm: what the field's suspension is for.
+enum class SsmSuspend {
+  kField,  ///< `field`: as danger_field, above df_sup (resumed below df_inf or by ssm_resume).
+  kPush,   ///< `push`: above df_sup only with a hand pushing the tool (hand guiding);
+           ///< resumed min_suspension_s after the push ends. The guard alone keeps S >= S_p.
+};
+const char* to_string(SsmSuspend s) noexcept;
+/// The SsmSuspend of a name ("field", "push"); false for an unknown one.
+bool ssm_suspend_from_string(std::string_view name, SsmSuspend& out) noexcept;
+
 /// The controller's name in the files ("danger_field", "danger_field+ssm", "ssm", "zone_stop").
 const char* to_string(Controller controller) noexcept;
 /// The controller of a name; false for an unknown one.
@@ -114,11 +126,11 @@ struct SupervisorParams {
   /// on the field (they scale their speed instead: SSM restarts by itself
   /// once S >= S_p again) and do not yield to pushes (they simply stop).
   Controller controller = Controller::kDangerField;
-  ZoneParams zone;                  ///< Controller zone_stop's zones.
-  double df_sup = 0.0;              ///< Suspend above this (required, > df_inf).
-  double df_inf = 0.0;              ///< Resume below this (required, > 0).
-  double min_suspension_s = 1.0;    ///< Shortest suspension before a resume (s), >= 0.
-  double gamma_ramp_s = 0.3;        ///< gamma 0 -> 1 by a C1 smoothstep on start/resume (s), > 0.
+  ZoneParams zone;                ///< Controller zone_stop's zones.
+  double df_sup = 0.0;            ///< Suspend above this (required, > df_inf).
+  double df_inf = 0.0;            ///< Resume below this (required, > 0).
+  double min_suspension_s = 1.0;  ///< Shortest suspension before a resume (s), >= 0.
+  double gamma_ramp_s = 0.3;      ///< gamma 0 -> 1 by a C1 smoothstep on start/resume (s), > 0.
   /// Obstacle data up to this old are fresh (s, > 0): SSM plans with at least
   /// this age, so that data ageing between frames does not make S_p overtake
   /// S. Older, a person is their reachable set (the field's growth, SSM's
@@ -168,6 +180,14 @@ struct SupervisorParams {
   double stall_force_n =
       10.0;  ///< A push (N), > 0; also a hand guiding a suspended arm (no SSM guard).
   int log_capacity = 1024;  ///< Transitions kept until popped (setup allocation).
+  /// danger_field+ssm: a suspension also ends (kSsmClear), at least
+  /// min_suspension_s after it began, as soon as S >= S_p + guard_margin_m
+  /// holds for everyone with the arm at rest, the field is falling (below its
+  /// 0.1 s average) and no hand pushes the tool: the guard keeps the
+  /// separation, the field need not veto. false: only below df_inf.
+  bool ssm_resume = true;
+  /// danger_field+ssm: what suspends the task (docs/supervisor.md).
+  SsmSuspend ssm_suspend = SsmSuspend::kPush;
   /// Throws Error naming the parameter and what was expected.
   void validate() const;
 };
@@ -212,10 +232,10 @@ struct FaultCounters {
   long too_many_obstacles = 0;
   long tracking_error = 0;
   long limit = 0;
-  long stale_force = 0;       ///< No fresh force reading (SupervisorInput::h_ext_stale).
-  long session_mismatch = 0;  ///< protective_stop(kSessionMismatch) calls.
-  long static_contact = 0;    ///< A link touching a static obstacle.
-  long stalled = 0;           ///< Stalls (one per kStalled stop).
+  long stale_force = 0;        ///< No fresh force reading (SupervisorInput::h_ext_stale).
+  long session_mismatch = 0;   ///< protective_stop(kSessionMismatch) calls.
+  long static_contact = 0;     ///< A link touching a static obstacle.
+  long stalled = 0;            ///< Stalls (one per kStalled stop).
   long first_seen_inside = 0;  ///< People first seen inside S_p of the moving arm.
 };
 
@@ -334,6 +354,15 @@ class Supervisor {
   // A person whose first frame puts them inside S_p of the moving arm (the
   // SSM controllers): no reachable set accounted for them.
   bool first_seen_inside(const SupervisorInput& in) noexcept;
+  // danger_field+ssm with SsmSuspend::kPush: the field suspends only a push.
+  bool push_suspends() const noexcept {
+    return params_.controller == Controller::kDangerFieldSsm &&
+           params_.ssm_suspend == SsmSuspend::kPush;
+  }
+  // A hand pushing the tool above stall_force_n (NaN counts).
+  bool pushed() const noexcept { return !(gin_.h_ext.head<3>().norm() <= params_.stall_force_n); }
+  // danger_field+ssm's resume on SSM's terms (SupervisorParams::ssm_resume).
+  bool ssm_clear(const SupervisorInput& in) noexcept;
   // The stall detector (SupervisorParams::stall_time_s), on a RUNNING cycle.
   void check_stall(double t, const GeneratorOutput& g) noexcept;
   // One step of a path controller (ssm, zone_stop) towards the waypoint.
@@ -398,6 +427,9 @@ class Supervisor {
   SsmResult path_ssm_result_;
   std::vector<SsmObstacleTerms> first_terms_;  // first_seen_inside()'s
   SsmResult first_result_;
+  VecX rest_qd_;                                                   // ssm_clear()'s zero velocity
+  double df_smoothed_ = std::numeric_limits<double>::quiet_NaN();  // the field's 0.1 s average
+  double last_push_t_ = -std::numeric_limits<double>::infinity();  // SsmSuspend::kPush's
   double speed_scale_ = 1.0;
   Zone zone_ = Zone::kClear;
 };

@@ -87,9 +87,9 @@ void read_generator(YamlMap m, GeneratorParams& p) {
         std::pair{"position_saturation", &g.position_saturation},
         std::pair{"orientation_saturation", &g.orientation_saturation},
         std::pair{"alpha", &g.alpha}, std::pair{"alpha_gradient", &g.alpha_gradient},
-        std::pair{"static_band_m", &g.static_band_m},
-        std::pair{"beta", &g.beta}, std::pair{"beta_speed", &g.beta_speed},
-        std::pair{"max_brake", &g.max_brake},
+        std::pair{"static_band_m", &g.static_band_m}, std::pair{"beta", &g.beta},
+        std::pair{"beta_speed", &g.beta_speed}, std::pair{"max_brake", &g.max_brake},
+        std::pair{"guard_alpha", &g.guard_alpha}, std::pair{"guard_beta", &g.guard_beta},
         std::pair{"joint_damping_ratio", &g.joint_damping_ratio},
         std::pair{"joint_braking_scale", &g.joint_braking_scale},
         std::pair{"velocity_scale", &p.limits.velocity_scale},
@@ -120,8 +120,7 @@ void read_supervisor(YamlMap m, SupervisorParams& s, bool* max_age_given) {
        {std::pair{"min_suspension_s", &s.min_suspension_s},
         std::pair{"gamma_ramp_s", &s.gamma_ramp_s},
         std::pair{"max_obstacle_age_s", &s.max_obstacle_age_s},
-        std::pair{"max_blind_s", &s.max_blind_s},
-        std::pair{"age_growth_mps", &s.age_growth_mps},
+        std::pair{"max_blind_s", &s.max_blind_s}, std::pair{"age_growth_mps", &s.age_growth_mps},
         std::pair{"recovery_hold_s", &s.recovery_hold_s},
         std::pair{"stall_time_s", &s.stall_time_s}, std::pair{"stall_speed", &s.stall_speed},
         std::pair{"stall_clearance_m", &s.stall_clearance_m},
@@ -132,6 +131,12 @@ void read_supervisor(YamlMap m, SupervisorParams& s, bool* max_age_given) {
     check(s.age_growth_mps >= 0.0 && s.age_growth_mps <= 10.0, m, "age_growth_mps",
           "a speed in [0, 10] m/s (leave it out for the controller's own)");
   s.auto_recover = m.get_bool("auto_recover", s.auto_recover);
+  s.ssm_resume = m.get_bool("ssm_resume", s.ssm_resume);
+  if (m.has("ssm_suspend")) {
+    const std::string v = m.get_string("ssm_suspend");
+    if (!ssm_suspend_from_string(v, s.ssm_suspend))
+      m.fail("ssm_suspend", "expected field or push, got " + excerpt(v));
+  }
   m.finish();
   validated(m, [&] { s.validate(); });
 }

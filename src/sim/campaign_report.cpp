@@ -248,7 +248,8 @@ std::string write_campaign_report(const std::string& out_dir) {
          statics = 0, true_contact = 0, true_any = 0, false_eps = 0, false_total = 0;
     // Mean seconds per episode in each state, and of dwell thrown away.
     const char* kStates[] = {"moving", "dwelling", "held", "suspended", "protective_stop", "other"};
-    double state_sum[6] = {}, dwell_lost = 0.0;
+    double state_sum[6] = {}, dwell_lost = 0.0, scale_sum = 0.0;
+    long scale_eps = 0;        // episodes with a mean speed scale (time off a dwell in RUNNING)
     long true_reason[3] = {};  // episodes with true S < S_p_true for each reason
     double ssm_total = 0.0, ssm_max = 0.0, true_total = 0.0, true_within_max = 0.0;
     std::vector<double> thr, cl;
@@ -273,6 +274,10 @@ std::string write_campaign_report(const std::string& out_dir) {
       if (j.contains("state_s"))
         for (int i = 0; i < 6; ++i) state_sum[i] += get(j["state_s"], kStates[i], 0);
       dwell_lost += get(j, "dwell_lost_s", 0);
+      if (j.contains("mean_speed_scale") && j["mean_speed_scale"].is_number()) {
+        scale_sum += j["mean_speed_scale"].get<double>();
+        ++scale_eps;
+      }
       // The truth (lines of campaigns before it have none: they count 0).
       if (get(j, "true_contacts_moving", 0) > 0) ++true_contact;
       const double tv = get(j, "true_ssm_violation_s", 0);
@@ -325,6 +330,7 @@ std::string write_campaign_report(const std::string& out_dir) {
     for (int i = 0; i < 6; ++i) per_state[kStates[i]] = state_sum[i] / n_eps;
     k["state_s_per_episode"] = per_state;
     k["dwell_lost_s_per_episode"] = dwell_lost / n_eps;
+    k["mean_speed_scale"] = num(scale_eps > 0 ? scale_sum / static_cast<double>(scale_eps) : NAN);
     k["episodes_not_done"] = not_done;
     k["episodes_with_static_contact"] = statics;
     k["throughput_cycles_per_h"] = ci_json(throughput[ci]);
@@ -456,7 +462,8 @@ std::string write_campaign_report(const std::string& out_dir) {
        "S<sub>p</sub></th><th>max S &lt; S<sub>p</sub> (s)</th><th>true: contact while moving / "
        "S &lt; S<sub>p</sub> within the assumptions / faster than v<sub>h</sub> / unseen "
        "(episodes)</th><th>episodes with a protective "
-       "stop</th><th>episodes with a false stop</th><th>not done</th><th>throughput (cycles/h)</th><th>cycle-time loss (s)</th><th>vs "
+       "stop</th><th>episodes with a false stop</th><th>not done</th><th>throughput "
+       "(cycles/h)</th><th>cycle-time loss (s)</th><th>vs "
        "ssm (paired)</th></tr>";
   for (std::size_t ci = 0; ci < nc; ++ci) {
     const auto& k = per[ci];
@@ -481,13 +488,11 @@ std::string write_campaign_report(const std::string& out_dir) {
          fmt(k["ssm_violation_s"]["max"].get<double>(), 2) + "</td><td>" +
          std::to_string(k["true_episodes_with_contact_moving"].get<long>()) + " / " +
          std::to_string(k["true_ssm_violation_s"]["episodes_within_assumptions"].get<long>()) +
-         " / " +
-         std::to_string(k["true_ssm_violation_s"]["episodes_faster_than_v_h"].get<long>()) +
+         " / " + std::to_string(k["true_ssm_violation_s"]["episodes_faster_than_v_h"].get<long>()) +
          " / " + std::to_string(k["true_ssm_violation_s"]["episodes_unseen"].get<long>()) +
-         "</td><td>" +
-         std::to_string(k["protective_stops"]["episodes_with_any"].get<long>()) + "</td><td>" +
-         std::to_string(k["false_stops"]["episodes_with_any"].get<long>()) + "</td><td>" +
-         std::to_string(k["episodes_not_done"].get<long>()) + "</td><td>" +
+         "</td><td>" + std::to_string(k["protective_stops"]["episodes_with_any"].get<long>()) +
+         "</td><td>" + std::to_string(k["false_stops"]["episodes_with_any"].get<long>()) +
+         "</td><td>" + std::to_string(k["episodes_not_done"].get<long>()) + "</td><td>" +
          fmt(throughput[ci].mean, 1) + " ± " + fmt(throughput[ci].half, 1) + "</td><td>" +
          fmt(loss[ci].mean, 2) + " ± " + fmt(loss[ci].half, 2) + "</td><td>" + paired +
          "</td></tr>";

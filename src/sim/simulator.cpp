@@ -412,13 +412,13 @@ class PersonSource {
   PersonModel replay_model_;
   const std::function<void(const TrackerFrame&)>& on_frame_;
   std::size_t next_frame_ = 0;
-  std::vector<Obstacle> truth_, truth_prev_;  // kTruthPrimitives per synthetic person
-  std::vector<Obstacle> truth_seen_;          // truth_when_captured()'s
+  std::vector<Obstacle> truth_, truth_prev_;    // kTruthPrimitives per synthetic person
+  std::vector<Obstacle> truth_seen_;            // truth_when_captured()'s
   std::vector<std::vector<Obstacle>> history_;  // a ring of truth_, cycle by cycle
   std::vector<double> history_t_;
   std::size_t head_ = 0;
-  std::vector<std::uint8_t> guide_skip_;      // beside truth_: 1 for a guide's
-  std::vector<int> guides_;                   // the guides' tracker ids
+  std::vector<std::uint8_t> guide_skip_;  // beside truth_: 1 for a guide's
+  std::vector<int> guides_;               // the guides' tracker ids
   PersonPrimitives candidate_{};
   PersonIntrusions intrusion_{};
   TrackerFrame frame_;
@@ -682,10 +682,15 @@ class SummaryBuilder {
     in_hold_ = false;
   }
   // Where the cycle's time went.
-  void state_time(SupervisorState state, bool dwelling, bool held, double period) {
+  void state_time(SupervisorState state, bool dwelling, bool held, double speed_scale,
+                  double period) {
     switch (state) {
       case SupervisorState::kRunning:
         (dwelling ? sum_.dwelling_s : held ? sum_.held_s : sum_.moving_s) += period;
+        if (!dwelling) {
+          scale_sum_ += std::clamp(speed_scale, 0.0, 1.0);
+          ++scale_cycles_;
+        }
         break;
       case SupervisorState::kSuspended:
         sum_.suspended_s += period;
@@ -745,6 +750,7 @@ class SummaryBuilder {
   void finish(const Supervisor& supervisor, const PersonSource& people, double duration_s) {
     end_hold();
     sum_.dwell_lost_s = supervisor.dwell_lost_s();
+    if (scale_cycles_ > 0) sum_.mean_speed_scale = scale_sum_ / static_cast<double>(scale_cycles_);
     sum_.identity_jumps = people.tracks().identity_jumps();
     sum_.missed_grabs = people.missed_grabs();
     sum_.lost_grips = people.lost_grips();
@@ -763,11 +769,13 @@ class SummaryBuilder {
   SimSummary& sum_;
   TimeHistogram compute_;
   double cycle_start_ = 0.0, cycle_time_sum_ = 0.0;
-  bool suspension_listed_ = false;  // the newest suspension is the list's last
-  bool in_violation_ = false;       // the last cycle violated S_p while moving
-  bool in_true_violation_ = false;  // the same of the truth
+  bool suspension_listed_ = false;             // the newest suspension is the list's last
+  bool in_violation_ = false;                  // the last cycle violated S_p while moving
+  bool in_true_violation_ = false;             // the same of the truth
   bool in_hold_ = false, hold_false_ = false;  // held(): the current interval
   double hold_s_ = 0.0;
+  double scale_sum_ = 0.0;  // state_time(): the speed scale over RUNNING off a dwell
+  long scale_cycles_ = 0;
   int completed_ = 0;
 };
 
@@ -925,7 +933,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
       allows = oracle.allows_motion(data, people);
     }
     summary.held(held, allows, period);
-    summary.state_time(state, out.dwelling, hold, period);
+    summary.state_time(state, out.dwelling, hold, out.speed_scale, period);
 
     // The record, the caller's view, the task's cycles and the transitions.
     CycleRecord r{
@@ -1137,6 +1145,7 @@ nlohmann::json summary_json(const RobotModel& model, const Scenario& sc, const S
         {"protective_stop", s.stopped_s},
         {"other", s.other_s}}},
       {"dwell_lost_s", s.dwell_lost_s},
+      {"mean_speed_scale", finite_or_null(s.mean_speed_scale)},
       {"body", to_string(sc.body_parts)},
       {"warnings", sc.warnings},
       {"throughput_cycles_per_h", s.throughput_cycles_per_h},

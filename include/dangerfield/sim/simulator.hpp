@@ -211,7 +211,7 @@ struct SimSummary {
   long true_ssm_violations = 0;
   std::array<double, 3> true_ssm_violation_by_reason_s{};
   long true_contacts_moving = 0;
-  long identity_jumps = 0;               ///< Tracker ids that jumped between bodies (PeopleTracks).
+  long identity_jumps = 0;  ///< Tracker ids that jumped between bodies (PeopleTracks).
   /// Intervals the arm was held for people (a protective stop for stale data
   /// or a person first seen inside S_p, or a controller's hold at rest short
   /// of its waypoint), and of them the false stops: those an oracle SSM,
@@ -227,6 +227,10 @@ struct SimSummary {
   double moving_s = 0.0, dwelling_s = 0.0, held_s = 0.0, suspended_s = 0.0, stopped_s = 0.0,
          other_s = 0.0;
   double dwell_lost_s = 0.0;
+  /// The controller's mean speed scale (SupervisorOutput::speed_scale) over
+  /// the task's time in RUNNING off a dwell (moving or held): for SSM
+  /// controllers the guard's mean sigma (1: never slowed; NaN: no such time).
+  double mean_speed_scale = std::numeric_limits<double>::quiet_NaN();
   double throughput_cycles_per_h = 0.0;  ///< Task cycles completed per hour of the run.
   /// Mean cycle time less the same scenario's with nobody (s); NaN unless
   /// the caller ran that baseline (dangerfield sim does).
