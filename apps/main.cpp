@@ -184,9 +184,7 @@ int run_field(const std::string& input, std::vector<double> bounds, double resol
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run_main(int argc, char** argv) {
   CLI::App app{
       "dangerfield: sensor-based trajectory generation around people, on the danger field"};
   app.require_subcommand(1);
@@ -288,4 +286,18 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 1;
+}
+
+}  // namespace
+
+// The options' defaults (the data directory's robot and scenario) are found
+// before the command line is parsed: a missing data directory is an error
+// message too, not an abort.
+int main(int argc, char** argv) {
+  try {
+    return run_main(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
 }

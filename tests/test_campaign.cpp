@@ -1,17 +1,23 @@
 // Campaigns: the file's checks, the draws (a function of seed and episode
 // only), case files that replay their episode, resuming, shards that merge
 // into the local run byte for byte, and the report's numbers.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <thread>
 
 #include "dangerfield/io/config_error.hpp"
 #include "dangerfield/sim/campaign.hpp"
@@ -253,6 +259,50 @@ TEST(Campaign, AStoppedCampaignResumesAndNeverRunsARunTwice) {
   fs::remove_all(dir);
 }
 
+// A SIGKILL of the campaign's process ends its workers and frees the lock at
+// once: the resume right after it is not refused, and runs nothing twice.
+TEST(Campaign, AKilledCampaignResumesAtOnce) {
+  const std::string dir = temp_dir("killed");
+  const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text(6)));
+  CampaignOptions o;
+  o.out_dir = dir + "/out";
+  o.jobs = 2;
+  const std::string results = o.out_dir + "/episodes.jsonl";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    try {
+      (void)run_campaign(c, o);
+    } catch (...) {
+    }
+    ::_exit(0);
+  }
+  // Killed once its first run is written.
+  for (int i = 0; i < 6000 && sorted_lines(results).empty(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the campaign ended before it was killed";
+  const std::size_t before = sorted_lines(results).size();
+  ASSERT_GT(before, 0u);
+  ASSERT_LT(before, 12u);
+  const int fd = ::open((results + ".lock").c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  EXPECT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0) << "a worker still holds the lock";
+  ::close(fd);
+  EXPECT_EQ(run_campaign(c, o), static_cast<long>(12 - before));
+  std::vector<std::string> keys;
+  for (const std::string& l : sorted_lines(results)) {
+    const auto j = nlohmann::json::parse(l);
+    keys.push_back(std::to_string(j["episode"].get<long>()) + j["controller"].get<std::string>());
+  }
+  std::sort(keys.begin(), keys.end());
+  EXPECT_EQ(keys.size(), 12u);
+  EXPECT_EQ(std::unique(keys.begin(), keys.end()), keys.end());
+  fs::remove_all(dir);
+}
+
 TEST(Campaign, ShardsCollectedAreTheLocalRunByteForByte) {
   const std::string dir = temp_dir("shards");
   const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text(5)));
@@ -319,7 +369,7 @@ TEST(Campaign, TheReportCountsWhatTheLinesSay) {
         {"faster_than_v_h", faster}, {"unseen", unseen}, {"within_assumptions", within}};
     // False stops: ssm's episodes 0 and 3, one each; a's time moving 10 s, dwelling 4 s.
     s["false_stops"] = k == 0 || k == 3 ? 1 : 0;
-    a["state_s"] = {{"moving", 10.0}, {"dwelling", 4.0}, {"held", 0.0},
+    a["state_s"] = {{"moving", 10.0},       {"dwelling", 4.0},        {"held", 0.0},
                     {"suspended", 1.0 * k}, {"protective_stop", 0.0}, {"other", 0.0}};
     a["dwell_lost_s"] = k == 2 ? 2.0 : 0.0;
     lines += a.dump() + "\n" + s.dump() + "\n";

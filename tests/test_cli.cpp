@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -18,6 +19,25 @@ namespace dangerfield {
 namespace {
 
 using testing::run_cli;
+
+// Without a data directory every command says so and exits 2 (the options'
+// defaults are looked up there before the command line is parsed).
+TEST(CliRobot, NoDataDirectoryIsAnErrorNotAnAbort) {
+  namespace fs = std::filesystem;
+  if (fs::exists("/usr/local/share/dangerfield")) GTEST_SKIP() << "an installed data directory";
+  const fs::path dir = fs::temp_directory_path() / ("df_nodata_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "bin");
+  fs::copy_file(DANGERFIELD_CLI, dir / "bin" / "dangerfield", fs::copy_options::overwrite_existing);
+  const std::string cmd = "env -u DANGERFIELD_DATA_DIR " + (dir / "bin" / "dangerfield").string() +
+                          " --help >" + (dir / "out").string() + " 2>" + (dir / "err").string();
+  const int status = std::system(cmd.c_str());
+  std::ifstream f(dir / "err");
+  const std::string err((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  fs::remove_all(dir);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal: " << err;
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(err.find("error: data directory"), std::string::npos) << err;
+}
 
 TEST(CliRobot, PrintsKinematicsAtZero) {
   const auto r = run_cli("robot irb140");

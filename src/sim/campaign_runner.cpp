@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/file.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -133,14 +134,21 @@ bool write_all(int fd, const std::string& s) {
   }
 }
 
+// A worker process: it holds none of the parent's descriptors but its pipes
+// (not the results' lock: a killed parent's lock is free at once), and the
+// parent's death, even by SIGKILL, ends it.
 Worker spawn(const Campaign& c, const CampaignBaseline& b, const std::string& cases,
-             const std::vector<Worker>& others) {
+             const std::vector<Worker>& others, int lock_fd) {
   int down[2], up[2];
   if (::pipe(down) != 0 || ::pipe(up) != 0)
     throw std::runtime_error(std::string("campaign: pipe: ") + std::strerror(errno));
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("campaign: fork: ") + std::strerror(errno));
   if (pid == 0) {
+    // The parent may have died before the request: then end now.
+    if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(5);
+    ::close(lock_fd);
     ::close(down[1]);
     ::close(up[0]);
     for (const Worker& w : others) {
@@ -337,7 +345,7 @@ long run_campaign(const Campaign& c, const CampaignOptions& o) {
   const std::string cases = (dir / "cases").string();
   // A worker that died (it should not) is not fed again: its run is recorded as an error.
   std::signal(SIGPIPE, SIG_IGN);
-  for (int i = 0; i < jobs; ++i) workers.push_back(spawn(c, baseline, cases, workers));
+  for (int i = 0; i < jobs; ++i) workers.push_back(spawn(c, baseline, cases, workers, lock_fd));
 
   const auto start = Clock::now();
   auto last_sync = start;
@@ -418,7 +426,7 @@ long run_campaign(const Campaign& c, const CampaignOptions& o) {
       std::vector<Worker> others;
       for (const Worker& x : workers)
         if (&x != &w) others.push_back(x);
-      w = spawn(c, baseline, cases, others);
+      w = spawn(c, baseline, cases, others, lock_fd);
       feed(w);
     }
   }
