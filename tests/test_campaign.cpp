@@ -224,6 +224,26 @@ TEST(Campaign, ACaseFileReplaysItsEpisode) {
   EXPECT_EQ(s.protective_stops, o.summary.protective_stops);
   EXPECT_EQ(s.cycles_completed, o.summary.cycles_completed);
   EXPECT_EQ(s.true_ssm_violation_s, o.summary.true_ssm_violation_s);
+  // A done episode's case ends at DONE as the episode did: the same stops and throughput.
+  std::string longer = campaign_text();
+  longer.replace(longer.find("duration_s: 30"), 14, "duration_s: 90");
+  const Campaign c90 = parse_campaign(longer, dir + "/c90.yaml");
+  long done_k = 0;
+  EpisodeOutcome done;
+  for (; done_k < 10; ++done_k) {
+    done = run_episode(c90, b, draw_episode(c90, done_k), 1, "");
+    if (done.summary.done) break;
+  }
+  ASSERT_TRUE(done.summary.done);
+  const std::string done_file = dir + "/cases/done.yaml";
+  write(done_file, episode_scenario_yaml(c90, b, draw_episode(c90, done_k), "ssm", dir + "/cases"));
+  const Scenario done_sc = load_scenario(done_file);
+  EXPECT_TRUE(done_sc.end_when_done);
+  const SimSummary ds = run_scenario(done_sc, quiet).summary;
+  EXPECT_EQ(ds.duration_s, done.summary.duration_s);
+  EXPECT_LT(ds.duration_s, done_sc.duration_s);
+  EXPECT_EQ(ds.protective_stops, done.summary.protective_stops);
+  EXPECT_EQ(ds.throughput_cycles_per_h, done.summary.throughput_cycles_per_h);
   fs::remove_all(dir);
 }
 

@@ -549,6 +549,7 @@ std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& bas
   std::snprintf(name, sizeof name, "%s episode %ld", c.name.c_str(), draw.episode);
   root["name"] = name;
   root["duration_s"] = shortest(c.duration_s);
+  root["end_when_done"] = true;  // as the episode: its line's stops and throughput
   root["seed"] = std::to_string(draw.seed);
   root["controller"] = controller;
   // The stale bound follows each episode's tracker (stale_bound_s).

@@ -282,6 +282,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   s.robot = root.get_string("robot");
   const RobotModel model = io::read_robot(root, "robot");
   s.duration_s = in_range(root, "duration_s", 1e-3, kMaxDuration, "s");
+  s.end_when_done = root.get_bool("end_when_done", false);
   const int seed = root.get_int("seed", 1);
   check(seed >= 0, root, "seed", "an integer >= 0");
   s.seed = static_cast<std::uint64_t>(seed);

@@ -981,7 +981,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     if (options.progress && k % 2500 == 0)
       options.progress(static_cast<double>(k) / static_cast<double>(steps));
     ++run_steps;
-    if (options.stop_when_done && state == SupervisorState::kDone) break;
+    if ((options.stop_when_done || sc.end_when_done) && state == SupervisorState::kDone) break;
   }
   if (options.progress) options.progress(1.0);
   summary.finish(supervisor, people, static_cast<double>(run_steps) * period);

@@ -74,6 +74,9 @@ struct Scenario {
   std::string name;
   std::string robot = kDefaultRobot;
   double duration_s = 0.0;
+  /// The run ends when the task is done, before duration_s (`end_when_done`;
+  /// a campaign's case files set it, as its episodes end there).
+  bool end_when_done = false;
   std::uint64_t seed = 1;
   GeneratorParams generator;
   SupervisorParams supervisor;
