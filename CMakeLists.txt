@@ -161,7 +161,8 @@ add_library(dangerfield_sim
   src/sim/campaign.cpp
   src/sim/campaign_runner.cpp
   src/sim/campaign_report.cpp
-  src/sim/campaign_search.cpp)
+  src/sim/campaign_search.cpp
+  src/sim/campaign_tune.cpp)
 add_library(dangerfield::sim ALIAS dangerfield_sim)
 find_package(NLopt REQUIRED)  # the worst-case search (libnlopt-cxx-dev)
 target_include_directories(dangerfield_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

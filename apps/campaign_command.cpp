@@ -94,11 +94,32 @@ CampaignCommand::CampaignCommand(CLI::App& app) {
                    "Search the worst people instead of sampling: worst_separation or "
                    "worst_ssm_violation (NLopt over the distributions' box)")
       ->check(CLI::IsMember({"worst_separation", "worst_ssm_violation"}));
-  cmd_->add_option("--budget", budget_, "The search's episodes")
+  cmd_->add_option("--tune", tune_,
+                   "Tune a number of the base scenario in [LO, HI] (KEY=LO:HI, repeatable; e.g. "
+                   "generator.guard_beta=0:10): NLopt maximises the objective against ssm "
+                   "(docs/campaigns.md, \"Tuning\")");
+  cmd_->add_option("--objective", objective_,
+                   "--tune's objective: throughput (mean paired throughput relative to ssm, "
+                   "with 0 contacts while moving and 0 s of S < S_p)")
+      ->check(CLI::IsMember({"throughput"}));
+  cmd_->add_option("--tune-episodes", tune_episodes_, "--tune: paired episodes per evaluation")
+      ->check(CLI::Range(2L, 1000000L))
+      ->capture_default_str();
+  cmd_->add_option("--check-episodes", check_episodes_,
+                   "--tune: paired episodes of the check on the check seed")
+      ->check(CLI::Range(2L, 1000000L))
+      ->capture_default_str();
+  cmd_->add_option("--train-seed", train_seed_,
+                   "--tune: the campaign seed of the training draws (default: the campaign's)");
+  cmd_->add_option("--check-seed", check_seed_,
+                   "--tune: the campaign seed of the check's draws (default: the training "
+                   "seed + 1)");
+  cmd_->add_option("--budget", budget_, "The search's episodes, or --tune's evaluations")
       ->check(CLI::Range(1L, 10000000L))
       ->capture_default_str();
   cmd_->add_option("--controller", controller_,
-                   "The searched controller (default: the campaign's first)");
+                   "The searched controller (default: the campaign's first), or the tuned one "
+                   "(default: danger_field+ssm)");
   cmd_->add_option("--algorithm", algorithm_, "crs2 (CRS2-LM) or isres (ISRES)")
       ->check(CLI::IsMember({"crs2", "isres"}))
       ->capture_default_str();
@@ -238,6 +259,56 @@ int CampaignCommand::search() const {
   return 0;
 }
 
+int CampaignCommand::tune() const {
+  if (objective_.empty()) throw Error("--objective", "throughput, with --tune");
+  const sim::Campaign campaign = sim::load_campaign(file_);
+  sim::TuneOptions o;
+  for (const std::string& spec : tune_) o.params.push_back(sim::parse_tune_param(spec));
+  if (!controller_.empty()) o.controller = controller_;
+  o.budget = budget_;
+  o.episodes = tune_episodes_;
+  o.check_episodes = check_episodes_;
+  o.train_seed = train_seed_ > 0 ? train_seed_ : campaign.seed;
+  o.check_seed = check_seed_ > 0 ? check_seed_ : o.train_seed + 1;
+  o.algorithm = algorithm_;
+  o.optimiser_seed = search_seed_;
+  o.jobs = jobs_;
+  o.out_dir = out_;
+  const bool tty = isatty(fileno(stderr)) != 0;
+  o.progress = [&](long n, double best) {
+    if (quiet_) return;
+    std::fprintf(stderr,
+                 tty ? "\r\033[Ktune: %ld/%ld evaluations, best %+.2f %% vs ssm"
+                     : "tune: %ld/%ld evaluations, best %+.2f %% vs ssm\n",
+                 n, budget_, 100.0 * best);
+    if (tty && n == budget_) std::fprintf(stderr, "\n");
+  };
+  std::fprintf(stderr,
+               "tune %s against ssm in campaign %s: %ld evaluations of %ld paired episodes "
+               "(seed %llu), checked on %ld (seed %llu)\n",
+               o.controller.c_str(), campaign.name.c_str(), o.budget, o.episodes,
+               static_cast<unsigned long long>(o.train_seed), o.check_episodes,
+               static_cast<unsigned long long>(o.check_seed));
+  const sim::TuneResult r = sim::tune_campaign(campaign, o);
+  const auto row = [](const char* what, const sim::TunePaired& p) {
+    std::printf(
+        "  %-14s %+.2f %% (%+.2f to %+.2f), %ld episodes, contacts while moving in %ld, "
+        "S < S_p while moving in %ld\n",
+        what, 100.0 * p.relative, 100.0 * p.ci_lo, 100.0 * p.ci_hi, p.episodes, p.contact_episodes,
+        p.violation_episodes);
+  };
+  std::printf("%s after %ld evaluations:\n", r.found ? "best" : "no safe point; the start",
+              r.evaluations);
+  for (std::size_t i = 0; i < o.params.size(); ++i)
+    std::printf("  %s: %.6g (was %.6g)\n", o.params[i].key.c_str(), r.best[i], r.start[i]);
+  row("start, train", r.train_start);
+  row("best, train", r.train_best);
+  row("start, check", r.check_start);
+  row("best, check", r.check_best);
+  std::printf("wrote %s/tune.json and %s/tune.jsonl\n", out_.c_str(), out_.c_str());
+  return 0;
+}
+
 int CampaignCommand::run() const {
   if (!cmd_->parsed()) return -1;
   const int modes =
@@ -257,6 +328,9 @@ int CampaignCommand::run() const {
     return 0;
   }
   if (out_.empty()) throw Error("--out", "a directory for the campaign's results");
+  if (!tune_.empty() && !search_.empty()) throw Error("--tune", "not with --search");
+  if (!tune_.empty()) return tune();
+  if (!objective_.empty()) throw Error("--objective", "only with --tune");
   if (!search_.empty()) return search();
   if (slurm_) return slurm();
   const sim::Campaign campaign = sim::load_campaign(file_);

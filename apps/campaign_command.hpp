@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 namespace dangerfield::app {
 
@@ -17,6 +18,11 @@ class CampaignCommand {
  private:
   CLI::App* cmd_ = nullptr;
   int search() const;
+  int tune() const;
+  std::vector<std::string> tune_;
+  std::string objective_;
+  long tune_episodes_ = 40, check_episodes_ = 200;
+  unsigned long train_seed_ = 0, check_seed_ = 0;
   int slurm() const;
   bool slurm_ = false, wait_ = false;
   int array_size_ = 0, cpus_per_task_ = 1;

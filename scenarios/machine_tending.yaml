@@ -33,6 +33,15 @@ generator:
   velocity_scale: 0.5   # a collaborative cell: half the IRB 140's joint speeds
   beta: 10.0            # a stronger kinetic brake than the default (docs/generator.md)
   max_brake: 60.0
+  # danger_field+ssm's gains, tuned by the campaign (docs/campaigns/machine_tending_tune/):
+  # `dangerfield campaign campaigns/machine_tending.yaml --tune generator.guard_alpha=0:3
+  # --tune generator.guard_beta=0:10 --tune generator.k_d=15:60 --tune supervisor.df_sup=30:80
+  # --objective throughput --budget 24 --tune-episodes 40 --train-seed 2026 --check-seed 4242`:
+  # no point of the box beat these (train -0.04 %, check on 200 other episodes -0.20 %
+  # [-0.41, +0.00] against ssm, 0 contacts, 0 s of S < S_p), so they stay.
+  guard_alpha: 0.0
+  guard_beta: 0.0
+  k_d: 30.0
 
 static_obstacles: cell/machine_tending_cell.yaml   # the storage station, the machine and its table
 

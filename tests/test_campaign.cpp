@@ -543,5 +543,70 @@ TEST(CampaignSearch, TheWorstEpisodeFoundIsACaseThatReplaysIt) {
   fs::remove_all(dir);
 }
 
+// Tuning (docs/campaigns.md, "Tuning"): every evaluation is logged within
+// the box, the best is the safe point of the highest paired throughput
+// found (the start if none is higher), and both are checked on another seed.
+TEST(CampaignTune, TheBestIsTheHighestSafePointAndIsCheckedOnAnotherSeed) {
+  const std::string dir = temp_dir("tune");
+  const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text(3)));
+  TuneOptions o;
+  o.params = {parse_tune_param("generator.guard_beta=0:20")};
+  o.budget = 3;
+  o.episodes = 2;
+  o.check_episodes = 2;
+  o.train_seed = 11;
+  o.check_seed = 12;
+  o.jobs = 2;
+  o.out_dir = dir + "/tune";
+  const TuneResult r = tune_campaign(c, o);
+  EXPECT_EQ(r.evaluations, 3);
+  ASSERT_EQ(r.start.size(), 1u);
+  EXPECT_EQ(r.start[0], 0.0);  // the scenario's guard_beta
+  EXPECT_TRUE(r.train_start.feasible());
+  double best_logged = r.train_start.relative;
+  long lines = 0;
+  for (const std::string& l : sorted_lines(o.out_dir + "/tune.jsonl")) {
+    const nlohmann::json j = nlohmann::json::parse(l);
+    ++lines;
+    const double v = j["values"]["generator.guard_beta"].get<double>();
+    EXPECT_GE(v, 0.0);
+    EXPECT_LE(v, 20.0);
+    if (j["train"]["feasible"].get<bool>())
+      best_logged = std::max(best_logged, j["train"]["throughput_relative"]["mean"].get<double>());
+  }
+  EXPECT_EQ(lines, 3);
+  EXPECT_EQ(r.train_best.relative, best_logged);
+  EXPECT_EQ(r.check_start.episodes, 2);
+  EXPECT_EQ(r.check_best.episodes, 2);
+  const auto j = nlohmann::json::parse(read(o.out_dir + "/tune.json"));
+  EXPECT_EQ(j["check_seed"].get<int>(), 12);
+  EXPECT_EQ(j["best"]["values"]["generator.guard_beta"].get<double>(), r.best[0]);
+  // The same seed twice is refused.
+  o.check_seed = o.train_seed;
+  EXPECT_THROW((void)tune_campaign(c, o), Error);
+  fs::remove_all(dir);
+}
+
+TEST(CampaignTune, ABadTuneSpecNamesWhatWasExpected) {
+  const auto error_of_spec = [](const std::string& spec) -> std::string {
+    try {
+      (void)parse_tune_param(spec);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(error_of_spec("supervisor.df_sup=30:60"), "");
+  EXPECT_NE(error_of_spec("supervisor.nope=0:1").find("generator.guard_beta"), std::string::npos);
+  EXPECT_NE(error_of_spec("generator.beta=2:1").find("LO <= HI"), std::string::npos);
+  EXPECT_NE(error_of_spec("generator.beta=a:1").find("finite number as LO"), std::string::npos);
+  EXPECT_NE(error_of_spec("generator.beta=0:inf").find("finite number as HI"), std::string::npos);
+  EXPECT_NE(error_of_spec("generator.beta").find("KEY=LO:HI"), std::string::npos);
+  // The text's value reaches the scenario.
+  const std::string file = std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/head_on.yaml";
+  const std::string text = set_tuned_text(read(file), file, "ssm.guard_margin_m", 0.02);
+  EXPECT_EQ(tuned_value(parse_scenario(text, file), "ssm.guard_margin_m"), 0.02);
+}
+
 }  // namespace
 }  // namespace dangerfield::sim

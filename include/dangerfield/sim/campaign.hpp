@@ -214,6 +214,61 @@ std::pair<std::vector<double>, double> minimise_in_box(
     const std::vector<double>& upper, long budget, const std::string& algorithm,
     std::uint64_t seed);
 
+/// Gains tuned by the campaign (`dangerfield campaign --tune KEY=LO:HI ...
+/// --objective throughput`, docs/campaigns.md "Tuning"): NLopt over the box
+/// of the base scenario's numbers, each evaluation `episodes` paired episodes
+/// of the tuned controller and `ssm` on the training seed's draws, the value
+/// the mean paired throughput relative to `ssm` (as campaign.json's
+/// paired_vs_ssm), subject to 0 contacts while moving and 0 s of S < S_p in
+/// every episode; the best point and the start are then checked on another
+/// seed's draws.
+struct TuneParam {
+  std::string key;  ///< As in the scenario file: "supervisor.df_sup", "generator.guard_beta".
+  double lo = 0.0, hi = 0.0;
+};
+/// "KEY=LO:HI" (LO <= HI, both finite, KEY one of tune_keys()); Error("--tune") otherwise.
+TuneParam parse_tune_param(const std::string& spec);
+/// The keys --tune accepts.
+std::vector<std::string> tune_keys();
+/// The base scenario's value of a key, and setting it (Error for an unknown key).
+double tuned_value(const Scenario& scenario, const std::string& key);
+void set_tuned(Scenario& scenario, const std::string& key, double value);
+/// A scenario file's text with the key's value set (its comments are not kept).
+std::string set_tuned_text(const std::string& text, const std::string& file, const std::string& key,
+                           double value);
+
+struct TuneOptions {
+  std::vector<TuneParam> params;
+  std::string controller = "danger_field+ssm";   ///< Tuned against `ssm`.
+  long budget = 30;                              ///< Evaluations.
+  long episodes = 40;                            ///< Paired episodes per evaluation, >= 2.
+  long check_episodes = 200;                     ///< On the check seed, >= 2.
+  std::uint64_t train_seed = 1, check_seed = 2;  ///< Campaign seeds of the draws; different.
+  std::string algorithm = "crs2";
+  std::uint64_t optimiser_seed = 1;
+  int jobs = 0;  ///< Worker processes; 0: every core.
+  /// out_dir/tune.jsonl (a line per evaluation) and out_dir/tune.json; empty: none.
+  std::string out_dir;
+  std::function<void(long evaluations, double best_relative)> progress;
+};
+/// Paired episodes of the tuned controller against `ssm`.
+struct TunePaired {
+  long episodes = 0;
+  double relative = 0.0, ci_lo = 0.0, ci_hi = 0.0;  ///< Mean paired throughput relative to ssm.
+  long contact_episodes = 0;                        ///< With a contact while moving.
+  long violation_episodes = 0;                      ///< With S < S_p while moving.
+  double violation_s = 0.0;
+  bool feasible() const { return contact_episodes == 0 && violation_episodes == 0; }
+};
+struct TuneResult {
+  std::vector<double> start, best;  ///< The base scenario's values, the best found.
+  TunePaired train_start, train_best, check_start, check_best;
+  long evaluations = 0;
+  bool found = false;  ///< A feasible point was evaluated (else best = start).
+  std::string json;    ///< tune.json's text.
+};
+TuneResult tune_campaign(const Campaign& campaign, const TuneOptions& options);
+
 /// Creates out_dir (cases/, parts/) with its copies of the campaign and base
 /// scenario files, or checks that it holds this campaign (Error otherwise).
 void prepare_campaign_dir(const Campaign& campaign, const std::string& out_dir);
