@@ -392,6 +392,8 @@ TEST(Campaign, TheReportCountsWhatTheLinesSay) {
     a["state_s"] = {{"moving", 10.0},       {"dwelling", 4.0},        {"held", 0.0},
                     {"suspended", 1.0 * k}, {"protective_stop", 0.0}, {"other", 0.0}};
     a["dwell_lost_s"] = k == 2 ? 2.0 : 0.0;
+    // The guard's mean sigma: a's 0.5 0.6 0.7 and one with none; ssm's lines without the key.
+    a["mean_speed_scale"] = k == 3 ? nlohmann::json() : nlohmann::json(0.5 + 0.1 * k);
     lines += a.dump() + "\n" + s.dump() + "\n";
   }
   write(dir + "/out/episodes.jsonl", lines);
@@ -421,6 +423,8 @@ TEST(Campaign, TheReportCountsWhatTheLinesSay) {
   EXPECT_DOUBLE_EQ(a["state_s_per_episode"]["moving"].get<double>(), 10.0);
   EXPECT_DOUBLE_EQ(a["state_s_per_episode"]["suspended"].get<double>(), 1.5);  // 0 1 2 3
   EXPECT_DOUBLE_EQ(a["dwell_lost_s_per_episode"].get<double>(), 0.5);
+  EXPECT_NEAR(a["mean_speed_scale"].get<double>(), 0.6, 1e-12);  // over the lines that have one
+  EXPECT_TRUE(s["mean_speed_scale"].is_null());
   // Throughput: mean 115 with its 95 % interval (sd of 100..130 = 12.91).
   EXPECT_DOUBLE_EQ(s["throughput_cycles_per_h"]["mean"].get<double>(), 115.0);
   const double half = 1.96 * std::sqrt(500.0 / 3.0) / 2.0;

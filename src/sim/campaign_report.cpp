@@ -500,13 +500,16 @@ std::string write_campaign_report(const std::string& out_dir) {
   // Where each controller's time went, per episode.
   h += "</table><h2>Where the time went (s per episode)</h2><table><tr><th>controller</th>"
        "<th>moving</th><th>dwelling</th><th>held</th><th>suspended</th><th>protective "
-       "stop</th><th>other</th><th>dwell thrown away</th></tr>";
+       "stop</th><th>other</th><th>dwell thrown away</th><th>mean speed scale off a "
+       "dwell</th></tr>";
   for (std::size_t ci = 0; ci < nc; ++ci) {
     const auto& k = per[ci];
     h += "<tr><td>" + html_escape(c.controllers[ci]) + "</td>";
     for (const char* st : {"moving", "dwelling", "held", "suspended", "protective_stop", "other"})
       h += "<td>" + fmt(k["state_s_per_episode"][st].get<double>(), 2) + "</td>";
-    h += "<td>" + fmt(k["dwell_lost_s_per_episode"].get<double>(), 2) + "</td></tr>";
+    h += "<td>" + fmt(k["dwell_lost_s_per_episode"].get<double>(), 2) + "</td><td>" +
+         (k["mean_speed_scale"].is_number() ? fmt(k["mean_speed_scale"].get<double>(), 3) : "–") +
+         "</td></tr>";
   }
   h += "</table><h2>Least separation per episode</h2>" + separation_figure;
   h += "<h2>Throughput</h2>" + throughput_figure;
