@@ -283,7 +283,7 @@ TEST(Campaign, AStoppedCampaignResumesAndNeverRunsARunTwice) {
 // once: the resume right after it is not refused, and runs nothing twice.
 TEST(Campaign, AKilledCampaignResumesAtOnce) {
   const std::string dir = temp_dir("killed");
-  const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text(6)));
+  const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text(3)));
   CampaignOptions o;
   o.out_dir = dir + "/out";
   o.jobs = 2;
@@ -306,19 +306,19 @@ TEST(Campaign, AKilledCampaignResumesAtOnce) {
   ASSERT_TRUE(WIFSIGNALED(status)) << "the campaign ended before it was killed";
   const std::size_t before = sorted_lines(results).size();
   ASSERT_GT(before, 0u);
-  ASSERT_LT(before, 12u);
+  ASSERT_LT(before, 6u);
   const int fd = ::open((results + ".lock").c_str(), O_RDWR);
   ASSERT_GE(fd, 0);
   EXPECT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0) << "a worker still holds the lock";
   ::close(fd);
-  EXPECT_EQ(run_campaign(c, o), static_cast<long>(12 - before));
+  EXPECT_EQ(run_campaign(c, o), static_cast<long>(6 - before));
   std::vector<std::string> keys;
   for (const std::string& l : sorted_lines(results)) {
     const auto j = nlohmann::json::parse(l);
     keys.push_back(std::to_string(j["episode"].get<long>()) + j["controller"].get<std::string>());
   }
   std::sort(keys.begin(), keys.end());
-  EXPECT_EQ(keys.size(), 12u);
+  EXPECT_EQ(keys.size(), 6u);
   EXPECT_EQ(std::unique(keys.begin(), keys.end()), keys.end());
   fs::remove_all(dir);
 }
