@@ -318,39 +318,6 @@ TEST(RealTime, SsmAndZoneControllersAllocateNothing) {
   }
 }
 
-// Several people through their tracks (six at once, one hidden now and
-// then, one leaving and coming back), the copy the cell hands from its
-// tracker thread, and the supervisor with the field grown by their age:
-// nothing allocated.
-// A standing person of the NiTE layout at floor point (x, y), every joint seen.
-Skeleton standing_skeleton(double x, double y, int id) {
-  const SkeletonLayout nite = SkeletonLayout::nite15();
-  Skeleton s = Skeleton::for_layout(nite);
-  s.person = id;
-  const Vec3 c(x, y, 0.0);
-  const std::pair<const char*, Vec3> joints[] = {{"head", {0, 0, 1.65}},
-                                                 {"neck", {0, 0, 1.5}},
-                                                 {"torso", {0, 0, 1.2}},
-                                                 {"left_shoulder", {0, 0.2, 1.45}},
-                                                 {"left_elbow", {0, 0.25, 1.15}},
-                                                 {"left_hand", {0.05, 0.25, 0.9}},
-                                                 {"right_shoulder", {0, -0.2, 1.45}},
-                                                 {"right_elbow", {0, -0.25, 1.15}},
-                                                 {"right_hand", {0.05, -0.25, 0.9}},
-                                                 {"left_hip", {0, 0.1, 0.93}},
-                                                 {"left_knee", {0.03, 0.1, 0.5}},
-                                                 {"left_foot", {0, 0.1, 0.05}},
-                                                 {"right_hip", {0, -0.1, 0.93}},
-                                                 {"right_knee", {0.03, -0.1, 0.5}},
-                                                 {"right_foot", {0, -0.1, 0.05}}};
-  for (const auto& [name, p] : joints) {
-    const auto i = static_cast<std::size_t>(nite.index(name));
-    s.position[i] = c + p;
-    s.confidence[i] = 1.0;
-  }
-  return s;
-}
-
 // Six people with legs, fed frame by frame through the one frames -> tracks
 // path (PersonModel, PeopleTracks::see_frame: a person leaving and coming
 // back, one unusable now and then, a leg unseen, an identity jump), their
@@ -382,13 +349,13 @@ TEST(RealTime, SeveralPeopleAllocateNothing) {
   for (std::size_t f = 0; f < frames.size(); ++f) {
     frames[f].lists_everyone = true;
     for (int i = 0; i < 6; ++i)
-      frames[f].bodies.push_back(standing_skeleton(1.0 + 0.3 * i, 0.5 * i - 1.0, i));
+      frames[f].bodies.push_back(testing::standing_person(i, 1.0 + 0.3 * i, 0.5 * i - 1.0));
   }
   frames[1].bodies.pop_back();               // person 5 leaves, comes back
   frames[2].bodies[2].confidence[0] = 0.0;   // person 2 unusable: their head unseen
   frames[2].bodies[3].confidence[10] = 0.0;  // person 3's left knee unseen: C for that leg
-  frames[3].bodies[4] = standing_skeleton(-1.5, 1.5, 4);  // person 4 jumps: two bodies
-  PeopleTracks tracks, handed;                            // the tracker thread's, the loop's copy
+  frames[3].bodies[4] = testing::standing_person(4, -1.5, 1.5);  // person 4 jumps: two bodies
+  PeopleTracks tracks, handed;  // the tracker thread's, the loop's copy
   const int guide[1] = {1};
   VecX q_suspended = q0;
   AllocationCounter counter;

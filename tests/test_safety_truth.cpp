@@ -279,35 +279,6 @@ TEST(SafetyTruth, ASlowVhOrASmallZdIsAWarning) {
   EXPECT_TRUE(parse_scenario(noisy + "ssm: {sensor_error_m: 0.1}\n", "a.yaml").warnings.empty());
 }
 
-// A standing person of the NiTE layout at floor point (x, y), every joint
-// at `confidence`.
-Skeleton standing(int id, double x, double y, double confidence = 1.0) {
-  const SkeletonLayout nite = SkeletonLayout::nite15();
-  Skeleton s = Skeleton::for_layout(nite);
-  s.person = id;
-  const std::pair<const char*, Vec3> joints[] = {{"head", {0, 0, 1.65}},
-                                                 {"neck", {0, 0, 1.5}},
-                                                 {"torso", {0, 0, 1.2}},
-                                                 {"left_shoulder", {0, 0.2, 1.45}},
-                                                 {"left_elbow", {0, 0.25, 1.15}},
-                                                 {"left_hand", {0.05, 0.25, 0.9}},
-                                                 {"right_shoulder", {0, -0.2, 1.45}},
-                                                 {"right_elbow", {0, -0.25, 1.15}},
-                                                 {"right_hand", {0.05, -0.25, 0.9}},
-                                                 {"left_hip", {0, 0.1, 0.93}},
-                                                 {"left_knee", {0.03, 0.1, 0.5}},
-                                                 {"left_foot", {0, 0.1, 0.05}},
-                                                 {"right_hip", {0, -0.1, 0.93}},
-                                                 {"right_knee", {0.03, -0.1, 0.5}},
-                                                 {"right_foot", {0, -0.1, 0.05}}};
-  for (const auto& [name, p] : joints) {
-    const auto i = static_cast<std::size_t>(nite.index(name));
-    s.position[i] = Vec3(x, y, 0.0) + p;
-    s.confidence[i] = confidence;
-  }
-  return s;
-}
-
 // A recording file of `frames` in the scenarios directory (removed at the end).
 struct Recording {
   std::filesystem::path path;
@@ -345,11 +316,12 @@ TEST(SafetyTruth, AFullListRecordingSaysWhoLeft) {
   for (int k = 0; k < 30 * 12; ++k) {
     const double t = k / 30.0;
     TrackerFrame f{t, k, true, {}};
-    if (t < 9.0) f.bodies.push_back(standing(0, 2.5, 1.5));
+    if (t < 9.0) f.bodies.push_back(testing::standing_person(0, 2.5, 1.5));
     if (t < 3.0)
-      f.bodies.push_back(standing(1, 2.5, -1.5));
+      f.bodies.push_back(testing::standing_person(1, 2.5, -1.5));
     else if (t < 5.5)
-      f.bodies.push_back(standing(1, 2.5, -1.5, 0.0));  // hidden (longer than max_blind_s)
+      f.bodies.push_back(
+          testing::standing_person(1, 2.5, -1.5, 0.0));  // hidden (longer than max_blind_s)
     lists.push_back(f);
     for (Skeleton& b : f.bodies) {
       b.t_s = t;
@@ -377,7 +349,7 @@ TEST(SafetyTruth, ASevenPersonRecordingIsRefusedAtLoad) {
   std::vector<TrackerFrame> frames;
   for (int k = 0; k < 10; ++k) {
     TrackerFrame f{k / 30.0, k, true, {}};
-    for (int i = 0; i < 7; ++i) f.bodies.push_back(standing(i, 3.0, -3.0 + i));
+    for (int i = 0; i < 7; ++i) f.bodies.push_back(testing::standing_person(i, 3.0, -3.0 + i));
     frames.push_back(f);
   }
   const Recording seven("seven.jsonl", frames);
@@ -395,7 +367,7 @@ TEST(SafetyTruth, ASevenPersonRecordingIsRefusedAtLoad) {
   // One-person frames count as the tracks do: everyone named since the last full list.
   std::vector<TrackerFrame> singles;
   for (int i = 0; i < 7; ++i)
-    singles.push_back(TrackerFrame{0.1 * i, i, false, {standing(i, 3, i)}});
+    singles.push_back(TrackerFrame{0.1 * i, i, false, {testing::standing_person(i, 3, i)}});
   const Recording one("seven_singles.jsonl", singles);
   EXPECT_THROW((void)parse_scenario(one.scenario(5.0), scenario_file()), io::ConfigError);
 }
@@ -409,8 +381,9 @@ TEST(SafetyTruth, APersonFirstSeenInsideSpIsCountedApart) {
   for (int k = 0; k < 30 * 8; ++k) {
     const double t = k / 30.0;
     TrackerFrame f{t, k, true, {}};
-    f.bodies.push_back(standing(0, 3.0, 0.0));
-    if (t >= 2.0) f.bodies.push_back(standing(1, 0.75, 0.35));  // out of nowhere, by the arm
+    f.bodies.push_back(testing::standing_person(0, 3.0, 0.0));
+    if (t >= 2.0)
+      f.bodies.push_back(testing::standing_person(1, 0.75, 0.35));  // out of nowhere, by the arm
     frames.push_back(f);
   }
   const Recording rec("first_seen.jsonl", frames);
@@ -438,8 +411,9 @@ TEST(SafetyTruth, AnIdentityJumpIsTwoBodies) {
   PeopleTracks tracks(2);
   for (int k = 0; k < 20; ++k) {
     const double t = k / 30.0;
-    tracks.see_frame(TrackerFrame{t, k, false, {standing(3, k % 2 == 0 ? 1.0 : 3.9, 0.0)}}, model,
-                     t);
+    tracks.see_frame(
+        TrackerFrame{t, k, false, {testing::standing_person(3, k % 2 == 0 ? 1.0 : 3.9, 0.0)}},
+        model, t);
   }
   EXPECT_EQ(tracks.count(), 2);
   EXPECT_EQ(tracks.obstacles().size(), 20u);
@@ -448,14 +422,14 @@ TEST(SafetyTruth, AnIdentityJumpIsTwoBodies) {
   for (int j = 0; j < 20; ++j) EXPECT_EQ(tracks.person_of(j), 3);
   // A stray frame: the ghost ages until the id's body could have come from it.
   PeopleTracks stray(2);
-  stray.see_frame(TrackerFrame{0.0, 0, false, {standing(5, 1.0, 0.0)}}, model, 0.0);
-  stray.see_frame(TrackerFrame{0.1, 1, false, {standing(5, 3.9, 0.0)}}, model, 0.1);
+  stray.see_frame(TrackerFrame{0.0, 0, false, {testing::standing_person(5, 1.0, 0.0)}}, model, 0.0);
+  stray.see_frame(TrackerFrame{0.1, 1, false, {testing::standing_person(5, 3.9, 0.0)}}, model, 0.1);
   EXPECT_EQ(stray.count(), 2);
   EXPECT_NEAR(stray.age(0.2), 0.2, 1e-12);  // the ghost's: the arm will stop on it
   double t = 0.1;
   while (stray.count() == 2 && t < 5.0) {
     t += 1 / 30.0;
-    stray.see_frame(TrackerFrame{t, 2, false, {standing(5, 3.9, 0.0)}}, model, t);
+    stray.see_frame(TrackerFrame{t, 2, false, {testing::standing_person(5, 3.9, 0.0)}}, model, t);
   }
   // 2.9 m at 2.0 m/s, less the tolerance: about 1.3 s.
   EXPECT_NEAR(t, (2.9 - PeopleTracks::kJumpToleranceM) / PeopleTracks::kJumpSpeedMps, 0.05);
@@ -468,7 +442,8 @@ TEST(SafetyTruth, AnIdentityJumpIsTwoBodies) {
 TEST(SafetyTruth, TheNearestTrackedHandIsTheGuide) {
   const PersonModel model(SkeletonLayout::nite15(), PrimitiveJoints::nite15(), BodyRadii{}, 0.5);
   PeopleTracks tracks;
-  TrackerFrame f{0.0, 0, true, {standing(4, 1.0, 0.0), standing(9, 1.0, 1.0)}};
+  TrackerFrame f{
+      0.0, 0, true, {testing::standing_person(4, 1.0, 0.0), testing::standing_person(9, 1.0, 1.0)}};
   tracks.see_frame(f, model, 0.0);
   const Vec3 hand9 =
       f.bodies[1].position[static_cast<std::size_t>(SkeletonLayout::nite15().index("left_hand"))];

@@ -21,34 +21,6 @@ std::string scenario_path(const std::string& name) {
   return std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
 }
 
-// A standing person of the NiTE layout at floor point (x, y).
-Skeleton standing(int id, double x, double y) {
-  const SkeletonLayout nite = SkeletonLayout::nite15();
-  Skeleton s = Skeleton::for_layout(nite);
-  s.person = id;
-  const std::pair<const char*, Vec3> joints[] = {{"head", {0, 0, 1.65}},
-                                                 {"neck", {0, 0, 1.5}},
-                                                 {"torso", {0, 0, 1.2}},
-                                                 {"left_shoulder", {0, 0.2, 1.45}},
-                                                 {"left_elbow", {0, 0.25, 1.15}},
-                                                 {"left_hand", {0.05, 0.25, 0.9}},
-                                                 {"right_shoulder", {0, -0.2, 1.45}},
-                                                 {"right_elbow", {0, -0.25, 1.15}},
-                                                 {"right_hand", {0.05, -0.25, 0.9}},
-                                                 {"left_hip", {0, 0.1, 0.93}},
-                                                 {"left_knee", {0.03, 0.1, 0.5}},
-                                                 {"left_foot", {0, 0.1, 0.05}},
-                                                 {"right_hip", {0, -0.1, 0.93}},
-                                                 {"right_knee", {0.03, -0.1, 0.5}},
-                                                 {"right_foot", {0, -0.1, 0.05}}};
-  for (const auto& [name, p] : joints) {
-    const auto i = static_cast<std::size_t>(nite.index(name));
-    s.position[i] = Vec3(x, y, 0.0) + p;
-    s.confidence[i] = 1.0;
-  }
-  return s;
-}
-
 // The machine-tending cycle with a person far off (3 m), seen by a tracker
 // at 30 Hz that loses every frame in [lost_from_s, lost_from_s + lost_s):
 // longer than max_blind_s, a stale-data stop there, then the recovery.
@@ -61,7 +33,7 @@ Scenario far_person_with_a_loss(Controller c, double lost_from_s, double lost_s)
   for (int k = -30; k < static_cast<int>(sc.duration_s * 30.0); ++k) {
     const double t = k / 30.0;
     if (t >= lost_from_s && t < lost_from_s + lost_s) continue;
-    sc.replay.push_back(TrackerFrame{t, k, true, {standing(0, 3.0, 2.5)}});
+    sc.replay.push_back(TrackerFrame{t, k, true, {testing::standing_person(0, 3.0, 2.5)}});
   }
   return sc;
 }

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "dangerfield/danger_field.hpp"
+#include "dangerfield/person.hpp"
 #include "dangerfield/robot_model.hpp"
 
 namespace dangerfield::testing {
@@ -117,6 +118,35 @@ inline RobotExpectations robot_expectations(const std::string& name) {
   const auto t = e["tool_at_zero"].as<std::vector<double>>();
   x.tool_at_zero = Eigen::Vector3d(t.at(0), t.at(1), t.at(2));
   return x;
+}
+
+/// A person standing at floor point (x, y) in the NiTE layout, every joint at
+/// `confidence` (the legs included: hips, knees, feet).
+inline Skeleton standing_person(int id, double x, double y, double confidence = 1.0) {
+  const SkeletonLayout nite = SkeletonLayout::nite15();
+  Skeleton s = Skeleton::for_layout(nite);
+  s.person = id;
+  const std::pair<const char*, Eigen::Vector3d> joints[] = {{"head", {0, 0, 1.65}},
+                                                            {"neck", {0, 0, 1.5}},
+                                                            {"torso", {0, 0, 1.2}},
+                                                            {"left_shoulder", {0, 0.2, 1.45}},
+                                                            {"left_elbow", {0, 0.25, 1.15}},
+                                                            {"left_hand", {0.05, 0.25, 0.9}},
+                                                            {"right_shoulder", {0, -0.2, 1.45}},
+                                                            {"right_elbow", {0, -0.25, 1.15}},
+                                                            {"right_hand", {0.05, -0.25, 0.9}},
+                                                            {"left_hip", {0, 0.1, 0.93}},
+                                                            {"left_knee", {0.03, 0.1, 0.5}},
+                                                            {"left_foot", {0, 0.1, 0.05}},
+                                                            {"right_hip", {0, -0.1, 0.93}},
+                                                            {"right_knee", {0.03, -0.1, 0.5}},
+                                                            {"right_foot", {0, -0.1, 0.05}}};
+  for (const auto& [name, p] : joints) {
+    const auto i = static_cast<std::size_t>(nite.index(name));
+    s.position[i] = Eigen::Vector3d(x, y, 0.0) + p;
+    s.confidence[i] = confidence;
+  }
+  return s;
 }
 
 /// The paper's person in front of the IRB 140 (4 arm segments, a torso
