@@ -505,12 +505,9 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
       // A span of another size: the generator refuses it (kInvalidInput).
       gin_.ssm_obstacles = {ssm_terms_.data(), n == ssm_terms_.size() ? n - 1 : n + 1};
     } else {
-      const double later =
-          (follows_path(params_.controller) ? 2.0 : 1.0) * generator_.params().period_s +
-          generator_.params().ssm.reaction_s;
       for (std::size_t j = 0; j < n; ++j) {
         const ObstacleInfo& o = in.obstacle_info[j];
-        ssm_terms_[j] = SsmObstacleTerms{planning_age(o.age_s) + later, o.intrusion_m, false};
+        ssm_terms_[j] = SsmObstacleTerms{ssm_reaction_s(o.age_s), o.intrusion_m, false};
       }
       gin_.ssm_obstacles = {ssm_terms_.data(), n};
       exempt_guide(in, false);
@@ -657,14 +654,7 @@ double Supervisor::path_scale(const SupervisorInput& in, const VecX& qd) noexcep
   }
   // SSM: the largest scale of the nominal velocity with S >= S_p for every pair.
   if (!path_ssm_->measure(path_data_, in.obstacles)) return 0.0;
-  // One period more than the data's use: the velocity planned now is the
-  // reference's one step later.
-  const double reaction = planning_age(in.obstacles_age_s) + 2.0 * generator_.params().period_s +
-                          generator_.params().ssm.reaction_s;
-  if (gin_.ssm_obstacles.size() == in.obstacles.size())
-    path_ssm_->evaluate(path_data_, qd, gin_.ssm_obstacles, path_ssm_result_);
-  else
-    path_ssm_->evaluate(path_data_, qd, reaction, path_ssm_result_);
+  evaluate_ssm(in, qd, path_ssm_result_);
   return path_ssm_result_.speed_scale;
 }
 
@@ -831,19 +821,9 @@ bool Supervisor::ssm_clear(const SupervisorInput& in) noexcept {
   const bool falling = threshold_df_ < df_smoothed_ && threshold_df_ < params_.df_sup;
   if (!falling || pushed() || in.cloud != nullptr) return false;
   if (in.obstacles.empty()) return true;
-  const RobotModel& model = generator_.model();
-  forward_kinematics(model, path_data_, generator_.q());
-  compute_link_jacobians(model, path_data_);
-  if (!path_ssm_->measure(path_data_, in.obstacles)) return false;
+  if (!measure_at_reference(in)) return false;
   rest_qd_.setZero();
-  const std::size_t n = in.obstacles.size();
-  if (gin_.ssm_obstacles.size() == n)
-    path_ssm_->evaluate(path_data_, rest_qd_, gin_.ssm_obstacles, first_result_);
-  else
-    path_ssm_->evaluate(
-        path_data_, rest_qd_,
-        gin_.ssm_data_age_s + generator_.params().period_s + generator_.params().ssm.reaction_s,
-        first_result_);
+  evaluate_ssm(in, rest_qd_, first_result_);
   return !first_result_.valid ||
          first_result_.worst.margin() >= generator_.params().ssm.guard_margin_m;
 }
@@ -860,10 +840,7 @@ bool Supervisor::first_seen_inside(const SupervisorInput& in) noexcept {
     first_terms_[j] = ssm_terms_[j];
     first_terms_[j].exempt = !in.obstacle_info[j].first_frame;
   }
-  const RobotModel& model = generator_.model();
-  forward_kinematics(model, path_data_, generator_.q());
-  compute_link_jacobians(model, path_data_);
-  if (!path_ssm_->measure(path_data_, in.obstacles)) return false;
+  if (!measure_at_reference(in)) return false;
   path_ssm_->evaluate(path_data_, qd, std::span<const SsmObstacleTerms>(first_terms_.data(), n),
                       first_result_);
   return first_result_.valid && first_result_.worst.margin() < 0.0;
@@ -874,6 +851,26 @@ double Supervisor::planning_age(double age_s) const noexcept {
   if (!(age_s < std::numeric_limits<double>::infinity()))
     return std::numeric_limits<double>::infinity();
   return std::max(std::max(age_s, 0.0) + generator_.params().period_s, params_.max_obstacle_age_s);
+}
+
+double Supervisor::ssm_reaction_s(double age_s) const noexcept {
+  const double periods = follows_path(params_.controller) ? 2.0 : 1.0;
+  return planning_age(age_s) + periods * generator_.params().period_s +
+         generator_.params().ssm.reaction_s;
+}
+
+bool Supervisor::measure_at_reference(const SupervisorInput& in) noexcept {
+  forward_kinematics(generator_.model(), path_data_, generator_.q());
+  compute_link_jacobians(generator_.model(), path_data_);
+  return path_ssm_->measure(path_data_, in.obstacles);
+}
+
+void Supervisor::evaluate_ssm(const SupervisorInput& in, const VecX& qd,
+                              SsmResult& result) noexcept {
+  if (gin_.ssm_obstacles.size() == in.obstacles.size())
+    path_ssm_->evaluate(path_data_, qd, gin_.ssm_obstacles, result);
+  else
+    path_ssm_->evaluate(path_data_, qd, ssm_reaction_s(in.obstacles_age_s), result);
 }
 
 double Supervisor::growth_of(double age_s) const noexcept {

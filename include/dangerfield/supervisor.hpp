@@ -348,6 +348,14 @@ class Supervisor {
   // The age SSM plans with for data this old (s), and the field's growth (m).
   double planning_age(double age_s) const noexcept;
   double growth_of(double age_s) const noexcept;
+  // SSM's T_r for data this old (s): the planning age, the periods until the
+  // velocity planned is the reference's (one; a path controller's two), reaction_s.
+  double ssm_reaction_s(double age_s) const noexcept;
+  // The monitor's pairs at the reference's pose (path_data_); false if refused.
+  bool measure_at_reference(const SupervisorInput& in) noexcept;
+  // SSM of velocity qd on the measured pairs: each primitive's own terms, or
+  // one T_r for all when the input carries none.
+  void evaluate_ssm(const SupervisorInput& in, const VecX& qd, SsmResult& result) noexcept;
   void count_fault(TransitionReason reason) noexcept;
   // Speed and deceleration of the move to the current waypoint from where the reference is.
   void plan_move() noexcept;
