@@ -95,10 +95,6 @@ nlohmann::json faults_json(const FaultCounters& f) {
   return j;
 }
 
-}  // namespace
-
-namespace {
-
 nlohmann::json latency_json(const LatencyStats& s) {
   return {{"count", s.count},
           {"p50_us", s.p50_us},

@@ -653,9 +653,7 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
   j["holds"] = s.holds;
   j["false_stops"] = s.false_stops;
   j["false_stop_s"] = s.false_stop_s;
-  j["state_s"] = {
-      {"moving", s.moving_s},       {"dwelling", s.dwelling_s},       {"held", s.held_s},
-      {"suspended", s.suspended_s}, {"protective_stop", s.stopped_s}, {"other", s.other_s}};
+  for (const auto& [name, seconds] : state_seconds(s)) j["state_s"][name] = seconds;
   j["dwell_lost_s"] = s.dwell_lost_s;
   j["mean_speed_scale"] = num(s.mean_speed_scale);
   j["protective_stops"] = s.protective_stops;

@@ -1,6 +1,10 @@
 // What the campaign's files share (not installed).
 #pragma once
 
+#include <sys/types.h>
+
+#include <cstddef>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -26,6 +30,21 @@ struct CampaignSpec {
   long episodes = 0;
 };
 void write_campaign_spec(const Campaign& campaign, const std::string& out_dir);
+
+/// The mean and its 95 % confidence interval's half width (normal approximation).
+struct MeanCi {
+  double mean = std::numeric_limits<double>::quiet_NaN(), half = 0.0;
+  long n = 0;
+};
+MeanCi mean_ci(const std::vector<double>& values);
+
+/// Writes n bytes to fd whole (EINTR retried); false if the pipe or file failed.
+bool write_all(int fd, const void* data, std::size_t n);
+inline bool write_all(int fd, const std::string& s) { return write_all(fd, s.data(), s.size()); }
+/// fork() for a worker process: in the child, the parent's death (even by
+/// SIGKILL) ends it, and a parent already gone ends it at once. `what` names
+/// the caller in the error thrown when fork() fails.
+pid_t fork_worker(const char* what);
 CampaignSpec read_campaign_spec(const std::string& out_dir);
 
 }  // namespace dangerfield::sim

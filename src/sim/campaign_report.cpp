@@ -13,16 +13,7 @@
 #include "sim/campaign_detail.hpp"
 
 namespace dangerfield::sim {
-namespace {
 
-namespace fs = std::filesystem;
-using nlohmann::ordered_json;
-
-// The mean and its 95 % confidence interval's half width (normal approximation).
-struct MeanCi {
-  double mean = std::numeric_limits<double>::quiet_NaN(), half = 0.0;
-  long n = 0;
-};
 MeanCi mean_ci(const std::vector<double>& v) {
   MeanCi r;
   r.n = static_cast<long>(v.size());
@@ -36,6 +27,12 @@ MeanCi mean_ci(const std::vector<double>& v) {
   r.half = 1.96 * std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
   return r;
 }
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
 ordered_json ci_json(const MeanCi& m) {
   ordered_json j;
   j["mean"] = std::isfinite(m.mean) ? ordered_json(m.mean) : ordered_json();
@@ -247,8 +244,8 @@ std::string write_campaign_report(const std::string& out_dir) {
     long contact = 0, standstill = 0, ssm_any = 0, stops = 0, stop_eps = 0, not_done = 0,
          statics = 0, true_contact = 0, true_any = 0, false_eps = 0, false_total = 0;
     // Mean seconds per episode in each state, and of dwell thrown away.
-    const char* kStates[] = {"moving", "dwelling", "held", "suspended", "protective_stop", "other"};
-    double state_sum[6] = {}, dwell_lost = 0.0, scale_sum = 0.0;
+    const auto kStates = state_seconds(SimSummary{});  // the names, in order
+    double state_sum[kStateCount] = {}, dwell_lost = 0.0, scale_sum = 0.0;
     long scale_eps = 0;        // episodes with a mean speed scale (time off a dwell in RUNNING)
     long true_reason[3] = {};  // episodes with true S < S_p_true for each reason
     double ssm_total = 0.0, ssm_max = 0.0, true_total = 0.0, true_within_max = 0.0;
@@ -272,7 +269,8 @@ std::string write_campaign_report(const std::string& out_dir) {
       false_total += static_cast<long>(fs);
       if (fs > 0) ++false_eps;
       if (j.contains("state_s"))
-        for (int i = 0; i < 6; ++i) state_sum[i] += get(j["state_s"], kStates[i], 0);
+        for (int i = 0; i < kStateCount; ++i)
+          state_sum[i] += get(j["state_s"], kStates[static_cast<std::size_t>(i)].first, 0);
       dwell_lost += get(j, "dwell_lost_s", 0);
       if (j.contains("mean_speed_scale") && j["mean_speed_scale"].is_number()) {
         scale_sum += j["mean_speed_scale"].get<double>();
@@ -327,7 +325,8 @@ std::string write_campaign_report(const std::string& out_dir) {
     k["false_stops"] = {{"total", false_total}, {"episodes_with_any", false_eps}};
     const double n_eps = r.empty() ? 1.0 : static_cast<double>(r.size());
     ordered_json per_state;
-    for (int i = 0; i < 6; ++i) per_state[kStates[i]] = state_sum[i] / n_eps;
+    for (int i = 0; i < kStateCount; ++i)
+      per_state[kStates[static_cast<std::size_t>(i)].first] = state_sum[i] / n_eps;
     k["state_s_per_episode"] = per_state;
     k["dwell_lost_s_per_episode"] = dwell_lost / n_eps;
     k["mean_speed_scale"] = num(scale_eps > 0 ? scale_sum / static_cast<double>(scale_eps) : NAN);
@@ -505,8 +504,8 @@ std::string write_campaign_report(const std::string& out_dir) {
   for (std::size_t ci = 0; ci < nc; ++ci) {
     const auto& k = per[ci];
     h += "<tr><td>" + html_escape(c.controllers[ci]) + "</td>";
-    for (const char* st : {"moving", "dwelling", "held", "suspended", "protective_stop", "other"})
-      h += "<td>" + fmt(k["state_s_per_episode"][st].get<double>(), 2) + "</td>";
+    for (const auto& state : state_seconds(SimSummary{}))
+      h += "<td>" + fmt(k["state_s_per_episode"][state.first].get<double>(), 2) + "</td>";
     h += "<td>" + fmt(k["dwell_lost_s_per_episode"].get<double>(), 2) + "</td><td>" +
          (k["mean_speed_scale"].is_number() ? fmt(k["mean_speed_scale"].get<double>(), 3) : "–") +
          "</td></tr>";

@@ -90,17 +90,6 @@ struct Worker {
   std::string buffer;
 };
 
-bool write_all(int fd, const std::string& s) {
-  std::size_t off = 0;
-  while (off < s.size()) {
-    const ssize_t n = ::write(fd, s.data() + off, s.size() - off);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    off += static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
 // A worker: reads "EPISODE CONTROLLER" lines, answers "WALL_S\tLINE" lines.
 [[noreturn]] void worker_main(int in, int out, const Campaign& c, const CampaignBaseline& b,
                               const std::string& cases) {
@@ -142,12 +131,8 @@ Worker spawn(const Campaign& c, const CampaignBaseline& b, const std::string& ca
   int down[2], up[2];
   if (::pipe(down) != 0 || ::pipe(up) != 0)
     throw std::runtime_error(std::string("campaign: pipe: ") + std::strerror(errno));
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("campaign: fork: ") + std::strerror(errno));
+  const pid_t pid = fork_worker("campaign");
   if (pid == 0) {
-    // The parent may have died before the request: then end now.
-    if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(5);
     ::close(lock_fd);
     ::close(down[1]);
     ::close(up[0]);
@@ -167,6 +152,27 @@ Worker spawn(const Campaign& c, const CampaignBaseline& b, const std::string& ca
 }
 
 }  // namespace
+
+bool write_all(int fd, const void* data, std::size_t n) {
+  const auto* p = static_cast<const char*>(data);
+  std::size_t off = 0;
+  while (off < n) {
+    const ssize_t w = ::write(fd, p + off, n - off);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    off += static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+pid_t fork_worker(const char* what) {
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string(what) + ": fork: " + std::strerror(errno));
+  // The parent may have died before the request: then end now.
+  if (pid == 0 && (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent)) ::_exit(5);
+  return pid;
+}
 
 std::vector<nlohmann::ordered_json> read_json_lines(const std::string& path) {
   const std::string text = io::read_text_file(path, std::size_t{1} << 36);

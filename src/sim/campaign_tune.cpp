@@ -3,18 +3,15 @@
 // controller and `ssm` run in worker processes, the objective the mean paired
 // throughput relative to `ssm` under the safety constraints; the best point
 // and the start checked on another seed's draws.
-#include <poll.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <csignal>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
@@ -32,35 +29,30 @@ using nlohmann::ordered_json;
 // A tunable number: its key, where it lives, whether `ssm` sees it.
 struct Tunable {
   const char* key;
-  double& (*at)(Scenario&);
-  bool path_controllers;  // the path controllers use it too: ssm is run again
+  double (*value)(const Scenario&);  // its value in a parsed scenario
+  bool path_controllers;             // the path controllers use it too: ssm is run again
 };
 const Tunable kTunables[] = {
-    {"supervisor.df_sup", [](Scenario& s) -> double& { return s.supervisor.df_sup; }, false},
-    {"supervisor.df_inf", [](Scenario& s) -> double& { return s.supervisor.df_inf; }, false},
-    {"supervisor.min_suspension_s",
-     [](Scenario& s) -> double& { return s.supervisor.min_suspension_s; }, false},
-    {"supervisor.gamma_ramp_s", [](Scenario& s) -> double& { return s.supervisor.gamma_ramp_s; },
-     true},
-    {"generator.k_p", [](Scenario& s) -> double& { return s.generator.gains.k_p; }, false},
-    {"generator.k_o", [](Scenario& s) -> double& { return s.generator.gains.k_o; }, false},
-    {"generator.k_d", [](Scenario& s) -> double& { return s.generator.gains.k_d; }, false},
-    {"generator.alpha", [](Scenario& s) -> double& { return s.generator.gains.alpha; }, false},
-    {"generator.alpha_gradient",
-     [](Scenario& s) -> double& { return s.generator.gains.alpha_gradient; }, false},
-    {"generator.static_band_m",
-     [](Scenario& s) -> double& { return s.generator.gains.static_band_m; }, false},
-    {"generator.beta", [](Scenario& s) -> double& { return s.generator.gains.beta; }, false},
-    {"generator.beta_speed", [](Scenario& s) -> double& { return s.generator.gains.beta_speed; },
+    {"supervisor.df_sup", [](const Scenario& s) { return s.supervisor.df_sup; }, false},
+    {"supervisor.df_inf", [](const Scenario& s) { return s.supervisor.df_inf; }, false},
+    {"supervisor.min_suspension_s", [](const Scenario& s) { return s.supervisor.min_suspension_s; },
      false},
-    {"generator.max_brake", [](Scenario& s) -> double& { return s.generator.gains.max_brake; },
+    {"supervisor.gamma_ramp_s", [](const Scenario& s) { return s.supervisor.gamma_ramp_s; }, true},
+    {"generator.k_p", [](const Scenario& s) { return s.generator.gains.k_p; }, false},
+    {"generator.k_o", [](const Scenario& s) { return s.generator.gains.k_o; }, false},
+    {"generator.k_d", [](const Scenario& s) { return s.generator.gains.k_d; }, false},
+    {"generator.alpha", [](const Scenario& s) { return s.generator.gains.alpha; }, false},
+    {"generator.alpha_gradient", [](const Scenario& s) { return s.generator.gains.alpha_gradient; },
      false},
-    {"generator.guard_alpha", [](Scenario& s) -> double& { return s.generator.gains.guard_alpha; },
+    {"generator.static_band_m", [](const Scenario& s) { return s.generator.gains.static_band_m; },
      false},
-    {"generator.guard_beta", [](Scenario& s) -> double& { return s.generator.gains.guard_beta; },
+    {"generator.beta", [](const Scenario& s) { return s.generator.gains.beta; }, false},
+    {"generator.beta_speed", [](const Scenario& s) { return s.generator.gains.beta_speed; }, false},
+    {"generator.max_brake", [](const Scenario& s) { return s.generator.gains.max_brake; }, false},
+    {"generator.guard_alpha", [](const Scenario& s) { return s.generator.gains.guard_alpha; },
      false},
-    {"ssm.guard_margin_m", [](Scenario& s) -> double& { return s.generator.ssm.guard_margin_m; },
-     true},
+    {"generator.guard_beta", [](const Scenario& s) { return s.generator.gains.guard_beta; }, false},
+    {"ssm.guard_margin_m", [](const Scenario& s) { return s.generator.ssm.guard_margin_m; }, true},
 };
 
 const Tunable& tunable(const std::string& key) {
@@ -107,15 +99,12 @@ std::vector<PairedRun> run_paired(const Campaign& c, const CampaignBaseline& b, 
     int from;
   };
   std::vector<Child> children;
-  const pid_t parent = ::getpid();
   for (int w = 0; w < jobs; ++w) {
     int fds[2];
     if (::pipe(fds) != 0)
       throw std::runtime_error(std::string("tune: pipe: ") + std::strerror(errno));
-    const pid_t pid = ::fork();
-    if (pid < 0) throw std::runtime_error(std::string("tune: fork: ") + std::strerror(errno));
+    const pid_t pid = fork_worker("tune");
     if (pid == 0) {
-      if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(5);
       ::close(fds[0]);
       for (const Child& ch : children) ::close(ch.from);
       for (long k = w; k < n; k += jobs) {
@@ -133,14 +122,7 @@ std::vector<PairedRun> run_paired(const Campaign& c, const CampaignBaseline& b, 
           row[4] = t.value("ssm_violation_s", NAN);
         } catch (const std::exception&) {
         }
-        const char* p = reinterpret_cast<const char*>(row);
-        for (std::size_t left = sizeof row; left > 0;) {
-          const ssize_t r = ::write(fds[1], p, left);
-          if (r < 0 && errno == EINTR) continue;
-          if (r <= 0) ::_exit(4);
-          p += r;
-          left -= static_cast<std::size_t>(r);
-        }
+        if (!write_all(fds[1], row, sizeof row)) ::_exit(4);
       }
       ::_exit(0);
     }
@@ -181,22 +163,21 @@ std::vector<PairedRun> run_paired(const Campaign& c, const CampaignBaseline& b, 
 TunePaired summarise(const std::vector<PairedRun>& runs) {
   TunePaired p;
   p.episodes = static_cast<long>(runs.size());
-  double d_sum = 0.0, base = 0.0;
+  std::vector<double> d;
+  double base = 0.0;
   for (const PairedRun& r : runs) {
-    d_sum += r.tuned_thr - r.ssm_thr;
+    d.push_back(r.tuned_thr - r.ssm_thr);
     base += r.ssm_thr;
     if (r.contacts > 0) ++p.contact_episodes;
     if (r.violation_s > 0) ++p.violation_episodes;
     p.violation_s += r.violation_s;
   }
-  const double n = static_cast<double>(runs.size());
-  const double mean = d_sum / n, mean_base = base / n;
-  double ss = 0.0;
-  for (const PairedRun& r : runs) ss += std::pow(r.tuned_thr - r.ssm_thr - mean, 2);
-  const double half = runs.size() > 1 ? 1.96 * std::sqrt(ss / (n - 1) / n) : 0.0;
-  p.relative = mean / mean_base;
-  p.ci_lo = (mean - half) / mean_base;
-  p.ci_hi = (mean + half) / mean_base;
+  // As campaign.json's paired_vs_ssm: the differences' mean and interval over ssm's mean.
+  const MeanCi dt = mean_ci(d);
+  const double mean_base = base / static_cast<double>(runs.size());
+  p.relative = dt.mean / mean_base;
+  p.ci_lo = (dt.mean - dt.half) / mean_base;
+  p.ci_hi = (dt.mean + dt.half) / mean_base;
   return p;
 }
 
@@ -226,11 +207,7 @@ std::vector<std::string> tune_keys() {
 }
 
 double tuned_value(const Scenario& scenario, const std::string& key) {
-  return tunable(key).at(const_cast<Scenario&>(scenario));
-}
-
-void set_tuned(Scenario& scenario, const std::string& key, double value) {
-  tunable(key).at(scenario) = value;
+  return tunable(key).value(scenario);
 }
 
 std::string set_tuned_text(const std::string& text, const std::string& file, const std::string& key,
@@ -325,19 +302,13 @@ TuneResult tune_campaign(const Campaign& campaign, const TuneOptions& o) {
     return summarise(runs);
   };
 
-  std::FILE* log = nullptr;
+  std::ofstream log;
   if (!o.out_dir.empty()) {
     fs::create_directories(o.out_dir);
     const std::string path = (fs::path(o.out_dir) / "tune.jsonl").string();
-    log = std::fopen(path.c_str(), "w");
-    if (log == nullptr) throw std::runtime_error(path + ": cannot write");
+    log.open(path);
+    if (!log) throw std::runtime_error(path + ": cannot write");
   }
-  struct Close {
-    std::FILE*& f;
-    ~Close() {
-      if (f != nullptr) std::fclose(f);
-    }
-  } close_log{log};
 
   r.train_start = paired(r.start, o.train_seed, o.episodes, ssm_train);
   r.best = r.start;
@@ -367,10 +338,7 @@ TuneResult tune_campaign(const Campaign& campaign, const TuneOptions& o) {
     }
     j["value"] = value;
     ++r.evaluations;
-    if (log != nullptr) {
-      std::fprintf(log, "%s\n", j.dump().c_str());
-      std::fflush(log);
-    }
+    if (log.is_open()) log << j.dump() << std::endl;  // each line whole as it is made
     if (o.progress) o.progress(r.evaluations, r.found ? -best_value : NAN);
     return value;
   };
@@ -378,7 +346,8 @@ TuneResult tune_campaign(const Campaign& campaign, const TuneOptions& o) {
 
   // The check: the start and the best on the other seed's draws.
   r.check_start = paired(r.start, o.check_seed, o.check_episodes, ssm_check);
-  r.check_best = paired(r.best, o.check_seed, o.check_episodes, ssm_check);
+  r.check_best = r.best == r.start ? r.check_start  // nothing better: the same runs
+                                   : paired(r.best, o.check_seed, o.check_episodes, ssm_check);
 
   ordered_json j;
   j["campaign"] = campaign.name;

@@ -1045,6 +1045,15 @@ Scenario with_controller(Scenario sc, const std::string& name, const std::string
   return sc;
 }
 
+std::array<std::pair<const char*, double>, kStateCount> state_seconds(const SimSummary& s) {
+  return {{{"moving", s.moving_s},
+           {"dwelling", s.dwelling_s},
+           {"held", s.held_s},
+           {"suspended", s.suspended_s},
+           {"protective_stop", s.stopped_s},
+           {"other", s.other_s}}};
+}
+
 void add_cycle_time_loss(const Scenario& sc, SimSummary& summary) {
   if (sc.people.empty() && sc.replay.empty()) return;
   Scenario empty = sc;
@@ -1080,7 +1089,7 @@ nlohmann::json summary_json(const RobotModel& model, const Scenario& sc, const S
                            {"df", t.df},
                            {"cycle", t.cycle + 1},
                            {"waypoint", t.waypoint + 1}});
-  const json doc = {
+  json doc = {
       {"scenario", sc.name},
       {"file", sc.file},
       {"duration_s", s.duration_s},
@@ -1137,13 +1146,6 @@ nlohmann::json summary_json(const RobotModel& model, const Scenario& sc, const S
       {"holds", s.holds},
       {"false_stops", s.false_stops},
       {"false_stop_s", s.false_stop_s},
-      {"state_s",
-       {{"moving", s.moving_s},
-        {"dwelling", s.dwelling_s},
-        {"held", s.held_s},
-        {"suspended", s.suspended_s},
-        {"protective_stop", s.stopped_s},
-        {"other", s.other_s}}},
       {"dwell_lost_s", s.dwell_lost_s},
       {"mean_speed_scale", finite_or_null(s.mean_speed_scale)},
       {"body", to_string(sc.body_parts)},
@@ -1151,6 +1153,7 @@ nlohmann::json summary_json(const RobotModel& model, const Scenario& sc, const S
       {"throughput_cycles_per_h", s.throughput_cycles_per_h},
       {"cycle_time_loss_s", finite_or_null(s.cycle_time_loss_s)},
       {"joint_limits", limits}};
+  for (const auto& [name, seconds] : state_seconds(s)) doc["state_s"][name] = seconds;
   return doc;
 }
 

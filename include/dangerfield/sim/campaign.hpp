@@ -230,9 +230,8 @@ struct TuneParam {
 TuneParam parse_tune_param(const std::string& spec);
 /// The keys --tune accepts.
 std::vector<std::string> tune_keys();
-/// The base scenario's value of a key, and setting it (Error for an unknown key).
+/// The scenario's value of a key (Error for an unknown key).
 double tuned_value(const Scenario& scenario, const std::string& key);
-void set_tuned(Scenario& scenario, const std::string& key, double value);
 /// A scenario file's text with the key's value set (its comments are not kept).
 std::string set_tuned_text(const std::string& text, const std::string& file, const std::string& key,
                            double value);

@@ -311,6 +311,12 @@ class LogWriter {
 Scenario with_controller(Scenario scenario, const std::string& controller,
                          const std::string& key = "controller");
 
+/// Where a run's time went (s), in order, by the names summary.json's
+/// `state_s` gives them: moving, dwelling, held, suspended, protective_stop,
+/// other. The one list summary.json, the campaign's lines and its report use.
+constexpr int kStateCount = 6;
+std::array<std::pair<const char*, double>, kStateCount> state_seconds(const SimSummary& summary);
+
 /// Sets summary.cycle_time_loss_s: the mean cycle time less that of the same
 /// scenario with nobody, run here without outputs (nothing for a scenario
 /// with nobody). What `dangerfield sim` reports.
