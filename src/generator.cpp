@@ -51,6 +51,11 @@ void GeneratorGains::validate() const {
           guard_alpha);
   require(std::isfinite(guard_beta) && guard_beta >= 0.0, "guard_beta", "a finite value >= 0",
           guard_beta);
+  require(
+      std::isfinite(null_space_damping) && null_space_damping > 0.0 && null_space_damping <= 1.0,
+      "null_space_damping", "a value in (0, 1] (m per rad)", null_space_damping);
+  require(std::isfinite(null_space_gain) && null_space_gain >= 0.0 && null_space_gain <= 100.0,
+          "null_space_gain", "a value in [0, 100]", null_space_gain);
   require(std::isfinite(beta_speed) && beta_speed > 0.0, "beta_speed", "a finite value > 0",
           beta_speed);
   require(std::isfinite(max_brake) && max_brake > 0.0, "max_brake", "a finite value > 0",
@@ -194,6 +199,7 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
   contact_gradient_ = VecX::Zero(n);
   candidate_qd_ = VecX::Zero(n);
   if (params_.ssm_guard) ssm_.emplace(model, params_.ssm, a_max_, params_.max_obstacles);
+  null_space_ = params_.gains.null_space_evasion && model.dof() > 6;
 }
 
 void TrajectoryGenerator::plan_joint_move(const Eigen::Ref<const VecX>& from,
@@ -225,7 +231,7 @@ GeneratorOutput TrajectoryGenerator::make_output() const {
   const int n = model_->dof();
   GeneratorOutput out;
   for (VecX* v : {&out.q, &out.qd, &out.qdd, &out.qdd_requested, &out.attraction, &out.mu,
-                  &out.f_mu, &out.damping, &out.brake, &out.external})
+                  &out.f_mu, &out.damping, &out.brake, &out.external, &out.mu_tool})
     *v = VecX::Zero(n);
   out.field = field_.make_result();
   out.static_field = static_field_.make_result();
@@ -409,6 +415,20 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   const double gs_norm = grad_sdf.norm();
   const double gu_dot_gs = -out.attraction.dot(grad_sdf);
   out.mu = (-0.5 * (gu_norm * gs_norm + gu_dot_gs)) * grad_sdf;
+  if (null_space_) {
+    // Redundant arm: the tool's part out, mu <- N mu; a fixed-size 6x6 solve
+    // (damped least squares, Wampler 1986), N never formed.
+    Eigen::Matrix<double, 6, 6> jjt;
+    jjt.noalias() = jac * jac.transpose();
+    jjt.diagonal().array() += g.null_space_damping * g.null_space_damping;
+    const Vec6 jmu = jac * out.mu;
+    const Vec6 y = jjt.ldlt().solve(jmu);
+    out.mu_tool.noalias() = jac.transpose() * y;
+    out.mu -= out.mu_tool;
+    out.mu *= g.null_space_gain;
+  } else {
+    out.mu_tool.setZero();
+  }
   const double mu_qd = out.mu.dot(qd_);
   out.f_mu = out.mu;
   // P(qd) mu without squaring |qd| (a tiny qd would underflow to 0). Below

@@ -34,6 +34,7 @@ target_include_directories(test_kinetic_kernel PRIVATE ${PROJECT_SOURCE_DIR}/src
 dangerfield_test(test_realtime)
 target_link_libraries(test_realtime PRIVATE dangerfield::drivers dangerfield::cell dangerfield::peers)
 dangerfield_test(test_generator)
+dangerfield_test(test_null_space)
 dangerfield_test(test_supervisor)
 dangerfield_test(test_joint_tasks)
 dangerfield_test(test_sim)

@@ -199,17 +199,24 @@ TEST(Controllers, TheGuardsSuspensionAndGainsAreReadAndChecked) {
   EXPECT_TRUE(defaults.supervisor.ssm_resume);
   EXPECT_EQ(defaults.generator.gains.guard_alpha, 0.0);
   EXPECT_EQ(defaults.generator.gains.guard_beta, 0.0);
+  EXPECT_TRUE(defaults.generator.gains.null_space_evasion);
   const Scenario set = with("  ssm_suspend: field\n  ssm_resume: false\n",
-                            "  guard_alpha: 1.5\n  guard_beta: 2.0\n");
+                            "  guard_alpha: 1.5\n  guard_beta: 2.0\n  null_space_evasion: false\n"
+                            "  null_space_damping: 0.05\n  null_space_gain: 2\n");
   EXPECT_EQ(set.supervisor.ssm_suspend, SsmSuspend::kField);
   EXPECT_FALSE(set.supervisor.ssm_resume);
   EXPECT_EQ(set.generator.gains.guard_alpha, 1.5);
   EXPECT_EQ(set.generator.gains.guard_beta, 2.0);
-  const std::pair<std::string, std::string> bad[] = {{"  ssm_suspend: sometimes\n", ""},
-                                                     {"", "  guard_alpha: -1\n"},
-                                                     {"", "  guard_beta: .nan\n"}};
-  const char* keys[] = {"ssm_suspend", "guard_alpha", "guard_beta"};
-  for (int i = 0; i < 3; ++i) {
+  EXPECT_FALSE(set.generator.gains.null_space_evasion);
+  EXPECT_EQ(set.generator.gains.null_space_damping, 0.05);
+  EXPECT_EQ(set.generator.gains.null_space_gain, 2.0);
+  const std::pair<std::string, std::string> bad[] = {
+      {"  ssm_suspend: sometimes\n", ""}, {"", "  guard_alpha: -1\n"},
+      {"", "  guard_beta: .nan\n"},       {"", "  null_space_damping: 0\n"},
+      {"", "  null_space_gain: 1e9\n"},   {"", "  null_space_evasion: maybe\n"}};
+  const char* keys[] = {"ssm_suspend",        "guard_alpha",     "guard_beta",
+                        "null_space_damping", "null_space_gain", "null_space_evasion"};
+  for (int i = 0; i < 6; ++i) {
     try {
       (void)with(bad[i].first, bad[i].second);
       ADD_FAILURE() << keys[i] << " loaded a wrong value";

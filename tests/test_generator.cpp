@@ -242,7 +242,8 @@ struct EnergyAudit {
   double v0 = 0.0, supplied = 0.0, slack = 0.0, v = 0.0, worst_margin = 1e300;
   double dissipated_evasion = 0.0, dissipated_brake = 0.0;
   int steps = 0;
-  int guarded = 0;  // steps the SSM guard cut
+  int guarded = 0;    // steps the SSM guard cut
+  int projected = 0;  // steps the null-space projection took a part of mu out
 };
 
 // Softer gains than the defaults, so that the velocity limits are not reached
@@ -256,18 +257,25 @@ GeneratorParams audit_params() {
 }
 
 EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = false,
-                      bool joint_goal = false, bool ssm_guard = false) {
+                      bool joint_goal = false, bool ssm_guard = false,
+                      const RobotModel* robot = nullptr) {
   GeneratorParams params = audit_params();
   params.max_static_obstacles = 2;
   params.ssm_guard = ssm_guard;
   params.gains.guard_alpha = params.gains.alpha;  // every term of eq. 5 audited under the guard too
   params.gains.guard_beta = params.gains.beta;
-  Sim sim(params, irb140_unlimited_acceleration());
+  Sim sim(params, robot != nullptr ? *robot : irb140_unlimited_acceleration());
   RobotData data(sim.model);
   Rng rng(seed);
-  const VecX q0 = working_config(rng);
+  const int n = sim.model.dof();
+  // Another robot: a configuration at least 0.5 rad inside its limits.
+  VecX q0 = robot == nullptr ? working_config(rng) : rng.config(sim.model);
+  if (robot != nullptr) {
+    const VecX lo = sim.model.lower_limits(), hi = sim.model.upper_limits();
+    for (int k = 0; k < n; ++k) q0[k] = std::clamp(q0[k], lo[k] + 0.5, hi[k] - 0.5);
+  }
   VecX qg = q0;
-  for (int k = 0; k < 6; ++k) qg[k] += rng.uniform(-0.3, 0.3);
+  for (int k = 0; k < n; ++k) qg[k] += rng.uniform(-0.3, 0.3);
   const Eigen::Isometry3d target = tool_at(sim.model, qg);
   const auto person =
       testing::paper_person(Vec3(rng.uniform(-0.2, 0.3), rng.uniform(-0.3, 0.3), -0.3));
@@ -290,7 +298,7 @@ EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = 
   if (with_static) sim.in.static_obstacles = cell;
   const double h = sim.params.period_s;
   const auto& gains = sim.params.gains;
-  EXPECT_EQ(sim.gen.reset(q0, VecX::Zero(6)), GeneratorStatus::kOk);
+  EXPECT_EQ(sim.gen.reset(q0, VecX::Zero(n)), GeneratorStatus::kOk);
   EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);  // the hold step
   EnergyAudit a;
   VecX q = sim.out.q, qd = sim.out.qd;
@@ -308,6 +316,7 @@ EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = 
     if (sim.out.limited) break;  // the audit covers the steps before the limit stage acts
     ++a.steps;
     a.guarded += sim.out.ssm.valid && sim.out.ssm.speed_scale < 1.0;
+    a.projected += sim.out.mu_tool.norm() > 0.0;
     const VecX& acc = sim.out.qdd;
     const double eps = 1e-6;
     const double du_dir = (U(q + eps * qd) - U(q - eps * qd)) / (2 * eps);
@@ -322,6 +331,29 @@ EnergyAudit audit_run(double gamma_in_v, std::uint64_t seed, bool with_static = 
     a.worst_margin = std::min(a.worst_margin, a.supplied + a.slack - (a.v - a.v0));
   }
   return a;
+}
+
+// A redundant arm with the null-space evasion (docs/generator.md,
+// "Null-space evasion"): the projected mu still only dissipates through F,
+// so the audit holds on the iiwa 14, toward a pose and toward joints.
+TEST(Generator, PassiveWithNullSpaceEvasionOnARedundantArm) {
+  static const RobotModel iiwa = [] {
+    RobotDescription d = io::load_robot("iiwa14").description();
+    for (Joint& j : d.joints) j.limits.acceleration *= 50.0;
+    return RobotModel(d);
+  }();
+  const int runs = std::max(4, test_count(16));
+  int projected_runs = 0, audited = 0;
+  for (int r = 0; r < runs; ++r) {
+    const EnergyAudit a =
+        audit_run(1.0, 700 + static_cast<std::uint64_t>(r), r % 4 == 3, r % 2 == 1, false, &iiwa);
+    if (a.steps < 50) continue;  // left the limit stage's idle region at once
+    ++audited;
+    EXPECT_GE(a.worst_margin, -1e-9) << "run " << r << ": V(t) - V(0) exceeded the supplied energy";
+    projected_runs += a.projected > 10;
+  }
+  EXPECT_GT(audited, runs / 2);
+  EXPECT_GT(projected_runs, audited / 4);  // the projection acted in the audited steps
 }
 
 TEST(Generator, PassiveFromExternalWrenchToVelocity) {

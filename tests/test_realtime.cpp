@@ -152,6 +152,34 @@ TEST(RealTime, KinematicsAndFieldCycleAllocatesNothing) {
   }
 }
 
+// The generator's cycle on a redundant arm, the null-space projection of mu
+// in it (a 6 x 6 solve of fixed size), toward a pose beside a person.
+TEST(RealTime, NullSpaceEvasionAllocatesNothing) {
+  const RobotModel model = io::load_robot("iiwa14");
+  GeneratorParams gp;
+  ASSERT_TRUE(gp.gains.null_space_evasion);
+  TrajectoryGenerator gen(model, gp);
+  GeneratorInput in = gen.make_input();
+  GeneratorOutput out = gen.make_output();
+  const VecX q0 = (VecX(7) << 0.3, 0.7, 0.2, -1.4, 0.1, 0.9, 0.0).finished();
+  RobotData data(model);
+  forward_kinematics(model, data, q0);
+  Eigen::Isometry3d target = tool_pose(model, data);
+  target.translation() += Vec3(0.0, 0.3, -0.1);
+  in.target = target;
+  const std::vector<Obstacle> person = testing::paper_person(Vec3(-0.4, 0.0, -0.5));
+  in.obstacles = person;
+  ASSERT_EQ(gen.reset(q0, VecX::Zero(7)), GeneratorStatus::kOk);
+  long projected = 0;
+  AllocationCounter counter;
+  for (int k = 0; k < 1000; ++k) {
+    if (gen.update(in, out) != GeneratorStatus::kOk) break;
+    projected += out.mu_tool.squaredNorm() > 0.0;
+  }
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_GT(projected, 0);  // the projection ran
+}
+
 TEST(RealTime, CloudFieldAndVoxelFilterAllocateNothing) {
   const RobotModel model = io::load_robot("irb140");
   RobotData data(model);

@@ -73,6 +73,19 @@ struct GeneratorGains {
   /// alpha 0 0.689 and +0.1 % (docs/ssm.md, "The field under the guard").
   double guard_alpha = 0.0;
   double guard_beta = 0.0;
+  /// Redundant arms (dof > 6): the evasive action mu is projected onto the
+  /// null space of the tool Jacobian, mu <- N mu with N = I - J^T (J J^T +
+  /// lambda^2 I)^-1 J, so that it moves the elbow and upper arm away and not
+  /// the tool (docs/generator.md, "Null-space evasion"). false, or dof <= 6:
+  /// the paper's mu.
+  bool null_space_evasion = true;
+  /// lambda of N (J's unit: m per rad), > 0: the damping that keeps N
+  /// bounded at a singularity, where the tool's part left is lambda^2 /
+  /// (sigma^2 + lambda^2) of it along J's singular value sigma.
+  double null_space_damping = 0.01;
+  /// The projected mu is this times as strong (>= 0): it leaves the tool alone,
+  /// so it may push harder than the paper's mu.
+  double null_space_gain = 1.0;
 
   /// Throws Error naming the gain and what was expected.
   void validate() const;
@@ -224,14 +237,17 @@ struct GeneratorInput {
 /// One cycle's output: the next reference and every term of eq. 5, evaluated
 /// at the reference state the step started from (the last substep's).
 struct GeneratorOutput {
-  VecX q, qd, qdd;                 ///< Next joint reference after the limit stage.
-  VecX qdd_requested;              ///< Sum of the terms of eq. 5, before the limit stage.
-  VecX attraction;                 ///< J^T gamma K_P e = -gamma grad U^T.
-  VecX mu;                         ///< Eq. 6 (with gamma grad U in place of grad U).
-  VecX f_mu;                       ///< F(mu, qd) mu, eq. 7; the evasive term is alpha * f_mu.
-  VecX damping;                    ///< -K_D qd.
-  VecX brake;                      ///< -beta (dDF/dqd)^T.
-  VecX external;                   ///< J^T h_ext.
+  VecX q, qd, qdd;     ///< Next joint reference after the limit stage.
+  VecX qdd_requested;  ///< Sum of the terms of eq. 5, before the limit stage.
+  VecX attraction;     ///< J^T gamma K_P e = -gamma grad U^T.
+  VecX mu;             ///< Eq. 6 (with gamma grad U in place of grad U).
+  VecX f_mu;           ///< F(mu, qd) mu, eq. 7; the evasive term is alpha * f_mu.
+  VecX damping;        ///< -K_D qd.
+  VecX brake;          ///< -beta (dDF/dqd)^T.
+  VecX external;       ///< J^T h_ext.
+  /// The part of eq. 6's mu taken out by the null-space projection (the part
+  /// that would move the tool); zero without it. mu is what is left.
+  VecX mu_tool;
   double alpha = 0.0;              ///< alpha(q) used.
   double beta = 0.0;               ///< beta(q, qd) used.
   double potential = 0.0;          ///< U(q) (without gamma), 0 without a target.
@@ -361,6 +377,7 @@ class TrajectoryGenerator {
   VecX contact_gradient_;
   std::optional<SsmMonitor> ssm_;  // with ssm_guard
   VecX candidate_qd_;              // the guard's workspace
+  bool null_space_ = false;        // project mu (null_space_evasion and dof > 6)
   bool initialised_ = false;
   bool hold_next_ = false;  // the first update() after reset() emits the reset state
 };

@@ -82,21 +82,29 @@ void validated(YamlMap& m, const std::function<void()>& validate) {
 
 void read_generator(YamlMap m, GeneratorParams& p) {
   GeneratorGains& g = p.gains;
-  for (auto [key, value] :
-       {std::pair{"k_p", &g.k_p}, std::pair{"k_o", &g.k_o}, std::pair{"k_d", &g.k_d},
-        std::pair{"position_saturation", &g.position_saturation},
-        std::pair{"orientation_saturation", &g.orientation_saturation},
-        std::pair{"alpha", &g.alpha}, std::pair{"alpha_gradient", &g.alpha_gradient},
-        std::pair{"static_band_m", &g.static_band_m}, std::pair{"beta", &g.beta},
-        std::pair{"beta_speed", &g.beta_speed}, std::pair{"max_brake", &g.max_brake},
-        std::pair{"guard_alpha", &g.guard_alpha}, std::pair{"guard_beta", &g.guard_beta},
-        std::pair{"joint_damping_ratio", &g.joint_damping_ratio},
-        std::pair{"joint_braking_scale", &g.joint_braking_scale},
-        std::pair{"velocity_scale", &p.limits.velocity_scale},
-        std::pair{"acceleration_scale", &p.limits.acceleration_scale},
-        std::pair{"position_margin", &p.limits.position_margin},
-        std::pair{"max_tracking_error", &p.max_tracking_error}})
+  for (auto [key, value] : {std::pair{"k_p", &g.k_p},
+                            std::pair{"k_o", &g.k_o},
+                            std::pair{"k_d", &g.k_d},
+                            std::pair{"position_saturation", &g.position_saturation},
+                            std::pair{"orientation_saturation", &g.orientation_saturation},
+                            std::pair{"alpha", &g.alpha},
+                            std::pair{"alpha_gradient", &g.alpha_gradient},
+                            std::pair{"static_band_m", &g.static_band_m},
+                            std::pair{"beta", &g.beta},
+                            std::pair{"beta_speed", &g.beta_speed},
+                            std::pair{"max_brake", &g.max_brake},
+                            std::pair{"guard_alpha", &g.guard_alpha},
+                            std::pair{"guard_beta", &g.guard_beta},
+                            std::pair{"null_space_damping", &g.null_space_damping},
+                            std::pair{"null_space_gain", &g.null_space_gain},
+                            std::pair{"joint_damping_ratio", &g.joint_damping_ratio},
+                            std::pair{"joint_braking_scale", &g.joint_braking_scale},
+                            std::pair{"velocity_scale", &p.limits.velocity_scale},
+                            std::pair{"acceleration_scale", &p.limits.acceleration_scale},
+                            std::pair{"position_margin", &p.limits.position_margin},
+                            std::pair{"max_tracking_error", &p.max_tracking_error}})
     *value = m.get_double(key, *value);
+  g.null_space_evasion = m.get_bool("null_space_evasion", g.null_space_evasion);
   p.substeps = m.get_int("substeps", p.substeps);
   m.finish();
   validated(m, [&] { p.validate(); });
