@@ -169,7 +169,7 @@ TEST(Campaign, AnEpisodesDrawDependsOnlyOnTheSeedAndItsIndex) {
     const auto x = draw_episode(c, k).x;
     ASSERT_EQ(snap_draw(c, x), x) << "a draw is its own snap, episode " << k;
     for (int slot = 0; slot < c.dimension(); ++slot) {
-      const int p = param_of_slot(slot);
+      const int p = c.param_of_slot(slot);
       const double v = x[static_cast<std::size_t>(slot)];
       ASSERT_GE(v, c.dist[static_cast<std::size_t>(p)].lower()) << param_info(p).key;
       ASSERT_LE(v, c.dist[static_cast<std::size_t>(p)].upper()) << param_info(p).key;
@@ -186,6 +186,100 @@ TEST(Campaign, AnEpisodesDrawDependsOnlyOnTheSeedAndItsIndex) {
     EXPECT_NEAR(share, expected[g], 5.0 * std::sqrt(expected[g] * (1 - expected[g]) / n)) << g;
   }
   EXPECT_NEAR(height_sum / n, 1.75, 5.0 * 0.08 / std::sqrt(n));
+}
+
+// Work while they stay (docs/campaigns.md, "Work"): its draws come after
+// every person's visit ones, so a campaign without work keys draws as
+// before; each reach is in its place (own work or the shared area), hand
+// after hand, each hand back before the next, all within the stay, at the
+// height above the base scenario's floor; and the episode loads.
+TEST(Campaign, WorkAtTheGoalIsReachHandAfterHandWithinTheStay) {
+  const std::string work =
+      "  reach_per_min: {uniform: [6, 20]}\n"
+      "  reach_spread_m: 0.2\n"
+      "  shared_share: 0.3\n"
+      "  shared_depth_m: 0.4\n"
+      "  reach_hold_s: {uniform: [1, 3]}\n";
+  std::string text = campaign_text();
+  const Campaign plain = parse_campaign(text, "/tmp/c.yaml");
+  text.replace(text.find("  stay_s: {uniform: [1, 4]}\n"), 27, "  stay_s: {uniform: [20, 40]}\n");
+  text.replace(text.find("  reach: {choice: [none, right]}\n"), 33,
+               "  reach: {choice: [left, right]}\n");
+  text.insert(text.find("tracker:\n"), work);
+  const Campaign c = parse_campaign(text, "/tmp/c.yaml");
+  EXPECT_FALSE(plain.work);
+  ASSERT_TRUE(c.work);
+  ASSERT_EQ(c.dimension(), kEpisodeParams + 2 * (kPersonParams + kWorkParams));
+  for (long k = 0; k < 20; ++k) {
+    const auto a = draw_episode(plain, k).x, b = draw_episode(c, k).x;
+    for (int slot = 0; slot < plain.dimension(); ++slot) {
+      const int param = plain.param_of_slot(slot);
+      EXPECT_EQ(c.param_of_slot(slot), param);
+      if (param != kStayS && param != kReach) {
+        EXPECT_EQ(a[static_cast<std::size_t>(slot)], b[static_cast<std::size_t>(slot)]);
+      }
+    }
+    for (int person = 0; person < 2; ++person)
+      for (int param = kEntry; param < kParamCount; ++param)
+        EXPECT_EQ(c.param_of_slot(c.slot_of(person, param)), param);
+  }
+  CampaignBaseline baseline;
+  baseline.nominal_cycle_s = 20.0;
+  long reaches = 0, shared = 0;
+  for (long k = 0; k < 10; ++k) {
+    const EpisodeDraw d = draw_episode(c, k);
+    const std::string dir = std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios";
+    const Scenario sc =
+        parse_scenario(episode_scenario_yaml(c, baseline, d, "ssm", dir), dir + "/episode.yaml");
+    ASSERT_EQ(static_cast<double>(sc.people.size()), d.x[kPeopleCount]);
+    for (std::size_t i = 0; i < sc.people.size(); ++i) {
+      const auto at = [&](int param) {
+        return d.x[static_cast<std::size_t>(c.slot_of(static_cast<int>(i), param))];
+      };
+      const std::vector<PersonAction>& tl = sc.people[i].motion.timeline;
+      // The goal point, as person_node places it.
+      const std::string& goal = c.goals[static_cast<std::size_t>(at(kGoal))];
+      Eigen::Vector2d target(0.0, 0.0);
+      if (goal == "random") {
+        const double g = at(kGoalAngleDeg) * M_PI / 180.0;
+        target = at(kGoalRadiusM) * Eigen::Vector2d(std::cos(g), std::sin(g));
+      } else if (goal != "across") {
+        for (const auto& [name, xy] : c.places)
+          if (name == goal) target = Eigen::Vector2d(xy[0], xy[1]);
+      }
+      const Eigen::Vector2d inward = -target.normalized();
+      double lowered_until = -1.0;
+      bool last_right = at(kReach) != 2.0;  // so that the first reach is the `reach` hand
+      for (const PersonAction& e : tl) {
+        if (e.kind == PersonAction::Kind::kWalkTo) {
+          EXPECT_GE(e.at_s, lowered_until - 1e-9);  // leaves with the hand back
+          last_right = at(kReach) != 2.0;
+          continue;
+        }
+        if (e.kind == PersonAction::Kind::kLowerArm) {
+          EXPECT_EQ(e.right_arm, last_right);
+          lowered_until = e.at_s + e.duration_s;
+          continue;
+        }
+        ASSERT_EQ(e.kind, PersonAction::Kind::kReach);
+        EXPECT_NE(goal, "across");
+        ++reaches;
+        EXPECT_GE(e.at_s, lowered_until - 1e-9);  // the hand before is back
+        EXPECT_NE(e.right_arm, last_right);       // hand after hand
+        last_right = e.right_arm;
+        EXPECT_NEAR(e.point.z(), sc.floor_z_m + at(kReachHeightM), 1e-4);
+        const Eigen::Vector2d xy = e.point.head<2>();
+        const bool own = (xy - target).norm() <= 0.2 + 1e-3;
+        const bool in_shared = (xy - (target + 0.4 * inward)).norm() <= 0.1 + 1e-3;
+        EXPECT_TRUE(own || in_shared) << xy.transpose() << " for a goal at " << target.transpose();
+        shared += in_shared && !own;
+      }
+    }
+  }
+  std::printf("%ld work reaches, %ld into the shared area\n", reaches, shared);
+  EXPECT_GT(reaches, 40);
+  EXPECT_GT(shared, reaches / 10);
+  EXPECT_LT(shared, reaches / 2);
 }
 
 TEST(Campaign, ACaseFileReplaysItsEpisode) {

@@ -334,6 +334,37 @@ TEST(SyntheticPerson, WalksAtItsSpeedWithAGaitAndStops) {
   EXPECT_NEAR((at(b, "right_hand") - at(b, "right_elbow")).norm(), 0.28, 1e-6);
 }
 
+// A robot on a bench: the person stands on the floor below the base
+// (floor_z), walks on it and reaches to base-frame points as they are.
+TEST(SyntheticPerson, StandsOnAFloorBelowTheBase) {
+  sim::PersonParams p;
+  p.start = Vec3(1.5, 0.3, 0.0);
+  p.heading_deg = 180.0;
+  p.floor_z = -1.0;
+  PersonAction walk, reach;
+  walk.at_s = 0.5;
+  walk.point = Vec3(1.2, 0.3, 0.0);
+  walk.speed = 1.0;
+  reach.at_s = 2.0;
+  reach.kind = PersonAction::Kind::kReach;
+  reach.point = Vec3(0.9, 0.35, 0.1);  // just above a bench top at z = -0.1
+  reach.duration_s = 1.0;
+  p.timeline = {walk, reach};
+  SyntheticPerson person(p);
+  const SkeletonLayout& l = SyntheticPerson::layout();
+  const auto at = [&](const Skeleton& s, const char* j) {
+    return s.position[static_cast<std::size_t>(l.index(j))];
+  };
+  double lowest_foot = 1e9;
+  for (double t = 0.0; t < 4.0; t += 0.004)
+    lowest_foot = std::min(lowest_foot, at(person.update(t, Vec3::Zero()), "left_foot").z());
+  const Skeleton& s = person.update(4.0, Vec3::Zero());
+  EXPECT_NEAR(lowest_foot, -1.0 + 0.05, 0.01);  // on the floor while walking too
+  EXPECT_NEAR(at(s, "head").z(), -1.0 + 1.65, 0.03);
+  EXPECT_NEAR(at(s, "torso").x(), 1.2, 0.03);
+  EXPECT_LT((at(s, "right_hand") - reach.point).norm(), 1e-9);  // within reach: exactly there
+}
+
 // A person 0.9 m from the base, facing it, who guides the tool with the
 // right hand from 1 s to (0.5, 0.3, 1.1) over 2 s.
 sim::PersonParams guiding_person(PersonAction* guide) {

@@ -338,6 +338,52 @@ TEST(Sim, HeadOnWaitsWithoutContact) {
   EXPECT_EQ(s.limit_violations, 0);
 }
 
+// The shared bench (scenarios/shared_bench.yaml, 2 of its 4 cycles): the
+// iiwa on a bench, a person working at the bench's front for the whole run.
+// SSM's guard keeps every controller that has it clear of the true person,
+// and danger_field+ssm finishes before ssm (docs/generator.md, "A shared
+// bench": 12 % more throughput on average over six timelines).
+TEST(Sim, TheSharedBenchIsSafeAndTheGuardedFieldIsFaster) {
+  Scenario sc = load_scenario(scenario_path("shared_bench"));
+  sc.task.cycles = 2;
+  sc.duration_s = 200.0;
+  EXPECT_EQ(sc.floor_z_m, -1.0);
+  ASSERT_EQ(sc.people.size(), 1u);
+  EXPECT_EQ(sc.people[0].motion.floor_z, -1.0);
+  RunOptions opt;
+  opt.keep_records = false;
+  opt.stop_when_done = true;
+  double done_at[2] = {0.0, 0.0};
+  int i = 0;
+  for (const char* c : {"ssm", "danger_field+ssm"}) {
+    const SimSummary s = run_scenario(with_controller(sc, c), opt).summary;
+    std::printf(
+        "shared bench, %s: done at %.1f s, true least separation %.3f m, %.3f s of "
+        "true S < S_p within the assumptions\n",
+        c, s.done_at_s, s.true_min_separation_m, s.true_ssm_violation_by_reason_s[2]);
+    ASSERT_TRUE(s.done) << c;
+    // What SSM's rule cost, by link: every held period whole, the slowed ones in part.
+    double slowdown = 0.0;
+    ASSERT_EQ(s.ssm_slowdown_by_link_s.size(), 4u);
+    for (const auto& [link, seconds] : s.ssm_slowdown_by_link_s) {
+      std::printf("  %s %.1f s", link.c_str(), seconds);
+      slowdown += seconds;
+    }
+    std::printf("\n");
+    EXPECT_GE(slowdown, s.held_s - 1e-6) << c;
+    EXPECT_LE(slowdown, s.held_s + s.moving_s + 1e-6) << c;
+    EXPECT_EQ(s.ssm_slowdown_by_link_s[3].first, "wrist");
+    EXPECT_GT(s.ssm_slowdown_by_link_s[3].second, 0.5 * slowdown) << c;  // the tool's link
+    EXPECT_EQ(s.true_contacts_moving, 0) << c;
+    EXPECT_EQ(s.true_ssm_violation_by_reason_s[2], 0.0) << c;  // within_assumptions
+    EXPECT_EQ(s.protective_stops, 0) << c;
+    EXPECT_EQ(s.static_contacts, 0) << c;
+    EXPECT_EQ(s.limit_violations, 0) << c;
+    done_at[i++] = s.done_at_s;
+  }
+  EXPECT_LT(done_at[1], done_at[0]);
+}
+
 TEST(Sim, SameSeedSameLogDifferentSeedDifferentLog) {
   Scenario sc = load_scenario(scenario_path("head_on"));
   sc.duration_s = 10.0;
@@ -632,6 +678,8 @@ TEST(Sim, ScenarioValuesOutsideTheirRangesAreErrors) {
          "arm.delay_s: expected a value in [0, 1] s");
   expect("start_q_deg", "arm: {natural_frequency_hz: 1e9}\nstart_q_deg",
          "arm.natural_frequency_hz: expected a value in [0.1, 50] Hz");
+  expect("start_q_deg", "floor_z_m: -6\nstart_q_deg",
+         "floor_z_m: expected a value in [-5, 1] m (the floor's height in the base frame)");
   expect("start: [3.0, 0.5]", "start: [1e300, 0.5]",
          "person.start: expected a point within 100 m of the base");
   // Waypoints nobody can reach, or outside the joint limits (never wrapped).

@@ -53,10 +53,16 @@ const std::array<CampaignParamInfo, kParamCount> kParams = {{
     {"people", "visits", 1, 10, "visits", true},
     {"people", "arrival_phase", 0, 10, "task cycles", false},
     {"people", "height_m", 1.2, 2.2, "m", false},
+    {"people", "reach_per_min", 0, 60, "per minute", false},
+    {"people", "reach_spread_m", 0, 1, "m", false},
+    {"people", "shared_share", 0, 1, "", false},
+    {"people", "shared_depth_m", 0, 1.5, "m", false},
+    {"people", "reach_hold_s", 0.2, 30, "s", false},
 }};
 // Each parameter's value when the file leaves it out (documented).
-const std::array<double, kParamCount> kDefaults = {
-    1, 30, 0.05, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 1.2, 0, 0, 1.0, 0.5, 0, 1.0, 5, 1, 0.5, 1.75};
+const std::array<double, kParamCount> kDefaults = {1, 30,  0.05, 0, 0, 0,   0,   0.5, 0,   0,
+                                                   0, 0,   1.2,  0, 0, 1.0, 0.5, 0,   1.0, 5,
+                                                   1, 0.5, 1.75, 0, 0, 0,   0.3, 2};
 const std::vector<std::string> kEntries = {"south", "east", "north", "west"};
 const std::vector<std::string> kReaches = {"none", "left", "right"};
 const std::vector<std::string> kLayouts = {"nite15", "azure_kinect32"};
@@ -87,6 +93,12 @@ struct Stream {
 
 // Draws are kept to 1e-4 of their unit: short lines, exact in the files.
 double round4(double v) { return std::round(v * 1e4) / 1e4; }
+
+// The streams of the people's work reaches (person i: kWorkStream + i), apart
+// from every slot's; and at most this many reaches a visit (10 visits of
+// them and their walks stay inside a timeline's 10 000 events).
+constexpr long kWorkStream = 1L << 40;
+constexpr std::size_t kMaxWorkReaches = 450;
 
 double draw(const Distribution& d, bool integer, Stream& s) {
   switch (d.kind) {
@@ -268,8 +280,18 @@ std::pair<double, double> Distribution::box() const {
   return {a, a};
 }
 
-int param_of_slot(int slot) {
-  return slot < kEpisodeParams ? slot : kEntry + (slot - kEpisodeParams) % kPersonParams;
+int Campaign::param_of_slot(int slot) const {
+  if (slot < kEpisodeParams) return slot;
+  const int visits = kEpisodeParams + kPersonParams * max_people;
+  if (slot < visits) return kEntry + (slot - kEpisodeParams) % kPersonParams;
+  return kReachPerMin + (slot - visits) % kWorkParams;
+}
+
+int Campaign::slot_of(int person, int param) const {
+  if (param < kEntry) return param;
+  if (param < kReachPerMin) return kEpisodeParams + person * kPersonParams + (param - kEntry);
+  return kEpisodeParams + kPersonParams * max_people + person * kWorkParams +
+         (param - kReachPerMin);
 }
 
 Campaign load_campaign(const std::string& path) {
@@ -350,8 +372,10 @@ Campaign parse_campaign(const std::string& text, const std::string& path) {
     }
     YamlMap m = root.map(section);
     for (int p = 0; p < kParamCount; ++p)
-      if (std::string(kParams[static_cast<std::size_t>(p)].section) == section)
+      if (std::string(kParams[static_cast<std::size_t>(p)].section) == section) {
         c.dist[static_cast<std::size_t>(p)] = read_distribution(c, m, p);
+        if (p >= kReachPerMin && m.has(kParams[static_cast<std::size_t>(p)].key)) c.work = true;
+      }
     m.finish();
   }
   c.max_people = static_cast<int>(c.dist[kPeopleCount].upper());
@@ -365,7 +389,7 @@ EpisodeDraw draw_episode(const Campaign& c, long k) {
   d.seed = static_cast<std::uint32_t>(Stream(c.seed, k, -1).next() & 0x7fffffffU);
   d.x.resize(static_cast<std::size_t>(c.dimension()));
   for (int slot = 0; slot < c.dimension(); ++slot) {
-    const int param = param_of_slot(slot);
+    const int param = c.param_of_slot(slot);
     Stream s(c.seed, k, slot);
     d.x[static_cast<std::size_t>(slot)] = draw(c.dist[static_cast<std::size_t>(param)],
                                                kParams[static_cast<std::size_t>(param)].integer, s);
@@ -376,7 +400,7 @@ EpisodeDraw draw_episode(const Campaign& c, long k) {
 std::vector<double> snap_draw(const Campaign& c, std::vector<double> x) {
   x.resize(static_cast<std::size_t>(c.dimension()), 0.0);
   for (int slot = 0; slot < c.dimension(); ++slot) {
-    const int param = param_of_slot(slot);
+    const int param = c.param_of_slot(slot);
     const Distribution& d = c.dist[static_cast<std::size_t>(param)];
     double& v = x[static_cast<std::size_t>(slot)];
     if (!std::isfinite(v)) v = d.lower();
@@ -438,7 +462,49 @@ double deg_of(const Vec2& v) { return std::atan2(v.y(), v.x()) * 180.0 / M_PI; }
 // stop short of it, face it (turned by heading), maybe reach to it, stay,
 // and walk back; visit v reaches the goal at (arrival_phase + v) nominal
 // cycles, or as soon as they are back from the one before.
-YAML::Node person_node(const Campaign& c, const double* x, const YAML::Node& body, double cycle_s) {
+
+// Work while they stay (reach_per_min > 0 and a hand to reach with): from
+// arrival to leaving, reaches start after exponential pauses, hand after
+// hand (the first the `reach` one); each goes to their own work (within
+// reach_spread_m of the goal point) or, with shared_share, shared_depth_m
+// past it toward the base (the shared area), stays 0.5-1.5 reach_hold_s,
+// and the hand comes back before the next. x: CampaignParam values from kEntry.
+struct WorkReach {
+  double at_s, move_s, hold_s;
+  bool right;
+  Vec3 point;
+};
+std::vector<WorkReach> work_reaches(const double* x, const Vec2& target, double floor_z,
+                                    double from, double until, Stream& s) {
+  const auto& p = [&](int param) { return x[param - kEntry]; };
+  std::vector<WorkReach> out;
+  const double rate = p(kReachPerMin) / 60.0;
+  bool right = static_cast<int>(p(kReach)) == 2;
+  const Vec2 in = target.norm() > 1e-9 ? Vec2(-target.normalized()) : Vec2(-1.0, 0.0);
+  double t = from;
+  while (out.size() < kMaxWorkReaches) {
+    t += -std::log(1.0 - s.uniform()) / rate;
+    WorkReach w;
+    w.move_s = round4(0.6 + 0.6 * s.uniform());
+    w.hold_s = round4(p(kReachHoldS) * (0.5 + s.uniform()));
+    const bool shared = s.uniform() < p(kSharedShare);
+    const double a = 2.0 * M_PI * s.uniform(), r = p(kReachSpreadM) * std::sqrt(s.uniform());
+    const Vec2 around = r * Vec2(std::cos(a), std::sin(a));
+    const Vec2 xy =
+        shared ? Vec2(target + p(kSharedDepthM) * in + 0.5 * around) : Vec2(target + around);
+    w.at_s = round4(t);
+    if (w.at_s + 2.0 * w.move_s + w.hold_s > until) break;
+    w.right = right;
+    w.point = Vec3(round4(xy.x()), round4(xy.y()), round4(floor_z + p(kReachHeightM)));
+    out.push_back(w);
+    t = w.at_s + 2.0 * w.move_s + w.hold_s;
+    right = !right;
+  }
+  return out;
+}
+
+YAML::Node person_node(const Campaign& c, const double* x, const YAML::Node& body, double cycle_s,
+                       Stream& work) {
   const auto& p = [&](int param) { return x[param - kEntry]; };
   const std::array<Vec2, 4> sides = {Vec2(0, -1), Vec2(1, 0), Vec2(0, 1), Vec2(-1, 0)};
   const Vec2 u = sides[static_cast<std::size_t>(p(kEntry))];
@@ -497,10 +563,23 @@ YAML::Node person_node(const Campaign& c, const double* x, const YAML::Node& bod
         shortest(round4(std::clamp(deg_of(target - stop) + p(kHeadingDeg), -360.0, 360.0)));
     const double arrive = at + walk;
     double leave = arrive + stay;
-    if (reach > 0) {
+    if (reach > 0 && p(kReachPerMin) > 0.0) {
+      // Work: reaches over the stay, each hand back before the next.
+      for (const WorkReach& w :
+           work_reaches(x, target, c.base.floor_z_m, arrive, arrive + stay, work)) {
+        const char* arm = w.right ? "right" : "left";
+        YAML::Node r = event(w.at_s, "reach", flow_seq({w.point.x(), w.point.y(), w.point.z()}));
+        r["arm"] = arm;
+        r["duration_s"] = shortest(w.move_s);
+        YAML::Node l = event(w.at_s + w.move_s + w.hold_s, "lower_arm", YAML::Node(arm));
+        l["duration_s"] = shortest(w.move_s);
+      }
+    }
+    if (reach > 0 && p(kReachPerMin) <= 0.0) {
       const double move = round4(std::clamp(stay / 3.0, 0.2, 1.0));
       YAML::Node r =
-          event(arrive + 0.1, "reach", flow_seq({target.x(), target.y(), p(kReachHeightM)}));
+          event(arrive + 0.1, "reach",
+                flow_seq({target.x(), target.y(), round4(c.base.floor_z_m + p(kReachHeightM))}));
       r["arm"] = reach == 1 ? "left" : "right";
       r["duration_s"] = shortest(round4(move));
       const double lower = std::max(arrive + 0.1 + move, arrive + stay - move);
@@ -566,8 +645,14 @@ std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& bas
   if (count > 0) {
     YAML::Node people(YAML::NodeType::Sequence);
     for (int i = 0; i < count; ++i) {
-      YAML::Node person = person_node(c, draw.x.data() + kEpisodeParams + i * kPersonParams, body,
-                                      baseline.nominal_cycle_s);
+      // The person's values in CampaignParam order from kEntry; work's defaults without work.
+      std::array<double, kParamCount - kEntry> x{};
+      for (int param = kEntry; param < kParamCount; ++param)
+        x[static_cast<std::size_t>(param - kEntry)] =
+            param < kReachPerMin || c.work ? draw.x[static_cast<std::size_t>(c.slot_of(i, param))]
+                                           : kDefaults[static_cast<std::size_t>(param)];
+      Stream work(c.seed, draw.episode, kWorkStream + i);
+      YAML::Node person = person_node(c, x.data(), body, baseline.nominal_cycle_s, work);
       YAML::Node tracker(YAML::NodeType::Map);
       const char* keys[] = {"rate_hz",        "latency_s",    "noise_m", "dropout",
                             "low_confidence", "loss_per_min", "loss_s"};
@@ -655,6 +740,10 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
   j["false_stop_s"] = s.false_stop_s;
   for (const auto& [name, seconds] : state_seconds(s)) j["state_s"][name] = seconds;
   j["dwell_lost_s"] = s.dwell_lost_s;
+  // Which part of the arm SSM's speed rule was held back by (link names).
+  j["ssm_slowdown_by_link_s"] = nlohmann::ordered_json::object();
+  for (const auto& [link, seconds] : s.ssm_slowdown_by_link_s)
+    j["ssm_slowdown_by_link_s"][link] = seconds;
   j["mean_speed_scale"] = num(s.mean_speed_scale);
   j["protective_stops"] = s.protective_stops;
   j["suspensions"] = s.suspensions_total;

@@ -246,6 +246,7 @@ std::string write_campaign_report(const std::string& out_dir) {
     // Mean seconds per episode in each state, and of dwell thrown away.
     const auto kStates = state_seconds(SimSummary{});  // the names, in order
     double state_sum[kStateCount] = {}, dwell_lost = 0.0, scale_sum = 0.0;
+    std::vector<std::pair<std::string, double>> slowdown;  // s by link (lines before it: none)
     long scale_eps = 0;        // episodes with a mean speed scale (time off a dwell in RUNNING)
     long true_reason[3] = {};  // episodes with true S < S_p_true for each reason
     double ssm_total = 0.0, ssm_max = 0.0, true_total = 0.0, true_within_max = 0.0;
@@ -272,6 +273,14 @@ std::string write_campaign_report(const std::string& out_dir) {
         for (int i = 0; i < kStateCount; ++i)
           state_sum[i] += get(j["state_s"], kStates[static_cast<std::size_t>(i)].first, 0);
       dwell_lost += get(j, "dwell_lost_s", 0);
+      if (j.contains("ssm_slowdown_by_link_s") && j["ssm_slowdown_by_link_s"].is_object())
+        for (const auto& [link, seconds] : j["ssm_slowdown_by_link_s"].items())
+          if (seconds.is_number()) {
+            auto it = std::find_if(slowdown.begin(), slowdown.end(),
+                                   [&](const auto& e) { return e.first == link; });
+            if (it == slowdown.end()) it = slowdown.insert(slowdown.end(), {link, 0.0});
+            it->second += seconds.get<double>();
+          }
       if (j.contains("mean_speed_scale") && j["mean_speed_scale"].is_number()) {
         scale_sum += j["mean_speed_scale"].get<double>();
         ++scale_eps;
@@ -329,6 +338,9 @@ std::string write_campaign_report(const std::string& out_dir) {
       per_state[kStates[static_cast<std::size_t>(i)].first] = state_sum[i] / n_eps;
     k["state_s_per_episode"] = per_state;
     k["dwell_lost_s_per_episode"] = dwell_lost / n_eps;
+    ordered_json by_link = ordered_json::object();
+    for (const auto& [link, seconds] : slowdown) by_link[link] = seconds / n_eps;
+    k["ssm_slowdown_by_link_s_per_episode"] = by_link;
     k["mean_speed_scale"] = num(scale_eps > 0 ? scale_sum / static_cast<double>(scale_eps) : NAN);
     k["episodes_not_done"] = not_done;
     k["episodes_with_static_contact"] = statics;

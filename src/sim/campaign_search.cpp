@@ -109,7 +109,7 @@ SearchResult search_worst(const Campaign& c, const CampaignBaseline& b, const Se
   const std::string& name = c.controllers[static_cast<std::size_t>(o.controller)];
   std::vector<double> lower(static_cast<std::size_t>(c.dimension())), upper(lower.size());
   for (int slot = 0; slot < c.dimension(); ++slot) {
-    const int param = param_of_slot(slot);
+    const int param = c.param_of_slot(slot);
     const Distribution& d = c.dist[static_cast<std::size_t>(param)];
     lower[static_cast<std::size_t>(slot)] = d.lower();
     upper[static_cast<std::size_t>(slot)] = d.upper();

@@ -65,6 +65,7 @@ void read_person(YamlMap m, Scenario& s, bool first) {
   PersonParams& p = person.motion;
   const auto start = io::as_doubles(m.file(), m.required("start"), m.child("start"), 2);
   p.start = Vec3(start[0], start[1], 0.0);
+  p.floor_z = s.floor_z_m;
   check(p.start.norm() <= kMaxDistance, m, "start", "a point within 100 m of the base (m)");
   p.heading_deg = in_range(m, "heading_deg", p.heading_deg, -360.0, 360.0, "deg");
   p.height = positive(m, "height", p.height);
@@ -287,6 +288,9 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   check(seed >= 0, root, "seed", "an integer >= 0");
   s.seed = static_cast<std::uint64_t>(seed);
   s.start_q = io::read_joints_deg(root, model, "start_q_deg");
+  // A robot on a bench or a pedestal: the floor below its base (before the people stand on it).
+  s.floor_z_m =
+      in_range(root, "floor_z_m", 0.0, -5.0, 1.0, "m (the floor's height in the base frame)");
   bool age_given = false;
   io::read_control(root, model, s.generator, s.supervisor, s.task, &s.start_q, &age_given);
   if (root.has("arm")) {

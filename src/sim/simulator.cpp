@@ -681,6 +681,14 @@ class SummaryBuilder {
     if (in_hold_) ++sum_.holds;
     in_hold_ = false;
   }
+  // What SSM's speed rule cost, by the arm's link whose pair set it.
+  void slowdown(const SsmResult& ssm, double speed_scale, double period) {
+    if (!ssm.valid || ssm.worst_link < 0 ||
+        ssm.worst_link >= static_cast<int>(sum_.ssm_slowdown_by_link_s.size()))
+      return;
+    sum_.ssm_slowdown_by_link_s[static_cast<std::size_t>(ssm.worst_link)].second +=
+        (1.0 - std::clamp(speed_scale, 0.0, 1.0)) * period;
+  }
   // Where the cycle's time went.
   void state_time(SupervisorState state, bool dwelling, bool held, double speed_scale,
                   double period) {
@@ -828,6 +836,8 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   LeastClearance person_clearance, guide_clearance, cell_clearance;
   std::vector<std::uint8_t> not_guides;  // the complement of people.guide_skip()
   SimResult result;
+  for (const WireLink& link : model.links())
+    result.summary.ssm_slowdown_by_link_s.emplace_back(link.name, 0.0);
   SummaryBuilder summary(result.summary);
   const long steps = static_cast<long>(std::ceil(sc.duration_s / period));
   if (options.keep_records) result.records.reserve(static_cast<std::size_t>(steps));
@@ -934,6 +944,8 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     }
     summary.held(held, allows, period);
     summary.state_time(state, out.dwelling, hold, out.speed_scale, period);
+    if (state == SupervisorState::kRunning && !out.dwelling)
+      summary.slowdown(commanded, out.speed_scale, period);
 
     // The record, the caller's view, the task's cycles and the transitions.
     CycleRecord r{
@@ -1154,6 +1166,9 @@ nlohmann::json summary_json(const RobotModel& model, const Scenario& sc, const S
       {"cycle_time_loss_s", finite_or_null(s.cycle_time_loss_s)},
       {"joint_limits", limits}};
   for (const auto& [name, seconds] : state_seconds(s)) doc["state_s"][name] = seconds;
+  doc["ssm_slowdown_by_link_s"] = nlohmann::json::object();
+  for (const auto& [link, seconds] : s.ssm_slowdown_by_link_s)
+    doc["ssm_slowdown_by_link_s"][link] = seconds;
   return doc;
 }
 

@@ -53,7 +53,7 @@ const SkeletonLayout& SyntheticPerson::layout() {
 
 SyntheticPerson::SyntheticPerson(PersonParams params)
     : params_(std::move(params)),
-      position_(params_.start.x(), params_.start.y(), 0.0),
+      position_(params_.start.x(), params_.start.y(), params_.floor_z),
       heading_(params_.heading_deg * M_PI / 180.0),
       skeleton_(Skeleton::for_layout(layout())) {
   std::stable_sort(params_.timeline.begin(), params_.timeline.end(),
@@ -82,7 +82,7 @@ void SyntheticPerson::start(const PersonAction& a, double t, const Vec3& tool) {
       layout().index(a.right_arm ? "right_hand" : "left_hand"))];
   switch (a.kind) {
     case PersonAction::Kind::kWalkTo:
-      walk_target_ = Vec3(a.point.x(), a.point.y(), 0.0);
+      walk_target_ = Vec3(a.point.x(), a.point.y(), params_.floor_z);
       walk_speed_ = a.speed;
       face_after_ = a.face_deg;
       break;

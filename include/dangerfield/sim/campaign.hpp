@@ -34,8 +34,9 @@ struct Distribution {
   double upper() const { return box().second; }
 };
 
-/// The parameters of an episode, in the order of its draw vector: the number
-/// of people, the tracker's, then kPersonParams for each of max_people.
+/// The parameters of an episode: the number of people, the tracker's, then
+/// kPersonParams for each of max_people, then (Campaign::work) kWorkParams
+/// for each of them: the order of its draw vector.
 enum CampaignParam : int {
   kPeopleCount,
   kRateHz,
@@ -60,10 +61,17 @@ enum CampaignParam : int {
   kVisits,         ///< How many times they come.
   kArrivalPhase,   ///< When they first reach the goal, in task cycles from t = 0.
   kHeightM,        ///< Standing height (m).
+  // Work while they stay (a campaign that gives any of these keys; docs/campaigns.md, "Work"):
+  kReachPerMin,   ///< Reaches a minute while they stay, hand after hand (0: the one reach).
+  kReachSpreadM,  ///< Their own work: a reach lands within this of the goal point (m).
+  kSharedShare,   ///< The share of the reaches that go into the shared area instead.
+  kSharedDepthM,  ///< How far past the goal point toward the base those go (m).
+  kReachHoldS,    ///< How long a hand stays where it reached, on average (s).
   kParamCount
 };
-constexpr int kEpisodeParams = kEntry;               ///< The per-episode ones.
-constexpr int kPersonParams = kParamCount - kEntry;  ///< The per-person ones.
+constexpr int kEpisodeParams = kEntry;                   ///< The per-episode ones.
+constexpr int kPersonParams = kReachPerMin - kEntry;     ///< The per-person ones (a visit).
+constexpr int kWorkParams = kParamCount - kReachPerMin;  ///< The per-person work ones.
 constexpr int kMaxCampaignPeople = 6;
 
 /// A parameter's key in the campaign file ("people.speed_mps"), its sane
@@ -76,8 +84,6 @@ struct CampaignParamInfo {
   bool integer;
 };
 const CampaignParamInfo& param_info(int param);
-/// The parameter of a slot of the draw vector.
-int param_of_slot(int slot);
 
 struct Campaign {
   std::string file;  ///< The campaign file (messages, the report).
@@ -95,8 +101,17 @@ struct Campaign {
   std::vector<std::pair<std::string, std::array<double, 2>>> places;
   std::vector<std::string> goals;  ///< The goal vocabulary: the places, across, random.
   std::array<Distribution, kParamCount> dist;
+  /// The file gives a work key (people.reach_per_min ...): the draw vector
+  /// holds kWorkParams more per person, after every person's visit ones (so
+  /// that a campaign without them draws as it did before they existed).
+  bool work = false;
   /// The dimension of an episode's draw vector.
-  int dimension() const { return kEpisodeParams + kPersonParams * max_people; }
+  int dimension() const {
+    return kEpisodeParams + (kPersonParams + (work ? kWorkParams : 0)) * max_people;
+  }
+  /// The parameter of a slot of the draw vector, and the slot of a person's parameter.
+  int param_of_slot(int slot) const;
+  int slot_of(int person, int param) const;
 };
 
 /// Loads and validates a campaign file; io::ConfigError names the file, line

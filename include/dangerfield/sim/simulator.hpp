@@ -78,6 +78,9 @@ struct Scenario {
   /// a campaign's case files set it, as its episodes end there).
   bool end_when_done = false;
   std::uint64_t seed = 1;
+  /// The floor's height in the base frame (`floor_z_m`, m): the synthetic
+  /// people stand on it (a robot on a bench: minus the bench's height).
+  double floor_z_m = 0.0;
   GeneratorParams generator;
   SupervisorParams supervisor;
   Task task;
@@ -230,6 +233,12 @@ struct SimSummary {
   double moving_s = 0.0, dwelling_s = 0.0, held_s = 0.0, suspended_s = 0.0, stopped_s = 0.0,
          other_s = 0.0;
   double dwell_lost_s = 0.0;
+  /// What SSM's speed rule cost (s) and which part of the arm set it: the
+  /// sum of (1 - sigma) x period over RUNNING off a dwell, by the link of the
+  /// least S - S_p of the commanded motion (each of RobotModel::links() by
+  /// name, in order; 0 for a controller that never slows). A hold costs its
+  /// whole period.
+  std::vector<std::pair<std::string, double>> ssm_slowdown_by_link_s;
   /// The controller's mean speed scale (SupervisorOutput::speed_scale) over
   /// the task's time in RUNNING off a dwell (moving or held): for SSM
   /// controllers the guard's mean sigma (1: never slowed; NaN: no such time).

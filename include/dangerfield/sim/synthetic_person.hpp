@@ -34,9 +34,13 @@ struct PersonAction {
 };
 
 struct PersonParams {
-  Vec3 start = Vec3(3.0, 0.0, 0.0);    ///< Floor position (z ignored).
-  double heading_deg = 180.0;          ///< Facing direction, from +x towards +y.
-  double height = 1.75;                ///< Standing height (m); the body scales with it.
+  Vec3 start = Vec3(3.0, 0.0, 0.0);  ///< Floor position (z ignored).
+  double heading_deg = 180.0;        ///< Facing direction, from +x towards +y.
+  double height = 1.75;              ///< Standing height (m); the body scales with it.
+  /// The floor's height in the base frame (m): 0 for a robot on the floor,
+  /// minus the bench's height for one on a bench. The body stands on it;
+  /// reach and guide points are base-frame points as they are.
+  double floor_z = 0.0;
   std::vector<PersonAction> timeline;  ///< Sorted by at_s.
 };
 
