@@ -200,6 +200,15 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
   candidate_qd_ = VecX::Zero(n);
   if (params_.ssm_guard) ssm_.emplace(model, params_.ssm, a_max_, params_.max_obstacles);
   null_space_ = params_.gains.null_space_evasion && model.dof() > 6;
+  // The projected mu adds no equilibrium while alpha x gain <= 1
+  // (docs/generator.md, "Null-space evasion"): refused beyond.
+  const GeneratorGains& g = params_.gains;
+  if (null_space_ && std::max(g.alpha, g.guard_alpha) * g.null_space_gain > 1.0)
+    throw Error("null_space_gain",
+                "expected alpha and guard_alpha times null_space_gain <= 1 on a redundant arm "
+                "(no equilibrium but the goal), got " +
+                    std::to_string(std::max(g.alpha, g.guard_alpha)) + " x " +
+                    std::to_string(g.null_space_gain));
 }
 
 void TrajectoryGenerator::plan_joint_move(const Eigen::Ref<const VecX>& from,

@@ -539,6 +539,66 @@ TEST(Generator, NoSpuriousEquilibria) {
   EXPECT_GT(evading, n / 4) << "the evasive term was rarely active: the test would be vacuous";
 }
 
+// The iiwa with the null-space evasion: at rest the projected term is
+// shorter than the attraction by the bound of docs/generator.md ("Null-space
+// evasion"), 1 - alpha G |grad SDF|^2 / (|grad SDF|^2 + g^2), toward a pose
+// and toward joints; and a product alpha x gain above 1 is refused.
+TEST(Generator, NoSpuriousEquilibriaWithNullSpaceEvasion) {
+  const RobotModel iiwa = io::load_robot("iiwa14");
+  Rng rng(35);
+  const auto inner = [&] {  // 0.5 rad inside every limit
+    VecX q = rng.config(iiwa);
+    for (int k = 0; k < 7; ++k)
+      q[k] = std::clamp(q[k], iiwa.lower_limits()[k] + 0.5, iiwa.upper_limits()[k] - 0.5);
+    return q;
+  };
+  const int n = test_count(4000);
+  int evading = 0;
+  for (const double gain : {1.0, 0.5}) {
+    GeneratorParams p;
+    p.gains.null_space_gain = gain;
+    Sim sim(p, iiwa);
+    const double g0 = p.gains.alpha_gradient;
+    for (int i = 0; i < n / 2; ++i) {
+      const VecX q = inner();
+      const auto person = testing::paper_person(
+          Vec3(rng.uniform(-0.8, 0.3), rng.uniform(-0.6, 0.6), rng.uniform(-0.8, 0.0)));
+      sim.in.obstacles = person;
+      sim.in.has_joint_target = i % 3 == 2;
+      if (sim.in.has_joint_target) {
+        sim.in.target.reset();
+        sim.in.joint_target.q = inner();
+        sim.gen.plan_joint_move(q, sim.in.joint_target.q, sim.in.joint_target);
+      } else {
+        sim.in.target = tool_at(iiwa, inner());
+      }
+      ASSERT_EQ(sim.gen.reset(q, VecX::Zero(7)), GeneratorStatus::kOk);
+      ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk) << "case " << i;
+      const double gu = sim.out.attraction.norm();
+      ASSERT_GT(gu, 1e-9);
+      // alpha(q) = alpha / (|grad SDF|^2 + g^2): |grad SDF|^2 from it.
+      const double grad2 = sim.out.alpha > 0.0 ? p.gains.alpha / sim.out.alpha - g0 * g0 : 0.0;
+      const double bound = 1.0 - p.gains.alpha * gain * grad2 / (grad2 + g0 * g0);
+      const double ratio = (sim.out.attraction + sim.out.alpha * sim.out.mu).norm() / gu;
+      ASSERT_GE(ratio, bound - 1e-9) << "case " << i;
+      ASSERT_GT(ratio, 1e-6) << "case " << i;
+      evading += sim.out.alpha * sim.out.mu.norm() > 0.01 * gu;
+    }
+  }
+  EXPECT_GT(evading, n / 20)
+      << "the projected evasion was rarely active: the test would be vacuous";
+  GeneratorParams too_strong;
+  too_strong.gains.null_space_gain = 1.5;
+  try {
+    TrajectoryGenerator gen(iiwa, too_strong);
+    ADD_FAILURE() << "alpha x null_space_gain = 1.5 was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("null_space_gain"), std::string::npos) << e.what();
+  }
+  // A non-redundant arm does not project: any gain is accepted there.
+  (void)TrajectoryGenerator(irb140(), too_strong);
+}
+
 TEST(Generator, ReachesGoals) {
   // Default gains; the numbers are reported (bench/goal_sweep compares gains).
   const testing::GoalTrials r =
