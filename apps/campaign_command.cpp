@@ -94,6 +94,9 @@ CampaignCommand::CampaignCommand(CLI::App& app) {
                    "Search the worst people instead of sampling: worst_separation or "
                    "worst_ssm_violation (NLopt over the distributions' box)")
       ->check(CLI::IsMember({"worst_separation", "worst_ssm_violation"}));
+  cmd_->add_option("--set", set_,
+                   "Set a key of the base scenario (KEY=VALUE, repeatable; e.g. "
+                   "generator.guard_alpha=0): the same people on a variant of the cell");
   cmd_->add_option("--tune", tune_,
                    "Tune a number of the base scenario in [LO, HI] (KEY=LO:HI, repeatable; e.g. "
                    "generator.guard_beta=0:10): NLopt maximises the objective against ssm "
@@ -171,7 +174,7 @@ static std::pair<int, std::string> run_program(const std::vector<std::string>& a
 }
 
 int CampaignCommand::slurm() const {
-  const sim::Campaign campaign = sim::load_campaign(file_);
+  const sim::Campaign campaign = load();
   sim::SlurmOptions o;
   o.out_dir = out_;
   o.program = std::filesystem::read_symlink("/proc/self/exe").string();
@@ -218,7 +221,7 @@ int CampaignCommand::slurm() const {
 }
 
 int CampaignCommand::search() const {
-  const sim::Campaign campaign = sim::load_campaign(file_);
+  const sim::Campaign campaign = load();
   sim::SearchOptions o;
   sim::search_objective_from_string(search_, o.objective);
   o.budget = budget_;
@@ -259,9 +262,15 @@ int CampaignCommand::search() const {
   return 0;
 }
 
+sim::Campaign CampaignCommand::load() const {
+  sim::Campaign campaign = sim::load_campaign(file_);
+  sim::apply_settings(campaign, set_);
+  return campaign;
+}
+
 int CampaignCommand::tune() const {
   if (objective_.empty()) throw Error("--objective", "throughput, with --tune");
-  const sim::Campaign campaign = sim::load_campaign(file_);
+  const sim::Campaign campaign = load();
   sim::TuneOptions o;
   for (const std::string& spec : tune_) o.params.push_back(sim::parse_tune_param(spec));
   if (!controller_.empty()) o.controller = controller_;
@@ -315,6 +324,8 @@ int CampaignCommand::run() const {
       (!file_.empty() ? 1 : 0) + (!report_.empty() ? 1 : 0) + (!collect_.empty() ? 1 : 0);
   if (modes != 1)
     throw Error("campaign", "a campaign file (with --out), or --report DIR, or --collect DIR");
+  if (!set_.empty() && file_.empty())
+    throw Error("--set", "with a campaign file: --report and --collect read what the run made");
   if (!report_.empty()) {
     sim::write_campaign_report(report_);
     std::printf("wrote %s/campaign.json and %s/report.html\n", report_.c_str(), report_.c_str());
@@ -333,7 +344,7 @@ int CampaignCommand::run() const {
   if (!objective_.empty()) throw Error("--objective", "only with --tune");
   if (!search_.empty()) return search();
   if (slurm_) return slurm();
-  const sim::Campaign campaign = sim::load_campaign(file_);
+  const sim::Campaign campaign = load();
   sim::CampaignOptions options;
   options.out_dir = out_;
   options.jobs = jobs_;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "dangerfield/sim/campaign.hpp"
+
 namespace dangerfield::app {
 
 /// Adds the subcommand to `app`; run() runs it if it was parsed and returns
@@ -19,7 +21,9 @@ class CampaignCommand {
   CLI::App* cmd_ = nullptr;
   int search() const;
   int tune() const;
+  sim::Campaign load() const;  // the campaign file with --set applied
   std::vector<std::string> tune_;
+  std::vector<std::string> set_;  // --set KEY=VALUE
   std::string objective_;
   long tune_episodes_ = 40, check_episodes_ = 200;
   unsigned long train_seed_ = 0, check_seed_ = 0;

@@ -282,6 +282,47 @@ TEST(Campaign, WorkAtTheGoalIsReachHandAfterHandWithinTheStay) {
   EXPECT_LT(shared, reaches / 2);
 }
 
+// --set KEY=VALUE: a variant of the base scenario on the same people (the
+// draws do not move), refused for what the campaign makes and for bad
+// values, kept in the text so that a directory of other settings refuses to
+// resume, and passed on to Slurm's tasks.
+TEST(Campaign, SetMakesAVariantOfTheBaseOnTheSamePeople) {
+  const std::string dir = temp_dir("set");
+  const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text()));
+  Campaign v = c;
+  apply_settings(v, {"generator.guard_alpha=0.5", "ssm.guard_margin_m=0.02"});
+  EXPECT_EQ(v.base.generator.gains.guard_alpha, 0.5);
+  EXPECT_EQ(v.base.generator.ssm.guard_margin_m, 0.02);
+  EXPECT_EQ(c.base.generator.gains.guard_alpha, 0.0);
+  EXPECT_NE(v.scenario_text, c.scenario_text);
+  for (long k = 0; k < 5; ++k) EXPECT_EQ(draw_episode(v, k).x, draw_episode(c, k).x);
+  const std::pair<const char*, const char*> bad[] = {
+      {"task.cycles=2", "the campaign makes it"},  {"person.height=1.8", "the campaign makes it"},
+      {"generator.guard_alpha=-1", "guard_alpha"}, {"generator.no_such_gain=1", "no_such_gain"},
+      {"generator.guard_alpha", "KEY=VALUE"},      {"generator.guard_alpha=[1, 2]", "KEY=VALUE"},
+      {"Generator.guard_alpha=1", "KEY=VALUE"}};
+  for (const auto& [spec, what] : bad) {
+    Campaign w = c;
+    try {
+      apply_settings(w, {spec});
+      ADD_FAILURE() << spec << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("--set"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << spec << ": " << e.what();
+    }
+  }
+  prepare_campaign_dir(c, dir + "/out");
+  EXPECT_THROW(prepare_campaign_dir(v, dir + "/out"), std::exception);  // not a resume of it
+  SlurmOptions o;
+  o.out_dir = dir + "/out";
+  o.program = "/usr/bin/dangerfield";
+  EXPECT_NE(slurm_script(v, o).find(" --set 'generator.guard_alpha=0.5' --set "
+                                    "'ssm.guard_margin_m=0.02'"),
+            std::string::npos)
+      << slurm_script(v, o);
+  fs::remove_all(dir);
+}
+
 TEST(Campaign, ACaseFileReplaysItsEpisode) {
   const std::string dir = temp_dir("case");
   const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text()));

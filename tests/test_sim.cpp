@@ -350,6 +350,18 @@ TEST(Sim, TheSharedBenchIsSafeAndTheGuardedFieldIsFaster) {
   EXPECT_EQ(sc.floor_z_m, -1.0);
   ASSERT_EQ(sc.people.size(), 1u);
   EXPECT_EQ(sc.people[0].motion.floor_z, -1.0);
+  {  // the redundant arm's evasion: alpha x null_space_gain <= 1, refused at load beyond
+    std::string text = read_file(scenario_path("shared_bench"));
+    text.replace(text.find("  guard_beta: 0.0\n"), 17, "  guard_beta: 0.0\n  null_space_gain: 2\n");
+    try {
+      (void)parse_scenario(text, scenario_path("shared_bench"));
+      ADD_FAILURE() << "null_space_gain 2 with guard_alpha 1 was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("generator.null_space_gain: expected alpha and"),
+                std::string::npos)
+          << e.what();
+    }
+  }
   RunOptions opt;
   opt.keep_records = false;
   opt.stop_when_done = true;

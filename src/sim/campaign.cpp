@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -292,6 +293,60 @@ int Campaign::slot_of(int person, int param) const {
   if (param < kReachPerMin) return kEpisodeParams + person * kPersonParams + (param - kEntry);
   return kEpisodeParams + kPersonParams * max_people + person * kWorkParams +
          (param - kReachPerMin);
+}
+
+std::string set_scenario_key(const std::string& text, const std::string& file,
+                             const std::string& key, const std::string& value) {
+  YAML::Node root = YAML::Clone(io::load_yaml_text(text, file));
+  const std::size_t dot = key.find('.');
+  const YAML::Node scalar = YAML::Load(value);
+  if (dot == std::string::npos) {
+    root[key] = scalar;
+  } else {
+    const std::string section = key.substr(0, dot), name = key.substr(dot + 1);
+    if (!root[section]) root[section] = YAML::Node(YAML::NodeType::Map);
+    root[section][name] = scalar;
+  }
+  YAML::Emitter out;
+  out << root;
+  return std::string(out.c_str()) + "\n";
+}
+
+void apply_settings(Campaign& c, const std::vector<std::string>& settings) {
+  for (const std::string& spec : settings) {
+    const std::size_t eq = spec.find('=');
+    const std::string key = eq == std::string::npos ? "" : spec.substr(0, eq);
+    const std::string value = eq == std::string::npos ? "" : spec.substr(eq + 1);
+    const auto name_ok = [](const std::string& k) {
+      const std::size_t dot = k.find('.');
+      const auto word = [](const std::string& w) {
+        return !w.empty() && w.size() <= 64 && std::all_of(w.begin(), w.end(), [](char ch) {
+          return std::islower(static_cast<unsigned char>(ch)) ||
+                 std::isdigit(static_cast<unsigned char>(ch)) || ch == '_';
+        });
+      };
+      return dot == std::string::npos ? word(k) : word(k.substr(0, dot)) && word(k.substr(dot + 1));
+    };
+    if (!name_ok(key) || value.empty() || value.size() > 200 ||
+        value.find_first_of("\n{}[]:#,&*!|>'\"%@`") != std::string::npos)
+      throw Error("--set",
+                  "KEY=VALUE with KEY a scenario key (generator.guard_alpha, seed) and "
+                  "VALUE a number, true/false or a name, got " +
+                      io::excerpt(spec));
+    // People and the task are the campaign's: not these.
+    for (const char* own : {"person", "people", "max_people", "task", "controller", "name"})
+      if (key == own || key.rfind(std::string(own) + ".", 0) == 0)
+        throw Error("--set", std::string("a key other than ") + own +
+                                 " (the campaign makes it), got " + io::excerpt(spec));
+    const std::string text = set_scenario_key(c.scenario_text, c.scenario_file, key, value);
+    try {
+      c.base = parse_scenario(text, c.scenario_file);
+    } catch (const Error& e) {  // its line is the edited text's: the key and what was expected
+      throw Error("--set", spec + ": " + (e.key().empty() ? "" : e.key() + ": ") + e.expected());
+    }
+    c.scenario_text = text;
+    c.settings.push_back(spec);
+  }
 }
 
 Campaign load_campaign(const std::string& path) {

@@ -15,6 +15,10 @@ struct Campaign;
 
 /// The shortest text that reads back as exactly v ("0.1", "1e-05"; .inf, .nan as YAML).
 std::string shortest(double v);
+/// A scenario file's text with `key` ("name" or "section.name") set to the
+/// YAML scalar `value` (its comments are not kept): --tune's and --set's edit.
+std::string set_scenario_key(const std::string& text, const std::string& file,
+                             const std::string& key, const std::string& value);
 /// Writes a file whole or not at all (a temporary file renamed over it).
 void write_file_atomically(const std::string& path, const std::string& text);
 /// The complete lines of a JSON-lines file (results, parts, searches), parsed;

@@ -272,7 +272,9 @@ std::string slurm_script(const Campaign& c, const SlurmOptions& o) {
   if (!o.data_dir.empty()) t += "export DANGERFIELD_DATA_DIR=" + q(o.data_dir) + "\n";
   t += "exec " + q(o.program) + " campaign " + q(fs::absolute(c.file).lexically_normal().string()) +
        " --out " + q(out) + " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(o.array_size) +
-       "\" --jobs \"${SLURM_CPUS_PER_TASK:-1}\" --quiet\n";
+       "\" --jobs \"${SLURM_CPUS_PER_TASK:-1}\" --quiet";
+  for (const std::string& setting : c.settings) t += " --set " + q(setting);
+  t += "\n";
   return t;
 }
 

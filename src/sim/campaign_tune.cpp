@@ -213,14 +213,7 @@ double tuned_value(const Scenario& scenario, const std::string& key) {
 std::string set_tuned_text(const std::string& text, const std::string& file, const std::string& key,
                            double value) {
   (void)tunable(key);
-  YAML::Node root = YAML::Clone(io::load_yaml_text(text, file));
-  const std::size_t dot = key.find('.');
-  const std::string section = key.substr(0, dot), name = key.substr(dot + 1);
-  if (!root[section]) root[section] = YAML::Node(YAML::NodeType::Map);
-  root[section][name] = shortest(value);
-  YAML::Emitter out;
-  out << root;
-  return std::string(out.c_str()) + "\n";
+  return set_scenario_key(text, file, key, shortest(value));
 }
 
 TuneParam parse_tune_param(const std::string& spec) {

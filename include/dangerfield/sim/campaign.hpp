@@ -89,7 +89,8 @@ struct Campaign {
   std::string file;  ///< The campaign file (messages, the report).
   std::string name;
   std::string scenario_file;             ///< The base scenario (cell, robot, task, controller).
-  std::string scenario_text;             ///< Its text, read once.
+  std::string scenario_text;             ///< Its text, read once (and --set's keys set).
+  std::vector<std::string> settings;     ///< The --set KEY=VALUE applied (apply_settings).
   Scenario base;                         ///< Parsed (its people are replaced).
   std::vector<std::string> controllers;  ///< Names (docs/ssm.md); each episode runs them all.
   long episodes = 0;
@@ -113,6 +114,13 @@ struct Campaign {
   int param_of_slot(int slot) const;
   int slot_of(int person, int param) const;
 };
+
+/// Sets keys of the campaign's base scenario (`dangerfield campaign --set
+/// KEY=VALUE`, in order): its text (so a results directory made with other
+/// settings refuses to resume) and `base`, checked as the scenario file
+/// would be; Error("--set") names what was wrong. The people, the task, the
+/// controller and the name stay the campaign's.
+void apply_settings(Campaign& campaign, const std::vector<std::string>& settings);
 
 /// Loads and validates a campaign file; io::ConfigError names the file, line
 /// and key of anything wrong (docs/campaigns.md).
