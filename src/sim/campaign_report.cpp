@@ -274,12 +274,14 @@ std::string write_campaign_report(const std::string& out_dir) {
           state_sum[i] += get(j["state_s"], kStates[static_cast<std::size_t>(i)].first, 0);
       dwell_lost += get(j, "dwell_lost_s", 0);
       if (j.contains("ssm_slowdown_by_link_s") && j["ssm_slowdown_by_link_s"].is_object())
-        for (const auto& [link, seconds] : j["ssm_slowdown_by_link_s"].items())
-          if (seconds.is_number()) {
+        for (const auto& item : j["ssm_slowdown_by_link_s"].items())
+          if (item.value().is_number()) {
+            const std::string& link =
+                item.key();  // not a structured binding: clang 14 captures none
             auto it = std::find_if(slowdown.begin(), slowdown.end(),
                                    [&](const auto& e) { return e.first == link; });
             if (it == slowdown.end()) it = slowdown.insert(slowdown.end(), {link, 0.0});
-            it->second += seconds.get<double>();
+            it->second += item.value().get<double>();
           }
       if (j.contains("mean_speed_scale") && j["mean_speed_scale"].is_number()) {
         scale_sum += j["mean_speed_scale"].get<double>();
