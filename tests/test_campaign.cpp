@@ -529,6 +529,8 @@ TEST(Campaign, TheReportCountsWhatTheLinesSay) {
     a["dwell_lost_s"] = k == 2 ? 2.0 : 0.0;
     // The guard's mean sigma: a's 0.5 0.6 0.7 and one with none; ssm's lines without the key.
     a["mean_speed_scale"] = k == 3 ? nlohmann::json() : nlohmann::json(0.5 + 0.1 * k);
+    // SSM's slowdown by link: a's wrist 4 s a line, its forearm 2 s in line 1 only; ssm's none.
+    a["ssm_slowdown_by_link_s"] = {{"forearm", k == 1 ? 2.0 : 0.0}, {"wrist", 4.0}};
     lines += a.dump() + "\n" + s.dump() + "\n";
   }
   write(dir + "/out/episodes.jsonl", lines);
@@ -560,6 +562,9 @@ TEST(Campaign, TheReportCountsWhatTheLinesSay) {
   EXPECT_DOUBLE_EQ(a["dwell_lost_s_per_episode"].get<double>(), 0.5);
   EXPECT_NEAR(a["mean_speed_scale"].get<double>(), 0.6, 1e-12);  // over the lines that have one
   EXPECT_TRUE(s["mean_speed_scale"].is_null());
+  EXPECT_DOUBLE_EQ(a["ssm_slowdown_by_link_s_per_episode"]["wrist"].get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(a["ssm_slowdown_by_link_s_per_episode"]["forearm"].get<double>(), 0.5);
+  EXPECT_TRUE(s["ssm_slowdown_by_link_s_per_episode"].empty());  // lines without the key
   // Throughput: mean 115 with its 95 % interval (sd of 100..130 = 12.91).
   EXPECT_DOUBLE_EQ(s["throughput_cycles_per_h"]["mean"].get<double>(), 115.0);
   const double half = 1.96 * std::sqrt(500.0 / 3.0) / 2.0;
