@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -32,6 +33,20 @@ double braking_speed(double distance, double a_max, double h) noexcept {
 }
 
 }  // namespace
+
+void GeneratorGains::validate_for_dof(int dof) const {
+  // The projected mu is shorter than the attraction while alpha x gain <= 1.
+  const double a = std::max(alpha, guard_alpha);
+  if (dof > 6 && null_space_evasion && a * null_space_gain > 1.0) {
+    char got[64];
+    std::snprintf(got, sizeof got, "%g x %g", a, null_space_gain);
+    throw Error("null_space_gain",
+                std::string("expected alpha and guard_alpha times null_space_gain <= 1 on a "
+                            "redundant arm (no equilibrium but the goal, docs/generator.md), "
+                            "got ") +
+                    got);
+  }
+}
 
 void GeneratorGains::validate() const {
   require(std::isfinite(k_p) && k_p >= 0.0, "k_p", "a finite value >= 0", k_p);
@@ -200,15 +215,7 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
   candidate_qd_ = VecX::Zero(n);
   if (params_.ssm_guard) ssm_.emplace(model, params_.ssm, a_max_, params_.max_obstacles);
   null_space_ = params_.gains.null_space_evasion && model.dof() > 6;
-  // The projected mu adds no equilibrium while alpha x gain <= 1
-  // (docs/generator.md, "Null-space evasion"): refused beyond.
-  const GeneratorGains& g = params_.gains;
-  if (null_space_ && std::max(g.alpha, g.guard_alpha) * g.null_space_gain > 1.0)
-    throw Error("null_space_gain",
-                "expected alpha and guard_alpha times null_space_gain <= 1 on a redundant arm "
-                "(no equilibrium but the goal), got " +
-                    std::to_string(std::max(g.alpha, g.guard_alpha)) + " x " +
-                    std::to_string(g.null_space_gain));
+  params_.gains.validate_for_dof(n);
 }
 
 void TrajectoryGenerator::plan_joint_move(const Eigen::Ref<const VecX>& from,

@@ -89,6 +89,11 @@ struct GeneratorGains {
 
   /// Throws Error naming the gain and what was expected.
   void validate() const;
+  /// For an arm of `dof` joints: on a redundant one with the null-space
+  /// evasion, alpha and guard_alpha times null_space_gain at most 1 (no
+  /// equilibrium but the goal, docs/generator.md); throws
+  /// Error("null_space_gain") otherwise. Not real-time (setup).
+  void validate_for_dof(int dof) const;
 };
 
 /// Limit stage: the fractions of the model's velocity and acceleration limits

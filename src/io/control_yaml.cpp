@@ -195,6 +195,12 @@ void read_generator_sections(YamlMap& root, GeneratorParams& g) {
 void read_control(YamlMap& root, const RobotModel& model, GeneratorParams& g, SupervisorParams& s,
                   Task& task, const VecX* start_q, bool* max_age_given) {
   read_generator_sections(root, g);
+  if (root.has("generator")) {  // the gains against the robot: at the generator's keys
+    YamlMap m = root.map("generator");
+    validated(m, [&] { g.gains.validate_for_dof(model.dof()); });
+  } else {
+    validated(root, [&] { g.gains.validate_for_dof(model.dof()); });
+  }
   read_supervisor(root.map("supervisor"), s, max_age_given);
   read_controller(root, s, g);
   read_task(root.map("task"), model, task, start_q, g.limits.position_margin);

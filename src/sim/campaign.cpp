@@ -512,12 +512,6 @@ YAML::Node flow_seq(std::initializer_list<double> v) {
 
 double deg_of(const Vec2& v) { return std::atan2(v.y(), v.x()) * 180.0 / M_PI; }
 
-// One person's entry in people:, from their slots of the draw: they start at
-// their side of the cell and, per visit, walk to their goal (or across),
-// stop short of it, face it (turned by heading), maybe reach to it, stay,
-// and walk back; visit v reaches the goal at (arrival_phase + v) nominal
-// cycles, or as soon as they are back from the one before.
-
 // Work while they stay (reach_per_min > 0 and a hand to reach with): from
 // arrival to leaving, reaches start after exponential pauses, hand after
 // hand (the first the `reach` one); each goes to their own work (within
@@ -558,6 +552,12 @@ std::vector<WorkReach> work_reaches(const double* x, const Vec2& target, double 
   return out;
 }
 
+// One person's entry in people:, from their slots of the draw: they start at
+// their side of the cell and, per visit, walk to their goal (or across),
+// stop short of it, face it (turned by heading), maybe reach to it or work
+// there (work_reaches), stay, and walk back; visit v reaches the goal at
+// (arrival_phase + v) nominal cycles, or as soon as they are back from the
+// one before.
 YAML::Node person_node(const Campaign& c, const double* x, const YAML::Node& body, double cycle_s,
                        Stream& work) {
   const auto& p = [&](int param) { return x[param - kEntry]; };
@@ -629,8 +629,7 @@ YAML::Node person_node(const Campaign& c, const double* x, const YAML::Node& bod
         YAML::Node l = event(w.at_s + w.move_s + w.hold_s, "lower_arm", YAML::Node(arm));
         l["duration_s"] = shortest(w.move_s);
       }
-    }
-    if (reach > 0 && p(kReachPerMin) <= 0.0) {
+    } else if (reach > 0) {
       const double move = round4(std::clamp(stay / 3.0, 0.2, 1.0));
       YAML::Node r =
           event(arrive + 0.1, "reach",

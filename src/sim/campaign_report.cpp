@@ -246,9 +246,10 @@ std::string write_campaign_report(const std::string& out_dir) {
     // Mean seconds per episode in each state, and of dwell thrown away.
     const auto kStates = state_seconds(SimSummary{});  // the names, in order
     double state_sum[kStateCount] = {}, dwell_lost = 0.0, scale_sum = 0.0;
-    std::vector<std::pair<std::string, double>> slowdown;  // s by link (lines before it: none)
-    long scale_eps = 0;        // episodes with a mean speed scale (time off a dwell in RUNNING)
-    long true_reason[3] = {};  // episodes with true S < S_p_true for each reason
+    ordered_json slowdown =
+        ordered_json::object();  // s by link, first seen first (older lines: none)
+    long scale_eps = 0;          // episodes with a mean speed scale (time off a dwell in RUNNING)
+    long true_reason[3] = {};    // episodes with true S < S_p_true for each reason
     double ssm_total = 0.0, ssm_max = 0.0, true_total = 0.0, true_within_max = 0.0;
     std::vector<double> thr, cl;
     for (const auto& j : r) {
@@ -275,14 +276,8 @@ std::string write_campaign_report(const std::string& out_dir) {
       dwell_lost += get(j, "dwell_lost_s", 0);
       if (j.contains("ssm_slowdown_by_link_s") && j["ssm_slowdown_by_link_s"].is_object())
         for (const auto& item : j["ssm_slowdown_by_link_s"].items())
-          if (item.value().is_number()) {
-            const std::string& link =
-                item.key();  // not a structured binding: clang 14 captures none
-            auto it = std::find_if(slowdown.begin(), slowdown.end(),
-                                   [&](const auto& e) { return e.first == link; });
-            if (it == slowdown.end()) it = slowdown.insert(slowdown.end(), {link, 0.0});
-            it->second += item.value().get<double>();
-          }
+          if (item.value().is_number())
+            slowdown[item.key()] = slowdown.value(item.key(), 0.0) + item.value().get<double>();
       if (j.contains("mean_speed_scale") && j["mean_speed_scale"].is_number()) {
         scale_sum += j["mean_speed_scale"].get<double>();
         ++scale_eps;
@@ -340,9 +335,8 @@ std::string write_campaign_report(const std::string& out_dir) {
       per_state[kStates[static_cast<std::size_t>(i)].first] = state_sum[i] / n_eps;
     k["state_s_per_episode"] = per_state;
     k["dwell_lost_s_per_episode"] = dwell_lost / n_eps;
-    ordered_json by_link = ordered_json::object();
-    for (const auto& [link, seconds] : slowdown) by_link[link] = seconds / n_eps;
-    k["ssm_slowdown_by_link_s_per_episode"] = by_link;
+    for (auto& seconds : slowdown) seconds = seconds.get<double>() / n_eps;
+    k["ssm_slowdown_by_link_s_per_episode"] = slowdown;
     k["mean_speed_scale"] = num(scale_eps > 0 ? scale_sum / static_cast<double>(scale_eps) : NAN);
     k["episodes_not_done"] = not_done;
     k["episodes_with_static_contact"] = statics;

@@ -2,7 +2,6 @@
 // keys are errors with the file, line and key). Keys: docs/formats.md, "Scenario files".
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 
 #include "dangerfield/io/robot_loader.hpp"
@@ -294,17 +293,6 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
       in_range(root, "floor_z_m", 0.0, -5.0, 1.0, "m (the floor's height in the base frame)");
   bool age_given = false;
   io::read_control(root, model, s.generator, s.supervisor, s.task, &s.start_q, &age_given);
-  // A redundant arm's projected evasion adds no equilibrium only while alpha x gain <= 1.
-  if (const GeneratorGains& g = s.generator.gains;
-      model.dof() > 6 && g.null_space_evasion &&
-      std::max(g.alpha, g.guard_alpha) * g.null_space_gain > 1.0) {
-    char got[96];
-    std::snprintf(got, sizeof got, "%g x %g", std::max(g.alpha, g.guard_alpha), g.null_space_gain);
-    root.fail("generator.null_space_gain",
-              std::string("expected alpha and guard_alpha times it <= 1 on a redundant arm (no "
-                          "equilibrium but the goal, docs/generator.md), got ") +
-                  got);
-  }
   if (root.has("arm")) {
     YamlMap a = root.map("arm");
     s.arm.delay_s = in_range(a, "delay_s", s.arm.delay_s, 0.0, 1.0, "s");
