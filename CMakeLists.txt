@@ -214,8 +214,11 @@ target_link_libraries(dangerfield_cell PUBLIC dangerfield_drivers Threads::Threa
 foreach(t egm_proto drivers peers cell)
   set_target_properties(dangerfield_${t} PROPERTIES EXPORT_NAME ${t})
 endforeach()
-dangerfield_install_component(drivers dangerfield_egm_proto dangerfield_drivers
-  dangerfield_peers dangerfield_cell)
+# Each its own export set: an EGM-only cell (cell -> drivers -> io) brings
+# neither the simulator nor NLopt; the peers (fakes for tests) bring the sim.
+dangerfield_install_component(drivers dangerfield_egm_proto dangerfield_drivers)
+dangerfield_install_component(peers dangerfield_peers)
+dangerfield_install_component(cell dangerfield_cell)
 install(FILES ${EGM_PROTO_HDRS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dangerfield/proto)
 endif()
 
@@ -256,6 +259,9 @@ foreach(c io sim drivers)
     list(APPEND DANGERFIELD_COMPONENTS ${c})
   endif()
 endforeach()
+if(DANGERFIELD_WITH_DRIVERS)
+  list(APPEND DANGERFIELD_COMPONENTS peers cell)
+endif()
 if(DANGERFIELD_WITH_IO)
   install(DIRECTORY include/dangerfield/io DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dangerfield)
 endif()

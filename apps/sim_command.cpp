@@ -12,7 +12,6 @@
 #include <iostream>
 
 #include "dangerfield/io/resources.hpp"
-#include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/io/skeleton_json.hpp"
 #include "dangerfield/sim/replay.hpp"
 #include "dangerfield/sim/simulator.hpp"
@@ -160,7 +159,7 @@ int run_sim(const std::string& scenario_path, const SimOutputs& outputs,
   };
   // The log is streamed and the replay page records 25 frames per second as
   // the run goes: memory does not grow with the run's length.
-  const RobotModel model = io::load_robot(sc.robot);
+  const RobotModel& model = *sc.model;
   std::filesystem::create_directories(out_dir);
   sim::LogWriter log(out_dir + "/log.csv", model);
   sim::ReplayRecorder replay(model, sc);

@@ -17,6 +17,8 @@ packages=(
   clang
   # tests and benchmarks (FCL and KDL are test-only references)
   libgtest-dev libgmock-dev libbenchmark-dev libfcl-dev liborocos-kdl-dev
+  # a test counts the files a run opens
+  strace
   # figures (run with the system interpreter /usr/bin/python3)
   python3-matplotlib
   # the Python module (pybind11, against /usr/bin/python3 and its numpy) and its tests

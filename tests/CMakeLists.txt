@@ -98,6 +98,12 @@ add_test(NAME Campaign.ThroughAOneNodeSlurmClusterAsLocally
           ${PROJECT_SOURCE_DIR})
 set_tests_properties(Campaign.ThroughAOneNodeSlurmClusterAsLocally PROPERTIES SKIP_RETURN_CODE 77
   TIMEOUT 900 RESOURCE_LOCK slurm PASS_REGULAR_EXPRESSION "equal the local run's, byte for byte")
+# One `dangerfield sim` reads its robot's URDF once (file opens counted with strace).
+add_test(NAME Sim.ReadsTheRobotsUrdfOnce
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/urdf_reads_test.sh $<TARGET_FILE:dangerfield>
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(Sim.ReadsTheRobotsUrdfOnce PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "each sim read its robot's URDF once")
 dangerfield_test(test_point_cloud)
 dangerfield_test(test_ssm)
 dangerfield_test(test_obstacle)
@@ -112,6 +118,8 @@ if(NOT DANGERFIELD_SANITIZE)
   set_tests_properties(Package.InstallsAndBuildsADownstreamProject PROPERTIES TIMEOUT 600
     PASS_REGULAR_EXPRESSION "installed, moved and used from")
 endif()
+dangerfield_test(test_cell_loop)
+target_link_libraries(test_cell_loop PRIVATE dangerfield::cell)
 dangerfield_test(test_cell_units)
 target_link_libraries(test_cell_units PRIVATE dangerfield::cell)
 target_include_directories(test_cell_units PRIVATE ${PROJECT_SOURCE_DIR}/src/cell)  # the recorder

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cell_util.hpp"
 #include "config_edits.hpp"
 #include "dangerfield/cell/cell.hpp"
 #include "dangerfield/cell/robot_link.hpp"
@@ -36,15 +37,8 @@ const RobotModel& irb140() {
   return model;
 }
 
-cell::CellConfig loopback() {
-  return cell::load_cell_config(DANGERFIELD_TEST_DATA "/cells/loopback.yaml");
-}
-
-VecX start_q() {
-  VecX q(6);
-  q << 0.0, 20.0, -10.0, 0.0, 70.0, 0.0;
-  return q * kDeg;
-}
+cell::CellConfig loopback() { return testing::loopback_cell(); }
+VecX start_q() { return testing::loopback_start_q(); }
 
 struct CellRun {
   cell::RunStats stats;
@@ -646,7 +640,8 @@ TEST(CellForce, APushGuidesForThePersonWhoseHandIsAtTheTool) {
       const sockaddr_in to = drivers::to_sockaddr({"127.0.0.1", port});
       const SkeletonLayout nite = SkeletonLayout::nite15();
       for (int k = 0; k < 115; ++k) {  // 3.8 s at 30 Hz
-        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double t =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         // The person's right hand at the tool until 2.2 s, then 2 m away.
         Skeleton s = standing(3, t < 2.2 ? tool.x() + 0.3 : 2.5, tool.y() + 0.25, 0.9);
         if (t < 2.2) s.position[static_cast<std::size_t>(nite.index("right_hand"))] = tool;
@@ -662,7 +657,7 @@ TEST(CellForce, APushGuidesForThePersonWhoseHandIsAtTheTool) {
   expect_no_jump(r);
   ASSERT_TRUE(r.stats.tracker.has_value());
   EXPECT_GT(r.stats.max_external_force_n, 30.0);  // both pushes reached the supervisor
-  EXPECT_EQ(r.stats.unknown_pushes, 1);          // the second: nobody's hand at the tool
+  EXPECT_EQ(r.stats.unknown_pushes, 1);           // the second: nobody's hand at the tool
 }
 
 TEST(Cell, ForceSensorFaultsAreCountedAndItsSilenceStopsTheArm) {

@@ -1,6 +1,7 @@
 // The simulator: scenario files, the person and tracker models, the arm model,
 // and the acceptance of every shipped scenario on a shortened copy.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -1068,6 +1069,132 @@ TEST(Sim, MillionCycleRunStreamsItsLogInBoundedMemory) {
   EXPECT_EQ(r.summary.contacts, 0);
   EXPECT_EQ(r.summary.limit_violations, 0);
   std::filesystem::remove(log_path);
+}
+
+// ---- the stepper and the model read once ------------------------------------------------
+
+// Two runs of a scenario are the same run: every record equal, bit for bit
+// (the compute time apart).
+void expect_same_records(const std::vector<CycleRecord>& a, const std::vector<CycleRecord>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    SCOPED_TRACE("cycle " + std::to_string(k));
+    EXPECT_EQ(a[k].t, b[k].t);
+    EXPECT_EQ(a[k].state, b[k].state);
+    EXPECT_EQ(a[k].waypoint, b[k].waypoint);
+    EXPECT_EQ(a[k].q, b[k].q);
+    EXPECT_EQ(a[k].q_ref, b[k].q_ref);
+    EXPECT_EQ(a[k].df, b[k].df);
+    EXPECT_EQ(a[k].separation, b[k].separation);
+    EXPECT_EQ(a[k].true_separation, b[k].true_separation);
+    if (::testing::Test::HasFailure()) return;
+  }
+}
+
+TEST(Simulation, SteppedByHandIsTheRunOfRunScenario) {
+  Scenario sc = load_scenario(short_path("machine_tending_short"));
+  sc.duration_s = 20.0;  // the first visit's approach and suspension
+  const SimResult whole = run_scenario(sc);
+  std::vector<CycleRecord> seen;
+  RunOptions options;
+  options.on_cycle = [&](const CycleView& v) { seen.push_back(v.record); };
+  Simulation sim(sc, options);
+  EXPECT_EQ(sim.steps(), 0);
+  EXPECT_EQ(sim.t_s(), 0.0);
+  EXPECT_THROW((void)sim.last(), std::logic_error);
+  EXPECT_EQ(&sim.model(), sc.model.get());
+  long steps = 0;
+  while (sim.step()) {
+    ++steps;
+    // The parts as they are after the step: the record says the same.
+    const CycleRecord& r = sim.last();
+    ASSERT_EQ(r.t, static_cast<double>(steps - 1) * sc.generator.period_s);
+    ASSERT_EQ(r.q, sim.arm().q());
+    ASSERT_EQ(r.state, sim.supervisor().state());
+    ASSERT_EQ(r.separation, sim.commanded_ssm().min_separation);
+    ASSERT_EQ(sim.t_s(), static_cast<double>(steps) * sc.generator.period_s);
+  }
+  EXPECT_TRUE(sim.finished());
+  EXPECT_FALSE(sim.step());  // over: nothing more
+  EXPECT_EQ(sim.steps(), steps);
+  EXPECT_EQ(steps, static_cast<long>(whole.records.size()));
+  EXPECT_FALSE(sim.people().empty());  // the person is in the cell at 20 s
+  const SimResult stepped = sim.finish();
+  expect_same_records(whole.records, stepped.records);
+  expect_same_records(whole.records, seen);
+  EXPECT_EQ(stepped.summary.suspensions_total, whole.summary.suspensions_total);
+  EXPECT_GE(stepped.summary.suspensions_total, 1);
+  EXPECT_EQ(stepped.summary.min_clearance_m, whole.summary.min_clearance_m);
+  EXPECT_EQ(stepped.summary.duration_s, whole.summary.duration_s);
+}
+
+TEST(Simulation, EndsInTheCycleTheTaskIsDoneWhenAskedTo) {
+  Scenario sc = load_scenario(short_path("machine_tending_short"));
+  sc.people.clear();
+  RunOptions options;
+  options.stop_when_done = true;
+  Simulation sim(sc, options);
+  while (sim.step()) {
+  }
+  EXPECT_EQ(sim.last().state, SupervisorState::kDone);
+  const SimResult r = sim.finish();
+  EXPECT_TRUE(r.summary.done);
+  EXPECT_LT(r.summary.duration_s, sc.duration_s);
+  EXPECT_DOUBLE_EQ(r.summary.duration_s, r.summary.done_at_s + sc.generator.period_s);
+}
+
+TEST(Simulation, RefusesNoModelAndAModelOfAnotherRobot) {
+  const Scenario sc = load_scenario(short_path("machine_tending_short"));
+  EXPECT_THROW(Simulation(nullptr, sc), std::invalid_argument);
+  const auto iiwa = std::make_shared<const RobotModel>(io::load_robot("iiwa14"));
+  try {
+    Simulation sim(iiwa, sc);
+    FAIL() << "a 7-joint model for a 6-joint scenario was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("7 joints"), std::string::npos) << e.what();
+  }
+  Scenario unread;  // not from a reader: no model
+  unread.start_q = sc.start_q;
+  EXPECT_THROW(Simulation{unread}, std::invalid_argument);
+}
+
+// The robot is read once, by the scenario's reader: with its files gone
+// afterwards, the run, its baseline, another controller and the episodes of
+// a campaign (parse_scenario with `like`) still have it.
+TEST(Simulation, TheRobotIsReadOnceByTheScenariosReader) {
+  namespace fs = std::filesystem;
+  // The robot key may be a path to its side file: a copy, removed after reading.
+  const fs::path dir = fs::temp_directory_path() / ("df_model_once_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const char* f : {"irb140.yaml", "irb140.urdf"})
+    fs::copy_file(fs::path(DANGERFIELD_SOURCE_DIR) / "robots/irb140" / f, dir / f);
+  std::string text = read_file(short_path("machine_tending_short"));
+  const std::string robot = (dir / "irb140.yaml").string();
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto pos = text.find(from);
+    ASSERT_NE(pos, std::string::npos) << from;
+    text.replace(pos, from.size(), to);
+  };
+  replace("robot: irb140", "robot: " + robot);
+  replace("duration_s: 70", "duration_s: 8");
+  const std::string file = short_path("machine_tending_short");  // anchors its relative files
+  const Scenario sc = parse_scenario(text, file);
+  ASSERT_NE(sc.model, nullptr);
+  fs::remove(dir / "irb140.urdf");
+  fs::remove(dir / "irb140.yaml");
+  SimResult r = run_scenario(sc);
+  EXPECT_EQ(r.records.size(), 2000u);
+  add_cycle_time_loss(sc, r.summary);
+  EXPECT_TRUE(std::isfinite(r.summary.cycle_time_loss_s) || r.summary.cycles_completed == 0);
+  const Scenario ssm = with_controller(sc, "ssm");
+  EXPECT_EQ(ssm.model, sc.model);
+  EXPECT_NO_THROW((void)run_scenario(ssm, RunOptions{}));
+  // An episode names the same robot: it shares the model; another robot is read.
+  const Scenario episode = parse_scenario(text, file, sc);
+  EXPECT_EQ(episode.model, sc.model);
+  EXPECT_THROW((void)parse_scenario(text, file), io::ConfigError);
+  fs::remove_all(dir);
 }
 
 }  // namespace

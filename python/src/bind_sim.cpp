@@ -7,7 +7,6 @@
 #include <filesystem>
 
 #include "common.hpp"
-#include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/sim/campaign.hpp"
 #include "dangerfield/sim/simulator.hpp"
 
@@ -94,7 +93,7 @@ void bind_sim(py::module_& m) {
       [](py::handle scenario, const std::string& controller, bool baseline, bool log,
          const std::string& base_dir) {
         const sim::Scenario sc = sim::with_controller(scenario_of(scenario, base_dir), controller);
-        const RobotModel model = io::load_robot(sc.robot);
+        const RobotModel& model = *sc.model;
         sim::RunOptions options;
         options.keep_records = log;
         sim::SimResult result;

@@ -170,7 +170,8 @@ CellConfig parse_cell_config(const std::string& text, const std::string& path) {
   c.file = path;
   YamlMap root(path, io::load_yaml_text(text, path), "");
   c.robot = root.get_string("robot");
-  const RobotModel model = io::read_robot(root, "robot");
+  c.model = std::make_shared<const RobotModel>(io::read_robot(root, "robot"));
+  const RobotModel& model = *c.model;
   c.duration_s = io::in_range(root, "duration_s", 0.0, 0.0, 1e7, "s (0: no limit)");
   c.stop_when_done = root.get_bool("stop_when_done", c.stop_when_done);
   c.robot_silence_s = positive(root, "robot_silence_s", c.robot_silence_s);

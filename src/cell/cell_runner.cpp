@@ -18,7 +18,6 @@
 #include "dangerfield/cell/force_channel.hpp"
 #include "dangerfield/cell/joint_filter.hpp"
 #include "dangerfield/cell/robot_link.hpp"
-#include "dangerfield/io/robot_loader.hpp"
 #include "recorder.hpp"
 
 namespace dangerfield::cell {
@@ -207,7 +206,10 @@ class CycleLoop {
   }
 
  private:
-  double now() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+  double now() const {
+    return hooks_.clock ? hooks_.clock()
+                        : std::chrono::duration<double>(Clock::now() - t0_).count();
+  }
 
   void note_stop_requests(const std::atomic<bool>& stop) {
     const double t = now();
@@ -372,15 +374,18 @@ class CycleLoop {
 
 struct CellRunner::Impl {
   CellConfig config;
-  RobotModel model;
+  std::shared_ptr<const RobotModel> model;
   Clock::time_point t0 = Clock::now();
   std::unique_ptr<RobotLink> robot;
   std::optional<drivers::NetFtClient> ft;
   std::unique_ptr<PersonFeed> person;
   std::string log_path;
 
-  Impl(const CellConfig& c, const std::string& log)
-      : config(c), model(io::load_robot(c.robot)), robot(open_robot_link(c)), log_path(log) {
+  Impl(const CellConfig& c, std::unique_ptr<RobotLink> link, const std::string& log)
+      : config(c), model(c.model), robot(std::move(link)), log_path(log) {
+    if (model == nullptr)
+      throw std::invalid_argument("CellRunner: no robot model (the cell file was not read)");
+    if (robot == nullptr) throw std::invalid_argument("CellRunner: no robot link");
     if (c.force) {
       c.force->netft.calibration.validate();
       ft.emplace(c.force->netft);
@@ -390,7 +395,10 @@ struct CellRunner::Impl {
 };
 
 CellRunner::CellRunner(const CellConfig& config, const std::string& log_path)
-    : impl_(std::make_unique<Impl>(config, log_path)) {}
+    : CellRunner(config, open_robot_link(config), log_path) {}
+CellRunner::CellRunner(const CellConfig& config, std::unique_ptr<RobotLink> robot,
+                       const std::string& log_path)
+    : impl_(std::make_unique<Impl>(config, std::move(robot), log_path)) {}
 CellRunner::~CellRunner() = default;
 
 std::uint16_t CellRunner::robot_port() const noexcept { return impl_->robot->port(); }
@@ -402,7 +410,7 @@ std::uint16_t CellRunner::force_port() const noexcept { return impl_->ft ? impl_
 RunStats CellRunner::run(const std::atomic<bool>& stop, const CellHooks& hooks) {
   Impl& m = *impl_;
   // Setup: everything the cycle touches is allocated here.
-  CycleLoop loop(m.config, m.model, *m.robot, m.ft ? &*m.ft : nullptr, m.person.get(),
+  CycleLoop loop(m.config, *m.model, *m.robot, m.ft ? &*m.ft : nullptr, m.person.get(),
                  robot_checks(m.config), m.log_path, hooks, m.t0);
   while (loop.cycle(stop)) {
   }

@@ -340,7 +340,7 @@ void apply_settings(Campaign& c, const std::vector<std::string>& settings) {
                                  " (the campaign makes it), got " + io::excerpt(spec));
     const std::string text = set_scenario_key(c.scenario_text, c.scenario_file, key, value);
     try {
-      c.base = parse_scenario(text, c.scenario_file);
+      c.base = parse_scenario(text, c.scenario_file, c.base);
     } catch (const Error& e) {  // its line is the edited text's: the key and what was expected
       throw Error("--set", spec + ": " + (e.key().empty() ? "" : e.key() + ": ") + e.expected());
     }
@@ -738,7 +738,7 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
   const std::string file = (fs::path(dir) / base_name).string();
   const std::string text = episode_scenario_yaml(c, baseline, draw, name, dir);
   // The episode is its case file's scenario, read as `sim` reads it.
-  const Scenario sc = parse_scenario(text, file);
+  const Scenario sc = parse_scenario(text, file, c.base);
   RunOptions quiet;
   quiet.keep_records = false;
   quiet.stop_when_done = true;

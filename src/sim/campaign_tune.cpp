@@ -274,7 +274,7 @@ TuneResult tune_campaign(const Campaign& campaign, const TuneOptions& o) {
     c.seed = seed;
     for (std::size_t i = 0; i < x.size(); ++i)
       c.scenario_text = set_tuned_text(c.scenario_text, c.scenario_file, o.params[i].key, x[i]);
-    c.base = parse_scenario(c.scenario_text, c.scenario_file);
+    c.base = parse_scenario(c.scenario_text, c.scenario_file, c.base);
     for (std::size_t i = 0; i < x.size(); ++i)
       if (tuned_value(c.base, o.params[i].key) != x[i])
         throw std::logic_error("tune: " + o.params[i].key + " did not reach the scenario");

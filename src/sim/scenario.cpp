@@ -271,6 +271,10 @@ Scenario load_scenario(const std::string& path) {
 }
 
 Scenario parse_scenario(const std::string& text, const std::string& path) {
+  return parse_scenario(text, path, Scenario{});
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& path, const Scenario& like) {
   Scenario s;
   s.file = path;
   YamlMap root(path, io::load_yaml_text(text, path), "");
@@ -281,7 +285,10 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
                         [](char c) { return static_cast<unsigned char>(c) >= 0x20 && c != 0x7f; }),
         root, "name", "1 to 200 printable characters, got " + io::excerpt(s.name));
   s.robot = root.get_string("robot");
-  const RobotModel model = io::read_robot(root, "robot");
+  s.model = like.model != nullptr && like.robot == s.robot
+                ? like.model
+                : std::make_shared<const RobotModel>(io::read_robot(root, "robot"));
+  const RobotModel& model = *s.model;
   s.duration_s = in_range(root, "duration_s", 1e-3, kMaxDuration, "s");
   s.end_when_done = root.get_bool("end_when_done", false);
   const int seed = root.get_int("seed", 1);

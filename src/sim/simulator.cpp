@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "dangerfield/detail/visit.hpp"
-#include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/io/config_error.hpp"
 
 namespace dangerfield::sim {
 
@@ -789,68 +789,98 @@ class SummaryBuilder {
 
 }  // namespace
 
-SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
-  const RobotModel model = io::load_robot(sc.robot);
-  const double period = sc.generator.period_s;
-  GeneratorParams gp = sc.generator;
-  const int per_person = PersonSource::body_primitives(sc.body_parts);
-  // Room for everyone, and the ghosts of identity jumps beside them.
-  const int person_primitives = 2 * sc.max_people * per_person;
-  gp.max_obstacles = std::max(gp.max_obstacles, person_primitives);
-  // The people as a sampled surface: room for far more points than people
-  // of these radii give at this spacing (a frame with more is refused).
-  PointCloud cloud;
-  if (sc.surface_cloud_m > 0.0) {
-    const double s = sc.surface_cloud_m;
-    gp.max_cloud_points = std::max(gp.max_cloud_points,
-                                   static_cast<int>(std::min(2e6, 90.0 * sc.max_people / (s * s))));
-    cloud.reserve(static_cast<std::size_t>(gp.max_cloud_points));
+// Everything a run holds, set up once; step() is one cycle of the loop the
+// run_scenario of before was, in the same order (its logs are the same).
+struct Simulation::Impl {
+  Impl(std::shared_ptr<const RobotModel> robot, const Scenario& scenario, RunOptions run)
+      : model_ptr(checked(std::move(robot), scenario)),
+        model(*model_ptr),
+        sc(scenario),
+        options(std::move(run)),
+        period(sc.generator.period_s),
+        per_person(PersonSource::body_primitives(sc.body_parts)),
+        // Room for everyone, and the ghosts of identity jumps beside them.
+        person_primitives(2 * sc.max_people * per_person),
+        gp(generator_params(sc, person_primitives, cloud)),
+        supervisor(model, gp, sc.supervisor, sc.task),
+        in(supervisor.make_input()),
+        out(options.mesh_query_bounds ? supervisor.make_output(sc.statics.obstacles)
+                                      : supervisor.make_output()),
+        arm(model, sc.arm, period, sc.start_q),
+        data(model),
+        // SSM whatever the controller, with the braking limits the references keep.
+        commanded_ssm(model, gp.ssm, supervisor.generator().acceleration_bounds(),
+                      person_primitives),
+        truth_ssm(model, sc, supervisor.generator().acceleration_bounds()),
+        oracle(model, sc, supervisor.generator().acceleration_bounds()),
+        people(sc, options.on_frame),
+        summary(result.summary),
+        total_steps(static_cast<long>(std::ceil(sc.duration_s / period))) {
+    in.static_obstacles = sc.statics.obstacles;  // the cell does not move
+    terms.reserve(static_cast<std::size_t>(person_primitives));
+    tool = tool_state(arm.q(), arm.qd(), &tool_v);
+    people.watch_before_start(period, tool);
+    for (const WireLink& link : model.links())
+      result.summary.ssm_slowdown_by_link_s.emplace_back(link.name, 0.0);
+    if (options.keep_records) result.records.reserve(static_cast<std::size_t>(total_steps));
+    over = total_steps <= 0;
   }
-  Supervisor supervisor(model, gp, sc.supervisor, sc.task);
-  SupervisorInput in = supervisor.make_input();
-  in.static_obstacles = sc.statics.obstacles;  // the cell does not move
-  SupervisorOutput out = options.mesh_query_bounds ? supervisor.make_output(sc.statics.obstacles)
-                                                   : supervisor.make_output();
-  SimulatedArm arm(model, sc.arm, period, sc.start_q);
-  RobotData data(model);
-  // SSM whatever the controller, with the braking limits the references keep.
-  SsmMonitor commanded_ssm(model, gp.ssm, supervisor.generator().acceleration_bounds(),
-                           person_primitives);
-  SsmResult commanded;
-  std::vector<SsmObstacleTerms> terms;  // T_r, C and the guide's exemption of each tracked obstacle
-  terms.reserve(static_cast<std::size_t>(person_primitives));
-  TruthMonitor truth_ssm(model, sc, supervisor.generator().acceleration_bounds());
-  StopOracle oracle(model, sc, supervisor.generator().acceleration_bounds());
-  bool stopped_for_people = false;  // the current protective stop's reason is a person's
-  PersonSource people(sc, options.on_frame);
-  const auto tool_state = [&](const VecX& q, const VecX& qd, Vec3* v) {
+
+  static std::shared_ptr<const RobotModel> checked(std::shared_ptr<const RobotModel> robot,
+                                                   const Scenario& sc) {
+    if (robot == nullptr)
+      throw std::invalid_argument("Simulation: no robot model (the scenario was not read)");
+    if (robot->dof() != sc.start_q.size())
+      throw std::invalid_argument("Simulation: the robot has " + std::to_string(robot->dof()) +
+                                  " joints, the scenario's start_q " +
+                                  std::to_string(sc.start_q.size()));
+    return robot;
+  }
+
+  // The scenario's generator, sized for its people; the people as a sampled
+  // surface: room for far more points than people of these radii give at
+  // this spacing (a frame with more is refused).
+  static GeneratorParams generator_params(const Scenario& sc, int person_primitives,
+                                          PointCloud& cloud) {
+    GeneratorParams gp = sc.generator;
+    gp.max_obstacles = std::max(gp.max_obstacles, person_primitives);
+    if (sc.surface_cloud_m > 0.0) {
+      const double s = sc.surface_cloud_m;
+      gp.max_cloud_points = std::max(
+          gp.max_cloud_points, static_cast<int>(std::min(2e6, 90.0 * sc.max_people / (s * s))));
+      cloud.reserve(static_cast<std::size_t>(gp.max_cloud_points));
+    }
+    return gp;
+  }
+
+  Vec3 tool_state(const VecX& q, const VecX& qd, Vec3* v) {
     forward_kinematics(model, data, q);
     compute_tool_jacobian(model, data);
     *v = data.tool_jacobian.topRows<3>() * qd;
     return tool_pose(model, data).translation();
-  };
-  Vec3 tool_v;
-  Vec3 tool = tool_state(arm.q(), arm.qd(), &tool_v);
-  people.watch_before_start(period, tool);
+  }
 
-  LeastClearance person_clearance, guide_clearance, cell_clearance;
-  std::vector<std::uint8_t> not_guides;  // the complement of people.guide_skip()
-  SimResult result;
-  for (const WireLink& link : model.links())
-    result.summary.ssm_slowdown_by_link_s.emplace_back(link.name, 0.0);
-  SummaryBuilder summary(result.summary);
-  const long steps = static_cast<long>(std::ceil(sc.duration_s / period));
-  if (options.keep_records) result.records.reserve(static_cast<std::size_t>(steps));
-  long run_steps = 0;
-  double last_commanded_moving_t = -std::numeric_limits<double>::infinity();
-  for (long k = 0; k < steps; ++k) {
+  bool step() {
+    if (over) return false;
     const double t = static_cast<double>(k) * period;
     tool = tool_state(arm.q(), arm.qd(), &tool_v);
-
     // The person, what the camera delivers, and the hand on the tool.
     const PersonSource::View seen = people.step(t, tool, tool_v);
+    const double us = control(t, seen);
+    const Truth truth = measure_truth(t, seen);
+    measure_commanded(t, seen);
+    account(truth);
+    record(t, seen, truth, us);
+    if (options.progress && k % 2500 == 0)
+      options.progress(static_cast<double>(k) / static_cast<double>(total_steps));
+    ++k;
+    over = k >= total_steps ||
+           ((options.stop_when_done || sc.end_when_done) && state == SupervisorState::kDone);
+    return true;
+  }
 
-    // The supervisor's cycle, timed; the arm follows its reference.
+  // The supervisor's cycle, timed (us); the arm follows its reference.
+  double control(double t, const PersonSource::View& seen) {
     in.t_s = t;
     in.has_measured = true;
     in.measured_q = arm.q();
@@ -870,7 +900,7 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     in.h_ext.head<3>() = seen.force;
     in.h_ext.tail<3>().setZero();
     const auto t0 = std::chrono::steady_clock::now();
-    const SupervisorState state = supervisor.update(in, out);
+    state = supervisor.update(in, out);
     const double us =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     summary.compute_us(us);
@@ -881,123 +911,207 @@ SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
     } else {
       arm.step(arm.q());
     }
+    return us;
+  }
 
-    // The truth: the arm where it is against the people where they are, the
-    // guides apart (their hand on the tool is on purpose).
+  // The truth of one cycle: the arm where it is against the people where
+  // they are, the guides apart (their hand on the tool is on purpose).
+  struct Truth {
+    double clearance, guided, static_clearance;
+    int nearest;
+    bool commanded_moving, measured_moving;
+    const TruthMonitor::Result* ssm;
+  };
+  Truth measure_truth(double t, const PersonSource::View& seen) {
+    Truth tr{};
     forward_kinematics(model, data, arm.q());
     const std::span<const std::uint8_t> guide_skip = people.guide_skip();
     not_guides.resize(guide_skip.size());
     for (std::size_t j = 0; j < guide_skip.size(); ++j) not_guides[j] = guide_skip[j] == 0 ? 1 : 0;
     int nearest_obstacle = -1;
-    const double clearance =
-        person_clearance(model, data, people.truth(), &nearest_obstacle, guide_skip);
-    const double guided = people.guides().empty()
-                              ? std::numeric_limits<double>::infinity()
-                              : guide_clearance(model, data, people.truth(), nullptr, not_guides);
-    const int nearest = nearest_obstacle < 0 ? -1 : people.truth_person(nearest_obstacle);
-    const double static_clearance = cell_clearance(model, data, sc.statics.obstacles);
+    tr.clearance = person_clearance(model, data, people.truth(), &nearest_obstacle, guide_skip);
+    tr.guided = people.guides().empty()
+                    ? std::numeric_limits<double>::infinity()
+                    : guide_clearance(model, data, people.truth(), nullptr, not_guides);
+    tr.nearest = nearest_obstacle < 0 ? -1 : people.truth_person(nearest_obstacle);
+    tr.static_clearance = cell_clearance(model, data, sc.statics.obstacles);
     // Moving: commanded to, or still coasting (a person may walk into a stopped arm).
+    const GeneratorOutput& g = out.generator;
     const double still = sc.supervisor.standstill_speed;
-    const bool commanded_moving = out.reference_valid && g.qd.cwiseAbs().maxCoeff() > still;
+    tr.commanded_moving = out.reference_valid && g.qd.cwiseAbs().maxCoeff() > still;
     // The measured arm moves until its own stop is over: its stop delay after
     // its reference came to rest (what is left of the lag's tail is not
     // motion; a person may walk into a stopped arm).
-    if (commanded_moving) last_commanded_moving_t = t;
+    if (tr.commanded_moving) last_commanded_moving_t = t;
     const bool coasting = arm.qd().cwiseAbs().maxCoeff() > still;
-    const bool measured_moving =
-        coasting && t - last_commanded_moving_t <= sc.arm.stop_delay_s() + period;
-    summary.cycle(g, clearance, nearest, guided, static_clearance, people, seen.force,
-                  commanded_moving || coasting, measured_moving);
+    tr.measured_moving = coasting && t - last_commanded_moving_t <= sc.arm.stop_delay_s() + period;
+    summary.cycle(g, tr.clearance, tr.nearest, tr.guided, tr.static_clearance, people, seen.force,
+                  tr.commanded_moving || coasting, tr.measured_moving);
     compute_link_jacobians(model, data);
-    const TruthMonitor::Result& truth = truth_ssm.evaluate(data, arm.qd(), people, t);
-    summary.truth(truth, measured_moving, period);
-    // SSM of the commanded motion (the reference and its velocity) against
-    // the people as the tracker delivered them, each one's T_r counted from
-    // their own capture, C their own, the guides left out; the robot's lag
-    // behind its reference is its part of T_s (ssm.stop_delay_s). docs/ssm.md.
+    tr.ssm = &truth_ssm.evaluate(data, arm.qd(), people, t);
+    summary.truth(*tr.ssm, tr.measured_moving, period);
+    return tr;
+  }
+
+  // SSM of the commanded motion (the reference and its velocity) against the
+  // people as the tracker delivered them, each one's T_r counted from their
+  // own capture, C their own, the guides left out; the robot's lag behind
+  // its reference is its part of T_s (ssm.stop_delay_s). docs/ssm.md.
+  void measure_commanded(double t, const PersonSource::View& seen) {
     commanded = SsmResult{};
-    if (out.reference_valid && !seen.obstacles.empty() && std::isfinite(seen.age)) {
-      forward_kinematics(model, data, g.q);
-      compute_link_jacobians(model, data);
-      if (commanded_ssm.measure(data, seen.obstacles)) {
-        terms.clear();
-        for (std::size_t j = 0; j < seen.obstacles.size(); ++j)
-          terms.push_back({people.tracked_age(static_cast<int>(j), t) + period + gp.ssm.reaction_s,
-                           seen.info[j].intrusion_m, seen.info[j].on_tool});
-        commanded_ssm.evaluate(data, g.qd, terms, commanded);
-      }
-    }
-    const double separation = commanded.min_separation;
+    if (!out.reference_valid || seen.obstacles.empty() || !std::isfinite(seen.age)) return;
+    const GeneratorOutput& g = out.generator;
+    forward_kinematics(model, data, g.q);
+    compute_link_jacobians(model, data);
+    if (!commanded_ssm.measure(data, seen.obstacles)) return;
+    terms.clear();
+    for (std::size_t j = 0; j < seen.obstacles.size(); ++j)
+      terms.push_back({people.tracked_age(static_cast<int>(j), t) + period + gp.ssm.reaction_s,
+                       seen.info[j].intrusion_m, seen.info[j].on_tool});
+    commanded_ssm.evaluate(data, g.qd, terms, commanded);
+  }
+
+  // The cycle in the summary: SSM as the controller saw it, the holds and
+  // the oracle's view of them, where the time went, what SSM's rule cost.
+  void account(const Truth& tr) {
     // Moving: the controller still commands motion (the arm's own stop after
     // a stop command is the robot's part of T_s, ssm.stop_delay_s).
-    const int ssm_person = commanded.valid ? people.tracked_person(commanded.worst_obstacle) : -1;
-    summary.ssm(separation, ssm_person, commanded, commanded_moving, period);
+    ssm_person = commanded.valid ? people.tracked_person(commanded.worst_obstacle) : -1;
+    summary.ssm(commanded.min_separation, ssm_person, commanded, tr.commanded_moving, period);
     // Held for people: stopped for them, or a controller's hold at rest short
     // of its waypoint; would the oracle have let the arm move?
     const bool hold = state == SupervisorState::kRunning && !out.dwelling &&
-                      out.speed_scale <= 0.0 && !commanded_moving;
+                      out.speed_scale <= 0.0 && !tr.commanded_moving;
     const bool held = (state == SupervisorState::kProtectiveStop && stopped_for_people) || hold;
     bool allows = false;
     if (held && out.reference_valid) {
-      forward_kinematics(model, data, g.q);
+      forward_kinematics(model, data, out.generator.q);
       allows = oracle.allows_motion(data, people);
     }
     summary.held(held, allows, period);
     summary.state_time(state, out.dwelling, hold, out.speed_scale, period);
     if (state == SupervisorState::kRunning && !out.dwelling)
       summary.slowdown(commanded, out.speed_scale, period);
+  }
 
-    // The record, the caller's view, the task's cycles and the transitions.
-    CycleRecord r{
-        t,
-        state,
-        out.gamma,
-        out.cycle,
-        out.waypoint,
-        arm.q(),
-        arm.qd(),
-        g.q,
-        tool,
-        tool_v.norm(),
-        g.sdf,
-        g.ddf,
-        g.df,
-        std::min(clearance, guided),
-        g.min_clearance,
-        seen.age,
-        static_clearance,
-        seen.force,
-        separation,
-        commanded.valid ? commanded.worst.required : std::numeric_limits<double>::quiet_NaN(),
-        commanded.valid ? commanded.worst.margin() : std::numeric_limits<double>::quiet_NaN(),
-        out.speed_scale,
-        nearest,
-        ssm_person,
-        truth.separation,
-        truth.required,
-        truth.margin,
-        us};
-    if (options.keep_records) result.records.push_back(r);
+  // The record, the caller's view, the task's cycles and the transitions.
+  void record(double t, const PersonSource::View& seen, const Truth& tr, double us) {
+    const GeneratorOutput& g = out.generator;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    last = CycleRecord{t,
+                       state,
+                       out.gamma,
+                       out.cycle,
+                       out.waypoint,
+                       arm.q(),
+                       arm.qd(),
+                       g.q,
+                       tool,
+                       tool_v.norm(),
+                       g.sdf,
+                       g.ddf,
+                       g.df,
+                       std::min(tr.clearance, tr.guided),
+                       g.min_clearance,
+                       seen.age,
+                       tr.static_clearance,
+                       seen.force,
+                       commanded.min_separation,
+                       commanded.valid ? commanded.worst.required : nan,
+                       commanded.valid ? commanded.worst.margin() : nan,
+                       out.speed_scale,
+                       tr.nearest,
+                       ssm_person,
+                       tr.ssm->separation,
+                       tr.ssm->required,
+                       tr.ssm->margin,
+                       us};
+    if (options.keep_records) result.records.push_back(last);
     if (options.on_cycle)
-      options.on_cycle(CycleView{r, seen.obstacles, people.truth(), out,
+      options.on_cycle(CycleView{last, seen.obstacles, people.truth(), out,
                                  sc.task.waypoints[static_cast<std::size_t>(out.waypoint)].pose,
                                  commanded});
     summary.cycles_completed(out.cycles_completed, t);
-    Transition tr;
-    while (supervisor.pop_transition(tr)) {
-      if (tr.to == SupervisorState::kProtectiveStop)
-        stopped_for_people = tr.reason == TransitionReason::kStaleObstacles ||
-                             tr.reason == TransitionReason::kFirstSeenInside;
-      summary.transition(tr);
+    Transition transition;
+    while (supervisor.pop_transition(transition)) {
+      if (transition.to == SupervisorState::kProtectiveStop)
+        stopped_for_people = transition.reason == TransitionReason::kStaleObstacles ||
+                             transition.reason == TransitionReason::kFirstSeenInside;
+      summary.transition(transition);
     }
-    if (options.progress && k % 2500 == 0)
-      options.progress(static_cast<double>(k) / static_cast<double>(steps));
-    ++run_steps;
-    if ((options.stop_when_done || sc.end_when_done) && state == SupervisorState::kDone) break;
   }
-  if (options.progress) options.progress(1.0);
-  summary.finish(supervisor, people, static_cast<double>(run_steps) * period);
-  return result;
+
+  SimResult finish() {
+    if (!finished) {
+      over = finished = true;
+      if (options.progress) options.progress(1.0);
+      summary.finish(supervisor, people, static_cast<double>(k) * period);
+    }
+    return std::move(result);
+  }
+
+  std::shared_ptr<const RobotModel> model_ptr;
+  const RobotModel& model;
+  const Scenario sc;  // a copy: the run's, whatever becomes of the caller's
+  const RunOptions options;
+  const double period;
+  const int per_person, person_primitives;
+  PointCloud cloud;  // before gp: generator_params() reserves it
+  const GeneratorParams gp;
+  Supervisor supervisor;
+  SupervisorInput in;
+  SupervisorOutput out;
+  SimulatedArm arm;
+  RobotData data;
+  SsmMonitor commanded_ssm;
+  SsmResult commanded;
+  std::vector<SsmObstacleTerms> terms;  // T_r, C and the guide's exemption of each tracked obstacle
+  TruthMonitor truth_ssm;
+  StopOracle oracle;
+  PersonSource people;
+  LeastClearance person_clearance, guide_clearance, cell_clearance;
+  std::vector<std::uint8_t> not_guides;  // the complement of people.guide_skip()
+  SimResult result;
+  SummaryBuilder summary;
+  const long total_steps;
+  long k = 0;
+  bool over = false, finished = false;
+  bool stopped_for_people = false;  // the current protective stop's reason is a person's
+  double last_commanded_moving_t = -std::numeric_limits<double>::infinity();
+  SupervisorState state = SupervisorState::kStarting;
+  int ssm_person = -1;
+  Vec3 tool = Vec3::Zero(), tool_v = Vec3::Zero();
+  CycleRecord last{};
+};
+
+Simulation::Simulation(std::shared_ptr<const RobotModel> model, const Scenario& scenario,
+                       RunOptions options)
+    : impl_(std::make_unique<Impl>(std::move(model), scenario, std::move(options))) {}
+Simulation::Simulation(const Scenario& scenario, RunOptions options)
+    : Simulation(scenario.model, scenario, std::move(options)) {}
+Simulation::~Simulation() = default;
+bool Simulation::step() { return impl_->step(); }
+bool Simulation::finished() const noexcept { return impl_->over; }
+double Simulation::t_s() const noexcept { return static_cast<double>(impl_->k) * impl_->period; }
+long Simulation::steps() const noexcept { return impl_->k; }
+const CycleRecord& Simulation::last() const {
+  if (impl_->k == 0) throw std::logic_error("Simulation::last: no step yet");
+  return impl_->last;
+}
+const Scenario& Simulation::scenario() const noexcept { return impl_->sc; }
+const RobotModel& Simulation::model() const noexcept { return impl_->model; }
+const Supervisor& Simulation::supervisor() const noexcept { return impl_->supervisor; }
+const SimulatedArm& Simulation::arm() const noexcept { return impl_->arm; }
+const PeopleTracks& Simulation::tracks() const noexcept { return impl_->people.tracks(); }
+std::span<const Obstacle> Simulation::people() const { return impl_->people.truth(); }
+const SsmResult& Simulation::commanded_ssm() const noexcept { return impl_->commanded; }
+SimResult Simulation::finish() { return impl_->finish(); }
+
+SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
+  Simulation sim(sc, options);
+  while (sim.step()) {
+  }
+  return sim.finish();
 }
 
 LogWriter::LogWriter(const std::string& path, const RobotModel& model)

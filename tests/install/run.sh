@@ -16,6 +16,8 @@ prefix=$work/moved
 step configure cmake -S "$here" -B "$work/build" -DCMAKE_PREFIX_PATH="$prefix"
 step build cmake --build "$work/build"
 "$work/build/core_only"
+DANGERFIELD_DATA_DIR="$prefix/share/dangerfield" "$work/build/with_sim"
+"$work/build/with_cell"
 "$work/build/with_io" | tee "$work/with_io.txt"
 grep -q "from $prefix/share/dangerfield/robots/irb140/irb140.yaml" "$work/with_io.txt" ||
   { echo "with_io did not read the install's robot"; exit 1; }

@@ -89,7 +89,9 @@ struct RealtimeConfig {
 
 struct CellConfig {
   std::string file;
-  std::string robot;
+  std::string robot;  ///< As the file names it (`robot:`).
+  /// The robot, loaded once by the reader (shared by copies of the config).
+  std::shared_ptr<const RobotModel> model;
   GeneratorParams generator;
   SupervisorParams supervisor;
   Task task;
@@ -191,6 +193,12 @@ struct CellHooks {
   std::function<void(const Transition&)> on_transition;
   /// After each reply; the argument counts replies from 1.
   std::function<void(long)> after_cycle;
+  /// The loop's clock: seconds since the run's start, never decreasing;
+  /// empty: the steady clock. A test with a mock robot link drives a
+  /// virtual one, its link advancing it a period per message (the tracker's
+  /// receiver thread keeps the steady clock). Called in the cycle: it must
+  /// not block or allocate.
+  std::function<double()> clock;
 };
 
 /// The loop. The constructor binds every socket, starts the tracker thread
@@ -198,7 +206,14 @@ struct CellHooks {
 class CellRunner {
  public:
   /// log_path: a CSV of every cycle (columns: docs/formats.md), or empty.
+  /// Opens the link of the config's protocol (open_robot_link).
   CellRunner(const CellConfig& config, const std::string& log_path = "");
+  /// The same with a robot link of the caller's (a mock in a test, a
+  /// protocol of one's own; libfranka's Robot(std::shared_ptr<Impl>)).
+  /// Throws std::invalid_argument for a null link or a config not read by
+  /// parse_cell_config (no robot model).
+  CellRunner(const CellConfig& config, std::unique_ptr<RobotLink> robot,
+             const std::string& log_path = "");
   ~CellRunner();
   CellRunner(const CellRunner&) = delete;
   CellRunner& operator=(const CellRunner&) = delete;

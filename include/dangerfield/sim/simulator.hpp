@@ -72,7 +72,10 @@ struct ScenarioPerson {
 struct Scenario {
   std::string file;  ///< Where it was read from (for messages and the summary).
   std::string name;
-  std::string robot = kDefaultRobot;
+  std::string robot = kDefaultRobot;  ///< As the file names it (`robot:`).
+  /// The robot, loaded once by the reader and shared by every copy of the
+  /// scenario (a campaign's episodes, the baseline, `with_controller`).
+  std::shared_ptr<const RobotModel> model;
   double duration_s = 0.0;
   /// The run ends when the task is done, before duration_s (`end_when_done`;
   /// a campaign's case files set it, as its episodes end there).
@@ -118,6 +121,10 @@ struct Scenario {
 Scenario load_scenario(const std::string& path);
 /// The same from text already read; `path` names it and anchors relative files.
 Scenario parse_scenario(const std::string& text, const std::string& path);
+/// The same, sharing `like`'s robot model when the text names the same
+/// robot (`robot:` equal as text; a campaign's episodes): the URDF is not
+/// read again.
+Scenario parse_scenario(const std::string& text, const std::string& path, const Scenario& like);
 
 /// One row of log.csv.
 struct CycleRecord {
@@ -285,8 +292,61 @@ struct RunOptions {
   bool mesh_query_bounds = true;
 };
 
-/// Runs a scenario to its duration. Throws std::logic_error on an internal
-/// inconsistency (a synthetic person the model refuses).
+/// A scenario's run, one control period at a time (MuJoCo's mj_step): each
+/// step() moves the people, runs their trackers into the tracks, gives the
+/// supervisor its input, moves the arm after its reference, and then
+/// measures the truth (clearances, SSM's truth, the oracle of false stops),
+/// adds the cycle to the summary and hands its record to the observers
+/// (RunOptions::on_cycle, on_frame). run_scenario() is a loop over step().
+/// Setup allocates and may throw; step() allocates only what the records
+/// and the summary's lists keep, and for a scenario whose number of
+/// obstacles changes. Not copyable; one thread at a time.
+class Simulation {
+ public:
+  /// The run of `scenario` on `model` (the scenario's own, normally). Throws
+  /// std::invalid_argument for a null model or one of another dof than the
+  /// scenario's start_q.
+  Simulation(std::shared_ptr<const RobotModel> model, const Scenario& scenario,
+             RunOptions options = {});
+  /// The same on scenario.model (loaded by the scenario's reader).
+  explicit Simulation(const Scenario& scenario, RunOptions options = {});
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// One control period (the scenario's period_s). Returns false, doing
+  /// nothing, once the run is over: its duration reached, or the task done
+  /// with stop_when_done or end_when_done. Throws std::logic_error on an
+  /// internal inconsistency (a synthetic person the model refuses).
+  bool step();
+  bool finished() const noexcept;
+  /// The time of the next step (s): steps() x period_s.
+  double t_s() const noexcept;
+  long steps() const noexcept;
+  /// The last step's record; precondition: steps() > 0.
+  const CycleRecord& last() const;
+  const Scenario& scenario() const noexcept;
+  const RobotModel& model() const noexcept;
+  /// The parts as they are after the last step.
+  const Supervisor& supervisor() const noexcept;
+  const SimulatedArm& arm() const noexcept;
+  const PeopleTracks& tracks() const noexcept;
+  /// The people where they truly are (a recording: as tracked); empty: nobody.
+  std::span<const Obstacle> people() const;
+  /// SSM of the last step's commanded motion (CycleRecord::separation's).
+  const SsmResult& commanded_ssm() const noexcept;
+  /// Ends the run (the summary's open intervals closed, its totals set) and
+  /// hands over its records and summary; step() then does nothing.
+  SimResult finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Runs a scenario to its duration: a Simulation stepped to its end. Throws
+/// std::logic_error on an internal inconsistency (a synthetic person the
+/// model refuses).
 SimResult run_scenario(const Scenario& scenario, const RunOptions& options);
 /// The same, keeping every cycle's record.
 SimResult run_scenario(const Scenario& scenario,
