@@ -5,6 +5,9 @@
 set -u
 bin=$1 src=$2
 command -v strace >/dev/null || { echo "SKIP: strace not installed (scripts/install-deps.sh)"; exit 77; }
+# A container may forbid tracing (ptrace): nothing to count then.
+strace -f -qq -e trace=openat -o /dev/null true 2>/dev/null ||
+  { echo "SKIP: strace cannot trace here (ptrace not permitted)"; exit 77; }
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 fail=0
