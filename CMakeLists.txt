@@ -130,6 +130,7 @@ add_library(dangerfield_io
   src/io/field_json.cpp
   src/io/skeleton_json.cpp
   src/io/control_yaml.cpp
+  src/io/sections.cpp
   src/io/mesh_loader.cpp
   src/io/obstacle_reader.cpp
   src/io/resources.cpp

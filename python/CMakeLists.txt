@@ -9,7 +9,8 @@ endif()
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
 pybind11_add_module(dangerfield_python MODULE
-  src/module.cpp src/common.cpp src/bind_core.cpp src/bind_control.cpp src/bind_sim.cpp)
+  src/module.cpp src/common.cpp src/bind_robot.cpp src/bind_obstacles.cpp src/bind_field.cpp
+  src/bind_control.cpp src/bind_sim.cpp)
 set(DANGERFIELD_PYTHON_PACKAGE ${CMAKE_BINARY_DIR}/python/dangerfield)
 set_target_properties(dangerfield_python PROPERTIES OUTPUT_NAME _dangerfield
   LIBRARY_OUTPUT_DIRECTORY ${DANGERFIELD_PYTHON_PACKAGE})

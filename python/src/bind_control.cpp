@@ -137,9 +137,7 @@ Vec6 wrench(py::handle h) {
   return Eigen::Map<const Vec6>(a.data());
 }
 
-}  // namespace
-
-void bind_control(py::module_& m) {
+void bind_generator(py::module_& m) {
   py::class_<PyGenerator>(
       m, "Generator",
       "The sensor-based trajectory generator (eqs. 5-7 and the limit stage), one step per "
@@ -229,7 +227,9 @@ void bind_control(py::module_& m) {
       .def_property_readonly("qd", [](const PyGenerator& g) { return to_array(g.engine.qd()); })
       .def_property_readonly("initialised",
                              [](const PyGenerator& g) { return g.engine.initialised(); });
+}
 
+void bind_supervisor(py::module_& m) {
   py::class_<PySupervisor>(
       m, "Supervisor",
       "The safety supervisor running a task through the generator: suspends above df_sup, "
@@ -318,6 +318,13 @@ void bind_control(py::module_& m) {
         for_each_fault(f, [&](const char* name, long count) { d[name] = count; });
         return d;
       });
+}
+
+}  // namespace
+
+void bind_control(py::module_& m) {
+  bind_generator(m);
+  bind_supervisor(m);
 }
 
 }  // namespace dangerfield::python

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "common.hpp"
+#include "dangerfield/error.hpp"
 #include "dangerfield/sim/campaign.hpp"
 #include "dangerfield/sim/simulator.hpp"
 
@@ -85,9 +86,7 @@ py::object json_object(const std::string& text) {
   return py::module_::import("json").attr("loads")(text);
 }
 
-}  // namespace
-
-void bind_sim(py::module_& m) {
+void bind_run_scenario(py::module_& m) {
   m.def(
       "run_scenario",
       [](py::handle scenario, const std::string& controller, bool baseline, bool log,
@@ -113,7 +112,89 @@ void bind_sim(py::module_& m) {
       "summary.json's dict (with cycle_time_loss_s from a run with nobody if baseline) and the "
       "log as a dict of numpy columns named as log.csv's (plus compute_us), or None without "
       "log. controller: another controller than the scenario's. The GIL is released.");
+}
 
+void bind_simulation(py::module_& m) {
+  py::class_<sim::Simulation>(
+      m, "Simulation",
+      "A scenario's run one control period at a time (C++ sim::Simulation): each step() moves "
+      "the people and their trackers, runs the supervisor, moves the arm after its reference and "
+      "measures the truth. The parts can be read between steps; finish() gives what "
+      "run_scenario gives.")
+      .def(py::init([](py::handle scenario, const std::string& controller, bool log,
+                       const std::string& base_dir) {
+             const sim::Scenario sc =
+                 sim::with_controller(scenario_of(scenario, base_dir), controller);
+             sim::RunOptions options;
+             options.keep_records = log;
+             return std::make_unique<sim::Simulation>(sc, options);
+           }),
+           py::arg("scenario"), py::arg("controller") = "", py::arg("log") = true,
+           py::arg("base_dir") = "",
+           "scenario: a file, or a dict of its keys (relative files under base_dir or the working "
+           "directory); controller: another controller than the scenario's; log: keep every "
+           "cycle for finish()'s log.")
+      .def(
+          "step",
+          [](sim::Simulation& s, long n) {
+            if (n < 0) throw py::value_error("step: n must be >= 0, got " + std::to_string(n));
+            long made = 0;
+            py::gil_scoped_release release;
+            while (made < n && s.step()) ++made;
+            return made;
+          },
+          py::arg("n") = 1,
+          "Runs n control periods (fewer if the run ends: its duration, or the task done with "
+          "end_when_done); returns how many were run. The GIL is released.")
+      .def_property_readonly("t", &sim::Simulation::t_s,
+                             "The time of the next step (s): steps x period_s.")
+      .def_property_readonly("steps", &sim::Simulation::steps, "Periods run so far.")
+      .def_property_readonly("finished", &sim::Simulation::finished,
+                             "The run is over: step() does nothing more.")
+      .def_property_readonly(
+          "state", [](const sim::Simulation& s) { return to_string(s.supervisor().state()); },
+          "The supervisor's state: STARTING, RUNNING, SUSPENDED, PROTECTIVE_STOP or DONE.")
+      .def_property_readonly(
+          "q", [](const sim::Simulation& s) { return to_array(s.arm().q()); },
+          "The simulated arm's joints (rad), a copy.")
+      .def_property_readonly(
+          "qd", [](const sim::Simulation& s) { return to_array(s.arm().qd()); },
+          "The simulated arm's joint velocities (rad/s), a copy.")
+      .def_property_readonly(
+          "people_tracked", [](const sim::Simulation& s) { return s.tracks().count(); },
+          "How many people the tracks hold now.")
+      .def_property_readonly(
+          "record",
+          [](const sim::Simulation& s) {
+            if (s.steps() == 0) throw Error("record", "a step() first: no step yet");
+            // The last step's row of the log: each column's one value.
+            const py::dict columns = log_columns(s.model(), {s.last()});
+            py::dict row;
+            for (const auto& [name, column] : columns) row[name] = column.attr("__getitem__")(0);
+            return row;
+          },
+          "The last step's record as a dict of log.csv's columns (plus compute_us); a "
+          "dangerfield.Error before the first step.")
+      .def(
+          "finish",
+          [](sim::Simulation& s, bool baseline) {
+            sim::SimResult result;
+            {
+              py::gil_scoped_release release;
+              result = s.finish();
+              if (baseline) sim::add_cycle_time_loss(s.scenario(), result.summary);
+            }
+            py::object summary =
+                json_object(sim::summary_json(s.model(), s.scenario(), result).dump());
+            if (result.records.empty()) return py::make_tuple(summary, py::none());
+            return py::make_tuple(summary, log_columns(s.model(), result.records));
+          },
+          py::arg("baseline") = true,
+          "Ends the run and returns (summary, log) as run_scenario does (log None without log "
+          "or before any step); step() then does nothing. The GIL is released.");
+}
+
+void bind_campaigns(py::module_& m) {
   m.def(
       "run_campaign",
       [](const std::string& campaign_file, const std::string& out, int jobs,
@@ -166,6 +247,14 @@ void bind_sim(py::module_& m) {
       py::arg("out"),
       "Rebuilds out/campaign.json and out/report.html from out/episodes.jsonl; returns "
       "campaign.json as a dict.");
+}
+
+}  // namespace
+
+void bind_sim(py::module_& m) {
+  bind_run_scenario(m);
+  bind_simulation(m);
+  bind_campaigns(m);
 }
 
 }  // namespace dangerfield::python

@@ -68,8 +68,10 @@ io::YamlMap yaml_map(py::handle mapping, const std::string& source);
 /// with file, line, key, expected, context as attributes.
 void register_errors(py::module_& m);
 
-void bind_core(py::module_& m);     // robots, obstacles, meshes, clouds, the field
-void bind_control(py::module_& m);  // the generator and the supervisor
-void bind_sim(py::module_& m);      // scenarios, the simulator, campaigns
+void bind_robot(py::module_& m);      // robots and their kinematics
+void bind_obstacles(py::module_& m);  // primitives, eval's obstacle dicts, meshes
+void bind_field(py::module_& m);      // clouds, the danger field, eval
+void bind_control(py::module_& m);    // the generator and the supervisor
+void bind_sim(py::module_& m);        // scenarios, the simulator, campaigns
 
 }  // namespace dangerfield::python

@@ -10,7 +10,9 @@ PYBIND11_MODULE(_dangerfield, m) {
       "The danger field, the sensor-based trajectory generator and its simulator "
       "(docs/python.md). Units: m, rad, s, N.";
   dangerfield::python::register_errors(m);
-  dangerfield::python::bind_core(m);
+  dangerfield::python::bind_robot(m);
+  dangerfield::python::bind_obstacles(m);
+  dangerfield::python::bind_field(m);
   dangerfield::python::bind_control(m);
   dangerfield::python::bind_sim(m);
   m.def("_set_data_dir", &dangerfield::io::set_data_dir_fallback, py::arg("dir"),

@@ -196,3 +196,34 @@ def test_a_campaign_runs_with_progress_and_equals_the_clis(cli, tmp_path):
     bad.write_text('{"episode": 1}\n')
     with pytest.raises(ValueError, match="bad.jsonl:1: expected a run's line"):
         df.load_episodes(str(bad))
+
+
+def test_a_simulation_stepped_by_hand_is_run_scenarios_run(short_run):
+    scenario, _, summary, log = short_run
+    sim = df.Simulation(str(scenario))
+    assert sim.steps == 0 and sim.t == 0.0 and not sim.finished and sim.state == "STARTING"
+    with pytest.raises(df.Error, match="no step yet"):
+        sim.record
+    assert sim.step() == 1
+    first = sim.record
+    assert first["t"] == log["t"][0] and first["q1"] == log["q1"][0]
+    assert sim.t == pytest.approx(0.004)
+    # The parts between steps: the arm is where the log says, at each step.
+    for k in range(1, 2000):
+        sim.step()
+        assert sim.q[0] == log["q1"][k]
+    assert sim.state == log["state"][1999] and sim.record["df"] == log["df"][1999]
+    assert sim.people_tracked in (0, 1)
+    made = sim.step(10**9)  # to the end
+    assert sim.finished and sim.step() == 0
+    assert sim.steps == 2000 + made == len(log["t"])
+    stepped, stepped_log = sim.finish()
+    # (Tests before this one took compute_us and file out of the fixture's.)
+    for s in (stepped, summary):
+        s.pop("compute_us", None)
+        s.pop("file", None)
+    assert stepped == summary
+    for column in ("q1", "df", "separation", "true_separation"):
+        np.testing.assert_array_equal(stepped_log[column], log[column])
+    with pytest.raises(ValueError, match="n must be >= 0"):
+        sim.step(-1)

@@ -149,25 +149,25 @@ void read_supervisor(YamlMap m, SupervisorParams& s, bool* max_age_given) {
   validated(m, [&] { s.validate(); });
 }
 
+void read_ssm(YamlMap m, SsmParams& p) {
+  for (auto [key, value] :
+       {std::pair{"human_speed", &p.human_speed},
+        std::pair{"human_speed_near", &p.human_speed_near},
+        std::pair{"near_distance_m", &p.near_distance_m}, std::pair{"reaction_s", &p.reaction_s},
+        std::pair{"stop_delay_s", &p.stop_delay_s}, std::pair{"intrusion_m", &p.intrusion_m},
+        std::pair{"sensor_error_m", &p.sensor_error_m},
+        std::pair{"robot_error_m", &p.robot_error_m},
+        std::pair{"guard_margin_m", &p.guard_margin_m}})
+    *value = m.get_double(key, *value);
+  m.finish();
+  validated(m, [&] { p.validate(); });
+}
+
 void read_controller(YamlMap& root, SupervisorParams& s, GeneratorParams& g) {
   const std::string name = root.get_string("controller", to_string(s.controller));
   if (!controller_from_string(name, s.controller))
     root.fail("controller", "expected " + controller_name_list() + ", got " + excerpt(name));
-  if (root.has("ssm")) {
-    YamlMap m = root.map("ssm");
-    SsmParams& p = g.ssm;
-    for (auto [key, value] :
-         {std::pair{"human_speed", &p.human_speed},
-          std::pair{"human_speed_near", &p.human_speed_near},
-          std::pair{"near_distance_m", &p.near_distance_m}, std::pair{"reaction_s", &p.reaction_s},
-          std::pair{"stop_delay_s", &p.stop_delay_s}, std::pair{"intrusion_m", &p.intrusion_m},
-          std::pair{"sensor_error_m", &p.sensor_error_m},
-          std::pair{"robot_error_m", &p.robot_error_m},
-          std::pair{"guard_margin_m", &p.guard_margin_m}})
-      *value = m.get_double(key, *value);
-    m.finish();
-    validated(m, [&] { p.validate(); });
-  }
+  if (root.has("ssm")) read_ssm(root.map("ssm"), g.ssm);
   if (root.has("zone")) {
     YamlMap m = root.map("zone");
     ZoneParams& z = s.zone;

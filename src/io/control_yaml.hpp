@@ -38,6 +38,8 @@ void read_field(YamlMap m, FieldParams& f);
 /// `max_age_given` (if set) tells whether the file gave max_obstacle_age_s
 /// (else the caller may derive it from the tracker: stale_bound_s()).
 void read_supervisor(YamlMap m, SupervisorParams& s, bool* max_age_given = nullptr);
+/// The `ssm` mapping's terms (ISO/TS 15066), checked together.
+void read_ssm(YamlMap m, SsmParams& p);
 /// `controller` (danger_field, danger_field+ssm, ssm or zone_stop; default
 /// danger_field) and its sections `ssm` (GeneratorParams::ssm) and `zone`
 /// (SupervisorParams::zone) of a scenario or cell file.

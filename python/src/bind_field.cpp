@@ -1,4 +1,5 @@
-// Robots, obstacles, meshes, clouds and the danger field from Python.
+// Point clouds and the danger field from Python: DangerField with its own
+// workspace, its results copied out, evaluate() and eval().
 #include <pybind11/stl.h>
 
 #include <chrono>
@@ -8,43 +9,11 @@
 #include "common.hpp"
 #include "dangerfield/danger_field.hpp"
 #include "dangerfield/io/field_json.hpp"
-#include "dangerfield/io/mesh_loader.hpp"
-#include "dangerfield/io/robot_loader.hpp"
 #include "io/control_yaml.hpp"
 
 namespace dangerfield::python {
 
 namespace {
-
-// A robot's kinematics at q: a workspace per call (these are offline calls).
-struct Kinematics {
-  RobotData data;
-  Kinematics(const Robot& r, py::handle q) : data(*r.model) {
-    const Array a = as_array(q, "q", {r.model->dof()});
-    forward_kinematics(*r.model, data, Eigen::Map<const VecX>(a.data(), r.model->dof()));
-  }
-};
-
-Array matrix_array(const Eigen::MatrixXd& m) {
-  Array a = new_array({m.rows(), m.cols()});
-  auto r = a.mutable_unchecked<2>();
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r(i, j) = m(i, j);
-  return a;
-}
-
-int frame_of(const Robot& r, py::handle frame) {
-  if (py::isinstance<py::str>(frame)) {
-    const int f = r.model->frame_index(frame.cast<std::string>());
-    if (f < 0) throw py::value_error("frame: no frame " + py::repr(frame).cast<std::string>());
-    return f;
-  }
-  const int f = frame.cast<int>();
-  if (f < 0 || f >= static_cast<int>(r.model->frames().size()))
-    throw py::value_error("frame: expected an index in [0, " +
-                          std::to_string(r.model->frames().size()) + ")");
-  return f;
-}
 
 // A cloud's points where numpy keeps them: the rows of a (3, N) array or the
 // columns of a Fortran-ordered (N, 3) one are used in place; an (N, 3) array
@@ -245,282 +214,7 @@ PyFieldResult evaluate(PyField& f, py::handle q, py::handle qd, py::handle obsta
                         " (NaN/Inf, a negative radius or growth_m, or a non-rotation)");
 }
 
-}  // namespace
-
-void bind_core(py::module_& m) {
-  // Robots.
-  py::class_<Robot, std::shared_ptr<Robot>>(m, "Robot",
-                                            "A robot model (immutable): joints, frames, the wire "
-                                            "model's links. Units: m, rad, s.")
-      .def_property_readonly("name", [](const Robot& r) { return r.model->name(); })
-      .def_property_readonly("source", [](const Robot& r) { return r.source; })
-      .def_property_readonly("dof", [](const Robot& r) { return r.model->dof(); })
-      .def_property_readonly("joint_names",
-                             [](const Robot& r) {
-                               std::vector<std::string> v;
-                               for (const Joint& j : r.model->joints()) v.push_back(j.name);
-                               return v;
-                             })
-      .def_property_readonly("frame_names",
-                             [](const Robot& r) {
-                               std::vector<std::string> v;
-                               for (const Frame& f : r.model->frames()) v.push_back(f.name);
-                               return v;
-                             })
-      .def_property_readonly("link_names",
-                             [](const Robot& r) {
-                               std::vector<std::string> v;
-                               for (const WireLink& l : r.model->links()) v.push_back(l.name);
-                               return v;
-                             })
-      .def_property_readonly(
-          "link_radii",
-          [](const Robot& r) {
-            VecX v(static_cast<Eigen::Index>(r.model->links().size()));
-            for (std::size_t i = 0; i < r.model->links().size(); ++i)
-              v[static_cast<Eigen::Index>(i)] = r.model->links()[i].radius;
-            return to_array(v);
-          },
-          "The wire links' radii (m), for clearances.")
-      .def_property_readonly(
-          "tool_frame",
-          [](const Robot& r) { return r.model->frames()[r.model->tool_frame()].name; })
-      .def_property_readonly(
-          "lower_limits", [](const Robot& r) { return to_array(r.model->lower_limits()); },
-          "Position limits (rad or m).")
-      .def_property_readonly("upper_limits",
-                             [](const Robot& r) { return to_array(r.model->upper_limits()); })
-      .def_property_readonly(
-          "velocity_limits", [](const Robot& r) { return to_array(r.model->velocity_limits()); },
-          "|qd| limits (rad/s or m/s).")
-      .def_property_readonly(
-          "acceleration_limits",
-          [](const Robot& r) { return to_array(r.model->acceleration_limits()); },
-          "|qdd| limits (rad/s^2 or m/s^2).")
-      .def(
-          "forward_kinematics",
-          [](const Robot& r, py::handle q) {
-            const Kinematics k(r, q);
-            const auto nf = static_cast<py::ssize_t>(k.data.frame_poses.size());
-            Array out = new_array({nf, 4, 4});
-            auto o = out.mutable_unchecked<3>();
-            for (py::ssize_t f = 0; f < nf; ++f)
-              for (int i = 0; i < 4; ++i)
-                for (int j = 0; j < 4; ++j)
-                  o(f, i, j) = k.data.frame_poses[static_cast<std::size_t>(f)].matrix()(i, j);
-            return out;
-          },
-          py::arg("q"),
-          "The world (base) pose of every frame at q (size dof): an (F, 4, 4) array in "
-          "frame_names' order.")
-      .def(
-          "frame_pose",
-          [](const Robot& r, py::handle q, py::handle frame) {
-            const Kinematics k(r, q);
-            return to_array(k.data.frame_poses[static_cast<std::size_t>(frame_of(r, frame))]);
-          },
-          py::arg("q"), py::arg("frame"), "One frame's pose (4x4), by name or index.")
-      .def(
-          "tool_pose",
-          [](const Robot& r, py::handle q) {
-            const Kinematics k(r, q);
-            return to_array(tool_pose(*r.model, k.data));
-          },
-          py::arg("q"), "The tool frame's pose (4x4, base frame) at q.")
-      .def(
-          "tool_jacobian",
-          [](const Robot& r, py::handle q) {
-            Kinematics k(r, q);
-            compute_tool_jacobian(*r.model, k.data);
-            return matrix_array(k.data.tool_jacobian);
-          },
-          py::arg("q"), "The tool point's geometric Jacobian [linear; angular] (6 x dof).")
-      .def(
-          "point_jacobian",
-          [](const Robot& r, py::handle q, py::handle frame, py::handle point) {
-            const Kinematics k(r, q);
-            Matrix3X j(3, r.model->dof());
-            point_jacobian(*r.model, k.data, frame_of(r, frame), as_vec3(point, "point"), j);
-            return matrix_array(j);
-          },
-          py::arg("q"), py::arg("frame"), py::arg("point"),
-          "Position Jacobian (3 x dof) of a world point (m) attached to a frame.")
-      .def(
-          "link_segments",
-          [](const Robot& r, py::handle q) {
-            const Kinematics k(r, q);
-            const auto nl = static_cast<py::ssize_t>(k.data.link_segments.size());
-            Array out = new_array({nl, 2, 3});
-            auto o = out.mutable_unchecked<3>();
-            for (py::ssize_t i = 0; i < nl; ++i)
-              for (int c = 0; c < 3; ++c) {
-                o(i, 0, c) = k.data.link_segments[static_cast<std::size_t>(i)].a[c];
-                o(i, 1, c) = k.data.link_segments[static_cast<std::size_t>(i)].b[c];
-              }
-            return out;
-          },
-          py::arg("q"), "The wire links' end points a, b (m): an (L, 2, 3) array.")
-      .def(
-          "link_jacobians",
-          [](const Robot& r, py::handle q) {
-            Kinematics k(r, q);
-            compute_link_jacobians(*r.model, k.data);
-            const auto nl = static_cast<py::ssize_t>(k.data.link_segments.size());
-            const py::ssize_t n = r.model->dof();
-            Array out = new_array({nl, 2, 3, n});
-            auto o = out.mutable_unchecked<4>();
-            for (py::ssize_t i = 0; i < nl; ++i)
-              for (int c = 0; c < 3; ++c)
-                for (py::ssize_t j = 0; j < n; ++j) {
-                  o(i, 0, c, j) = k.data.link_jacobian_a[static_cast<std::size_t>(i)](c, j);
-                  o(i, 1, c, j) = k.data.link_jacobian_b[static_cast<std::size_t>(i)](c, j);
-                }
-            return out;
-          },
-          py::arg("q"),
-          "Position Jacobians of both ends of every wire link: an (L, 2, 3, dof) array.")
-      .def("__repr__", [](const Robot& r) {
-        return "<dangerfield.Robot " + r.model->name() + ", " + std::to_string(r.model->dof()) +
-               " joints>";
-      });
-  m.def(
-      "load_robot",
-      [](const std::string& name_or_path) {
-        auto r = std::make_shared<Robot>();
-        {
-          py::gil_scoped_release release;  // URDF and YAML parsing: milliseconds
-          r->model = std::make_shared<const RobotModel>(io::load_robot(name_or_path));
-        }
-        r->source = name_or_path;
-        return r;
-      },
-      py::arg("name_or_path") = std::string(kDefaultRobot),
-      "A shipped robot by name ('irb140') or a YAML side file with its URDF (docs/formats.md). "
-      "Raises ConfigError naming the file, line and element.");
-  m.def("shipped_robots", &io::shipped_robots, "The names of the shipped robots.");
-
-  // Obstacles.
-  py::class_<PyObstacle>(m, "Obstacle",
-                         "An obstacle primitive (m, base frame); made by Point, Segment, "
-                         "Triangle, Sphere, Capsule, Box or a Mesh.")
-      .def_property_readonly("type",
-                             [](const PyObstacle& o) { return std::string(type_name(o.value)); })
-      .def("__repr__", [](const PyObstacle& o) {
-        return "<dangerfield.Obstacle " + std::string(type_name(o.value)) + ">";
-      });
-  const auto make = [](Obstacle o) {
-    if (!is_valid(o))
-      throw py::value_error(std::string(type_name(o)) +
-                            ": expected finite coordinates, radii and extents >= 0");
-    return PyObstacle{o, nullptr};
-  };
-  m.def(
-      "Point", [make](py::handle p) { return make(Point{as_vec3(p, "p")}); }, py::arg("p"));
-  m.def(
-      "Segment",
-      [make](py::handle a, py::handle b) {
-        return make(Segment{as_vec3(a, "a"), as_vec3(b, "b")});
-      },
-      py::arg("a"), py::arg("b"));
-  m.def(
-      "Triangle",
-      [make](py::handle a, py::handle b, py::handle c) {
-        return make(Triangle{as_vec3(a, "a"), as_vec3(b, "b"), as_vec3(c, "c")});
-      },
-      py::arg("a"), py::arg("b"), py::arg("c"));
-  m.def(
-      "Sphere",
-      [make](py::handle center, double radius) {
-        return make(Sphere{as_vec3(center, "center"), radius});
-      },
-      py::arg("center"), py::arg("radius"), "A solid ball (m).");
-  m.def(
-      "Capsule",
-      [make](py::handle a, py::handle b, double radius) {
-        return make(Capsule{{as_vec3(a, "a"), as_vec3(b, "b")}, radius});
-      },
-      py::arg("a"), py::arg("b"), py::arg("radius"), "The points within radius of segment ab (m).");
-  m.def(
-      "Box",
-      [make](py::handle center, py::handle size, py::handle rotation) {
-        Eigen::Matrix3d rot = Eigen::Matrix3d::Identity();
-        if (!rotation.is_none()) {
-          const Array r = as_array(rotation, "rotation", {3, 3});
-          for (int i = 0; i < 3; ++i)
-            for (int j = 0; j < 3; ++j) rot(i, j) = r.data()[3 * i + j];
-        }
-        return make(Box{as_vec3(center, "center"), rot, 0.5 * as_vec3(size, "size")});
-      },
-      py::arg("center"), py::arg("size"), py::arg("rotation") = py::none(),
-      "A solid oriented box: its centre, full size along its axes (m) and rotation (3x3, the "
-      "box's axes in the base frame).");
-
-  m.def(
-      "obstacle",
-      [](py::handle spec, const std::string& base_dir) {
-        const std::string text =
-            py::module_::import("json").attr("dumps")(spec).cast<std::string>();
-        const nlohmann::json j = io::parse_json_strict(text, "obstacle");
-        MeshStore store;
-        const Obstacle o = io::parse_obstacle(j, "obstacle", "", &store, base_dir);
-        if (const auto* ref = std::get_if<MeshRef>(&o)) {
-          // The store's mesh, moved into one the obstacle owns.
-          auto mesh = std::make_shared<const TriangleMesh>(*ref->mesh);
-          return PyObstacle{MeshRef{mesh.get()}, mesh};
-        }
-        return PyObstacle{o, nullptr};
-      },
-      py::arg("spec"), py::arg("base_dir") = "",
-      "An obstacle from the dict of eval's JSON ({'type': 'sphere', 'center': [...], "
-      "'radius': r}, any type but cloud; docs/formats.md), read by the same reader: mesh files "
-      "relative to base_dir (default: the working directory).");
-
-  py::class_<TriangleMesh, std::shared_ptr<TriangleMesh>>(
-      m, "Mesh",
-      "A triangle mesh obstacle (m, base frame) with its bounding-box hierarchy; put it in an "
-      "obstacle list as it is. Fields keep the meshes of their calls alive.")
-      .def(py::init([](py::handle vertices, py::handle faces) {
-             const Array v = as_array(vertices, "vertices", {-1, 3});
-             const auto f = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(
-                 as_array(faces, "faces", {-1, 3}));
-             std::vector<Vec3> vs(static_cast<std::size_t>(v.shape(0)));
-             for (std::size_t i = 0; i < vs.size(); ++i)
-               vs[i] = {v.data()[3 * i], v.data()[3 * i + 1], v.data()[3 * i + 2]};
-             std::vector<std::array<int, 3>> fs(static_cast<std::size_t>(f.shape(0)));
-             for (std::size_t i = 0; i < fs.size(); ++i)
-               fs[i] = {f.data()[3 * i], f.data()[3 * i + 1], f.data()[3 * i + 2]};
-             py::gil_scoped_release release;  // the hierarchy's build
-             return std::make_shared<TriangleMesh>(vs, fs);
-           }),
-           py::arg("vertices"), py::arg("faces"),
-           "From an (N, 3) array of vertices (m) and an (M, 3) array of vertex indices.")
-      .def_static(
-          "load",
-          [](const std::string& file, double scale, py::handle position, py::handle rpy_deg) {
-            Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-            if (!position.is_none()) pose.translation() = as_vec3(position, "position");
-            if (!rpy_deg.is_none())
-              pose.linear() = io::rotation_rpy(as_vec3(rpy_deg, "rpy_deg") * (M_PI / 180.0));
-            py::gil_scoped_release release;
-            return std::make_shared<TriangleMesh>(io::load_mesh(file, scale, pose));
-          },
-          py::arg("file"), py::arg("scale") = 1.0, py::arg("position") = py::none(),
-          py::arg("rpy_deg") = py::none(),
-          "A mesh file (STL, OBJ, ...) scaled (0.001 for mm) and placed in the base frame.")
-      .def_property_readonly("triangle_count",
-                             [](const TriangleMesh& t) { return t.triangles().size(); })
-      .def_property_readonly(
-          "bounds",
-          [](const TriangleMesh& t) {
-            Array a = new_array({2, 3});
-            for (int k = 0; k < 3; ++k) {
-              a.mutable_data()[k] = t.bounds().lo[k];
-              a.mutable_data()[3 + k] = t.bounds().hi[k];
-            }
-            return a;
-          },
-          "[[lo], [hi]] of its bounding box (m).");
-
+void bind_cloud_and_result(py::module_& m) {
   py::class_<PyCloud>(m, "PointCloud",
                       "Obstacle points (m, base frame) with weights. The rows of a (3, N) float64 "
                       "array in C order, or the columns of an (N, 3) one in Fortran order, are "
@@ -567,7 +261,9 @@ void bind_core(py::module_& m) {
         return "<dangerfield.FieldResult df=" + std::to_string(r.df) +
                " min_clearance=" + std::to_string(r.min_clearance) + ">";
       });
+}
 
+void bind_danger_field(py::module_& m) {
   py::class_<PyField>(m, "DangerField",
                       "The danger field of a robot with a workspace sized once. One call at a "
                       "time on one field (others wait); threads with their own fields run in "
@@ -634,6 +330,9 @@ void bind_core(py::module_& m) {
 
   // The benchmark's baseline (bench/python_overhead.py): the C++ work of
   // DangerField.evaluate n times in a loop, without Python; seconds per call.
+}
+
+void bind_field_functions(py::module_& m) {
   m.def(
       "_evaluate_loop",
       [](PyField& f, py::handle q, py::handle qd, py::handle obstacles, py::handle cloud_arg,
@@ -692,6 +391,14 @@ void bind_core(py::module_& m) {
       py::arg("query"), py::arg("source") = "query",
       "`dangerfield eval` on a query dict (docs/formats.md, 'Eval queries'): the same answer "
       "as a dict. Mesh files are relative to the working directory.");
+}
+
+}  // namespace
+
+void bind_field(py::module_& m) {
+  bind_cloud_and_result(m);
+  bind_danger_field(m);
+  bind_field_functions(m);
 }
 
 }  // namespace dangerfield::python

@@ -1,0 +1,146 @@
+// Obstacles from Python: the primitives, eval's obstacle dicts, meshes.
+#include <pybind11/stl.h>
+
+#include "common.hpp"
+#include "dangerfield/io/field_json.hpp"
+#include "dangerfield/io/mesh_loader.hpp"
+#include "io/control_yaml.hpp"
+
+namespace dangerfield::python {
+
+namespace {
+
+void bind_primitives(py::module_& m) {
+  // Obstacles.
+  py::class_<PyObstacle>(m, "Obstacle",
+                         "An obstacle primitive (m, base frame); made by Point, Segment, "
+                         "Triangle, Sphere, Capsule, Box or a Mesh.")
+      .def_property_readonly("type",
+                             [](const PyObstacle& o) { return std::string(type_name(o.value)); })
+      .def("__repr__", [](const PyObstacle& o) {
+        return "<dangerfield.Obstacle " + std::string(type_name(o.value)) + ">";
+      });
+  const auto make = [](Obstacle o) {
+    if (!is_valid(o))
+      throw py::value_error(std::string(type_name(o)) +
+                            ": expected finite coordinates, radii and extents >= 0");
+    return PyObstacle{o, nullptr};
+  };
+  m.def(
+      "Point", [make](py::handle p) { return make(Point{as_vec3(p, "p")}); }, py::arg("p"));
+  m.def(
+      "Segment",
+      [make](py::handle a, py::handle b) {
+        return make(Segment{as_vec3(a, "a"), as_vec3(b, "b")});
+      },
+      py::arg("a"), py::arg("b"));
+  m.def(
+      "Triangle",
+      [make](py::handle a, py::handle b, py::handle c) {
+        return make(Triangle{as_vec3(a, "a"), as_vec3(b, "b"), as_vec3(c, "c")});
+      },
+      py::arg("a"), py::arg("b"), py::arg("c"));
+  m.def(
+      "Sphere",
+      [make](py::handle center, double radius) {
+        return make(Sphere{as_vec3(center, "center"), radius});
+      },
+      py::arg("center"), py::arg("radius"), "A solid ball (m).");
+  m.def(
+      "Capsule",
+      [make](py::handle a, py::handle b, double radius) {
+        return make(Capsule{{as_vec3(a, "a"), as_vec3(b, "b")}, radius});
+      },
+      py::arg("a"), py::arg("b"), py::arg("radius"), "The points within radius of segment ab (m).");
+  m.def(
+      "Box",
+      [make](py::handle center, py::handle size, py::handle rotation) {
+        Eigen::Matrix3d rot = Eigen::Matrix3d::Identity();
+        if (!rotation.is_none()) {
+          const Array r = as_array(rotation, "rotation", {3, 3});
+          for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) rot(i, j) = r.data()[3 * i + j];
+        }
+        return make(Box{as_vec3(center, "center"), rot, 0.5 * as_vec3(size, "size")});
+      },
+      py::arg("center"), py::arg("size"), py::arg("rotation") = py::none(),
+      "A solid oriented box: its centre, full size along its axes (m) and rotation (3x3, the "
+      "box's axes in the base frame).");
+
+  m.def(
+      "obstacle",
+      [](py::handle spec, const std::string& base_dir) {
+        const std::string text =
+            py::module_::import("json").attr("dumps")(spec).cast<std::string>();
+        const nlohmann::json j = io::parse_json_strict(text, "obstacle");
+        MeshStore store;
+        const Obstacle o = io::parse_obstacle(j, "obstacle", "", &store, base_dir);
+        if (const auto* ref = std::get_if<MeshRef>(&o)) {
+          // The store's mesh, moved into one the obstacle owns.
+          auto mesh = std::make_shared<const TriangleMesh>(*ref->mesh);
+          return PyObstacle{MeshRef{mesh.get()}, mesh};
+        }
+        return PyObstacle{o, nullptr};
+      },
+      py::arg("spec"), py::arg("base_dir") = "",
+      "An obstacle from the dict of eval's JSON ({'type': 'sphere', 'center': [...], "
+      "'radius': r}, any type but cloud; docs/formats.md), read by the same reader: mesh files "
+      "relative to base_dir (default: the working directory).");
+}
+
+void bind_mesh(py::module_& m) {
+  py::class_<TriangleMesh, std::shared_ptr<TriangleMesh>>(
+      m, "Mesh",
+      "A triangle mesh obstacle (m, base frame) with its bounding-box hierarchy; put it in an "
+      "obstacle list as it is. Fields keep the meshes of their calls alive.")
+      .def(py::init([](py::handle vertices, py::handle faces) {
+             const Array v = as_array(vertices, "vertices", {-1, 3});
+             const auto f = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(
+                 as_array(faces, "faces", {-1, 3}));
+             std::vector<Vec3> vs(static_cast<std::size_t>(v.shape(0)));
+             for (std::size_t i = 0; i < vs.size(); ++i)
+               vs[i] = {v.data()[3 * i], v.data()[3 * i + 1], v.data()[3 * i + 2]};
+             std::vector<std::array<int, 3>> fs(static_cast<std::size_t>(f.shape(0)));
+             for (std::size_t i = 0; i < fs.size(); ++i)
+               fs[i] = {f.data()[3 * i], f.data()[3 * i + 1], f.data()[3 * i + 2]};
+             py::gil_scoped_release release;  // the hierarchy's build
+             return std::make_shared<TriangleMesh>(vs, fs);
+           }),
+           py::arg("vertices"), py::arg("faces"),
+           "From an (N, 3) array of vertices (m) and an (M, 3) array of vertex indices.")
+      .def_static(
+          "load",
+          [](const std::string& file, double scale, py::handle position, py::handle rpy_deg) {
+            Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+            if (!position.is_none()) pose.translation() = as_vec3(position, "position");
+            if (!rpy_deg.is_none())
+              pose.linear() = io::rotation_rpy(as_vec3(rpy_deg, "rpy_deg") * (M_PI / 180.0));
+            py::gil_scoped_release release;
+            return std::make_shared<TriangleMesh>(io::load_mesh(file, scale, pose));
+          },
+          py::arg("file"), py::arg("scale") = 1.0, py::arg("position") = py::none(),
+          py::arg("rpy_deg") = py::none(),
+          "A mesh file (STL, OBJ, ...) scaled (0.001 for mm) and placed in the base frame.")
+      .def_property_readonly("triangle_count",
+                             [](const TriangleMesh& t) { return t.triangles().size(); })
+      .def_property_readonly(
+          "bounds",
+          [](const TriangleMesh& t) {
+            Array a = new_array({2, 3});
+            for (int k = 0; k < 3; ++k) {
+              a.mutable_data()[k] = t.bounds().lo[k];
+              a.mutable_data()[3 + k] = t.bounds().hi[k];
+            }
+            return a;
+          },
+          "[[lo], [hi]] of its bounding box (m).");
+}
+
+}  // namespace
+
+void bind_obstacles(py::module_& m) {
+  bind_primitives(m);
+  bind_mesh(m);
+}
+
+}  // namespace dangerfield::python
