@@ -97,6 +97,11 @@ add_library(dangerfield_core
   src/path.cpp
   src/generator.cpp
   src/supervisor.cpp
+  src/controllers/registry.cpp
+  src/controllers/danger_field_controller.cpp
+  src/controllers/path_controller.cpp
+  src/controllers/ssm_controller.cpp
+  src/controllers/zone_stop_controller.cpp
   src/person.cpp
   src/people.cpp
   src/wrench.cpp)

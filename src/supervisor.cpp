@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "dangerfield/motion_controller.hpp"
 #include "require.hpp"
 
 namespace dangerfield {
@@ -47,24 +48,17 @@ const char* to_string(SupervisorState state) noexcept {
   return "UNKNOWN";
 }
 
-namespace {
-constexpr std::pair<Controller, const char*> kControllerNames[] = {
-    {Controller::kDangerField, "danger_field"},
-    {Controller::kDangerFieldSsm, "danger_field+ssm"},
-    {Controller::kSsm, "ssm"},
-    {Controller::kZoneStop, "zone_stop"}};
-}  // namespace
-
 const char* to_string(Controller controller) noexcept {
-  for (const auto& [c, name] : kControllerNames)
-    if (c == controller) return name;
-  return "?";
+  const auto registry = controller_registry();
+  const auto i = static_cast<std::size_t>(controller.index());
+  return i < registry.size() ? registry[i].name : "?";
 }
 
 bool controller_from_string(std::string_view name, Controller& out) noexcept {
-  for (const auto& [c, n] : kControllerNames)
-    if (name == n) {
-      out = c;
+  const auto registry = controller_registry();
+  for (std::size_t i = 0; i < registry.size(); ++i)
+    if (name == registry[i].name) {
+      out = Controller::at(static_cast<int>(i));
       return true;
     }
   return false;
@@ -83,12 +77,12 @@ bool ssm_suspend_from_string(std::string_view name, SsmSuspend& out) noexcept {
 
 std::vector<std::string> controller_names() {
   std::vector<std::string> names;
-  for (const auto& entry : kControllerNames) names.emplace_back(entry.second);
+  for (const ControllerEntry& entry : controller_registry()) names.emplace_back(entry.name);
   return names;
 }
 
 std::string controller_task_problem(Controller c, const Task& task) {
-  if (!follows_path(c)) return "";
+  if (!motion_controller(c).needs_joint_goals()) return "";
   for (std::size_t i = 0; i < task.waypoints.size(); ++i)
     if (!task.waypoints[i].by_joints())
       return std::string("controller ") + to_string(c) +
@@ -204,29 +198,27 @@ void SupervisorParams::validate() const {
           "a finite value > 0 (N)", stall_force_n);
 }
 
-namespace {
-// The generator's parameters for a controller: danger_field+ssm turns the guard on.
-GeneratorParams for_controller(GeneratorParams p, Controller c) {
-  p.ssm_guard = c == Controller::kDangerFieldSsm;
-  return p;
+double SupervisorParams::growth_speed() const {
+  return age_growth_mps >= 0.0 ? age_growth_mps
+                               : motion_controller(controller).auto_growth_speed_mps();
 }
-}  // namespace
 
 Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, SupervisorParams params,
                        Task task)
     : params_((params.validate(), params)),
       task_((task.validate(), std::move(task))),
-      generator_(model, for_controller(generator, params.controller)),
+      controller_(make_motion_controller(params_.controller, model)),
+      growth_speed_mps_(params_.growth_speed()),
+      generator_(model, controller_->generator_params(generator)),
       gin_(generator_.make_input()),
       log_(static_cast<std::size_t>(params.log_capacity)),
       path_data_(model) {
   const int n = model.dof();
-  path_from_ = path_dir_ = path_qdd_ = path_qd_ = VecX::Zero(n);
   person_df_.assign(static_cast<std::size_t>(std::max(generator_.params().max_obstacles, 1)), 0.0);
   ssm_terms_.resize(static_cast<std::size_t>(std::max(generator_.params().max_obstacles, 0)));
   growth_each_.resize(ssm_terms_.size());
   // The ssm controller's own monitor; danger_field+ssm's for its newcomers.
-  if (params_.controller == Controller::kSsm || params_.controller == Controller::kDangerFieldSsm)
+  if (controller_->uses_ssm_monitor())
     path_ssm_.emplace(model, generator_.params().ssm, generator_.acceleration_bounds(),
                       generator_.params().max_obstacles);
   first_terms_.resize(ssm_terms_.size());
@@ -251,6 +243,14 @@ Supervisor::Supervisor(const RobotModel& model, GeneratorParams generator, Super
                      "] (the limits less position_margin)",
                  w.q[k]);
   }
+}
+
+Supervisor::~Supervisor() = default;
+Supervisor::Supervisor(Supervisor&&) noexcept = default;
+Supervisor& Supervisor::operator=(Supervisor&&) noexcept = default;
+
+bool Supervisor::push_suspends() const noexcept {
+  return controller_->guards_with_ssm() && params_.ssm_suspend == SsmSuspend::kPush;
 }
 
 SupervisorInput Supervisor::make_input() const {
@@ -380,7 +380,7 @@ bool Supervisor::within_waypoint() noexcept {
 
 void Supervisor::plan_move() noexcept {
   stall_timing_ = false;
-  path_from_ = generator_.q();
+  controller_->begin_move(generator_.q());
   const Waypoint& w = task_.waypoints[static_cast<std::size_t>(waypoint_)];
   if (w.by_joints()) {
     gin_.joint_target.q = w.q;
@@ -538,7 +538,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   // One generator step in the mode of the state.
   speed_scale_ = 1.0;
   const GeneratorStatus status = step_generator(in, t, g);
-  if (!follows_path(params_.controller) && g.ssm.valid) speed_scale_ = g.ssm.speed_scale;
+  speed_scale_ = controller_->speed_scale(g, speed_scale_);
   out.generator_status = status;
   if (status != GeneratorStatus::kOk) count_fault(reason_of(status));
   threshold_df_ = threshold_field(in, g);
@@ -575,7 +575,7 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
     case SupervisorState::kDone:
       if (status != GeneratorStatus::kOk) {
         enter_fault(t, reason_of(status), threshold_df_);
-      } else if (!follows_path(params_.controller) && threshold_df_ > params_.df_sup &&
+      } else if (controller_->suspends_on_field() && threshold_df_ > params_.df_sup &&
                  (!push_suspends() || pushed())) {
         resume_to_ = state_;
         suspended_since_ = t;
@@ -628,74 +628,9 @@ SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& 
   out.waypoint = waypoint_;
   out.dwelling = dwelling_;
   out.speed_scale = speed_scale_;
-  out.zone = zone_;
+  out.zone = controller_->zone();
   out.threshold_df = threshold_df_;
   return state_;
-}
-
-double Supervisor::path_scale(const SupervisorInput& in, const VecX& qd) noexcept {
-  path_ssm_result_ = SsmResult{};
-  if (in.obstacles.empty()) {
-    zone_ = Zone::kClear;
-    return 1.0;
-  }
-  if (params_.controller == Controller::kZoneStop) {
-    // Zones about the base: stop in the protective one, the tool at the
-    // reduced speed in the warning one.
-    zone_ =
-        next_zone(params_.zone, zone_,
-                  distance_from_base_axis(
-                      in.obstacles, info_ok_ ? in.obstacle_info : std::span<const ObstacleInfo>{}));
-    if (zone_ == Zone::kProtective) return 0.0;
-    if (zone_ == Zone::kClear) return 1.0;
-    compute_tool_jacobian(generator_.model(), path_data_);
-    const double tool_speed = (path_data_.tool_jacobian.topRows<3>() * qd).norm();
-    return tool_speed > params_.zone.reduced_speed ? params_.zone.reduced_speed / tool_speed : 1.0;
-  }
-  // SSM: the largest scale of the nominal velocity with S >= S_p for every pair.
-  if (!path_ssm_->measure(path_data_, in.obstacles)) return 0.0;
-  evaluate_ssm(in, qd, path_ssm_result_);
-  return path_ssm_result_.speed_scale;
-}
-
-GeneratorStatus Supervisor::path_step(const SupervisorInput& in, GeneratorOutput& g) noexcept {
-  const Waypoint& w = task_.waypoints[static_cast<std::size_t>(waypoint_)];
-  const RobotModel& model = generator_.model();
-  const VecX& q = generator_.q();
-  const VecX& qd = generator_.qd();
-  // Off the line from path_from_ (a new session, a stop's brake): start a
-  // new line from the reference, braking the velocity across it.
-  path_dir_ = w.q - path_from_;
-  double length = path_dir_.norm();
-  if (length > 0.0) path_dir_ /= length;
-  const double along = (q - path_from_).dot(path_dir_);
-  if (((q - path_from_) - along * path_dir_).norm() > 1e-9) {
-    path_from_ = q;
-    path_dir_ = w.q - q;
-    length = path_dir_.norm();
-    if (length > 0.0) path_dir_ /= length;
-  }
-  const double s = length > 0.0 ? (q - path_from_).dot(path_dir_) : 0.0;
-  const double sdot = qd.dot(path_dir_);
-  const double h = generator_.params().period_s;
-  // The line's synchronised speed and deceleration (plan_move()).
-  const double speed = gin_.joint_target.speed;
-  const double accel =
-      gin_.joint_target.deceleration / generator_.params().gains.joint_braking_scale;
-  // The scale, at the nominal velocity the step would have unscaled.
-  forward_kinematics(model, path_data_, q);
-  compute_link_jacobians(model, path_data_);
-  path_qd_ = path_dir_ * nominal_path_speed(s, length, speed, accel, h);
-  speed_scale_ = path_scale(in, path_qd_);
-  const double sddot =
-      length > 0.0 ? path_acceleration(s, sdot, length, speed, accel, speed_scale_, h) : -sdot / h;
-  // Along the line, and whatever velocity is across it braked off.
-  path_qdd_ = path_dir_ * sddot - (qd - sdot * path_dir_) / h;
-  gin_.commanded_qdd = &path_qdd_;
-  const GeneratorStatus status = generator_.update(gin_, g);
-  gin_.commanded_qdd = nullptr;
-  if (params_.controller == Controller::kSsm) g.ssm = path_ssm_result_;
-  return status;
 }
 
 void Supervisor::apply_restart(const SupervisorInput& in, double t) noexcept {
@@ -793,7 +728,16 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
       else
         gin_.target = w.pose;
       gin_.gamma = ramp_gamma(t);
-      status = follows_path(params_.controller) ? path_step(in, g) : generator_.update(gin_, g);
+      MotionStep step{in,
+                      w,
+                      params_,
+                      generator_,
+                      gin_,
+                      path_data_,
+                      info_ok_ ? in.obstacle_info : std::span<const ObstacleInfo>{},
+                      path_ssm_ ? static_cast<SsmEvaluator*>(this) : nullptr};
+      status = controller_->step(step, g);
+      speed_scale_ = step.speed_scale;
       break;
     }
     case SupervisorState::kSuspended:
@@ -815,15 +759,14 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
 }
 
 bool Supervisor::ssm_clear(const SupervisorInput& in) noexcept {
-  if (params_.controller != Controller::kDangerFieldSsm || !path_ssm_ || !params_.ssm_resume)
-    return false;
+  if (!controller_->guards_with_ssm() || !path_ssm_ || !params_.ssm_resume) return false;
   // Between the thresholds and falling: resumed above df_sup it would suspend again.
   const bool falling = threshold_df_ < df_smoothed_ && threshold_df_ < params_.df_sup;
   if (!falling || pushed() || in.cloud != nullptr) return false;
   if (in.obstacles.empty()) return true;
   if (!measure_at_reference(in)) return false;
   rest_qd_.setZero();
-  evaluate_ssm(in, rest_qd_, first_result_);
+  evaluate(in, path_data_, rest_qd_, first_result_);
   return !first_result_.valid ||
          first_result_.worst.margin() >= generator_.params().ssm.guard_margin_m;
 }
@@ -854,7 +797,7 @@ double Supervisor::planning_age(double age_s) const noexcept {
 }
 
 double Supervisor::ssm_reaction_s(double age_s) const noexcept {
-  const double periods = follows_path(params_.controller) ? 2.0 : 1.0;
+  const double periods = controller_->reaction_periods();
   return planning_age(age_s) + periods * generator_.params().period_s +
          generator_.params().ssm.reaction_s;
 }
@@ -865,24 +808,28 @@ bool Supervisor::measure_at_reference(const SupervisorInput& in) noexcept {
   return path_ssm_->measure(path_data_, in.obstacles);
 }
 
-void Supervisor::evaluate_ssm(const SupervisorInput& in, const VecX& qd,
-                              SsmResult& result) noexcept {
+bool Supervisor::measure(const RobotData& data, std::span<const Obstacle> obstacles) noexcept {
+  return path_ssm_->measure(data, obstacles);
+}
+
+void Supervisor::evaluate(const SupervisorInput& in, const RobotData& data, const VecX& qd,
+                          SsmResult& result) noexcept {
   if (gin_.ssm_obstacles.size() == in.obstacles.size())
-    path_ssm_->evaluate(path_data_, qd, gin_.ssm_obstacles, result);
+    path_ssm_->evaluate(data, qd, gin_.ssm_obstacles, result);
   else
-    path_ssm_->evaluate(path_data_, qd, ssm_reaction_s(in.obstacles_age_s), result);
+    path_ssm_->evaluate(data, qd, ssm_reaction_s(in.obstacles_age_s), result);
 }
 
 double Supervisor::growth_of(double age_s) const noexcept {
   const double age = age_s >= 0.0 ? std::min(age_s, params_.max_blind_s) : params_.max_blind_s;
-  return params_.growth_speed() * age;
+  return growth_speed_mps_ * age;
 }
 
 void Supervisor::exempt_guide(const SupervisorInput& in, bool guiding) noexcept {
   const std::size_t n = gin_.ssm_obstacles.size();
   if (!info_ok_ || n == 0 || n != in.obstacle_info.size()) return;  // no one known: no one exempt
   // Each obstacle grown by its own age; the guide not at all.
-  bool own = params_.growth_speed() > 0.0;
+  bool own = growth_speed_mps_ > 0.0;
   for (std::size_t j = 0; j < n; ++j) {
     const ObstacleInfo& o = in.obstacle_info[j];
     const bool guide = guiding && o.on_tool;
@@ -926,7 +873,7 @@ void Supervisor::recover_from_stop(const SupervisorInput& in, double t, bool sta
   // The field controllers wait for a low field; a path controller's own
   // speed scale keeps the restart safe (it starts at 0 while S < S_p or
   // someone is in the zone).
-  const bool field_low = follows_path(params_.controller) || threshold_df_ < params_.df_inf;
+  const bool field_low = !controller_->suspends_on_field() || threshold_df_ < params_.df_inf;
   if (valid && standstill && !stop_requested_ && t - valid_since_ >= params_.recovery_hold_s &&
       field_low && may_recover) {
     // Restart from where the arm is: the measured state if there is one.

@@ -12,6 +12,7 @@
 #include "cli_util.hpp"
 #include "dangerfield/io/config_error.hpp"
 #include "dangerfield/io/robot_loader.hpp"
+#include "dangerfield/motion_controller.hpp"
 #include "dangerfield/sim/simulator.hpp"
 #include "test_util.hpp"
 
@@ -20,6 +21,70 @@ namespace {
 
 using testing::Rng;
 using testing::test_count;
+
+// The registry: one entry per controller, its name the files', its index
+// the Controller's, every name read back to the same controller.
+TEST(MotionControllerRegistry, NamesEachControllerOnceAtItsIndex) {
+  const auto registry = controller_registry();
+  ASSERT_EQ(registry.size(), 4u);
+  EXPECT_EQ(controller_names(),
+            (std::vector<std::string>{"danger_field", "danger_field+ssm", "ssm", "zone_stop"}));
+  const RobotModel model = io::load_robot("irb140");
+  for (std::size_t i = 0; i < registry.size(); ++i) {
+    const Controller c = Controller::at(static_cast<int>(i));
+    EXPECT_STREQ(to_string(c), registry[i].name);
+    Controller back = Controller::kZoneStop;
+    if (i == 3) back = Controller::kDangerField;
+    ASSERT_TRUE(controller_from_string(registry[i].name, back));
+    EXPECT_EQ(back, c);
+    EXPECT_STREQ(make_motion_controller(c, model)->name(), registry[i].name);
+    EXPECT_STREQ(motion_controller(c).name(), registry[i].name);
+  }
+  Controller unchanged = Controller::kSsm;
+  EXPECT_FALSE(controller_from_string("danger-field", unchanged));
+  EXPECT_EQ(unchanged, Controller::kSsm);
+}
+
+// What each of the four asks of the supervisor (docs/ssm.md's table).
+TEST(MotionControllerRegistry, TheFourControllersProperties) {
+  struct Expected {
+    Controller c;
+    bool joint_goals, suspends, guard, monitor, guards_with_ssm;
+    double growth;
+    int periods;
+  };
+  for (const Expected& e :
+       {Expected{Controller::kDangerField, false, true, false, false, false, 1.6, 1},
+        Expected{Controller::kDangerFieldSsm, false, true, true, true, true, 0.0, 1},
+        Expected{Controller::kSsm, true, false, false, true, false, 0.0, 2},
+        Expected{Controller::kZoneStop, true, false, false, false, false, 0.0, 2}}) {
+    const MotionController& m = motion_controller(e.c);
+    SCOPED_TRACE(m.name());
+    EXPECT_EQ(m.needs_joint_goals(), e.joint_goals);
+    EXPECT_EQ(m.suspends_on_field(), e.suspends);
+    GeneratorParams p;
+    p.ssm_guard = !e.guard;
+    EXPECT_EQ(m.generator_params(p).ssm_guard, e.guard);
+    EXPECT_EQ(m.uses_ssm_monitor(), e.monitor);
+    EXPECT_EQ(m.guards_with_ssm(), e.guards_with_ssm);
+    EXPECT_EQ(m.auto_growth_speed_mps(), e.growth);
+    EXPECT_EQ(m.reaction_periods(), e.periods);
+    EXPECT_EQ(m.zone(), Zone::kClear);
+    SupervisorParams s;
+    s.controller = e.c;
+    EXPECT_EQ(s.growth_speed(), e.growth);
+  }
+}
+
+// Degenerate: an index past the registry has no name and makes nothing.
+TEST(MotionControllerRegistry, AnIndexOutsideTheRegistryIsAnError) {
+  const RobotModel model = io::load_robot("irb140");
+  for (const int i : {-1, 4, 1000}) {
+    EXPECT_STREQ(to_string(Controller::at(i)), "?");
+    EXPECT_THROW((void)make_motion_controller(Controller::at(i), model), Error);
+    EXPECT_THROW((void)motion_controller(Controller::at(i)), Error);
+  }
+}
 
 Scenario head_on(Controller c) {
   Scenario sc = load_scenario(std::string(DANGERFIELD_SOURCE_DIR) + "/scenarios/head_on.yaml");

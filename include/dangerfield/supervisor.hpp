@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -82,15 +83,32 @@ struct Transition {
   char detail[160] = {};
 };
 
+class MotionController;
+
 /// What moves the arm (docs/ssm.md compares them), the same supervisor
-/// states, limits and fault handling for each.
-enum class Controller {
-  kDangerField,     ///< `danger_field`: the paper's generator (eqs. 5-7).
-  kDangerFieldSsm,  ///< `danger_field+ssm`: the same, under the SSM guard
-                    ///< (GeneratorParams::ssm_guard).
-  kSsm,             ///< `ssm`: the task's nominal path, its speed scaled so that S >= S_p.
-  kZoneStop,        ///< `zone_stop`: the same path, slowed or stopped by zones about the base.
+/// states, limits and fault handling for each: one of the registry's
+/// controllers (motion_controller.hpp), by its index there.
+class Controller {
+ public:
+  static const Controller kDangerField;     ///< `danger_field`: the paper's generator (eqs. 5-7).
+  static const Controller kDangerFieldSsm;  ///< `danger_field+ssm`: the same, under the SSM guard
+                                            ///< (GeneratorParams::ssm_guard).
+  static const Controller kSsm;  ///< `ssm`: the task's nominal path, its speed scaled so S >= S_p.
+  static const Controller kZoneStop;  ///< `zone_stop`: the same path, slowed or stopped by zones.
+  constexpr Controller() noexcept = default;  ///< danger_field.
+  /// The controller at index i of controller_registry(), 0 <= i < its size.
+  static constexpr Controller at(int i) noexcept { return Controller(i); }
+  constexpr int index() const noexcept { return index_; }
+  friend constexpr bool operator==(Controller, Controller) noexcept = default;
+
+ private:
+  constexpr explicit Controller(int i) noexcept : index_(i) {}
+  int index_ = 0;
 };
+inline constexpr Controller Controller::kDangerField{0};
+inline constexpr Controller Controller::kDangerFieldSsm{1};
+inline constexpr Controller Controller::kSsm{2};
+inline constexpr Controller Controller::kZoneStop{3};
 /// danger_field+ssm: what the field's suspension is for.
 enum class SsmSuspend {
   kField,  ///< `field`: as danger_field, above df_sup (resumed below df_inf or by ssm_resume).
@@ -110,10 +128,6 @@ bool controller_from_string(std::string_view name, Controller& out) noexcept;
 std::vector<std::string> controller_names();
 /// The names as a message lists them: "danger_field, danger_field+ssm, ssm or zone_stop".
 std::string controller_name_list();
-/// The path controllers follow the task's nominal path (`ssm`, `zone_stop`).
-inline bool follows_path(Controller c) noexcept {
-  return c == Controller::kSsm || c == Controller::kZoneStop;
-}
 /// What keeps controller c from running a task: a path controller with a
 /// waypoint kept Cartesian ("controller ssm follows straight lines in joint
 /// space: expected joint goals, but waypoint 2 (pick) is kept Cartesian
@@ -151,11 +165,10 @@ struct SupervisorParams {
   /// move (zone_stop). growth_speed() says which applies.
   static constexpr double kAutoGrowth = -1.0;
   double age_growth_mps = kAutoGrowth;
-  /// The growth speed that applies (m/s): age_growth_mps, or its automatic value.
-  double growth_speed() const noexcept {
-    if (age_growth_mps >= 0.0) return age_growth_mps;
-    return controller == Controller::kDangerField ? 1.6 : 0.0;
-  }
+  /// The growth speed that applies (m/s): age_growth_mps, or the
+  /// controller's automatic value (MotionController::auto_growth_speed_mps).
+  /// Setup: the first call may allocate the registry's shared instances.
+  double growth_speed() const;
   /// Recovery from a protective stop: at standstill, every input valid for
   /// recovery_hold_s and DF < df_inf; then, if auto_recover (or after
   /// acknowledge()), the task resumes from the interrupted waypoint.
@@ -274,13 +287,31 @@ struct SupervisorOutput {
   double threshold_df = 0.0;
 };
 
+/// SSM on the Supervisor's terms (its planning ages, each primitive's T_r
+/// and C), for a controller's step. Real-time safe.
+class SsmEvaluator {
+ public:
+  /// The monitor's pairs at data's pose (kinematics and link Jacobians
+  /// computed); false if refused.
+  virtual bool measure(const RobotData& data, std::span<const Obstacle> obstacles) noexcept = 0;
+  /// SSM of joint velocity qd (rad/s) on the pairs measured last.
+  virtual void evaluate(const SupervisorInput& in, const RobotData& data, const VecX& qd,
+                        SsmResult& result) noexcept = 0;
+
+ protected:
+  ~SsmEvaluator() = default;
+};
+
 /// The supervisor owns the generator. update() is noexcept, allocation-free
 /// and deterministic (the log is a preallocated queue).
-class Supervisor {
+class Supervisor : private SsmEvaluator {
  public:
   /// Throws Error for invalid parameters or task.
   Supervisor(const RobotModel& model, GeneratorParams generator, SupervisorParams params,
              Task task);
+  ~Supervisor();
+  Supervisor(Supervisor&&) noexcept;
+  Supervisor& operator=(Supervisor&&) noexcept;
 
   SupervisorInput make_input() const;
   SupervisorOutput make_output() const;
@@ -354,8 +385,10 @@ class Supervisor {
   // The monitor's pairs at the reference's pose (path_data_); false if refused.
   bool measure_at_reference(const SupervisorInput& in) noexcept;
   // SSM of velocity qd on the measured pairs: each primitive's own terms, or
-  // one T_r for all when the input carries none.
-  void evaluate_ssm(const SupervisorInput& in, const VecX& qd, SsmResult& result) noexcept;
+  // one T_r for all when the input carries none (SsmEvaluator, for the controller).
+  bool measure(const RobotData& data, std::span<const Obstacle> obstacles) noexcept override;
+  void evaluate(const SupervisorInput& in, const RobotData& data, const VecX& qd,
+                SsmResult& result) noexcept override;
   void count_fault(TransitionReason reason) noexcept;
   // Speed and deceleration of the move to the current waypoint from where the reference is.
   void plan_move() noexcept;
@@ -363,20 +396,13 @@ class Supervisor {
   // SSM controllers): no reachable set accounted for them.
   bool first_seen_inside(const SupervisorInput& in) noexcept;
   // danger_field+ssm with SsmSuspend::kPush: the field suspends only a push.
-  bool push_suspends() const noexcept {
-    return params_.controller == Controller::kDangerFieldSsm &&
-           params_.ssm_suspend == SsmSuspend::kPush;
-  }
+  bool push_suspends() const noexcept;
   // A hand pushing the tool above stall_force_n (NaN counts).
   bool pushed() const noexcept { return !(gin_.h_ext.head<3>().norm() <= params_.stall_force_n); }
   // danger_field+ssm's resume on SSM's terms (SupervisorParams::ssm_resume).
   bool ssm_clear(const SupervisorInput& in) noexcept;
   // The stall detector (SupervisorParams::stall_time_s), on a RUNNING cycle.
   void check_stall(double t, const GeneratorOutput& g) noexcept;
-  // One step of a path controller (ssm, zone_stop) towards the waypoint.
-  GeneratorStatus path_step(const SupervisorInput& in, GeneratorOutput& g) noexcept;
-  // The path controllers' speed scale at joint velocity qd along the path.
-  double path_scale(const SupervisorInput& in, const VecX& qd) noexcept;
   // The pieces of update(), in its order.
   void apply_restart(const SupervisorInput& in, double t) noexcept;
   bool start(const SupervisorInput& in, double t, SupervisorOutput& out) noexcept;
@@ -387,6 +413,8 @@ class Supervisor {
 
   SupervisorParams params_;
   Task task_;
+  std::unique_ptr<MotionController> controller_;  // what moves the arm while RUNNING
+  double growth_speed_mps_ = 0.0;                 // params_.growth_speed()
   TrajectoryGenerator generator_;
   GeneratorInput gin_;
   SupervisorState state_ = SupervisorState::kStarting;
@@ -428,18 +456,15 @@ class Supervisor {
   std::size_t log_head_ = 0, log_size_ = 0;
   long dropped_ = 0, total_ = 0;
   FaultCounters faults_;
-  // The path controllers' workspace.
+  // The SSM monitor's workspace (at the reference's pose) and the monitor.
   RobotData path_data_;
   std::optional<SsmMonitor> path_ssm_;
-  VecX path_from_, path_dir_, path_qdd_, path_qd_;
-  SsmResult path_ssm_result_;
   std::vector<SsmObstacleTerms> first_terms_;  // first_seen_inside()'s
   SsmResult first_result_;
   VecX rest_qd_;                                                   // ssm_clear()'s zero velocity
   double df_smoothed_ = std::numeric_limits<double>::quiet_NaN();  // the field's 0.1 s average
   double last_push_t_ = -std::numeric_limits<double>::infinity();  // SsmSuspend::kPush's
   double speed_scale_ = 1.0;
-  Zone zone_ = Zone::kClear;
 };
 
 }  // namespace dangerfield

@@ -7,6 +7,7 @@
 
 #include "common.hpp"
 #include "dangerfield/generator.hpp"
+#include "dangerfield/motion_controller.hpp"
 #include "dangerfield/supervisor.hpp"
 #include "io/control_yaml.hpp"
 
@@ -67,11 +68,12 @@ GeneratorParams generator_params(py::handle config, int max_obstacles, int max_s
   SupervisorParams s;
   io::read_controller(root, s, g);
   root.finish();
-  if (follows_path(s.controller))
+  const MotionController& controller = motion_controller(s.controller);
+  if (controller.needs_joint_goals())
     root.fail("controller",
               "expected danger_field or danger_field+ssm for a generator (the path controllers "
               "run in a Supervisor)");
-  g.ssm_guard = s.controller == Controller::kDangerFieldSsm;
+  g = controller.generator_params(g);
   g.max_obstacles = max_obstacles;
   g.max_static_obstacles = max_static;
   g.max_cloud_points = max_cloud;
