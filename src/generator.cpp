@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "require.hpp"
 
@@ -263,6 +264,7 @@ GeneratorOutput TrajectoryGenerator::make_output(std::span<const Obstacle> stati
 
 GeneratorStatus TrajectoryGenerator::reset(const Eigen::Ref<const VecX>& q,
                                            const Eigen::Ref<const VecX>& qd) noexcept {
+  kinematics_fresh_ = false;
   const int n = model_->dof();
   if (q.size() != n || qd.size() != n || !all_finite(q) || !all_finite(qd))
     return GeneratorStatus::kInvalidInput;
@@ -384,12 +386,23 @@ FieldStatus TrajectoryGenerator::evaluate_fields(std::span<const Obstacle> obsta
   return fs;
 }
 
-GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
-                                                    GeneratorOutput& out) noexcept {
-  const GeneratorGains& g = params_.gains;
+const RobotData& TrajectoryGenerator::kinematics_at_reference() noexcept {
   forward_kinematics(*model_, data_, q_);
   compute_tool_jacobian(*model_, data_);
   compute_link_jacobians(*model_, data_);
+  kinematics_fresh_ = true;
+  return data_;
+}
+
+GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
+                                                    GeneratorOutput& out,
+                                                    bool kinematics_done) noexcept {
+  const GeneratorGains& g = params_.gains;
+  if (!kinematics_done) {
+    forward_kinematics(*model_, data_, q_);
+    compute_tool_jacobian(*model_, data_);
+    compute_link_jacobians(*model_, data_);
+  }
   const FieldStatus fs =
       evaluate_fields(input.obstacles, input.cloud, input.static_obstacles, input.obstacle_growth_m,
                       out, input.obstacle_growth_each_m);
@@ -516,6 +529,8 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
                                             GeneratorOutput& out) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = model_->dof();
+  // Computed by kinematics_at_reference() since q_ last changed: used once.
+  bool kinematics_done = std::exchange(kinematics_fresh_, false);
   out.ssm = SsmResult{};
   const bool measured_ok = input.has_measured && input.measured_q.size() == n &&
                            input.measured_qd.size() == n && all_finite(input.measured_q) &&
@@ -524,6 +539,7 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
   if (!initialised_) {
     if (!input.has_measured) return GeneratorStatus::kNotInitialised;
     if (!measured_ok) return GeneratorStatus::kInvalidInput;
+    kinematics_done = false;
     status = reset(input.measured_q, input.measured_qd);
     if (status != GeneratorStatus::kOk) return status;
   }
@@ -553,14 +569,14 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
   const double h = params_.period_s / params_.substeps;
   if (hold_next_) {
     // First reference of a session: exactly the reset state.
-    status = evaluate_terms(input, out);
+    status = evaluate_terms(input, out, kinematics_done);
     hold_next_ = false;
     out.qdd.setZero();
     out.limited = false;
     emit_state(out);
   } else {
     for (int i = 0; i < params_.substeps && status == GeneratorStatus::kOk; ++i) {
-      status = evaluate_terms(input, out);
+      status = evaluate_terms(input, out, kinematics_done && i == 0);
       if (status == GeneratorStatus::kOk && ssm_ && input.commanded_qdd == nullptr)
         guard_speed(input, out, h);
       if (status == GeneratorStatus::kOk && !integrate(out, h))
@@ -578,6 +594,7 @@ GeneratorStatus TrajectoryGenerator::brake(std::span<const Obstacle> obstacles,
                                            const PointCloud* cloud, GeneratorOutput& out,
                                            std::span<const Obstacle> static_obstacles,
                                            double obstacle_growth_m) noexcept {
+  kinematics_fresh_ = false;
   if (!initialised_) return GeneratorStatus::kNotInitialised;
   out.ssm = SsmResult{};
   // Field for reporting only; invalid obstacles leave it marked invalid

@@ -733,7 +733,6 @@ GeneratorStatus Supervisor::step_generator(const SupervisorInput& in, double t,
                       params_,
                       generator_,
                       gin_,
-                      path_data_,
                       info_ok_ ? in.obstacle_info : std::span<const ObstacleInfo>{},
                       path_ssm_ ? static_cast<SsmEvaluator*>(this) : nullptr};
       status = controller_->step(step, g);

@@ -68,6 +68,62 @@ const RobotModel& irb140_unlimited_acceleration() {
   return model;
 }
 
+// The kinematics a path controller asks for before the step are the step's:
+// the same bits as a step that computes them itself, and never reused after
+// the reference moved (a reset, a brake, a step).
+TEST(Generator, KinematicsAtTheReferenceAreReusedOnceAndOnlyAtThatPose) {
+  Sim a, b;
+  Rng rng(36);
+  const VecX q0 = working_config(rng);
+  const VecX qd0 = VecX::Zero(irb140().dof());
+  VecX q1 = q0;
+  q1[0] += 0.3;
+  for (Sim* s : {&a, &b}) {
+    ASSERT_EQ(s->gen.reset(q0, qd0), GeneratorStatus::kOk);
+    s->in.target = tool_at(irb140(), q1);
+    s->in.gamma = 1.0;
+  }
+  std::vector<Obstacle> person{Sphere{Vec3(0.6, 0.3, 0.7), 0.1}};
+  a.in.obstacles = person;
+  b.in.obstacles = person;
+  const auto same = [&] {
+    EXPECT_TRUE(bit_equal(a.out.q, b.out.q));
+    EXPECT_TRUE(bit_equal(a.out.qd, b.out.qd));
+    EXPECT_EQ(a.out.df, b.out.df);
+  };
+  for (int k = 0; k < 5; ++k) {
+    const RobotData& data = a.gen.kinematics_at_reference();
+    EXPECT_TRUE(data.tool_jacobian.allFinite());
+    ASSERT_EQ(a.gen.update(a.in, a.out), GeneratorStatus::kOk);
+    ASSERT_EQ(b.gen.update(b.in, b.out), GeneratorStatus::kOk);
+    same();
+  }
+  // Asked for, then the reference moves before the step: computed again.
+  (void)a.gen.kinematics_at_reference();
+  ASSERT_EQ(a.gen.reset(q1, qd0), GeneratorStatus::kOk);
+  ASSERT_EQ(b.gen.reset(q1, qd0), GeneratorStatus::kOk);
+  ASSERT_EQ(a.gen.update(a.in, a.out), GeneratorStatus::kOk);
+  ASSERT_EQ(b.gen.update(b.in, b.out), GeneratorStatus::kOk);
+  same();
+  // Faster than one braking step stops: the brake moves the reference.
+  VecX fast = qd0;
+  fast[0] = 0.5;
+  for (Sim* s : {&a, &b}) {
+    ASSERT_EQ(s->gen.reset(q1, fast), GeneratorStatus::kOk);
+    ASSERT_EQ(s->gen.update(s->in, s->out), GeneratorStatus::kOk);
+  }
+  const VecX before_brake = a.gen.q();
+  (void)a.gen.kinematics_at_reference();
+  ASSERT_EQ(a.gen.brake(person, a.out), GeneratorStatus::kOk);
+  ASSERT_EQ(b.gen.brake(person, b.out), GeneratorStatus::kOk);
+  ASSERT_FALSE(bit_equal(a.gen.q(), before_brake));
+  for (int k = 0; k < 2; ++k) {  // not asked for: computed by the step
+    ASSERT_EQ(a.gen.update(a.in, a.out), GeneratorStatus::kOk);
+    ASSERT_EQ(b.gen.update(b.in, b.out), GeneratorStatus::kOk);
+    same();
+  }
+}
+
 // A cloud in the input acts like the same points as primitives (all pairs
 // integrated exactly), and a bad or oversized cloud stops the step.
 TEST(Generator, CloudInputActsLikeItsPointsAndBadCloudsAreRefused) {

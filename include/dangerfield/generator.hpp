@@ -305,6 +305,10 @@ class TrajectoryGenerator {
                                       const Eigen::Ref<const VecX>& qd) noexcept;
   bool initialised() const noexcept { return initialised_; }
   const VecX& q() const noexcept { return q_; }
+  /// The kinematics at the reference q() (frames, tool and link Jacobians),
+  /// computed now; the next update() starts from them instead of computing
+  /// them again (a path controller's scale, then its step). Real-time safe.
+  const RobotData& kinematics_at_reference() noexcept;
   const VecX& qd() const noexcept { return qd_; }
 
   /// One control period. On kOk the output is the integrated step; on any
@@ -354,8 +358,10 @@ class TrajectoryGenerator {
                               std::span<const Obstacle> static_obstacles, double growth_m,
                               GeneratorOutput& out,
                               std::span<const double> growth_each_m = {}) noexcept;
-  // Evaluates kinematics, field and every term at (q_, qd_) into out.
-  GeneratorStatus evaluate_terms(const GeneratorInput& input, GeneratorOutput& out) noexcept;
+  // Evaluates kinematics (unless already at q_: kinematics_at_reference()),
+  // field and every term at (q_, qd_) into out.
+  GeneratorStatus evaluate_terms(const GeneratorInput& input, GeneratorOutput& out,
+                                 bool kinematics_done = false) noexcept;
   // Removes from out.external what would drive a link deeper into a static
   // obstacle it touches (GeneratorInput::guard_static_contact).
   void guard_static_contact(GeneratorOutput& out) noexcept;
@@ -376,6 +382,7 @@ class TrajectoryGenerator {
   DangerField static_field_;
   CloudWorkspace cloud_ws_;
   RobotData data_;
+  bool kinematics_fresh_ = false;  // data_ is at q_ (kinematics_at_reference())
   VecX lower_, upper_, v_max_, a_max_;
   VecX q_, qd_;
   Matrix3X contact_jacobian_;  // guard_static_contact's workspace

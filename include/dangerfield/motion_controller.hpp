@@ -22,7 +22,6 @@ struct MotionStep {
   const SupervisorParams& params;
   TrajectoryGenerator& generator;
   GeneratorInput& generator_input;
-  RobotData& data;  ///< A workspace of the model, for the reference's pose.
   /// Each obstacle's info, or empty where SupervisorInput's does not fit.
   std::span<const ObstacleInfo> obstacle_info;
   /// The Supervisor's SSM monitor (uses_ssm_monitor()), else null.

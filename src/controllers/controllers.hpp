@@ -32,9 +32,9 @@ class PathController : public MotionController {
   GeneratorStatus step(MotionStep& s, GeneratorOutput& g) noexcept override;
 
  protected:
-  // The scale in [0, 1] of the nominal joint velocity qd (rad/s), s.data at
-  // the reference's pose with its link Jacobians.
-  virtual double scale(MotionStep& s, const VecX& qd) noexcept = 0;
+  // The scale in [0, 1] of the nominal joint velocity qd (rad/s), data the
+  // kinematics at the reference (frames, tool and link Jacobians).
+  virtual double scale(MotionStep& s, const RobotData& data, const VecX& qd) noexcept = 0;
   // After the generator's step, before step() returns.
   virtual void after_update(GeneratorOutput& g) noexcept { (void)g; }
 

@@ -1,6 +1,5 @@
 // The path controllers' straight line in joint space (controllers.hpp).
 #include "controllers.hpp"
-#include "dangerfield/robot_model.hpp"
 
 namespace dangerfield::controllers {
 
@@ -31,11 +30,11 @@ GeneratorStatus PathController::step(MotionStep& s, GeneratorOutput& g) noexcept
   const double speed = s.generator_input.joint_target.speed;
   const double accel =
       s.generator_input.joint_target.deceleration / generator.params().gains.joint_braking_scale;
-  // The scale, at the nominal velocity the step would have unscaled.
-  forward_kinematics(generator.model(), s.data, q);
-  compute_link_jacobians(generator.model(), s.data);
+  // The scale, at the nominal velocity the step would have unscaled; the
+  // kinematics at the reference are the generator's step's too.
+  const RobotData& data = generator.kinematics_at_reference();
   qd_nominal_ = dir_ * nominal_path_speed(arc, length, speed, accel, h);
-  s.speed_scale = scale(s, qd_nominal_);
+  s.speed_scale = scale(s, data, qd_nominal_);
   const double arc_accel =
       length > 0.0 ? path_acceleration(arc, arc_speed, length, speed, accel, s.speed_scale, h)
                    : -arc_speed / h;

@@ -11,11 +11,11 @@ class SsmController : public PathController {
   bool uses_ssm_monitor() const noexcept override { return true; }
 
  protected:
-  double scale(MotionStep& s, const VecX& qd) noexcept override {
+  double scale(MotionStep& s, const RobotData& data, const VecX& qd) noexcept override {
     result_ = SsmResult{};
     if (s.in.obstacles.empty()) return 1.0;
-    if (s.ssm == nullptr || !s.ssm->measure(s.data, s.in.obstacles)) return 0.0;
-    s.ssm->evaluate(s.in, s.data, qd, result_);
+    if (s.ssm == nullptr || !s.ssm->measure(data, s.in.obstacles)) return 0.0;
+    s.ssm->evaluate(s.in, data, qd, result_);
     return result_.speed_scale;
   }
   // The step's SSM is the path's, not the generator's (it has no guard).

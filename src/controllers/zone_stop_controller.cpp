@@ -1,7 +1,6 @@
 // `zone_stop`: the task's nominal path, slowed or stopped by a laser
 // scanner's zones about the base (ZoneParams).
 #include "controllers.hpp"
-#include "dangerfield/robot_model.hpp"
 
 namespace dangerfield::controllers {
 namespace {
@@ -14,7 +13,7 @@ class ZoneStopController : public PathController {
 
  protected:
   // Stopped in the protective zone, the tool at the reduced speed in the warning one.
-  double scale(MotionStep& s, const VecX& qd) noexcept override {
+  double scale(MotionStep& s, const RobotData& data, const VecX& qd) noexcept override {
     if (s.in.obstacles.empty()) {
       zone_ = Zone::kClear;
       return 1.0;
@@ -23,8 +22,7 @@ class ZoneStopController : public PathController {
     zone_ = next_zone(zp, zone_, distance_from_base_axis(s.in.obstacles, s.obstacle_info));
     if (zone_ == Zone::kProtective) return 0.0;
     if (zone_ == Zone::kClear) return 1.0;
-    compute_tool_jacobian(s.generator.model(), s.data);
-    const double tool_speed = (s.data.tool_jacobian.topRows<3>() * qd).norm();
+    const double tool_speed = (data.tool_jacobian.topRows<3>() * qd).norm();
     return tool_speed > zp.reduced_speed ? zp.reduced_speed / tool_speed : 1.0;
   }
 
