@@ -12,6 +12,7 @@
 #include <fstream>
 #include <functional>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
@@ -98,7 +99,7 @@ TEST(Cell, RunsTheTaskAndBrakesToStandstillOnSigint) {
   expect_no_jump(r);
   EXPECT_GT(r.stats.cycles, 300);
   EXPECT_GT(r.robot.max_step_rad, 0.0);  // it moved
-  EXPECT_EQ(r.stats.session.sessions, 1);
+  EXPECT_EQ(r.stats.link.at("sessions"), 1);
   // SIGINT: braked while answering, then returned well before the robot left.
   ASSERT_FALSE(r.transitions.empty());
   EXPECT_EQ(r.transitions.back().reason, TransitionReason::kStopRequested);
@@ -118,11 +119,11 @@ TEST(Cell, EgmLossSilenceDuplicatesReorderingDelayAndCorruptionNeverJump) {
   robot.delay_s = 0.012;
   const CellRun r = run_cell(loopback(), robot, 3.5);
   expect_no_jump(r);
-  EXPECT_EQ(r.stats.session.sessions, 1);  // the session survives 50 ms of silence
-  EXPECT_GT(r.stats.session.lost, 0);
-  EXPECT_GT(r.stats.session.duplicates, 0);
-  EXPECT_GT(r.stats.session.reordered, 0);
-  EXPECT_GT(r.stats.egm.malformed, 0);
+  EXPECT_EQ(r.stats.link.at("sessions"), 1);  // the session survives 50 ms of silence
+  EXPECT_GT(r.stats.link.at("lost"), 0);
+  EXPECT_GT(r.stats.link.at("duplicates"), 0);
+  EXPECT_GT(r.stats.link.at("reordered"), 0);
+  EXPECT_GT(r.stats.link.at("malformed"), 0);
   EXPECT_GT(r.stats.missed_cycles, 0.2 * robot.duration_s / 0.004);
   EXPECT_GT(r.robot.max_step_rad, 0.0);
 }
@@ -139,8 +140,8 @@ TEST(Cell, StalledLoopAnswersNoStaleMessageAndRestartsFromTheMeasuredJoints) {
   expect_no_jump(r);
   // Replies arrived within a few periods of their message, never 300 ms late.
   EXPECT_LT(r.robot.max_reply_latency_s, 0.1);
-  EXPECT_GT(r.stats.egm.superseded, 0);  // the backlog was not answered
-  EXPECT_EQ(r.stats.session.sessions, 2);
+  EXPECT_GT(r.stats.link.at("superseded"), 0);  // the backlog was not answered
+  EXPECT_EQ(r.stats.link.at("sessions"), 2);
   EXPECT_EQ(r.count(TransitionReason::kNewSession), 1);
 }
 
@@ -453,9 +454,9 @@ TEST(CellSecurity, AStrangerOnTheRobotsAddressCannotTakeOverTheEgmSession) {
   });
   attacker.join();
   expect_no_jump(r);
-  EXPECT_EQ(r.stats.session.sessions, 1);
+  EXPECT_EQ(r.stats.link.at("sessions"), 1);
   EXPECT_EQ(r.count(TransitionReason::kNewSession), 0);
-  EXPECT_EQ(r.stats.egm.other_peer, sent.load());
+  EXPECT_EQ(r.stats.link.at("other_peer"), sent.load());
   EXPECT_EQ(answered.load(), 0);
   EXPECT_EQ(r.stats.faults.tracking_error + r.stats.faults.invalid_input, 0);
 }
@@ -539,10 +540,10 @@ TEST(CellSecurity, ANewPeerAfterTheTimeoutStartsFromItsJointsInAProtectiveStop) 
   const cell::RunStats& stats = cell.stats;
   // Two sessions; a loaded machine that stalls this thread past the timeout
   // may add a third from the same peer at the same joints (no mismatch).
-  EXPECT_GE(stats.session.sessions, 2);
+  EXPECT_GE(stats.link.at("sessions"), 2);
   EXPECT_EQ(stats.session_mismatch, 1);
   EXPECT_EQ(stats.faults.session_mismatch, 1);
-  EXPECT_GE(stats.egm.other_peer, 1);
+  EXPECT_GE(stats.link.at("other_peer"), 1);
   EXPECT_EQ(cell.count(TransitionReason::kSessionMismatch), 1);
 }
 
@@ -586,9 +587,9 @@ TEST(Cell, BadRobotInputIsRejectedCountedAndStopsTheArmWhenItPersists) {
   cell.finish([&] { good(1); });
   const cell::RunStats& stats = cell.stats;
   EXPECT_EQ(stats.robot_rejected, 6);
-  EXPECT_EQ(stats.egm.malformed, 2);  // the NaN message and the truncated one
-  EXPECT_EQ(stats.egm.oversized, 1);
-  EXPECT_EQ(stats.egm.foreign, 1);
+  EXPECT_EQ(stats.link.at("malformed"), 2);  // the NaN message and the truncated one
+  EXPECT_EQ(stats.link.at("oversized"), 1);
+  EXPECT_EQ(stats.link.at("foreign"), 1);
   EXPECT_GE(stats.faults.invalid_input, 1);
   EXPECT_EQ(invalid_stops(), 1);
 }
@@ -983,7 +984,7 @@ TEST(CellConfig, ErrorsNameFileLineAndKey) {
   expect("fifo_priority: 80", "fifo_priority: 120",
          "realtime.fifo_priority: expected 0 (normal scheduling) or a SCHED_FIFO priority 1-99");
   expect("  df_inf: 30.0", "  df_inf: 42.0", "supervisor.df_sup: expected a finite value > df_inf");
-  expect("egm:", "egmm:", "egm: required key is missing");
+  expect("egm:", "egmm:", "egm: required: the robot's protocol section, one of egm");
   expect("  reply_deadline_s: 0.002", "  reply_deadline_s: 0",
          "egm.reply_deadline_s: expected a finite value > 0");
 }
@@ -995,6 +996,7 @@ TEST(CellConfig, TheProtocolsSectionChoosesTheLinkAndItsChecks) {
   const std::string text = testing::read_file(DANGERFIELD_TEST_DATA "/cells/loopback.yaml");
   const cell::CellConfig c = cell::parse_cell_config(text, DANGERFIELD_TEST_DATA "/cells/x.yaml");
   EXPECT_EQ(c.protocol, cell::RobotProtocol::kEgm);
+  EXPECT_STREQ(cell::to_string(c.protocol), "egm");
   EXPECT_EQ(&cell::robot_checks(c), static_cast<const cell::RobotChecks*>(&c.egm));
   EXPECT_EQ(cell::robot_checks(c).reply_deadline_s, 0.003);
   const std::unique_ptr<cell::RobotLink> link = cell::open_robot_link(c);
@@ -1008,6 +1010,29 @@ TEST(CellConfig, TheProtocolsSectionChoosesTheLinkAndItsChecks) {
     FAIL() << "a cell without a robot protocol loaded";
   } catch (const Error& e) {
     EXPECT_EQ(e.key(), "egm") << e.what();
+  }
+}
+
+// RunStats keeps the link's counters as it reports them: run_stats.json's
+// object of its protocol, the text table's row, and a clear error for a
+// counter the link does not have.
+TEST(CellStats, TheLinksCountersAreItsObjectAndRow) {
+  cell::RunStats stats;
+  stats.link = {"egm", {{"datagrams", 12}, {"lost", 2}}, 2};
+  stats.robot_rejected = 1;
+  const nlohmann::json j = nlohmann::json::parse(stats.to_json());
+  EXPECT_EQ(j.at("egm").at("datagrams"), 12);
+  EXPECT_EQ(j.at("egm").at("lost"), 2);
+  EXPECT_EQ(j.at("egm").at("rejected"), 1);
+  EXPECT_NE(stats.to_text().find("  egm: datagrams 12, lost 2\n"), std::string::npos)
+      << stats.to_text();
+  EXPECT_NE(stats.to_text().find("by the egm link 2"), std::string::npos);
+  EXPECT_EQ(stats.link.at("lost"), 2);
+  try {
+    (void)stats.link.at("superseded");
+    FAIL() << "a counter the link does not have";
+  } catch (const std::out_of_range& e) {
+    EXPECT_STREQ(e.what(), "the egm link reports no counter 'superseded'");
   }
 }
 

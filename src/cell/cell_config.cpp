@@ -135,6 +135,48 @@ void read_realtime(YamlMap m, RealtimeConfig& r) {
   m.finish();
 }
 
+// The robot protocols: each its section in the cell file, its reader, its
+// link and its message checks. Another protocol is one entry here.
+struct RobotProtocolEntry {
+  RobotProtocol protocol;
+  const char* section;
+  void (*read)(YamlMap m, CellConfig& c);
+  std::unique_ptr<RobotLink> (*open_link)(const CellConfig& c);
+  const RobotChecks& (*checks)(const CellConfig& c) noexcept;
+};
+
+constexpr RobotProtocolEntry kRobotProtocols[] = {
+    {RobotProtocol::kEgm, "egm", [](YamlMap m, CellConfig& c) { read_egm(std::move(m), c.egm); },
+     [](const CellConfig& c) -> std::unique_ptr<RobotLink> {
+       return std::make_unique<EgmLink>(c.egm.server);
+     },
+     [](const CellConfig& c) noexcept -> const RobotChecks& { return c.egm; }},
+};
+
+const RobotProtocolEntry& protocol_entry(RobotProtocol p) noexcept {
+  for (const RobotProtocolEntry& e : kRobotProtocols)
+    if (e.protocol == p) return e;
+  return kRobotProtocols[0];  // not reached: every RobotProtocol has its entry
+}
+
+// The one protocol section of a cell file.
+void read_robot_protocol(YamlMap& root, CellConfig& c) {
+  std::string sections;
+  const RobotProtocolEntry* found = nullptr;
+  for (const RobotProtocolEntry& e : kRobotProtocols) {
+    sections += (sections.empty() ? "" : ", ") + std::string(e.section);
+    if (!root.has(e.section)) continue;
+    if (found != nullptr)
+      root.fail(e.section, std::string("one robot protocol section, not both ") + found->section +
+                               " and " + e.section);
+    found = &e;
+  }
+  if (found == nullptr)
+    root.fail(kRobotProtocols[0].section,
+              "required: the robot's protocol section, one of " + sections);
+  c.protocol = found->protocol;
+  found->read(root.map(found->section), c);
+}
 }  // namespace
 
 int obstacle_capacity(const CellConfig& c) noexcept {
@@ -145,20 +187,14 @@ int obstacle_capacity(const CellConfig& c) noexcept {
   return std::max(c.generator.max_obstacles, 2 * c.tracker->max_people * per);
 }
 
+const char* to_string(RobotProtocol protocol) noexcept { return protocol_entry(protocol).section; }
+
 std::unique_ptr<RobotLink> open_robot_link(const CellConfig& c) {
-  switch (c.protocol) {
-    case RobotProtocol::kEgm:
-      return std::make_unique<EgmLink>(c.egm.server);
-  }
-  throw std::logic_error("open_robot_link: unknown protocol");
+  return protocol_entry(c.protocol).open_link(c);
 }
 
 const RobotChecks& robot_checks(const CellConfig& c) noexcept {
-  switch (c.protocol) {
-    case RobotProtocol::kEgm:
-      return c.egm;
-  }
-  return c.egm;  // not reached: every protocol is a case above
+  return protocol_entry(c.protocol).checks(c);
 }
 
 CellConfig load_cell_config(const std::string& path) {
@@ -177,9 +213,7 @@ CellConfig parse_cell_config(const std::string& text, const std::string& path) {
   c.robot_silence_s = positive(root, "robot_silence_s", c.robot_silence_s);
   bool age_given = false;
   io::read_control(root, model, c.generator, c.supervisor, c.task, nullptr, &age_given);
-  // The robot's protocol: its section (one today).
-  c.protocol = RobotProtocol::kEgm;
-  read_egm(root.map("egm"), c.egm);
+  read_robot_protocol(root, c);
   if (root.has("netft")) read_netft(root.map("netft"), c.force.emplace());
   if (root.has("tracker")) read_tracker(root.map("tracker"), c.tracker.emplace());
   if (root.has("realtime")) read_realtime(root.map("realtime"), c.realtime);

@@ -17,9 +17,26 @@ bool EgmLink::receive(RobotState& out, double timeout_s, double now_s) noexcept 
 }
 
 void EgmLink::report(RunStats& stats) const {
-  stats.egm = server_.counters();
-  stats.session = server_.session_counters();
-  stats.missed_cycles += stats.session.lost + stats.egm.superseded + stats.egm.malformed;
+  const drivers::EgmServerCounters& e = server_.counters();
+  const drivers::EgmSessionCounters& s = server_.session_counters();
+  stats.link.protocol = "egm";
+  stats.link.counts = {{"datagrams", e.datagrams},
+                       {"foreign", e.foreign},
+                       {"oversized", e.oversized},
+                       {"malformed", e.malformed},
+                       {"superseded", e.superseded},
+                       {"replies", e.replies},
+                       {"send_errors", e.send_errors},
+                       {"other_peer", e.other_peer},
+                       {"messages", s.messages},
+                       {"sessions", s.sessions},
+                       {"duplicates", s.duplicates},
+                       {"reordered", s.reordered},
+                       {"lost", s.lost},
+                       {"not_ready", s.not_ready},
+                       {"high_utilization", s.high_utilization}};
+  stats.link.missed = s.lost + e.superseded + e.malformed;
+  stats.missed_cycles += stats.link.missed;
 }
 
 }  // namespace dangerfield::cell

@@ -109,21 +109,18 @@ nlohmann::json datagram_json(const drivers::DatagramCounters& c) {
 
 }  // namespace
 
+long LinkCounters::at(std::string_view key) const {
+  for (const auto& [name, count] : counts)
+    if (name == key) return count;
+  throw std::out_of_range("the " + (protocol.empty() ? std::string("robot") : protocol) +
+                          " link reports no counter '" + std::string(key) + "'");
+}
+
 std::string RunStats::to_json() const {
-  nlohmann::json egm_json = datagram_json(egm);
-  egm_json.update({{"malformed", egm.malformed},
-                   {"superseded", egm.superseded},
-                   {"replies", egm.replies},
-                   {"send_errors", egm.send_errors},
-                   {"other_peer", egm.other_peer},
-                   {"messages", session.messages},
-                   {"sessions", session.sessions},
-                   {"duplicates", session.duplicates},
-                   {"reordered", session.reordered},
-                   {"lost", session.lost},
-                   {"not_ready", session.not_ready},
-                   {"high_utilization", session.high_utilization},
-                   {"rejected", robot_rejected}});
+  // The link's counters as it reported them, and the joints the loop rejected.
+  nlohmann::json link_json = nlohmann::json::object();
+  for (const auto& [name, count] : link.counts) link_json[name] = count;
+  link_json["rejected"] = robot_rejected;
   nlohmann::json j = {{"duration_s", duration_s},
                       {"cycles", cycles},
                       {"hold_replies", hold_replies},
@@ -134,7 +131,6 @@ std::string RunStats::to_json() const {
                       {"compute", latency_json(compute)},
                       {"jitter", latency_json(jitter)},
                       {"message_age", latency_json(message_age)},
-                      {"egm", egm_json},
                       {"faults", faults_json(faults)},
                       {"transitions", transitions},
                       {"final_state", to_string(final_state)},
@@ -144,6 +140,7 @@ std::string RunStats::to_json() const {
                         {"locked", realtime.locked},
                         {"pinned", realtime.pinned},
                         {"warnings", realtime.warnings}}}};
+  j[link.protocol.empty() ? "robot" : link.protocol] = link_json;
   if (force) {
     nlohmann::json f = datagram_json(*force);
     f.update({{"records", force->records},
@@ -187,16 +184,16 @@ std::string RunStats::to_text() const {
   row("jitter", jitter);
   row("message age", message_age);
   std::snprintf(line, sizeof line,
-                "  missed cycles %ld (lost %ld, superseded %ld, late %ld, malformed %ld, rejected "
-                "%ld)\n",
-                missed_cycles, session.lost, egm.superseded, late, egm.malformed, robot_rejected);
+                "  missed cycles %ld (late %ld, rejected %ld, by the %s link %ld)\n", missed_cycles,
+                late, robot_rejected, link.protocol.empty() ? "robot" : link.protocol.c_str(),
+                link.missed);
   o << line;
-  std::snprintf(line, sizeof line,
-                "  egm: %ld datagrams, %ld replies, %ld sessions, %ld duplicates, %ld reordered, "
-                "%ld foreign, %ld other peer, %ld oversized, %ld not ready\n",
-                egm.datagrams, egm.replies, session.sessions, session.duplicates, session.reordered,
-                egm.foreign, egm.other_peer, egm.oversized, session.not_ready);
-  o << line;
+  if (!link.protocol.empty()) {
+    o << "  " << link.protocol << ':';
+    for (std::size_t i = 0; i < link.counts.size(); ++i)
+      o << (i == 0 ? " " : ", ") << link.counts[i].first << ' ' << link.counts[i].second;
+    o << '\n';
+  }
   if (force) {
     std::snprintf(line, sizeof line,
                   "  netft: %ld records, %ld lost, %ld reordered, %ld malformed, %ld status "

@@ -43,9 +43,22 @@ struct EgmConfig : RobotChecks {
 };
 
 /// The robot's protocol, chosen by its section in the cell file. Another
-/// protocol adds a value here, its config, its reader and its link
-/// (open_robot_link()); the loop does not change (docs/architecture.md).
+/// protocol adds a value here, its config and its entry in the protocols'
+/// table (src/cell/protocols.cpp: section, reader, link, checks); the loop
+/// does not change (docs/architecture.md).
 enum class RobotProtocol { kEgm };
+/// Its section's name in the cell file ("egm").
+const char* to_string(RobotProtocol protocol) noexcept;
+
+/// A robot link's counters as it reports them (RobotLink::report): the
+/// object named `protocol` in run_stats.json, in the link's order.
+struct LinkCounters {
+  std::string protocol;  ///< The link's section ("egm"); empty before a report.
+  std::vector<std::pair<std::string, long>> counts;
+  long missed = 0;  ///< Its share of RunStats::missed_cycles (lost, superseded, malformed).
+  /// The count named key; throws std::out_of_range naming it if the link has none.
+  long at(std::string_view key) const;
+};
 
 struct ForceSensorConfig {
   drivers::NetFtParams netft;
@@ -172,10 +185,8 @@ struct RunStats {
   LatencyStats compute;      ///< Message read to reply sent.
   LatencyStats jitter;       ///< |interval between replies - the robot's (seqno spacing x period)|.
   LatencyStats message_age;  ///< Kernel arrival to read.
-  // The robot link's counters (RobotLink::report). EGM's keep these names, the
-  // `egm` object of run_stats.json; another protocol adds its own beside them.
-  drivers::EgmServerCounters egm;
-  drivers::EgmSessionCounters session;
+  /// The robot link's counters, as it reported them (RobotLink::report).
+  LinkCounters link;
   std::optional<drivers::NetFtCounters> force;
   std::optional<drivers::SkeletonReceiverCounters> tracker;
   FaultCounters faults;
