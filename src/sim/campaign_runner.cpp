@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -278,30 +279,40 @@ std::string slurm_script(const Campaign& c, const SlurmOptions& o) {
   return t;
 }
 
-long run_campaign(const Campaign& c, const CampaignOptions& o) {
-  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
-    throw Error("--shard", "I/K with 0 <= I < K");
-  if (o.jobs < 0 || o.jobs > 1024) throw Error("--jobs", "0 (every core) to 1024 worker processes");
-  prepare_campaign_dir(c, o.out_dir);
-  const fs::path dir(o.out_dir);
-  const std::string results = campaign_results_file(o);
-  // One run at a time appends to a results file (held until this process ends).
-  const std::string lock = results + ".lock";
-  const int lock_fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0)
-    throw Error(results, 0, "",
-                "another run of this campaign is appending to it (" + lock +
-                    " is locked); wait for it, or stop it first");
-  struct Unlock {
-    int fd;
-    ~Unlock() { ::close(fd); }
-  } unlock{lock_fd};
+namespace {
 
-  CampaignProgress p;
+// Held for the life of a run: one run at a time appends to a results file
+// (the kernel frees it when the process ends, however it ends).
+class ResultsLock {
+ public:
+  explicit ResultsLock(const std::string& results)
+      : path_(results + ".lock"), fd_(::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
+    if (fd_ < 0 || ::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      if (fd_ >= 0) ::close(fd_);
+      throw Error(results, 0, "",
+                  "another run of this campaign is appending to it (" + path_ +
+                      " is locked); wait for it, or stop it first");
+    }
+  }
+  ~ResultsLock() { ::close(fd_); }
+  ResultsLock(const ResultsLock&) = delete;
+  ResultsLock& operator=(const ResultsLock&) = delete;
+  int fd() const noexcept { return fd_; }
+
+ private:
+  std::string path_;
+  int fd_;
+};
+
+using Run = std::pair<long, int>;  // (episode, controller index)
+
+// The shard's runs not yet in the results file; p counts all and the resumed.
+std::vector<Run> runs_to_make(const Campaign& c, const CampaignOptions& o,
+                              const std::string& results, CampaignProgress& p) {
   p.controllers = c.controllers;
   p.bad.assign(c.controllers.size(), {0, 0, 0, 0});
   const auto done = read_done(results, c, p);
-  std::vector<std::pair<long, int>> tasks;
+  std::vector<Run> runs;
   for (long k = o.shard_index; k < c.episodes; k += o.shard_count)
     for (int i = 0; i < static_cast<int>(c.controllers.size()); ++i) {
       ++p.total;
@@ -309,71 +320,201 @@ long run_campaign(const Campaign& c, const CampaignOptions& o) {
         ++p.done;
         ++p.resumed;
       } else {
-        tasks.push_back({k, i});
+        runs.push_back({k, i});
       }
     }
-  if (tasks.empty()) {
+  return runs;
+}
+
+void write_baseline(const fs::path& dir, const Campaign& c, const CampaignBaseline& baseline) {
+  nlohmann::ordered_json b;
+  b["nominal_cycle_s"] = baseline.nominal_cycle_s;
+  b["controllers"] = c.controllers;
+  b["cycle_time_s"] = baseline.cycle_time_s;
+  write_file_atomically((dir / "baseline.json").string(), b.dump(2) + "\n");
+}
+
+// The results file, appended to line by line: each line flushed, synced to
+// disk every 10 s and at the end, so that a resume goes on from the last.
+class ResultsFile {
+ public:
+  explicit ResultsFile(const std::string& path) : path_(path), f_(std::fopen(path.c_str(), "a")) {
+    if (f_ == nullptr) throw std::runtime_error(path + ": cannot append");
+  }
+  ~ResultsFile() {
+    if (f_ != nullptr) std::fclose(f_);
+  }
+  ResultsFile(const ResultsFile&) = delete;
+  ResultsFile& operator=(const ResultsFile&) = delete;
+  void append(const std::string& line) {
+    std::fwrite(line.data(), 1, line.size(), f_);
+    std::fputc('\n', f_);
+    std::fflush(f_);
+    if (Clock::now() - last_sync_ > std::chrono::seconds(10)) {
+      ::fsync(::fileno(f_));
+      last_sync_ = Clock::now();
+    }
+  }
+  void close() {
+    ::fsync(::fileno(f_));
+    std::FILE* f = f_;
+    f_ = nullptr;
+    if (std::fclose(f) != 0) throw std::runtime_error(path_ + ": write failed");
+  }
+
+ private:
+  std::string path_;
+  std::FILE* f_;
+  Clock::time_point last_sync_ = Clock::now();
+};
+
+// The worker processes, each fed one run at a time. A worker that dies (it
+// should not) has its run recorded as an error and another takes its place.
+// On an exception (a progress callback's: a binding's caller interrupted
+// it) the destructor stops and reaps them.
+class WorkerPool {
+ public:
+  // (the run's line, its wall time (s), its simulated time (s))
+  using Record = std::function<void(const std::string&, double, double)>;
+
+  WorkerPool(const Campaign& c, const CampaignBaseline& baseline, std::string cases, int lock_fd,
+             int jobs)
+      : c_(c), baseline_(baseline), cases_(std::move(cases)), lock_fd_(lock_fd) {
+    std::signal(SIGPIPE, SIG_IGN);  // a dead worker's pipe: its run is an error, not ours
+    for (int i = 0; i < jobs; ++i)
+      workers_.push_back(spawn(c_, baseline_, cases_, workers_, lock_fd_));
+  }
+  ~WorkerPool() {
+    for (Worker& w : workers_) {
+      ::kill(w.pid, SIGTERM);
+      ::close(w.to);
+      ::close(w.from);
+      int status = 0;
+      ::waitpid(w.pid, &status, 0);
+    }
+  }
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  // Every run, recorded as its worker answers.
+  void run(const std::vector<Run>& runs, const Record& record) {
+    runs_ = &runs;
+    next_ = 0;
+    for (Worker& w : workers_) feed(w);
+    while (std::any_of(workers_.begin(), workers_.end(), [](const Worker& w) { return w.busy; })) {
+      std::vector<pollfd> fds;
+      std::vector<Worker*> who;
+      for (Worker& w : workers_)
+        if (w.busy) {
+          fds.push_back({w.from, POLLIN, 0});
+          who.push_back(&w);
+        }
+      if (::poll(fds.data(), fds.size(), -1) < 0) {
+        if (errno == EINTR) continue;
+        throw std::runtime_error(std::string("campaign: poll: ") + std::strerror(errno));
+      }
+      for (std::size_t i = 0; i < fds.size(); ++i)
+        if ((fds[i].revents & (POLLIN | POLLHUP | POLLERR)) != 0) read_from(*who[i], record);
+    }
+  }
+
+  // The end: every worker told (its input closed) and reaped.
+  void close() {
+    for (Worker& w : workers_) {
+      ::close(w.to);
+      int status = 0;
+      ::waitpid(w.pid, &status, 0);
+      ::close(w.from);
+    }
+    workers_.clear();
+  }
+
+ private:
+  void feed(Worker& w) {
+    if (next_ >= runs_->size()) return;
+    w.episode = (*runs_)[next_].first;
+    w.controller = (*runs_)[next_].second;
+    ++next_;
+    w.busy = write_all(w.to, std::to_string(w.episode) + " " + std::to_string(w.controller) + "\n");
+  }
+
+  // A reply ("WALL_S\tSIM_S\tLINE") when complete, or the worker's death.
+  void read_from(Worker& w, const Record& record) {
+    char chunk[65536];
+    const ssize_t n = ::read(w.from, chunk, sizeof chunk);
+    if (n > 0) {
+      w.buffer.append(chunk, static_cast<std::size_t>(n));
+      const std::size_t nl = w.buffer.find('\n');
+      if (nl == std::string::npos) return;
+      const std::string reply = w.buffer.substr(0, nl);
+      w.buffer.erase(0, nl + 1);
+      const std::size_t t1 = reply.find('\t'), t2 = reply.find('\t', t1 + 1);
+      record(reply.substr(t2 + 1), std::strtod(reply.c_str(), nullptr),
+             std::strtod(reply.c_str() + t1 + 1, nullptr));
+      w.busy = false;
+      feed(w);
+      return;
+    }
+    if (n < 0 && errno == EINTR) return;
+    // The worker died in the middle of a run: the run is recorded as such, a new worker takes
+    // over.
+    int status = 0;
+    ::waitpid(w.pid, &status, 0);
+    ::close(w.to);
+    ::close(w.from);
+    nlohmann::ordered_json j;
+    j["episode"] = w.episode;
+    j["controller"] = c_.controllers[static_cast<std::size_t>(w.controller)];
+    j["error"] =
+        WIFSIGNALED(status)
+            ? "the worker process died of signal " + std::to_string(WTERMSIG(status))
+            : "the worker process exited with status " + std::to_string(WEXITSTATUS(status));
+    record(j.dump(), 0.0, 0.0);
+    std::vector<Worker> others;
+    for (const Worker& x : workers_)
+      if (&x != &w) others.push_back(x);
+    w = spawn(c_, baseline_, cases_, others, lock_fd_);
+    feed(w);
+  }
+
+  const Campaign& c_;
+  const CampaignBaseline& baseline_;
+  std::string cases_;
+  int lock_fd_;
+  std::vector<Worker> workers_;
+  const std::vector<Run>* runs_ = nullptr;
+  std::size_t next_ = 0;
+};
+
+}  // namespace
+
+long run_campaign(const Campaign& c, const CampaignOptions& o) {
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
+    throw Error("--shard", "I/K with 0 <= I < K");
+  if (o.jobs < 0 || o.jobs > 1024) throw Error("--jobs", "0 (every core) to 1024 worker processes");
+  prepare_campaign_dir(c, o.out_dir);
+  const fs::path dir(o.out_dir);
+  const std::string results = campaign_results_file(o);
+  const ResultsLock lock(results);
+  CampaignProgress p;
+  const std::vector<Run> runs = runs_to_make(c, o, results, p);
+  if (runs.empty()) {
     if (o.progress) o.progress(p);
     return 0;
   }
   // The reference runs with nobody, before the workers (they inherit it).
   const CampaignBaseline baseline = run_baseline(c);
-  {
-    nlohmann::ordered_json b;
-    b["nominal_cycle_s"] = baseline.nominal_cycle_s;
-    b["controllers"] = c.controllers;
-    b["cycle_time_s"] = baseline.cycle_time_s;
-    write_file_atomically((dir / "baseline.json").string(), b.dump(2) + "\n");
-  }
-  std::FILE* out = std::fopen(results.c_str(), "a");
-  if (out == nullptr) throw std::runtime_error(results + ": cannot append");
-  // On an exception (a progress callback's: a binding's caller interrupted
-  // it), the workers are stopped and reaped and the file closed; every run
-  // recorded is already flushed, so a resume goes on from there.
-  std::vector<Worker> workers;
-  struct Cleanup {
-    std::vector<Worker>& workers;
-    std::FILE*& out;
-    ~Cleanup() {
-      for (Worker& w : workers) {
-        ::kill(w.pid, SIGTERM);
-        ::close(w.to);
-        ::close(w.from);
-        int status = 0;
-        ::waitpid(w.pid, &status, 0);
-      }
-      if (out != nullptr) std::fclose(out);
-    }
-  } cleanup{workers, out};
-
+  write_baseline(dir, c, baseline);
+  ResultsFile out(results);
   int jobs =
       o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  jobs = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), tasks.size()));
+  jobs = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), runs.size()));
   p.jobs = jobs;
-  const std::string cases = (dir / "cases").string();
-  // A worker that died (it should not) is not fed again: its run is recorded as an error.
-  std::signal(SIGPIPE, SIG_IGN);
-  for (int i = 0; i < jobs; ++i) workers.push_back(spawn(c, baseline, cases, workers, lock_fd));
-
+  WorkerPool pool(c, baseline, (dir / "cases").string(), lock.fd(), jobs);
   const auto start = Clock::now();
-  auto last_sync = start;
-  std::size_t next = 0;
   long made = 0;
-  const auto feed = [&](Worker& w) {
-    if (next >= tasks.size()) return;
-    w.episode = tasks[next].first;
-    w.controller = tasks[next].second;
-    ++next;
-    w.busy = write_all(w.to, std::to_string(w.episode) + " " + std::to_string(w.controller) + "\n");
-  };
-  const auto record = [&](const std::string& line, double wall, double sim) {
-    std::fwrite(line.data(), 1, line.size(), out);
-    std::fputc('\n', out);
-    std::fflush(out);
-    if (Clock::now() - last_sync > std::chrono::seconds(10)) {
-      ::fsync(::fileno(out));
-      last_sync = Clock::now();
-    }
+  pool.run(runs, [&](const std::string& line, double wall, double sim) {
+    out.append(line);
     ++made;
     ++p.done;
     p.busy_s += wall;
@@ -384,71 +525,9 @@ long run_campaign(const Campaign& c, const CampaignOptions& o) {
     } catch (const std::exception&) {
     }
     if (o.progress) o.progress(p);
-  };
-  for (Worker& w : workers) feed(w);
-  while (std::any_of(workers.begin(), workers.end(), [](const Worker& w) { return w.busy; })) {
-    std::vector<pollfd> fds;
-    std::vector<Worker*> who;
-    for (Worker& w : workers)
-      if (w.busy) {
-        fds.push_back({w.from, POLLIN, 0});
-        who.push_back(&w);
-      }
-    if (::poll(fds.data(), fds.size(), -1) < 0) {
-      if (errno == EINTR) continue;
-      throw std::runtime_error(std::string("campaign: poll: ") + std::strerror(errno));
-    }
-    for (std::size_t i = 0; i < fds.size(); ++i) {
-      if ((fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
-      Worker& w = *who[i];
-      char chunk[65536];
-      const ssize_t n = ::read(w.from, chunk, sizeof chunk);
-      if (n > 0) {
-        w.buffer.append(chunk, static_cast<std::size_t>(n));
-        const std::size_t nl = w.buffer.find('\n');
-        if (nl == std::string::npos) continue;
-        const std::string reply = w.buffer.substr(0, nl);
-        w.buffer.erase(0, nl + 1);
-        const std::size_t t1 = reply.find('\t'), t2 = reply.find('\t', t1 + 1);
-        record(reply.substr(t2 + 1), std::strtod(reply.c_str(), nullptr),
-               std::strtod(reply.c_str() + t1 + 1, nullptr));
-        w.busy = false;
-        feed(w);
-        continue;
-      }
-      if (n < 0 && errno == EINTR) continue;
-      // The worker died in the middle of a run: the run is recorded as such, a new worker takes
-      // over.
-      int status = 0;
-      ::waitpid(w.pid, &status, 0);
-      ::close(w.to);
-      ::close(w.from);
-      nlohmann::ordered_json j;
-      j["episode"] = w.episode;
-      j["controller"] = c.controllers[static_cast<std::size_t>(w.controller)];
-      j["error"] =
-          WIFSIGNALED(status)
-              ? "the worker process died of signal " + std::to_string(WTERMSIG(status))
-              : "the worker process exited with status " + std::to_string(WEXITSTATUS(status));
-      record(j.dump(), 0.0, 0.0);
-      std::vector<Worker> others;
-      for (const Worker& x : workers)
-        if (&x != &w) others.push_back(x);
-      w = spawn(c, baseline, cases, others, lock_fd);
-      feed(w);
-    }
-  }
-  for (Worker& w : workers) {
-    ::close(w.to);
-    int status = 0;
-    ::waitpid(w.pid, &status, 0);
-    ::close(w.from);
-  }
-  workers.clear();
-  ::fsync(::fileno(out));
-  std::FILE* f = out;
-  out = nullptr;
-  if (std::fclose(f) != 0) throw std::runtime_error(results + ": write failed");
+  });
+  pool.close();
+  out.close();
   return made;
 }
 

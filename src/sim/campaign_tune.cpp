@@ -241,7 +241,9 @@ TuneParam parse_tune_param(const std::string& spec) {
   return p;
 }
 
-TuneResult tune_campaign(const Campaign& campaign, const TuneOptions& o) {
+namespace {
+
+void validate(const TuneOptions& o) {
   if (o.params.empty()) throw Error("--tune", "at least one KEY=LO:HI");
   if (o.budget < 1 || o.budget > 100000) throw Error("--budget", "1 to 10^5 evaluations");
   if (o.episodes < 2 || o.episodes > 1000000)
@@ -251,6 +253,40 @@ TuneResult tune_campaign(const Campaign& campaign, const TuneOptions& o) {
   if (o.train_seed == o.check_seed)
     throw Error("--check-seed",
                 "a seed other than the training seed (" + std::to_string(o.train_seed) + ")");
+}
+
+// tune.json: the search's settings, the start and the best on both seeds.
+std::string tune_json(const Campaign& campaign, const TuneOptions& o, const TuneResult& r) {
+  ordered_json j;
+  j["campaign"] = campaign.name;
+  j["campaign_file"] = campaign.file;
+  j["controller"] = o.controller;
+  j["objective"] = "throughput";
+  ordered_json box = ordered_json::object();
+  for (const TuneParam& p : o.params) box[p.key] = {p.lo, p.hi};
+  j["box"] = box;
+  j["budget"] = o.budget;
+  j["evaluations"] = r.evaluations;
+  j["algorithm"] = o.algorithm;
+  j["optimiser_seed"] = o.optimiser_seed;
+  j["train_seed"] = o.train_seed;
+  j["train_episodes"] = o.episodes;
+  j["check_seed"] = o.check_seed;
+  j["check_episodes"] = o.check_episodes;
+  j["found"] = r.found;
+  j["start"] = {{"values", values_json(o.params, r.start)},
+                {"train", paired_json(r.train_start)},
+                {"check", paired_json(r.check_start)}};
+  j["best"] = {{"values", values_json(o.params, r.best)},
+               {"train", paired_json(r.train_best)},
+               {"check", paired_json(r.check_best)}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace
+
+TuneResult tune_campaign(const Campaign& campaign, const TuneOptions& o) {
+  validate(o);
   const int tuned = controller_index(campaign, o.controller);
   const int ssm = controller_index(campaign, "ssm");
   if (tuned == ssm) throw Error("--controller", "a controller other than ssm to tune against it");
@@ -342,30 +378,7 @@ TuneResult tune_campaign(const Campaign& campaign, const TuneOptions& o) {
   r.check_best = r.best == r.start ? r.check_start  // nothing better: the same runs
                                    : paired(r.best, o.check_seed, o.check_episodes, ssm_check);
 
-  ordered_json j;
-  j["campaign"] = campaign.name;
-  j["campaign_file"] = campaign.file;
-  j["controller"] = o.controller;
-  j["objective"] = "throughput";
-  ordered_json box = ordered_json::object();
-  for (const TuneParam& p : o.params) box[p.key] = {p.lo, p.hi};
-  j["box"] = box;
-  j["budget"] = o.budget;
-  j["evaluations"] = r.evaluations;
-  j["algorithm"] = o.algorithm;
-  j["optimiser_seed"] = o.optimiser_seed;
-  j["train_seed"] = o.train_seed;
-  j["train_episodes"] = o.episodes;
-  j["check_seed"] = o.check_seed;
-  j["check_episodes"] = o.check_episodes;
-  j["found"] = r.found;
-  j["start"] = {{"values", values_json(o.params, r.start)},
-                {"train", paired_json(r.train_start)},
-                {"check", paired_json(r.check_start)}};
-  j["best"] = {{"values", values_json(o.params, r.best)},
-               {"train", paired_json(r.train_best)},
-               {"check", paired_json(r.check_best)}};
-  r.json = j.dump(2) + "\n";
+  r.json = tune_json(campaign, o, r);
   if (!o.out_dir.empty())
     write_file_atomically((fs::path(o.out_dir) / "tune.json").string(), r.json);
   return r;
