@@ -242,43 +242,34 @@ void add_velocity_break(const Vec3& va, const Vec3& vb, Breaks& brk, double& s_v
   ++brk.n;
 }
 
-}  // namespace
+// The quadrature over one link's pieces: the kinetic part always, the
+// static part when not closed. The kinetic gradient is accumulated as
+// sum(w dg) and sum(w s dg): d/dva is the difference, d/dvb the second (one
+// accumulation fewer per node).
+struct LinkQuadrature {
+  LinkQuadrature(const Vec3& p_, const Vec3& e_, const Vec3& va_, const Vec3& vb_,
+                 const FieldParams& prm_, const GaussLegendre& rule_, bool closed_,
+                 LinkField& out_) noexcept
+      : p(p_),
+        e(e_),
+        va(va_),
+        vb(vb_),
+        prm(prm_),
+        rule(rule_),
+        closed(closed_),
+        // The paper's exponents with the static part closed: all nodes of a
+        // piece at once (vector units), summed in node order as node() sums.
+        batched(closed_ && prm_.lambda2 == 1.0 && prm_.lambda3 == 2.0 &&
+                rule_.nodes.size() <= detail::kMaxPieceNodes),
+        out(out_),
+        pa{p_.x(), p_.y(), p_.z()},
+        ea{e_.x(), e_.y(), e_.z()},
+        vaa{va_.x(), va_.y(), va_.z()},
+        vba{vb_.x(), vb_.y(), vb_.z()} {}
 
-LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const Vec3& r,
-                     const FieldParams& prm, const GaussLegendre& rule, FieldTerms terms) noexcept {
-  LinkField out;
-  const Vec3 e = link.b - link.a;
-  const double l2 = e.squaredNorm();
-  if (l2 < kMinLinkLength * kMinLinkLength) return out;
-  const Vec3 p = r - link.a;
-  const double len = std::sqrt(l2);
-  const bool closed = prm.use_closed_forms && (prm.lambda1 == 1.0 || prm.lambda1 == 2.0);
-
-  // The pieces, the static part in closed form where it has one, then the
-  // break where the speed along the link is least.
-  Breaks brk = clamp_and_foot(p, e, l2, prm.d_min);
-  if (closed) add_closed_static(link, e, p, r, len, brk, prm, out);
-  const bool kinetic = terms == FieldTerms::kStaticAndKinetic;
-  if (closed && !kinetic) return out;  // nothing left to integrate
-  double s_v = -1.0, delta_v = 0.0;
-  add_velocity_break(va, vb, brk, s_v, delta_v);
-  const int n_brk = brk.n;
-  const auto& breaks = brk.s;
-
-  // The distance (normalised s) from x to the nearest singularity of the
-  // integrands' continuation: the foot's (the point's distance) and the kink's.
-  const auto singularity_scale = [&](double x) {
-    double scale = (p - x * e).norm() / len;
-    if (s_v >= 0.0) scale = std::min(scale, std::hypot(x - s_v, delta_v));
-    return std::max(scale, 1e-9);
-  };
-
-  // Quadrature: the kinetic part always, the static part when not closed.
-  const double dmin = prm.d_min;
-  // Kinetic gradient accumulated as sum(w dg) and sum(w s dg): d/dva is the
-  // difference, d/dvb the second (one accumulation fewer per node).
-  Vec3 kin_sum = Vec3::Zero(), kin_s_sum = Vec3::Zero();
-  const auto node = [&](double s, double wq) {
+  // One node at s with weight wq.
+  void node(double s, double wq) noexcept {
+    const double dmin = prm.d_min;
     const Vec3 d = p - s * e;
     const double nd = d.norm();
     const bool inside = nd < dmin;
@@ -326,17 +317,10 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
         (nv_l2m1 * inv_nv * (prm.lambda2 + (prm.lambda2 - 1.0) * uv * inv_nv)) * v + nv_l2m1 * u;
     kin_sum += wk * dg;
     kin_s_sum += (wk * s) * dg;
-  };
+  }
 
-  // One Gauss-Legendre rule on [lo, hi]. The paper's exponents with the
-  // static part closed: all nodes at once (vector units), then summed in
-  // node order as node() sums them: the same bits.
-  const bool batched = closed && prm.lambda2 == 1.0 && prm.lambda3 == 2.0 &&
-                       rule.nodes.size() <= detail::kMaxPieceNodes;
-  detail::KineticPiece piece;
-  const double pa[3] = {p.x(), p.y(), p.z()}, ea[3] = {e.x(), e.y(), e.z()},
-               vaa[3] = {va.x(), va.y(), va.z()}, vba[3] = {vb.x(), vb.y(), vb.z()};
-  const auto gauss = [&](double lo, double hi) {
+  // One Gauss-Legendre rule on [lo, hi].
+  void gauss(double lo, double hi) noexcept {
     const double w = hi - lo;
     if (!batched) {
       for (std::size_t q = 0; q < rule.nodes.size(); ++q)
@@ -344,20 +328,19 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
       return;
     }
     detail::kinetic_piece(rule.nodes.data(), rule.weights.data(), rule.nodes.size(), lo, w, pa, ea,
-                          vaa, vba, dmin, prm.k2, piece);
+                          vaa, vba, prm.d_min, prm.k2, piece);
     for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
       if (piece.moving[q] != 0.0) out.ddf += piece.ddf[q];
       kin_sum += Vec3(piece.gx[q], piece.gy[q], piece.gz[q]);
       kin_s_sum += Vec3(piece.hx[q], piece.hy[q], piece.hz[q]);
     }
-  };
-  // Each piece is graded geometrically (ratio 4) away from an end near a
-  // singularity, starting at that end's distance to it, so that a nearly
-  // singular integrand gets as many sub-pieces as log(length/distance). An end
-  // whose singularity is further than the piece is long needs no grading; a
-  // piece with two near ends (the foot and the kink) is halved.
-  constexpr double kGrading = 4.0;
-  const auto graded = [&](double lo, double hi, bool from_lo, double scale) {
+  }
+
+  // [lo, hi] graded geometrically (ratio 4) away from the end near a
+  // singularity, starting at that end's distance `scale` to it, so that a
+  // nearly singular integrand gets as many sub-pieces as log(length/distance).
+  void graded(double lo, double hi, bool from_lo, double scale) noexcept {
+    constexpr double kGrading = 4.0;
     double from = 0.0, width = scale;  // offsets from the graded end
     while (from < hi - lo) {
       const double to = std::min(hi - lo, from + width);
@@ -368,26 +351,69 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
       from = to;
       width = std::max(width, from) * (kGrading - 1.0);
     }
+  }
+
+  const Vec3 &p, &e, &va, &vb;
+  const FieldParams& prm;
+  const GaussLegendre& rule;
+  const bool closed, batched;
+  LinkField& out;
+  Vec3 kin_sum = Vec3::Zero(), kin_s_sum = Vec3::Zero();
+  detail::KineticPiece piece;
+  const double pa[3], ea[3], vaa[3], vba[3];
+};
+
+}  // namespace
+
+LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const Vec3& r,
+                     const FieldParams& prm, const GaussLegendre& rule, FieldTerms terms) noexcept {
+  LinkField out;
+  const Vec3 e = link.b - link.a;
+  const double l2 = e.squaredNorm();
+  if (l2 < kMinLinkLength * kMinLinkLength) return out;
+  const Vec3 p = r - link.a;
+  const double len = std::sqrt(l2);
+  const bool closed = prm.use_closed_forms && (prm.lambda1 == 1.0 || prm.lambda1 == 2.0);
+
+  // The pieces, the static part in closed form where it has one, then the
+  // break where the speed along the link is least.
+  Breaks brk = clamp_and_foot(p, e, l2, prm.d_min);
+  if (closed) add_closed_static(link, e, p, r, len, brk, prm, out);
+  const bool kinetic = terms == FieldTerms::kStaticAndKinetic;
+  if (closed && !kinetic) return out;  // nothing left to integrate
+  double s_v = -1.0, delta_v = 0.0;
+  add_velocity_break(va, vb, brk, s_v, delta_v);
+
+  // The distance (normalised s) from x to the nearest singularity of the
+  // integrands' continuation: the foot's (the point's distance) and the kink's.
+  const auto singularity_scale = [&](double x) {
+    double scale = (p - x * e).norm() / len;
+    if (s_v >= 0.0) scale = std::min(scale, std::hypot(x - s_v, delta_v));
+    return std::max(scale, 1e-9);
   };
-  for (int k = 0; k + 1 < n_brk; ++k) {
-    const double lo = breaks[static_cast<std::size_t>(k)],
-                 hi = breaks[static_cast<std::size_t>(k + 1)];
+  // Each piece graded from its end nearer a singularity; an end whose
+  // singularity is further than the piece is long needs no grading; a piece
+  // with two near ends (the foot and the kink) is halved.
+  LinkQuadrature quad(p, e, va, vb, prm, rule, closed, out);
+  for (int k = 0; k + 1 < brk.n; ++k) {
+    const double lo = brk.s[static_cast<std::size_t>(k)],
+                 hi = brk.s[static_cast<std::size_t>(k + 1)];
     if (hi <= lo) continue;
     const double w = hi - lo, scale_lo = singularity_scale(lo), scale_hi = singularity_scale(hi);
     if (scale_lo < w && scale_hi < w) {
       const double mid = 0.5 * (lo + hi);
-      graded(lo, mid, true, scale_lo);
-      graded(mid, hi, false, scale_hi);
+      quad.graded(lo, mid, true, scale_lo);
+      quad.graded(mid, hi, false, scale_hi);
     } else {
-      graded(lo, hi, scale_lo <= scale_hi, std::min(scale_lo, scale_hi));
+      quad.graded(lo, hi, scale_lo <= scale_hi, std::min(scale_lo, scale_hi));
     }
   }
   if (!kinetic) {  // the static part integrated, the kinetic one dropped
     out.ddf = 0.0;
     return out;
   }
-  out.dddf_dva = kin_sum - kin_s_sum;
-  out.dddf_dvb = kin_s_sum;
+  out.dddf_dva = quad.kin_sum - quad.kin_s_sum;
+  out.dddf_dvb = quad.kin_s_sum;
   return out;
 }
 

@@ -143,137 +143,187 @@ int TriangleMesh::build_node(int first, int count, int depth, std::vector<Vec3>&
   return index;
 }
 
-ClosestPoints closest_points(const Segment& seg, const TriangleMesh& mesh, MeshQueryStats* stats,
-                             int* hint, MeshQueryCache* cache) noexcept {
-  const auto nodes = mesh.nodes();
-  const auto tris = mesh.triangles();
+namespace detail {
+
+// One query of closest_points(Segment, TriangleMesh): the hinted triangle,
+// then the proof that it is still the nearest (with a cache), else the walk.
+class MeshWalk {
+ public:
+  MeshWalk(const Segment& seg, const TriangleMesh& mesh, MeshQueryCache* cache) noexcept
+      : seg_(seg),
+        nodes_(mesh.nodes()),
+        tris_(mesh.triangles()),
+        // The cache's bounds, if it is this mesh's: a box or triangle whose
+        // bound is at least the best so far is skipped, as the exact distance
+        // (never below the bound) would have been rejected.
+        cached_(cache != nullptr && cache->is_for(mesh) && seg.a.allFinite() && seg.b.allFinite()),
+        cache_(cached_ ? cache : nullptr),
+        travel_(cached_ ? cache->move_to(seg) : 0.0),
+        best_{std::numeric_limits<double>::infinity(), seg.a, seg.a, 0.0} {}
+
+  // The hinted triangle first: its distance prunes from the root.
+  void start_from(int hint) noexcept {
+    if (hint < 0 || hint >= static_cast<int>(tris_.size())) return;
+    best_ = triangle(hint);
+    best_triangle_ = hint;
+  }
+
+  // With bounds, first try to show that no triangle is nearer than the hint:
+  // the walk would then keep the hint. Most cycles it is still the nearest,
+  // and only its tied neighbours (whose bounds cannot tell) and the triangles
+  // the link came close to are computed. After a few triangles without a
+  // proof, the walk takes over. Where the hint is often beaten (a fine mesh),
+  // a failed proof is work thrown away: after each failure the next few
+  // queries go straight to the walk, twice as many after each failure in a row.
+  bool hint_is_nearest() noexcept {
+    if (!cached_ || best_triangle_ < 0) return false;
+    if (cache_->skip_ > 0) {
+      --cache_->skip_;
+      return false;
+    }
+    budget_ = 4 * TriangleMesh::kLeafSize;
+    nearer_ = false;
+    (void)verify(0, best_.distance);
+    if (!nearer_) {
+      cache_->backoff_ = 0;
+      return true;
+    }
+    cache_->backoff_ = std::min(2 * cache_->backoff_ + 1, 31);
+    cache_->skip_ = cache_->backoff_;
+    return false;
+  }
+
+  // Depth-first, the nearer child on top: at most one pending sibling per level.
+  void walk() noexcept {
+    std::array<Entry, TriangleMesh::kMaxDepth + 1> stack;
+    int top = 0;
+    if (!(cached_ && beaten(cache_->node_key_[0], best_.distance)))
+      stack[top++] = {0, box_distance(0)};
+    while (top > 0) {
+      const Entry e = stack[--top];
+      if (e.bound >= best_.distance) continue;
+      const TriangleMesh::Node& node = nodes_[static_cast<std::size_t>(e.node)];
+      if (node.count > 0) {
+        test_leaf(node);
+        if (best_.distance == 0.0) break;
+        continue;
+      }
+      // A child skipped by its bound is one the exact distance would not push.
+      const int left = e.node + 1, right = node.right;
+      const double dl = skipped(left) ? kInf : box_distance(left);
+      const double dr = skipped(right) ? kInf : box_distance(right);
+      const bool left_first = dl <= dr;
+      const Entry near{left_first ? left : right, left_first ? dl : dr};
+      const Entry far{left_first ? right : left, left_first ? dr : dl};
+      if (far.bound < best_.distance) stack[top++] = far;
+      if (near.bound < best_.distance) stack[top++] = near;
+    }
+  }
+
+  const ClosestPoints& best() const noexcept { return best_; }
+  int best_triangle() const noexcept { return best_triangle_; }
+  const MeshQueryStats& stats() const noexcept { return stats_; }
+
+ private:
   struct Entry {
     int node;
     double bound;
   };
-  // The cache's bounds, if it is this mesh's: a box or triangle whose bound
-  // is at least the best so far is skipped, as the exact distance (never
-  // below the bound) would have been rejected. The margin covers the rounding
-  // of the distances and of the travel (a few ulp of metres).
-  const bool cached =
-      cache != nullptr && cache->is_for(mesh) && seg.a.allFinite() && seg.b.allFinite();
-  const double travel = cached ? cache->move_to(seg) : 0.0;
-  const auto beaten = [&](double key, double best) {
-    return key - travel - (1e-9 + 1e-12 * std::abs(key)) >= best;
-  };
-  MeshQueryStats local;
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  static constexpr double kNone = -std::numeric_limits<double>::infinity();
+
+  // A bound `key` shows that its box or triangle cannot beat `best`. The
+  // margin covers the rounding of the distances and of the travel (a few ulp
+  // of metres).
+  bool beaten(double key, double best) const noexcept {
+    return key - travel_ - (1e-9 + 1e-12 * std::abs(key)) >= best;
+  }
+  bool skipped(int n) const noexcept {
+    return cached_ && beaten(cache_->node_key_[static_cast<std::size_t>(n)], best_.distance);
+  }
   // The exact distances, recorded as keys.
-  const auto box_distance = [&](int n) {
-    ++local.nodes_visited;
-    const double d = closest_points(seg, nodes[static_cast<std::size_t>(n)].box).distance;
-    if (cached) cache->node_key_[static_cast<std::size_t>(n)] = d + travel;
+  double box_distance(int n) noexcept {
+    ++stats_.nodes_visited;
+    const double d = closest_points(seg_, nodes_[static_cast<std::size_t>(n)].box).distance;
+    if (cached_) cache_->node_key_[static_cast<std::size_t>(n)] = d + travel_;
     return d;
-  };
-  const auto triangle = [&](int t) {
-    ++local.triangles_tested;
-    const ClosestPoints c = closest_points(seg, tris[static_cast<std::size_t>(t)]);
-    if (cached) cache->triangle_key_[static_cast<std::size_t>(t)] = c.distance + travel;
+  }
+  ClosestPoints triangle(int t) noexcept {
+    ++stats_.triangles_tested;
+    const ClosestPoints c = closest_points(seg_, tris_[static_cast<std::size_t>(t)]);
+    if (cached_) cache_->triangle_key_[static_cast<std::size_t>(t)] = c.distance + travel_;
     return c;
-  };
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  // Depth-first, the nearer child on top: at most one pending sibling per level.
-  std::array<Entry, TriangleMesh::kMaxDepth + 1> stack;
-  int top = 0;
-  ClosestPoints best{kInf, seg.a, seg.a, 0.0};
-  int best_triangle = -1;
-  // The hinted triangle first: its distance prunes from the root.
-  if (hint != nullptr && *hint >= 0 && *hint < static_cast<int>(tris.size())) {
-    best = triangle(*hint);
-    best_triangle = *hint;
   }
-  // With bounds, first try to show that no triangle is nearer than the hint:
-  // the walk would then keep the hint. Most cycles it is still the nearest,
-  // and only its tied neighbours (whose bounds cannot tell) and the triangles
-  // the link came close to are computed. A subtree is passed over on its
+  void test_leaf(const TriangleMesh::Node& node) noexcept {
+    for (int i = node.first; i < node.first + node.count; ++i) {
+      if (i == best_triangle_) continue;  // the hint, tested already
+      if (cached_ && beaten(cache_->triangle_key_[static_cast<std::size_t>(i)], best_.distance))
+        continue;
+      const ClosestPoints c = triangle(i);
+      if (c.distance < best_.distance) {
+        best_ = c;
+        best_triangle_ = i;
+      }
+    }
+  }
+  // The subtree of node n has no triangle nearer than d: passed over on its
   // triangles' bounds (their least key, kept per node), or on its box's; a
-  // box distance is computed only above triangles never computed. After a
-  // few triangles without a proof, the walk takes over.
-  // Where the hint is often beaten (a fine mesh), a failed proof is work
-  // thrown away: after each failure the next few queries go straight to the
-  // walk, twice as many after each failure in a row.
-  if (cached && best_triangle >= 0 && cache->skip_ > 0) {
-    --cache->skip_;
-  } else if (cached && best_triangle >= 0) {
-    const double d = best.distance;
-    int budget = 4 * TriangleMesh::kLeafSize;
-    bool nearer = false;
-    constexpr double kNone = -std::numeric_limits<double>::infinity();
-    const auto verify = [&](const auto& self, int n) -> double {
-      double& sub = cache->subtree_key_[static_cast<std::size_t>(n)];
-      if (beaten(sub, d) || beaten(cache->node_key_[static_cast<std::size_t>(n)], d)) return sub;
-      if (cache->node_key_[static_cast<std::size_t>(n)] == kNone && sub == kNone &&
-          beaten(box_distance(n) + travel, d))
-        return sub;
-      const TriangleMesh::Node& node = nodes[static_cast<std::size_t>(n)];
-      double least = std::numeric_limits<double>::infinity();
-      if (node.count == 0) {
-        least = self(self, n + 1);
-        if (nearer) return sub;
-        least = std::min(least, self(self, node.right));
-        if (nearer) return sub;
-      } else {
-        for (int i = node.first; i < node.first + node.count; ++i) {
-          const double key = cache->triangle_key_[static_cast<std::size_t>(i)];
-          if (i != best_triangle && !beaten(key, d)) {
-            nearer = --budget < 0 || triangle(i).distance < d;
-            if (nearer) return sub;
-          }
-          least = std::min(least, cache->triangle_key_[static_cast<std::size_t>(i)]);
-        }
-      }
-      sub = least;
-      return least;
-    };
-    (void)verify(verify, 0);
-    if (!nearer) {
-      cache->backoff_ = 0;
-      if (stats != nullptr) *stats = local;
-      return best;
-    }
-    cache->backoff_ = std::min(2 * cache->backoff_ + 1, 31);
-    cache->skip_ = cache->backoff_;
-  }
-  if (!(cached && beaten(cache->node_key_[0], best.distance))) stack[top++] = {0, box_distance(0)};
-  while (top > 0) {
-    const Entry e = stack[--top];
-    if (e.bound >= best.distance) continue;
-    const TriangleMesh::Node& node = nodes[static_cast<std::size_t>(e.node)];
-    if (node.count > 0) {
+  // box distance is computed only above triangles never computed. Sets
+  // nearer_ when one is (or the budget is spent); returns the subtree's key.
+  double verify(int n, double d) noexcept {
+    double& sub = cache_->subtree_key_[static_cast<std::size_t>(n)];
+    if (beaten(sub, d) || beaten(cache_->node_key_[static_cast<std::size_t>(n)], d)) return sub;
+    if (cache_->node_key_[static_cast<std::size_t>(n)] == kNone && sub == kNone &&
+        beaten(box_distance(n) + travel_, d))
+      return sub;
+    const TriangleMesh::Node& node = nodes_[static_cast<std::size_t>(n)];
+    double least = kInf;
+    if (node.count == 0) {
+      least = verify(n + 1, d);
+      if (nearer_) return sub;
+      least = std::min(least, verify(node.right, d));
+      if (nearer_) return sub;
+    } else {
       for (int i = node.first; i < node.first + node.count; ++i) {
-        if (i == best_triangle) continue;  // the hint, tested already
-        if (cached && beaten(cache->triangle_key_[static_cast<std::size_t>(i)], best.distance))
-          continue;
-        const ClosestPoints c = triangle(i);
-        if (c.distance < best.distance) {
-          best = c;
-          best_triangle = i;
+        const double key = cache_->triangle_key_[static_cast<std::size_t>(i)];
+        if (i != best_triangle_ && !beaten(key, d)) {
+          nearer_ = --budget_ < 0 || triangle(i).distance < d;
+          if (nearer_) return sub;
         }
+        least = std::min(least, cache_->triangle_key_[static_cast<std::size_t>(i)]);
       }
-      if (best.distance == 0.0) break;
-      continue;
     }
-    // A child skipped by its bound is one the exact distance would not push.
-    const int left = e.node + 1, right = node.right;
-    const bool skip_l =
-        cached && beaten(cache->node_key_[static_cast<std::size_t>(left)], best.distance);
-    const bool skip_r =
-        cached && beaten(cache->node_key_[static_cast<std::size_t>(right)], best.distance);
-    const double dl = skip_l ? kInf : box_distance(left);
-    const double dr = skip_r ? kInf : box_distance(right);
-    const bool left_first = dl <= dr;
-    const Entry near{left_first ? left : right, left_first ? dl : dr};
-    const Entry far{left_first ? right : left, left_first ? dr : dl};
-    if (far.bound < best.distance) stack[top++] = far;
-    if (near.bound < best.distance) stack[top++] = near;
+    sub = least;
+    return least;
   }
-  if (stats != nullptr) *stats = local;
-  if (hint != nullptr) *hint = best_triangle;
-  return best;
+
+  const Segment& seg_;
+  std::span<const TriangleMesh::Node> nodes_;
+  std::span<const Triangle> tris_;
+  bool cached_;
+  MeshQueryCache* cache_;
+  double travel_;
+  MeshQueryStats stats_;
+  ClosestPoints best_;
+  int best_triangle_ = -1;
+  int budget_ = 0;
+  bool nearer_ = false;
+};
+
+}  // namespace detail
+
+ClosestPoints closest_points(const Segment& seg, const TriangleMesh& mesh, MeshQueryStats* stats,
+                             int* hint, MeshQueryCache* cache) noexcept {
+  detail::MeshWalk query(seg, mesh, cache);
+  if (hint != nullptr) query.start_from(*hint);
+  if (query.hint_is_nearest()) {
+    if (stats != nullptr) *stats = query.stats();
+    return query.best();  // the hint stays
+  }
+  query.walk();
+  if (stats != nullptr) *stats = query.stats();
+  if (hint != nullptr) *hint = query.best_triangle();
+  return query.best();
 }
 
 ClosestPoints closest_points(const Capsule& capsule, const TriangleMesh& mesh) noexcept {

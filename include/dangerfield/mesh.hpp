@@ -80,6 +80,10 @@ struct MeshQueryStats {
 /// makes the same decisions as without it, so its result is bit for bit the
 /// same. Made at setup (allocates one double per node and triangle); the
 /// query never allocates.
+namespace detail {
+class MeshWalk;
+}  // namespace detail
+
 class MeshQueryCache {
  public:
   MeshQueryCache() = default;  ///< for no mesh: a query ignores it
@@ -93,8 +97,7 @@ class MeshQueryCache {
   void clear() noexcept;
 
  private:
-  friend ClosestPoints closest_points(const Segment&, const TriangleMesh&, MeshQueryStats*, int*,
-                                      MeshQueryCache*) noexcept;
+  friend class detail::MeshWalk;  // closest_points(Segment, TriangleMesh)'s
   // Moves to `segment`; returns the travel the keys are relative to.
   double move_to(const Segment& segment) noexcept;
 
