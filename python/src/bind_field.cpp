@@ -118,14 +118,14 @@ py::dict make_pairs_dict(const PyFieldResult& r) {
   for (const PairField& p : r.pairs)
     names.append((*r.link_names)[static_cast<std::size_t>(p.link)]);
   py::dict d;
-  d["link"] = link;
-  d["link_name"] = names;
-  d["obstacle"] = obstacle;
-  d["point"] = point;
-  d["distance"] = distance;
-  d["clearance"] = clearance;
-  d["sdf"] = sdf;
-  d["ddf"] = ddf;
+  d["link"] = read_only(link);
+  d["link_name"] = py::tuple(names);
+  d["obstacle"] = read_only(obstacle);
+  d["point"] = read_only(point);
+  d["distance"] = read_only(distance);
+  d["clearance"] = read_only(clearance);
+  d["sdf"] = read_only(sdf);
+  d["ddf"] = read_only(ddf);
   return d;
 }
 
@@ -180,15 +180,36 @@ const char* status_text(FieldStatus s) {
   return "?";
 }
 
+// The joints q and velocities qd (None: zeros) of a field query: finite and
+// within eval's ranges, or ValueError naming the element.
+std::pair<Array, Array> query_state(const PyField& f, py::handle q, py::handle qd) {
+  const int n = f.model->dof();
+  Array qa = as_array(q, "q", {n});
+  Array qda = qd.is_none() ? zeros(n) : as_array(qd, "qd", {n});
+  const auto num = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", v);
+    return std::string(text);
+  };
+  for (const auto& [a, what, bound, unit] :
+       {std::tuple{&qa, "q", io::kMaxQueryJoint, "rad or m"},
+        std::tuple{&qda, "qd", io::kMaxQueryJointVelocity, "rad/s or m/s"}})
+    for (int k = 0; k < n; ++k) {
+      const double v = a->data()[k];
+      const std::string where = std::string(what) + "[" + std::to_string(k) + "]: ";
+      if (!std::isfinite(v))
+        throw py::value_error(where + "expected finite values (non-finite input)");
+      if (!(std::abs(v) <= bound))
+        throw py::value_error(where + "expected |" + what + "| <= " + num(bound) + " (" + unit +
+                              "), got " + num(v));
+    }
+  return {std::move(qa), std::move(qda)};
+}
+
 PyFieldResult evaluate(PyField& f, py::handle q, py::handle qd, py::handle obstacles,
                        const PyCloud* cloud, double growth_m, const CloudParams& cp) {
   const int n = f.model->dof();
-  const Array qa = as_array(q, "q", {n});
-  const Array qda = qd.is_none() ? zeros(n) : as_array(qd, "qd", {n});
-  for (const auto& [a, what] : {std::pair{&qa, "q"}, std::pair{&qda, "qd"}})
-    for (int k = 0; k < n; ++k)
-      if (!std::isfinite(a->data()[k]))
-        throw py::value_error(std::string(what) + ": expected finite values (non-finite input)");
+  const auto [qa, qda] = query_state(f, q, qd);
   const auto lock = lock_field(f);
   std::vector<std::shared_ptr<const TriangleMesh>> keep;  // the meshes, for the call
   read_obstacles(obstacles, "obstacles", f.obstacles, &keep);
@@ -203,6 +224,11 @@ PyFieldResult evaluate(PyField& f, py::handle q, py::handle qd, py::handle obsta
       status = f.field.evaluate_cloud(f.data, qdv, cloud->view, cp, f.cloud_ws, f.result, true,
                                       &f.stats);
   }
+  // Within the ranges the field is finite; an overflow is an error, not an answer.
+  if (status == FieldStatus::kOk &&
+      !(std::isfinite(f.result.df) && std::isfinite(f.result.ddf) &&
+        f.result.grad_df_qd.allFinite() && f.result.grad_sdf_q.allFinite()))
+    throw py::value_error("q, qd, obstacles: the field overflowed (not finite)");
   if (status == FieldStatus::kOk) return copy_result(f.result, f.link_names);
   if (status == FieldStatus::kTooManyObstacles)
     throw py::value_error("obstacles: " + std::to_string(py::len(obstacles)) +
@@ -238,12 +264,14 @@ void bind_cloud_and_result(py::module_& m) {
       .def_readonly("df", &PyFieldResult::df)
       .def_property_readonly("grad_sdf_q",
                              [](PyFieldResult& r) {
-                               if (!r.grad_sdf_q_array) r.grad_sdf_q_array = to_array(r.grad_sdf_q);
+                               if (!r.grad_sdf_q_array)
+                                 r.grad_sdf_q_array = read_only(to_array(r.grad_sdf_q));
                                return r.grad_sdf_q_array;
                              })
       .def_property_readonly("grad_df_qd",
                              [](PyFieldResult& r) {
-                               if (!r.grad_df_qd_array) r.grad_df_qd_array = to_array(r.grad_df_qd);
+                               if (!r.grad_df_qd_array)
+                                 r.grad_df_qd_array = read_only(to_array(r.grad_df_qd));
                                return r.grad_df_qd_array;
                              })
       .def_readonly("min_clearance", &PyFieldResult::min_clearance)
@@ -302,9 +330,12 @@ void bind_danger_field(py::module_& m) {
           "field_at",
           [](PyField& f, py::handle q, py::handle qd, py::handle points) {
             const int n = f.model->dof();
-            const Array qa = as_array(q, "q", {n});
-            VecX qdv = qd.is_none() ? VecX::Zero(n) : as_vec(qd, "qd", n);
+            const auto [qa, qda] = query_state(f, q, qd);
+            const Eigen::Map<const VecX> qdv(qda.data(), n);
             const Array p = as_array(points, "points", {-1, 3});
+            for (py::ssize_t i = 0; i < 3 * p.shape(0); ++i)
+              if (!std::isfinite(p.data()[i]))
+                throw py::value_error("points: expected finite values (non-finite input)");
             const py::ssize_t np = p.shape(0);
             Array sdf = new_array({np}), ddf = new_array({np});
             double* s = sdf.mutable_data();
@@ -322,8 +353,10 @@ void bind_danger_field(py::module_& m) {
             return py::make_tuple(sdf, ddf);
           },
           py::arg("q"), py::arg("qd"), py::arg("points"),
-          "The robot's static and kinetic field at points of space (an (N, 3) array, m): "
-          "(sdf, ddf), two (N,) arrays (Fig. 1 of the paper).")
+          "The robot's static and kinetic field at points of space (an (N, 3) array, m) for "
+          "joints q (rad) and velocities qd (rad/s; None: zeros): (sdf, ddf), two (N,) arrays "
+          "(Fig. 1 of the paper). Raises ValueError for NaN/Inf or |q| > 100, |qd| > 1000, as "
+          "evaluate.")
       .def_property_readonly("robot_name", [](const PyField& f) { return f.model->name(); })
       .def_property_readonly("max_obstacles",
                              [](const PyField& f) { return f.field.max_obstacles(); });

@@ -1,6 +1,8 @@
 // Obstacles from Python: the primitives, eval's obstacle dicts, meshes.
 #include <pybind11/stl.h>
 
+#include <cmath>
+
 #include "common.hpp"
 #include "dangerfield/io/field_json.hpp"
 #include "dangerfield/io/mesh_loader.hpp"
@@ -95,14 +97,22 @@ void bind_mesh(py::module_& m) {
       "obstacle list as it is. Fields keep the meshes of their calls alive.")
       .def(py::init([](py::handle vertices, py::handle faces) {
              const Array v = as_array(vertices, "vertices", {-1, 3});
-             const auto f = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(
-                 as_array(faces, "faces", {-1, 3}));
+             // Indices as numbers, each a whole one: 1.9 is not vertex 1.
+             const Array f = as_array(faces, "faces", {-1, 3});
              std::vector<Vec3> vs(static_cast<std::size_t>(v.shape(0)));
              for (std::size_t i = 0; i < vs.size(); ++i)
                vs[i] = {v.data()[3 * i], v.data()[3 * i + 1], v.data()[3 * i + 2]};
              std::vector<std::array<int, 3>> fs(static_cast<std::size_t>(f.shape(0)));
              for (std::size_t i = 0; i < fs.size(); ++i)
-               fs[i] = {f.data()[3 * i], f.data()[3 * i + 1], f.data()[3 * i + 2]};
+               for (std::size_t k = 0; k < 3; ++k) {
+                 const double x = f.data()[3 * i + k];
+                 // The range is the mesh's own check (Error naming the face).
+                 if (!(x == std::floor(x) && std::abs(x) <= 1e9))
+                   throw py::value_error("faces[" + std::to_string(i) + "][" + std::to_string(k) +
+                                         "]: expected a whole vertex index, got " +
+                                         py::str(py::float_(x)).cast<std::string>());
+                 fs[i][k] = static_cast<int>(x);
+               }
              py::gil_scoped_release release;  // the hierarchy's build
              return std::make_shared<TriangleMesh>(vs, fs);
            }),

@@ -88,6 +88,11 @@ Array zeros(py::ssize_t n) {
   return a;
 }
 
+py::array read_only(py::array a) {
+  a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
 Array to_array(const VecX& v) {
   Array a = new_array({v.size()});
   std::copy(v.data(), v.data() + v.size(), a.mutable_data());

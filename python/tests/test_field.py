@@ -257,6 +257,43 @@ def test_bad_inputs_name_the_argument_and_what_was_expected():
         df.DangerField(robot, [1, 2])
 
 
+def test_bad_joints_points_and_faces_are_refused_not_answered():
+    robot = df.load_robot()
+    field = df.DangerField(robot, max_obstacles=2)
+    pts = np.array([[0.5, 0.0, 0.5]])
+    # field_at checks q and qd as evaluate does.
+    with pytest.raises(ValueError, match=r"qd\[0\]: expected finite"):
+        field.field_at(np.zeros(6), [np.nan] * 6, pts)
+    with pytest.raises(ValueError, match=r"q\[2\]: expected finite"):
+        field.field_at([0, 0, np.inf, 0, 0, 0], None, pts)
+    with pytest.raises(ValueError, match="points: expected finite"):
+        field.field_at(np.zeros(6), None, np.array([[0.5, np.nan, 0.5]]))
+    # eval's ranges everywhere: |q| <= 100, |qd| <= 1000.
+    with pytest.raises(ValueError, match=r"qd\[0\]: expected \|qd\| <= 1000 \(rad/s or m/s\), got 1e\+300"):
+        field.evaluate(np.zeros(6), np.full(6, 1e300), [df.Point([0.5, 0, 0.5])])
+    with pytest.raises(ValueError, match=r"q\[5\]: expected \|q\| <= 100"):
+        field.field_at([0, 0, 0, 0, 0, 101.0], None, pts)
+    sdf, ddf = field.field_at(np.zeros(6), np.full(6, 1000.0), pts)  # the bound itself: an answer
+    assert np.isfinite(sdf).all() and np.isfinite(ddf).all()
+    # A face index is a whole number.
+    with pytest.raises(ValueError, match=r"faces\[0\]\[2\]: expected a whole vertex index, got 1.9"):
+        df.Mesh(np.eye(3), [[0, 1, 1.9]])
+    with pytest.raises(df.Error, match="vertex index 3 outside"):
+        df.Mesh(np.eye(3), [[0, 1, 3]])
+    assert df.Mesh(np.eye(3), np.array([[0.0, 1.0, 2.0]])).triangle_count == 1
+
+
+def test_a_results_arrays_are_read_only():
+    robot = df.load_robot()
+    field = df.DangerField(robot)
+    res = field.evaluate(np.full(6, 0.1), np.full(6, 0.2), [df.Point([0.6, 0.1, 0.6])])
+    for a in (res.grad_sdf_q, res.grad_df_qd, *(v for k, v in res.pairs.items() if k != "link_name")):
+        with pytest.raises(ValueError, match="read-only"):
+            a[0] = 123.0
+    before = res.grad_sdf_q.copy()
+    assert np.array_equal(res.grad_sdf_q, before)  # the next read is the result, unchanged
+
+
 def test_threads_call_fields_concurrently_with_the_gil_released(rng):
     robot = df.load_robot()
     obstacles = [df.Sphere([0.7, 0.1, 0.9], 0.1), df.Segment([0.5, -0.3, 0.5], [0.6, -0.2, 1.0])]

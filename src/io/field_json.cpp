@@ -211,9 +211,9 @@ void parse_field_query_body(const json& doc, const std::string& source, int dof,
   query.qd = doc.contains("qd") ? numbers(doc.at("qd"), source, "qd", dof) : VecX::Zero(dof);
   // Sane magnitudes: beyond them the kinematics or the field lose all precision.
   for (int k = 0; k < dof; ++k) {
-    if (!(std::abs(query.q[k]) <= 100.0))
+    if (!(std::abs(query.q[k]) <= kMaxQueryJoint))
       fail(source, "q[" + std::to_string(k) + "]", "expected |q| <= 100 (rad or m)");
-    if (!(std::abs(query.qd[k]) <= 1000.0))
+    if (!(std::abs(query.qd[k]) <= kMaxQueryJointVelocity))
       fail(source, "qd[" + std::to_string(k) + "]", "expected |qd| <= 1000 (rad/s or m/s)");
   }
   query.obstacles.clear();

@@ -15,6 +15,11 @@
 
 namespace dangerfield::io {
 
+/// The joint magnitudes a field query accepts (eval's JSON and Python):
+/// beyond them the kinematics or the field lose all precision.
+inline constexpr double kMaxQueryJoint = 100.0;           ///< |q| (rad or m)
+inline constexpr double kMaxQueryJointVelocity = 1000.0;  ///< |qd| (rad/s or m/s)
+
 /// A parsed query. The robot is loaded by the caller from `robot`.
 struct FieldQuery {
   std::string robot = kDefaultRobot;
