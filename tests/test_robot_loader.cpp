@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "dangerfield/io/config_error.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "test_util.hpp"
 
@@ -321,6 +322,26 @@ TEST_F(RobotFiles, AnOversizedOrNonFileYamlIsRefusedBeforeParsing) {
         << e.what();
   }
   EXPECT_THROW(io::load_robot(dir_.string()), io::ConfigError);
+}
+
+// A value in a message: printable UTF-8 (a user's path in their language)
+// as it is, every other byte as \xNN; cut by characters, not bytes.
+TEST(Excerpt, KeepsPrintableUtf8AndEscapesTheRest) {
+  EXPECT_EQ(io::excerpt("/tmp/n\xc3\xb6_such_\xe8\xb7\xaf\xe5\xbe\x84/r.yaml"),
+            "'/tmp/n\xc3\xb6_such_\xe8\xb7\xaf\xe5\xbe\x84/r.yaml'");
+  EXPECT_EQ(io::excerpt("a\x01"
+                        "b\\"),
+            "'a\\x01b\\x5c'");
+  EXPECT_EQ(io::excerpt("\xff\xfe"), "'\\xff\\xfe'");           // not UTF-8
+  EXPECT_EQ(io::excerpt("\xc0\xaf"), "'\\xc0\\xaf'");           // an overlong '/'
+  EXPECT_EQ(io::excerpt("\xed\xa0\x80"), "'\\xed\\xa0\\x80'");  // a surrogate
+  EXPECT_EQ(io::excerpt("x\xe2\x80\xae"
+                        "y"),
+            "'x\\xe2\\x80\\xaey'");                    // a bidirectional override
+  EXPECT_EQ(io::excerpt("\xc2\x85"), "'\\xc2\\x85'");  // a C1 control
+  EXPECT_EQ(io::excerpt("\xe8\xb7"), "'\\xe8\\xb7'");  // cut short
+  EXPECT_EQ(io::excerpt("\xc3\xb6\xc3\xb6\xc3\xb6", 2), "'\xc3\xb6\xc3\xb6'... (6 bytes)");
+  EXPECT_EQ(io::excerpt("abc", 3, false), "abc");
 }
 
 }  // namespace

@@ -296,14 +296,12 @@ void bind_danger_field(py::module_& m) {
                       "The danger field of a robot with a workspace sized once. One call at a "
                       "time on one field (others wait); threads with their own fields run in "
                       "parallel (the GIL is released).")
-      .def(py::init([](const std::shared_ptr<Robot>& robot, py::handle params, int max_obstacles,
-                       int max_cloud_points) {
-             if (max_obstacles < 0 || max_obstacles > 1000000)
-               throw py::value_error("max_obstacles: expected 0 to 1000000");
-             if (max_cloud_points < 0 || max_cloud_points > 100000000)
-               throw py::value_error("max_cloud_points: expected 0 to 10^8");
-             return std::make_unique<PyField>(robot->model, field_params(params), max_obstacles,
-                                              max_cloud_points);
+      // Sizes as Python ints of any size: out of range is the named ValueError.
+      .def(py::init([](const std::shared_ptr<Robot>& robot, py::handle params,
+                       const py::int_& max_obstacles, const py::int_& max_cloud_points) {
+             const int obstacles = int_in(max_obstacles, "max_obstacles", 0, 1000000, "1000000");
+             const int cloud = int_in(max_cloud_points, "max_cloud_points", 0, 100000000, "10^8");
+             return std::make_unique<PyField>(robot->model, field_params(params), obstacles, cloud);
            }),
            py::arg("robot"), py::arg("params") = py::none(), py::arg("max_obstacles") = 64,
            py::arg("max_cloud_points") = 0,

@@ -88,6 +88,14 @@ Array zeros(py::ssize_t n) {
   return a;
 }
 
+int int_in(const py::int_& value, const char* name, int lo, int hi, const char* hi_text) {
+  const bool in = value >= py::int_(lo) && value <= py::int_(hi);
+  if (!in)
+    throw py::value_error(std::string(name) + ": expected " + std::to_string(lo) + " to " +
+                          hi_text + ", got " + py::repr(value).cast<std::string>());
+  return value.cast<int>();
+}
+
 py::array read_only(py::array a) {
   a.attr("setflags")(py::arg("write") = false);
   return a;

@@ -32,6 +32,8 @@ Vec3 as_vec3(py::handle obj, const char* name);
 /// A new float64 array of `shape`, C order.
 Array new_array(std::initializer_list<py::ssize_t> shape);
 Array zeros(py::ssize_t n);
+/// A Python int in [lo, hi], or ValueError "name: expected lo to hi_text".
+int int_in(const py::int_& value, const char* name, int lo, int hi, const char* hi_text);
 /// The array made read-only (a cached result a caller must not change), returned.
 py::array read_only(py::array a);
 Array to_array(const VecX& v);

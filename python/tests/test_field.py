@@ -281,6 +281,16 @@ def test_bad_joints_points_and_faces_are_refused_not_answered():
     with pytest.raises(df.Error, match="vertex index 3 outside"):
         df.Mesh(np.eye(3), [[0, 1, 3]])
     assert df.Mesh(np.eye(3), np.array([[0.0, 1.0, 2.0]])).triangle_count == 1
+    # Sizes out of range by name, however large.
+    with pytest.raises(ValueError, match=r"max_obstacles: expected 0 to 1000000, got 2147483648"):
+        df.DangerField(robot, max_obstacles=2**31)
+    with pytest.raises(ValueError, match=r"max_cloud_points: expected 0 to 10\^8, got -1"):
+        df.DangerField(robot, max_cloud_points=-1)
+    # A path in the user's language stays text.
+    with pytest.raises(df.ConfigError) as e:
+        df.load_robot("/tmp/nö_such_路径/robot.yaml")
+    assert e.value.file == "/tmp/nö_such_路径/robot.yaml"
+    assert str(e.value).startswith("/tmp/nö_such_路径/robot.yaml: robot file does not exist")
 
 
 def test_a_results_arrays_are_read_only():
