@@ -76,7 +76,7 @@ void bind_primitives(py::module_& m) {
             py::module_::import("json").attr("dumps")(spec).cast<std::string>();
         const nlohmann::json j = io::parse_json_strict(text, "obstacle");
         MeshStore store;
-        const Obstacle o = io::parse_obstacle(j, "obstacle", "", &store, base_dir);
+        const Obstacle o = io::parse_obstacle(j, "obstacle", "", &store, base_dir, false);
         if (const auto* ref = std::get_if<MeshRef>(&o)) {
           // The store's mesh, moved into one the obstacle owns.
           auto mesh = std::make_shared<const TriangleMesh>(*ref->mesh);

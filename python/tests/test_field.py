@@ -286,6 +286,12 @@ def test_bad_joints_points_and_faces_are_refused_not_answered():
         df.DangerField(robot, max_obstacles=2**31)
     with pytest.raises(ValueError, match=r"max_cloud_points: expected 0 to 10\^8, got -1"):
         df.DangerField(robot, max_cloud_points=-1)
+    # A dict's type: a cloud is not one obstacle, and no message offers it.
+    with pytest.raises(df.ConfigError, match=r"a cloud is not one obstacle here: .* PointCloud"):
+        df.obstacle({"type": "cloud"})
+    with pytest.raises(df.ConfigError) as e:
+        df.obstacle({"type": "cylinder"})
+    assert "box or mesh" in str(e.value) and "cloud" not in str(e.value)
     # A path in the user's language stays text.
     with pytest.raises(df.ConfigError) as e:
         df.load_robot("/tmp/nö_such_路径/robot.yaml")

@@ -134,12 +134,18 @@ class JsonObstacle final : public ObstacleFields {
 }  // namespace
 
 Obstacle parse_obstacle(const json& j, const std::string& source, const std::string& key,
-                        MeshStore* meshes, const std::filesystem::path& base_dir) {
+                        MeshStore* meshes, const std::filesystem::path& base_dir,
+                        bool clouds_elsewhere) {
   if (!j.is_object()) fail(source, key, "expected an obstacle object");
   const json& type = required(j, source, key, "type");
   if (!type.is_string()) fail(source, key + ".type", "expected a string");
+  if (!clouds_elsewhere && type == "cloud")
+    fail(source, key + ".type",
+         "a cloud is not one obstacle here: expected " + obstacle_type_list() +
+             " (a cloud is a PointCloud, evaluate's `cloud`)");
   JsonObstacle entry(j, source, key);
-  return read_obstacle(entry, type.get<std::string>(), meshes, base_dir, "cloud");
+  return read_obstacle(entry, type.get<std::string>(), meshes, base_dir,
+                       clouds_elsewhere ? "cloud" : nullptr);
 }
 
 namespace {

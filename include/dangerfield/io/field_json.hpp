@@ -78,9 +78,11 @@ FieldParams parse_field_params(const nlohmann::json& j, const std::string& sourc
 /// {"type":"capsule","a","b","radius"}, {"type":"box","center","size"[,"rpy_deg"]},
 /// {"type":"mesh","file"[,"scale","position","rpy_deg"]} (the file relative to
 /// `base_dir`, loaded into `meshes`; without a store a mesh is an error).
-/// (Clouds are read by parse_field_query_body.)
+/// (Clouds are read by parse_field_query_body: an unknown type's message
+/// lists `cloud` among the types; clouds_elsewhere false where none is taken.)
 Obstacle parse_obstacle(const nlohmann::json& j, const std::string& source, const std::string& key,
-                        MeshStore* meshes = nullptr, const std::filesystem::path& base_dir = {});
+                        MeshStore* meshes = nullptr, const std::filesystem::path& base_dir = {},
+                        bool clouds_elsewhere = true);
 
 /// [x, y, z] and [v0, v1, ...].
 nlohmann::json vec_json(const Vec3& v);
