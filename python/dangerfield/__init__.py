@@ -31,6 +31,10 @@ def load_episodes(path):
     line of a line that is not a run's."""
     if _os.path.isdir(path):
         path = _os.path.join(path, "episodes.jsonl")
+    if not _os.path.isfile(path):
+        e = Error(f"{path}: no campaign results here (expected DIR or DIR/episodes.jsonl)")
+        e.file, e.line, e.key, e.expected, e.context = path, 0, "", "DIR or DIR/episodes.jsonl", ""
+        raise e
     rows = []
     with open(path, encoding="utf-8") as f:
         for number, line in enumerate(f, 1):

@@ -408,9 +408,7 @@ void bind_field_functions(py::module_& m) {
   m.def(
       "eval",
       [](py::handle query, const std::string& source) {
-        const std::string text =
-            py::module_::import("json").attr("dumps")(query).cast<std::string>();
-        const nlohmann::json doc = io::parse_json_strict(text, source);
+        const nlohmann::json doc = io::parse_json_strict(json_text(query, source), source);
         std::string answer;
         {
           py::gil_scoped_release release;

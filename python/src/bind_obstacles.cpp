@@ -62,6 +62,19 @@ void bind_primitives(py::module_& m) {
           const Array r = as_array(rotation, "rotation", {3, 3});
           for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) rot(i, j) = r.data()[3 * i + j];
+          // Say which of is_rotation()'s conditions fails.
+          if (rot.allFinite() && !is_rotation(rot)) {
+            char what[128];
+            if (rot.determinant() <= 0.0)
+              std::snprintf(what, sizeof what, "a reflection (determinant %.6g)",
+                            rot.determinant());
+            else
+              std::snprintf(what, sizeof what, "columns off orthonormal by %.3g (|R R^T - I|)",
+                            (rot * rot.transpose() - Eigen::Matrix3d::Identity()).norm());
+            throw py::value_error(std::string("rotation: expected a proper rotation (R R^T = I to "
+                                              "1e-6, determinant +1), got ") +
+                                  what);
+          }
         }
         return make(Box{as_vec3(center, "center"), rot, 0.5 * as_vec3(size, "size")});
       },
@@ -72,9 +85,7 @@ void bind_primitives(py::module_& m) {
   m.def(
       "obstacle",
       [](py::handle spec, const std::string& base_dir) {
-        const std::string text =
-            py::module_::import("json").attr("dumps")(spec).cast<std::string>();
-        const nlohmann::json j = io::parse_json_strict(text, "obstacle");
+        const nlohmann::json j = io::parse_json_strict(json_text(spec, "obstacle"), "obstacle");
         MeshStore store;
         const Obstacle o = io::parse_obstacle(j, "obstacle", "", &store, base_dir, false);
         if (const auto* ref = std::get_if<MeshRef>(&o)) {

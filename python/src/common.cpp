@@ -88,6 +88,23 @@ Array zeros(py::ssize_t n) {
   return a;
 }
 
+std::string json_text(py::handle value, const std::string& source) {
+  const py::cpp_function plain([source](py::handle o) -> py::object {
+    if (py::hasattr(o, "tolist")) return o.attr("tolist")();  // numpy arrays and scalars
+    throw py::type_error(source + ": a " +
+                         py::str(py::type::of(o).attr("__name__")).cast<std::string>() +
+                         " is not a JSON value (expected dicts, lists, numbers, strings, arrays)");
+  });
+  try {
+    return py::module_::import("json")
+        .attr("dumps")(value, py::arg("allow_nan") = false, py::arg("default") = plain)
+        .cast<std::string>();
+  } catch (py::error_already_set& e) {
+    if (!e.matches(PyExc_ValueError)) throw;
+    throw py::value_error(source + ": expected finite numbers (NaN or Inf in the query)");
+  }
+}
+
 int int_in(const py::int_& value, const char* name, int lo, int hi, const char* hi_text) {
   const bool in = value >= py::int_(lo) && value <= py::int_(hi);
   if (!in)

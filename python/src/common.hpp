@@ -32,6 +32,9 @@ Vec3 as_vec3(py::handle obj, const char* name);
 /// A new float64 array of `shape`, C order.
 Array new_array(std::initializer_list<py::ssize_t> shape);
 Array zeros(py::ssize_t n);
+/// A dict of eval's JSON as JSON text: numpy arrays and numbers as lists and
+/// numbers; NaN or Inf a ValueError naming `source`, another value a TypeError.
+std::string json_text(py::handle value, const std::string& source);
 /// A Python int in [lo, hi], or ValueError "name: expected lo to hi_text".
 int int_in(const py::int_& value, const char* name, int lo, int hi, const char* hi_text);
 /// The array made read-only (a cached result a caller must not change), returned.

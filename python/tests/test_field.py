@@ -292,6 +292,24 @@ def test_bad_joints_points_and_faces_are_refused_not_answered():
     with pytest.raises(df.ConfigError) as e:
         df.obstacle({"type": "cylinder"})
     assert "box or mesh" in str(e.value) and "cloud" not in str(e.value)
+    # A box's rotation: which condition fails.
+    with pytest.raises(ValueError, match=r"rotation: expected a proper rotation .* got a reflection \(determinant -1\)"):
+        df.Box([0, 0, 0], [1, 1, 1], np.diag([1.0, 1.0, -1.0]))
+    with pytest.raises(ValueError, match="columns off orthonormal"):
+        df.Box([0, 0, 0], [1, 1, 1], 1.1 * np.eye(3))
+    # eval's dicts: numpy values are numbers, NaN is named, not a JSON parse error.
+    answer = df.eval({"robot": "irb140", "q": np.zeros(6), "qd": np.float64(0.1) * np.ones(6),
+                      "obstacles": [{"type": "point", "p": np.array([0.6, 0.0, 0.6])}]})
+    assert answer == df.eval({"robot": "irb140", "q": [0.0] * 6, "qd": [0.1] * 6,
+                              "obstacles": [{"type": "point", "p": [0.6, 0.0, 0.6]}]})
+    with pytest.raises(ValueError, match=r"query: expected finite numbers \(NaN or Inf in the query\)"):
+        df.eval({"robot": "irb140", "q": [0, 0, 0, 0, 0, float("nan")]})
+    with pytest.raises(TypeError, match="query: a set is not a JSON value"):
+        df.eval({"robot": "irb140", "q": {1, 2}})
+    # A missing campaign directory is the library's error, naming it.
+    with pytest.raises(df.Error) as e:
+        df.load_episodes("/tmp/dangerfield_no_such_campaign")
+    assert e.value.file.startswith("/tmp/dangerfield_no_such_campaign")
     # A path in the user's language stays text.
     with pytest.raises(df.ConfigError) as e:
         df.load_robot("/tmp/nö_such_路径/robot.yaml")
