@@ -190,6 +190,21 @@ TEST(CliEval, BoxesAndMeshFilesAnswerAlike) {
   std::filesystem::remove_all(dir);
 }
 
+// A pair's `obstacle` is its index in the input list, clouds counted
+// (docs/formats.md): the sphere after a cloud and a point is obstacle 2.
+TEST(CliEval, APairNamesItsObstacleByItsPlaceInTheList) {
+  const std::string head = R"({"q":[0.2,0.3,-0.2,0.1,0.6,0],"obstacles":[)";
+  const auto r = run_cli("eval", head + R"({"type":"cloud","points":[[0.6,0.2,0.9]]},)" +
+                                     R"({"type":"point","p":[0.7,-0.2,0.8]},)" +
+                                     R"({"type":"cloud","points":[[0.5,0.0,1.0]]},)" +
+                                     R"({"type":"sphere","center":[0.6,0.1,0.7],"radius":0.1}]})");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json answer = nlohmann::json::parse(r.out);
+  std::set<int> named;
+  for (const auto& p : answer["pairs"]) named.insert(p["obstacle"].get<int>());
+  EXPECT_EQ(named, (std::set<int>{1, 3}));
+}
+
 // A cloud through the CLI: the same field as its points given one by one
 // (all exact), and close to it with the fast rule.
 TEST(CliEval, CloudsAnswerLikeTheirPointsAndAreCounted) {

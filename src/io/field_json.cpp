@@ -223,6 +223,7 @@ void parse_field_query_body(const json& doc, const std::string& source, int dof,
       fail(source, "qd[" + std::to_string(k) + "]", "expected |qd| <= 1000 (rad/s or m/s)");
   }
   query.obstacles.clear();
+  query.obstacle_index.clear();
   if (doc.contains("obstacles")) {
     const json& list = doc.at("obstacles");
     if (!list.is_array()) fail(source, "obstacles", "expected a list of obstacles");
@@ -234,14 +235,17 @@ void parse_field_query_body(const json& doc, const std::string& source, int dof,
       const std::string key = "obstacles[" + std::to_string(i) + "]";
       if (list[i].is_object() && list[i].contains("type") && list[i].at("type") == "cloud")
         parse_cloud(list[i], source, key, query.cloud);
-      else
+      else {
         query.obstacles.push_back(parse_obstacle(list[i], source, key, query.meshes.get(), base));
+        query.obstacle_index.push_back(static_cast<int>(i));
+      }
     }
   }
 }
 
 json field_result_json(const RobotModel& model, const RobotData& data, const FieldResult& r,
-                       const PointCloud* cloud, const CloudStats* cloud_stats) {
+                       const PointCloud* cloud, const CloudStats* cloud_stats,
+                       std::span<const int> obstacle_index) {
   // JSON has no Inf: an answer that overflowed is an error, never a null.
   if (!std::isfinite(r.sdf) || !std::isfinite(r.ddf) || !std::isfinite(r.df) ||
       !r.grad_sdf_q.allFinite() || !r.grad_df_qd.allFinite())
@@ -260,7 +264,9 @@ json field_result_json(const RobotModel& model, const RobotData& data, const Fie
   json pairs = json::array();
   for (const PairField& p : r.pairs)
     pairs.push_back({{"link", model.links()[static_cast<std::size_t>(p.link)].name},
-                     {"obstacle", p.obstacle},
+                     {"obstacle", static_cast<std::size_t>(p.obstacle) < obstacle_index.size()
+                                      ? obstacle_index[static_cast<std::size_t>(p.obstacle)]
+                                      : p.obstacle},
                      {"point", vec_json(p.point)},
                      {"distance", p.distance},
                      {"clearance", p.clearance},
@@ -320,7 +326,8 @@ FieldAnswer::FieldAnswer(FieldQuery q, RobotModel m)
 }
 
 json eval_answer_json(const FieldAnswer& e) {
-  json answer = field_result_json(e.model, e.data, e.result, &e.query.cloud, &e.cloud_stats);
+  json answer = field_result_json(e.model, e.data, e.result, &e.query.cloud, &e.cloud_stats,
+                                  e.query.obstacle_index);
   json outside = json::array();
   for (int k = 0; k < e.model.dof(); ++k) {
     const auto& l = e.model.joints()[static_cast<std::size_t>(k)].limits;

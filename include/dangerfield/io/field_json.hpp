@@ -6,6 +6,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ struct FieldQuery {
   VecX qd;  ///< rad/s; default zeros.
   FieldParams params;
   std::vector<Obstacle> obstacles;
+  /// Each obstacle's index in the query's list (its clouds counted): what a
+  /// pair's `obstacle` names.
+  std::vector<int> obstacle_index;
   PointCloud cloud;          ///< Every {"type":"cloud"} obstacle, merged (after its voxel filter).
   CloudParams cloud_params;  ///< "cloud_params": {"cutoff_m", "exact_ratio"}.
   /// The meshes of {"type":"mesh"} obstacles (shared: the obstacles point into it).
@@ -92,9 +96,12 @@ nlohmann::json vec_json(const VecX& v);
 nlohmann::json links_json(const RobotModel& model, const RobotData& data);
 
 /// The answer of `dangerfield eval`; `cloud` (the points and how their pairs
-/// were integrated) when the query had a cloud.
+/// were integrated) when the query had a cloud. obstacle_index: each
+/// obstacle's index in the input list (FieldQuery::obstacle_index); empty:
+/// its own index.
 nlohmann::json field_result_json(const RobotModel& model, const RobotData& data,
                                  const FieldResult& result, const PointCloud* cloud = nullptr,
-                                 const CloudStats* cloud_stats = nullptr);
+                                 const CloudStats* cloud_stats = nullptr,
+                                 std::span<const int> obstacle_index = {});
 
 }  // namespace dangerfield::io
