@@ -152,7 +152,10 @@ void bind_generator(py::module_& m) {
                  generator_params(config, max_obstacles, max_static_obstacles, max_cloud_points));
            }),
            py::arg("robot"), py::arg("config") = py::none(), py::arg("max_obstacles") = 16,
-           py::arg("max_static_obstacles") = 0, py::arg("max_cloud_points") = 0)
+           py::arg("max_static_obstacles") = 0, py::arg("max_cloud_points") = 0,
+           "A generator for robot with config's keys (None: the defaults), and room for "
+           "max_obstacles person primitives, max_static_obstacles fixed ones and "
+           "max_cloud_points cloud points per update (its workspace, allocated here).")
       .def(
           "reset",
           [](PyGenerator& g, py::handle q, py::handle qd) {
@@ -225,10 +228,15 @@ void bind_generator(py::module_& m) {
           "obstacles. Returns the next "
           "reference (q, qd, qdd) and every term of eq. 5 (attraction, evasive = alpha f_mu, "
           "damping, brake, external), the status ('ok' or what made it a braking step).")
-      .def_property_readonly("q", [](const PyGenerator& g) { return to_array(g.engine.q()); })
-      .def_property_readonly("qd", [](const PyGenerator& g) { return to_array(g.engine.qd()); })
-      .def_property_readonly("initialised",
-                             [](const PyGenerator& g) { return g.engine.initialised(); });
+      .def_property_readonly(
+          "q", [](const PyGenerator& g) { return to_array(g.engine.q()); },
+          "The reference's joints (rad or m), a (dof,) array.")
+      .def_property_readonly(
+          "qd", [](const PyGenerator& g) { return to_array(g.engine.qd()); },
+          "The reference's joint velocities (rad/s or m/s), a (dof,) array.")
+      .def_property_readonly(
+          "initialised", [](const PyGenerator& g) { return g.engine.initialised(); },
+          "reset() (or a first update with a measured state) has given it a state.");
 }
 
 void bind_supervisor(py::module_& m) {
@@ -259,7 +267,11 @@ void bind_supervisor(py::module_& m) {
              return std::make_unique<PySupervisor>(robot->model, g, s, task);
            }),
            py::arg("robot"), py::arg("config"), py::arg("max_obstacles") = 16,
-           py::arg("max_static_obstacles") = 0, py::arg("max_cloud_points") = 0)
+           py::arg("max_static_obstacles") = 0, py::arg("max_cloud_points") = 0,
+           "A supervisor for robot with config's keys (its task required), and room for "
+           "max_obstacles person primitives, max_static_obstacles fixed ones and "
+           "max_cloud_points cloud points per update. Raises dangerfield.ConfigError naming the "
+           "key of a bad value.")
       .def(
           "update",
           [](PySupervisor& p, double t_s, py::handle measured_q, py::handle measured_qd,
@@ -309,17 +321,30 @@ void bind_supervisor(py::module_& m) {
           "every term, and the transitions logged in it (dicts: t_s, from, to, reason, detail, "
           "df, cycle, waypoint; 0-based). obstacles_age_s: the age of the obstacle data (s; "
           "inf: none yet).")
-      .def("acknowledge", [](PySupervisor& p) { p.engine.acknowledge(); })
-      .def("restart", [](PySupervisor& p) { p.engine.restart(); })
-      .def("request_stop", [](PySupervisor& p) { p.engine.request_stop(); })
-      .def_property_readonly("state",
-                             [](const PySupervisor& p) { return to_string(p.engine.state()); })
-      .def_property_readonly("faults", [](const PySupervisor& p) {
-        const FaultCounters& f = p.engine.faults();
-        py::dict d;
-        for_each_fault(f, [&](const char* name, long count) { d[name] = count; });
-        return d;
-      });
+      .def(
+          "acknowledge", [](PySupervisor& p) { p.engine.acknowledge(); },
+          "The operator's acknowledgement: a protective stop that waits for one (a stall, "
+          "auto_recover off) recovers at a later update once its conditions hold.")
+      .def(
+          "restart", [](PySupervisor& p) { p.engine.restart(); },
+          "The robot began a new session: the next update with a measured state restarts the "
+          "references from it, keeping the task's progress.")
+      .def(
+          "request_stop", [](PySupervisor& p) { p.engine.request_stop(); },
+          "Ends the run: the next updates brake to standstill inside the limits "
+          "(PROTECTIVE_STOP, never recovered from).")
+      .def_property_readonly(
+          "state", [](const PySupervisor& p) { return to_string(p.engine.state()); },
+          "STARTING, RUNNING, SUSPENDED, PROTECTIVE_STOP or DONE.")
+      .def_property_readonly(
+          "faults",
+          [](const PySupervisor& p) {
+            const FaultCounters& f = p.engine.faults();
+            py::dict d;
+            for_each_fault(f, [&](const char* name, long count) { d[name] = count; });
+            return d;
+          },
+          "Cycles with each fault so far, by name (invalid_input, stale_obstacles, ...).");
 }
 
 }  // namespace

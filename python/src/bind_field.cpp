@@ -246,12 +246,16 @@ void bind_cloud_and_result(py::module_& m) {
                       "array in C order, or the columns of an (N, 3) one in Fortran order, are "
                       "used where they are (no copy, the array kept alive); an (N, 3) array in C "
                       "order is copied once, here. Evaluations then pass it without a copy.")
-      .def(py::init(&make_cloud), py::arg("points"), py::arg("weights") = py::none())
+      .def(py::init(&make_cloud), py::arg("points"), py::arg("weights") = py::none(),
+           "points: (3, N) or (N, 3) obstacle points (m, base frame); weights: (N,) each "
+           "point's weight in the field (None: 1 each), finite and >= 0.")
       .def("__len__", [](const PyCloud& c) { return c.view.n; })
       .def_property_readonly(
           "points", [](const PyCloud& c) { return c.points; },
           "The array the points are read from (shares its memory).")
-      .def_property_readonly("weights", [](const PyCloud& c) { return c.weights; });
+      .def_property_readonly(
+          "weights", [](const PyCloud& c) { return c.weights; },
+          "Each point's weight in the field, an (N,) array.");
 
   // The field.
   py::class_<PyFieldResult>(m, "FieldResult",
@@ -259,23 +263,27 @@ void bind_cloud_and_result(py::module_& m) {
                             "grad_sdf_q = dSDF/dq, grad_df_qd = dDF/dqd (size dof); "
                             "min_clearance (m, inf without obstacles); pairs (per link and "
                             "obstacle primitive).")
-      .def_readonly("sdf", &PyFieldResult::sdf)
-      .def_readonly("ddf", &PyFieldResult::ddf)
-      .def_readonly("df", &PyFieldResult::df)
-      .def_property_readonly("grad_sdf_q",
-                             [](PyFieldResult& r) {
-                               if (!r.grad_sdf_q_array)
-                                 r.grad_sdf_q_array = read_only(to_array(r.grad_sdf_q));
-                               return r.grad_sdf_q_array;
-                             })
-      .def_property_readonly("grad_df_qd",
-                             [](PyFieldResult& r) {
-                               if (!r.grad_df_qd_array)
-                                 r.grad_df_qd_array = read_only(to_array(r.grad_df_qd));
-                               return r.grad_df_qd_array;
-                             })
-      .def_readonly("min_clearance", &PyFieldResult::min_clearance)
-      .def_readonly("min_clearance_pair", &PyFieldResult::min_clearance_pair)
+      .def_readonly("sdf", &PyFieldResult::sdf, "The static field (eq. 2), summed over the pairs.")
+      .def_readonly("ddf", &PyFieldResult::ddf, "The kinetic field (eq. 3), summed over the pairs.")
+      .def_readonly("df", &PyFieldResult::df, "The danger field sdf + ddf (eq. 4).")
+      .def_property_readonly(
+          "grad_sdf_q",
+          [](PyFieldResult& r) {
+            if (!r.grad_sdf_q_array) r.grad_sdf_q_array = read_only(to_array(r.grad_sdf_q));
+            return r.grad_sdf_q_array;
+          },
+          "dSDF/dq (per rad or m), a read-only (dof,) array.")
+      .def_property_readonly(
+          "grad_df_qd",
+          [](PyFieldResult& r) {
+            if (!r.grad_df_qd_array) r.grad_df_qd_array = read_only(to_array(r.grad_df_qd));
+            return r.grad_df_qd_array;
+          },
+          "dDF/dqd (per rad/s or m/s), a read-only (dof,) array.")
+      .def_readonly("min_clearance", &PyFieldResult::min_clearance,
+                    "The least clearance, link surface to obstacle surface (m; inf: none).")
+      .def_readonly("min_clearance_pair", &PyFieldResult::min_clearance_pair,
+                    "The index in pairs of the least clearance's pair (-1: none).")
       .def_property_readonly(
           "pairs",
           [](PyFieldResult& r) {
@@ -355,9 +363,12 @@ void bind_danger_field(py::module_& m) {
           "joints q (rad) and velocities qd (rad/s; None: zeros): (sdf, ddf), two (N,) arrays "
           "(Fig. 1 of the paper). Raises ValueError for NaN/Inf or |q| > 100, |qd| > 1000, as "
           "evaluate.")
-      .def_property_readonly("robot_name", [](const PyField& f) { return f.model->name(); })
-      .def_property_readonly("max_obstacles",
-                             [](const PyField& f) { return f.field.max_obstacles(); });
+      .def_property_readonly(
+          "robot_name", [](const PyField& f) { return f.model->name(); },
+          "The name of the robot it was made for.")
+      .def_property_readonly(
+          "max_obstacles", [](const PyField& f) { return f.field.max_obstacles(); },
+          "The most obstacle primitives one evaluation takes (its workspace's size).");
 
   // The benchmark's baseline (bench/python_overhead.py): the C++ work of
   // DangerField.evaluate n times in a loop, without Python; seconds per call.
@@ -403,7 +414,10 @@ void bind_field_functions(py::module_& m) {
       },
       py::arg("robot"), py::arg("q"), py::arg("qd") = py::none(), py::arg("obstacles") = py::list(),
       py::arg("params") = py::none(), py::arg("cloud") = py::none(),
-      "The field of one state (a DangerField made for the call): see DangerField.evaluate.");
+      "The field of robot at joints q (rad) and velocities qd (rad/s; None: zeros) against a "
+      "list of obstacles and an optional PointCloud, with params a dict of the YAML `field:` "
+      "keys (None: the defaults): a FieldResult, from a DangerField made for the call. Raises "
+      "ValueError as DangerField.evaluate.");
 
   m.def(
       "eval",

@@ -17,8 +17,9 @@ void bind_primitives(py::module_& m) {
   py::class_<PyObstacle>(m, "Obstacle",
                          "An obstacle primitive (m, base frame); made by Point, Segment, "
                          "Triangle, Sphere, Capsule, Box or a Mesh.")
-      .def_property_readonly("type",
-                             [](const PyObstacle& o) { return std::string(type_name(o.value)); })
+      .def_property_readonly(
+          "type", [](const PyObstacle& o) { return std::string(type_name(o.value)); },
+          "Its type as eval's JSON names it: point, segment, ..., mesh.")
       .def("__repr__", [](const PyObstacle& o) {
         return "<dangerfield.Obstacle " + std::string(type_name(o.value)) + ">";
       });
@@ -29,19 +30,21 @@ void bind_primitives(py::module_& m) {
     return PyObstacle{o, nullptr};
   };
   m.def(
-      "Point", [make](py::handle p) { return make(Point{as_vec3(p, "p")}); }, py::arg("p"));
+      "Point", [make](py::handle p) { return make(Point{as_vec3(p, "p")}); }, py::arg("p"),
+      "A point obstacle at p (m, base frame), as the paper's person's points.");
   m.def(
       "Segment",
       [make](py::handle a, py::handle b) {
         return make(Segment{as_vec3(a, "a"), as_vec3(b, "b")});
       },
-      py::arg("a"), py::arg("b"));
+      py::arg("a"), py::arg("b"), "The segment from a to b (m, base frame); a = b is a point.");
   m.def(
       "Triangle",
       [make](py::handle a, py::handle b, py::handle c) {
         return make(Triangle{as_vec3(a, "a"), as_vec3(b, "b"), as_vec3(c, "c")});
       },
-      py::arg("a"), py::arg("b"), py::arg("c"));
+      py::arg("a"), py::arg("b"), py::arg("c"),
+      "The solid triangle abc (m, base frame); a degenerate one is its segment or point.");
   m.def(
       "Sphere",
       [make](py::handle center, double radius) {
@@ -142,8 +145,9 @@ void bind_mesh(py::module_& m) {
           py::arg("file"), py::arg("scale") = 1.0, py::arg("position") = py::none(),
           py::arg("rpy_deg") = py::none(),
           "A mesh file (STL, OBJ, ...) scaled (0.001 for mm) and placed in the base frame.")
-      .def_property_readonly("triangle_count",
-                             [](const TriangleMesh& t) { return t.triangles().size(); })
+      .def_property_readonly(
+          "triangle_count", [](const TriangleMesh& t) { return t.triangles().size(); },
+          "Its triangles.")
       .def_property_readonly(
           "bounds",
           [](const TriangleMesh& t) {

@@ -41,27 +41,38 @@ int frame_of(const Robot& r, py::handle frame) {
 
 // What a model is: names, sizes, limits.
 void def_robot_model(py::class_<Robot, std::shared_ptr<Robot>>& robot) {
-  robot.def_property_readonly("name", [](const Robot& r) { return r.model->name(); })
-      .def_property_readonly("source", [](const Robot& r) { return r.source; })
-      .def_property_readonly("dof", [](const Robot& r) { return r.model->dof(); })
-      .def_property_readonly("joint_names",
-                             [](const Robot& r) {
-                               std::vector<std::string> v;
-                               for (const Joint& j : r.model->joints()) v.push_back(j.name);
-                               return v;
-                             })
-      .def_property_readonly("frame_names",
-                             [](const Robot& r) {
-                               std::vector<std::string> v;
-                               for (const Frame& f : r.model->frames()) v.push_back(f.name);
-                               return v;
-                             })
-      .def_property_readonly("link_names",
-                             [](const Robot& r) {
-                               std::vector<std::string> v;
-                               for (const WireLink& l : r.model->links()) v.push_back(l.name);
-                               return v;
-                             })
+  robot
+      .def_property_readonly(
+          "name", [](const Robot& r) { return r.model->name(); }, "The robot's name (its YAML's).")
+      .def_property_readonly(
+          "source", [](const Robot& r) { return r.source; },
+          "What it was loaded from: a shipped robot's name or a YAML file's path.")
+      .def_property_readonly(
+          "dof", [](const Robot& r) { return r.model->dof(); }, "Its movable joints.")
+      .def_property_readonly(
+          "joint_names",
+          [](const Robot& r) {
+            std::vector<std::string> v;
+            for (const Joint& j : r.model->joints()) v.push_back(j.name);
+            return v;
+          },
+          "The movable joints' names, in q's order.")
+      .def_property_readonly(
+          "frame_names",
+          [](const Robot& r) {
+            std::vector<std::string> v;
+            for (const Frame& f : r.model->frames()) v.push_back(f.name);
+            return v;
+          },
+          "Every frame's name (URDF links, and `tool` with a TCP offset).")
+      .def_property_readonly(
+          "link_names",
+          [](const Robot& r) {
+            std::vector<std::string> v;
+            for (const WireLink& l : r.model->links()) v.push_back(l.name);
+            return v;
+          },
+          "The wire model's links (segments with a radius), in the field's order.")
       .def_property_readonly(
           "link_radii",
           [](const Robot& r) {
@@ -73,12 +84,14 @@ void def_robot_model(py::class_<Robot, std::shared_ptr<Robot>>& robot) {
           "The wire links' radii (m), for clearances.")
       .def_property_readonly(
           "tool_frame",
-          [](const Robot& r) { return r.model->frames()[r.model->tool_frame()].name; })
+          [](const Robot& r) { return r.model->frames()[r.model->tool_frame()].name; },
+          "The frame whose pose the task's Cartesian goals set (the TCP).")
       .def_property_readonly(
           "lower_limits", [](const Robot& r) { return to_array(r.model->lower_limits()); },
           "Position limits (rad or m).")
-      .def_property_readonly("upper_limits",
-                             [](const Robot& r) { return to_array(r.model->upper_limits()); })
+      .def_property_readonly(
+          "upper_limits", [](const Robot& r) { return to_array(r.model->upper_limits()); },
+          "Position limits (rad or m).")
       .def_property_readonly(
           "velocity_limits", [](const Robot& r) { return to_array(r.model->velocity_limits()); },
           "|qd| limits (rad/s or m/s).")
