@@ -28,7 +28,8 @@ PyCloud make_cloud(py::handle points, py::handle weights) {
   PyCloud c;
   py::array a = py::isinstance<py::array>(points) ? py::reinterpret_borrow<py::array>(points)
                                                   : Array(as_array(points, "points", {-1, 3}));
-  const bool f64 = a.dtype().is(py::dtype::of<double>());
+  // Equal, not the same object: an unpickled array has its own float64 dtype.
+  const bool f64 = a.dtype().equal(py::dtype::of<double>());
   // (3, 3) is read as (N, 3), as everywhere else.
   bool rows = f64 && a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) != 3 &&
               (a.flags() & py::array::c_style) != 0;
@@ -249,6 +250,12 @@ void bind_cloud_and_result(py::module_& m) {
       .def(py::init(&make_cloud), py::arg("points"), py::arg("weights") = py::none(),
            "points: (3, N) or (N, 3) obstacle points (m, base frame); weights: (N,) each "
            "point's weight in the field (None: 1 each), finite and >= 0.")
+      .def(py::pickle([](const PyCloud& c) { return py::make_tuple(c.points, c.weights); },
+                      [](const py::tuple& t) {
+                        if (t.size() != 2)
+                          throw py::value_error("PointCloud state: expected (points, weights)");
+                        return make_cloud(t[0], t[1]);
+                      }))
       .def("__len__", [](const PyCloud& c) { return c.view.n; })
       .def_property_readonly(
           "points", [](const PyCloud& c) { return c.points; },

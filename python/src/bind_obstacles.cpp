@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common.hpp"
+#include "dangerfield/detail/visit.hpp"
 #include "dangerfield/io/field_json.hpp"
 #include "dangerfield/io/mesh_loader.hpp"
 #include "io/control_yaml.hpp"
@@ -11,6 +12,92 @@
 namespace dangerfield::python {
 
 namespace {
+
+// A mesh's triangles as an (M, 3, 3) array (m): its picklable state.
+Array triangles_array(const TriangleMesh& t) {
+  const auto tris = t.triangles();
+  Array a = new_array({static_cast<py::ssize_t>(tris.size()), 3, 3});
+  double* out = a.mutable_data();
+  for (const Triangle& tri : tris)
+    for (const Vec3* v : {&tri.a, &tri.b, &tri.c})
+      for (int k = 0; k < 3; ++k) *out++ = (*v)[k];
+  return a;
+}
+
+std::shared_ptr<TriangleMesh> mesh_of_triangles(py::handle triangles) {
+  const Array a = as_array(triangles, "triangles", {-1, 3, 3});
+  std::vector<Triangle> tris(static_cast<std::size_t>(a.shape(0)));
+  const double* p = a.data();
+  for (Triangle& t : tris)
+    for (Vec3* v : {&t.a, &t.b, &t.c}) {
+      *v = Vec3(p[0], p[1], p[2]);
+      p += 3;
+    }
+  py::gil_scoped_release release;  // the hierarchy's build
+  return std::make_shared<TriangleMesh>(std::move(tris));
+}
+
+// An obstacle's picklable state: (type, its numbers) or, for a mesh, (type, its triangles).
+py::tuple obstacle_state(const PyObstacle& o) {
+  std::vector<double> x;
+  const auto put = [&](const Vec3& v) { x.insert(x.end(), {v.x(), v.y(), v.z()}); };
+  std::visit(
+      [&](const auto& s) {
+        using T = std::decay_t<decltype(s)>;
+        if constexpr (std::is_same_v<T, Point>) {
+          put(s.p);
+        } else if constexpr (std::is_same_v<T, Segment>) {
+          put(s.a), put(s.b);
+        } else if constexpr (std::is_same_v<T, Triangle>) {
+          put(s.a), put(s.b), put(s.c);
+        } else if constexpr (std::is_same_v<T, Sphere>) {
+          put(s.center), x.push_back(s.radius);
+        } else if constexpr (std::is_same_v<T, Capsule>) {
+          put(s.axis.a), put(s.axis.b), x.push_back(s.radius);
+        } else if constexpr (std::is_same_v<T, Box>) {
+          put(s.center), put(s.half_extents);
+          for (int i = 0; i < 3; ++i) put(s.rotation.row(i).transpose());
+        } else if constexpr (std::is_same_v<T, MeshRef>) {
+        } else {
+          static_assert(detail::always_false<T>, "every obstacle type has its state");
+        }
+      },
+      o.value);
+  const std::string type(type_name(o.value));
+  if (type == "mesh") return py::make_tuple(type, triangles_array(*o.mesh));
+  return py::make_tuple(type, x);
+}
+
+PyObstacle obstacle_of_state(const py::tuple& t) {
+  if (t.size() != 2) throw py::value_error("Obstacle state: expected (type, values)");
+  const std::string type = t[0].cast<std::string>();
+  if (type == "mesh") {
+    std::shared_ptr<const TriangleMesh> mesh = mesh_of_triangles(t[1]);
+    return PyObstacle{MeshRef{mesh.get()}, mesh};
+  }
+  const std::vector<double> x = t[1].cast<std::vector<double>>();
+  const auto v = [&](std::size_t i) { return Vec3(x.at(i), x.at(i + 1), x.at(i + 2)); };
+  Obstacle o;
+  if (type == "point")
+    o = Point{v(0)};
+  else if (type == "segment")
+    o = Segment{v(0), v(3)};
+  else if (type == "triangle")
+    o = Triangle{v(0), v(3), v(6)};
+  else if (type == "sphere")
+    o = Sphere{v(0), x.at(3)};
+  else if (type == "capsule")
+    o = Capsule{Segment{v(0), v(3)}, x.at(6)};
+  else if (type == "box") {
+    Eigen::Matrix3d r;
+    for (int i = 0; i < 3; ++i) r.row(i) = v(6 + 3 * static_cast<std::size_t>(i)).transpose();
+    o = Box{v(0), r, v(3)};
+  } else {
+    throw py::value_error("Obstacle state: unknown type " + io::excerpt(type));
+  }
+  if (!is_valid(o)) throw py::value_error("Obstacle state: not a valid " + type);
+  return PyObstacle{o, nullptr};
+}
 
 void bind_primitives(py::module_& m) {
   // Obstacles.
@@ -20,6 +107,7 @@ void bind_primitives(py::module_& m) {
       .def_property_readonly(
           "type", [](const PyObstacle& o) { return std::string(type_name(o.value)); },
           "Its type as eval's JSON names it: point, segment, ..., mesh.")
+      .def(py::pickle(&obstacle_state, &obstacle_of_state))
       .def("__repr__", [](const PyObstacle& o) {
         return "<dangerfield.Obstacle " + std::string(type_name(o.value)) + ">";
       });
@@ -109,6 +197,15 @@ void bind_mesh(py::module_& m) {
       m, "Mesh",
       "A triangle mesh obstacle (m, base frame) with its bounding-box hierarchy; put it in an "
       "obstacle list as it is. Fields keep the meshes of their calls alive.")
+      .def(py::pickle([](const TriangleMesh& t) { return py::make_tuple(triangles_array(t)); },
+                      [](const py::tuple& t) {
+                        if (t.size() != 1)
+                          throw py::value_error("Mesh state: expected (triangles,)");
+                        return mesh_of_triangles(t[0]);
+                      }))
+      .def_property_readonly(
+          "triangles", &triangles_array,
+          "Its triangles' corners, an (M, 3, 3) array (m, base frame), in the hierarchy's order.")
       .def(py::init([](py::handle vertices, py::handle faces) {
              const Array v = as_array(vertices, "vertices", {-1, 3});
              // Indices as numbers, each a whole one: 1.9 is not vertex 1.

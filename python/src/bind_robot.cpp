@@ -2,6 +2,8 @@
 // kinematics at q (forward, the tool's and points' Jacobians, the wire model).
 #include <pybind11/stl.h>
 
+#include <filesystem>
+
 #include "common.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 
@@ -44,6 +46,22 @@ void def_robot_model(py::class_<Robot, std::shared_ptr<Robot>>& robot) {
   robot
       .def_property_readonly(
           "name", [](const Robot& r) { return r.model->name(); }, "The robot's name (its YAML's).")
+      // Pickled as its source (a file's path made absolute): a process pool's
+      // workers load the same robot.
+      .def(py::pickle(
+          [](const Robot& r) {
+            const bool file = r.source.find('/') != std::string::npos ||
+                              std::filesystem::path(r.source).has_extension();
+            return py::make_tuple(file ? std::filesystem::absolute(r.source).string() : r.source);
+          },
+          [](const py::tuple& t) {
+            if (t.size() != 1) throw py::value_error("Robot state: expected (source,)");
+            auto r = std::make_shared<Robot>();
+            r->source = t[0].cast<std::string>();
+            py::gil_scoped_release release;
+            r->model = std::make_shared<const RobotModel>(io::load_robot(r->source));
+            return r;
+          }))
       .def_property_readonly(
           "source", [](const Robot& r) { return r.source; },
           "What it was loaded from: a shipped robot's name or a YAML file's path.")

@@ -328,6 +328,38 @@ def test_a_results_arrays_are_read_only():
     assert np.array_equal(res.grad_sdf_q, before)  # the next read is the result, unchanged
 
 
+def _field_of(args):
+    robot, obstacles, cloud, q, qd = args
+    r = df.DangerField(robot, max_obstacles=16, max_cloud_points=64).evaluate(q, qd, obstacles, cloud)
+    return r.df, r.grad_df_qd.tolist(), r.min_clearance
+
+
+def test_robots_obstacles_clouds_and_meshes_pickle_and_a_process_pool_answers_alike(rng):
+    import multiprocessing
+    import pickle
+    robot = df.load_robot("irb140")
+    mesh = df.Mesh([[0.5, -0.2, 0.3], [0.9, -0.2, 0.3], [0.7, 0.3, 0.3], [0.7, 0.0, 0.8]],
+                   [[0, 1, 2], [0, 1, 3], [1, 2, 3], [0, 2, 3]])
+    obstacles = [df.Point([0.6, 0.1, 0.6]), df.Segment([0.5, 0, 0.5], [0.6, 0.2, 0.9]),
+                 df.Triangle([0.4, 0.4, 0.2], [0.6, 0.4, 0.2], [0.5, 0.6, 0.5]),
+                 df.Sphere([0.7, -0.3, 0.5], 0.1), df.Capsule([0.3, 0.5, 0.4], [0.5, 0.5, 1.0], 0.05),
+                 df.Box([0.8, 0.2, 0.4], [0.1, 0.2, 0.3], np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]])),
+                 mesh, df.obstacle({"type": "sphere", "center": [0.5, 0.5, 0.5], "radius": 0.05})]
+    cloud = df.PointCloud(rng.uniform(0.3, 0.9, (20, 3)), rng.uniform(0.5, 1.5, 20))
+    for o in obstacles:
+        back = pickle.loads(pickle.dumps(o))
+        assert type(back) is type(o) and getattr(back, "type", None) == getattr(o, "type", None)
+    assert np.array_equal(pickle.loads(pickle.dumps(mesh)).triangles, mesh.triangles)
+    back_cloud = pickle.loads(pickle.dumps(cloud))
+    assert np.array_equal(back_cloud.points, cloud.points) and np.array_equal(back_cloud.weights, cloud.weights)
+    assert pickle.loads(pickle.dumps(robot)).joint_names == robot.joint_names
+    states = [(robot, obstacles, cloud, rng.uniform(-1, 1, 6), rng.uniform(-1, 1, 6)) for _ in range(6)]
+    here = [_field_of(s) for s in states]
+    with multiprocessing.get_context("fork").Pool(2) as pool:
+        there = pool.map(_field_of, states)
+    assert there == here  # bit for bit: the same objects, rebuilt in the workers
+
+
 def test_threads_call_fields_concurrently_with_the_gil_released(rng):
     robot = df.load_robot()
     obstacles = [df.Sphere([0.7, 0.1, 0.9], 0.1), df.Segment([0.5, -0.3, 0.5], [0.6, -0.2, 1.0])]
