@@ -8,6 +8,8 @@ command -v strace >/dev/null || { echo "SKIP: strace not installed (scripts/inst
 # A container may forbid tracing (ptrace): nothing to count then.
 strace -f -qq -e trace=openat -o /dev/null true 2>/dev/null ||
   { echo "SKIP: strace cannot trace here (ptrace not permitted)"; exit 77; }
+# LeakSanitizer cannot run under ptrace: a sanitizer build counts its opens without it.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 fail=0
