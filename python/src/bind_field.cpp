@@ -94,6 +94,55 @@ PyFieldResult copy_result(const FieldResult& r,
           {}};
 }
 
+// A result's picklable state: its numbers, its pairs' numbers and the link names.
+py::tuple result_state(const PyFieldResult& r) {
+  std::vector<double> pairs;
+  for (const PairField& p : r.pairs)
+    pairs.insert(pairs.end(),
+                 {static_cast<double>(p.link), static_cast<double>(p.obstacle), p.point.x(),
+                  p.point.y(), p.point.z(), p.distance, p.clearance, p.sdf, p.ddf});
+  return py::make_tuple(py::make_tuple(r.sdf, r.ddf, r.df, r.min_clearance, r.min_clearance_pair),
+                        to_array(r.grad_sdf_q), to_array(r.grad_df_qd), pairs, *r.link_names);
+}
+
+PyFieldResult result_of_state(const py::tuple& t) {
+  constexpr std::size_t kPairNumbers = 9;
+  if (t.size() != 5) throw py::value_error("FieldResult state: expected 5 parts");
+  const py::tuple head = t[0].cast<py::tuple>();
+  PyFieldResult r{head[0].cast<double>(),
+                  head[1].cast<double>(),
+                  head[2].cast<double>(),
+                  head[3].cast<double>(),
+                  head[4].cast<int>(),
+                  {},
+                  {},
+                  {},
+                  nullptr,
+                  {},
+                  {},
+                  {}};
+  const Array gs = as_array(t[1], "grad_sdf_q", {-1}), gd = as_array(t[2], "grad_df_qd", {-1});
+  r.grad_sdf_q = Eigen::Map<const VecX>(gs.data(), gs.shape(0));
+  r.grad_df_qd = Eigen::Map<const VecX>(gd.data(), gd.shape(0));
+  const std::vector<double> x = t[3].cast<std::vector<double>>();
+  auto names = std::make_shared<std::vector<std::string>>(t[4].cast<std::vector<std::string>>());
+  if (x.size() % kPairNumbers != 0) throw py::value_error("FieldResult state: bad pairs");
+  for (std::size_t i = 0; i < x.size(); i += kPairNumbers) {
+    const PairField p{static_cast<int>(x[i]),
+                      static_cast<int>(x[i + 1]),
+                      Vec3(x[i + 2], x[i + 3], x[i + 4]),
+                      x[i + 5],
+                      x[i + 6],
+                      x[i + 7],
+                      x[i + 8]};
+    if (p.link < 0 || static_cast<std::size_t>(p.link) >= names->size())
+      throw py::value_error("FieldResult state: a pair's link outside the link names");
+    r.pairs.push_back(p);
+  }
+  r.link_names = std::move(names);
+  return r;
+}
+
 std::shared_ptr<const std::vector<std::string>> link_names_of(const RobotModel& model) {
   auto names = std::make_shared<std::vector<std::string>>();
   for (const WireLink& l : model.links()) names->push_back(l.name);
@@ -270,6 +319,7 @@ void bind_cloud_and_result(py::module_& m) {
                             "grad_sdf_q = dSDF/dq, grad_df_qd = dDF/dqd (size dof); "
                             "min_clearance (m, inf without obstacles); pairs (per link and "
                             "obstacle primitive).")
+      .def(py::pickle(&result_state, &result_of_state))
       .def_readonly("sdf", &PyFieldResult::sdf, "The static field (eq. 2), summed over the pairs.")
       .def_readonly("ddf", &PyFieldResult::ddf, "The kinetic field (eq. 3), summed over the pairs.")
       .def_readonly("df", &PyFieldResult::df, "The danger field sdf + ddf (eq. 4).")

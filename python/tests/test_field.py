@@ -353,6 +353,14 @@ def test_robots_obstacles_clouds_and_meshes_pickle_and_a_process_pool_answers_al
     back_cloud = pickle.loads(pickle.dumps(cloud))
     assert np.array_equal(back_cloud.points, cloud.points) and np.array_equal(back_cloud.weights, cloud.weights)
     assert pickle.loads(pickle.dumps(robot)).joint_names == robot.joint_names
+    res = df.DangerField(robot).evaluate(np.full(6, 0.2), np.full(6, 0.3), obstacles[:6])
+    res_back = pickle.loads(pickle.dumps(res))
+    for key in ("sdf", "ddf", "df", "min_clearance", "min_clearance_pair"):
+        assert getattr(res_back, key) == getattr(res, key)
+    assert np.array_equal(res_back.grad_df_qd, res.grad_df_qd)
+    assert np.array_equal(res_back.grad_sdf_q, res.grad_sdf_q)
+    for key, value in res.pairs.items():
+        assert np.array_equal(np.asarray(res_back.pairs[key]), np.asarray(value)), key
     states = [(robot, obstacles, cloud, rng.uniform(-1, 1, 6), rng.uniform(-1, 1, 6)) for _ in range(6)]
     here = [_field_of(s) for s in states]
     with multiprocessing.get_context("fork").Pool(2) as pool:
