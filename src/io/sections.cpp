@@ -24,16 +24,12 @@ ControlSections read_control_sections(const std::string& text, const std::string
 
 GeneratorParams read_generator_section(const std::string& text, const std::string& file,
                                        GeneratorParams p) {
-  YamlMap m = mapping(text, file);
-  read_generator(m, p);
-  validated(m, [&] { p.validate(); });
+  read_generator(mapping(text, file), p);  // validates p at the section's keys
   return p;
 }
 
 FieldParams read_field_section(const std::string& text, const std::string& file, FieldParams f) {
-  YamlMap m = mapping(text, file);
-  read_field(m, f);
-  validated(m, [&] { f.validate(); });
+  read_field(mapping(text, file), f);  // validates f at the section's keys
   return f;
 }
 
@@ -44,9 +40,7 @@ SsmParams read_ssm_section(const std::string& text, const std::string& file, Ssm
 
 SupervisorParams read_supervisor_section(const std::string& text, const std::string& file,
                                          SupervisorParams s) {
-  YamlMap m = mapping(text, file);
-  read_supervisor(m, s);
-  validated(m, [&] { s.validate(); });
+  read_supervisor(mapping(text, file), s);  // validates s at the section's keys
   return s;
 }
 
