@@ -680,6 +680,13 @@ TEST(Sim, ScenarioValuesOutsideTheirRangesAreErrors) {
     expect("seed: 5", "seed: 5\n" + laughs,
            "more than 4194304 nodes once aliases are expanded; expected a smaller file");
   }
+  // An alias inside its own anchor's node is a cycle (found by fuzzing: the
+  // key check walked it 64 levels deep, 9 ways at each, out of memory).
+  expect("seed: 5", "seed: 5\nx0: &x0 [1, *x0]", ":7: an alias inside the node its anchor names");
+  expect("seed: 5", "seed: 5\nx0: &x0 {a: 1, b: [2, {c: *x0}]}",
+         ":7: an alias inside the node its anchor names");
+  expect("seed: 5", "seed: 5\nx0: &x0 [1]\nx1: [*x0, *x0]\nx2: &x2 [*x0]\nx3: *x2",
+         ":7: x0: unknown key");
   // Ranges of the numbers that size the run (a 28-hour soak is a valid run).
   for (const char* d : {"1e7", "1e9", "1e300"})
     expect("duration_s: 35", std::string("duration_s: ") + d,

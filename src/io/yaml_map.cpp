@@ -41,7 +41,9 @@ const char* kind_of(const YAML::Node& node) {
 // Where the parser starts each document (the first two), and how many nodes
 // the first has once its aliases are expanded: each anchored node's expanded
 // size is kept, so an alias adds it in one step (a "billion laughs" file is
-// measured in the time it takes to parse, not to walk).
+// measured in the time it takes to parse, not to walk). An alias inside the
+// node it names (`a: &a [*a]`) makes yaml-cpp build a cycle, which no count
+// bounds: it is refused where it stands.
 struct DocumentStarts : YAML::EventHandler {
   int count = 0;
   YAML::Mark first, second;
@@ -49,6 +51,8 @@ struct DocumentStarts : YAML::EventHandler {
   YAML::Mark too_many;         // where `expanded` first passed kMaxYamlNodes
   std::vector<long> anchored;  // expanded size by anchor id
   std::vector<std::pair<YAML::anchor_t, long>> open;  // containers: anchor, size so far
+  bool cycle = false;                                 // an alias inside its own anchor's node
+  YAML::Mark cycle_at;                                // the first such alias
 
   void OnDocumentStart(const YAML::Mark& mark) override {
     (count == 0 ? first : second) = mark;
@@ -57,6 +61,10 @@ struct DocumentStarts : YAML::EventHandler {
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { node(mark, anchor, 1); }
   void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const bool inside =
+        std::any_of(open.begin(), open.end(), [&](const auto& o) { return o.first == anchor; });
+    if (inside && !cycle) cycle_at = mark;
+    cycle = cycle || inside;
     node(mark, 0, anchor < anchored.size() ? anchored[anchor] : 1);
   }
   void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
@@ -165,6 +173,10 @@ YAML::Node load_yaml_text(const std::string& text, const std::string& file) {
   if (starts.count > 1)
     throw ConfigError(file, starts.second.line + 1, "",
                       "a second YAML document; expected one document per file");
+  if (starts.cycle)
+    throw ConfigError(file, starts.cycle_at.line + 1, "",
+                      "an alias inside the node its anchor names (a cycle); expected each alias "
+                      "after its anchored node ends");
   if (starts.expanded > kMaxYamlNodes)
     throw ConfigError(file, starts.too_many.line + 1, "",
                       "more than " + std::to_string(kMaxYamlNodes) +
