@@ -33,16 +33,21 @@ file(RELATIVE_PATH DANGERFIELD_PYTHON_DATA_DIR
   ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/dangerfield)
 configure_file(dangerfield/_config.py.in ${CMAKE_BINARY_DIR}/python_install/_config.py @ONLY)
 configure_file(dangerfield/__init__.py ${DANGERFIELD_PYTHON_PACKAGE}/__init__.py COPYONLY)
+# The type stubs (scripts/make_python_stubs.py writes them) and PEP 561's marker.
+configure_file(dangerfield/_dangerfield.pyi ${DANGERFIELD_PYTHON_PACKAGE}/_dangerfield.pyi COPYONLY)
+configure_file(dangerfield/py.typed ${DANGERFIELD_PYTHON_PACKAGE}/py.typed COPYONLY)
 
 install(TARGETS dangerfield_python LIBRARY DESTINATION ${DANGERFIELD_PYTHON_INSTALL_DIR}/dangerfield)
 install(FILES dangerfield/__init__.py ${CMAKE_BINARY_DIR}/python_install/_config.py
+  dangerfield/_dangerfield.pyi dangerfield/py.typed
   DESTINATION ${DANGERFIELD_PYTHON_INSTALL_DIR}/dangerfield)
 
 # The tests (pytest, one CTest test per file) and the examples, on the build
 # tree's package and CLI.
 if(DANGERFIELD_BUILD_TESTS)
   set(env PYTHONPATH=${CMAKE_BINARY_DIR}/python DANGERFIELD_CLI=$<TARGET_FILE:dangerfield>
-      DANGERFIELD_SOURCE_DIR=${PROJECT_SOURCE_DIR} MPLBACKEND=Agg PYTHONDONTWRITEBYTECODE=1)
+      DANGERFIELD_SOURCE_DIR=${PROJECT_SOURCE_DIR} MPLBACKEND=Agg PYTHONDONTWRITEBYTECODE=1
+      DANGERFIELD_PIP_BUILD_DIR=${CMAKE_BINARY_DIR}/pip)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
   foreach(t ${tests})
     get_filename_component(name ${t} NAME_WE)
@@ -51,10 +56,13 @@ if(DANGERFIELD_BUILD_TESTS)
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     set_tests_properties(python_${name} PROPERTIES ENVIRONMENT "${env}")
   endforeach()
-  foreach(example field_around_person gain_sweep)
+  foreach(example field_around_person gain_sweep step_and_plot)
     set(args --out ${CMAKE_BINARY_DIR}/examples_python)
-    if(example STREQUAL gain_sweep)
+    if(example STREQUAL gain_sweep OR example STREQUAL step_and_plot)
       list(APPEND args --scenario ${PROJECT_SOURCE_DIR}/tests/data/scenarios/machine_tending_short.yaml)
+    endif()
+    if(example STREQUAL step_and_plot)
+      list(APPEND args --seconds 10 --every 5)
     endif()
     add_test(NAME example_python_${example}
       COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/${example}.py ${args})

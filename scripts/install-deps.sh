@@ -23,6 +23,8 @@ packages=(
   python3-matplotlib
   # the Python module (pybind11, against /usr/bin/python3 and its numpy) and its tests
   pybind11-dev python3-pybind11 python3-numpy python3-pytest
+  # pip install . (setuptools drives CMake) and the type stubs (stubgen, mypy)
+  python3-setuptools python3-wheel python3-venv python3-pip python3-mypy mypy
   # the replay viewer's browser test (headless)
   chromium
   # campaigns: the worst-case search (NLopt) and the one-node Slurm cluster of the tests

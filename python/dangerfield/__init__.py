@@ -9,6 +9,7 @@ raises dangerfield.Error (a ValueError) or dangerfield.ConfigError with
 """
 import json as _json
 import os as _os
+import typing as _typing
 
 import numpy as _np
 
@@ -16,26 +17,27 @@ from . import _config
 from ._dangerfield import *  # noqa: F401,F403
 from ._dangerfield import _evaluate_loop, _set_data_dir  # noqa: F401
 
-__version__ = _config.VERSION
+__version__: str = _config.VERSION
 
 # The interpreter is not one of the project's programs: say where the data is.
 if not _os.environ.get("DANGERFIELD_DATA_DIR"):
     _set_data_dir(_config.DATA_DIR)
 
 
-def load_episodes(path):
+def load_episodes(path: "str | _os.PathLike[str]") -> _typing.Dict[str, _typing.Any]:
     """A campaign's results (DIR or DIR/episodes.jsonl, docs/campaigns.md) as a
     dict of arrays, one entry per run: numbers as float64 (null: NaN), flags
     as bool, names as str; `bad` as a list of lists, `x` (the episode's drawn
     parameters) as an (N, D) array. Raises ValueError naming the file and
     line of a line that is not a run's."""
+    path = _os.fspath(path)
     if _os.path.isdir(path):
         path = _os.path.join(path, "episodes.jsonl")
     if not _os.path.isfile(path):
         e = Error(f"{path}: no campaign results here (expected DIR or DIR/episodes.jsonl)")
         e.file, e.line, e.key, e.expected, e.context = path, 0, "", "DIR or DIR/episodes.jsonl", ""
         raise e
-    rows = []
+    rows: _typing.List[_typing.Dict[str, _typing.Any]] = []
     with open(path, encoding="utf-8") as f:
         for number, line in enumerate(f, 1):
             if not line.strip():
@@ -47,12 +49,12 @@ def load_episodes(path):
             if not isinstance(row, dict) or "episode" not in row or "controller" not in row:
                 raise ValueError(f"{path}:{number}: expected a run's line with episode and controller")
             rows.append(row)
-    keys = []
+    keys: _typing.List[str] = []
     for row in rows:
         for k in row:
             if k not in keys:
                 keys.append(k)
-    out = {}
+    out: _typing.Dict[str, _typing.Any] = {}
     for k in keys:
         values = [row.get(k) for row in rows]
         present = [v for v in values if v is not None]

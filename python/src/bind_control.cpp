@@ -145,7 +145,7 @@ void bind_generator(py::module_& m) {
       "The sensor-based trajectory generator (eqs. 5-7 and the limit stage), one step per "
       "update(). config: a dict of the scenario file's keys period_s, generator, field, "
       "controller (danger_field or danger_field+ssm) and ssm (docs/formats.md).")
-      .def(py::init([](const std::shared_ptr<Robot>& robot, py::handle config, int max_obstacles,
+      .def(py::init([](const std::shared_ptr<Robot>& robot, ConfigArg config, int max_obstacles,
                        int max_static_obstacles, int max_cloud_points) {
              return std::make_unique<PyGenerator>(
                  robot->model,
@@ -158,7 +158,7 @@ void bind_generator(py::module_& m) {
            "max_cloud_points cloud points per update (its workspace, allocated here).")
       .def(
           "reset",
-          [](PyGenerator& g, py::handle q, py::handle qd) {
+          [](PyGenerator& g, ArrayArg q, OptionalArrayArg qd) {
             const int n = g.model->dof();
             const VecX qv = as_vec(q, "q", n);
             const VecX qdv = qd.is_none() ? VecX::Zero(n) : as_vec(qd, "qd", n);
@@ -171,11 +171,11 @@ void bind_generator(py::module_& m) {
           "exactly. Returns the status ('ok', 'invalid input', 'limit infeasible').")
       .def(
           "update",
-          [](PyGenerator& g, py::handle target, py::handle joint_target, double gamma,
-             py::handle h_ext, py::handle obstacles, py::handle static_obstacles,
-             py::handle measured_q, py::handle measured_qd, double obstacle_growth_m,
-             double ssm_data_age_s, bool hand_guiding, py::handle joint_speed,
-             py::handle joint_deceleration) {
+          [](PyGenerator& g, OptionalArrayArg target, OptionalArrayArg joint_target, double gamma,
+             OptionalArrayArg h_ext, ObstaclesArg obstacles, ObstaclesArg static_obstacles,
+             OptionalArrayArg measured_q, OptionalArrayArg measured_qd, double obstacle_growth_m,
+             double ssm_data_age_s, bool hand_guiding, OptionalFloatArg joint_speed,
+             OptionalFloatArg joint_deceleration) {
             const int n = g.model->dof();
             const auto lock = lock_without_gil(g.mutex);
             GeneratorInput& in = g.input;
@@ -213,7 +213,7 @@ void bind_generator(py::module_& m) {
             if (status == GeneratorStatus::kNotInitialised)
               throw py::value_error(
                   "update: not initialised: call reset(q) first or pass measured_q");
-            return output_object(g.output, status);
+            return NamespaceResult(output_object(g.output, status));
           },
           py::arg("target") = py::none(), py::arg("joint_target") = py::none(),
           py::arg("gamma") = 1.0, py::arg("h_ext") = py::none(), py::arg("obstacles") = py::list(),
@@ -246,7 +246,7 @@ void bind_supervisor(py::module_& m) {
       "resumes below df_inf, brakes to a protective stop on bad or stale input. config: a dict "
       "of a scenario file's keys period_s, generator, field, supervisor, controller, ssm, zone, "
       "task and start_q_deg (docs/formats.md).")
-      .def(py::init([](const std::shared_ptr<Robot>& robot, py::handle config, int max_obstacles,
+      .def(py::init([](const std::shared_ptr<Robot>& robot, SpecArg config, int max_obstacles,
                        int max_static_obstacles, int max_cloud_points) {
              io::YamlMap root = yaml_map(config, "config");
              GeneratorParams g;
@@ -274,9 +274,9 @@ void bind_supervisor(py::module_& m) {
            "key of a bad value.")
       .def(
           "update",
-          [](PySupervisor& p, double t_s, py::handle measured_q, py::handle measured_qd,
-             py::handle obstacles, double obstacles_age_s, int person_primitives,
-             py::handle static_obstacles, py::handle h_ext, bool h_ext_stale) {
+          [](PySupervisor& p, double t_s, OptionalArrayArg measured_q, OptionalArrayArg measured_qd,
+             ObstaclesArg obstacles, double obstacles_age_s, int person_primitives,
+             ObstaclesArg static_obstacles, OptionalArrayArg h_ext, bool h_ext_stale) {
             const auto lock = lock_without_gil(p.mutex);
             SupervisorInput& in = p.input;
             in.t_s = t_s;
@@ -309,7 +309,7 @@ void bind_supervisor(py::module_& m) {
             Transition t;
             while (p.engine.pop_transition(t)) transitions.append(transition_dict(t));
             d["transitions"] = transitions;
-            return namespace_of(d);
+            return NamespaceResult(namespace_of(d));
           },
           py::arg("t_s"), py::arg("measured_q") = py::none(), py::arg("measured_qd") = py::none(),
           py::arg("obstacles") = py::list(),

@@ -24,7 +24,7 @@ struct PyCloud {
   PointCloudView view;
 };
 
-PyCloud make_cloud(py::handle points, py::handle weights) {
+PyCloud make_cloud(ArrayArg points, OptionalArrayArg weights) {
   PyCloud c;
   py::array a = py::isinstance<py::array>(points) ? py::reinterpret_borrow<py::array>(points)
                                                   : Array(as_array(points, "points", {-1, 3}));
@@ -303,7 +303,7 @@ void bind_cloud_and_result(py::module_& m) {
                       [](const py::tuple& t) {
                         if (t.size() != 2)
                           throw py::value_error("PointCloud state: expected (points, weights)");
-                        return make_cloud(t[0], t[1]);
+                        return make_cloud(py::object(t[0]), py::object(t[1]));
                       }))
       .def("__len__", [](const PyCloud& c) { return c.view.n; })
       .def_property_readonly(
@@ -327,14 +327,14 @@ void bind_cloud_and_result(py::module_& m) {
           "grad_sdf_q",
           [](PyFieldResult& r) {
             if (!r.grad_sdf_q_array) r.grad_sdf_q_array = read_only(to_array(r.grad_sdf_q));
-            return r.grad_sdf_q_array;
+            return NDArrayResult(r.grad_sdf_q_array);
           },
           "dSDF/dq (per rad or m), a read-only (dof,) array.")
       .def_property_readonly(
           "grad_df_qd",
           [](PyFieldResult& r) {
             if (!r.grad_df_qd_array) r.grad_df_qd_array = read_only(to_array(r.grad_df_qd));
-            return r.grad_df_qd_array;
+            return NDArrayResult(r.grad_df_qd_array);
           },
           "dDF/dqd (per rad/s or m/s), a read-only (dof,) array.")
       .def_readonly("min_clearance", &PyFieldResult::min_clearance,
@@ -345,7 +345,7 @@ void bind_cloud_and_result(py::module_& m) {
           "pairs",
           [](PyFieldResult& r) {
             if (!r.pairs_dict) r.pairs_dict = make_pairs_dict(r);
-            return r.pairs_dict;
+            return DictResult(r.pairs_dict);
           },
           "Per (link, primitive) pair: link, link_name, obstacle (its index), "
           "point (the obstacle's point closest to the link, m), distance "
@@ -362,7 +362,7 @@ void bind_danger_field(py::module_& m) {
                       "time on one field (others wait); threads with their own fields run in "
                       "parallel (the GIL is released).")
       // Sizes as Python ints of any size: out of range is the named ValueError.
-      .def(py::init([](const std::shared_ptr<Robot>& robot, py::handle params,
+      .def(py::init([](const std::shared_ptr<Robot>& robot, ConfigArg params,
                        const py::int_& max_obstacles, const py::int_& max_cloud_points) {
              const int obstacles = int_in(max_obstacles, "max_obstacles", 0, 1000000, "1000000");
              const int cloud = int_in(max_cloud_points, "max_cloud_points", 0, 100000000, "10^8");
@@ -374,7 +374,7 @@ void bind_danger_field(py::module_& m) {
            "quadrature_order); None: the defaults.")
       .def(
           "evaluate",
-          [](PyField& f, py::handle q, py::handle qd, py::handle obstacles, py::handle cloud,
+          [](PyField& f, ArrayArg q, OptionalArrayArg qd, ObstaclesArg obstacles, CloudArg cloud,
              double growth_m, double cutoff_m, double exact_ratio) {
             CloudParams cp;
             cp.cutoff_m = cutoff_m;
@@ -391,7 +391,7 @@ void bind_danger_field(py::module_& m) {
           "Raises ValueError for NaN/Inf or more primitives than max_obstacles.")
       .def(
           "field_at",
-          [](PyField& f, py::handle q, py::handle qd, py::handle points) {
+          [](PyField& f, ArrayArg q, OptionalArrayArg qd, ArrayArg points) {
             const int n = f.model->dof();
             const auto [qa, qda] = query_state(f, q, qd);
             const Eigen::Map<const VecX> qdv(qda.data(), n);
@@ -413,7 +413,7 @@ void bind_danger_field(py::module_& m) {
                 f.field.field_at(f.data, qdv, Vec3(pp[3 * i], pp[3 * i + 1], pp[3 * i + 2]), s + i,
                                  d + i);
             }
-            return py::make_tuple(sdf, ddf);
+            return ArrayPairResult(py::make_tuple(sdf, ddf));
           },
           py::arg("q"), py::arg("qd"), py::arg("points"),
           "The robot's static and kinetic field at points of space (an (N, 3) array, m) for "
@@ -434,7 +434,7 @@ void bind_danger_field(py::module_& m) {
 void bind_field_functions(py::module_& m) {
   m.def(
       "_evaluate_loop",
-      [](PyField& f, py::handle q, py::handle qd, py::handle obstacles, py::handle cloud_arg,
+      [](PyField& f, ArrayArg q, OptionalArrayArg qd, ObstaclesArg obstacles, CloudArg cloud_arg,
          long n) {
         const PyCloud* cloud = cloud_of(cloud_arg);
         const int dof = f.model->dof();
@@ -461,8 +461,8 @@ void bind_field_functions(py::module_& m) {
 
   m.def(
       "evaluate",
-      [](const std::shared_ptr<Robot>& robot, py::handle q, py::handle qd, py::handle obstacles,
-         py::handle params, py::handle cloud_arg) {
+      [](const std::shared_ptr<Robot>& robot, ArrayArg q, OptionalArrayArg qd,
+         ObstaclesArg obstacles, ConfigArg params, CloudArg cloud_arg) {
         const PyCloud* cloud = cloud_of(cloud_arg);
         PyField f(robot->model, field_params(params),
                   obstacles.is_none() ? 0 : static_cast<int>(py::len(obstacles)),
@@ -478,7 +478,7 @@ void bind_field_functions(py::module_& m) {
 
   m.def(
       "eval",
-      [](py::handle query, const std::string& source) {
+      [](SpecArg query, const std::string& source) {
         const nlohmann::json doc = io::parse_json_strict(json_text(query, source), source);
         std::string answer;
         {
@@ -486,7 +486,7 @@ void bind_field_functions(py::module_& m) {
           const auto e = io::evaluate_field_query(doc, source);
           answer = io::eval_answer_json(*e).dump();
         }
-        return py::module_::import("json").attr("loads")(answer);
+        return DictResult(py::module_::import("json").attr("loads")(answer));
       },
       py::arg("query"), py::arg("source") = "query",
       "`dangerfield eval` on a query dict (docs/formats.md, 'Eval queries'): the same answer "

@@ -118,36 +118,36 @@ void bind_primitives(py::module_& m) {
     return PyObstacle{o, nullptr};
   };
   m.def(
-      "Point", [make](py::handle p) { return make(Point{as_vec3(p, "p")}); }, py::arg("p"),
+      "Point", [make](ArrayArg p) { return make(Point{as_vec3(p, "p")}); }, py::arg("p"),
       "A point obstacle at p (m, base frame), as the paper's person's points.");
   m.def(
       "Segment",
-      [make](py::handle a, py::handle b) {
+      [make](ArrayArg a, ArrayArg b) {
         return make(Segment{as_vec3(a, "a"), as_vec3(b, "b")});
       },
       py::arg("a"), py::arg("b"), "The segment from a to b (m, base frame); a = b is a point.");
   m.def(
       "Triangle",
-      [make](py::handle a, py::handle b, py::handle c) {
+      [make](ArrayArg a, ArrayArg b, ArrayArg c) {
         return make(Triangle{as_vec3(a, "a"), as_vec3(b, "b"), as_vec3(c, "c")});
       },
       py::arg("a"), py::arg("b"), py::arg("c"),
       "The solid triangle abc (m, base frame); a degenerate one is its segment or point.");
   m.def(
       "Sphere",
-      [make](py::handle center, double radius) {
+      [make](ArrayArg center, double radius) {
         return make(Sphere{as_vec3(center, "center"), radius});
       },
       py::arg("center"), py::arg("radius"), "A solid ball (m).");
   m.def(
       "Capsule",
-      [make](py::handle a, py::handle b, double radius) {
+      [make](ArrayArg a, ArrayArg b, double radius) {
         return make(Capsule{{as_vec3(a, "a"), as_vec3(b, "b")}, radius});
       },
       py::arg("a"), py::arg("b"), py::arg("radius"), "The points within radius of segment ab (m).");
   m.def(
       "Box",
-      [make](py::handle center, py::handle size, py::handle rotation) {
+      [make](ArrayArg center, ArrayArg size, OptionalArrayArg rotation) {
         Eigen::Matrix3d rot = Eigen::Matrix3d::Identity();
         if (!rotation.is_none()) {
           const Array r = as_array(rotation, "rotation", {3, 3});
@@ -175,7 +175,7 @@ void bind_primitives(py::module_& m) {
 
   m.def(
       "obstacle",
-      [](py::handle spec, const std::string& base_dir) {
+      [](SpecArg spec, const std::string& base_dir) {
         const nlohmann::json j = io::parse_json_strict(json_text(spec, "obstacle"), "obstacle");
         MeshStore store;
         const Obstacle o = io::parse_obstacle(j, "obstacle", "", &store, base_dir, false);
@@ -206,7 +206,7 @@ void bind_mesh(py::module_& m) {
       .def_property_readonly(
           "triangles", &triangles_array,
           "Its triangles' corners, an (M, 3, 3) array (m, base frame), in the hierarchy's order.")
-      .def(py::init([](py::handle vertices, py::handle faces) {
+      .def(py::init([](ArrayArg vertices, ArrayArg faces) {
              const Array v = as_array(vertices, "vertices", {-1, 3});
              // Indices as numbers, each a whole one: 1.9 is not vertex 1.
              const Array f = as_array(faces, "faces", {-1, 3});
@@ -231,7 +231,8 @@ void bind_mesh(py::module_& m) {
            "From an (N, 3) array of vertices (m) and an (M, 3) array of vertex indices.")
       .def_static(
           "load",
-          [](const std::string& file, double scale, py::handle position, py::handle rpy_deg) {
+          [](const std::string& file, double scale, OptionalArrayArg position,
+             OptionalArrayArg rpy_deg) {
             Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
             if (!position.is_none()) pose.translation() = as_vec3(position, "position");
             if (!rpy_deg.is_none())

@@ -64,7 +64,7 @@ void def_robot_model(py::class_<Robot, std::shared_ptr<Robot>>& robot) {
           }))
       .def_property_readonly(
           "source", [](const Robot& r) { return r.source; },
-          "What it was loaded from: a shipped robot's name or a YAML file's path.")
+          "A shipped robot's name or the YAML file's path it was loaded from.")
       .def_property_readonly(
           "dof", [](const Robot& r) { return r.model->dof(); }, "Its movable joints.")
       .def_property_readonly(
@@ -124,7 +124,7 @@ void def_robot_kinematics(py::class_<Robot, std::shared_ptr<Robot>>& robot) {
   robot
       .def(
           "forward_kinematics",
-          [](const Robot& r, py::handle q) {
+          [](const Robot& r, ArrayArg q) {
             const Kinematics k(r, q);
             const auto nf = static_cast<py::ssize_t>(k.data.frame_poses.size());
             Array out = new_array({nf, 4, 4});
@@ -140,21 +140,21 @@ void def_robot_kinematics(py::class_<Robot, std::shared_ptr<Robot>>& robot) {
           "frame_names' order.")
       .def(
           "frame_pose",
-          [](const Robot& r, py::handle q, py::handle frame) {
+          [](const Robot& r, ArrayArg q, FrameArg frame) {
             const Kinematics k(r, q);
             return to_array(k.data.frame_poses[static_cast<std::size_t>(frame_of(r, frame))]);
           },
           py::arg("q"), py::arg("frame"), "One frame's pose (4x4), by name or index.")
       .def(
           "tool_pose",
-          [](const Robot& r, py::handle q) {
+          [](const Robot& r, ArrayArg q) {
             const Kinematics k(r, q);
             return to_array(tool_pose(*r.model, k.data));
           },
           py::arg("q"), "The tool frame's pose (4x4, base frame) at q.")
       .def(
           "tool_jacobian",
-          [](const Robot& r, py::handle q) {
+          [](const Robot& r, ArrayArg q) {
             Kinematics k(r, q);
             compute_tool_jacobian(*r.model, k.data);
             return matrix_array(k.data.tool_jacobian);
@@ -162,7 +162,7 @@ void def_robot_kinematics(py::class_<Robot, std::shared_ptr<Robot>>& robot) {
           py::arg("q"), "The tool point's geometric Jacobian [linear; angular] (6 x dof).")
       .def(
           "point_jacobian",
-          [](const Robot& r, py::handle q, py::handle frame, py::handle point) {
+          [](const Robot& r, ArrayArg q, FrameArg frame, ArrayArg point) {
             const Kinematics k(r, q);
             Matrix3X j(3, r.model->dof());
             point_jacobian(*r.model, k.data, frame_of(r, frame), as_vec3(point, "point"), j);
@@ -172,7 +172,7 @@ void def_robot_kinematics(py::class_<Robot, std::shared_ptr<Robot>>& robot) {
           "Position Jacobian (3 x dof) of a world point (m) attached to a frame.")
       .def(
           "link_segments",
-          [](const Robot& r, py::handle q) {
+          [](const Robot& r, ArrayArg q) {
             const Kinematics k(r, q);
             const auto nl = static_cast<py::ssize_t>(k.data.link_segments.size());
             Array out = new_array({nl, 2, 3});
@@ -187,7 +187,7 @@ void def_robot_kinematics(py::class_<Robot, std::shared_ptr<Robot>>& robot) {
           py::arg("q"), "The wire links' end points a, b (m): an (L, 2, 3) array.")
       .def(
           "link_jacobians",
-          [](const Robot& r, py::handle q) {
+          [](const Robot& r, ArrayArg q) {
             Kinematics k(r, q);
             compute_link_jacobians(*r.model, k.data);
             const auto nl = static_cast<py::ssize_t>(k.data.link_segments.size());

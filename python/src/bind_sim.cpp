@@ -4,6 +4,8 @@
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
 
 #include "common.hpp"
@@ -89,7 +91,7 @@ py::object json_object(const std::string& text) {
 void bind_run_scenario(py::module_& m) {
   m.def(
       "run_scenario",
-      [](py::handle scenario, const std::string& controller, bool baseline, bool log,
+      [](ScenarioArg scenario, const std::string& controller, bool baseline, bool log,
          const std::string& base_dir) {
         const sim::Scenario sc = sim::with_controller(scenario_of(scenario, base_dir), controller);
         const RobotModel& model = *sc.model;
@@ -102,8 +104,8 @@ void bind_run_scenario(py::module_& m) {
           if (baseline) sim::add_cycle_time_loss(sc, result.summary);
         }
         py::object summary = json_object(sim::summary_json(model, sc, result).dump());
-        if (!log) return py::make_tuple(summary, py::none());
-        return py::make_tuple(summary, log_columns(model, result.records));
+        if (!log) return RunResult(py::make_tuple(summary, py::none()));
+        return RunResult(py::make_tuple(summary, log_columns(model, result.records)));
       },
       py::arg("scenario"), py::arg("controller") = "", py::arg("baseline") = true,
       py::arg("log") = true, py::arg("base_dir") = "",
@@ -121,7 +123,7 @@ void bind_simulation(py::module_& m) {
       "the people and their trackers, runs the supervisor, moves the arm after its reference and "
       "measures the truth. The parts can be read between steps; finish() gives what "
       "run_scenario gives.")
-      .def(py::init([](py::handle scenario, const std::string& controller, bool log,
+      .def(py::init([](ScenarioArg scenario, const std::string& controller, bool log,
                        const std::string& base_dir) {
              const sim::Scenario sc =
                  sim::with_controller(scenario_of(scenario, base_dir), controller);
@@ -150,7 +152,7 @@ void bind_simulation(py::module_& m) {
                              "The time of the next step (s): steps x period_s.")
       .def_property_readonly("steps", &sim::Simulation::steps, "Periods run so far.")
       .def_property_readonly("finished", &sim::Simulation::finished,
-                             "The run is over: step() does nothing more.")
+                             "True once the run is over (step() then does nothing more).")
       .def_property_readonly(
           "state", [](const sim::Simulation& s) { return to_string(s.supervisor().state()); },
           "The supervisor's state: STARTING, RUNNING, SUSPENDED, PROTECTIVE_STOP or DONE.")
@@ -171,7 +173,7 @@ void bind_simulation(py::module_& m) {
             const py::dict columns = log_columns(s.model(), {s.last()});
             py::dict row;
             for (const auto& [name, column] : columns) row[name] = column.attr("__getitem__")(0);
-            return row;
+            return DictResult(row);
           },
           "The last step's record as a dict of log.csv's columns (plus compute_us); a "
           "dangerfield.Error before the first step.")
@@ -186,8 +188,8 @@ void bind_simulation(py::module_& m) {
             }
             py::object summary =
                 json_object(sim::summary_json(s.model(), s.scenario(), result).dump());
-            if (result.records.empty()) return py::make_tuple(summary, py::none());
-            return py::make_tuple(summary, log_columns(s.model(), result.records));
+            if (result.records.empty()) return RunResult(py::make_tuple(summary, py::none()));
+            return RunResult(py::make_tuple(summary, log_columns(s.model(), result.records)));
           },
           py::arg("baseline") = true,
           "Ends the run and returns (summary, log) as run_scenario does (log None without log "
@@ -235,6 +237,72 @@ void bind_campaigns(py::module_& m) {
       "Returns the runs made now.");
 
   m.def(
+      "search_campaign",
+      [](const std::string& campaign_file, const std::string& objective,
+         const std::string& controller, long budget, const std::string& algorithm,
+         std::uint64_t seed, const std::string& out,
+         const std::function<void(long, double)>& progress) {
+        const sim::Campaign c = sim::load_campaign(campaign_file);
+        sim::SearchOptions o;
+        if (!sim::search_objective_from_string(objective, o.objective))
+          throw Error("objective",
+                      "worst_separation or worst_ssm_violation, got '" + objective + "'");
+        if (budget < 1 || budget > 10000000)
+          throw Error("budget", "episodes in [1, 10000000], got " + std::to_string(budget));
+        if (algorithm != "crs2" && algorithm != "isres")
+          throw Error("algorithm", "crs2 or isres, got '" + algorithm + "'");
+        if (!controller.empty()) {
+          const auto it = std::find(c.controllers.begin(), c.controllers.end(), controller);
+          if (it == c.controllers.end())
+            throw Error("controller",
+                        "one of the campaign's controllers, got '" + controller + "'");
+          o.controller = static_cast<int>(it - c.controllers.begin());
+        }
+        o.budget = budget;
+        o.algorithm = algorithm;
+        o.seed = seed;
+        o.out_dir = out;
+        // After every episode; Ctrl-C (or the callback's exception) ends the search there.
+        o.progress = [&progress](long n, double best) {
+          py::gil_scoped_acquire acquire;
+          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          if (progress) progress(n, best);
+        };
+        sim::SearchResult r;
+        {
+          py::gil_scoped_release release;
+          r = sim::search_worst(c, sim::run_baseline(c), o);
+          if (!out.empty() && fs::exists(fs::path(out) / "episodes.jsonl"))
+            sim::write_campaign_report(out);
+        }
+        py::dict d;
+        d["objective"] = objective;
+        d["controller"] = c.controllers[static_cast<std::size_t>(o.controller)];
+        d["best_x"] = to_array(VecX(
+            Eigen::Map<const VecX>(r.best_x.data(), static_cast<Eigen::Index>(r.best_x.size()))));
+        d["best"] = o.objective == sim::SearchObjective::kWorstSeparation ? r.best : -r.best;
+        d["evaluations"] = r.evaluations;
+        d["best_line"] = r.best_line.empty() ? py::object(py::none()) : json_object(r.best_line);
+        d["best_case"] = r.best_case.empty()
+                             ? py::object(py::none())
+                             : py::object(py::str((fs::path(out) / r.best_case).string()));
+        return DictResult(d);
+      },
+      py::arg("campaign"), py::arg("objective") = "worst_separation", py::arg("controller") = "",
+      py::arg("budget") = 200, py::arg("algorithm") = "crs2", py::arg("seed") = 1,
+      py::arg("out") = "", py::arg("progress") = nullptr,
+      "The worst case of a campaign file's people, searched as `dangerfield campaign --search` "
+      "does: NLopt (algorithm crs2 or isres, seeded) over the distributions' box, `budget` "
+      "episodes of one controller (default: the campaign's first). objective: "
+      "worst_separation (the least separation S, m) or worst_ssm_violation (the time with "
+      "S < S_p while moving, s). out (optional): a directory for each evaluation's line "
+      "(search-OBJECTIVE-CONTROLLER.jsonl) and the best case's scenario (cases/). progress "
+      "(optional) is called after each episode with (evaluations, best so far). Returns a dict: "
+      "objective, controller, best (m, or s of S < S_p), best_x (the drawn parameters, "
+      "episodes.jsonl's x), evaluations, best_line (its outcome line as a dict), best_case (the "
+      "scenario file, None without out). The GIL is released while it runs.");
+
+  m.def(
       "campaign_report",
       [](const std::string& out) {
         std::string text;
@@ -242,7 +310,7 @@ void bind_campaigns(py::module_& m) {
           py::gil_scoped_release release;
           text = sim::write_campaign_report(out);
         }
-        return json_object(text);
+        return DictResult(json_object(text));
       },
       py::arg("out"),
       "Rebuilds out/campaign.json and out/report.html from out/episodes.jsonl; returns "

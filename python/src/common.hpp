@@ -9,6 +9,7 @@
 #include <initializer_list>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dangerfield/obstacle.hpp"
@@ -20,6 +21,58 @@ namespace dangerfield::python {
 namespace py = pybind11;
 /// What the bindings take and give: float64, C order.
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+/// An argument taken as any Python object and checked by the binding (as_array,
+/// read_obstacles, yaml_text), named in signatures, docstrings and the type
+/// stubs by `Tag::name` (PEP 484 text) rather than pybind11's `handle`.
+template <typename Tag>
+struct Typed : py::object {
+  using py::object::object;
+  Typed() = default;
+  Typed(py::object o) : py::object(std::move(o)) {}  // NOLINT: as an object converts
+  static bool check_(py::handle) { return true; }    // any object: the binding checks it
+};
+namespace tags {
+#define DANGERFIELD_TYPE_TAG(tag, text)                        \
+  struct tag {                                                 \
+    static constexpr auto name = py::detail::const_name(text); \
+  }
+DANGERFIELD_TYPE_TAG(ArrayLike, "numpy.typing.ArrayLike");
+DANGERFIELD_TYPE_TAG(OptionalArrayLike, "typing.Optional[numpy.typing.ArrayLike]");
+DANGERFIELD_TYPE_TAG(Obstacles,
+                     "typing.Optional[collections.abc.Sequence[typing.Union[Obstacle, Mesh]]]");
+DANGERFIELD_TYPE_TAG(Config, "typing.Optional[collections.abc.Mapping[str, typing.Any]]");
+DANGERFIELD_TYPE_TAG(Spec, "collections.abc.Mapping[str, typing.Any]");
+DANGERFIELD_TYPE_TAG(
+    ScenarioSource,
+    "typing.Union[str, os.PathLike[str], collections.abc.Mapping[str, typing.Any]]");
+DANGERFIELD_TYPE_TAG(Frame, "typing.Union[int, str]");
+DANGERFIELD_TYPE_TAG(Cloud, "typing.Optional[typing.Union[PointCloud, numpy.typing.ArrayLike]]");
+DANGERFIELD_TYPE_TAG(OptionalFloat, "typing.Optional[float]");
+DANGERFIELD_TYPE_TAG(NDArray, "numpy.typing.NDArray[numpy.float64]");
+DANGERFIELD_TYPE_TAG(
+    ArrayPair, "tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]");
+DANGERFIELD_TYPE_TAG(Dict, "dict[str, typing.Any]");
+DANGERFIELD_TYPE_TAG(Namespace, "types.SimpleNamespace");
+DANGERFIELD_TYPE_TAG(
+    RunResult,
+    "tuple[dict[str, typing.Any], typing.Optional[dict[str, numpy.typing.NDArray[typing.Any]]]]");
+#undef DANGERFIELD_TYPE_TAG
+}  // namespace tags
+using ArrayArg = Typed<tags::ArrayLike>;
+using OptionalArrayArg = Typed<tags::OptionalArrayLike>;
+using ObstaclesArg = Typed<tags::Obstacles>;
+using ConfigArg = Typed<tags::Config>;
+using SpecArg = Typed<tags::Spec>;
+using ScenarioArg = Typed<tags::ScenarioSource>;
+using FrameArg = Typed<tags::Frame>;
+using CloudArg = Typed<tags::Cloud>;
+using OptionalFloatArg = Typed<tags::OptionalFloat>;
+using NDArrayResult = Typed<tags::NDArray>;
+using ArrayPairResult = Typed<tags::ArrayPair>;
+using DictResult = Typed<tags::Dict>;
+using NamespaceResult = Typed<tags::Namespace>;
+using RunResult = Typed<tags::RunResult>;
 
 /// `obj` as a float64 C-contiguous array of `shape` (-1: any size): the same
 /// array without a copy if it is one, else converted (lists, other number
@@ -82,3 +135,17 @@ void bind_control(py::module_& m);    // the generator and the supervisor
 void bind_sim(py::module_& m);        // scenarios, the simulator, campaigns
 
 }  // namespace dangerfield::python
+
+namespace pybind11::detail {
+// Typed<Tag>: any object (pybind11's object caster), named by its tag.
+template <typename Tag>
+struct handle_type_name<dangerfield::python::Typed<Tag>> {
+  static constexpr auto name = Tag::name;
+};
+// Results: numpy.typing.NDArray[numpy.float64], as type checkers spell it
+// (numpy.ndarray takes a shape and a dtype argument).
+template <>
+struct handle_type_name<dangerfield::python::Array> {
+  static constexpr auto name = const_name("numpy.typing.NDArray[numpy.float64]");
+};
+}  // namespace pybind11::detail

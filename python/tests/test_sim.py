@@ -227,3 +227,34 @@ def test_a_simulation_stepped_by_hand_is_run_scenarios_run(short_run):
         np.testing.assert_array_equal(stepped_log[column], log[column])
     with pytest.raises(ValueError, match="n must be >= 0"):
         sim.step(-1)
+
+
+def test_the_worst_case_search_equals_the_clis(cli, tmp_path):
+    from conftest import SOURCE
+    path = tmp_path / "c.yaml"
+    path.write_text(CAMPAIGN.format(scenario=SOURCE / "tests" / "data" / "scenarios" / "machine_tending_short.yaml"))
+    seen = []
+    r = df.search_campaign(str(path), objective="worst_separation", controller="ssm", budget=6,
+                           seed=3, out=str(tmp_path / "py"), progress=lambda n, best: seen.append((n, best)))
+    assert r["evaluations"] == 6 and [n for n, _ in seen] == [1, 2, 3, 4, 5, 6]
+    assert r["controller"] == "ssm" and r["objective"] == "worst_separation"
+    assert seen[-1][1] == r["best"] == min(b for _, b in seen)
+    assert r["best_x"].dtype == np.float64 and r["best_line"]["controller"] == "ssm"
+    assert r["best_case"] == str(tmp_path / "py" / "cases" / "search-worst_separation-ssm-best.yaml")
+    # The best case replays to its value; the CLI's search finds the same points.
+    summary, _ = df.run_scenario(r["best_case"], log=False, baseline=False)
+    assert summary["min_separation_m"] == r["best"]
+    subprocess.run([cli, "campaign", str(path), "--out", str(tmp_path / "cli"), "--search", "worst_separation",
+                    "--controller", "ssm", "--budget", "6", "--search-seed", "3", "--quiet"],
+                   check=True, capture_output=True)
+    name = "search-worst_separation-ssm.jsonl"
+    assert (tmp_path / "py" / name).read_text() == (tmp_path / "cli" / name).read_text()
+    # Without out nothing is written and best_case is None.
+    quiet = df.search_campaign(str(path), controller="ssm", budget=2)
+    assert quiet["best_case"] is None and quiet["evaluations"] == 2
+    for kwargs, match in [({"objective": "best"}, "objective: .*worst_separation or worst_ssm_violation"),
+                          ({"budget": 0}, r"budget: .*\[1, 10000000\], got 0"),
+                          ({"algorithm": "simplex"}, "algorithm: crs2 or isres, got 'simplex'"),
+                          ({"controller": "zone_stop"}, "controller: one of the campaign's controllers")]:
+        with pytest.raises(df.Error, match=match):
+            df.search_campaign(str(path), **kwargs)
