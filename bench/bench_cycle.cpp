@@ -17,9 +17,23 @@ namespace {
 
 using namespace dangerfield;
 
+// `body` turned by `angle` (rad) about the base's z axis.
+std::vector<Obstacle> turned(std::vector<Obstacle> body, double angle) {
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, Vec3::UnitZ()).toRotationMatrix();
+  for (Obstacle& o : body) {
+    if (auto* s = std::get_if<Segment>(&o)) *s = {r * s->a, r * s->b};
+    if (auto* t = std::get_if<Triangle>(&o)) *t = {r * t->a, r * t->b, r * t->c};
+    if (auto* c = std::get_if<Sphere>(&o)) c->center = r * c->center;
+    if (auto* c = std::get_if<Capsule>(&o)) c->axis = {r * c->axis.a, r * c->axis.b};
+  }
+  return body;
+}
+
 // The supervisor's cycle with the paper's person walking in and out, under
-// one controller.
-void full_cycle(benchmark::State& state, Controller controller, bool legs = false) {
+// one controller. With `people` > 0, that many people with legs, each its own
+// person to the supervisor (person_primitives), spread around the base and
+// out of step.
+void full_cycle(benchmark::State& state, Controller controller, bool legs = false, int people = 0) {
   const RobotModel model = io::load_robot("irb140");
   RobotData data(model);
   VecX qa(6), qb(6);
@@ -37,7 +51,9 @@ void full_cycle(benchmark::State& state, Controller controller, bool legs = fals
   sp.df_sup = legs ? 54.0 : 32.0;
   sp.df_inf = legs ? 37.0 : 22.0;
   sp.controller = controller;
-  Supervisor sup(model, GeneratorParams{}, sp, task);
+  GeneratorParams gp;
+  gp.max_obstacles = std::max(gp.max_obstacles, 10 * people);
+  Supervisor sup(model, gp, sp, task);
   SupervisorInput in = sup.make_input();
   SupervisorOutput out = sup.make_output();
   in.has_measured = true;
@@ -51,8 +67,20 @@ void full_cycle(benchmark::State& state, Controller controller, bool legs = fals
     const double t = 0.004 * static_cast<double>(k++);
     const double phase = std::fmod(t, 20.0) / 20.0;
     const double x = 0.3 + 2.2 * std::abs(2.0 * phase - 1.0);
-    person = legs ? testing::person_with_legs(Vec3(x - 0.5, 0.0, -0.3))
-                  : testing::paper_person(Vec3(x - 0.5, 0.0, -0.3));
+    if (people == 0) {
+      person = legs ? testing::person_with_legs(Vec3(x - 0.5, 0.0, -0.3))
+                    : testing::paper_person(Vec3(x - 0.5, 0.0, -0.3));
+    } else {
+      person.clear();
+      for (int i = 0; i < people; ++i) {
+        const double ti = std::fmod(t + 20.0 * i / people, 20.0) / 20.0;
+        const double xi = 0.3 + 2.2 * std::abs(2.0 * ti - 1.0);
+        const auto body = testing::person_with_legs(Vec3(xi - 0.5, 0.0, -0.3));
+        const auto around = turned(body, 2.0 * M_PI * i / people);
+        person.insert(person.end(), around.begin(), around.end());
+      }
+      in.person_primitives = 10;
+    }
     in.t_s = t;
     in.obstacles = person;
     const auto t0 = std::chrono::steady_clock::now();
@@ -92,5 +120,16 @@ void BM_FullCycleSsmGuard(benchmark::State& state) {
 BENCHMARK(BM_FullCycleSsmGuard)->MinTime(5.0);
 void BM_FullCycleSsmPath(benchmark::State& state) { full_cycle(state, Controller::kSsm); }
 BENCHMARK(BM_FullCycleSsmPath)->MinTime(5.0);
+// Six people with legs around the arm under danger_field+ssm (both
+// gradients and the SSM guard each cycle), against one such person in the
+// same run.
+void BM_FullCycleOnePersonSsm(benchmark::State& state) {
+  full_cycle(state, Controller::kDangerFieldSsm, true, 1);
+}
+BENCHMARK(BM_FullCycleOnePersonSsm)->MinTime(5.0);
+void BM_FullCycleSixPeople(benchmark::State& state) {
+  full_cycle(state, Controller::kDangerFieldSsm, true, 6);
+}
+BENCHMARK(BM_FullCycleSixPeople)->MinTime(5.0);
 
 }  // namespace

@@ -28,9 +28,12 @@ double nominal_path_speed(double s, double length, double speed, double accel, d
   const double left = std::max(length - s, 0.0);
   const auto fits = [&](double v) { return h * v + braking_distance(v, accel, h) <= left; };
   if (fits(speed)) return speed;
+  // Bisection, lo always fitting and hi not: once their midpoint rounds to
+  // one of them the rest of the 60 halvings change nothing, so stop there.
   double lo = 0.0, hi = speed;
   for (int i = 0; i < 60; ++i) {
     const double mid = 0.5 * (lo + hi);
+    if (mid == lo || mid == hi) break;
     (fits(mid) ? lo : hi) = mid;
   }
   return lo;
@@ -38,9 +41,13 @@ double nominal_path_speed(double s, double length, double speed, double accel, d
 
 double path_acceleration(double s, double sdot, double length, double speed, double accel,
                          double sigma, double h) noexcept {
-  const double target =
-      std::clamp(sigma, 0.0, 1.0) * nominal_path_speed(s, length, speed, accel, h);
-  return std::clamp((target - sdot) / h, -accel, accel);
+  return path_acceleration_at(nominal_path_speed(s, length, speed, accel, h), sdot, accel, sigma,
+                              h);
+}
+
+double path_acceleration_at(double nominal, double sdot, double accel, double sigma,
+                            double h) noexcept {
+  return std::clamp((std::clamp(sigma, 0.0, 1.0) * nominal - sdot) / h, -accel, accel);
 }
 
 void ZoneParams::validate() const {

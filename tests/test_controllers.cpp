@@ -13,6 +13,7 @@
 #include "dangerfield/io/config_error.hpp"
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/motion_controller.hpp"
+#include "dangerfield/path.hpp"
 #include "dangerfield/sim/simulator.hpp"
 #include "test_util.hpp"
 
@@ -138,6 +139,43 @@ TEST(Controllers, PathControllersNeverLeaveTheNominalPath) {
 // zone_stop: at standstill while the person has been in the protective zone
 // for longer than the arm needs to stop, the tool at the reduced speed while
 // they are in the warning zone, and at full speed with nobody near.
+// The nominal path speed stops its bisection once the midpoint rounds to an
+// end (nothing changes after that) and the controller passes it to the
+// acceleration once: both bit for bit the full 60 halvings, and the speed
+// never carries the step and its braking past the line's end.
+TEST(Controllers, TheNominalPathSpeedIsTheFullBisectionsBitForBit) {
+  const auto braking = [](double v, double a, double h) {
+    if (!(v > 0.0)) return 0.0;
+    const double n = std::max(std::ceil(v / (a * h) - 1e-12) - 1.0, 0.0);
+    return h * (n * v - a * h * n * (n + 1.0) / 2.0);
+  };
+  const auto reference = [&](double s, double length, double speed, double a, double h) {
+    const double left = std::max(length - s, 0.0);
+    const auto fits = [&](double v) { return h * v + braking(v, a, h) <= left; };
+    if (fits(speed)) return speed;
+    double lo = 0.0, hi = speed;
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (fits(mid) ? lo : hi) = mid;
+    }
+    return lo;
+  };
+  Rng rng(4242);
+  for (int k = 0; k < test_count(20000); ++k) {
+    const double length = rng.chance(0.1) ? 0.0 : std::pow(10.0, rng.uniform(-6.0, 1.0));
+    const double s = rng.uniform(0.0, 1.05) * length;
+    const double speed = std::pow(10.0, rng.uniform(-3.0, 1.0));
+    const double a = std::pow(10.0, rng.uniform(-2.0, 2.0));
+    const double h = rng.chance(0.5) ? 0.004 : rng.uniform(5e-4, 0.05);
+    const double v = nominal_path_speed(s, length, speed, a, h);
+    ASSERT_EQ(v, reference(s, length, speed, a, h)) << s << " " << length << " " << speed;
+    EXPECT_LE(h * v + braking(v, a, h), std::max(length - s, 0.0) + 1e-15) << k;
+    const double sdot = rng.uniform(-1.0, 1.0) * speed, sigma = rng.uniform(-0.2, 1.2);
+    EXPECT_EQ(path_acceleration(s, sdot, length, speed, a, sigma, h),
+              path_acceleration_at(v, sdot, a, sigma, h));
+  }
+}
+
 TEST(Controllers, ZoneStopStopsInsideItsZoneAndSlowsInTheWarningZone) {
   const Scenario sc = head_on(Controller::kZoneStop);
   const RobotModel model = io::load_robot(sc.robot);

@@ -16,6 +16,10 @@ namespace dangerfield {
 /// reached and never passed. speed, accel, h > 0; sigma in [0, 1]. Real-time safe.
 double path_acceleration(double s, double sdot, double length, double speed, double accel,
                          double sigma, double h) noexcept;
+/// The same with the nominal speed at s already known (nominal_path_speed()),
+/// as a controller that also scales that speed has it. Real-time safe.
+double path_acceleration_at(double nominal, double sdot, double accel, double sigma,
+                            double h) noexcept;
 
 /// The nominal path speed at s: `speed`, or less where the step and the
 /// braking after it at `accel` (step by step, semi-implicit Euler) would

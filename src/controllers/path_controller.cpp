@@ -33,11 +33,12 @@ GeneratorStatus PathController::step(MotionStep& s, GeneratorOutput& g) noexcept
   // The scale, at the nominal velocity the step would have unscaled; the
   // kinematics at the reference are the generator's step's too.
   const RobotData& data = generator.kinematics_at_reference();
-  qd_nominal_ = dir_ * nominal_path_speed(arc, length, speed, accel, h);
+  const double nominal = nominal_path_speed(arc, length, speed, accel, h);
+  qd_nominal_ = dir_ * nominal;
   s.speed_scale = scale(s, data, qd_nominal_);
-  const double arc_accel =
-      length > 0.0 ? path_acceleration(arc, arc_speed, length, speed, accel, s.speed_scale, h)
-                   : -arc_speed / h;
+  const double arc_accel = length > 0.0
+                               ? path_acceleration_at(nominal, arc_speed, accel, s.speed_scale, h)
+                               : -arc_speed / h;
   // Along the line, and whatever velocity is across it braked off.
   qdd_ = dir_ * arc_accel - (qd - arc_speed * dir_) / h;
   s.generator_input.commanded_qdd = &qdd_;
