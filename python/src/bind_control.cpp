@@ -58,6 +58,12 @@ py::object output_object(const GeneratorOutput& o, GeneratorStatus status) {
   return namespace_of(d);
 }
 
+// The workspaces' capacities, as DangerField's: a named ValueError past them.
+int capacity(const py::int_& n, const char* name) { return int_in(n, name, 0, 1000000, "1000000"); }
+int cloud_capacity(const py::int_& n) {
+  return int_in(n, "max_cloud_points", 0, 100000000, "10^8");
+}
+
 // GeneratorParams from a dict of the files' keys: period_s, generator,
 // field, controller with ssm (zone is read and unused: no path here).
 GeneratorParams generator_params(py::handle config, int max_obstacles, int max_static,
@@ -145,11 +151,14 @@ void bind_generator(py::module_& m) {
       "The sensor-based trajectory generator (eqs. 5-7 and the limit stage), one step per "
       "update(). config: a dict of the scenario file's keys period_s, generator, field, "
       "controller (danger_field or danger_field+ssm) and ssm (docs/formats.md).")
-      .def(py::init([](const std::shared_ptr<Robot>& robot, ConfigArg config, int max_obstacles,
-                       int max_static_obstacles, int max_cloud_points) {
+      .def(py::init([](const std::shared_ptr<Robot>& robot, ConfigArg config,
+                       const py::int_& max_obstacles, const py::int_& max_static_obstacles,
+                       const py::int_& max_cloud_points) {
              return std::make_unique<PyGenerator>(
                  robot->model,
-                 generator_params(config, max_obstacles, max_static_obstacles, max_cloud_points));
+                 generator_params(config, capacity(max_obstacles, "max_obstacles"),
+                                  capacity(max_static_obstacles, "max_static_obstacles"),
+                                  cloud_capacity(max_cloud_points)));
            }),
            py::arg("robot"), py::arg("config") = py::none(), py::arg("max_obstacles") = 16,
            py::arg("max_static_obstacles") = 0, py::arg("max_cloud_points") = 0,
@@ -246,8 +255,13 @@ void bind_supervisor(py::module_& m) {
       "resumes below df_inf, brakes to a protective stop on bad or stale input. config: a dict "
       "of a scenario file's keys period_s, generator, field, supervisor, controller, ssm, zone, "
       "task and start_q_deg (docs/formats.md).")
-      .def(py::init([](const std::shared_ptr<Robot>& robot, SpecArg config, int max_obstacles,
-                       int max_static_obstacles, int max_cloud_points) {
+      .def(py::init([](const std::shared_ptr<Robot>& robot, SpecArg config,
+                       const py::int_& max_obstacles_arg, const py::int_& max_static_obstacles_arg,
+                       const py::int_& max_cloud_points_arg) {
+             const int max_obstacles = capacity(max_obstacles_arg, "max_obstacles");
+             const int max_static_obstacles =
+                 capacity(max_static_obstacles_arg, "max_static_obstacles");
+             const int max_cloud_points = cloud_capacity(max_cloud_points_arg);
              io::YamlMap root = yaml_map(config, "config");
              GeneratorParams g;
              SupervisorParams s;
@@ -275,7 +289,7 @@ void bind_supervisor(py::module_& m) {
       .def(
           "update",
           [](PySupervisor& p, double t_s, OptionalArrayArg measured_q, OptionalArrayArg measured_qd,
-             ObstaclesArg obstacles, double obstacles_age_s, int person_primitives,
+             ObstaclesArg obstacles, double obstacles_age_s, const py::int_& person_primitives,
              ObstaclesArg static_obstacles, OptionalArrayArg h_ext, bool h_ext_stale) {
             const auto lock = lock_without_gil(p.mutex);
             SupervisorInput& in = p.input;
@@ -284,7 +298,8 @@ void bind_supervisor(py::module_& m) {
             std::vector<std::shared_ptr<const TriangleMesh>> keep;
             p.read_lists(obstacles, static_obstacles, keep);
             in.obstacles_age_s = obstacles_age_s;
-            in.person_primitives = person_primitives;
+            in.person_primitives =
+                int_in(person_primitives, "person_primitives", 0, 1000000, "1000000");
             in.h_ext = wrench(h_ext);
             in.h_ext_stale = h_ext_stale;
             SupervisorState state;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 
 #include "common.hpp"
 #include "dangerfield/error.hpp"
@@ -138,8 +139,8 @@ void bind_simulation(py::module_& m) {
            "cycle for finish()'s log.")
       .def(
           "step",
-          [](sim::Simulation& s, long n) {
-            if (n < 0) throw py::value_error("step: n must be >= 0, got " + std::to_string(n));
+          [](sim::Simulation& s, const py::int_& n_arg) {
+            const long n = long_in(n_arg, "n", 0, 1L << 40, "2^40");
             long made = 0;
             py::gil_scoped_release release;
             while (made < n && s.step()) ++made;
@@ -199,12 +200,12 @@ void bind_simulation(py::module_& m) {
 void bind_campaigns(py::module_& m) {
   m.def(
       "run_campaign",
-      [](const std::string& campaign_file, const std::string& out, int jobs,
+      [](const std::string& campaign_file, const std::string& out, const py::int_& jobs_arg,
          const std::function<void(py::dict)>& progress) {
         const sim::Campaign c = sim::load_campaign(campaign_file);
         sim::CampaignOptions o;
         o.out_dir = out;
-        o.jobs = jobs;
+        o.jobs = int_in(jobs_arg, "jobs", 0, 1024, "1024 worker processes (0: every core)");
         // After every run: Ctrl-C (or an exception of the callback) ends the
         // campaign there; the runs made are kept, and the next call resumes.
         o.progress = [&progress](const sim::CampaignProgress& p) {
@@ -239,16 +240,17 @@ void bind_campaigns(py::module_& m) {
   m.def(
       "search_campaign",
       [](const std::string& campaign_file, const std::string& objective,
-         const std::string& controller, long budget, const std::string& algorithm,
-         std::uint64_t seed, const std::string& out,
+         const std::string& controller, const py::int_& budget_arg, const std::string& algorithm,
+         const py::int_& seed_arg, const std::string& out,
          const std::function<void(long, double)>& progress) {
         const sim::Campaign c = sim::load_campaign(campaign_file);
         sim::SearchOptions o;
         if (!sim::search_objective_from_string(objective, o.objective))
           throw Error("objective",
                       "worst_separation or worst_ssm_violation, got '" + objective + "'");
-        if (budget < 1 || budget > 10000000)
-          throw Error("budget", "episodes in [1, 10000000], got " + std::to_string(budget));
+        const long budget = long_in(budget_arg, "budget", 1, 10000000, "10000000");
+        const auto seed = static_cast<std::uint64_t>(
+            long_in(seed_arg, "seed", 0, std::numeric_limits<long>::max(), "2^63 - 1"));
         if (algorithm != "crs2" && algorithm != "isres")
           throw Error("algorithm", "crs2 or isres, got '" + algorithm + "'");
         if (!controller.empty()) {

@@ -105,12 +105,16 @@ std::string json_text(py::handle value, const std::string& source) {
   }
 }
 
-int int_in(const py::int_& value, const char* name, int lo, int hi, const char* hi_text) {
+long long_in(const py::int_& value, const char* name, long lo, long hi, const char* hi_text) {
   const bool in = value >= py::int_(lo) && value <= py::int_(hi);
   if (!in)
     throw py::value_error(std::string(name) + ": expected " + std::to_string(lo) + " to " +
                           hi_text + ", got " + py::repr(value).cast<std::string>());
-  return value.cast<int>();
+  return value.cast<long>();
+}
+
+int int_in(const py::int_& value, const char* name, int lo, int hi, const char* hi_text) {
+  return static_cast<int>(long_in(value, name, lo, hi, hi_text));
 }
 
 py::array read_only(py::array a) {

@@ -90,6 +90,8 @@ Array zeros(py::ssize_t n);
 std::string json_text(py::handle value, const std::string& source);
 /// A Python int in [lo, hi], or ValueError "name: expected lo to hi_text".
 int int_in(const py::int_& value, const char* name, int lo, int hi, const char* hi_text);
+/// The same for a long.
+long long_in(const py::int_& value, const char* name, long lo, long hi, const char* hi_text);
 /// The array made read-only (a cached result a caller must not change), returned.
 py::array read_only(py::array a);
 Array to_array(const VecX& v);

@@ -113,3 +113,30 @@ def test_the_supervisor_stops_on_bad_and_stale_input():
         cfg["supervisor"]["df_inf"] = 100.0
         df.Supervisor(robot, cfg)
     assert e.value.key.startswith("supervisor")
+
+
+def test_every_integer_argument_has_a_named_range():
+    # However large or negative, an integer argument is a ValueError naming it and its range,
+    # never pybind11's "incompatible arguments" or a silent wrap.
+    import re
+    robot = df.load_robot("irb140")
+    scenario = str(SOURCE / "scenarios" / "head_on.yaml")
+    campaign = str(SOURCE / "campaigns" / "machine_tending.yaml")
+    cases = [
+        (lambda: df.Generator(robot, max_obstacles=2**31), "max_obstacles: expected 0 to 1000000, got 2147483648"),
+        (lambda: df.Generator(robot, max_static_obstacles=-1), "max_static_obstacles: expected 0 to 1000000, got -1"),
+        (lambda: df.Generator(robot, max_cloud_points=2**64), "max_cloud_points: expected 0 to 10^8, got 18446744073709551616"),
+        (lambda: df.Supervisor(robot, short_config(), max_obstacles=-5), "max_obstacles: expected 0 to 1000000, got -5"),
+        (lambda: df.Supervisor(robot, short_config(), max_cloud_points=10**9), "max_cloud_points: expected 0 to 10^8, got 1000000000"),
+        (lambda: df.Supervisor(robot, short_config()).update(0.0, person_primitives=2**40),
+         "person_primitives: expected 0 to 1000000, got 1099511627776"),
+        (lambda: df.Simulation(scenario).step(2**70), "n: expected 0 to 2^40, got 1180591620717411303424"),
+        (lambda: df.Simulation(scenario).step(-1), "n: expected 0 to 2^40, got -1"),
+        (lambda: df.run_campaign(campaign, "unused_out", jobs=2**33), "jobs: expected 0 to 1024 worker processes"),
+        (lambda: df.search_campaign(campaign, budget=2**70), "budget: expected 1 to 10000000, got 1180591620717411303424"),
+        (lambda: df.search_campaign(campaign, seed=-1), r"seed: expected 0 to 2^63 - 1, got -1"),
+    ]
+    for call, message in cases:
+        with pytest.raises(ValueError, match=re.escape(message)):
+            call()
+    assert df.Generator(robot, max_obstacles=1000000, max_cloud_points=0) is not None

@@ -225,7 +225,7 @@ def test_a_simulation_stepped_by_hand_is_run_scenarios_run(short_run):
     assert stepped == summary
     for column in ("q1", "df", "separation", "true_separation"):
         np.testing.assert_array_equal(stepped_log[column], log[column])
-    with pytest.raises(ValueError, match="n must be >= 0"):
+    with pytest.raises(ValueError, match=r"n: expected 0 to 2\^40, got -1"):
         sim.step(-1)
 
 
@@ -253,8 +253,8 @@ def test_the_worst_case_search_equals_the_clis(cli, tmp_path):
     quiet = df.search_campaign(str(path), controller="ssm", budget=2)
     assert quiet["best_case"] is None and quiet["evaluations"] == 2
     for kwargs, match in [({"objective": "best"}, "objective: .*worst_separation or worst_ssm_violation"),
-                          ({"budget": 0}, r"budget: .*\[1, 10000000\], got 0"),
+                          ({"budget": 0}, "budget: expected 1 to 10000000, got 0"),
                           ({"algorithm": "simplex"}, "algorithm: crs2 or isres, got 'simplex'"),
                           ({"controller": "zone_stop"}, "controller: one of the campaign's controllers")]:
-        with pytest.raises(df.Error, match=match):
+        with pytest.raises(ValueError, match=match):  # df.Error is a ValueError
             df.search_campaign(str(path), **kwargs)
