@@ -291,12 +291,10 @@ int CellCommands::fake_person() const {
       p.layout = sc.replay_layout;
       p.frames = sc.replay;
     } else if (!sc.people.empty()) {
-      // The scenario's people as their trackers deliver them (the whole run,
-      // simulated once), a frame per person, in capture order.
+      // The scenario's people as their trackers deliver them, without the
+      // robot (a real cell's arm moves as it will), in capture order.
       p.layout = sim::SyntheticPerson::layout();
-      (void)sim::run_scenario(sc, nullptr, [&](const TrackerFrame& f) { p.frames.push_back(f); });
-      std::stable_sort(p.frames.begin(), p.frames.end(),
-                       [](const TrackerFrame& a, const TrackerFrame& b) { return a.t_s < b.t_s; });
+      p.frames = sim::people_frames(sc);
     } else {
       throw CLI::ValidationError("source", source.string() + ": the scenario has no person");
     }

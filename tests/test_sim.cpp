@@ -1204,5 +1204,43 @@ TEST(Simulation, TheRobotIsReadOnceByTheScenariosReader) {
   fs::remove_all(dir);
 }
 
+// fake-person's frames without the robot: where nobody reacts to the tool
+// they are a run's frames exactly (to the run's end); where someone reaches
+// for it, the same people and trackers with the tool held at the start.
+TEST(Sim, PeopleFramesAreARunsFramesWithoutTheRobot) {
+  const auto same = [](const TrackerFrame& a, const TrackerFrame& b) {
+    if (a.t_s != b.t_s || a.frame != b.frame || a.bodies.size() != b.bodies.size()) return false;
+    for (std::size_t i = 0; i < a.bodies.size(); ++i) {
+      const Skeleton &x = a.bodies[i], &y = b.bodies[i];
+      if (x.t_s != y.t_s || x.frame != y.frame || x.person != y.person ||
+          x.position != y.position || x.confidence != y.confidence)
+        return false;
+    }
+    return a.lists_everyone == b.lists_everyone;
+  };
+  int compared = 0;
+  for (const char* name : {"head_on", "machine_tending", "two_people", "bystander"}) {
+    const std::string path = scenario_path(name);
+    if (!std::filesystem::exists(path)) continue;
+    Scenario sc = load_scenario(path);
+    sc.duration_s = std::min(sc.duration_s, 12.0);  // before anyone reaches the arm's tool
+    std::vector<TrackerFrame> run;
+    (void)run_scenario(sc, nullptr, [&](const TrackerFrame& f) { run.push_back(f); });
+    std::stable_sort(run.begin(), run.end(),
+                     [](const TrackerFrame& a, const TrackerFrame& b) { return a.t_s < b.t_s; });
+    const std::vector<TrackerFrame> alone = people_frames(sc);
+    ASSERT_EQ(alone.size(), run.size()) << name;
+    for (std::size_t k = 0; k < run.size(); ++k)
+      ASSERT_TRUE(same(alone[k], run[k])) << name << " frame " << k << " t " << run[k].t_s;
+    EXPECT_LT(alone.front().t_s, 0.0) << "the second before the start is watched";
+    ++compared;
+  }
+  EXPECT_GE(compared, 2);
+  // No synthetic people: no frames.
+  Scenario empty = load_scenario(scenario_path("head_on"));
+  empty.people.clear();
+  EXPECT_TRUE(people_frames(empty).empty());
+}
+
 }  // namespace
 }  // namespace dangerfield::sim

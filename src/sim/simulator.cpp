@@ -1107,6 +1107,28 @@ std::span<const Obstacle> Simulation::people() const { return impl_->people.trut
 const SsmResult& Simulation::commanded_ssm() const noexcept { return impl_->commanded; }
 SimResult Simulation::finish() { return impl_->finish(); }
 
+std::vector<TrackerFrame> people_frames(const Scenario& sc) {
+  std::vector<TrackerFrame> frames;
+  if (sc.people.empty()) return frames;
+  const std::function<void(const TrackerFrame&)> record = [&](const TrackerFrame& f) {
+    frames.push_back(f);
+  };
+  // The people and their trackers alone, the tool where the arm starts.
+  Scenario alone = sc;
+  alone.replay.clear();
+  PersonSource people(alone, record);
+  RobotData data(*sc.model);
+  forward_kinematics(*sc.model, data, sc.start_q);
+  const Vec3 tool = tool_pose(*sc.model, data).translation();
+  const double period = sc.generator.period_s;
+  people.watch_before_start(period, tool);
+  const auto steps = static_cast<long>(std::ceil(sc.duration_s / period));
+  for (long k = 0; k < steps; ++k) people.step(static_cast<double>(k) * period, tool, Vec3::Zero());
+  std::stable_sort(frames.begin(), frames.end(),
+                   [](const TrackerFrame& a, const TrackerFrame& b) { return a.t_s < b.t_s; });
+  return frames;
+}
+
 SimResult run_scenario(const Scenario& sc, const RunOptions& options) {
   Simulation sim(sc, options);
   while (sim.step()) {

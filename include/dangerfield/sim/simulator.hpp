@@ -354,6 +354,14 @@ SimResult run_scenario(const Scenario& scenario,
                        const std::function<void(const TrackerFrame&)>& on_frame = nullptr,
                        const std::function<void(const CycleView&)>& on_cycle = nullptr);
 
+/// The frames the scenario's synthetic people's trackers deliver over its
+/// duration (a frame per person, in capture order, the second before the
+/// start included), without the robot: the arm stays at start_q, so people
+/// who react to the tool see it there. What `dangerfield fake-person` streams
+/// for a scenario of synthetic people; a fraction of a run_scenario's cost.
+/// Empty for a scenario without synthetic people (a replay has its frames).
+std::vector<TrackerFrame> people_frames(const Scenario& scenario);
+
 /// log.csv written a row at a time (columns: docs/formats.md): a run of any length in
 /// fixed memory. Throws std::runtime_error naming the file if it cannot be
 /// written (also from close()).
