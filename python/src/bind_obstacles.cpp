@@ -2,6 +2,8 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "common.hpp"
 #include "dangerfield/detail/visit.hpp"
@@ -37,35 +39,75 @@ std::shared_ptr<TriangleMesh> mesh_of_triangles(py::handle triangles) {
   return std::make_shared<TriangleMesh>(std::move(tris));
 }
 
-// An obstacle's picklable state: (type, its numbers) or, for a mesh, (type, its triangles).
-py::tuple obstacle_state(const PyObstacle& o) {
-  std::vector<double> x;
-  const auto put = [&](const Vec3& v) { x.insert(x.end(), {v.x(), v.y(), v.z()}); };
+// A primitive's numbers by name, in its state's order: eval's JSON names
+// (p; a, b, c; center, radius; box: center, half_extents, the rotation's rows).
+using Fields = std::vector<std::pair<const char*, std::vector<double>>>;
+Fields fields_of(const Obstacle& o) {
+  Fields f;
+  const auto put = [&](const char* name, const Vec3& v) {
+    f.emplace_back(name, std::vector<double>{v.x(), v.y(), v.z()});
+  };
+  const auto num = [&](const char* name, double x) {
+    f.emplace_back(name, std::vector<double>{x});
+  };
   std::visit(
       [&](const auto& s) {
         using T = std::decay_t<decltype(s)>;
         if constexpr (std::is_same_v<T, Point>) {
-          put(s.p);
+          put("p", s.p);
         } else if constexpr (std::is_same_v<T, Segment>) {
-          put(s.a), put(s.b);
+          put("a", s.a), put("b", s.b);
         } else if constexpr (std::is_same_v<T, Triangle>) {
-          put(s.a), put(s.b), put(s.c);
+          put("a", s.a), put("b", s.b), put("c", s.c);
         } else if constexpr (std::is_same_v<T, Sphere>) {
-          put(s.center), x.push_back(s.radius);
+          put("center", s.center), num("radius", s.radius);
         } else if constexpr (std::is_same_v<T, Capsule>) {
-          put(s.axis.a), put(s.axis.b), x.push_back(s.radius);
+          put("a", s.axis.a), put("b", s.axis.b), num("radius", s.radius);
         } else if constexpr (std::is_same_v<T, Box>) {
-          put(s.center), put(s.half_extents);
-          for (int i = 0; i < 3; ++i) put(s.rotation.row(i).transpose());
+          put("center", s.center), put("half_extents", s.half_extents);
+          std::vector<double> r;
+          for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) r.push_back(s.rotation(i, j));
+          f.emplace_back("rotation", std::move(r));
         } else if constexpr (std::is_same_v<T, MeshRef>) {
         } else {
-          static_assert(detail::always_false<T>, "every obstacle type has its state");
+          static_assert(detail::always_false<T>, "every obstacle type has its fields");
         }
       },
-      o.value);
+      o);
+  return f;
+}
+
+// An obstacle's picklable state: (type, its numbers) or, for a mesh, (type, its triangles).
+py::tuple obstacle_state(const PyObstacle& o) {
   const std::string type(type_name(o.value));
   if (type == "mesh") return py::make_tuple(type, triangles_array(*o.mesh));
+  std::vector<double> x;
+  for (const auto& [name, values] : fields_of(o.value))
+    x.insert(x.end(), values.begin(), values.end());
   return py::make_tuple(type, x);
+}
+
+// Its geometry as a dict: type, then each field (a number, a (3,) or, for a
+// box's rotation, a (3, 3) array; a mesh's (T, 3, 3) triangles).
+py::dict obstacle_geometry(const PyObstacle& o) {
+  py::dict d;
+  d["type"] = std::string(type_name(o.value));
+  if (o.mesh) {
+    d["triangles"] = triangles_array(*o.mesh);
+    return d;
+  }
+  for (const auto& [name, values] : fields_of(o.value)) {
+    if (values.size() == 1) {
+      d[name] = values.front();
+      continue;
+    }
+    const py::ssize_t n = static_cast<py::ssize_t>(values.size());
+    Array a = n == 9 ? new_array({3, 3}) : new_array({n});
+    std::copy(values.begin(), values.end(), a.mutable_data());
+    d[name] = read_only(a);
+  }
+  return d;
 }
 
 PyObstacle obstacle_of_state(const py::tuple& t) {
@@ -107,6 +149,12 @@ void bind_primitives(py::module_& m) {
       .def_property_readonly(
           "type", [](const PyObstacle& o) { return std::string(type_name(o.value)); },
           "Its type as eval's JSON names it: point, segment, ..., mesh.")
+      .def_property_readonly(
+          "geometry", [](const PyObstacle& o) { return DictResult(obstacle_geometry(o)); },
+          "Its numbers by name (m, base frame), with its type: p (point); a, b (segment); a, "
+          "b, c (triangle); center, radius (sphere); a, b, radius (capsule); center, "
+          "half_extents, rotation (box, a 3 x 3 array); triangles (mesh, T x 3 x 3). "
+          "Read-only arrays.")
       .def(py::pickle(&obstacle_state, &obstacle_of_state))
       .def("__repr__", [](const PyObstacle& o) {
         return "<dangerfield.Obstacle " + std::string(type_name(o.value)) + ">";

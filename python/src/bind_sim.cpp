@@ -117,6 +117,13 @@ void bind_run_scenario(py::module_& m) {
       "log. controller: another controller than the scenario's. The GIL is released.");
 }
 
+// Primitives as the module's Obstacle objects (no meshes among people).
+ObstacleListResult obstacle_list(std::span<const Obstacle> obstacles) {
+  py::list out;
+  for (const Obstacle& o : obstacles) out.append(py::cast(PyObstacle{o, nullptr}));
+  return ObstacleListResult(out);
+}
+
 void bind_simulation(py::module_& m) {
   py::class_<sim::Simulation>(
       m, "Simulation",
@@ -166,6 +173,28 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly(
           "people_tracked", [](const sim::Simulation& s) { return s.tracks().count(); },
           "How many people the tracks hold now.")
+      .def_property_readonly(
+          "people",
+          [](const sim::Simulation& s) {
+            return obstacle_list(s.steps() > 0 ? s.people() : std::span<const Obstacle>{});
+          },
+          "The people where they truly are after the last step (a recording: as tracked), as "
+          "Obstacle primitives (m, base frame), person after person; [] for nobody.")
+      .def_property_readonly(
+          "tracked",
+          [](const sim::Simulation& s) {
+            const auto obstacles = s.tracks().obstacles();
+            py::list people;
+            const int per = s.tracks().primitives_per_person();
+            for (std::size_t i = 0; i + static_cast<std::size_t>(per) <= obstacles.size();
+                 i += static_cast<std::size_t>(per))
+              people.append(py::make_tuple(s.tracks().person_of(static_cast<int>(i)),
+                                           obstacle_list(obstacles.subspan(i, per))));
+            return TrackedResult(people);
+          },
+          "What the supervisor sees after the last step, a list with a (tracker id, "
+          "primitives) tuple per tracked person, the primitives the Obstacles (m, base frame) "
+          "of their last good frame.")
       .def_property_readonly(
           "record",
           [](const sim::Simulation& s) {

@@ -54,6 +54,8 @@ DANGERFIELD_TYPE_TAG(
     ArrayPair, "tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]");
 DANGERFIELD_TYPE_TAG(Dict, "dict[str, typing.Any]");
 DANGERFIELD_TYPE_TAG(Namespace, "types.SimpleNamespace");
+DANGERFIELD_TYPE_TAG(ObstacleList, "list[Obstacle]");
+DANGERFIELD_TYPE_TAG(Tracked, "list[tuple[int, list[Obstacle]]]");
 DANGERFIELD_TYPE_TAG(
     RunResult,
     "tuple[dict[str, typing.Any], typing.Optional[dict[str, numpy.typing.NDArray[typing.Any]]]]");
@@ -72,6 +74,8 @@ using NDArrayResult = Typed<tags::NDArray>;
 using ArrayPairResult = Typed<tags::ArrayPair>;
 using DictResult = Typed<tags::Dict>;
 using NamespaceResult = Typed<tags::Namespace>;
+using ObstacleListResult = Typed<tags::ObstacleList>;
+using TrackedResult = Typed<tags::Tracked>;
 using RunResult = Typed<tags::RunResult>;
 
 /// `obj` as a float64 C-contiguous array of `shape` (-1: any size): the same

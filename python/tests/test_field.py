@@ -400,3 +400,23 @@ def test_threads_call_fields_concurrently_with_the_gil_released(rng):
         ticks += 1
     worker.join()
     assert ticks > 1000
+
+
+def test_an_obstacles_geometry_is_what_made_it():
+    import pickle
+    r = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    made = [(df.Point([1, 2, 3]), {"type": "point", "p": [1, 2, 3]}),
+            (df.Segment([0, 0, 0], [1, 0, 0]), {"type": "segment", "a": [0, 0, 0], "b": [1, 0, 0]}),
+            (df.Triangle([0, 0, 0], [1, 0, 0], [0, 1, 0]),
+             {"type": "triangle", "a": [0, 0, 0], "b": [1, 0, 0], "c": [0, 1, 0]}),
+            (df.Sphere([0, 0, 1], 0.2), {"type": "sphere", "center": [0, 0, 1], "radius": 0.2}),
+            (df.Capsule([0, 0, 0], [0, 0, 1], 0.1), {"type": "capsule", "a": [0, 0, 0], "b": [0, 0, 1], "radius": 0.1}),
+            (df.Box([1, 1, 1], [0.2, 0.4, 0.6], r),
+             {"type": "box", "center": [1, 1, 1], "half_extents": [0.1, 0.2, 0.3], "rotation": r})]
+    for o, want in made:
+        for g in (o.geometry, pickle.loads(pickle.dumps(o)).geometry):
+            assert set(g) == set(want)
+            for k, v in want.items():
+                assert g[k] == v if k == "type" else np.allclose(g[k], v, rtol=0, atol=1e-15), (k, g[k])
+    g = df.obstacle({"type": "sphere", "center": [0, 0, 0], "radius": 1}).geometry
+    assert g["radius"] == 1.0

@@ -258,3 +258,22 @@ def test_the_worst_case_search_equals_the_clis(cli, tmp_path):
                           ({"controller": "zone_stop"}, "controller: one of the campaign's controllers")]:
         with pytest.raises(ValueError, match=match):  # df.Error is a ValueError
             df.search_campaign(str(path), **kwargs)
+
+
+def test_a_stepped_simulation_shows_its_people_true_and_tracked():
+    from conftest import SOURCE
+    s = df.Simulation(str(SOURCE / "scenarios" / "two_people.yaml"), log=False)
+    # Before the first step: no truth yet, but the trackers watched the second before the start.
+    assert s.people == [] and len(s.tracked) == 2
+    s.step(750)  # 3 s: both walking, both seen
+    assert len(s.people) == 20 and all(o.type in ("capsule", "triangle", "sphere") for o in s.people)
+    tracked = s.tracked
+    assert len(tracked) == s.people_tracked == 2 and sorted(i for i, _ in tracked) == [0, 1]
+    for _, body in tracked:
+        assert [o.type for o in body].count("sphere") == 1 and len(body) == 10
+    # Each tracked head is near a true one (noise and latency apart).
+    head_true = [o.geometry["center"] for o in s.people if o.type == "sphere"]
+    head_seen = [o.geometry["center"] for _, body in tracked for o in body if o.type == "sphere"]
+    for h in head_seen:
+        assert min(np.linalg.norm(h - t) for t in head_true) < 0.5
+    assert s.people[0].geometry["a"].flags.writeable is False
