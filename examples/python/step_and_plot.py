@@ -28,12 +28,22 @@ args, _kernel_args = parser.parse_known_args()  # a notebook's kernel passes its
 os.makedirs(args.out, exist_ok=True)
 
 sim = df.Simulation(args.scenario, controller=args.controller, log=False)
-columns = ["t", "df", "clearance", "separation", "tool_speed", "speed_scale"]
+columns = ["t", "df", "clearance", "separation", "tool_speed", "speed_scale", "tool_x", "tool_y"]
 trace: Dict[str, List[float]] = {c: [] for c in columns}
 states: List[str] = []
 
-fig, (ax_field, ax_dist, ax_speed) = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
+fig = plt.figure(figsize=(12, 7))
+grid = fig.add_gridspec(3, 2, width_ratios=[2, 1])
+ax_field = fig.add_subplot(grid[0, 0])
+ax_dist = fig.add_subplot(grid[1, 0], sharex=ax_field)
+ax_speed = fig.add_subplot(grid[2, 0], sharex=ax_field)
+ax_top = fig.add_subplot(grid[:, 1])
 fig.suptitle(os.path.basename(args.scenario))
+
+
+def heads(bodies: List[df.Obstacle]) -> List[List[float]]:
+    """The (x, y) of each body's head sphere (m, base frame)."""
+    return [list(o.geometry["center"][:2]) for o in bodies if o.type == "sphere"]
 
 
 def draw() -> None:
@@ -52,6 +62,20 @@ def draw() -> None:
     for ax in (ax_field, ax_dist, ax_speed):
         ax.legend(loc="upper right", fontsize="small")
     ax_field.set_title(f"t = {sim.t:.2f} s, {sim.state}, {sim.people_tracked} tracked")
+    # Seen from above: the tool's path so far, where the people are and where they are seen.
+    ax_top.clear()
+    ax_top.plot(trace["tool_x"], trace["tool_y"], lw=0.8, label="tool")
+    true_heads = heads(sim.people)
+    seen_heads = heads([o for _, body in sim.tracked for o in body])
+    if true_heads:
+        ax_top.scatter(*zip(*true_heads), marker="o", label="person (truth)")
+    if seen_heads:
+        ax_top.scatter(*zip(*seen_heads), marker="x", label="person (tracked)")
+    ax_top.scatter([0.0], [0.0], marker="s", color="k", label="robot base")
+    ax_top.set_aspect("equal", adjustable="datalim")
+    ax_top.set_xlabel("x (m)")
+    ax_top.set_ylabel("y (m)")
+    ax_top.legend(loc="upper right", fontsize="small")
 
 
 # %% Step it: 0.1 s at a time, the figure redrawn every --every seconds
