@@ -115,7 +115,7 @@ void set_pair_counters(benchmark::State& state, const RobotModel& model, int n) 
 
 // The cloud through evaluate_cloud(): the vectorised fixed rule, the graded
 // integration near the links.
-void BM_FieldCloud(benchmark::State& state) {
+void field_cloud(benchmark::State& state, CloudPrecision precision) {
   Setup s(23);
   const int n = static_cast<int>(state.range(0));
   PointCloud cloud;
@@ -126,14 +126,21 @@ void BM_FieldCloud(benchmark::State& state) {
   forward_kinematics(s.model, s.data, s.qs[0]);
   compute_link_jacobians(s.model, s.data);
   CloudStats st;
+  CloudParams cp;
+  cp.precision = precision;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(field.evaluate_cloud(s.data, s.qds[0], cloud, {}, ws, r, false, &st));
+    benchmark::DoNotOptimize(field.evaluate_cloud(s.data, s.qds[0], cloud, cp, ws, r, false, &st));
     benchmark::DoNotOptimize(r.grad_df_qd.data());
   }
   set_pair_counters(state, s.model, n);
   state.counters["exact_share"] =
       static_cast<double>(st.exact) / static_cast<double>(st.exact + st.fast + st.cut);
 }
+
+void BM_FieldCloud(benchmark::State& state) { field_cloud(state, CloudPrecision::kDouble); }
+// The single-precision fast points (CloudPrecision::kFloat32): against
+// BM_FieldCloud of the same run.
+void BM_FieldCloudFloat32(benchmark::State& state) { field_cloud(state, CloudPrecision::kFloat32); }
 
 // Baseline: the same points as Point primitives through evaluate().
 void BM_FieldCloudAsPrimitives(benchmark::State& state) {
@@ -161,6 +168,14 @@ BENCHMARK(BM_FieldCloud)
     ->Arg(1000)
     ->Arg(10000)
     ->Arg(100000)
+    ->Arg(300000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FieldCloudFloat32)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Arg(300000)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FieldCloudAsPrimitives)
     ->Arg(100)

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 
+#include "danger_field_kinetic.hpp"
 #include "dangerfield/danger_field.hpp"
 #include "dangerfield/detail/assert.hpp"
 #include "target_clones.hpp"
@@ -41,6 +42,110 @@ NodeSums node_sums(const double* px, const double* py, const double* pz, const d
     vz += i3 * dz;
   }
   return {t0, s0, vx, vy, vz};
+}
+
+// kFloat32: the same sums at every node of `s` over all points (the cut and
+// exact ones weigh 0), in blocks that stay in L1 for all the nodes, each
+// block's sums in float lanes and the blocks' in double. A weight-0 point on
+// a node (d = 0) adds 0: the squared distance is kept above a floor.
+constexpr std::size_t kFloatBlock = 2048;
+constexpr std::size_t kMaxFastNodes = 2 * detail::kMaxPieceNodes;
+
+DANGERFIELD_X86_CLONES
+void node_sums_f32(const float* px, const float* py, const float* pz, const float* w, std::size_t n,
+                   const double* s, std::size_t nodes, double ex, double ey, double ez,
+                   NodeSums* out) noexcept {
+  for (std::size_t q = 0; q < nodes; ++q) out[q] = {0.0, 0.0, 0.0, 0.0, 0.0};
+  for (std::size_t b = 0; b < n; b += kFloatBlock) {
+    const std::size_t end = std::min(n, b + kFloatBlock);
+    for (std::size_t q = 0; q < nodes; ++q) {
+      const float sx = static_cast<float>(s[q] * ex), sy = static_cast<float>(s[q] * ey),
+                  sz = static_cast<float>(s[q] * ez);
+      float t0 = 0.0f, s0 = 0.0f, vx = 0.0f, vy = 0.0f, vz = 0.0f;
+#pragma omp simd reduction(+ : t0, s0, vx, vy, vz)
+      for (std::size_t k = b; k < end; ++k) {
+        const float dx = px[k] - sx, dy = py[k] - sy, dz = pz[k] - sz;
+        const float inv = 1.0f / std::sqrt(std::max(dx * dx + dy * dy + dz * dz, 1e-30f));
+        const float i1 = w[k] * inv, i2 = i1 * inv, i3 = i2 * inv;
+        t0 += i1;
+        s0 += i2;
+        vx += i3 * dx;
+        vy += i3 * dy;
+        vz += i3 * dz;
+      }
+      out[q].t0 += t0;
+      out[q].s0 += s0;
+      out[q].vx += vx;
+      out[q].vy += vy;
+      out[q].vz += vz;
+    }
+  }
+}
+
+// How kFloat32 sorted the points of one link (as Sorted; the fast ones are
+// all n, weighted 0 where they are not fast).
+struct SortedF32 {
+  std::size_t fast = 0, exact = 0;
+  double min_h2 = std::numeric_limits<double>::infinity();
+};
+
+DANGERFIELD_X86_CLONES
+SortedF32 sort_points_f32(const PointCloudView& cloud, const Segment& seg, const Vec3& e, double l2,
+                          double cut2, double near2, CloudWorkspace& ws) noexcept {
+  const double ax = seg.a.x(), ay = seg.a.y(), az = seg.a.z();
+  const float ex = static_cast<float>(e.x()), ey = static_cast<float>(e.y()),
+              ez = static_cast<float>(e.z()), inv_l2 = static_cast<float>(1.0 / l2);
+  const float cut2f = static_cast<float>(std::min(cut2, 1e30)),
+              near2f = static_cast<float>(std::min(near2, 1e30));
+  float* fx = ws.fx.data();
+  float* fy = ws.fy.data();
+  float* fz = ws.fz.data();
+  float* fw = ws.fw.data();
+  float* fh2 = ws.fh2.data();
+  const double* cx = cloud.x;
+  const double* cy = cloud.y;
+  const double* cz = cloud.z;
+  const double* cw = cloud.w;
+  const std::size_t n = cloud.size();
+  constexpr float inf = std::numeric_limits<float>::infinity();
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    // Relative to a in double first: far from the base, float keeps its digits.
+    const float px = static_cast<float>(cx[k] - ax), py = static_cast<float>(cy[k] - ay),
+                pz = static_cast<float>(cz[k] - az);
+    const float along = (px * ex + py * ey + pz * ez) * inv_l2;
+    const float t_low = along > 0.0f ? along : 0.0f;
+    const float t = t_low < 1.0f ? t_low : 1.0f;
+    const float hx = px - t * ex, hy = py - t * ey, hz = pz - t * ez;
+    const float h2 = hx * hx + hy * hy + hz * hz;
+    const float kept_h2 = h2 <= cut2f ? h2 : inf;
+    fx[k] = px;
+    fy[k] = py;
+    fz[k] = pz;
+    fw[k] = static_cast<float>(cw[k]);
+    fh2[k] = kept_h2;
+  }
+  // The weights of the points that are not fast set to 0 in a float-only
+  // pass (GCC 12 does not if-convert a select of a converted double).
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const float h2 = fh2[k];
+    fw[k] = (h2 >= near2f) & (h2 < inf) ? fw[k] : 0.0f;
+  }
+  // The exact points are few (near the axis): listed, the least distance
+  // found and the fast counted in a second pass.
+  SortedF32 r;
+  float min_h2 = inf;
+  std::size_t fast = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const float h2 = fh2[k];
+    min_h2 = h2 < min_h2 ? h2 : min_h2;
+    fast += h2 >= near2f && h2 < inf ? 1 : 0;
+    if (h2 < near2f) ws.exact[r.exact++] = static_cast<std::uint32_t>(k);
+  }
+  r.min_h2 = min_h2;
+  r.fast = fast;
+  return r;
 }
 
 }  // namespace
@@ -90,9 +195,10 @@ Sorted sort_points(const PointCloudView& cloud, const Segment& seg, const Vec3& 
 // The fixed rule, node by node over all fast points; split where the speed
 // along the link is least (the kinetic integrand's kink, the same for every
 // point), so that each piece is smooth. Adds to sdf, ddf and g.
-void add_fast_points(const CloudWorkspace& ws, std::size_t n_fast, const Vec3& e, const Vec3& va,
-                     const Vec3& vb, const CloudParams& cp, const FieldParams& prm,
-                     const GaussLegendre& rule, double& sdf, double& ddf,
+// `sums(index, s)` gives the node sums at the index-th node, at s.
+template <typename Sums>
+void add_fast_points(const Vec3& va, const Vec3& vb, const CloudParams& cp, const FieldParams& prm,
+                     const GaussLegendre& rule, const Sums& sums, double& sdf, double& ddf,
                      EndGradients& g) noexcept {
   const Vec3 dv = vb - va;
   const double dv2 = dv.squaredNorm();
@@ -103,12 +209,12 @@ void add_fast_points(const CloudWorkspace& ws, std::size_t n_fast, const Vec3& e
   const bool split =
       kink > 1e-6 && kink < 1.0 - 1e-6 && vmin < std::max(cp.exact_ratio, 0.2) * std::sqrt(dv2);
   const double pieces[2][2] = {{0.0, split ? kink : 1.0}, {kink, 1.0}};
+  std::size_t index = 0;
   for (int piece = 0; piece < (split ? 2 : 1); ++piece) {
     const double lo = pieces[piece][0], width = pieces[piece][1] - lo;
     for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
       const double s = lo + width * rule.nodes[q], wq = width * rule.weights[q];
-      const NodeSums sum = node_sums(ws.px.data(), ws.py.data(), ws.pz.data(), ws.w.data(), n_fast,
-                                     s, e.x(), e.y(), e.z());
+      const NodeSums sum = sums(index++, s);
       const Vec3 vsum(sum.vx, sum.vy, sum.vz);
       // Static, l1 = 1: k1/|d|, gradient k1 d/|d|^3 shared by a and b.
       sdf += prm.k1 * wq * sum.t0;
@@ -196,16 +302,48 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
     const double near = std::max(cp.exact_ratio * len, 2.0 * prm.d_min);
     const double near2 = fast_exponents ? near * near : std::numeric_limits<double>::infinity();
 
-    const Sorted sorted = sort_points(cloud, seg, e, l2, cut2, near2, ws);
+    EndGradients g;
+    Sorted sorted;
+    if (cp.precision == CloudPrecision::kFloat32) {
+      const SortedF32 f = sort_points_f32(cloud, seg, e, l2, cut2, near2, ws);
+      sorted = {f.fast, f.exact, f.min_h2};
+      if (f.fast > 0) {
+        // The nodes first (a pass that only records them), then their sums at once.
+        double s_nodes[kMaxFastNodes];
+        NodeSums sums[kMaxFastNodes];
+        double sdf_unused = 0.0, ddf_unused = 0.0;
+        EndGradients g_unused;
+        std::size_t nodes = 0;
+        add_fast_points(
+            va, vb, cp, prm, cloud_rule_,
+            [&](std::size_t q, double s) {
+              s_nodes[q] = s;
+              nodes = q + 1;
+              return NodeSums{0.0, 0.0, 0.0, 0.0, 0.0};
+            },
+            sdf_unused, ddf_unused, g_unused);
+        node_sums_f32(ws.fx.data(), ws.fy.data(), ws.fz.data(), ws.fw.data(), n, s_nodes, nodes,
+                      e.x(), e.y(), e.z(), sums);
+        add_fast_points(
+            va, vb, cp, prm, cloud_rule_, [&](std::size_t q, double) { return sums[q]; }, out.sdf,
+            out.ddf, g);
+      }
+    } else {
+      sorted = sort_points(cloud, seg, e, l2, cut2, near2, ws);
+      if (sorted.fast > 0)
+        add_fast_points(
+            va, vb, cp, prm, cloud_rule_,
+            [&](std::size_t, double s) {
+              return node_sums(ws.px.data(), ws.py.data(), ws.pz.data(), ws.w.data(), sorted.fast,
+                               s, e.x(), e.y(), e.z());
+            },
+            out.sdf, out.ddf, g);
+    }
     st.fast += static_cast<long>(sorted.fast);
     st.exact += static_cast<long>(sorted.exact);
     st.cut += static_cast<long>(n - sorted.fast - sorted.exact);
     if (std::isfinite(sorted.min_h2))
       min_clear = std::min(min_clear, std::sqrt(sorted.min_h2) - links[i].radius);
-
-    EndGradients g;
-    if (sorted.fast > 0)
-      add_fast_points(ws, sorted.fast, e, va, vb, cp, prm, cloud_rule_, out.sdf, out.ddf, g);
     add_exact_points(cloud, ws, sorted.exact, seg, va, vb, prm, rule_, out.sdf, out.ddf, g);
     out.grad_sdf_q.noalias() += data.link_jacobian_a[i].transpose() * g.ga;
     out.grad_sdf_q.noalias() += data.link_jacobian_b[i].transpose() * g.gb;

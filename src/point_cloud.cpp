@@ -44,13 +44,27 @@ bool PointCloudView::valid() const noexcept {
   return true;
 }
 
+const char* to_string(CloudPrecision precision) noexcept {
+  return precision == CloudPrecision::kFloat32 ? "float32" : "double";
+}
+
+bool cloud_precision_from_string(const std::string& name, CloudPrecision& out) noexcept {
+  for (const CloudPrecision p : {CloudPrecision::kDouble, CloudPrecision::kFloat32})
+    if (name == to_string(p)) {
+      out = p;
+      return true;
+    }
+  return false;
+}
+
 void CloudParams::validate() const {
   detail::require(cutoff_m > 0.0, "cutoff_m", "a value > 0 (m; infinity: no cut-off)", cutoff_m);
   detail::require(std::isfinite(exact_ratio) && exact_ratio >= 0.0, "exact_ratio",
                   "a finite value >= 0", exact_ratio);
 }
 
-CloudWorkspace::CloudWorkspace(std::size_t n) : capacity(n), px(n), py(n), pz(n), w(n), exact(n) {}
+CloudWorkspace::CloudWorkspace(std::size_t n)
+    : capacity(n), px(n), py(n), pz(n), w(n), exact(n), fx(n), fy(n), fz(n), fw(n), fh2(n) {}
 
 VoxelFilter::VoxelFilter(double voxel_m, std::size_t capacity)
     : voxel_(voxel_m), capacity_(capacity), keys_(capacity), order_(capacity) {

@@ -241,6 +241,15 @@ TEST(CliEval, CloudsAnswerLikeTheirPointsAndAreCounted) {
   EXPECT_NEAR(e["df"].get<double>(), df, 1e-12 * df);
   EXPECT_NEAR(c["df"].get<double>(), df, 2e-3 * df);
   EXPECT_NEAR(e["min_clearance"].get<double>(), o["min_clearance"].get<double>(), 1e-12);
+  // Single precision: the same pairs, the field within its bound of the double path.
+  const auto single =
+      run_cli("eval", head + R"("cloud_params":{"precision":"float32"},)" +
+                          R"("obstacles":[{"type":"cloud","points":[)" + points + "]}]}");
+  ASSERT_EQ(single.exit_code, 0) << single.err;
+  const auto f = nlohmann::json::parse(single.out);
+  EXPECT_EQ(f["cloud"], c["cloud"]);
+  EXPECT_NEAR(f["df"].get<double>(), c["df"].get<double>(), 1e-6 * c["df"].get<double>());
+  EXPECT_NE(f["df"].get<double>(), c["df"].get<double>());  // it did run in float
   // A voxel filter merges them: the weight is kept.
   const auto voxel = run_cli(
       "eval", head + R"("obstacles":[{"type":"cloud","voxel_m":0.1,"points":[)" + points + "]}]}");
@@ -262,6 +271,10 @@ TEST(CliEval, BadInputExitsWithTwoAndNamesTheKey) {
              "obstacles[0].points: expected a list of [x, y, z] (m)");
   expect_bad(R"({"q":[0,0,0,0,0,0],"cloud_params":{"cutoff_m":-1}})",
              "cloud_params.cutoff_m: expected a distance > 0 (m)");
+  expect_bad(R"({"q":[0,0,0,0,0,0],"cloud_params":{"precision":"half"}})",
+             "cloud_params.precision: expected \"double\" or \"float32\"");
+  expect_bad(R"({"q":[0,0,0,0,0,0],"cloud_params":{"precision":32}})",
+             "cloud_params.precision: expected \"double\" or \"float32\"");
   expect_bad(R"({"q": [0, 0, 0]})", "stdin: q: expected a list of 6 numbers, got 3");
   // JSON has no NaN or Inf; a number that overflows is how they arrive.
   expect_bad(R"({"q": [0, 0, 0, 0, 0, 1e999]})",

@@ -172,6 +172,68 @@ TEST(PointCloud, FixedRuleKineticPartMatchesAdaptiveIntegration) {
               worst_fast, worst_graded);
 }
 
+// CloudPrecision::kFloat32 against the double path on the same clouds: the
+// bound of docs/benchmarks.md ("Point clouds in single precision"), with
+// and without a cut-off, weights, points near the links (exact in both) and
+// a cloud far from the base (its coordinates made relative in double first).
+TEST(PointCloud, SinglePrecisionStaysWithinItsBoundOfTheDoublePath) {
+  Rng rng(32);
+  const DangerField field(irb140(), FieldParams{}, 0);
+  CloudWorkspace ws(20000);
+  FieldResult d = field.make_result(), f = field.make_result();
+  double worst_sdf = 0.0, worst_ddf = 0.0, worst_gs = 0.0, worst_gd = 0.0, worst_clear = 0.0;
+  for (int c = 0; c < test_count(60); ++c) {
+    const State s = random_state(rng);
+    const int n = rng.integer(1, 20000);
+    PointCloud cloud = random_cloud(rng, n);
+    if (c % 3 == 1)
+      for (double& w : cloud.w) w = rng.uniform(0.0, 5.0);
+    CloudParams dp;
+    if (c % 2 == 1) dp.cutoff_m = rng.uniform(0.2, 1.5);
+    CloudParams fp = dp;
+    fp.precision = CloudPrecision::kFloat32;
+    CloudStats ds, fs;
+    ASSERT_EQ(field.evaluate_cloud(s.data, s.qd, cloud, dp, ws, d, false, &ds), FieldStatus::kOk);
+    ASSERT_EQ(field.evaluate_cloud(s.data, s.qd, cloud, fp, ws, f, false, &fs), FieldStatus::kOk);
+    // The same points are exact, fast and cut but at the boundaries' rounding.
+    EXPECT_LE(std::abs(fs.exact - ds.exact), 2 + ds.exact / 1000) << c;
+    EXPECT_LE(std::abs(fs.cut - ds.cut), 2 + ds.cut / 1000) << c;
+    worst_sdf = std::max(worst_sdf, rel(f.sdf, d.sdf));
+    worst_ddf = std::max(worst_ddf, rel(f.ddf, d.ddf));
+    worst_gs = std::max(worst_gs, rel(f.grad_sdf_q, d.grad_sdf_q));
+    worst_gd = std::max(worst_gd, rel(f.grad_df_qd, d.grad_df_qd));
+    if (std::isfinite(d.min_clearance))
+      worst_clear = std::max(worst_clear, std::abs(f.min_clearance - d.min_clearance));
+  }
+  std::printf(
+      "float32 against double, worst relative error: SDF %.2e, DDF %.2e, dSDF/dq %.2e, "
+      "dDF/dqd %.2e; least clearance %.2e m\n",
+      worst_sdf, worst_ddf, worst_gs, worst_gd, worst_clear);
+  // Seen: 1.8e-8, 3.2e-8, 1.7e-7, 3.2e-8 and 6.6e-9 m over 60 clouds.
+  EXPECT_LT(worst_sdf, 1e-6);
+  EXPECT_LT(worst_ddf, 1e-6);
+  EXPECT_LT(worst_gs, 1e-5);
+  EXPECT_LT(worst_gd, 1e-5);
+  EXPECT_LT(worst_clear, 1e-7);
+  // Far from the base (10 km): the points' digits survive.
+  const Vec3 far(1e4, -1e4, 0.0);
+  RobotData moved(irb140());
+  const State s = random_state(rng);
+  PointCloud cloud = random_cloud(rng, 5000);
+  for (std::size_t k = 0; k < cloud.size(); ++k) {
+    cloud.x[k] += far.x();
+    cloud.y[k] += far.y();
+  }
+  moved = s.data;
+  for (Segment& l : moved.link_segments) l = {l.a + far, l.b + far};
+  CloudParams fp;
+  fp.precision = CloudPrecision::kFloat32;
+  ASSERT_EQ(field.evaluate_cloud(moved, s.qd, cloud, {}, ws, d), FieldStatus::kOk);
+  ASSERT_EQ(field.evaluate_cloud(moved, s.qd, cloud, fp, ws, f), FieldStatus::kOk);
+  EXPECT_LT(rel(f.sdf, d.sdf), 1e-6);
+  EXPECT_LT(rel(f.ddf, d.ddf), 1e-6);
+}
+
 TEST(PointCloud, GradientsMatchCentralDifferences) {
   Rng rng(3);
   const DangerField field(irb140(), FieldParams{}, 300);

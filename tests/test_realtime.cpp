@@ -207,8 +207,10 @@ TEST(RealTime, CloudFieldAndVoxelFilterAllocateNothing) {
     compute_link_jacobians(model, data);
     if (!voxels.filter(cloud, filtered)) sink += 1e9;
     CloudStats st;
+    CloudParams cp;  // both precisions, in turn
+    cp.precision = i % 2 == 0 ? CloudPrecision::kDouble : CloudPrecision::kFloat32;
     if (field.evaluate(data, qd, person, result) != FieldStatus::kOk ||
-        field.evaluate_cloud(data, qd, filtered, {}, ws, result, true, &st) != FieldStatus::kOk)
+        field.evaluate_cloud(data, qd, filtered, cp, ws, result, true, &st) != FieldStatus::kOk)
       sink += 1e9;
     sink += result.df + static_cast<double>(st.exact);
   }

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "dangerfield/geometry.hpp"
@@ -49,6 +50,20 @@ struct PointCloud {
   }
 };
 
+/// The arithmetic of evaluate_cloud()'s fast points (the fixed rule).
+enum class CloudPrecision {
+  kDouble,   ///< Double precision: the reference.
+  kFloat32,  ///< Single-precision lanes (twice as many per vector), summed in
+             ///< blocks of 2048 points and then in double; the points near a
+             ///< link stay exact in double. Error against kDouble:
+             ///< docs/benchmarks.md ("Point clouds in single precision").
+};
+
+/// "double" or "float32". Real-time safe.
+const char* to_string(CloudPrecision precision) noexcept;
+/// The precision a name gives; false (out unchanged) for another name.
+bool cloud_precision_from_string(const std::string& name, CloudPrecision& out) noexcept;
+
 /// How evaluate_cloud() treats the points of each link.
 struct CloudParams {
   /// Points further than this from a link's axis are skipped for that link
@@ -61,6 +76,7 @@ struct CloudParams {
   /// worst relative error seen is 1e-5 on SDF and dSDF/dq, 8e-4 on DDF and
   /// dDF/dqd (tests/test_point_cloud.cpp).
   double exact_ratio = 0.2;
+  CloudPrecision precision = CloudPrecision::kDouble;
   void validate() const;  ///< Throws Error naming the value.
 };
 
@@ -77,6 +93,9 @@ struct CloudWorkspace {
   std::size_t capacity;
   std::vector<double> px, py, pz, w;  // the fast points of one link, relative to its end a
   std::vector<std::uint32_t> exact;   // indices of its exact points
+  // kFloat32: every point relative to a, its weight where it is fast (else 0),
+  // its squared distance to the link.
+  std::vector<float> fx, fy, fz, fw, fh2;
 };
 
 /// Voxel down-sampling: one point per occupied voxel of edge `voxel_m`, at the

@@ -375,19 +375,25 @@ void bind_danger_field(py::module_& m) {
       .def(
           "evaluate",
           [](PyField& f, ArrayArg q, OptionalArrayArg qd, ObstaclesArg obstacles, CloudArg cloud,
-             double growth_m, double cutoff_m, double exact_ratio) {
+             double growth_m, double cutoff_m, double exact_ratio,
+             const std::string& cloud_precision) {
             CloudParams cp;
             cp.cutoff_m = cutoff_m;
             cp.exact_ratio = exact_ratio;
+            if (!cloud_precision_from_string(cloud_precision, cp.precision))
+              throw Error("cloud_precision",
+                          "\"double\" or \"float32\", got " + io::excerpt(cloud_precision));
             cp.validate();
             return evaluate(f, q, qd, obstacles, cloud_of(cloud), growth_m, cp);
           },
           py::arg("q"), py::arg("qd") = py::none(), py::arg("obstacles") = py::list(),
           py::arg("cloud") = py::none(), py::arg("growth_m") = 0.0,
           py::arg("cutoff_m") = std::numeric_limits<double>::infinity(),
-          py::arg("exact_ratio") = CloudParams{}.exact_ratio,
+          py::arg("exact_ratio") = CloudParams{}.exact_ratio, py::arg("cloud_precision") = "double",
           "The field at joints q (rad) and velocities qd (rad/s; None: zeros) against a list "
-          "of obstacles and an optional PointCloud, every primitive grown by growth_m (m). "
+          "of obstacles and an optional PointCloud, every primitive grown by growth_m (m); the "
+          "cloud's far points in \"double\" (the reference) or \"float32\" (about 3x faster, "
+          "relative error below 1e-6 on the field, 1e-5 on its gradients). "
           "Raises ValueError for NaN/Inf or more primitives than max_obstacles.")
       .def(
           "field_at",

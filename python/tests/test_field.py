@@ -420,3 +420,17 @@ def test_an_obstacles_geometry_is_what_made_it():
                 assert g[k] == v if k == "type" else np.allclose(g[k], v, rtol=0, atol=1e-15), (k, g[k])
     g = df.obstacle({"type": "sphere", "center": [0, 0, 0], "radius": 1}).geometry
     assert g["radius"] == 1.0
+
+
+def test_a_cloud_in_single_precision_is_within_its_bound():
+    robot = df.load_robot("irb140")
+    field = df.DangerField(robot, max_cloud_points=20000)
+    cloud = df.PointCloud(np.random.default_rng(7).uniform(-1, 1, (20000, 3)) + [0.3, 0.0, 0.6])
+    q, qd = np.array([0.3, 0.2, -0.1, 0.0, 0.5, 0.0]), np.full(6, 0.3)
+    d = field.evaluate(q, qd, cloud=cloud)
+    f = field.evaluate(q, qd, cloud=cloud, cloud_precision="float32")
+    assert f.sdf != d.sdf and abs(f.sdf - d.sdf) < 1e-6 * d.sdf and abs(f.ddf - d.ddf) < 1e-6 * d.ddf
+    assert np.max(np.abs(f.grad_sdf_q - d.grad_sdf_q)) < 1e-5 * np.max(np.abs(d.grad_sdf_q))
+    assert np.max(np.abs(f.grad_df_qd - d.grad_df_qd)) < 1e-5 * np.max(np.abs(d.grad_df_qd))
+    with pytest.raises(df.Error, match="cloud_precision: \"double\" or \"float32\", got 'half'"):
+        field.evaluate(q, cloud=cloud, cloud_precision="half")

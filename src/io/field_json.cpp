@@ -195,7 +195,7 @@ FieldQuery parse_field_query_header(const json& doc, const std::string& source) 
   if (doc.contains("params")) query.params = parse_field_params(doc.at("params"), source, "params");
   if (doc.contains("cloud_params")) {
     const json& c = doc.at("cloud_params");
-    only_keys(c, source, "cloud_params", {"cutoff_m", "exact_ratio"});
+    only_keys(c, source, "cloud_params", {"cutoff_m", "exact_ratio", "precision"});
     if (c.contains("cutoff_m")) {
       query.cloud_params.cutoff_m = number(c.at("cutoff_m"), source, "cloud_params.cutoff_m");
       if (!(query.cloud_params.cutoff_m > 0.0))
@@ -206,6 +206,12 @@ FieldQuery parse_field_query_header(const json& doc, const std::string& source) 
           number(c.at("exact_ratio"), source, "cloud_params.exact_ratio");
       if (!(query.cloud_params.exact_ratio >= 0.0))
         fail(source, "cloud_params.exact_ratio", "expected a value >= 0");
+    }
+    if (c.contains("precision")) {
+      const json& p = c.at("precision");
+      if (!p.is_string() ||
+          !cloud_precision_from_string(p.get<std::string>(), query.cloud_params.precision))
+        fail(source, "cloud_params.precision", "expected \"double\" or \"float32\"");
     }
   }
   return query;
