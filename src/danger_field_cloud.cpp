@@ -82,6 +82,23 @@ void node_sums_f32(const float* px, const float* py, const float* pz, const floa
   }
 }
 
+// Whether every coordinate and weight converts to float (|v| <= 1e30, so
+// that a point less its link's end does too; converting a larger double is
+// undefined). A cloud beyond that takes the double path.
+bool within_float_range(const PointCloudView& cloud) noexcept {
+  const double* x = cloud.x;
+  const double* y = cloud.y;
+  const double* z = cloud.z;
+  const double* w = cloud.w;
+  // One scalar pass (GCC 12 vectorises none of its reductions here): about
+  // 2 cycles a point, against the ~40 of the kernel.
+  for (std::size_t k = 0; k < cloud.size(); ++k)
+    if (!(std::abs(x[k]) <= 1e30 && std::abs(y[k]) <= 1e30 && std::abs(z[k]) <= 1e30 &&
+          std::abs(w[k]) <= 1e30))
+      return false;
+  return true;
+}
+
 // How kFloat32 sorted the points of one link (as Sorted; the fast ones are
 // all n, weighted 0 where they are not fast).
 struct SortedF32 {
@@ -286,6 +303,7 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
   const FieldParams& prm = params_;
   const bool fast_exponents = prm.lambda1 == 1.0 && prm.lambda2 == 1.0 && prm.lambda3 == 2.0;
   const double cut2 = cp.cutoff_m * cp.cutoff_m;
+  const bool single = cp.precision == CloudPrecision::kFloat32 && within_float_range(cloud);
   const auto& links = model_->links();
   double min_clear = out.min_clearance;
 
@@ -304,7 +322,7 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
 
     EndGradients g;
     Sorted sorted;
-    if (cp.precision == CloudPrecision::kFloat32) {
+    if (single) {
       const SortedF32 f = sort_points_f32(cloud, seg, e, l2, cut2, near2, ws);
       sorted = {f.fast, f.exact, f.min_h2};
       if (f.fast > 0) {

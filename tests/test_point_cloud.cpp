@@ -232,6 +232,17 @@ TEST(PointCloud, SinglePrecisionStaysWithinItsBoundOfTheDoublePath) {
   ASSERT_EQ(field.evaluate_cloud(moved, s.qd, cloud, fp, ws, f), FieldStatus::kOk);
   EXPECT_LT(rel(f.sdf, d.sdf), 1e-6);
   EXPECT_LT(rel(f.ddf, d.ddf), 1e-6);
+  // Beyond float's range (a point 1e35 m away, a weight of 1e31) the call
+  // takes the double path: the same bits, no undefined conversion.
+  for (const bool weight : {false, true}) {
+    PointCloud odd = random_cloud(rng, 100);
+    (weight ? odd.w[7] : odd.x[7]) = weight ? 1e31 : 1e35;
+    ASSERT_EQ(field.evaluate_cloud(s.data, s.qd, odd, {}, ws, d), FieldStatus::kOk);
+    ASSERT_EQ(field.evaluate_cloud(s.data, s.qd, odd, fp, ws, f), FieldStatus::kOk);
+    EXPECT_EQ(f.sdf, d.sdf);
+    EXPECT_EQ(f.ddf, d.ddf);
+    EXPECT_EQ(f.grad_df_qd, d.grad_df_qd);
+  }
 }
 
 TEST(PointCloud, GradientsMatchCentralDifferences) {
