@@ -82,89 +82,6 @@ void node_sums_f32(const float* px, const float* py, const float* pz, const floa
   }
 }
 
-// Whether every coordinate and weight converts to float (|v| <= 1e30, so
-// that a point less its link's end does too; converting a larger double is
-// undefined). A cloud beyond that takes the double path.
-bool within_float_range(const PointCloudView& cloud) noexcept {
-  const double* x = cloud.x;
-  const double* y = cloud.y;
-  const double* z = cloud.z;
-  const double* w = cloud.w;
-  // One scalar pass (GCC 12 vectorises none of its reductions here): about
-  // 2 cycles a point, against the ~40 of the kernel.
-  for (std::size_t k = 0; k < cloud.size(); ++k)
-    if (!(std::abs(x[k]) <= 1e30 && std::abs(y[k]) <= 1e30 && std::abs(z[k]) <= 1e30 &&
-          std::abs(w[k]) <= 1e30))
-      return false;
-  return true;
-}
-
-// How kFloat32 sorted the points of one link (as Sorted; the fast ones are
-// all n, weighted 0 where they are not fast).
-struct SortedF32 {
-  std::size_t fast = 0, exact = 0;
-  double min_h2 = std::numeric_limits<double>::infinity();
-};
-
-DANGERFIELD_X86_CLONES
-SortedF32 sort_points_f32(const PointCloudView& cloud, const Segment& seg, const Vec3& e, double l2,
-                          double cut2, double near2, CloudWorkspace& ws) noexcept {
-  const double ax = seg.a.x(), ay = seg.a.y(), az = seg.a.z();
-  const float ex = static_cast<float>(e.x()), ey = static_cast<float>(e.y()),
-              ez = static_cast<float>(e.z()), inv_l2 = static_cast<float>(1.0 / l2);
-  const float cut2f = static_cast<float>(std::min(cut2, 1e30)),
-              near2f = static_cast<float>(std::min(near2, 1e30));
-  float* fx = ws.fx.data();
-  float* fy = ws.fy.data();
-  float* fz = ws.fz.data();
-  float* fw = ws.fw.data();
-  float* fh2 = ws.fh2.data();
-  const double* cx = cloud.x;
-  const double* cy = cloud.y;
-  const double* cz = cloud.z;
-  const double* cw = cloud.w;
-  const std::size_t n = cloud.size();
-  constexpr float inf = std::numeric_limits<float>::infinity();
-#pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) {
-    // Relative to a in double first: far from the base, float keeps its digits.
-    const float px = static_cast<float>(cx[k] - ax), py = static_cast<float>(cy[k] - ay),
-                pz = static_cast<float>(cz[k] - az);
-    const float along = (px * ex + py * ey + pz * ez) * inv_l2;
-    const float t_low = along > 0.0f ? along : 0.0f;
-    const float t = t_low < 1.0f ? t_low : 1.0f;
-    const float hx = px - t * ex, hy = py - t * ey, hz = pz - t * ez;
-    const float h2 = hx * hx + hy * hy + hz * hz;
-    const float kept_h2 = h2 <= cut2f ? h2 : inf;
-    fx[k] = px;
-    fy[k] = py;
-    fz[k] = pz;
-    fw[k] = static_cast<float>(cw[k]);
-    fh2[k] = kept_h2;
-  }
-  // The weights of the points that are not fast set to 0 in a float-only
-  // pass (GCC 12 does not if-convert a select of a converted double).
-#pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) {
-    const float h2 = fh2[k];
-    fw[k] = (h2 >= near2f) & (h2 < inf) ? fw[k] : 0.0f;
-  }
-  // The exact points are few (near the axis): listed, the least distance
-  // found and the fast counted in a second pass.
-  SortedF32 r;
-  float min_h2 = inf;
-  std::size_t fast = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const float h2 = fh2[k];
-    min_h2 = h2 < min_h2 ? h2 : min_h2;
-    fast += h2 >= near2f && h2 < inf ? 1 : 0;
-    if (h2 < near2f) ws.exact[r.exact++] = static_cast<std::uint32_t>(k);
-  }
-  r.min_h2 = min_h2;
-  r.fast = fast;
-  return r;
-}
-
 }  // namespace
 
 namespace {
@@ -209,14 +126,98 @@ Sorted sort_points(const PointCloudView& cloud, const Segment& seg, const Vec3& 
   return r;
 }
 
-// The fixed rule, node by node over all fast points; split where the speed
-// along the link is least (the kinetic integrand's kink, the same for every
-// point), so that each piece is smooth. Adds to sdf, ddf and g.
-// `sums(index, s)` gives the node sums at the index-th node, at s.
-template <typename Sums>
-void add_fast_points(const Vec3& va, const Vec3& vb, const CloudParams& cp, const FieldParams& prm,
-                     const GaussLegendre& rule, const Sums& sums, double& sdf, double& ddf,
-                     EndGradients& g) noexcept {
+// Whether the cloud is valid (PointCloudView::valid()) and every coordinate
+// and weight converts to float (|v| <= 1e30, so that a point less its link's
+// end does too; converting a larger double is undefined), in the one scan of
+// the points. A valid cloud beyond that takes the double path.
+bool valid_within_float_range(const PointCloudView& cloud) noexcept {
+  if (cloud.size() > 0 &&
+      (cloud.x == nullptr || cloud.y == nullptr || cloud.z == nullptr || cloud.w == nullptr))
+    return false;
+  const double* x = cloud.x;
+  const double* y = cloud.y;
+  const double* z = cloud.z;
+  const double* w = cloud.w;
+  // Scalar (GCC 12 vectorises none of its reductions here): about 2 cycles a
+  // point, against the ~40 of the kernel. NaN fails every comparison.
+  for (std::size_t k = 0; k < cloud.size(); ++k)
+    if (!(std::abs(x[k]) <= 1e30 && std::abs(y[k]) <= 1e30 && std::abs(z[k]) <= 1e30 &&
+          w[k] >= 0.0 && w[k] <= 1e30))
+      return false;
+  return true;
+}
+
+// kFloat32's sort: every point relative to a in ws.fx, fy, fz, its weight in
+// ws.fw where it is fast (0 where it is cut or exact), the exact ones listed.
+DANGERFIELD_X86_CLONES
+Sorted sort_points_f32(const PointCloudView& cloud, const Segment& seg, const Vec3& e, double l2,
+                       double cut2, double near2, CloudWorkspace& ws) noexcept {
+  const double ax = seg.a.x(), ay = seg.a.y(), az = seg.a.z();
+  const float ex = static_cast<float>(e.x()), ey = static_cast<float>(e.y()),
+              ez = static_cast<float>(e.z()), inv_l2 = static_cast<float>(1.0 / l2);
+  const float cut2f = static_cast<float>(std::min(cut2, 1e30)),
+              near2f = static_cast<float>(std::min(near2, 1e30));
+  float* fx = ws.fx.data();
+  float* fy = ws.fy.data();
+  float* fz = ws.fz.data();
+  float* fw = ws.fw.data();
+  float* fh2 = ws.fh2.data();
+  const double* cx = cloud.x;
+  const double* cy = cloud.y;
+  const double* cz = cloud.z;
+  const double* cw = cloud.w;
+  const std::size_t n = cloud.size();
+  constexpr float inf = std::numeric_limits<float>::infinity();
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    // Relative to a in double first: far from the base, float keeps its digits.
+    const float px = static_cast<float>(cx[k] - ax), py = static_cast<float>(cy[k] - ay),
+                pz = static_cast<float>(cz[k] - az);
+    const float along = (px * ex + py * ey + pz * ez) * inv_l2;
+    const float t_low = along > 0.0f ? along : 0.0f;
+    const float t = t_low < 1.0f ? t_low : 1.0f;
+    const float hx = px - t * ex, hy = py - t * ey, hz = pz - t * ez;
+    const float h2 = hx * hx + hy * hy + hz * hz;
+    const float kept_h2 = h2 <= cut2f ? h2 : inf;
+    fx[k] = px;
+    fy[k] = py;
+    fz[k] = pz;
+    fw[k] = static_cast<float>(cw[k]);
+    fh2[k] = kept_h2;
+  }
+  // The weights of the points that are not fast set to 0 in a float-only
+  // pass (GCC 12 does not if-convert a select of a converted double).
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const float h2 = fh2[k];
+    fw[k] = (h2 >= near2f) & (h2 < inf) ? fw[k] : 0.0f;
+  }
+  // The exact points are few (near the axis): listed, the least distance
+  // found and the fast counted in a second pass.
+  Sorted r;
+  float min_h2 = inf;
+  std::size_t fast = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const float h2 = fh2[k];
+    min_h2 = h2 < min_h2 ? h2 : min_h2;
+    fast += h2 >= near2f && h2 < inf ? 1 : 0;
+    if (h2 < near2f) ws.exact[r.exact++] = static_cast<std::uint32_t>(k);
+  }
+  r.min_h2 = min_h2;
+  r.fast = fast;
+  return r;
+}
+
+// The fixed rule's nodes for one link: split where the speed along the link
+// is least (the kinetic integrand's kink, the same for every point), so that
+// each piece is smooth; 16 nodes, or 32 with the split.
+struct FastNodes {
+  std::size_t n = 0;
+  double s[kMaxFastNodes];   // where, along the link in [0, 1]
+  double wq[kMaxFastNodes];  // the rule's weight times the piece's width
+};
+FastNodes plan_fast_nodes(const Vec3& va, const Vec3& vb, const CloudParams& cp,
+                          const GaussLegendre& rule) noexcept {
   const Vec3 dv = vb - va;
   const double dv2 = dv.squaredNorm();
   const double kink = dv2 > 0.0 ? std::clamp(-va.dot(dv) / dv2, 0.0, 1.0) : 0.0;
@@ -226,27 +227,38 @@ void add_fast_points(const Vec3& va, const Vec3& vb, const CloudParams& cp, cons
   const bool split =
       kink > 1e-6 && kink < 1.0 - 1e-6 && vmin < std::max(cp.exact_ratio, 0.2) * std::sqrt(dv2);
   const double pieces[2][2] = {{0.0, split ? kink : 1.0}, {kink, 1.0}};
-  std::size_t index = 0;
+  FastNodes nodes;
   for (int piece = 0; piece < (split ? 2 : 1); ++piece) {
     const double lo = pieces[piece][0], width = pieces[piece][1] - lo;
-    for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
-      const double s = lo + width * rule.nodes[q], wq = width * rule.weights[q];
-      const NodeSums sum = sums(index++, s);
-      const Vec3 vsum(sum.vx, sum.vy, sum.vz);
-      // Static, l1 = 1: k1/|d|, gradient k1 d/|d|^3 shared by a and b.
-      sdf += prm.k1 * wq * sum.t0;
-      const Vec3 gs = (prm.k1 * wq) * vsum;
-      g.ga += (1.0 - s) * gs;
-      g.gb += s * gs;
-      // Kinetic, l2 = 1, l3 = 2: k2 |d|^-2 (|v| + u.v), d/dv = v/|v| + u.
-      const Vec3 v = (1.0 - s) * va + s * vb;
-      const double nv = v.norm();
-      ddf += prm.k2 * wq * (nv * sum.s0 + vsum.dot(v));
-      Vec3 dk = (prm.k2 * wq) * vsum;
-      if (nv > 0.0) dk += (prm.k2 * wq * sum.s0 / nv) * v;
-      g.kin += dk;
-      g.kin_s += s * dk;
+    for (std::size_t q = 0; q < rule.nodes.size(); ++q, ++nodes.n) {
+      nodes.s[nodes.n] = lo + width * rule.nodes[q];
+      nodes.wq[nodes.n] = width * rule.weights[q];
     }
+  }
+  return nodes;
+}
+
+// The fixed rule over all fast points, given the sums at each node. Adds to
+// sdf, ddf and g.
+void add_fast_points(const FastNodes& nodes, const NodeSums* sums, const Vec3& va, const Vec3& vb,
+                     const FieldParams& prm, double& sdf, double& ddf, EndGradients& g) noexcept {
+  for (std::size_t q = 0; q < nodes.n; ++q) {
+    const double s = nodes.s[q], wq = nodes.wq[q];
+    const NodeSums& sum = sums[q];
+    const Vec3 vsum(sum.vx, sum.vy, sum.vz);
+    // Static, l1 = 1: k1/|d|, gradient k1 d/|d|^3 shared by a and b.
+    sdf += prm.k1 * wq * sum.t0;
+    const Vec3 gs = (prm.k1 * wq) * vsum;
+    g.ga += (1.0 - s) * gs;
+    g.gb += s * gs;
+    // Kinetic, l2 = 1, l3 = 2: k2 |d|^-2 (|v| + u.v), d/dv = v/|v| + u.
+    const Vec3 v = (1.0 - s) * va + s * vb;
+    const double nv = v.norm();
+    ddf += prm.k2 * wq * (nv * sum.s0 + vsum.dot(v));
+    Vec3 dk = (prm.k2 * wq) * vsum;
+    if (nv > 0.0) dk += (prm.k2 * wq * sum.s0 / nv) * v;
+    g.kin += dk;
+    g.kin_s += s * dk;
   }
 }
 
@@ -298,12 +310,13 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
   st = {};
   const std::size_t n = cloud.size();
   if (n > ws.capacity) return FieldStatus::kTooManyObstacles;
-  if (!qd.allFinite() || !cloud.valid() || !(cp.cutoff_m > 0.0))
+  // Single precision where the points allow it; their check is then the validity's too.
+  const bool single = cp.precision == CloudPrecision::kFloat32 && valid_within_float_range(cloud);
+  if (!qd.allFinite() || !(single || cloud.valid()) || !(cp.cutoff_m > 0.0))
     return FieldStatus::kNonFiniteInput;
   const FieldParams& prm = params_;
   const bool fast_exponents = prm.lambda1 == 1.0 && prm.lambda2 == 1.0 && prm.lambda3 == 2.0;
   const double cut2 = cp.cutoff_m * cp.cutoff_m;
-  const bool single = cp.precision == CloudPrecision::kFloat32 && within_float_range(cloud);
   const auto& links = model_->links();
   double min_clear = out.min_clearance;
 
@@ -320,42 +333,23 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
     const double near = std::max(cp.exact_ratio * len, 2.0 * prm.d_min);
     const double near2 = fast_exponents ? near * near : std::numeric_limits<double>::infinity();
 
+    // The points sorted, then the fixed rule's sums at its nodes over the
+    // fast ones: in double node by node, or in float at all nodes at once.
+    const Sorted sorted = single ? sort_points_f32(cloud, seg, e, l2, cut2, near2, ws)
+                                 : sort_points(cloud, seg, e, l2, cut2, near2, ws);
     EndGradients g;
-    Sorted sorted;
-    if (single) {
-      const SortedF32 f = sort_points_f32(cloud, seg, e, l2, cut2, near2, ws);
-      sorted = {f.fast, f.exact, f.min_h2};
-      if (f.fast > 0) {
-        // The nodes first (a pass that only records them), then their sums at once.
-        double s_nodes[kMaxFastNodes];
-        NodeSums sums[kMaxFastNodes];
-        double sdf_unused = 0.0, ddf_unused = 0.0;
-        EndGradients g_unused;
-        std::size_t nodes = 0;
-        add_fast_points(
-            va, vb, cp, prm, cloud_rule_,
-            [&](std::size_t q, double s) {
-              s_nodes[q] = s;
-              nodes = q + 1;
-              return NodeSums{0.0, 0.0, 0.0, 0.0, 0.0};
-            },
-            sdf_unused, ddf_unused, g_unused);
-        node_sums_f32(ws.fx.data(), ws.fy.data(), ws.fz.data(), ws.fw.data(), n, s_nodes, nodes,
+    if (sorted.fast > 0) {
+      const FastNodes nodes = plan_fast_nodes(va, vb, cp, cloud_rule_);
+      NodeSums sums[kMaxFastNodes];
+      if (single) {
+        node_sums_f32(ws.fx.data(), ws.fy.data(), ws.fz.data(), ws.fw.data(), n, nodes.s, nodes.n,
                       e.x(), e.y(), e.z(), sums);
-        add_fast_points(
-            va, vb, cp, prm, cloud_rule_, [&](std::size_t q, double) { return sums[q]; }, out.sdf,
-            out.ddf, g);
+      } else {
+        for (std::size_t q = 0; q < nodes.n; ++q)
+          sums[q] = node_sums(ws.px.data(), ws.py.data(), ws.pz.data(), ws.w.data(), sorted.fast,
+                              nodes.s[q], e.x(), e.y(), e.z());
       }
-    } else {
-      sorted = sort_points(cloud, seg, e, l2, cut2, near2, ws);
-      if (sorted.fast > 0)
-        add_fast_points(
-            va, vb, cp, prm, cloud_rule_,
-            [&](std::size_t, double s) {
-              return node_sums(ws.px.data(), ws.py.data(), ws.pz.data(), ws.w.data(), sorted.fast,
-                               s, e.x(), e.y(), e.z());
-            },
-            out.sdf, out.ddf, g);
+      add_fast_points(nodes, sums, va, vb, prm, out.sdf, out.ddf, g);
     }
     st.fast += static_cast<long>(sorted.fast);
     st.exact += static_cast<long>(sorted.exact);

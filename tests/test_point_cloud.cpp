@@ -243,6 +243,14 @@ TEST(PointCloud, SinglePrecisionStaysWithinItsBoundOfTheDoublePath) {
     EXPECT_EQ(f.ddf, d.ddf);
     EXPECT_EQ(f.grad_df_qd, d.grad_df_qd);
   }
+  // An invalid cloud is refused as in double: NaN, infinity, a negative weight.
+  for (int bad = 0; bad < 3; ++bad) {
+    PointCloud odd = random_cloud(rng, 100);
+    if (bad == 0) odd.y[3] = std::numeric_limits<double>::quiet_NaN();
+    if (bad == 1) odd.z[3] = std::numeric_limits<double>::infinity();
+    if (bad == 2) odd.w[3] = -1.0;
+    EXPECT_EQ(field.evaluate_cloud(s.data, s.qd, odd, fp, ws, f), FieldStatus::kNonFiniteInput);
+  }
 }
 
 TEST(PointCloud, GradientsMatchCentralDifferences) {

@@ -78,6 +78,12 @@ struct PyFieldResult {
   py::object grad_sdf_q_array, grad_df_qd_array, pairs_dict;  // made once, then kept
 };
 
+// A result's array, made read-only on first reading and then kept.
+NDArrayResult cached_array(py::object& slot, const VecX& values) {
+  if (!slot) slot = read_only(to_array(values));
+  return NDArrayResult(slot);
+}
+
 PyFieldResult copy_result(const FieldResult& r,
                           std::shared_ptr<const std::vector<std::string>> link_names) {
   return {r.sdf,
@@ -325,17 +331,11 @@ void bind_cloud_and_result(py::module_& m) {
       .def_readonly("df", &PyFieldResult::df, "The danger field sdf + ddf (eq. 4).")
       .def_property_readonly(
           "grad_sdf_q",
-          [](PyFieldResult& r) {
-            if (!r.grad_sdf_q_array) r.grad_sdf_q_array = read_only(to_array(r.grad_sdf_q));
-            return NDArrayResult(r.grad_sdf_q_array);
-          },
+          [](PyFieldResult& r) { return cached_array(r.grad_sdf_q_array, r.grad_sdf_q); },
           "dSDF/dq (per rad or m), a read-only (dof,) array.")
       .def_property_readonly(
           "grad_df_qd",
-          [](PyFieldResult& r) {
-            if (!r.grad_df_qd_array) r.grad_df_qd_array = read_only(to_array(r.grad_df_qd));
-            return NDArrayResult(r.grad_df_qd_array);
-          },
+          [](PyFieldResult& r) { return cached_array(r.grad_df_qd_array, r.grad_df_qd); },
           "dDF/dqd (per rad/s or m/s), a read-only (dof,) array.")
       .def_readonly("min_clearance", &PyFieldResult::min_clearance,
                     "The least clearance, link surface to obstacle surface (m; inf: none).")

@@ -1113,10 +1113,9 @@ std::vector<TrackerFrame> people_frames(const Scenario& sc) {
   const std::function<void(const TrackerFrame&)> record = [&](const TrackerFrame& f) {
     frames.push_back(f);
   };
-  // The people and their trackers alone, the tool where the arm starts.
-  Scenario alone = sc;
-  alone.replay.clear();
-  PersonSource people(alone, record);
+  // The people and their trackers alone, the tool where the arm starts (a
+  // scenario's reader makes synthetic people or a replay, never both).
+  PersonSource people(sc, record);
   RobotData data(*sc.model);
   forward_kinematics(*sc.model, data, sc.start_q);
   const Vec3 tool = tool_pose(*sc.model, data).translation();
