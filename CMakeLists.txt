@@ -192,14 +192,17 @@ add_library(dangerfield_drivers
   src/drivers/egm_server.cpp
   src/drivers/egm_session.cpp
   src/drivers/netft.cpp
+  src/drivers/rtde.cpp
   src/drivers/skeleton_receiver.cpp
+  src/drivers/tcp.cpp
   src/drivers/udp.cpp)
 add_library(dangerfield::drivers ALIAS dangerfield_drivers)
 target_link_libraries(dangerfield_drivers PUBLIC dangerfield_io dangerfield_egm_proto
   PRIVATE $<BUILD_INTERFACE:dangerfield_warnings>)
 
 # Simulated peers (fake robot, later fake sensor and person) for tests and demos.
-add_library(dangerfield_peers src/peers/fake_robot.cpp src/peers/fake_sensors.cpp)
+add_library(dangerfield_peers src/peers/fake_robot.cpp src/peers/fake_sensors.cpp
+  src/peers/fake_ur.cpp)
 add_library(dangerfield::peers ALIAS dangerfield_peers)
 target_link_libraries(dangerfield_peers PUBLIC dangerfield_drivers dangerfield_sim
   PRIVATE $<BUILD_INTERFACE:dangerfield_warnings>)

@@ -8,11 +8,11 @@ ASAN_BUILD := build-asan
 RELEASE_BUILD := build-release
 FUZZ_BUILD := build-fuzz
 FUZZ_SECONDS ?= 15
-FUZZ_TARGETS ?= egm rdt skeleton config eval
+FUZZ_TARGETS ?= egm rdt rtde skeleton config eval
 CMAKE_COMMON := -DDANGERFIELD_WERROR=$(WERROR)
 DANGERFIELD := $(RELEASE_BUILD)/apps/dangerfield
 
-.PHONY: all deps build test test-asan fuzz release demo cell-demo bench format clean
+.PHONY: all deps build test test-asan fuzz release demo cell-demo cell-demo-ur bench format clean
 
 all: build
 
@@ -48,7 +48,7 @@ fuzz: deps
 	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DDANGERFIELD_FUZZ=ON -DDANGERFIELD_BUILD_TESTS=OFF -DDANGERFIELD_BUILD_BENCH=OFF \
 	  -DDANGERFIELD_WERROR=OFF
-	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_egm fuzz_rdt fuzz_skeleton fuzz_config fuzz_eval
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_egm fuzz_rdt fuzz_rtde fuzz_skeleton fuzz_config fuzz_eval
 	set -e; for t in $(FUZZ_TARGETS); do \
 	  mkdir -p $(FUZZ_BUILD)/corpus/$$t; cp -n fuzz/corpus/$$t/* $(FUZZ_BUILD)/corpus/$$t/ 2>/dev/null || true; \
 	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
@@ -75,6 +75,10 @@ demo: release
 # `dangerfield run` against the simulated robot, F/T sensor and tracker (about 2 minutes).
 cell-demo: release
 	DANGERFIELD=$(DANGERFIELD) ./scripts/run_fake_cell.sh demo_out/cell
+
+# The same with the simulated UR5e over RTDE (fake-ur), into demo_out/cell-ur/.
+cell-demo-ur: release
+	DANGERFIELD=$(DANGERFIELD) ./scripts/run_fake_cell_ur.sh demo_out/cell-ur
 
 bench: release
 	$(RELEASE_BUILD)/bench/dangerfield_bench --benchmark_repetitions=5 \

@@ -17,6 +17,7 @@
 #include "dangerfield/io/skeleton_json.hpp"
 #include "dangerfield/peers/fake_robot.hpp"
 #include "dangerfield/peers/fake_sensors.hpp"
+#include "dangerfield/peers/fake_ur.hpp"
 #include "dangerfield/sim/simulator.hpp"
 
 namespace dangerfield::app {
@@ -44,6 +45,15 @@ drivers::UdpEndpoint endpoint(const std::string& option, const std::string& text
   }
 }
 
+// A fake robot's --q0-deg (rad; empty: all zero), one value per joint.
+VecX start_joints(const std::vector<double>& q0_deg, const RobotModel& model) {
+  if (q0_deg.empty()) return VecX();
+  if (static_cast<int>(q0_deg.size()) != model.dof())
+    throw CLI::ValidationError("--q0-deg", "expected " + std::to_string(model.dof()) +
+                                               " values, got " + std::to_string(q0_deg.size()));
+  return Eigen::Map<const VecX>(q0_deg.data(), model.dof()) * (M_PI / 180.0);
+}
+
 void write_file(const std::string& path, const std::string& text) {
   std::ofstream f(path);
   f << text << "\n";
@@ -63,9 +73,14 @@ int run_cell(const std::string& config_path, const std::string& log_dir, double 
     transitions << "t_s,from,to,reason,df,cycle,waypoint\n";
   }
   cell::CellRunner runner(config, cycles_csv);
-  std::fprintf(stderr, "run: %s, EGM on %s:%u (allowed: %zu address(es))", config.file.c_str(),
-               config.egm.server.bind.address.c_str(), runner.egm_port(),
-               config.egm.server.allowed.size());
+  if (config.protocol == cell::RobotProtocol::kRtde)
+    std::fprintf(stderr, "run: %s, RTDE to %s:%u (program to port %u)", config.file.c_str(),
+                 config.rtde.client.controller.address.c_str(), config.rtde.client.controller.port,
+                 config.rtde.client.script_port);
+  else
+    std::fprintf(stderr, "run: %s, EGM on %s:%u (allowed: %zu address(es))", config.file.c_str(),
+                 config.egm.server.bind.address.c_str(), runner.egm_port(),
+                 config.egm.server.allowed.size());
   if (config.tracker)
     std::fprintf(stderr, ", tracker on %s:%u", config.tracker->bind.address.c_str(),
                  runner.tracker_port());
@@ -103,7 +118,8 @@ int run_cell(const std::string& config_path, const std::string& log_dir, double 
 
 CellCommands::CellCommands(CLI::App& app) {
   run_ = app.add_subcommand(
-      "run", "The real-time loop against a robot (ABB EGM), a Net F/T and a body tracker");
+      "run",
+      "The real-time loop against a robot (ABB EGM or UR RTDE), a Net F/T and a body tracker");
   run_->add_option("--config", config_, "Cell file (YAML; keys: docs/formats.md)")->required();
   run_->add_option("--log", log_dir_,
                    "Directory for run_stats.json, cycles.csv (every cycle) and transitions.csv");
@@ -152,6 +168,42 @@ CellCommands::CellCommands(CLI::App& app) {
   fake_robot_->add_option("--seed", seed_, "Random seed")->check(CLI::NonNegativeNumber);
   fake_robot_->add_option("--report", report_, "Write the report (JSON) to this file");
 
+  fake_ur_ = app.add_subcommand(
+      "fake-ur",
+      "A simulated UR e-Series controller: RTDE v2 on the 500 Hz clock, the script port, the "
+      "servo program's keep-alive stop, a servo lag, faults");
+  fake_ur_->add_option("--robot", ur_robot_, "Robot name or YAML (6 joints)")
+      ->capture_default_str();
+  fake_ur_->add_option("--rtde", ur_rtde_, "Our RTDE port (ADDRESS:PORT)")->capture_default_str();
+  fake_ur_->add_option("--script", ur_script_, "Our script port (ADDRESS:PORT)")
+      ->capture_default_str();
+  fake_ur_->add_option("--duration", ur_duration_s_, "Seconds to run")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  fake_ur_->add_option("--q0-deg", ur_q0_deg_, "Start joints (deg, comma separated)")
+      ->delimiter(',');
+  fake_ur_->add_option("--protective-stop-at", ur_protective_at_s_,
+                       "A protective stop at this time (s): the program ends");
+  fake_ur_->add_option("--protective-stop", ur_protective_s_, "... lasting this long (s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  fake_ur_->add_option("--speed-scaling", ur_speed_scaling_, "The speed slider, [0, 1]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  fake_ur_->add_option("--speed-scaling-at", ur_speed_scaling_at_s_, "... from this time (s)")
+      ->check(CLI::NonNegativeNumber);
+  fake_ur_->add_option("--drop-at", ur_drop_at_s_, "Close the RTDE connection at this time (s)");
+  fake_ur_->add_option("--stall-at", ur_stall_at_s_, "Send no state from this time (s)");
+  fake_ur_->add_option("--stall", ur_stall_s_, "... for this long (s)")
+      ->check(CLI::NonNegativeNumber);
+  fake_ur_->add_option("--garbage-at", ur_garbage_at_s_, "Send a broken header at this time (s)");
+  fake_ur_
+      ->add_option("--registers-in-use-below", ur_in_use_below_,
+                   "Input registers below this are held by another client (IN_USE)")
+      ->check(CLI::Range(0, 48))
+      ->capture_default_str();
+  fake_ur_->add_option("--report", ur_report_, "Write the report (JSON) to this file");
+
   fake_ft_ = app.add_subcommand(
       "fake-ft", "A simulated ATI Net F/T: answers RDT requests and streams records");
   fake_ft_->add_option("--bind", ft_bind_, "Our address (ADDRESS:PORT)")->capture_default_str();
@@ -199,6 +251,7 @@ int CellCommands::run() const {
   if (fake_robot_->parsed()) return fake_robot();
   if (fake_ft_->parsed()) return fake_ft();
   if (fake_person_->parsed()) return fake_person();
+  if (fake_ur_->parsed()) return fake_ur();
   return -1;
 }
 
@@ -209,12 +262,7 @@ int CellCommands::fake_robot() const {
   p.pc = endpoint("--pc", pc_);
   p.bind = endpoint("--bind", robot_bind_);
   p.duration_s = robot_duration_s_;
-  if (!q0_deg_.empty()) {
-    if (static_cast<int>(q0_deg_.size()) != model.dof())
-      throw CLI::ValidationError("--q0-deg", "expected " + std::to_string(model.dof()) +
-                                                 " values, got " + std::to_string(q0_deg_.size()));
-    p.q0 = Eigen::Map<const VecX>(q0_deg_.data(), model.dof()) * (M_PI / 180.0);
-  }
+  p.q0 = start_joints(q0_deg_, model);
   p.loss = loss_;
   p.duplicate = duplicate_;
   p.reorder = reorder_;
@@ -234,6 +282,36 @@ int CellCommands::fake_robot() const {
   const peers::FakeRobotReport r = peers::run_fake_robot(model, p, &g_stop);
   std::printf("%s\n", r.to_json().c_str());
   if (!report_.empty()) write_file(report_, r.to_json());
+  return 0;
+}
+
+// `dangerfield fake-ur`: the simulated UR controller with its faults.
+int CellCommands::fake_ur() const {
+  const RobotModel model = io::load_robot(ur_robot_);
+  if (model.dof() != 6)
+    throw CLI::ValidationError("--robot", model.name() + " has " + std::to_string(model.dof()) +
+                                              " joints; a UR arm has 6");
+  peers::FakeUrParams p;
+  p.rtde = endpoint("--rtde", ur_rtde_);
+  p.script = endpoint("--script", ur_script_);
+  p.duration_s = ur_duration_s_;
+  p.q0 = start_joints(ur_q0_deg_, model);
+  p.protective_stop_at_s = ur_protective_at_s_;
+  p.protective_stop_s = ur_protective_s_;
+  p.speed_scaling = ur_speed_scaling_;
+  p.speed_scaling_at_s = ur_speed_scaling_at_s_;
+  p.drop_at_s = ur_drop_at_s_;
+  p.stall_at_s = ur_stall_at_s_;
+  p.stall_s = ur_stall_s_;
+  p.garbage_at_s = ur_garbage_at_s_;
+  p.registers_in_use_below = ur_in_use_below_;
+  install_signal_handlers();
+  std::fprintf(stderr, "fake-ur: %s, RTDE on %s:%u, script port %u, for %.1f s\n",
+               model.name().c_str(), p.rtde.address.c_str(), p.rtde.port, p.script.port,
+               p.duration_s);
+  const peers::FakeUrReport r = peers::run_fake_ur(model, p, &g_stop);
+  std::printf("%s\n", r.to_json().c_str());
+  if (!ur_report_.empty()) write_file(ur_report_, r.to_json());
   return 0;
 }
 

@@ -1,5 +1,5 @@
 // `dangerfield run` and the simulated devices it can run against:
-// `fake-robot`, `fake-ft`, `fake-person`.
+// `fake-robot`, `fake-ur`, `fake-ft`, `fake-person`.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -10,7 +10,7 @@
 
 namespace dangerfield::app {
 
-/// Adds the four subcommands to `app`; run() runs whichever was parsed and
+/// Adds the five subcommands to `app`; run() runs whichever was parsed and
 /// returns its exit code, or -1 if none of them was. Bad options throw
 /// CLI::ValidationError (exit code 2).
 class CellCommands {
@@ -22,7 +22,9 @@ class CellCommands {
   int fake_robot() const;
   int fake_ft() const;
   int fake_person() const;
-  CLI::App *run_ = nullptr, *fake_robot_ = nullptr, *fake_ft_ = nullptr, *fake_person_ = nullptr;
+  int fake_ur() const;
+  CLI::App *run_ = nullptr, *fake_robot_ = nullptr, *fake_ft_ = nullptr, *fake_person_ = nullptr,
+           *fake_ur_ = nullptr;
   // run
   std::string config_, log_dir_;
   double duration_s_ = -1.0;
@@ -41,6 +43,14 @@ class CellCommands {
          counts_per_torque_ = 1e6;
   std::vector<double> ft_offset_;
   std::vector<std::vector<double>> pushes_;  // each FROM_S,TO_S,fx,fy,fz
+  // fake-ur
+  std::string ur_robot_ = "ur5e", ur_rtde_ = "127.0.0.1:30004", ur_script_ = "127.0.0.1:30002",
+              ur_report_;
+  std::vector<double> ur_q0_deg_;
+  double ur_duration_s_ = 10.0, ur_protective_at_s_ = -1.0, ur_protective_s_ = 1.0,
+         ur_speed_scaling_ = 1.0, ur_speed_scaling_at_s_ = 0.0, ur_drop_at_s_ = -1.0,
+         ur_stall_at_s_ = -1.0, ur_stall_s_ = 0.0, ur_garbage_at_s_ = -1.0;
+  int ur_in_use_below_ = 24;
   // fake-person
   std::string person_to_ = "127.0.0.1:5005", person_bind_ = "127.0.0.1:5006", person_source_,
               person_layout_ = "nite15";

@@ -1,6 +1,6 @@
-# libFuzzer targets (clang only; `make fuzz`): the three device parsers, the
+# libFuzzer targets (clang only; `make fuzz`): the four device parsers, the
 # scenario and cell readers, and eval's JSON.
-foreach(target egm rdt skeleton config eval)
+foreach(target egm rdt rtde skeleton config eval)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE dangerfield::drivers)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

@@ -209,6 +209,7 @@ TrajectoryGenerator::TrajectoryGenerator(const RobotModel& model, GeneratorParam
                                          ", got " + std::to_string(params_.limits.position_margin));
   v_max_ = model.velocity_limits() * params_.limits.velocity_scale;
   a_max_ = model.acceleration_limits() * params_.limits.acceleration_scale;
+  scale_rate_ = 0.5 * (a_max_.array() / v_max_.array()).minCoeff();
   q_ = VecX::Zero(n);
   qd_ = VecX::Zero(n);
   contact_jacobian_ = Matrix3X::Zero(3, n);
@@ -321,7 +322,7 @@ bool TrajectoryGenerator::integrate(GeneratorOutput& out, double h) noexcept {
   for (int k = 0; k < model_->dof(); ++k) {
     bool feasible = true;
     const double a = limit_acceleration(q_[k], qd_[k], out.qdd_requested[k], lower_[k], upper_[k],
-                                        v_max_[k], a_max_[k], h, &feasible);
+                                        v_max_[k] * limit_scale_, a_max_[k], h, &feasible);
     feasible_all = feasible_all && feasible;
     out.limited = out.limited || a != out.qdd_requested[k];
     out.qdd[k] = a;
@@ -553,6 +554,7 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
       (input.has_joint_target && !joint_target_valid(input)) ||
       !(std::isfinite(input.obstacle_growth_m) && input.obstacle_growth_m >= 0.0) ||
       !per_obstacle_valid(input) ||
+      !(input.velocity_limit_scale > 0.0 && input.velocity_limit_scale <= 1.0) ||
       (ssm_ && !input.hand_guiding && !input.obstacles.empty() && input.ssm_obstacles.empty() &&
        !(std::isfinite(input.ssm_data_age_s) && input.ssm_data_age_s >= 0.0)))
     status = GeneratorStatus::kInvalidInput;
@@ -566,6 +568,9 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
     return status;
   }
 
+  // The speed slider: down at most as fast as the arm brakes, up at once.
+  limit_scale_ =
+      std::max(input.velocity_limit_scale, limit_scale_ - scale_rate_ * params_.period_s);
   const double h = params_.period_s / params_.substeps;
   if (hold_next_) {
     // First reference of a session: exactly the reset state.

@@ -142,6 +142,8 @@ const char* to_string(TransitionReason reason) noexcept {
       return "S >= S_p again, the field falling: resumed under the SSM guard";
     case TransitionReason::kPushEnded:
       return "the guiding hand let go: resumed under the SSM guard";
+    case TransitionReason::kRobotStop:
+      return "the robot's own safety system stopped it (protective or safeguard stop)";
   }
   return "unknown";
 }
@@ -335,6 +337,9 @@ void Supervisor::count_fault(TransitionReason reason) noexcept {
     case TransitionReason::kFirstSeenInside:
       ++faults_.first_seen_inside;
       break;
+    case TransitionReason::kRobotStop:
+      ++faults_.robot_stop;
+      break;
     default:
       ++faults_.invalid_input;
       break;
@@ -516,6 +521,7 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
   gin_.cloud = in.cloud;
   gin_.static_obstacles = in.static_obstacles;
   gin_.h_ext = in.h_ext_stale ? Vec6::Zero() : in.h_ext;  // a stale reading is not used
+  gin_.velocity_limit_scale = in.velocity_limit_scale;
 }
 
 SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& out) noexcept {

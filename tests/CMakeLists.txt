@@ -69,6 +69,8 @@ dangerfield_test(test_fake_robot)
 target_link_libraries(test_fake_robot PRIVATE dangerfield::peers)
 dangerfield_test(test_cell)
 target_link_libraries(test_cell PRIVATE dangerfield::cell dangerfield::peers)
+dangerfield_test(test_rtde)
+target_link_libraries(test_rtde PRIVATE dangerfield::cell dangerfield::peers)
 
 # The replay viewer in headless Chromium (playwright-core from viewer/node_modules).
 # Not in sanitizer builds: it tests the page, and the simulation it needs is tested above.

@@ -452,6 +452,15 @@ TEST(CliRun, BadConfigAndOptionsExitWithTwoAndNameTheProblem) {
   const auto person = run_cli("fake-person /nonexistent.jsonl");
   EXPECT_EQ(person.exit_code, 2);
   EXPECT_NE(person.err.find("/nonexistent.jsonl"), std::string::npos) << person.err;
+  const auto ur_q0 = run_cli("fake-ur --q0-deg 1,2");
+  EXPECT_EQ(ur_q0.exit_code, 2);
+  EXPECT_NE(ur_q0.err.find("expected 6 values, got 2"), std::string::npos) << ur_q0.err;
+  const auto ur_arm = run_cli("fake-ur --robot iiwa14");
+  EXPECT_EQ(ur_arm.exit_code, 2);
+  EXPECT_NE(ur_arm.err.find("a UR arm has 6"), std::string::npos) << ur_arm.err;
+  const auto slider = run_cli("fake-ur --speed-scaling 1.5");
+  EXPECT_EQ(slider.exit_code, 2);
+  EXPECT_NE(slider.err.find("--speed-scaling"), std::string::npos) << slider.err;
 }
 
 }  // namespace

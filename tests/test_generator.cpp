@@ -1040,3 +1040,61 @@ TEST(Generator, InvalidParametersNameTheParameter) {
 
 }  // namespace
 }  // namespace dangerfield
+
+namespace dangerfield {
+namespace {
+
+// The robot's speed slider (GeneratorInput::velocity_limit_scale): the
+// velocity limits follow it down no faster than the arm brakes (no jump, the
+// limit stage feasible), up at once; bad values are refused.
+TEST(Generator, TheSpeedSliderScalesTheVelocityLimitsWithoutAJump) {
+  Rng rng(73);
+  const int runs = test_count(20);
+  int braked = 0;  // runs faster than the slider allows when it moved
+  for (int r = 0; r < runs; ++r) {
+    Sim sim;
+    const VecX q0 = sim.model.lower_limits() * 0.6;
+    const VecX goal = sim.model.upper_limits() * 0.6;
+    sim.in.has_joint_target = true;
+    sim.in.joint_target.q = goal;
+    sim.gen.plan_joint_move(q0, goal, sim.in.joint_target);
+    ASSERT_EQ(sim.gen.reset(q0, VecX::Zero(6)), GeneratorStatus::kOk);
+    const VecX& v = sim.gen.velocity_bounds();
+    const VecX& a = sim.gen.acceleration_bounds();
+    const double h = sim.gen.params().period_s;
+    const double slider = rng.uniform(0.05, 0.9);
+    const int switch_at = 60 + static_cast<int>(rng.uniform(0.0, 200.0));
+    VecX qd_before = VecX::Zero(6);
+    double ratio_after = 0.0;
+    for (int i = 0; i < 1500; ++i) {
+      sim.in.velocity_limit_scale = i < switch_at ? 1.0 : slider;
+      ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk)
+          << "run " << r << " step " << i;
+      for (int k = 0; k < 6; ++k) {
+        // Never more than the acceleration limit from one step to the next.
+        ASSERT_LE(std::abs(sim.out.qd[k] - qd_before[k]), a[k] * h * (1.0 + 1e-9) + 1e-12)
+            << "run " << r << " step " << i << " joint " << k;
+        if (i > switch_at + 400)
+          ratio_after = std::max(ratio_after, std::abs(sim.out.qd[k]) / v[k]);
+        if (i == switch_at && std::abs(sim.out.qd[k]) > (slider + 0.05) * v[k]) ++braked;
+      }
+      qd_before = sim.out.qd;
+      sim.in.has_measured = true;
+      sim.in.measured_q = sim.out.q;
+    }
+    EXPECT_LE(ratio_after, slider + 1e-9) << "run " << r;
+    EXPECT_NEAR(sim.gen.velocity_limit_scale(), slider, 1e-12);
+  }
+  EXPECT_GT(braked, 0);
+  // Refused: 0 (the robot does not move: the caller holds instead), negative, above 1, NaN.
+  for (const double bad : {0.0, -0.5, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
+    Sim sim;
+    ASSERT_EQ(sim.gen.reset(working_config(rng), VecX::Zero(6)), GeneratorStatus::kOk);
+    sim.in.target = random_pose(rng);
+    sim.in.velocity_limit_scale = bad;
+    EXPECT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kInvalidInput) << bad;
+  }
+}
+
+}  // namespace
+}  // namespace dangerfield

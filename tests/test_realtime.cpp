@@ -15,6 +15,7 @@
 #include "dangerfield/io/robot_loader.hpp"
 #include "dangerfield/peers/fake_robot.hpp"
 #include "dangerfield/peers/fake_sensors.hpp"
+#include "dangerfield/peers/fake_ur.hpp"
 #include "dangerfield/people.hpp"
 #include "dangerfield/supervisor.hpp"
 #include "egm.pb.h"
@@ -555,6 +556,55 @@ TEST(RealTime, CellLoopAllocatesNothingInSteadyState) {
   EXPECT_EQ(allocations, 1);  // the deliberate one; the cycles made none
   EXPECT_GT(stats.force->records, 1000);
   EXPECT_GT(stats.tracker->accepted, 50);
+}
+
+// The same loop on Universal Robots' RTDE against fake-ur (500 Hz).
+TEST(RealTime, RtdeCellLoopAllocatesNothingInSteadyState) {
+  const RobotModel model = io::load_robot("ur5e");
+  peers::FakeUrParams p;
+  p.rtde = {"127.0.0.1", 0};
+  p.script = {"127.0.0.1", 0};
+  p.duration_s = 10.0;
+  p.q0 = VecX(6);
+  p.q0 << 70.0, -90.0, 90.0, -90.0, -90.0, 0.0;
+  p.q0 *= M_PI / 180.0;
+  peers::FakeUrController fake(model, p);
+  std::atomic<bool> stop{false};
+  std::thread controller([&] { (void)fake.run(&stop); });
+  cell::CellConfig config =
+      cell::load_cell_config(DANGERFIELD_SOURCE_DIR "/cells/ur5e_rtde_fake_cell.yaml");
+  config.rtde.client.controller.port = fake.rtde_port();
+  config.rtde.client.script_port = fake.script_port();
+  config.force.reset();
+  config.tracker.reset();
+  config.realtime = {};
+  cell::CellRunner runner(config, ::testing::TempDir() + "/realtime_rtde_cycles.csv");
+  long allocations = -1;
+  bool audited = false;
+  cell::CellHooks hooks;
+  hooks.after_cycle = [&](long cycle) {
+    if (cycle == 300) {  // warmed up: the task is moving
+      g_allocations = 0;
+      t_counted = true;
+      g_counting = true;
+    } else if (cycle == 500) {
+      static int* volatile sink = nullptr;  // the counter is live here
+      sink = new int(1);
+      delete sink;
+    } else if (cycle == 1300 && t_counted) {
+      g_counting = false;
+      t_counted = false;
+      allocations = g_allocations.load();
+      audited = true;
+      stop = true;
+    }
+  };
+  const cell::RunStats stats = runner.run(stop, hooks);
+  controller.join();
+  std::printf("%s", stats.to_text().c_str());
+  ASSERT_TRUE(audited) << "the loop did not reach 1300 cycles";
+  EXPECT_EQ(allocations, 1);  // the deliberate one; 1000 cycles made none
+  EXPECT_EQ(stats.link.protocol, "rtde");
 }
 
 }  // namespace

@@ -175,6 +175,12 @@ JointProfile joint_profile(double r, double speed, double deceleration,
 /// starts the session when the generator has not been reset.
 struct GeneratorInput {
   bool has_measured = false;
+  /// The robot's share of its speed (UR's speed slider), in (0, 1] (else
+  /// kInvalidInput): the velocity limits are scaled by it. A lower value is
+  /// reached at most as fast as the arm can brake (half the acceleration
+  /// limit), so the limit stage stays feasible and nothing jumps; a higher
+  /// one at once. 1 leaves every result bit for bit as without it.
+  double velocity_limit_scale = 1.0;
   VecX measured_q;   ///< Size dof (rad or m).
   VecX measured_qd;  ///< Size dof (rad/s or m/s); zero if the robot does not report it.
   /// Desired tool pose in the base frame; none while suspended (then U = 0).
@@ -310,6 +316,8 @@ class TrajectoryGenerator {
   /// them again (a path controller's scale, then its step). Real-time safe.
   const RobotData& kinematics_at_reference() noexcept;
   const VecX& qd() const noexcept { return qd_; }
+  /// The velocity limits' scale in use (GeneratorInput::velocity_limit_scale, rate limited).
+  double velocity_limit_scale() const noexcept { return limit_scale_; }
 
   /// One control period. On kOk the output is the integrated step; on any
   /// other status (except kNotInitialised) it is a braking step.
@@ -384,6 +392,8 @@ class TrajectoryGenerator {
   RobotData data_;
   bool kinematics_fresh_ = false;  // data_ is at q_ (kinematics_at_reference())
   VecX lower_, upper_, v_max_, a_max_;
+  double limit_scale_ = 1.0;  // velocity_limit_scale as reached
+  double scale_rate_ = 0.0;   // the most it falls per second: 0.5 min_k a_max / v_max
   VecX q_, qd_;
   Matrix3X contact_jacobian_;  // guard_static_contact's workspace
   VecX contact_gradient_;

@@ -67,6 +67,7 @@ enum class TransitionReason {
   kFirstSeenInside,   ///< An SSM controller's moving arm: a person first seen inside S_p.
   kSsmClear,   ///< danger_field+ssm: S >= S_p + the reserve at rest, the field falling: resumed.
   kPushEnded,  ///< danger_field+ssm, SsmSuspend::kPush: the guiding hand let go: resumed.
+  kRobotStop,  ///< The robot's own safety system stopped it (protective, safeguard, emergency).
 };
 const char* to_string(TransitionReason reason) noexcept;
 
@@ -232,6 +233,8 @@ struct SupervisorInput {
   /// stale, not in the DF compared with the thresholds.
   std::span<const Obstacle> static_obstacles;
   Vec6 h_ext = Vec6::Zero();  ///< Wrench at the tool, base frame (N, N m).
+  /// The robot's share of its speed (GeneratorInput::velocity_limit_scale), (0, 1].
+  double velocity_limit_scale = 1.0;
   /// No force reading is fresh (the sensor fell silent): h_ext is not used and
   /// the arm makes a protective stop (kStaleForce) until readings are fresh again.
   bool h_ext_stale = false;
@@ -250,6 +253,7 @@ struct FaultCounters {
   long static_contact = 0;     ///< A link touching a static obstacle.
   long stalled = 0;            ///< Stalls (one per kStalled stop).
   long first_seen_inside = 0;  ///< People first seen inside S_p of the moving arm.
+  long robot_stop = 0;         ///< The robot's own safety stops (protective_stop(kRobotStop)).
 };
 
 /// Calls f(name, count) for every counter of FaultCounters, in order: the
@@ -266,6 +270,7 @@ void for_each_fault(const FaultCounters& c, F&& f) {
   f("static_contact", c.static_contact);
   f("stalled", c.stalled);
   f("first_seen_inside", c.first_seen_inside);
+  f("robot_stop", c.robot_stop);
 }
 
 struct SupervisorOutput {

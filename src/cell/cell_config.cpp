@@ -1,6 +1,8 @@
 // Cell files (`dangerfield run --config CELL.yaml`): strict YAML, the same
 // generator/field/supervisor/task sections as scenarios, plus the devices.
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -82,6 +84,69 @@ void read_egm(YamlMap m, EgmConfig& e) {
   m.finish();
 }
 
+// A register number of the RTDE input/output ranges (UR: 0-47; 0-23 are
+// the fieldbus's when one is on, 24-47 the RTDE clients').
+int register_number(YamlMap& m, const std::string& key, int fallback, int span) {
+  const int r = m.get_int(key, fallback);
+  check(r >= 0 && r + span <= 48, m, key,
+        "a register number 0-" + std::to_string(48 - span) + " (24-" + std::to_string(48 - span) +
+            " are the RTDE clients')");
+  return r;
+}
+
+void read_rtde(YamlMap m, CellConfig& c) {
+  RtdeConfig& r = c.rtde;
+  const drivers::UdpEndpoint controller = endpoint(m, "controller");
+  r.client.controller = controller;
+  check(controller.port != 0, m, "controller", "ADDRESS:PORT with a port (RTDE: 30004)");
+  const int script_port = m.get_int("script_port", r.client.script_port);
+  check(script_port >= 1 && script_port <= 65535, m, "script_port",
+        "a TCP port 1-65535 (the secondary interface: 30002)");
+  r.client.script_port = static_cast<std::uint16_t>(script_port);
+  r.client.keepalive_register = register_number(m, "keepalive_register", 24, 1);
+  r.client.first_double_register = register_number(m, "first_double_register", 24, 6);
+  r.client.connect_timeout_s =
+      io::in_range(m, "connect_timeout_s", r.client.connect_timeout_s, 0.01, 10.0, "s");
+  r.keepalive_timeout_s =
+      io::in_range(m, "keepalive_timeout_s", r.keepalive_timeout_s, 0.004, 1.0, "s");
+  r.stop_deceleration =
+      io::in_range(m, "stop_deceleration", r.stop_deceleration, 0.5, 40.0, "rad/s^2");
+  r.reconnect_s = io::in_range(m, "reconnect_s", r.reconnect_s, 0.05, 60.0, "s");
+  r.script_resend_s = io::in_range(m, "script_resend_s", r.script_resend_s, 0.1, 60.0, "s");
+  if (m.has("servoj")) {
+    YamlMap sj = m.map("servoj");
+    r.lookahead_s = io::in_range(sj, "lookahead_s", r.lookahead_s, 0.03, 0.2, "s");
+    r.gain = io::in_range(sj, "gain", r.gain, 100.0, 2000.0, "(servoj's gain)");
+    sj.finish();
+  }
+  r.reply_deadline_s = positive(m, "reply_deadline_s", r.reply_deadline_s);
+  r.joint_tolerance_rad =
+      non_negative(m, "joint_tolerance_deg", r.joint_tolerance_rad / kDeg) * kDeg;
+  r.max_consecutive_invalid = m.get_int("max_consecutive_invalid", r.max_consecutive_invalid);
+  check(r.max_consecutive_invalid >= 1, m, "max_consecutive_invalid", "an integer >= 1");
+  // The servo program: its template, filled in with the values above.
+  r.script_file = m.get_string("script", "urscript/dangerfield_servo.script");
+  const std::string path =
+      (std::filesystem::path(c.file).parent_path() / r.script_file).lexically_normal().string();
+  std::string text;
+  try {
+    text = io::read_text_file(path, 1 << 16);
+  } catch (const std::exception& e) {
+    m.fail("script", std::string("cannot read the servo program: ") + e.what());
+  }
+  // UR: 6 joints, a period of whole controller cycles (2 ms) at most 500 Hz.
+  check(c.model->dof() == drivers::rtde::kJoints, m, "",
+        "a 6-joint arm for RTDE (" + c.robot + " has " + std::to_string(c.model->dof()) + ")");
+  const double cycles = c.generator.period_s / drivers::rtde::kControllerPeriodS;
+  if (!(cycles >= 1.0 - 1e-9 && std::abs(cycles - std::round(cycles)) < 1e-6))
+    m.fail("", "period_s (" + std::to_string(c.generator.period_s) +
+                   " s) must be a whole number of the controller's 2 ms cycles for RTDE");
+  check(r.keepalive_timeout_s > c.generator.period_s, m, "keepalive_timeout_s",
+        "longer than period_s (" + std::to_string(c.generator.period_s) + " s)");
+  r.client.script = servo_program(text, r, c.generator.period_s, path);
+  m.finish();
+}
+
 void read_netft(YamlMap m, ForceSensorConfig& f) {
   f.netft.sensor = endpoint(m, "sensor");
   f.netft.bind = endpoint(m, "bind", f.netft.bind);
@@ -151,6 +216,11 @@ constexpr RobotProtocolEntry kRobotProtocols[] = {
        return std::make_unique<EgmLink>(c.egm.server);
      },
      [](const CellConfig& c) noexcept -> const RobotChecks& { return c.egm; }},
+    {RobotProtocol::kRtde, "rtde", [](YamlMap m, CellConfig& c) { read_rtde(std::move(m), c); },
+     [](const CellConfig& c) -> std::unique_ptr<RobotLink> {
+       return std::make_unique<RtdeLink>(c.rtde, c.generator.period_s);
+     },
+     [](const CellConfig& c) noexcept -> const RobotChecks& { return c.rtde; }},
 };
 
 const RobotProtocolEntry& protocol_entry(RobotProtocol p) noexcept {
@@ -178,6 +248,39 @@ void read_robot_protocol(YamlMap& root, CellConfig& c) {
   found->read(root.map(found->section), c);
 }
 }  // namespace
+
+std::string servo_program(const std::string& text, const RtdeConfig& c, double period_s,
+                          const std::string& file) {
+  const auto number = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return std::string(buf);
+  };
+  const std::pair<const char*, std::string> values[] = {
+      {"{{KEEPALIVE_REGISTER}}", std::to_string(c.client.keepalive_register)},
+      {"{{FIRST_DOUBLE_REGISTER}}", std::to_string(c.client.first_double_register)},
+      {"{{SERVO_T}}", number(period_s)},
+      {"{{LOOKAHEAD_S}}", number(c.lookahead_s)},
+      {"{{GAIN}}", number(c.gain)},
+      {"{{KEEPALIVE_TIMEOUT_S}}", number(c.keepalive_timeout_s)},
+      {"{{STOP_DECELERATION}}", number(c.stop_deceleration)}};
+  std::string out = text;
+  for (const auto& [key, value] : values)
+    for (std::size_t at = out.find(key); at != std::string::npos; at = out.find(key, at))
+      out.replace(at, std::strlen(key), value);
+  if (const std::size_t left = out.find("{{"); left != std::string::npos) {
+    const int line =
+        static_cast<int>(std::count(out.begin(), out.begin() + static_cast<long>(left), '\n')) + 1;
+    throw io::ConfigError(file, line, "",
+                          "an unknown placeholder " +
+                              out.substr(left, out.find("}}", left) == std::string::npos
+                                                   ? 8
+                                                   : out.find("}}", left) + 2 - left) +
+                              " (known: KEEPALIVE_REGISTER, FIRST_DOUBLE_REGISTER, SERVO_T, "
+                              "LOOKAHEAD_S, GAIN, KEEPALIVE_TIMEOUT_S, STOP_DECELERATION)");
+  }
+  return out;
+}
 
 int obstacle_capacity(const CellConfig& c) noexcept {
   if (!c.tracker) return c.generator.max_obstacles;

@@ -90,7 +90,17 @@ class CycleLoop {
       return true;
     }
 
-    // 4. A robot that may not move: hold, and restart from its joints later.
+    // 4. The robot's own safety stop: a protective stop of ours, made and
+    // logged when it begins (not when the robot may move again).
+    if (v.ok && msg_.robot_stop && !robot_stopped_) {
+      sup_.protective_stop(TransitionReason::kRobotStop);
+      supervise(t, v);
+      Transition tr;
+      while (sup_.pop_transition(tr)) recorder_.transition(tr);
+    }
+    robot_stopped_ = v.ok && msg_.robot_stop;
+
+    // 5. A robot that may not move: hold, and restart from its joints later.
     if (v.ok && !msg_.may_move) {
       ++stats_.not_ready;
       sup_.restart();
@@ -98,7 +108,7 @@ class CycleLoop {
       return !stopping_;  // nothing moves: nothing to brake
     }
 
-    // 5. The force sensor's bias (force_channel.hpp): the arm held meanwhile.
+    // 6. The force sensor's bias (force_channel.hpp): the arm held meanwhile.
     if (force_ && force_->biasing()) {
       if (stopping_) return false;  // nothing has moved yet
       reply(q_meas_, true);
@@ -106,10 +116,10 @@ class CycleLoop {
       return true;
     }
 
-    // 6. The supervisor's cycle.
+    // 7. The supervisor's cycle.
     supervise(t, v);
 
-    // 7. The answer, the statistics and the log.
+    // 8. The answer, the statistics and the log.
     reply(out_.reference_valid ? out_.generator.q : q_meas_, !out_.reference_valid);
     if (out_.reference_valid) ++stats_.cycles;
     recorder_.reply(t, now(), msg_, in_, out_, q_send_, q_meas_, stats_);
@@ -215,6 +225,8 @@ class CycleLoop {
       in_.measured_q = q_meas_;
     }
     in_.measured_qd.setZero();  // the links' joint feedback carries no velocities
+    // The robot's speed slider scales the velocity limits (never to 0: it holds then).
+    in_.velocity_limit_scale = std::clamp(msg_.speed_scaling, 0.01, 1.0);
     if (force_) {
       // No usable reading for max_age_s: stale (a silent sensor), or invalid
       // input (an unknown push) after kBadRecords bad records.
@@ -301,7 +313,7 @@ class CycleLoop {
   VecX q_meas_, q_send_;
   const VecX v_max_;
   RobotState msg_;
-  bool have_sent_ = false, stopping_ = false, had_message_ = false;
+  bool have_sent_ = false, stopping_ = false, had_message_ = false, robot_stopped_ = false;
   int guide_ = -1;        // the tracker id of the person guiding the tool; -1: nobody known
   bool pushing_ = false;  // a push above stall_force_n is on
   double start_t_ = 0.0, first_message_t_ = -1.0, last_message_t_ = 0.0, last_sent_t_ = 0.0;

@@ -1,5 +1,12 @@
 #include "dangerfield/cell/robot_link.hpp"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+
 #include "dangerfield/cell/cell.hpp"
 
 namespace dangerfield::cell {
@@ -13,6 +20,8 @@ bool EgmLink::receive(RobotState& out, double timeout_s, double now_s) noexcept 
   out.q_rad = s.q_rad;
   out.may_move = s.may_move();
   out.new_session = incoming_.event == drivers::EgmSession::Event::kNewSession;
+  out.robot_stop = false;  // EGM reports motors off, which may_move covers
+  out.speed_scaling = 1.0;
   return true;
 }
 
@@ -36,6 +45,126 @@ void EgmLink::report(RunStats& stats) const {
                        {"not_ready", s.not_ready},
                        {"high_utilization", s.high_utilization}};
   stats.link.missed = s.lost + e.superseded + e.malformed;
+  stats.missed_cycles += stats.link.missed;
+}
+
+}  // namespace dangerfield::cell
+
+namespace dangerfield::cell {
+namespace {
+
+drivers::RtdeClientParams client_params(const RtdeConfig& c, double period_s) {
+  drivers::RtdeClientParams p = c.client;
+  p.frequency_hz = 1.0 / period_s;
+  return p;
+}
+
+}  // namespace
+
+RtdeLink::RtdeLink(const RtdeConfig& c, double period_s)
+    : client_(client_params(c, period_s)),
+      period_s_(period_s),
+      reconnect_s_(c.reconnect_s),
+      script_resend_s_(c.script_resend_s) {
+  const drivers::RtdeConnect r = client_.connect();
+  if (r == drivers::RtdeConnect::kOk || r == drivers::RtdeConnect::kRefused) {
+    session_pending_ = r == drivers::RtdeConnect::kOk;
+    return;  // a controller not up yet: receive() retries
+  }
+  const std::string detail = client_.detail();
+  throw std::runtime_error("rtde: " + c.client.controller.address + ":" +
+                           std::to_string(c.client.controller.port) + ": " + to_string(r) +
+                           (detail.empty() ? "" : " (" + detail + ")"));
+}
+
+bool RtdeLink::receive(RobotState& out, double timeout_s, double now_s) noexcept {
+  const auto called = std::chrono::steady_clock::now();
+  if (!client_.connected()) {
+    acting_ = false;
+    if (now_s >= next_attempt_s_) {
+      next_attempt_s_ = now_s + reconnect_s_;
+      if (client_.connect() == drivers::RtdeConnect::kOk) {
+        ++reconnects_;
+        session_pending_ = true;
+        had_state_ = false;
+      }
+    }
+    if (!client_.connected()) {
+      // Nothing to read: wait as a silent robot would.
+      std::this_thread::sleep_for(std::chrono::duration<double>(timeout_s));
+      return false;
+    }
+  }
+  if (!client_.poll(state_, timeout_s)) return false;
+  // The loop's clock when the state was read (now_s is the call's, before the wait).
+  now_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - called).count();
+  const drivers::rtde::State& s = state_;
+  // Age: the clock offset against the least seen (drifting by at most 1e-4).
+  const double offset = now_s - s.timestamp_s;
+  min_offset_s_ =
+      had_state_ ? std::min(min_offset_s_ + 1e-4 * (now_s - last_now_s_), offset) : offset;
+  last_now_s_ = now_s;
+  had_state_ = true;
+  out.seqno = static_cast<std::uint32_t>(std::llround(s.timestamp_s / period_s_));
+  out.age_s = offset - min_offset_s_;
+  out.joints = drivers::rtde::kJoints;
+  for (int k = 0; k < drivers::rtde::kJoints; ++k)
+    out.q_rad[static_cast<std::size_t>(k)] = s.actual_q[static_cast<std::size_t>(k)];
+  const bool safe = s.safety_mode == drivers::rtde::kSafetyNormal ||
+                    s.safety_mode == drivers::rtde::kSafetyReduced;
+  const bool playing = s.runtime_state == drivers::rtde::kRuntimePlaying;
+  out.robot_stop = !safe;
+  if (out.robot_stop && !was_stopped_) ++robot_stops_;
+  was_stopped_ = out.robot_stop;
+  // The program has acted on one of our targets since it started.
+  const bool acting = playing && s.keepalive_echo >= 0;
+  out.speed_scaling = std::clamp(s.speed_scaling, 0.0, 1.0);
+  out.may_move = safe && s.robot_mode == drivers::rtde::kRobotModeRunning && acting &&
+                 out.speed_scaling >= 0.01;
+  if (!out.may_move) ++not_ready_;
+  if (out.speed_scaling < 1.0) ++speed_scaled_;
+  // A new connection, or the program began following us: a new session.
+  out.new_session = session_pending_ || (acting && !acting_);
+  session_pending_ = false;
+  acting_ = acting;
+  // The program ended (the keep-alive stop, a protective stop cleared):
+  // sent again, so that motion resumes by the supervisor's rules.
+  if (!playing && safe && s.robot_mode == drivers::rtde::kRobotModeRunning &&
+      now_s >= next_script_s_) {
+    next_script_s_ = now_s + script_resend_s_;
+    (void)client_.send_script();
+  }
+  return true;
+}
+
+bool RtdeLink::reply(const Eigen::Ref<const VecX>& q_rad) noexcept {
+  if (q_rad.size() != drivers::rtde::kJoints) return false;
+  keepalive_ = keepalive_ == std::numeric_limits<std::int32_t>::max() ? 1 : keepalive_ + 1;
+  return client_.send_inputs(keepalive_, q_rad.data());
+}
+
+void RtdeLink::report(RunStats& stats) const {
+  const drivers::RtdeCounters& c = client_.counters();
+  stats.link.protocol = "rtde";
+  stats.link.counts = {{"connections", c.connections},
+                       {"reconnections", reconnects_},
+                       {"connect_failures", c.connect_failures},
+                       {"disconnects", c.disconnects},
+                       {"packages", c.packages},
+                       {"states", c.states},
+                       {"superseded", c.superseded},
+                       {"malformed", c.malformed},
+                       {"out_of_order", c.out_of_order},
+                       {"unknown_type", c.unknown_type},
+                       {"oversized", c.oversized},
+                       {"text_messages", c.text_messages},
+                       {"inputs_sent", c.inputs_sent},
+                       {"send_errors", c.send_errors},
+                       {"scripts_sent", c.scripts_sent},
+                       {"robot_stops", robot_stops_},
+                       {"not_ready", not_ready_},
+                       {"speed_scaled", speed_scaled_}};
+  stats.link.missed = c.superseded + c.malformed + c.out_of_order;
   stats.missed_cycles += stats.link.missed;
 }
 

@@ -27,7 +27,7 @@ GeneratorStatus PathController::step(MotionStep& s, GeneratorOutput& g) noexcept
   const double arc_speed = qd.dot(dir_);
   const double h = generator.params().period_s;
   // The line's synchronised speed and deceleration (the supervisor's plan).
-  const double speed = s.generator_input.joint_target.speed;
+  const double speed = s.generator_input.joint_target.speed * generator.velocity_limit_scale();
   const double accel =
       s.generator_input.joint_target.deceleration / generator.params().gains.joint_braking_scale;
   // The scale, at the nominal velocity the step would have unscaled; the

@@ -15,6 +15,7 @@
 
 #include "dangerfield/drivers/egm_server.hpp"
 #include "dangerfield/drivers/netft.hpp"
+#include "dangerfield/drivers/rtde.hpp"
 #include "dangerfield/drivers/skeleton_receiver.hpp"
 #include "dangerfield/io/mesh_loader.hpp"
 #include "dangerfield/people.hpp"
@@ -42,11 +43,29 @@ struct EgmConfig : RobotChecks {
   drivers::EgmServerParams server;
 };
 
+/// Universal Robots' Real-Time Data Exchange (`rtde:`): the client, the servo
+/// program's parameters and the message checks.
+struct RtdeConfig : RobotChecks {
+  drivers::RtdeClientParams client;  ///< Its script: the program with the values below.
+  std::string script_file;           ///< The servo program's template (as the file names it).
+  double lookahead_s = 0.1;          ///< servoj's lookahead_time, [0.03, 0.2] (s).
+  double gain = 300.0;               ///< servoj's gain, [100, 2000].
+  double keepalive_timeout_s = 0.1;  ///< The program stops the arm after this long unfed (s).
+  double stop_deceleration = 3.0;    ///< stopj's deceleration (rad/s^2).
+  double reconnect_s = 1.0;          ///< Between connection attempts while the link is down (s).
+  double script_resend_s = 2.0;      ///< Between re-sends of an ended program (s).
+};
+
+/// The servo program's text for c: the template with its {{...}} values;
+/// throws io::ConfigError naming `file` if a placeholder is left unfilled.
+std::string servo_program(const std::string& template_text, const RtdeConfig& c, double period_s,
+                          const std::string& file);
+
 /// The robot's protocol, chosen by its section in the cell file. Another
 /// protocol adds a value here, its config and its entry in the protocols'
-/// table (src/cell/protocols.cpp: section, reader, link, checks); the loop
+/// table (src/cell/cell_config.cpp: section, reader, link, checks); the loop
 /// does not change (docs/architecture.md).
-enum class RobotProtocol { kEgm };
+enum class RobotProtocol { kEgm, kRtde };
 /// Its section's name in the cell file ("egm").
 const char* to_string(RobotProtocol protocol) noexcept;
 
@@ -109,7 +128,8 @@ struct CellConfig {
   SupervisorParams supervisor;
   Task task;
   RobotProtocol protocol = RobotProtocol::kEgm;
-  EgmConfig egm;  ///< protocol kEgm
+  EgmConfig egm;    ///< protocol kEgm
+  RtdeConfig rtde;  ///< protocol kRtde
   std::optional<ForceSensorConfig> force;
   std::optional<TrackerConfig> tracker;  ///< None: nobody is tracked (an empty cell).
   RealtimeConfig realtime;

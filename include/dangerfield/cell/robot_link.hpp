@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "dangerfield/drivers/egm_server.hpp"
+#include "dangerfield/drivers/rtde.hpp"
 #include "dangerfield/robot_model.hpp"
 
 namespace dangerfield::cell {
@@ -26,6 +27,13 @@ struct RobotState {
   std::array<double, kMaxLinkJoints> q_rad{};
   bool may_move = false;     ///< The robot follows references (motors on, program running).
   bool new_session = false;  ///< A new session: references restart from the measured joints.
+  /// The robot's own safety system stopped it (a protective or safeguard
+  /// stop, an emergency stop): the loop makes a protective stop of its own
+  /// (TransitionReason::kRobotStop) when it begins.
+  bool robot_stop = false;
+  /// The robot's share of its speed (UR's speed slider), (0, 1]: the
+  /// generator's velocity limits are scaled by it.
+  double speed_scaling = 1.0;
 };
 
 /// The robot's side of the loop. receive() and reply() are real-time safe.
@@ -63,6 +71,33 @@ class EgmLink final : public RobotLink {
  private:
   drivers::EgmServer server_;
   drivers::EgmServer::Incoming incoming_;
+};
+
+struct RtdeConfig;
+
+/// Universal Robots' RTDE: the PC connects to the controller, sends the
+/// servo program to the script port and writes joint targets and a
+/// keep-alive into input registers, one per state received (docs/drivers.md).
+class RtdeLink final : public RobotLink {
+ public:
+  /// Setup: connects once; throws naming what the controller refused (a
+  /// recipe, registers in use). A controller not yet up is retried in receive().
+  RtdeLink(const RtdeConfig& config, double period_s);
+  bool receive(RobotState& out, double timeout_s, double now_s) noexcept override;
+  bool reply(const Eigen::Ref<const VecX>& q_rad) noexcept override;
+  long malformed() const noexcept override { return client_.counters().malformed; }
+  std::uint16_t port() const noexcept override { return 0; }  // it connects out
+  void report(RunStats& stats) const override;
+
+ private:
+  drivers::RtdeClient client_;
+  double period_s_, reconnect_s_, script_resend_s_;
+  double next_attempt_s_ = 0.0, next_script_s_ = 0.0;
+  double min_offset_s_ = 0.0, last_now_s_ = 0.0;
+  bool session_pending_ = false, had_state_ = false, acting_ = false, was_stopped_ = false;
+  std::int32_t keepalive_ = 0;
+  drivers::rtde::State state_;
+  long robot_stops_ = 0, not_ready_ = 0, speed_scaled_ = 0, reconnects_ = 0;
 };
 
 }  // namespace dangerfield::cell
