@@ -149,6 +149,30 @@ TEST(Rtde, BadPackagesAreRefusedByTheParsers) {
   EXPECT_FALSE(rtde::parse_text_message({'M', bad, sizeof bad}, &m, &src, &level));
 }
 
+// The age of a state from its stamp: the wait beyond the fastest delivery,
+// following drift and a changed route within two windows.
+TEST(RtdeLink, TheAgeIsTheWaitBeyondTheFastestDelivery) {
+  cell::DeliveryAge age(1.0);
+  const double offset = 123.456;  // the clocks' difference
+  for (int i = 0; i < 500; ++i) EXPECT_NEAR(age(offset + 0.002 * i, 0.002 * i), 0.0, 1e-12);
+  // A state read 3 ms late is 3 ms old.
+  EXPECT_NEAR(age(offset + 1.003, 1.0), 0.003, 1e-12);
+  // One delivered 2 ms faster than all before: the new least offset, for at most two windows.
+  EXPECT_NEAR(age(offset + 1.002 - 0.002, 1.002), 0.0, 1e-12);
+  EXPECT_NEAR(age(offset + 1.5, 1.5), 0.002, 1e-12);
+  double last = 1.0;
+  for (int i = 0; i < 1500; ++i) last = age(offset + 1.6 + 0.002 * i, 1.6 + 0.002 * i);
+  EXPECT_NEAR(last, 0.0, 1e-12);  // forgotten after two windows
+  // The PC's clock 100 ppm fast: the age stays within the drift over two windows.
+  cell::DeliveryAge drifting(1.0);
+  double worst = 0.0;
+  for (int i = 0; i < 50000; ++i) {
+    const double t = 0.002 * i;
+    worst = std::max(worst, drifting(offset + t * (1.0 + 1e-4), t));
+  }
+  EXPECT_LT(worst, 2.1e-4);
+}
+
 // A controller that negotiates as the guide says, then sends what the test
 // scripts: a package of an unknown type, states out of order, a state of
 // the wrong size, a good one, and last a header beyond the bound.
@@ -309,6 +333,9 @@ TEST(RtdeCell, DrivesTheArmAndAStoppedPcStopsIt) {
   EXPECT_EQ(r.report.malformed_inputs, 0);
   // The PC gone, the program stopped the arm by itself.
   EXPECT_GE(r.report.keepalive_stops, 1);
+  // The controller's messages: the last one kept for run_stats.json.
+  EXPECT_EQ(r.stats.link.last_message, "fake-ur: dangerfield: servo program started");
+  EXPECT_NE(r.stats.to_json().find("\"last_message\""), std::string::npos);
   EXPECT_EQ(r.report.moved_while_stopped, 0);
 }
 
@@ -347,6 +374,19 @@ TEST(RtdeCell, TheSpeedSliderScalesTheReferences) {
   // velocity_scale 0.5 times the slider's 0.4.
   EXPECT_LE(r.report.max_speed_ratio, 0.2 + 1e-6);
   EXPECT_GT(r.report.max_speed_ratio, 0.1);
+  EXPECT_EQ(r.stats.faults.tracking_error, 0);
+}
+
+TEST(RtdeCell, AStalledControllerIsANewSessionWhenItSpeaksAgain) {
+  peers::FakeUrParams p;
+  p.stall_at_s = 1.0;
+  p.stall_s = 0.3;  // no states: no replies, so its program's keep-alive stop
+  const UrRun r = run_ur_cell(p, 4.0);
+  EXPECT_GE(r.report.keepalive_stops, 2);  // the stall's, and the one after the run
+  EXPECT_TRUE(r.has(TransitionReason::kNewSession));
+  EXPECT_EQ(r.stats.link.at("disconnects"), 0);
+  EXPECT_EQ(r.report.limit_violations, 0);
+  EXPECT_LE(r.report.max_speed_ratio, 0.5 + 1e-6);
   EXPECT_EQ(r.stats.faults.tracking_error, 0);
 }
 

@@ -51,6 +51,20 @@ void EgmLink::report(RunStats& stats) const {
 }  // namespace dangerfield::cell
 
 namespace dangerfield::cell {
+
+double DeliveryAge::operator()(double now_s, double stamp_s) noexcept {
+  const double offset = now_s - stamp_s;
+  if (!started_ || now_s - window_start_s_ >= window_s_) {
+    previous_min_s_ = started_ ? window_min_s_ : offset;
+    window_min_s_ = offset;
+    window_start_s_ = now_s;
+    started_ = true;
+  } else {
+    window_min_s_ = std::min(window_min_s_, offset);
+  }
+  return offset - std::min(previous_min_s_, window_min_s_);
+}
+
 namespace {
 
 drivers::RtdeClientParams client_params(const RtdeConfig& c, double period_s) {
@@ -99,14 +113,10 @@ bool RtdeLink::receive(RobotState& out, double timeout_s, double now_s) noexcept
   // The loop's clock when the state was read (now_s is the call's, before the wait).
   now_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - called).count();
   const drivers::rtde::State& s = state_;
-  // Age: the clock offset against the least seen (drifting by at most 1e-4).
-  const double offset = now_s - s.timestamp_s;
-  min_offset_s_ =
-      had_state_ ? std::min(min_offset_s_ + 1e-4 * (now_s - last_now_s_), offset) : offset;
-  last_now_s_ = now_s;
+  if (!had_state_) age_.reset();
   had_state_ = true;
   out.seqno = static_cast<std::uint32_t>(std::llround(s.timestamp_s / period_s_));
-  out.age_s = offset - min_offset_s_;
+  out.age_s = age_(now_s, s.timestamp_s);
   out.joints = drivers::rtde::kJoints;
   for (int k = 0; k < drivers::rtde::kJoints; ++k)
     out.q_rad[static_cast<std::size_t>(k)] = s.actual_q[static_cast<std::size_t>(k)];
@@ -164,6 +174,7 @@ void RtdeLink::report(RunStats& stats) const {
                        {"robot_stops", robot_stops_},
                        {"not_ready", not_ready_},
                        {"speed_scaled", speed_scaled_}};
+  stats.link.last_message = client_.last_text();
   stats.link.missed = c.superseded + c.malformed + c.out_of_order;
   stats.missed_cycles += stats.link.missed;
 }

@@ -121,6 +121,7 @@ std::string RunStats::to_json() const {
   nlohmann::json link_json = nlohmann::json::object();
   for (const auto& [name, count] : link.counts) link_json[name] = count;
   link_json["rejected"] = robot_rejected;
+  if (!link.last_message.empty()) link_json["last_message"] = link.last_message;
   nlohmann::json j = {{"duration_s", duration_s},
                       {"cycles", cycles},
                       {"hold_replies", hold_replies},
@@ -193,6 +194,7 @@ std::string RunStats::to_text() const {
     for (std::size_t i = 0; i < link.counts.size(); ++i)
       o << (i == 0 ? " " : ", ") << link.counts[i].first << ' ' << link.counts[i].second;
     o << '\n';
+    if (!link.last_message.empty()) o << "  its last message: " << link.last_message << '\n';
   }
   if (force) {
     std::snprintf(line, sizeof line,

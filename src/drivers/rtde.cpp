@@ -227,10 +227,10 @@ std::size_t write_text_message(std::string_view message, std::string_view source
                     s = std::min<std::size_t>(source.size(), 255);
   std::size_t n = 0;
   p[n++] = static_cast<std::uint8_t>(m);
-  std::memcpy(p + n, message.data(), m);
+  std::copy_n(message.data(), m, p + n);  // an empty view's data() may be null
   n += m;
   p[n++] = static_cast<std::uint8_t>(s);
-  std::memcpy(p + n, source.data(), s);
+  std::copy_n(source.data(), s, p + n);
   n += s;
   p[n++] = level;
   return write_package(Type::kTextMessage, p, n, out, capacity);
@@ -303,7 +303,7 @@ RtdeClient::RtdeClient(RtdeClientParams params)
 RtdeConnect RtdeClient::fail(RtdeConnect r, std::string_view detail) noexcept {
   ++counters_.connect_failures;
   const std::size_t n = std::min(detail.size(), detail_.size() - 1);
-  std::memcpy(detail_.data(), detail.data(), n);
+  std::copy_n(detail.data(), n, detail_.data());  // an empty view's data() may be null
   detail_[n] = '\0';
   stream_.close();
   in_.clear();
@@ -338,10 +338,10 @@ void RtdeClient::take_text(const rtde::Package& p) noexcept {
   if (!rtde::parse_text_message(p, &message, &source, &level)) return;
   const std::size_t s = std::min(source.size(), std::size_t{40});
   const std::size_t m = std::min(message.size(), text_.size() - s - 3);
-  std::memcpy(text_.data(), source.data(), s);
+  std::copy_n(source.data(), s, text_.data());
   text_[s] = ':';
   text_[s + 1] = ' ';
-  std::memcpy(text_.data() + s + 2, message.data(), m);
+  std::copy_n(message.data(), m, text_.data() + s + 2);
   text_[s + 2 + m] = '\0';
 }
 

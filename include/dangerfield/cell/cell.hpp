@@ -75,6 +75,8 @@ struct LinkCounters {
   std::string protocol;  ///< The link's section ("egm"); empty before a report.
   std::vector<std::pair<std::string, long>> counts;
   long missed = 0;  ///< Its share of RunStats::missed_cycles (lost, superseded, malformed).
+  /// The robot's last text message, if its protocol has them (RTDE: "source: message").
+  std::string last_message;
   /// The count named key; throws std::out_of_range naming it if the link has none.
   long at(std::string_view key) const;
 };

@@ -75,6 +75,22 @@ class EgmLink final : public RobotLink {
 
 struct RtdeConfig;
 
+/// How long a stamped message waited beyond its fastest delivery (s): its
+/// clock offset (our time at reading less the sender's stamp) less the least
+/// offset of the last one to two windows, so that the clocks' drift and a
+/// changed route are followed within two windows. Real-time safe.
+class DeliveryAge {
+ public:
+  explicit DeliveryAge(double window_s = 1.0) noexcept : window_s_(window_s) {}
+  double operator()(double now_s, double stamp_s) noexcept;
+  void reset() noexcept { started_ = false; }
+
+ private:
+  double window_s_;
+  bool started_ = false;
+  double window_start_s_ = 0.0, window_min_s_ = 0.0, previous_min_s_ = 0.0;
+};
+
 /// Universal Robots' RTDE: the PC connects to the controller, sends the
 /// servo program to the script port and writes joint targets and a
 /// keep-alive into input registers, one per state received (docs/drivers.md).
@@ -93,7 +109,7 @@ class RtdeLink final : public RobotLink {
   drivers::RtdeClient client_;
   double period_s_, reconnect_s_, script_resend_s_;
   double next_attempt_s_ = 0.0, next_script_s_ = 0.0;
-  double min_offset_s_ = 0.0, last_now_s_ = 0.0;
+  DeliveryAge age_;
   bool session_pending_ = false, had_state_ = false, acting_ = false, was_stopped_ = false;
   std::int32_t keepalive_ = 0;
   drivers::rtde::State state_;
