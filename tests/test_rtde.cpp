@@ -331,6 +331,7 @@ TEST(RtdeCell, DrivesTheArmAndAStoppedPcStopsIt) {
   EXPECT_LE(r.report.max_speed_ratio, 0.5 + 1e-6);  // velocity_scale 0.5: no jump
   EXPECT_GT(r.report.max_speed_ratio, 0.2);         // it moved
   EXPECT_EQ(r.report.malformed_inputs, 0);
+  EXPECT_EQ(r.report.scripts_received, 1);  // sent once, at the connection
   // The PC gone, the program stopped the arm by itself.
   EXPECT_GE(r.report.keepalive_stops, 1);
   // The controller's messages: the last one kept for run_stats.json.

@@ -134,6 +134,8 @@ bool RtdeLink::receive(RobotState& out, double timeout_s, double now_s) noexcept
   if (!out.may_move) ++not_ready_;
   if (out.speed_scaling < 1.0) ++speed_scaled_;
   // A new connection, or the program began following us: a new session.
+  // The connection sent the program: it has script_resend_s to start.
+  if (session_pending_) next_script_s_ = now_s + script_resend_s_;
   out.new_session = session_pending_ || (acting && !acting_);
   session_pending_ = false;
   acting_ = acting;
