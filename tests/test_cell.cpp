@@ -1018,7 +1018,7 @@ TEST(CellConfig, TheProtocolsSectionChoosesTheLinkAndItsChecks) {
 // counter the link does not have.
 TEST(CellStats, TheLinksCountersAreItsObjectAndRow) {
   cell::RunStats stats;
-  stats.link = {"egm", {{"datagrams", 12}, {"lost", 2}}, 2};
+  stats.link = {"egm", {{"datagrams", 12}, {"lost", 2}}, 2, ""};
   stats.robot_rejected = 1;
   const nlohmann::json j = nlohmann::json::parse(stats.to_json());
   EXPECT_EQ(j.at("egm").at("datagrams"), 12);
