@@ -19,7 +19,7 @@ rtde:
   keepalive_timeout_s: 0.1         # the program stops the arm after this long unfed
   stop_deceleration: 3.0           # stopj's deceleration (rad/s^2)
   reconnect_s: 1.0
-  reply_deadline_s: 0.0015         # within the 2 ms cycle
+  reply_deadline_s: 0.004          # two controller cycles: servoj applies a late target at its next
   joint_tolerance_deg: 1.0
   max_consecutive_invalid: 3
 
