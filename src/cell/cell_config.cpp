@@ -271,13 +271,14 @@ std::string servo_program(const std::string& text, const RtdeConfig& c, double p
   if (const std::size_t left = out.find("{{"); left != std::string::npos) {
     const int line =
         static_cast<int>(std::count(out.begin(), out.begin() + static_cast<long>(left), '\n')) + 1;
+    const std::size_t right = out.find("}}", left);
+    std::string known;
+    for (const auto& [key, value] : values)
+      known += (known.empty() ? "" : ", ") + std::string(key + 2, std::strlen(key) - 4);
     throw io::ConfigError(file, line, "",
                           "an unknown placeholder " +
-                              out.substr(left, out.find("}}", left) == std::string::npos
-                                                   ? 8
-                                                   : out.find("}}", left) + 2 - left) +
-                              " (known: KEEPALIVE_REGISTER, FIRST_DOUBLE_REGISTER, SERVO_T, "
-                              "LOOKAHEAD_S, GAIN, KEEPALIVE_TIMEOUT_S, STOP_DECELERATION)");
+                              out.substr(left, right == std::string::npos ? 8 : right + 2 - left) +
+                              " (known: " + known + ")");
   }
   return out;
 }

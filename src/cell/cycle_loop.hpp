@@ -95,8 +95,7 @@ class CycleLoop {
     if (v.ok && msg_.robot_stop && !robot_stopped_) {
       sup_.protective_stop(TransitionReason::kRobotStop);
       supervise(t, v);
-      Transition tr;
-      while (sup_.pop_transition(tr)) recorder_.transition(tr);
+      log_transitions();
     }
     robot_stopped_ = v.ok && msg_.robot_stop;
 
@@ -123,8 +122,7 @@ class CycleLoop {
     reply(out_.reference_valid ? out_.generator.q : q_meas_, !out_.reference_valid);
     if (out_.reference_valid) ++stats_.cycles;
     recorder_.reply(t, now(), msg_, in_, out_, q_send_, q_meas_, stats_);
-    Transition tr;
-    while (sup_.pop_transition(tr)) recorder_.transition(tr);
+    log_transitions();
     if (stopping_ && sup_.stopped()) return false;
     if (hooks_.after_cycle) hooks_.after_cycle(stats_.cycles);
     return true;
@@ -283,6 +281,12 @@ class CycleLoop {
   Eigen::Matrix3d sensor_rotation(const VecX& q) {
     forward_kinematics(model_, data_, q);
     return tool_pose(model_, data_).linear() * c_.force->sensor_in_tool.linear();
+  }
+
+  // The supervisor's transitions since the last call, to the recorder.
+  void log_transitions() {
+    Transition tr;
+    while (sup_.pop_transition(tr)) recorder_.transition(tr);
   }
 
   void reply(const VecX& q, bool hold) {

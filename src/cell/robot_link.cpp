@@ -100,7 +100,7 @@ bool RtdeLink::receive(RobotState& out, double timeout_s, double now_s) noexcept
       if (client_.connect() == drivers::RtdeConnect::kOk) {
         ++reconnects_;
         session_pending_ = true;
-        had_state_ = false;
+        age_.reset();  // another connection: offsets of their own
       }
     }
     if (!client_.connected()) {
@@ -113,8 +113,6 @@ bool RtdeLink::receive(RobotState& out, double timeout_s, double now_s) noexcept
   // The loop's clock when the state was read (now_s is the call's, before the wait).
   now_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - called).count();
   const drivers::rtde::State& s = state_;
-  if (!had_state_) age_.reset();
-  had_state_ = true;
   out.seqno = static_cast<std::uint32_t>(std::llround(s.timestamp_s / period_s_));
   out.age_s = age_(now_s, s.timestamp_s);
   out.joints = drivers::rtde::kJoints;

@@ -25,37 +25,6 @@ bool is_known_type(std::uint8_t t) noexcept {
   return false;
 }
 
-const char* safety_mode_name(int mode) noexcept {
-  switch (mode) {
-    case 1:
-      return "normal";
-    case 2:
-      return "reduced";
-    case 3:
-      return "protective stop";
-    case 4:
-      return "recovery";
-    case 5:
-      return "safeguard stop";
-    case 6:
-      return "system emergency stop";
-    case 7:
-      return "robot emergency stop";
-    case 8:
-      return "violation";
-    case 9:
-      return "fault";
-    case 10:
-      return "validate joint id";
-    case 12:
-      return "automatic mode safeguard stop";
-    case 13:
-      return "three-position enabling stop";
-    default:
-      return "undefined safety mode";
-  }
-}
-
 std::string output_names(int echo_register) {
   return "timestamp,actual_q,actual_qd,target_q,robot_mode,safety_mode,runtime_state,"
          "speed_scaling,actual_TCP_force,output_int_register_" +
@@ -237,18 +206,11 @@ std::size_t write_text_message(std::string_view message, std::string_view source
 }
 
 Stream::Next Stream::next(Package& out) noexcept {
-  if (end_ - begin_ < kHeaderBytes) {
-    // Keep room: move the partial header to the front.
-    if (begin_ > 0) {
-      std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
-      end_ -= begin_;
-      begin_ = 0;
-    }
-    return Next::kNone;
-  }
-  const std::size_t size = read_u16(buf_.data() + begin_);
+  const std::size_t size =
+      end_ - begin_ >= kHeaderBytes ? read_u16(buf_.data() + begin_) : kHeaderBytes;
   if (size < kHeaderBytes || size > kMaxPackageBytes) return Next::kBroken;
   if (end_ - begin_ < size) {
+    // Not whole yet: keep room by moving the partial package to the front.
     if (begin_ > 0) {
       std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
       end_ -= begin_;
@@ -300,14 +262,18 @@ RtdeClient::RtdeClient(RtdeClientParams params)
       controller_(to_sockaddr(params_.controller)),
       script_(to_sockaddr({params_.controller.address, params_.script_port})) {}
 
+void RtdeClient::close_stream() noexcept {
+  stream_.close();
+  in_.clear();
+  started_ = false;
+}
+
 RtdeConnect RtdeClient::fail(RtdeConnect r, std::string_view detail) noexcept {
   ++counters_.connect_failures;
   const std::size_t n = std::min(detail.size(), detail_.size() - 1);
   std::copy_n(detail.data(), n, detail_.data());  // an empty view's data() may be null
   detail_[n] = '\0';
-  stream_.close();
-  in_.clear();
-  started_ = false;
+  close_stream();
   return r;
 }
 
@@ -316,9 +282,7 @@ void RtdeClient::disconnect() noexcept {
     (void)send_package(rtde::Type::kPause, nullptr, 0);
     ++counters_.disconnects;
   }
-  stream_.close();
-  in_.clear();
-  started_ = false;
+  close_stream();
 }
 
 bool RtdeClient::send_package(rtde::Type type, const std::uint8_t* payload,
@@ -441,9 +405,7 @@ bool RtdeClient::poll(rtde::State& out, double timeout_s) noexcept {
         in_.room() > 0 ? stream_.read(in_.space(), in_.room(), &n, wait) : TcpStream::Read::kNone;
     if (r == TcpStream::Read::kClosed || r == TcpStream::Read::kError) {
       ++counters_.disconnects;
-      stream_.close();
-      in_.clear();
-      started_ = false;
+      close_stream();
       return fresh;
     }
     if (r == TcpStream::Read::kData) in_.commit(n);
@@ -454,9 +416,7 @@ bool RtdeClient::poll(rtde::State& out, double timeout_s) noexcept {
       if (next == rtde::Stream::Next::kBroken) {
         ++counters_.oversized;
         ++counters_.disconnects;
-        stream_.close();
-        in_.clear();
-        started_ = false;
+        close_stream();
         return fresh;
       }
       ++counters_.packages;

@@ -185,7 +185,6 @@ class FakeUrController::Impl {
       if (name == "df_first_double_register") first_double_ = static_cast<int>(value);
       if (name == "df_servo_t") servo_t_ = value;
       if (name == "df_keepalive_timeout_s") keepalive_timeout_s_ = value;
-      if (name == "df_stop_deceleration") stop_deceleration_ = value;
     }
     const bool registers_ok = keepalive_register_ >= 0 && keepalive_register_ < kRegisters &&
                               first_double_ >= 0 && first_double_ + rtde::kJoints <= kRegisters;
@@ -457,7 +456,8 @@ class FakeUrController::Impl {
     if (acting_ && silent_s_ > keepalive_timeout_s_) {
       ++report_.keepalive_stops;
       say("dangerfield: keep-alive lost, stopping");
-      program_ = false;  // stopj, halt
+      program_ =
+          false;  // stopj, halt: modelled as the servo held where the arm is (its lag brakes it)
     }
   }
 
@@ -506,7 +506,7 @@ class FakeUrController::Impl {
   // The servo program's state and parameters.
   bool program_ = false, acting_ = false;
   int keepalive_register_ = 24, first_double_ = 24;
-  double servo_t_ = 0.002, keepalive_timeout_s_ = 0.1, stop_deceleration_ = 3.0;
+  double servo_t_ = 0.002, keepalive_timeout_s_ = 0.1;
   double silent_s_ = 0.0, last_target_t_ = 0.0;
   std::int32_t last_counter_ = 0;
   VecX target_, follow_;

@@ -110,7 +110,7 @@ class RtdeLink final : public RobotLink {
   double period_s_, reconnect_s_, script_resend_s_;
   double next_attempt_s_ = 0.0, next_script_s_ = 0.0;
   DeliveryAge age_;
-  bool session_pending_ = false, had_state_ = false, acting_ = false, was_stopped_ = false;
+  bool session_pending_ = false, acting_ = false, was_stopped_ = false;
   std::int32_t keepalive_ = 0;
   drivers::rtde::State state_;
   long robot_stops_ = 0, not_ready_ = 0, speed_scaled_ = 0, reconnects_ = 0;

@@ -42,13 +42,10 @@ bool is_known_type(std::uint8_t type) noexcept;
 // The guide's values of robot_mode, safety_mode and runtime_state that the
 // driver acts on.
 constexpr int kRobotModeRunning = 7;
-constexpr int kSafetyNormal = 1, kSafetyReduced = 2, kSafetyProtectiveStop = 3,
-              kSafetySafeguardStop = 5;
+constexpr int kSafetyNormal = 1, kSafetyReduced = 2, kSafetyProtectiveStop = 3;
 constexpr std::uint32_t kRuntimePlaying = 2, kRuntimeStopped = 1;
-/// "protective stop", "safeguard stop", ...: the safety_mode's name.
-const char* safety_mode_name(int mode) noexcept;
 
-/// The robot's state in our output recipe (rtde::kOutputNames order).
+/// The robot's state in our output recipe (output_names()' order).
 struct State {
   double timestamp_s = 0.0;  ///< The controller's time since it started (s).
   std::array<double, kJoints> actual_q{}, actual_qd{}, target_q{};
@@ -212,6 +209,7 @@ class RtdeClient {
   const RtdeClientParams& params() const noexcept { return params_; }
 
  private:
+  void close_stream() noexcept;  // closed, nothing buffered, not started
   RtdeConnect fail(RtdeConnect r, std::string_view detail = {}) noexcept;
   bool send_package(rtde::Type type, const std::uint8_t* payload, std::size_t size) noexcept;
   bool send_text(rtde::Type type, std::string_view text) noexcept;
