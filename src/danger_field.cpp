@@ -365,6 +365,21 @@ struct LinkQuadrature {
 
 }  // namespace
 
+FieldBound pair_field_bound(double distance_m, double max_speed_mps, const FieldParams& prm,
+                            FieldTerms terms) noexcept {
+  // Every point of the link is at least `distance` from r (r's nearest link
+  // point is that far), the integrand is clamped at d_min, |v(s)| <= the
+  // larger end speed and |v|^l2 + |v|^(l2-1) u.v <= 2 |v|^l2. The margin
+  // covers rounding and the quadrature's error (docs/design.md).
+  constexpr double kMargin = 1.0 + 1e-6;
+  const double d = std::max(prm.d_min, distance_m * (1.0 - 1e-9));
+  FieldBound b;
+  b.sdf = kMargin * prm.k1 / power(d, prm.lambda1);
+  if (terms == FieldTerms::kStaticAndKinetic)
+    b.ddf = kMargin * 2.0 * prm.k2 * power(max_speed_mps, prm.lambda2) / power(d, prm.lambda3);
+  return b;
+}
+
 LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const Vec3& r,
                      const FieldParams& prm, const GaussLegendre& rule, FieldTerms terms) noexcept {
   LinkField out;
@@ -435,6 +450,8 @@ FieldResult DangerField::make_result() const {
   r.pairs.reserve(model_->links().size() * static_cast<std::size_t>(max_obstacles_));
   r.mesh_hints.assign(model_->links().size() * static_cast<std::size_t>(max_obstacles_), -1);
   r.mesh_caches.resize(r.mesh_hints.size());
+  r.link_va.assign(model_->links().size(), Vec3::Zero());
+  r.link_vb.assign(model_->links().size(), Vec3::Zero());
   return r;
 }
 
@@ -459,30 +476,33 @@ void reset_field(FieldResult& out) noexcept {
   out.min_clearance = std::numeric_limits<double>::infinity();
   out.min_clearance_pair = -1;
   out.pairs.clear();
+  out.bounded = false;
 }
 
 FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                                   std::span<const Obstacle> obstacles, FieldResult& out,
-                                  double growth_m) const noexcept {
-  return evaluate_grown(data, qd, obstacles, out, std::isfinite(growth_m) && growth_m >= 0.0,
-                        [growth_m](std::size_t) { return growth_m; });
+                                  double growth_m, double exact_above) const noexcept {
+  return evaluate_grown(
+      data, qd, obstacles, out, std::isfinite(growth_m) && growth_m >= 0.0,
+      [growth_m](std::size_t) { return growth_m; }, exact_above);
 }
 
 FieldStatus DangerField::evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                                   std::span<const Obstacle> obstacles, FieldResult& out,
-                                  std::span<const double> growth_per_obstacle_m) const noexcept {
+                                  std::span<const double> growth_per_obstacle_m,
+                                  double exact_above) const noexcept {
   bool valid = growth_per_obstacle_m.size() == obstacles.size();
   for (const double g : growth_per_obstacle_m) valid = valid && std::isfinite(g) && g >= 0.0;
-  return evaluate_grown(data, qd, obstacles, out, valid, [growth_per_obstacle_m](std::size_t j) {
-    return growth_per_obstacle_m[j];
-  });
+  return evaluate_grown(
+      data, qd, obstacles, out, valid,
+      [growth_per_obstacle_m](std::size_t j) { return growth_per_obstacle_m[j]; }, exact_above);
 }
 
 template <class GrowthOf>
 FieldStatus DangerField::evaluate_grown(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                                         std::span<const Obstacle> obstacles, FieldResult& out,
-                                        bool growth_valid,
-                                        const GrowthOf& growth_of) const noexcept {
+                                        bool growth_valid, const GrowthOf& growth_of,
+                                        double exact_above) const noexcept {
   DANGERFIELD_ASSERT(is_made_for(data, *model_), "data built for this field's model");
   DANGERFIELD_ASSERT(qd.size() == model_->dof(), "qd has one value per joint");
   DANGERFIELD_ASSERT(
@@ -491,17 +511,21 @@ FieldStatus DangerField::evaluate_grown(const RobotData& data, const Eigen::Ref<
       "out made by this field's make_result()");
   reset_field(out);
   if (static_cast<int>(obstacles.size()) > max_obstacles_) return FieldStatus::kTooManyObstacles;
-  if (!qd.allFinite() || !growth_valid) return FieldStatus::kNonFiniteInput;
+  if (!qd.allFinite() || !growth_valid || std::isnan(exact_above))
+    return FieldStatus::kNonFiniteInput;
   for (const Obstacle& o : obstacles)
     if (!is_valid(o)) return FieldStatus::kNonFiniteInput;
 
+  // The geometry of every pair first, then (unless the bound settles it) the
+  // field of each pair in the same order: the sums are those of one pass.
   const auto& links = model_->links();
+  double bound_sdf = 0.0, bound_ddf = 0.0;
   for (std::size_t i = 0; i < links.size(); ++i) {
     const Segment& seg = data.link_segments[i];
     if ((seg.b - seg.a).squaredNorm() < kMinLinkLength * kMinLinkLength) continue;
-    const Vec3 va = data.link_jacobian_a[i] * qd;
-    const Vec3 vb = data.link_jacobian_b[i] * qd;
-    Vec3 ga = Vec3::Zero(), gb = Vec3::Zero(), ka = Vec3::Zero(), kb = Vec3::Zero();
+    out.link_va[i] = data.link_jacobian_a[i] * qd;
+    out.link_vb[i] = data.link_jacobian_b[i] * qd;
+    const double vmax = std::max(out.link_va[i].norm(), out.link_vb[i].norm());
     for (std::size_t j = 0; j < obstacles.size(); ++j) {
       // A mesh starts from its last nearest triangle (any result's hints are valid).
       const std::size_t pair = i * static_cast<std::size_t>(max_obstacles_) + j;
@@ -519,19 +543,47 @@ FieldStatus DangerField::evaluate_grown(const RobotData& data, const Eigen::Ref<
         cp.on_second += (step / cp.distance) * (cp.on_first - cp.on_second);
         cp.distance -= step;
       }
-      const LinkField f = link_field(seg, va, vb, cp.on_second, params_, rule_, terms_);
+      if (clearance < out.min_clearance) {
+        out.min_clearance = clearance;
+        out.min_clearance_pair = static_cast<int>(out.pairs.size());
+      }
+      PairField pf{
+          static_cast<int>(i), static_cast<int>(j), cp.on_second, cp.distance, clearance, 0.0, 0.0};
+      if (exact_above > -std::numeric_limits<double>::infinity()) {
+        const FieldBound fb = pair_field_bound(cp.distance, vmax, params_, terms_);
+        pf.sdf = fb.sdf;
+        pf.ddf = fb.ddf;
+        bound_sdf += fb.sdf;
+        bound_ddf += fb.ddf;
+      }
+      out.pairs.push_back(pf);
+    }
+  }
+  if (bound_sdf + bound_ddf <= exact_above) {
+    // At most exact_above: the bounds stand for the values, no gradients.
+    out.sdf = bound_sdf;
+    out.ddf = bound_ddf;
+    out.df = bound_sdf + bound_ddf;
+    out.bounded = true;
+    return FieldStatus::kOk;
+  }
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const Segment& seg = data.link_segments[i];
+    if ((seg.b - seg.a).squaredNorm() < kMinLinkLength * kMinLinkLength) continue;
+    const Vec3 &va = out.link_va[i], &vb = out.link_vb[i];
+    Vec3 ga = Vec3::Zero(), gb = Vec3::Zero(), ka = Vec3::Zero(), kb = Vec3::Zero();
+    for (std::size_t j = 0; j < obstacles.size(); ++j, ++k) {
+      PairField& pf = out.pairs[k];
+      const LinkField f = link_field(seg, va, vb, pf.point, params_, rule_, terms_);
       ga += f.dsdf_da;
       gb += f.dsdf_db;
       ka += f.dddf_dva;
       kb += f.dddf_dvb;
       out.sdf += f.sdf;
       out.ddf += f.ddf;
-      if (clearance < out.min_clearance) {
-        out.min_clearance = clearance;
-        out.min_clearance_pair = static_cast<int>(out.pairs.size());
-      }
-      out.pairs.push_back({static_cast<int>(i), static_cast<int>(j), cp.on_second, cp.distance,
-                           clearance, f.sdf, f.ddf});
+      pf.sdf = f.sdf;
+      pf.ddf = f.ddf;
     }
     out.grad_sdf_q.noalias() += data.link_jacobian_a[i].transpose() * ga;
     out.grad_sdf_q.noalias() += data.link_jacobian_b[i].transpose() * gb;

@@ -367,11 +367,13 @@ FieldStatus TrajectoryGenerator::evaluate_fields(std::span<const Obstacle> obsta
                                                  const PointCloud* cloud,
                                                  std::span<const Obstacle> static_obstacles,
                                                  double growth_m, GeneratorOutput& out,
-                                                 std::span<const double> growth_each_m) noexcept {
+                                                 std::span<const double> growth_each_m,
+                                                 double exact_above) noexcept {
   // The person (primitives, then the cloud added), then the cell apart.
-  FieldStatus fs = growth_each_m.empty()
-                       ? field_.evaluate(data_, qd_, obstacles, out.field, growth_m)
-                       : field_.evaluate(data_, qd_, obstacles, out.field, growth_each_m);
+  FieldStatus fs =
+      growth_each_m.empty()
+          ? field_.evaluate(data_, qd_, obstacles, out.field, growth_m, exact_above)
+          : field_.evaluate(data_, qd_, obstacles, out.field, growth_each_m, exact_above);
   if (fs == FieldStatus::kOk && cloud != nullptr)
     fs = field_.evaluate_cloud(data_, qd_, *cloud, params_.cloud, cloud_ws_, out.field, true);
   if (fs == FieldStatus::kOk)
@@ -404,9 +406,11 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
     compute_tool_jacobian(*model_, data_);
     compute_link_jacobians(*model_, data_);
   }
-  const FieldStatus fs =
-      evaluate_fields(input.obstacles, input.cloud, input.static_obstacles, input.obstacle_growth_m,
-                      out, input.obstacle_growth_each_m);
+  const FieldStatus fs = evaluate_fields(input.obstacles, input.cloud, input.static_obstacles,
+                                         input.obstacle_growth_m, out, input.obstacle_growth_each_m,
+                                         input.commanded_qdd != nullptr && input.cloud == nullptr
+                                             ? input.field_exact_above
+                                             : -std::numeric_limits<double>::infinity());
   if (fs == FieldStatus::kTooManyObstacles) return GeneratorStatus::kTooManyObstacles;
   if (fs != FieldStatus::kOk) return GeneratorStatus::kInvalidInput;
   if (input.commanded_qdd != nullptr) return commanded_terms(input, out);
@@ -553,7 +557,7 @@ GeneratorStatus TrajectoryGenerator::update(const GeneratorInput& input,
       (input.cloud != nullptr && !input.cloud->valid()) ||
       (input.has_joint_target && !joint_target_valid(input)) ||
       !(std::isfinite(input.obstacle_growth_m) && input.obstacle_growth_m >= 0.0) ||
-      !per_obstacle_valid(input) ||
+      !per_obstacle_valid(input) || std::isnan(input.field_exact_above) ||
       !(input.velocity_limit_scale > 0.0 && input.velocity_limit_scale <= 1.0) ||
       (ssm_ && !input.hand_guiding && !input.obstacles.empty() && input.ssm_obstacles.empty() &&
        !(std::isfinite(input.ssm_data_age_s) && input.ssm_data_age_s >= 0.0)))

@@ -13,21 +13,11 @@ int SkeletonLayout::index(const std::string& joint) const noexcept {
 }
 
 SkeletonLayout SkeletonLayout::nite15() {
-  return {"nite15",
-          {"head", "neck", "torso", "left_shoulder", "left_elbow", "left_hand", "right_shoulder",
-           "right_elbow", "right_hand", "left_hip", "left_knee", "left_foot", "right_hip",
-           "right_knee", "right_foot"}};
+  return {"nite15", {kNite15Joints.begin(), kNite15Joints.end()}};
 }
 
 SkeletonLayout SkeletonLayout::azure_kinect32() {
-  return {"azure_kinect32",
-          {"PELVIS",        "SPINE_NAVEL",    "SPINE_CHEST",    "NECK",        "CLAVICLE_LEFT",
-           "SHOULDER_LEFT", "ELBOW_LEFT",     "WRIST_LEFT",     "HAND_LEFT",   "HANDTIP_LEFT",
-           "THUMB_LEFT",    "CLAVICLE_RIGHT", "SHOULDER_RIGHT", "ELBOW_RIGHT", "WRIST_RIGHT",
-           "HAND_RIGHT",    "HANDTIP_RIGHT",  "THUMB_RIGHT",    "HIP_LEFT",    "KNEE_LEFT",
-           "ANKLE_LEFT",    "FOOT_LEFT",      "HIP_RIGHT",      "KNEE_RIGHT",  "ANKLE_RIGHT",
-           "FOOT_RIGHT",    "HEAD",           "NOSE",           "EYE_LEFT",    "EAR_LEFT",
-           "EYE_RIGHT",     "EAR_RIGHT"}};
+  return {"azure_kinect32", {kAzureKinect32Joints.begin(), kAzureKinect32Joints.end()}};
 }
 
 Skeleton Skeleton::for_layout(const SkeletonLayout& layout) {
@@ -48,8 +38,8 @@ PrimitiveJoints PrimitiveJoints::nite15() {
 }
 
 PrimitiveJoints PrimitiveJoints::azure_kinect32() {
-  return {"HEAD",        "SHOULDER_LEFT", "ELBOW_LEFT", "WRIST_LEFT", "SHOULDER_RIGHT",
-          "ELBOW_RIGHT", "WRIST_RIGHT",   "HIP_LEFT",   "HIP_RIGHT",  "KNEE_LEFT",
+  return {"HEAD",        "SHOULDER_LEFT", "ELBOW_LEFT",  "WRIST_LEFT", "SHOULDER_RIGHT",
+          "ELBOW_RIGHT", "WRIST_RIGHT",   "HIP_LEFT",    "HIP_RIGHT",  "KNEE_LEFT",
           "ANKLE_LEFT",  "KNEE_RIGHT",    "ANKLE_RIGHT", 0.1};
 }
 

@@ -86,17 +86,40 @@ double largest_speed_scale(const SsmParams& p, double separation_m, double appro
   return std::clamp(2.0 * room / (b + std::sqrt(b * b + 4.0 * a * room)), 0.0, 1.0);
 }
 
+namespace {
+// v_r of the point at s of a link whose ends move at va and vb.
+double point_approach_speed(const Vec3& va, const Vec3& vb, double s, const Vec3& toward) noexcept {
+  const Vec3 v = (1.0 - s) * va + s * vb;
+  return toward.isZero(0.0) ? v.norm() : v.dot(toward);
+}
+}  // namespace
+
 double approach_speed(const RobotData& data, int link, double s, const Vec3& toward,
                       const Eigen::Ref<const VecX>& qd) noexcept {
-  const auto& ja = data.link_jacobian_a[static_cast<std::size_t>(link)];
-  const auto& jb = data.link_jacobian_b[static_cast<std::size_t>(link)];
-  const Vec3 v = (1.0 - s) * (ja * qd) + s * (jb * qd);
-  return toward.isZero(0.0) ? v.norm() : v.dot(toward);
+  const auto i = static_cast<std::size_t>(link);
+  return point_approach_speed(data.link_jacobian_a[i] * qd, data.link_jacobian_b[i] * qd, s,
+                              toward);
+}
+
+LinkEndVelocities::LinkEndVelocities(const RobotModel& model)
+    : a_(model.links().size(), Vec3::Zero()), b_(model.links().size(), Vec3::Zero()) {}
+
+void LinkEndVelocities::update(const RobotData& data, const Eigen::Ref<const VecX>& qd) noexcept {
+  DANGERFIELD_ASSERT(data.link_jacobian_a.size() == a_.size(), "LinkEndVelocities: another model");
+  for (std::size_t i = 0; i < a_.size(); ++i) {
+    a_[i] = data.link_jacobian_a[i] * qd;
+    b_[i] = data.link_jacobian_b[i] * qd;
+  }
+}
+
+double LinkEndVelocities::approach_speed(int link, double s, const Vec3& toward) const noexcept {
+  const auto i = static_cast<std::size_t>(link);
+  return point_approach_speed(a_[i], b_[i], s, toward);
 }
 
 SsmMonitor::SsmMonitor(const RobotModel& model, SsmParams params, const VecX& deceleration,
                        int max_obstacles)
-    : model_(&model), params_(params), deceleration_(deceleration) {
+    : model_(&model), params_(params), deceleration_(deceleration), velocities_(model) {
   params_.validate();
   require(deceleration_.size() == model.dof() && (deceleration_.array() > 0.0).all() &&
               deceleration_.allFinite(),
@@ -164,6 +187,7 @@ void SsmMonitor::evaluate_pairs(const RobotData& data, const Eigen::Ref<const Ve
   out.min_separation = kInf;
   if (used_ == 0) return;
   const double braking = braking_time(qd, deceleration_);
+  velocities_.update(data, qd);
   double worst_margin = kInf;
   for (std::size_t k = 0; k < used_; ++k) {
     const SsmPair& p = pairs_[k];
@@ -172,7 +196,7 @@ void SsmMonitor::evaluate_pairs(const RobotData& data, const Eigen::Ref<const Ve
     out.valid = true;
     const double reaction_s = o.reaction_s;
     const double c = std::max(o.intrusion_m, 0.0);
-    const double v = approach_speed(data, p.link, p.s, p.toward, qd);
+    const double v = velocities_.approach_speed(p.link, p.s, p.toward);
     SsmTerms t = protective_separation(params_, p.separation, v, reaction_s, braking, c);
     out.min_separation = std::min(out.min_separation, p.separation);
     out.speed_scale = std::min(

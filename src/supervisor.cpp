@@ -522,6 +522,7 @@ void Supervisor::fill_generator_input(const SupervisorInput& in) noexcept {
   gin_.static_obstacles = in.static_obstacles;
   gin_.h_ext = in.h_ext_stale ? Vec6::Zero() : in.h_ext;  // a stale reading is not used
   gin_.velocity_limit_scale = in.velocity_limit_scale;
+  gin_.field_exact_above = in.field_exact_above;
 }
 
 SupervisorState Supervisor::update(const SupervisorInput& in, SupervisorOutput& out) noexcept {

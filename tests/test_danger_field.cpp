@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "dangerfield/danger_field.hpp"
@@ -269,6 +270,17 @@ std::vector<Obstacle> random_person(Rng& rng, const RobotData& data) {
   return obs;
 }
 
+// A random state of the robot: data at a random q (kinematics and link
+// Jacobians done), and a random qd (rad/s) returned.
+VecX random_state(Rng& rng, const RobotModel& model, RobotData& data) {
+  const VecX q = rng.config(model);
+  VecX qd(model.dof());
+  for (int k = 0; k < model.dof(); ++k) qd[k] = rng.uniform(-2, 2);
+  forward_kinematics(model, data, q);
+  compute_link_jacobians(model, data);
+  return qd;
+}
+
 double fixed_point_field(const RobotModel& model, const VecX& q, const VecX& qd,
                          const FieldResult& at, const DangerField& field, bool kinetic) {
   RobotData d(model);
@@ -413,11 +425,7 @@ TEST(FieldInvariants, AStaticOnlyFieldIsTheFullFieldsStaticPart) {
     const DangerField full(model, p, 8), still(model, p, 8, FieldTerms::kStaticOnly);
     FieldResult a = full.make_result(), b = still.make_result();
     for (int i = 0; i < n; ++i) {
-      const VecX q = rng.config(model);
-      VecX qd(model.dof());
-      for (int k = 0; k < model.dof(); ++k) qd[k] = rng.uniform(-2, 2);
-      forward_kinematics(model, data, q);
-      compute_link_jacobians(model, data);
+      const VecX qd = random_state(rng, model, data);
       const auto obs = random_person(rng, data);
       ASSERT_EQ(full.evaluate(data, qd, obs, a), FieldStatus::kOk);
       ASSERT_EQ(still.evaluate(data, qd, obs, b), FieldStatus::kOk);
@@ -440,6 +448,98 @@ TEST(FieldInvariants, AStaticOnlyFieldIsTheFullFieldsStaticPart) {
       if (::testing::Test::HasFailure()) FAIL() << "case " << i << (closed ? " closed" : "");
     }
   }
+}
+
+// pair_field_bound() over random links, points (inside the clamp, on the
+// axis, at an end, anywhere), speeds and exponents, both terms, closed forms
+// and quadrature: never below the pair's field.
+TEST(FieldBound, IsNeverBelowThePairsField) {
+  Rng rng(306);
+  const int n = test_count(4000);
+  double tightest = 0.0;  // the largest field / bound seen
+  for (int i = 0; i < n; ++i) {
+    FieldParams p;
+    p.lambda1 = rng.chance(0.3) ? rng.uniform(0.5, 3.0) : (rng.chance(0.5) ? 1.0 : 2.0);
+    p.lambda2 = rng.chance(0.5) ? 1.0 : rng.uniform(0.5, 3.0);
+    p.lambda3 = rng.chance(0.5) ? 2.0 : rng.uniform(0.5, 4.0);
+    p.d_min = rng.uniform(0.001, 0.05);
+    p.use_closed_forms = rng.chance(0.8);
+    const GaussLegendre rule(p.quadrature_order);
+    const Segment l{rng.vec3(), rng.vec3()};
+    const Vec3 va = rng.vec3(2.0), vb = rng.chance(0.2) ? Vec3(-va) : rng.vec3(2.0);
+    const Vec3 r = random_field_point(rng, l);
+    const double distance = closest_points(l, r).distance;
+    const double vmax = std::max(va.norm(), vb.norm());
+    for (const FieldTerms terms : {FieldTerms::kStaticAndKinetic, FieldTerms::kStaticOnly}) {
+      const LinkField f = link_field(l, va, vb, r, p, rule, terms);
+      const FieldBound b = pair_field_bound(distance, vmax, p, terms);
+      ASSERT_GE(b.sdf, f.sdf) << "case " << i;
+      ASSERT_GE(b.ddf, f.ddf) << "case " << i;
+      if (terms == FieldTerms::kStaticOnly) {
+        EXPECT_EQ(b.ddf, 0.0);
+      }
+      tightest = std::max(tightest, (f.sdf + f.ddf) / (b.sdf + b.ddf));
+    }
+  }
+  // A point far from a short link: the bound is nearly the field.
+  EXPECT_GT(tightest, 0.9);
+}
+
+// evaluate()'s exact_above: below the bound the field is exact, bit for bit
+// the default's; at or above it the bounds stand in (out.bounded), the
+// geometry unchanged; NaN is refused.
+TEST(FieldBound, ExactAboveLeavesTheFieldAtItsBoundOnlyWhereThatSettlesIt) {
+  const RobotModel model = io::load_robot("irb140");
+  RobotData data(model);
+  Rng rng(307);
+  const int n = test_count(300);
+  const DangerField field(model, FieldParams{}, 8);
+  FieldResult exact = field.make_result(), cut = field.make_result();
+  int bounded = 0;
+  for (int i = 0; i < n; ++i) {
+    const VecX qd = random_state(rng, model, data);
+    const auto obs = random_person(rng, data);
+    const double growth = rng.chance(0.5) ? 0.0 : rng.uniform(0.0, 0.3);
+    ASSERT_EQ(field.evaluate(data, qd, obs, exact, growth), FieldStatus::kOk);
+    ASSERT_FALSE(exact.bounded);
+    // The bound of the whole: the pairs' bounds summed (what evaluate() compares).
+    ASSERT_EQ(field.evaluate(data, qd, obs, cut, growth, std::numeric_limits<double>::infinity()),
+              FieldStatus::kOk);
+    ASSERT_TRUE(cut.bounded);
+    ++bounded;
+    const double bound = cut.df;
+    EXPECT_GE(bound, exact.df);
+    EXPECT_GE(cut.sdf, exact.sdf);
+    EXPECT_TRUE(cut.grad_sdf_q.isZero(0.0) && cut.grad_df_qd.isZero(0.0));
+    EXPECT_EQ(cut.min_clearance, exact.min_clearance);
+    EXPECT_EQ(cut.min_clearance_pair, exact.min_clearance_pair);
+    ASSERT_EQ(cut.pairs.size(), exact.pairs.size());
+    for (std::size_t k = 0; k < cut.pairs.size(); ++k) {
+      EXPECT_EQ(cut.pairs[k].point, exact.pairs[k].point);
+      EXPECT_EQ(cut.pairs[k].clearance, exact.pairs[k].clearance);
+      EXPECT_GE(cut.pairs[k].sdf + cut.pairs[k].ddf, exact.pairs[k].sdf + exact.pairs[k].ddf);
+    }
+    // At the bound: still bounded; just below it: exact, the same bits.
+    ASSERT_EQ(field.evaluate(data, qd, obs, cut, growth, bound), FieldStatus::kOk);
+    EXPECT_TRUE(cut.bounded || obs.empty());
+    ASSERT_EQ(field.evaluate(data, qd, obs, cut, growth, std::nextafter(bound, -1.0)),
+              FieldStatus::kOk);
+    EXPECT_FALSE(cut.bounded);
+    EXPECT_EQ(cut.sdf, exact.sdf);
+    EXPECT_EQ(cut.ddf, exact.ddf);
+    EXPECT_EQ(cut.grad_sdf_q, exact.grad_sdf_q);
+    EXPECT_EQ(cut.grad_df_qd, exact.grad_df_qd);
+    for (std::size_t k = 0; k < cut.pairs.size(); ++k) {
+      EXPECT_EQ(cut.pairs[k].sdf, exact.pairs[k].sdf);
+      EXPECT_EQ(cut.pairs[k].ddf, exact.pairs[k].ddf);
+    }
+    if (::testing::Test::HasFailure()) FAIL() << "case " << i;
+  }
+  EXPECT_EQ(bounded, n);
+  const auto obs = random_person(rng, data);
+  EXPECT_EQ(field.evaluate(data, VecX::Zero(model.dof()), obs, cut, 0.0,
+                           std::numeric_limits<double>::quiet_NaN()),
+            FieldStatus::kNonFiniteInput);
 }
 
 TEST(FieldInvariants, EulerHoldsForOtherExponents) {

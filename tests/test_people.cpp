@@ -592,6 +592,23 @@ TEST(PeopleTracks, AnAzureKinectTrackerSeesTheBodyWithTheForearmEndingAtTheWrist
   EXPECT_GT(frames, 150);
   EXPECT_THROW((void)tracked_joints(person.update(6.0, Vec3::Zero()), SkeletonLayout{"coco17", {}}),
                Error);
+  // The Azure Kinect's name with joints in another order: refused, not misplaced.
+  SkeletonLayout shuffled = SkeletonLayout::azure_kinect32();
+  std::swap(shuffled.joints[0], shuffled.joints[1]);
+  EXPECT_THROW((void)tracked_joints(person.update(6.0, Vec3::Zero()), shuffled), Error);
+}
+
+// The compile-time joint indices are the layouts' own.
+TEST(SkeletonLayout, CompileTimeIndicesAreTheLayoutsOwn) {
+  static_assert(joint_index(kNite15Joints, "head") == 0);
+  static_assert(joint_index(kAzureKinect32Joints, "EAR_RIGHT") == 31);
+  const SkeletonLayout nite = SkeletonLayout::nite15(), azure = SkeletonLayout::azure_kinect32();
+  ASSERT_EQ(nite.joints.size(), kNite15Joints.size());
+  ASSERT_EQ(azure.joints.size(), kAzureKinect32Joints.size());
+  for (std::size_t i = 0; i < kNite15Joints.size(); ++i)
+    EXPECT_EQ(nite.index(std::string(kNite15Joints[i])), static_cast<int>(i));
+  for (std::size_t i = 0; i < kAzureKinect32Joints.size(); ++i)
+    EXPECT_EQ(azure.index(std::string(kAzureKinect32Joints[i])), static_cast<int>(i));
 }
 
 // Each obstacle's age is its own person's: a fresh frame of one person

@@ -326,11 +326,14 @@ TEST(RealTime, SsmAndZoneControllersAllocateNothing) {
     for (int i = 0; i <= 220; ++i)
       people.push_back(testing::paper_person(Vec3(0.3 + 0.01 * i - 0.5, 0.0, -0.3)));
     double least_scale = 1.0;
+    int bounded = 0;
     Transition tr;
     AllocationCounter counter;
     for (int k = 0; k < 3000; ++k) {
       in.t_s = 0.004 * k;
       const int phase = k / 500;
+      // Every other cycle a path controller's field only above a value (a campaign's).
+      in.field_exact_above = k % 2 == 0 ? 25.0 : -std::numeric_limits<double>::infinity();
       // The person walks in from 2.5 m to 0.3 m and back; then stale, then broken data.
       const double x = 0.3 + 2.2 * std::abs(2.0 * std::fmod(in.t_s, 4.0) / 4.0 - 1.0);
       const auto& person = people[static_cast<std::size_t>(std::lround((x - 0.3) / 0.01))];
@@ -338,12 +341,19 @@ TEST(RealTime, SsmAndZoneControllersAllocateNothing) {
       in.obstacles_age_s = phase == 3 ? (k % 500 < 250 ? 1.0 : 3.0) : 0.05;  // degraded, blind
       (void)sup.update(in, out);
       least_scale = std::min(least_scale, out.speed_scale);
+      if (out.generator.field.bounded) ++bounded;
       if (out.reference_valid) in.measured_q = out.generator.q;
       while (sup.pop_transition(tr)) {
       }
     }
     EXPECT_EQ(counter.count(), 0) << to_string(c);
     EXPECT_LT(least_scale, 1.0) << to_string(c) << ": the person slowed it";
+    // Only the path controllers, whose motion does not use the field, see bounds.
+    if (c == Controller::kDangerFieldSsm) {
+      EXPECT_EQ(bounded, 0);
+    } else {
+      EXPECT_GT(bounded, 100) << to_string(c);
+    }
     EXPECT_GE(sup.faults().stale_obstacles, 1) << to_string(c);
     EXPECT_GE(sup.faults().invalid_input, 1) << to_string(c);
   }

@@ -1135,6 +1135,44 @@ TEST(Simulation, SteppedByHandIsTheRunOfRunScenario) {
   EXPECT_EQ(stepped.summary.duration_s, whole.summary.duration_s);
 }
 
+// A campaign's episode (field_only_for_max_df): a path controller's field is
+// exact only where it may raise max_df, and the summary is the same, bit for
+// bit, as that of the exact field in every cycle (the compute times and the
+// transitions' DF apart: a transition's is its cycle's field, then a bound);
+// the field controllers, which move by the field, never see a bound.
+TEST(Simulation, ThePathControllersFieldOnlyForMaxDfLeavesTheSummaryAsItWas) {
+  Scenario sc = load_scenario(short_path("machine_tending_short"));
+  sc.duration_s = 40.0;
+  for (const char* controller : {"ssm", "zone_stop", "danger_field+ssm"}) {
+    ASSERT_TRUE(controller_from_string(controller, sc.supervisor.controller));
+    const auto summary_of = [&](bool only_for_max, long* bounded) {
+      RunOptions options;
+      options.keep_records = false;
+      options.field_only_for_max_df = only_for_max;
+      options.on_cycle = [bounded](const CycleView& v) {
+        if (v.output.generator.field.bounded) ++*bounded;
+      };
+      const SimResult r = run_scenario(sc, options);
+      nlohmann::json j = summary_json(*sc.model, sc, r);
+      j.erase("compute_us");
+      // A transition's DF is the cycle's field: a bound in such a cycle.
+      for (auto& t : j["transitions"]) t.erase("df");
+      return j;
+    };
+    long exact_bounded = 0, cut_bounded = 0;
+    const nlohmann::json exact = summary_of(false, &exact_bounded);
+    const nlohmann::json cut = summary_of(true, &cut_bounded);
+    EXPECT_EQ(exact.dump(), cut.dump()) << controller;
+    EXPECT_EQ(exact_bounded, 0) << controller;
+    EXPECT_GT(exact["max_df"].get<double>(), 0.0) << controller;
+    if (std::string(controller) == "danger_field+ssm") {
+      EXPECT_EQ(cut_bounded, 0) << controller;
+    } else {
+      EXPECT_GT(cut_bounded, 1000) << controller << ": most cycles need no exact field";
+    }
+  }
+}
+
 TEST(Simulation, EndsInTheCycleTheTaskIsDoneWhenAskedTo) {
   Scenario sc = load_scenario(short_path("machine_tending_short"));
   sc.people.clear();

@@ -189,6 +189,30 @@ TEST(Ssm, ApproachSpeedIsTheDistancesRateOfChange) {
   }
 }
 
+// LinkEndVelocities: one product per link end, the same bits as
+// approach_speed()'s per pair, a zero `toward` (overlap) included.
+TEST(Ssm, LinkEndVelocitiesGiveApproachSpeedsBitForBit) {
+  const RobotModel& model = irb140();
+  RobotData data(model);
+  LinkEndVelocities velocities(model);
+  Rng rng(43);
+  const int runs = test_count(200);
+  for (int r = 0; r < runs; ++r) {
+    forward_kinematics(model, data, rng.config(model));
+    compute_link_jacobians(model, data);
+    VecX qd(model.dof());
+    for (int k = 0; k < model.dof(); ++k) qd[k] = rng.uniform(-2.0, 2.0);
+    velocities.update(data, qd);
+    for (int link = 0; link < static_cast<int>(model.links().size()); ++link) {
+      const double s = rng.chance(0.2) ? (rng.chance(0.5) ? 0.0 : 1.0) : rng.uniform();
+      const Vec3 toward = rng.chance(0.2) ? Vec3::Zero() : rng.unit();
+      ASSERT_EQ(velocities.approach_speed(link, s, toward),
+                approach_speed(data, link, s, toward, qd))
+          << "run " << r << " link " << link;
+    }
+  }
+}
+
 // The monitor's separations are signed_clearance's; its worst pair is the
 // least margin; scaling the velocity by its speed_scale leaves every pair's
 // margin >= 0; no person, too many and overlapping have their own results.

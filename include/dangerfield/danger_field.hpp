@@ -16,6 +16,7 @@
 // error, and the closed-form SDF does not depend on qd at all.
 #pragma once
 
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -76,6 +77,17 @@ LinkField link_field(const Segment& link, const Vec3& va, const Vec3& vb, const 
                      const FieldParams& params, const GaussLegendre& rule,
                      FieldTerms terms = FieldTerms::kStaticAndKinetic) noexcept;
 
+/// Upper bounds of one pair's SDF and DDF (link_field() at a point whose
+/// distance to the link axis is distance_m, end speeds at most
+/// max_speed_mps): at most a few times the field when the point is far
+/// against the link's length. Real-time safe.
+struct FieldBound {
+  double sdf = 0.0;
+  double ddf = 0.0;
+};
+FieldBound pair_field_bound(double distance_m, double max_speed_mps, const FieldParams& params,
+                            FieldTerms terms = FieldTerms::kStaticAndKinetic) noexcept;
+
 /// One (link, obstacle) pair of an evaluation.
 struct PairField {
   int link;
@@ -104,6 +116,12 @@ struct FieldResult {
   /// mesh (closest_points' cache), made by DangerField::prepare_mesh_queries();
   /// empty ones are ignored. They change the work, never the result.
   std::vector<MeshQueryCache> mesh_caches;
+  /// True when evaluate()'s exact_above settled it: sdf, ddf, df and the
+  /// pairs' sdf and ddf are then upper bounds (pair_field_bound()), the
+  /// gradients 0; the geometry (pairs' points, clearances) is exact.
+  bool bounded = false;
+  /// Per link: its end points' velocities at the last evaluation (m/s).
+  std::vector<Vec3> link_va, link_vb;
 };
 
 /// Resets a result to the field of no obstacle (zeros, infinite clearance,
@@ -144,16 +162,22 @@ class DangerField {
   /// the field is evaluated at the grown surface's closest point (r_ij moved
   /// that far toward the link, never past its axis) and the clearance is that
   /// much less; how far a person may have moved since the data's capture
-  /// (SupervisorParams::age_growth_mps). Real-time safe.
-  [[nodiscard]] FieldStatus evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
-                                     std::span<const Obstacle> obstacles, FieldResult& out,
-                                     double growth_m = 0.0) const noexcept;
+  /// (SupervisorParams::age_growth_mps). `exact_above`: when the pairs'
+  /// bounds (pair_field_bound()) sum to at most this, the field is left at
+  /// them (out.bounded; -inf, the default: always exact; NaN:
+  /// kNonFiniteInput): for a caller that needs the field only above a value,
+  /// e.g. a running maximum. Real-time safe.
+  [[nodiscard]] FieldStatus evaluate(
+      const RobotData& data, const Eigen::Ref<const VecX>& qd, std::span<const Obstacle> obstacles,
+      FieldResult& out, double growth_m = 0.0,
+      double exact_above = -std::numeric_limits<double>::infinity()) const noexcept;
   /// The same with each obstacle grown by its own amount (m): one value per
   /// obstacle, each >= 0 and finite (else kNonFiniteInput): people tracked
   /// apart, or the one guiding the arm by hand not grown. Real-time safe.
-  [[nodiscard]] FieldStatus evaluate(const RobotData& data, const Eigen::Ref<const VecX>& qd,
-                                     std::span<const Obstacle> obstacles, FieldResult& out,
-                                     std::span<const double> growth_per_obstacle_m) const noexcept;
+  [[nodiscard]] FieldStatus evaluate(
+      const RobotData& data, const Eigen::Ref<const VecX>& qd, std::span<const Obstacle> obstacles,
+      FieldResult& out, std::span<const double> growth_per_obstacle_m,
+      double exact_above = -std::numeric_limits<double>::infinity()) const noexcept;
 
   /// The field of a point cloud (each point an obstacle point for every link,
   /// weighted), with dSDF/dq, dDF/dqd and the minimum clearance; no per-pair
@@ -189,7 +213,8 @@ class DangerField {
   template <class GrowthOf>
   FieldStatus evaluate_grown(const RobotData& data, const Eigen::Ref<const VecX>& qd,
                              std::span<const Obstacle> obstacles, FieldResult& out,
-                             bool growth_valid, const GrowthOf& growth_of) const noexcept;
+                             bool growth_valid, const GrowthOf& growth_of,
+                             double exact_above) const noexcept;
 };
 
 }  // namespace dangerfield

@@ -218,6 +218,11 @@ struct GeneratorInput {
   /// one per `obstacles` entry, each >= 0 and finite (else kInvalidInput):
   /// the supervisor leaves the person guiding the arm by hand ungrown.
   std::span<const double> obstacle_growth_each_m;
+  /// With commanded_qdd (a motion that does not use the field) and no cloud:
+  /// where the person field's bound is at most this, the output's field is
+  /// that bound (GeneratorOutput::field.bounded; DangerField::evaluate's
+  /// exact_above). -inf, the default: always the exact field; NaN: kInvalidInput.
+  double field_exact_above = -std::numeric_limits<double>::infinity();
   /// The age of the obstacle data the SSM guard plans with (s, capture to
   /// use, the tracker's latency included): T_r = this + period_s +
   /// ssm.reaction_s. The supervisor passes max_obstacle_age_s, the most the
@@ -362,10 +367,11 @@ class TrajectoryGenerator {
  private:
   // The person's field (primitives and cloud) and the static one at (q_, qd_),
   // after the kinematics; sets field_valid and the summary fields when kOk.
-  FieldStatus evaluate_fields(std::span<const Obstacle> obstacles, const PointCloud* cloud,
-                              std::span<const Obstacle> static_obstacles, double growth_m,
-                              GeneratorOutput& out,
-                              std::span<const double> growth_each_m = {}) noexcept;
+  FieldStatus evaluate_fields(
+      std::span<const Obstacle> obstacles, const PointCloud* cloud,
+      std::span<const Obstacle> static_obstacles, double growth_m, GeneratorOutput& out,
+      std::span<const double> growth_each_m = {},
+      double exact_above = -std::numeric_limits<double>::infinity()) noexcept;
   // Evaluates kinematics (unless already at q_: kinematics_at_reference()),
   // field and every term at (q_, qd_) into out.
   GeneratorStatus evaluate_terms(const GeneratorInput& input, GeneratorOutput& out,

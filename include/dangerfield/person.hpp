@@ -7,12 +7,38 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dangerfield/obstacle.hpp"
 
 namespace dangerfield {
+
+/// The shipped layouts' joint names, in each tracker's order.
+inline constexpr std::array<std::string_view, 15> kNite15Joints{
+    "head",      "neck",           "torso",       "left_shoulder", "left_elbow",
+    "left_hand", "right_shoulder", "right_elbow", "right_hand",    "left_hip",
+    "left_knee", "left_foot",      "right_hip",   "right_knee",    "right_foot"};
+inline constexpr std::array<std::string_view, 32> kAzureKinect32Joints{
+    "PELVIS",        "SPINE_NAVEL",    "SPINE_CHEST",    "NECK",        "CLAVICLE_LEFT",
+    "SHOULDER_LEFT", "ELBOW_LEFT",     "WRIST_LEFT",     "HAND_LEFT",   "HANDTIP_LEFT",
+    "THUMB_LEFT",    "CLAVICLE_RIGHT", "SHOULDER_RIGHT", "ELBOW_RIGHT", "WRIST_RIGHT",
+    "HAND_RIGHT",    "HANDTIP_RIGHT",  "THUMB_RIGHT",    "HIP_LEFT",    "KNEE_LEFT",
+    "ANKLE_LEFT",    "FOOT_LEFT",      "HIP_RIGHT",      "KNEE_RIGHT",  "ANKLE_RIGHT",
+    "FOOT_RIGHT",    "HEAD",           "NOSE",           "EYE_LEFT",    "EAR_LEFT",
+    "EYE_RIGHT",     "EAR_RIGHT"};
+
+/// The index of `joint` in a table of names, at compile time (a name not in
+/// the table does not compile): for code that fills a known layout's joints.
+template <std::size_t N>
+consteval std::size_t joint_index(const std::array<std::string_view, N>& names,
+                                  std::string_view joint) {
+  for (std::size_t i = 0; i < N; ++i)
+    if (names[i] == joint) return i;
+  throw "joint_index: no such joint";  // not a constant expression: a compile error
+}
 
 /// The joint names of a tracker's skeleton, in the tracker's order.
 struct SkeletonLayout {

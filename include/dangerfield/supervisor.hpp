@@ -235,6 +235,9 @@ struct SupervisorInput {
   Vec6 h_ext = Vec6::Zero();  ///< Wrench at the tool, base frame (N, N m).
   /// The robot's share of its speed (GeneratorInput::velocity_limit_scale), (0, 1].
   double velocity_limit_scale = 1.0;
+  /// GeneratorInput::field_exact_above: for a caller that needs a path
+  /// controller's field only above a value (a simulation's running maximum).
+  double field_exact_above = -std::numeric_limits<double>::infinity();
   /// No force reading is fresh (the sensor fell silent): h_ext is not used and
   /// the arm makes a protective stop (kStaleForce) until readings are fresh again.
   bool h_ext_stale = false;

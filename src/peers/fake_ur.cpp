@@ -434,6 +434,9 @@ class FakeUrController::Impl {
     if (!program_) return;
     const std::int32_t counter = int_regs_[static_cast<std::size_t>(keepalive_register_)];
     if (counter != last_counter_) {
+      // The cell's cycles since the last target (its keep-alive counts them).
+      const double cycles = static_cast<double>(static_cast<std::uint32_t>(counter) -
+                                                static_cast<std::uint32_t>(last_counter_));
       last_counter_ = counter;
       silent_s_ = 0.0;
       const VecX before = target_;
@@ -442,11 +445,15 @@ class FakeUrController::Impl {
       out_int_[static_cast<std::size_t>(keepalive_register_)] = counter;
       for (int k = 0; k < n_; ++k) {
         if (target_[k] < lo_[k] || target_[k] > hi_[k]) ++report_.limit_violations;
-        // A jump: a step beyond the speed limit over the time since the last target.
+        // A jump: a step beyond the speed limit over the time since the last
+        // target, or over the cell's cycles since it where that is longer (a
+        // fake behind its clock reads two of them in one tick; a controller
+        // never falls behind).
         if (acting_)
           report_.max_speed_ratio = std::max(
-              report_.max_speed_ratio, std::abs(target_[k] - before[k]) /
-                                           (vmax_[k] * std::max(servo_t_, t_ - last_target_t_)));
+              report_.max_speed_ratio,
+              std::abs(target_[k] - before[k]) /
+                  (vmax_[k] * std::max({servo_t_, t_ - last_target_t_, cycles * servo_t_})));
       }
       acting_ = true;
       last_target_t_ = t_;

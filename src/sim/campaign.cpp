@@ -742,6 +742,7 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
   RunOptions quiet;
   quiet.keep_records = false;
   quiet.stop_when_done = true;
+  quiet.field_only_for_max_df = true;
   EpisodeOutcome o;
   o.summary = run_scenario(sc, quiet).summary;
   const SimSummary& s = o.summary;

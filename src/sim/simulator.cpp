@@ -431,6 +431,13 @@ class PersonSource {
 // with S_true < S_p_true while the arm moves is put down to a reason: the
 // person came faster than v_h, or was unseen (stale or not yet tracked)
 // within T_r + T_s of it, or neither (within SSM's assumptions).
+// The most true primitives a scenario's people can have at once.
+std::size_t max_truth_primitives(const Scenario& sc) {
+  return std::max<std::size_t>(
+      sc.people.size() * PersonSource::kTruthPrimitives,
+      static_cast<std::size_t>(sc.max_people) * PersonModel::kMaxPrimitives * 2);
+}
+
 class TruthMonitor {
  public:
   enum Reason { kFaster = 0, kUnseen = 1, kWithin = 2 };
@@ -446,10 +453,9 @@ class TruthMonitor {
   TruthMonitor(const RobotModel& model, const Scenario& sc, const VecX& deceleration)
       : sc_(sc),
         params_(truth_params(sc)),
-        monitor_(model, params_, deceleration,
-                 static_cast<int>(std::max<std::size_t>(
-                     sc.people.size() * PersonSource::kTruthPrimitives,
-                     static_cast<std::size_t>(sc.max_people) * PersonModel::kMaxPrimitives * 2))) {}
+        monitor_(model, params_, deceleration, static_cast<int>(max_truth_primitives(sc))),
+        velocities_(model),
+        point_speeds_(max_truth_primitives(sc)) {}
 
   // After forward_kinematics() and compute_link_jacobians() of the measured q.
   const Result& evaluate(const RobotData& data, const VecX& qd, PersonSource& people, double t) {
@@ -461,6 +467,12 @@ class TruthMonitor {
     const double period = sc_.generator.period_s;
     const double braking = braking_time(qd, monitor_.deceleration());
     const double stopping = params_.stop_delay_s + braking;
+    velocities_.update(data, qd);
+    // Each primitive's point velocities once, not once per link.
+    const bool recorded = before.size() == now.size() && now.size() == truth.size();
+    if (recorded)
+      for (std::size_t j = 0; j < now.size() && j < point_speeds_.size(); ++j)
+        point_speeds_[j] = point_velocities(before[j], now[j], period);
     double worst = std::numeric_limits<double>::infinity();
     for (const SsmPair& pair : monitor_.pairs()) {
       const auto j = static_cast<std::size_t>(pair.obstacle);
@@ -470,10 +482,9 @@ class TruthMonitor {
       // The person's speed toward the arm: of their primitive's fastest
       // point along the pair's normal (a recording: ISO's v_h).
       const double iso = sc_.generator.ssm.human_speed_at(pair.separation);
-      const double vh = before.size() == now.size() && now.size() == truth.size()
-                            ? speed_toward(before[j], now[j], -pair.toward, period)
-                            : iso;
-      const double vr = approach_speed(data, pair.link, pair.s, pair.toward, qd);
+      const double vh =
+          recorded && j < point_speeds_.size() ? point_speeds_[j].toward(-pair.toward) : iso;
+      const double vr = velocities_.approach_speed(pair.link, pair.s, pair.toward);
       SsmParams p = params_;
       p.human_speed = p.human_speed_near = vh;
       SsmTerms terms = protective_separation(p, pair.separation, vr, reaction, braking);
@@ -505,14 +516,25 @@ class TruthMonitor {
     p.intrusion_m = p.sensor_error_m = p.robot_error_m = p.guard_margin_m = 0.0;
     return p;
   }
-  // The largest speed (m/s) along unit n of a primitive's defining points
-  // from `was` to `now` over dt; their full speed for a zero n (overlap).
-  static double speed_toward(const Obstacle& was, const Obstacle& now, const Vec3& n, double dt) {
-    if (was.index() != now.index()) return 0.0;
-    double best = 0.0;
+  // The velocities (m/s) of a primitive's defining points from `was` to
+  // `now` over dt (none when its type changed: speed 0).
+  struct PointVelocities {
+    std::array<Vec3, 3> v;
+    int n = 0;
+    // The largest along unit n; their full speed for a zero n (overlap).
+    double toward(const Vec3& dir) const {
+      double best = 0.0;
+      for (int k = 0; k < n; ++k)
+        best = std::max(best, dir.isZero(0.0) ? v[static_cast<std::size_t>(k)].norm()
+                                              : v[static_cast<std::size_t>(k)].dot(dir));
+      return best;
+    }
+  };
+  static PointVelocities point_velocities(const Obstacle& was, const Obstacle& now, double dt) {
+    PointVelocities out;
+    if (was.index() != now.index()) return out;
     const auto point = [&](const Vec3& a, const Vec3& b) {
-      const Vec3 v = (b - a) / dt;
-      best = std::max(best, n.isZero(0.0) ? v.norm() : v.dot(n));
+      out.v[static_cast<std::size_t>(out.n++)] = (b - a) / dt;
     };
     std::visit(
         [&](const auto& a) {
@@ -535,11 +557,12 @@ class TruthMonitor {
           } else if constexpr (std::is_same_v<T, Box> || std::is_same_v<T, MeshRef>) {
             // A person is never one.
           } else {
-            static_assert(detail::always_false<T>, "speed_toward: an obstacle type not handled");
+            static_assert(detail::always_false<T>,
+                          "point_velocities: an obstacle type not handled");
           }
         },
         was);
-    return best;
+    return out;
   }
   // When each person was last faster than v_h, or unseen.
   void note(int person, double t, bool faster, bool unseen) {
@@ -563,6 +586,8 @@ class TruthMonitor {
   const Scenario& sc_;
   SsmParams params_;
   SsmMonitor monitor_;
+  LinkEndVelocities velocities_;
+  std::vector<PointVelocities> point_speeds_;  // per truth primitive, this cycle
   std::map<int, Seen> seen_;
   std::vector<std::uint8_t> too_old_;  // per synthetic person: data older than the history
   Result result_;
@@ -577,10 +602,7 @@ class StopOracle {
   StopOracle(const RobotModel& model, const Scenario& sc, const VecX& deceleration)
       : sc_(sc),
         params_(oracle_params(sc)),
-        monitor_(model, params_, deceleration,
-                 static_cast<int>(std::max<std::size_t>(
-                     sc.people.size() * PersonSource::kTruthPrimitives,
-                     static_cast<std::size_t>(sc.max_people) * PersonModel::kMaxPrimitives * 2))) {}
+        monitor_(model, params_, deceleration, static_cast<int>(max_truth_primitives(sc))) {}
 
   // After forward_kinematics() of the held reference.
   bool allows_motion(const RobotData& data, const PersonSource& people) {
@@ -636,7 +658,7 @@ class SummaryBuilder {
     if (clearance <= 0.0) ++sum_.contacts;
     if (clearance <= 0.0 && !arm_moving) ++sum_.contacts_standstill;
     if (clearance <= 0.0 && measured_moving) ++sum_.true_contacts_moving;
-    if (g.field_valid) sum_.max_df = std::max(sum_.max_df, g.df);
+    if (g.field_valid && !g.field.bounded) sum_.max_df = std::max(sum_.max_df, g.df);
     sum_.min_static_clearance_m = std::min(sum_.min_static_clearance_m, static_clearance);
     if (static_clearance <= 0.0) ++sum_.static_contacts;
   }
@@ -897,6 +919,9 @@ struct Simulation::Impl {
     }
     in.obstacles_age_s = seen.age;
     in.person_primitives = per_person;  // the tracks' obstacles: each person's DF
+    // A path controller's field only where it may raise the run's maximum.
+    in.field_exact_above = options.field_only_for_max_df ? result.summary.max_df
+                                                         : -std::numeric_limits<double>::infinity();
     in.h_ext.head<3>() = seen.force;
     in.h_ext.tail<3>().setZero();
     const auto t0 = std::chrono::steady_clock::now();

@@ -8,6 +8,12 @@
 namespace dangerfield::sim {
 namespace {
 
+// A joint's index in the body's layout (NiTE-15) and in the Azure Kinect's, at compile time.
+consteval std::size_t nite(std::string_view joint) { return joint_index(kNite15Joints, joint); }
+consteval std::size_t azure(std::string_view joint) {
+  return joint_index(kAzureKinect32Joints, joint);
+}
+
 constexpr double kStride = 1.4;    // m per gait cycle
 constexpr double kTurnRate = 4.0;  // rad/s
 constexpr double kGaitRamp = 3.0;  // 1/s: gait amplitude in and out
@@ -78,8 +84,7 @@ Vec3 SyntheticPerson::rest_hand(bool right) const {
 void SyntheticPerson::start(const PersonAction& a, double t, const Vec3& tool) {
   const int side = a.right_arm ? 1 : 0;
   Arm& arm = arms_[side];
-  const Vec3 hand = skeleton_.position[static_cast<std::size_t>(
-      layout().index(a.right_arm ? "right_hand" : "left_hand"))];
+  const Vec3 hand = skeleton_.position[a.right_arm ? nite("right_hand") : nite("left_hand")];
   switch (a.kind) {
     case PersonAction::Kind::kWalkTo:
       walk_target_ = Vec3(a.point.x(), a.point.y(), params_.floor_z);
@@ -151,26 +156,25 @@ const Skeleton& SyntheticPerson::update(double t, const Vec3& tool) {
   const double k = params_.height / 1.75;
   const Vec3 fwd(std::cos(heading_), std::sin(heading_), 0.0);
   const Vec3 left(-fwd.y(), fwd.x(), 0.0);
-  const auto set = [&](const char* name, const Vec3& p) {
-    const auto i = static_cast<std::size_t>(layout().index(name));
+  const auto set = [&](std::size_t i, const Vec3& p) {
     skeleton_.position[i] = p;
     skeleton_.confidence[i] = 1.0;
   };
   const double sway = 0.02 * k * gait_amplitude_ * std::sin(phase_);
   const Vec3 up = position_ + sway * left;
-  set("head", up + Vec3(0, 0, 1.65 * k));
-  set("neck", up + Vec3(0, 0, 1.50 * k));
-  set("torso", up + Vec3(0, 0, 1.20 * k));
+  set(nite("head"), up + Vec3(0, 0, 1.65 * k));
+  set(nite("neck"), up + Vec3(0, 0, 1.50 * k));
+  set(nite("torso"), up + Vec3(0, 0, 1.20 * k));
   for (int side = 0; side < 2; ++side) {
     const bool right = side == 1;
     const double lat = right ? -1.0 : 1.0;
     // Legs: the feet swing along the walking direction, in antiphase.
     const double leg = lat * 0.25 * k * gait_amplitude_ * std::sin(phase_);
     const Vec3 hip = position_ + Vec3(0, 0, 0.93 * k) + lat * 0.1 * k * left;
-    set(right ? "right_hip" : "left_hip", hip);
-    set(right ? "right_knee" : "left_knee",
+    set(right ? nite("right_hip") : nite("left_hip"), hip);
+    set(right ? nite("right_knee") : nite("left_knee"),
         position_ + Vec3(0, 0, 0.5 * k) + lat * 0.1 * k * left + (0.5 * leg + 0.03 * k) * fwd);
-    set(right ? "right_foot" : "left_foot",
+    set(right ? nite("right_foot") : nite("left_foot"),
         position_ + Vec3(0, 0, 0.05 * k) + lat * 0.1 * k * left + leg * fwd);
     // Arms.
     Arm& arm = arms_[side];
@@ -200,9 +204,9 @@ const Skeleton& SyntheticPerson::update(double t, const Vec3& tool) {
         anchor_ = hand;
       }
     }
-    set(right ? "right_shoulder" : "left_shoulder", sh);
-    set(right ? "right_elbow" : "left_elbow", elbow);
-    set(right ? "right_hand" : "left_hand", hand);
+    set(right ? nite("right_shoulder") : nite("left_shoulder"), sh);
+    set(right ? nite("right_elbow") : nite("left_elbow"), elbow);
+    set(right ? nite("right_hand") : nite("left_hand"), hand);
   }
   skeleton_.t_s = t;
   return skeleton_;
@@ -213,12 +217,13 @@ Skeleton tracked_joints(const Skeleton& body, const SkeletonLayout& layout) {
   if (layout.name == own.name) return body;
   if (layout.name != "azure_kinect32")
     throw Error("tracker.layout", "expected nite15 or azure_kinect32, got '" + layout.name + "'");
-  const auto at = [&](const char* name) -> const Vec3& {
-    return body.position[static_cast<std::size_t>(own.index(name))];
-  };
+  if (!std::equal(layout.joints.begin(), layout.joints.end(), kAzureKinect32Joints.begin(),
+                  kAzureKinect32Joints.end()))
+    throw Error("tracker.layout", "azure_kinect32 with joints other than the SDK's 32");
+  const auto at = [&](std::size_t i) -> const Vec3& { return body.position[i]; };
   // The body's scale (neck 1.50 k, hips 0.93 k above the floor) and frame.
-  const double k = (at("neck").z() - at("left_hip").z()) / 0.57;
-  Vec3 left = at("left_hip") - at("right_hip");
+  const double k = (at(nite("neck")).z() - at(nite("left_hip")).z()) / 0.57;
+  Vec3 left = at(nite("left_hip")) - at(nite("right_hip"));
   left.z() = 0.0;
   left = left.norm() > 1e-9 ? Vec3(left.normalized()) : Vec3::UnitY();
   const Vec3 fwd(left.y(), -left.x(), 0.0), up = Vec3::UnitZ();
@@ -226,41 +231,43 @@ Skeleton tracked_joints(const Skeleton& body, const SkeletonLayout& layout) {
   out.t_s = body.t_s;
   out.frame = body.frame;
   out.person = body.person;
-  const auto set = [&](const char* name, const Vec3& p) {
-    const auto i = static_cast<std::size_t>(layout.index(name));
+  const auto set = [&](std::size_t i, const Vec3& p) {
     out.position[i] = p;
     out.confidence[i] = 1.0;
   };
-  const Vec3 pelvis = 0.5 * (at("left_hip") + at("right_hip"));
-  set("PELVIS", pelvis);
-  set("SPINE_NAVEL", pelvis + 0.45 * (at("torso") - pelvis));
-  set("SPINE_CHEST", at("torso") + 0.4 * (at("neck") - at("torso")));
-  set("NECK", at("neck"));
-  set("HEAD", at("head"));
-  set("NOSE", at("head") + 0.10 * k * fwd - 0.03 * k * up);
+  const Vec3 pelvis = 0.5 * (at(nite("left_hip")) + at(nite("right_hip")));
+  set(azure("PELVIS"), pelvis);
+  set(azure("SPINE_NAVEL"), pelvis + 0.45 * (at(nite("torso")) - pelvis));
+  set(azure("SPINE_CHEST"), at(nite("torso")) + 0.4 * (at(nite("neck")) - at(nite("torso"))));
+  set(azure("NECK"), at(nite("neck")));
+  set(azure("HEAD"), at(nite("head")));
+  set(azure("NOSE"), at(nite("head")) + 0.10 * k * fwd - 0.03 * k * up);
   for (int side = 0; side < 2; ++side) {
     const bool l = side == 0;
     const double lat = l ? 1.0 : -1.0;
-    const Vec3 &shoulder = at(l ? "left_shoulder" : "right_shoulder"),
-               &elbow = at(l ? "left_elbow" : "right_elbow"),
-               &hand = at(l ? "left_hand" : "right_hand");
+    const Vec3 &shoulder = at(l ? nite("left_shoulder") : nite("right_shoulder")),
+               &elbow = at(l ? nite("left_elbow") : nite("right_elbow")),
+               &hand = at(l ? nite("left_hand") : nite("right_hand"));
     // Along the forearm: the wrist before the hand (the palm), the tip past it.
     const Vec3 fore = hand - elbow;
     const Vec3 along = fore.norm() > 1e-9 ? Vec3(fore.normalized()) : Vec3(-up);
-    set(l ? "CLAVICLE_LEFT" : "CLAVICLE_RIGHT", 0.5 * (at("neck") + shoulder));
-    set(l ? "SHOULDER_LEFT" : "SHOULDER_RIGHT", shoulder);
-    set(l ? "ELBOW_LEFT" : "ELBOW_RIGHT", elbow);
-    set(l ? "WRIST_LEFT" : "WRIST_RIGHT", hand - 0.07 * k * along);
-    set(l ? "HAND_LEFT" : "HAND_RIGHT", hand);
-    set(l ? "HANDTIP_LEFT" : "HANDTIP_RIGHT", hand + 0.07 * k * along);
-    set(l ? "THUMB_LEFT" : "THUMB_RIGHT", hand + 0.03 * k * along + 0.03 * k * lat * left);
-    set(l ? "HIP_LEFT" : "HIP_RIGHT", at(l ? "left_hip" : "right_hip"));
-    set(l ? "KNEE_LEFT" : "KNEE_RIGHT", at(l ? "left_knee" : "right_knee"));
-    const Vec3& foot = at(l ? "left_foot" : "right_foot");
-    set(l ? "ANKLE_LEFT" : "ANKLE_RIGHT", foot + 0.03 * k * up);
-    set(l ? "FOOT_LEFT" : "FOOT_RIGHT", foot + 0.12 * k * fwd - 0.03 * k * up);
-    set(l ? "EYE_LEFT" : "EYE_RIGHT", at("head") + 0.08 * k * fwd + 0.03 * k * lat * left);
-    set(l ? "EAR_LEFT" : "EAR_RIGHT", at("head") + 0.07 * k * lat * left);
+    set(l ? azure("CLAVICLE_LEFT") : azure("CLAVICLE_RIGHT"), 0.5 * (at(nite("neck")) + shoulder));
+    set(l ? azure("SHOULDER_LEFT") : azure("SHOULDER_RIGHT"), shoulder);
+    set(l ? azure("ELBOW_LEFT") : azure("ELBOW_RIGHT"), elbow);
+    set(l ? azure("WRIST_LEFT") : azure("WRIST_RIGHT"), hand - 0.07 * k * along);
+    set(l ? azure("HAND_LEFT") : azure("HAND_RIGHT"), hand);
+    set(l ? azure("HANDTIP_LEFT") : azure("HANDTIP_RIGHT"), hand + 0.07 * k * along);
+    set(l ? azure("THUMB_LEFT") : azure("THUMB_RIGHT"),
+        hand + 0.03 * k * along + 0.03 * k * lat * left);
+    set(l ? azure("HIP_LEFT") : azure("HIP_RIGHT"), at(l ? nite("left_hip") : nite("right_hip")));
+    set(l ? azure("KNEE_LEFT") : azure("KNEE_RIGHT"),
+        at(l ? nite("left_knee") : nite("right_knee")));
+    const Vec3& foot = at(l ? nite("left_foot") : nite("right_foot"));
+    set(l ? azure("ANKLE_LEFT") : azure("ANKLE_RIGHT"), foot + 0.03 * k * up);
+    set(l ? azure("FOOT_LEFT") : azure("FOOT_RIGHT"), foot + 0.12 * k * fwd - 0.03 * k * up);
+    set(l ? azure("EYE_LEFT") : azure("EYE_RIGHT"),
+        at(nite("head")) + 0.08 * k * fwd + 0.03 * k * lat * left);
+    set(l ? azure("EAR_LEFT") : azure("EAR_RIGHT"), at(nite("head")) + 0.07 * k * lat * left);
   }
   return out;
 }

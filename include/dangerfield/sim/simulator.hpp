@@ -290,6 +290,13 @@ struct RunOptions {
   /// with the static obstacles). The results are the same, bit for bit; a
   /// benchmark's baseline.
   bool mesh_query_bounds = true;
+  /// true: a path controller's field (which its motion does not use) is
+  /// exact only in the cycles where its bound exceeds the run's max_df so far
+  /// (GeneratorInput::field_exact_above), the summary's one use of it; the
+  /// records, on_cycle and the transitions' DF then show bounds in the other
+  /// cycles. The summary is otherwise the same, bit for bit, at less work:
+  /// campaign episodes (whose lines have no transitions) set it.
+  bool field_only_for_max_df = false;
 };
 
 /// A scenario's run, one control period at a time (MuJoCo's mj_step): each
