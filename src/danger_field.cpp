@@ -505,10 +505,11 @@ FieldStatus DangerField::evaluate_grown(const RobotData& data, const Eigen::Ref<
                                         double exact_above) const noexcept {
   DANGERFIELD_ASSERT(is_made_for(data, *model_), "data built for this field's model");
   DANGERFIELD_ASSERT(qd.size() == model_->dof(), "qd has one value per joint");
-  DANGERFIELD_ASSERT(
-      out.grad_sdf_q.size() == model_->dof() &&
-          out.pairs.capacity() >= model_->links().size() * static_cast<std::size_t>(max_obstacles_),
-      "out made by this field's make_result()");
+  DANGERFIELD_ASSERT(out.grad_sdf_q.size() == model_->dof() &&
+                         out.pairs.capacity() >=
+                             model_->links().size() * static_cast<std::size_t>(max_obstacles_) &&
+                         out.link_va.size() == model_->links().size(),
+                     "out made by this field's make_result()");
   reset_field(out);
   if (static_cast<int>(obstacles.size()) > max_obstacles_) return FieldStatus::kTooManyObstacles;
   if (!qd.allFinite() || !growth_valid || std::isnan(exact_above))
