@@ -286,6 +286,168 @@ TEST(Campaign, WorkAtTheGoalIsReachHandAfterHandWithinTheStay) {
 // draws do not move), refused for what the campaign makes and for bad
 // values, kept in the text so that a directory of other settings refuses to
 // resume, and passed on to Slurm's tasks.
+// Two scenarios the same in everything an episode's people and its
+// scenario-level values make (the rest is the base's, shared or copied).
+void expect_same_episode(const Scenario& a, const Scenario& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.robot, b.robot);
+  EXPECT_EQ(a.model.get(), b.model.get());  // the base's, loaded once
+  EXPECT_EQ(a.duration_s, b.duration_s);
+  EXPECT_EQ(a.end_when_done, b.end_when_done);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.floor_z_m, b.floor_z_m);
+  EXPECT_EQ(a.supervisor.controller, b.supervisor.controller);
+  EXPECT_EQ(a.supervisor.max_obstacle_age_s, b.supervisor.max_obstacle_age_s);
+  EXPECT_EQ(a.supervisor.df_sup, b.supervisor.df_sup);
+  EXPECT_EQ(a.generator.ssm.stop_delay_s, b.generator.ssm.stop_delay_s);
+  EXPECT_EQ(a.generator.period_s, b.generator.period_s);
+  EXPECT_EQ(a.task.waypoints.size(), b.task.waypoints.size());
+  EXPECT_EQ(a.start_q, b.start_q);
+  EXPECT_EQ(a.max_people, b.max_people);
+  EXPECT_EQ(a.body_parts, b.body_parts);
+  EXPECT_EQ(a.surface_cloud_m, b.surface_cloud_m);
+  EXPECT_EQ(a.warnings, b.warnings);
+  EXPECT_EQ(a.statics.obstacles.size(), b.statics.obstacles.size());
+  EXPECT_TRUE(a.replay.empty() && b.replay.empty());
+  ASSERT_EQ(a.people.size(), b.people.size());
+  for (std::size_t i = 0; i < a.people.size(); ++i) {
+    const ScenarioPerson &p = a.people[i], &q = b.people[i];
+    EXPECT_EQ(p.id, q.id);
+    EXPECT_EQ(p.motion.start, q.motion.start);
+    EXPECT_EQ(p.motion.heading_deg, q.motion.heading_deg);
+    EXPECT_EQ(p.motion.height, q.motion.height);
+    EXPECT_EQ(p.motion.floor_z, q.motion.floor_z);
+    EXPECT_EQ(p.min_confidence, q.min_confidence);
+    for (double BodyRadii::*r : {&BodyRadii::upper_arm, &BodyRadii::forearm, &BodyRadii::head,
+                                 &BodyRadii::thigh, &BodyRadii::shank, &BodyRadii::leg_reach})
+      EXPECT_EQ(p.radii.*r, q.radii.*r);
+    const TrackerParams &t = p.tracker, &u = q.tracker;
+    for (double TrackerParams::*m :
+         {&TrackerParams::rate_hz, &TrackerParams::latency_s, &TrackerParams::noise_m,
+          &TrackerParams::dropout, &TrackerParams::low_confidence, &TrackerParams::loss_per_min,
+          &TrackerParams::loss_s})
+      EXPECT_EQ(t.*m, u.*m);
+    EXPECT_EQ(t.layout.name, u.layout.name);
+    ASSERT_EQ(p.motion.timeline.size(), q.motion.timeline.size());
+    for (std::size_t k = 0; k < p.motion.timeline.size(); ++k) {
+      const PersonAction &e = p.motion.timeline[k], &f = q.motion.timeline[k];
+      EXPECT_EQ(e.at_s, f.at_s) << "person " << i << " event " << k;
+      EXPECT_EQ(e.kind, f.kind);
+      EXPECT_EQ(e.point, f.point);
+      EXPECT_EQ(e.speed, f.speed);
+      EXPECT_EQ(e.face_deg, f.face_deg);
+      EXPECT_EQ(e.right_arm, f.right_arm);
+      EXPECT_EQ(e.duration_s, f.duration_s);
+    }
+  }
+}
+
+// An episode is built as a value; its case file, read as `sim` reads it, is
+// the same scenario value for value (every number's text exact), on both
+// shipped campaigns and one with work, several people and both layouts.
+TEST(Campaign, AnEpisodeIsItsCaseFileValueForValue) {
+  const std::string dir = temp_dir("value");
+  std::string work = campaign_text();
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    ASSERT_NE(work.find(from), std::string::npos) << from;
+    work.replace(work.find(from), from.size(), to);
+  };
+  replace("  reach: {choice: [none, right]}\n",
+          "  reach: {choice: [left, right]}\n"
+          "  reach_per_min: {uniform: [6, 20]}\n  reach_spread_m: 0.2\n"
+          "  shared_share: 0.3\n  shared_depth_m: 0.4\n  reach_hold_s: {uniform: [1, 3]}\n");
+  replace("  count: {choice: [1, 2]}\n", "  count: {choice: [1, 2, 3]}\n");
+  replace("  stay_s: {uniform: [1, 4]}\n", "  stay_s: {uniform: [10, 40]}\n");
+  const std::vector<Campaign> campaigns = {
+      load_campaign(std::string(DANGERFIELD_SOURCE_DIR) + "/campaigns/machine_tending.yaml"),
+      load_campaign(std::string(DANGERFIELD_SOURCE_DIR) + "/campaigns/shared_bench.yaml"),
+      parse_campaign(work, dir + "/work.yaml")};
+  CampaignBaseline b;
+  b.nominal_cycle_s = 21.5;
+  const long n = testing::test_count(12);
+  long people = 0, events = 0;
+  for (const Campaign& c : campaigns)
+    for (long k = 0; k < n; ++k) {
+      const EpisodeDraw d = draw_episode(c, 7 * k + 3);
+      for (const std::string& ctrl : c.controllers) {
+        const std::string file = dir + "/" + case_file_name(d.episode, ctrl);
+        const Scenario value = episode_scenario(c, b, d, ctrl, file);
+        const Scenario read =
+            parse_scenario(episode_scenario_yaml(c, b, d, ctrl, dir), file, c.base);
+        expect_same_episode(value, read,
+                            c.name + " episode " + std::to_string(d.episode) + " " + ctrl);
+        people += static_cast<long>(value.people.size());
+        for (const ScenarioPerson& p : value.people)
+          events += static_cast<long>(p.motion.timeline.size());
+      }
+    }
+  EXPECT_GT(people, 3 * n);
+  EXPECT_GT(events, 10 * people);
+  // And runs the same: a short run of each, record for record.
+  RunOptions opts;
+  for (const Campaign& c : campaigns) {
+    const EpisodeDraw d = draw_episode(c, 1);
+    const std::string& ctrl = c.controllers.front();
+    Scenario value = episode_scenario(c, b, d, ctrl, dir + "/a.yaml");
+    Scenario read =
+        parse_scenario(episode_scenario_yaml(c, b, d, ctrl, dir), dir + "/a.yaml", c.base);
+    value.duration_s = read.duration_s = 8.0;
+    const SimResult x = run_scenario(value, opts), y = run_scenario(read, opts);
+    ASSERT_EQ(x.records.size(), y.records.size());
+    for (std::size_t i = 0; i < x.records.size(); ++i) {
+      ASSERT_EQ(x.records[i].q_ref, y.records[i].q_ref) << c.name << " cycle " << i;
+      ASSERT_EQ(x.records[i].separation, y.records[i].separation) << c.name << " cycle " << i;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// with_people's refusals name the person and what was expected.
+TEST(Campaign, WithPeopleRefusesWhatAFileWouldNot) {
+  const Campaign c = parse_campaign(campaign_text(), "/tmp/c.yaml");
+  CampaignBaseline b;
+  b.nominal_cycle_s = 20.0;
+  const Scenario sc = episode_scenario(c, b, draw_episode(c, 0), "ssm", "/tmp/ep.yaml");
+  ASSERT_FALSE(sc.people.empty());
+  const ScenarioPerson one = sc.people.front();
+  const auto error_of = [&](std::vector<ScenarioPerson> people, int max_people = 6) {
+    Scenario s = sc;
+    s.max_people = max_people;
+    try {
+      (void)with_people(s, std::move(people));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of({one, one}), "");
+  EXPECT_NE(error_of({one, one}, 1).find("at most max_people = 1"), std::string::npos);
+  ScenarioPerson azure = one;
+  azure.tracker.layout = SkeletonLayout::azure_kinect32();
+  EXPECT_NE(error_of({one, azure}).find("people[1].tracker.layout"), std::string::npos);
+  ScenarioPerson late = one;
+  ASSERT_GE(late.motion.timeline.size(), 2u);
+  std::swap(late.motion.timeline[0].at_s, late.motion.timeline[1].at_s);
+  if (late.motion.timeline[0].at_s == late.motion.timeline[1].at_s)
+    late.motion.timeline[1].at_s -= 1;
+  EXPECT_NE(error_of({late}).find("people[0].timeline[1].at"), std::string::npos);
+  // A tracker never fresh within the bound it sets cannot be: the bound follows it.
+  ScenarioPerson slow = one;
+  slow.tracker.rate_hz = 1.0;
+  slow.tracker.latency_s = 1.9;
+  const Scenario s = with_people(sc, {slow});
+  EXPECT_GT(s.supervisor.max_obstacle_age_s, 2.9);
+  EXPECT_EQ(s.people.front().id, 0);
+  // The warnings are the new people's: a noisy tracker against the base's Z_d.
+  ScenarioPerson noisy = one;
+  noisy.tracker.noise_m = 1.0;
+  const Scenario w = with_people(sc, {noisy});
+  EXPECT_TRUE(std::any_of(w.warnings.begin(), w.warnings.end(), [](const std::string& x) {
+    return x.find("noise") != std::string::npos;
+  }));
+}
+
 TEST(Campaign, SetMakesAVariantOfTheBaseOnTheSamePeople) {
   const std::string dir = temp_dir("set");
   const Campaign c = load_campaign(write(dir + "/c.yaml", campaign_text()));

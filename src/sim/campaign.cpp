@@ -14,6 +14,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "dangerfield/io/skeleton_json.hpp"
 #include "dangerfield/io/text_file.hpp"
 #include "io/control_yaml.hpp"
 #include "sim/campaign_detail.hpp"
@@ -552,14 +553,14 @@ std::vector<WorkReach> work_reaches(const double* x, const Vec2& target, double 
   return out;
 }
 
-// One person's entry in people:, from their slots of the draw: they start at
-// their side of the cell and, per visit, walk to their goal (or across),
-// stop short of it, face it (turned by heading), maybe reach to it or work
-// there (work_reaches), stay, and walk back; visit v reaches the goal at
+// One person's motion, from their slots of the draw: they start at their
+// side of the cell and, per visit, walk to their goal (or across), stop
+// short of it, face it (turned by heading), maybe reach to it or work there
+// (work_reaches), stay, and walk back; visit v reaches the goal at
 // (arrival_phase + v) nominal cycles, or as soon as they are back from the
-// one before.
-YAML::Node person_node(const Campaign& c, const double* x, const YAML::Node& body, double cycle_s,
-                       Stream& work) {
+// one before. Times and points are kept to 1e-4 (round4), so that the case
+// file's text reads back as exactly these values.
+PersonParams person_motion(const Campaign& c, const double* x, double cycle_s, Stream& work) {
   const auto& p = [&](int param) { return x[param - kEntry]; };
   const std::array<Vec2, 4> sides = {Vec2(0, -1), Vec2(1, 0), Vec2(0, 1), Vec2(-1, 0)};
   const Vec2 u = sides[static_cast<std::size_t>(p(kEntry))];
@@ -579,20 +580,27 @@ YAML::Node person_node(const Campaign& c, const double* x, const YAML::Node& bod
   const double speed = p(kSpeedMps);
   const int reach = static_cast<int>(p(kReach));
   const double stay = p(kStayS);
-  YAML::Node person(YAML::NodeType::Map);
-  person["start"] = flow_seq({start.x(), start.y()});
-  person["heading_deg"] = shortest(round4(deg_of(-u)));
-  person["height"] = shortest(p(kHeightM));
-  for (const char* k : {"radii", "min_confidence"})
-    if (body && body[k]) person[k] = YAML::Clone(body[k]);
-  YAML::Node timeline(YAML::NodeType::Sequence);
-  const auto event = [&](double at, const char* kind, const YAML::Node& value) {
-    YAML::Node e(YAML::NodeType::Map);
-    e["at"] = shortest(round4(at));
-    e[kind] = value;
-    e.SetStyle(YAML::EmitterStyle::Flow);
-    timeline.push_back(e);
-    return e;
+  PersonParams person;
+  person.start = Vec3(start.x(), start.y(), 0.0);
+  person.heading_deg = round4(deg_of(-u));
+  person.height = p(kHeightM);
+  person.floor_z = c.base.floor_z_m;
+  std::vector<PersonAction>& timeline = person.timeline;
+  const auto walk_to = [&](double at, const Vec2& to) -> PersonAction& {
+    PersonAction& a = timeline.emplace_back();
+    a.at_s = round4(at);
+    a.point = Vec3(to.x(), to.y(), 0.0);
+    a.speed = speed;
+    return a;
+  };
+  const auto arm = [&](double at, PersonAction::Kind kind, bool right, double duration_s,
+                       const Vec3& point) {
+    PersonAction& a = timeline.emplace_back();
+    a.at_s = round4(at);
+    a.kind = kind;
+    a.point = point;
+    a.right_arm = right;
+    a.duration_s = duration_s;
   };
   Vec2 here = start, far = (-c.entry_distance_m * u + p(kEntryOffsetM) * n).unaryExpr(&round4);
   double free_at = 0.0;  // when they are back at their side
@@ -601,8 +609,7 @@ YAML::Node person_node(const Campaign& c, const double* x, const YAML::Node& bod
     if (across) {  // across the cell to the other side, mid-way when due
       const double walk = (far - here).norm() / speed;
       const double at = std::max(free_at, due - 0.5 * walk);
-      YAML::Node e = event(at, "walk_to", flow_seq({far.x(), far.y()}));
-      e["speed"] = shortest(speed);
+      walk_to(at, far);
       std::swap(here, far);
       free_at = at + walk + stay;
       continue;
@@ -612,41 +619,118 @@ YAML::Node person_node(const Campaign& c, const double* x, const YAML::Node& bod
     const Vec2 stop = (target + p(kStopDistanceM) * away).unaryExpr(&round4);
     const double walk = (stop - here).norm() / speed;
     const double at = std::max(free_at, due - walk);
-    YAML::Node e = event(at, "walk_to", flow_seq({stop.x(), stop.y()}));
-    e["speed"] = shortest(speed);
-    e["face_deg"] =
-        shortest(round4(std::clamp(deg_of(target - stop) + p(kHeadingDeg), -360.0, 360.0)));
+    walk_to(at, stop).face_deg =
+        round4(std::clamp(deg_of(target - stop) + p(kHeadingDeg), -360.0, 360.0));
     const double arrive = at + walk;
     double leave = arrive + stay;
     if (reach > 0 && p(kReachPerMin) > 0.0) {
       // Work: reaches over the stay, each hand back before the next.
       for (const WorkReach& w :
            work_reaches(x, target, c.base.floor_z_m, arrive, arrive + stay, work)) {
-        const char* arm = w.right ? "right" : "left";
-        YAML::Node r = event(w.at_s, "reach", flow_seq({w.point.x(), w.point.y(), w.point.z()}));
-        r["arm"] = arm;
-        r["duration_s"] = shortest(w.move_s);
-        YAML::Node l = event(w.at_s + w.move_s + w.hold_s, "lower_arm", YAML::Node(arm));
-        l["duration_s"] = shortest(w.move_s);
+        arm(w.at_s, PersonAction::Kind::kReach, w.right, w.move_s, w.point);
+        arm(w.at_s + w.move_s + w.hold_s, PersonAction::Kind::kLowerArm, w.right, w.move_s,
+            Vec3::Zero());
       }
     } else if (reach > 0) {
       const double move = round4(std::clamp(stay / 3.0, 0.2, 1.0));
-      YAML::Node r =
-          event(arrive + 0.1, "reach",
-                flow_seq({target.x(), target.y(), round4(c.base.floor_z_m + p(kReachHeightM))}));
-      r["arm"] = reach == 1 ? "left" : "right";
-      r["duration_s"] = shortest(round4(move));
+      const Vec3 point(target.x(), target.y(), round4(c.base.floor_z_m + p(kReachHeightM)));
+      arm(arrive + 0.1, PersonAction::Kind::kReach, reach != 1, round4(move), point);
       const double lower = std::max(arrive + 0.1 + move, arrive + stay - move);
-      YAML::Node l = event(lower, "lower_arm", YAML::Node(reach == 1 ? "left" : "right"));
-      l["duration_s"] = shortest(round4(move));
+      arm(lower, PersonAction::Kind::kLowerArm, reach != 1, round4(move), Vec3::Zero());
       leave = std::max(leave, lower + move);
     }
-    YAML::Node back = event(leave, "walk_to", flow_seq({here.x(), here.y()}));
-    back["speed"] = shortest(speed);
+    walk_to(leave, here);
     free_at = leave + walk;
   }
-  person["timeline"] = timeline;
   return person;
+}
+
+// A person as a scenario file's entry of people: (the reader's keys), every
+// number in its shortest exact text; `body` gives the base person's body keys.
+YAML::Node person_yaml(const ScenarioPerson& person, const YAML::Node& body) {
+  const PersonParams& m = person.motion;
+  YAML::Node out(YAML::NodeType::Map);
+  out["start"] = flow_seq({m.start.x(), m.start.y()});
+  out["heading_deg"] = shortest(m.heading_deg);
+  out["height"] = shortest(m.height);
+  for (const char* k : {"radii", "min_confidence", "parts", "surface_cloud_m"})
+    if (body && body[k]) out[k] = YAML::Clone(body[k]);
+  YAML::Node timeline(YAML::NodeType::Sequence);
+  for (const PersonAction& a : m.timeline) {
+    YAML::Node e(YAML::NodeType::Map);
+    e["at"] = shortest(a.at_s);
+    const char* side = a.right_arm ? "right" : "left";
+    switch (a.kind) {
+      case PersonAction::Kind::kWalkTo:
+        e["walk_to"] = flow_seq({a.point.x(), a.point.y()});
+        e["speed"] = shortest(a.speed);
+        if (a.face_deg) e["face_deg"] = shortest(*a.face_deg);
+        break;
+      case PersonAction::Kind::kReach:
+      case PersonAction::Kind::kGuide:
+        e[a.kind == PersonAction::Kind::kReach ? "reach" : "guide_to"] =
+            flow_seq({a.point.x(), a.point.y(), a.point.z()});
+        e["arm"] = side;
+        e["duration_s"] = shortest(a.duration_s);
+        break;
+      case PersonAction::Kind::kLowerArm:
+      case PersonAction::Kind::kRelease:
+        e[a.kind == PersonAction::Kind::kLowerArm ? "lower_arm" : "release"] = side;
+        e["duration_s"] = shortest(a.duration_s);
+        break;
+    }
+    e.SetStyle(YAML::EmitterStyle::Flow);
+    timeline.push_back(e);
+  }
+  out["timeline"] = timeline;
+  const TrackerParams& t = person.tracker;
+  YAML::Node tracker(YAML::NodeType::Map);
+  for (auto [key, value] :
+       {std::pair{"rate_hz", t.rate_hz}, std::pair{"latency_s", t.latency_s},
+        std::pair{"noise_m", t.noise_m}, std::pair{"dropout", t.dropout},
+        std::pair{"low_confidence", t.low_confidence}, std::pair{"loss_per_min", t.loss_per_min},
+        std::pair{"loss_s", t.loss_s}})
+    tracker[key] = shortest(value);
+  tracker["layout"] = t.layout.name;
+  tracker.SetStyle(YAML::EmitterStyle::Flow);
+  out["tracker"] = tracker;
+  return out;
+}
+
+// The episode's people (person i from their slots of the draw), each with
+// the base person's body (radii, confidence), or the default one.
+std::vector<ScenarioPerson> episode_people(const Campaign& c, const CampaignBaseline& baseline,
+                                           const EpisodeDraw& draw) {
+  std::vector<ScenarioPerson> people;
+  const int count = static_cast<int>(draw.x[kPeopleCount]);
+  for (int i = 0; i < count; ++i) {
+    // The person's values in CampaignParam order from kEntry; work's defaults without work.
+    std::array<double, kParamCount - kEntry> x{};
+    for (int param = kEntry; param < kParamCount; ++param)
+      x[static_cast<std::size_t>(param - kEntry)] =
+          param < kReachPerMin || c.work ? draw.x[static_cast<std::size_t>(c.slot_of(i, param))]
+                                         : kDefaults[static_cast<std::size_t>(param)];
+    Stream work(c.seed, draw.episode, kWorkStream + i);
+    ScenarioPerson& person = people.emplace_back();
+    person.id = i;
+    person.motion = person_motion(c, x.data(), baseline.nominal_cycle_s, work);
+    if (!c.base.people.empty()) {
+      person.radii = c.base.people.front().radii;
+      person.min_confidence = c.base.people.front().min_confidence;
+    }
+    TrackerParams& t = person.tracker;
+    double* const values[] = {&t.rate_hz,        &t.latency_s,    &t.noise_m, &t.dropout,
+                              &t.low_confidence, &t.loss_per_min, &t.loss_s};
+    for (int k = 0; k < 7; ++k) *values[k] = draw.x[static_cast<std::size_t>(kRateHz + k)];
+    t.layout = io::skeleton_layout(kLayouts.at(static_cast<std::size_t>(draw.x[kLayout])));
+  }
+  return people;
+}
+
+std::string episode_name(const Campaign& c, const EpisodeDraw& draw) {
+  char name[160];
+  std::snprintf(name, sizeof name, "%s episode %ld", c.name.c_str(), draw.episode);
+  return name;
 }
 
 // A relative file of the base (relative to its directory) as seen from dir.
@@ -669,7 +753,7 @@ std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& bas
                                   const std::string& dir) {
   YAML::Node root = YAML::Clone(io::load_yaml_text(c.scenario_text, c.scenario_file));
   const fs::path base_dir = fs::path(c.scenario_file).parent_path();
-  // The body of the base's person (radii, min_confidence) for everyone.
+  // The body of the base's person (radii, min_confidence, parts, cloud) for everyone.
   YAML::Node body;
   if (root["person"])
     body = YAML::Clone(root["person"]);
@@ -678,9 +762,7 @@ std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& bas
   root.remove("person");
   root.remove("people");
   root.remove("max_people");
-  char name[160];
-  std::snprintf(name, sizeof name, "%s episode %ld", c.name.c_str(), draw.episode);
-  root["name"] = name;
+  root["name"] = episode_name(c, draw);
   root["duration_s"] = shortest(c.duration_s);
   root["end_when_done"] = true;  // as the episode: its line's stops and throughput
   root["seed"] = std::to_string(draw.seed);
@@ -695,29 +777,11 @@ std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& bas
     for (YAML::Node o : s)
       if (o["file"]) o["file"] = rebased(o["file"].as<std::string>(), base_dir, dir);
   }
-  const int count = static_cast<int>(draw.x[kPeopleCount]);
-  if (count > 0) {
-    YAML::Node people(YAML::NodeType::Sequence);
-    for (int i = 0; i < count; ++i) {
-      // The person's values in CampaignParam order from kEntry; work's defaults without work.
-      std::array<double, kParamCount - kEntry> x{};
-      for (int param = kEntry; param < kParamCount; ++param)
-        x[static_cast<std::size_t>(param - kEntry)] =
-            param < kReachPerMin || c.work ? draw.x[static_cast<std::size_t>(c.slot_of(i, param))]
-                                           : kDefaults[static_cast<std::size_t>(param)];
-      Stream work(c.seed, draw.episode, kWorkStream + i);
-      YAML::Node person = person_node(c, x.data(), body, baseline.nominal_cycle_s, work);
-      YAML::Node tracker(YAML::NodeType::Map);
-      const char* keys[] = {"rate_hz",        "latency_s",    "noise_m", "dropout",
-                            "low_confidence", "loss_per_min", "loss_s"};
-      for (int t = 0; t < 7; ++t)
-        tracker[keys[t]] = shortest(draw.x[static_cast<std::size_t>(kRateHz + t)]);
-      tracker["layout"] = kLayouts.at(static_cast<std::size_t>(draw.x[kLayout]));
-      tracker.SetStyle(YAML::EmitterStyle::Flow);
-      person["tracker"] = tracker;
-      people.push_back(person);
-    }
-    root["people"] = people;
+  const std::vector<ScenarioPerson> people = episode_people(c, baseline, draw);
+  if (!people.empty()) {
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (const ScenarioPerson& person : people) list.push_back(person_yaml(person, body));
+    root["people"] = list;
   }
   YAML::Emitter out;
   out << root;
@@ -725,6 +789,22 @@ std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& bas
                      c.file + ") under " + controller + ", from " + c.scenario_file +
                      ".\n# Replay it: dangerfield sim THIS_FILE\n";
   return text + out.c_str() + "\n";
+}
+
+Scenario episode_scenario(const Campaign& c, const CampaignBaseline& baseline,
+                          const EpisodeDraw& draw, const std::string& controller,
+                          const std::string& file) {
+  // What episode_scenario_yaml writes, as values: the base under the
+  // controller, this episode's name, length, seed and people, the stale
+  // bound following their trackers, the base's max_people left out.
+  Scenario s = with_controller(c.base, controller, "controller");
+  s.file = file;
+  s.name = episode_name(c, draw);
+  s.duration_s = c.duration_s;
+  s.end_when_done = true;
+  s.seed = draw.seed;
+  s.max_people = PeopleTracks::kDefaultMaxPeople;
+  return with_people(std::move(s), episode_people(c, baseline, draw));
 }
 
 EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
@@ -736,9 +816,9 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
       cases_dir.empty() ? fs::path(c.scenario_file).parent_path().string() : cases_dir;
   const std::string base_name = case_name.empty() ? case_file_name(draw.episode, name) : case_name;
   const std::string file = (fs::path(dir) / base_name).string();
-  const std::string text = episode_scenario_yaml(c, baseline, draw, name, dir);
-  // The episode is its case file's scenario, read as `sim` reads it.
-  const Scenario sc = parse_scenario(text, file, c.base);
+  // The episode is the scenario its case file holds (built as a value; the
+  // file, read as `sim` reads it, is the same scenario: test_campaign).
+  const Scenario sc = episode_scenario(c, baseline, draw, name, file);
   RunOptions quiet;
   quiet.keep_records = false;
   quiet.stop_when_done = true;
@@ -810,7 +890,7 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
   j["bad"] = o.bad;
   j["case"] = nlohmann::json();
   if (!o.bad.empty() && !cases_dir.empty()) {
-    write_file_atomically(file, text);
+    write_file_atomically(file, episode_scenario_yaml(c, baseline, draw, name, dir));
     j["case"] = "cases/" + base_name;
   }
   j["x"] = draw.x;

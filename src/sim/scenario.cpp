@@ -188,18 +188,17 @@ void read_people(YamlMap& root, Scenario& s) {
   }
 }
 
-// The stale-data bound from the trackers when the file leaves it out, and a
-// tracker whose data are always older than the bound refused at load, with
-// the keys to change (else the arm would stop for ever).
-void check_trackers(YamlMap& root, Scenario& s, bool age_given) {
+// The stale-data bound from the trackers (a file that leaves it out): the
+// largest of the people's, else the recording's at its median frame interval.
+void follow_trackers(Scenario& s) {
   const double period = s.generator.period_s;
-  if (!age_given && !s.people.empty()) {
+  if (!s.people.empty()) {
     double bound = 0.0;
     for (const ScenarioPerson& p : s.people)
       bound = std::max(bound, stale_bound_s(p.tracker.latency_s, p.tracker.rate_hz, period));
     s.supervisor.max_obstacle_age_s = bound;
   }
-  if (!age_given && s.replay.size() > 1) {
+  if (s.replay.size() > 1) {
     // A recording's rate: its median frame interval (the frames of one capture
     // share a time and are one frame).
     std::vector<double> dt;
@@ -212,56 +211,67 @@ void check_trackers(YamlMap& root, Scenario& s, bool age_given) {
           stale_bound_s(s.replay_latency_s, 1.0 / dt[dt.size() / 2], period);
     }
   }
+}
+
+// A tracker whose data are always older than the stale bound (the arm would
+// stop for ever): the key of the first such person (people[i] when `listed`,
+// else person) and what to change; an empty key if none.
+std::pair<std::string, std::string> never_fresh(const Scenario& s, bool listed) {
   const double max_age = s.supervisor.max_obstacle_age_s;
   for (const ScenarioPerson& p : s.people) {
     const double fresh = p.tracker.latency_s + 1.0 / p.tracker.rate_hz;
-    const std::string key =
-        root.has("people") ? "people[" + std::to_string(p.id) + "]" : std::string("person");
+    const std::string key = listed ? "people[" + std::to_string(p.id) + "]" : std::string("person");
     if (fresh >= max_age)
-      root.fail(key,
-                "the tracker's data is never fresh: " + key +
-                    ".tracker.latency_s + 1 / rate_hz = " + std::to_string(fresh) +
-                    " s, not below supervisor.max_obstacle_age_s = " + std::to_string(max_age) +
-                    " s; leave max_obstacle_age_s out (it then follows the tracker), raise it "
-                    "(docs: choosing it) or use a faster tracker");
+      return {key, "the tracker's data is never fresh: " + key +
+                       ".tracker.latency_s + 1 / rate_hz = " + std::to_string(fresh) +
+                       " s, not below supervisor.max_obstacle_age_s = " + std::to_string(max_age) +
+                       " s; leave max_obstacle_age_s out (it then follows the tracker), raise it "
+                       "(docs: choosing it) or use a faster tracker"};
   }
   if (!s.replay.empty() && s.replay_latency_s >= max_age)
-    root.fail("person", "the replay's latency_s (" + std::to_string(s.replay_latency_s) +
-                            " s) is not below supervisor.max_obstacle_age_s (" +
-                            std::to_string(max_age) + " s): its data is never fresh");
+    return {"person", "the replay's latency_s (" + std::to_string(s.replay_latency_s) +
+                          " s) is not below supervisor.max_obstacle_age_s (" +
+                          std::to_string(max_age) + " s): its data is never fresh"};
+  return {};
+}
+
+void check_trackers(YamlMap& root, Scenario& s, bool age_given) {
+  if (!age_given) follow_trackers(s);
+  if (const auto [key, why] = never_fresh(s, root.has("people")); !key.empty()) root.fail(key, why);
 }
 
 // ssm.stop_delay_s follows the simulated arm when the file leaves it out
-// (ArmParams::stop_delay_s(): its delay, lag and coast); a smaller one is a
-// warning: the check would then assume a quicker stop than the arm makes.
+// (ArmParams::stop_delay_s(): its delay, lag and coast).
 void read_stop_delay(YamlMap& root, Scenario& s) {
-  const double arm = s.arm.stop_delay_s();
   const YAML::Node ssm = root.node()["ssm"];
-  if (!(ssm && ssm.IsMap() && ssm["stop_delay_s"])) {
-    s.generator.ssm.stop_delay_s = arm;
-  } else if (s.generator.ssm.stop_delay_s < arm - 1e-9) {
-    s.warnings.push_back("ssm.stop_delay_s = " + std::to_string(s.generator.ssm.stop_delay_s) +
-                         " s is below the simulated arm's stop delay (arm: " + std::to_string(arm) +
-                         " s, its delay, lag and coast): S_p assumes a quicker stop than the arm "
-                         "makes; leave stop_delay_s out to follow the arm");
-  }
+  if (!(ssm && ssm.IsMap() && ssm["stop_delay_s"]))
+    s.generator.ssm.stop_delay_s = s.arm.stop_delay_s();
 }
 
-// What the file may say but a careful user should know.
-void warn_assumptions(Scenario& s) {
+// What the values allow but a careful user should know: a stop delay below
+// the arm's (the check would assume a quicker stop than the arm makes), a
+// human speed below ISO 13855's, a sensor error below the trackers' noise.
+std::vector<std::string> scenario_warnings(const Scenario& s) {
+  std::vector<std::string> out;
   const SsmParams& p = s.generator.ssm;
+  const double arm = s.arm.stop_delay_s();
+  if (p.stop_delay_s < arm - 1e-9)
+    out.push_back("ssm.stop_delay_s = " + std::to_string(p.stop_delay_s) +
+                  " s is below the simulated arm's stop delay (arm: " + std::to_string(arm) +
+                  " s, its delay, lag and coast): S_p assumes a quicker stop than the arm "
+                  "makes; leave stop_delay_s out to follow the arm");
   if (p.human_speed < 1.6)
-    s.warnings.push_back("ssm.human_speed = " + std::to_string(p.human_speed) +
-                         " m/s is below ISO 13855's approach speed of 1.6 m/s: S_p holds only "
-                         "for people slower than that");
+    out.push_back("ssm.human_speed = " + std::to_string(p.human_speed) +
+                  " m/s is below ISO 13855's approach speed of 1.6 m/s: S_p holds only "
+                  "for people slower than that");
   double noise = 0.0;
   for (const ScenarioPerson& person : s.people) noise = std::max(noise, person.tracker.noise_m);
   // Three standard deviations of the noise along the separation.
   if (p.sensor_error_m < 3.0 * noise)
-    s.warnings.push_back(
-        "ssm.sensor_error_m (Z_d) = " + std::to_string(p.sensor_error_m) +
-        " m is below the tracker's noise (3 x noise_m = " + std::to_string(3.0 * noise) +
-        " m): a frame's error may exceed what S_p allows for");
+    out.push_back("ssm.sensor_error_m (Z_d) = " + std::to_string(p.sensor_error_m) +
+                  " m is below the tracker's noise (3 x noise_m = " + std::to_string(3.0 * noise) +
+                  " m): a frame's error may exceed what S_p allows for");
+  return out;
 }
 
 }  // namespace
@@ -321,11 +331,44 @@ Scenario parse_scenario(const std::string& text, const std::string& path, const 
   read_people(root, s);
   check_trackers(root, s, age_given);
   read_stop_delay(root, s);
-  warn_assumptions(s);
+  s.warnings = scenario_warnings(s);
   io::read_static_obstacles(root, s.statics, s.generator);
   root.finish();
   // The period and anything not in a map above.
   validated(root, [&] { s.generator.validate(); });
+  return s;
+}
+
+Scenario with_people(Scenario s, std::vector<ScenarioPerson> people) {
+  const auto fail = [&](const std::string& key, const std::string& why) {
+    throw Error(s.file, 0, key, why);
+  };
+  if (people.size() > static_cast<std::size_t>(s.max_people))
+    fail("people", "at most max_people = " + std::to_string(s.max_people) + " people, got " +
+                       std::to_string(people.size()));
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    const std::string key = "people[" + std::to_string(i) + "]";
+    people[i].id = static_cast<int>(i);
+    if (people[i].tracker.layout.name != people.front().tracker.layout.name)
+      fail(key + ".tracker.layout",
+           "expected the first person's (" + people.front().tracker.layout.name + "), got " +
+               people[i].tracker.layout.name + ": one camera sees everyone");
+    const std::vector<PersonAction>& tl = people[i].motion.timeline;
+    if (tl.size() > kMaxEvents)
+      fail(key + ".timeline",
+           "at most " + std::to_string(kMaxEvents) + " events, got " + std::to_string(tl.size()));
+    for (std::size_t k = 1; k < tl.size(); ++k)
+      if (!(tl[k].at_s >= tl[k - 1].at_s))
+        fail(key + ".timeline[" + std::to_string(k) + "].at",
+             "a time (s) not before the previous event's, got " + std::to_string(tl[k].at_s));
+  }
+  s.people = std::move(people);
+  s.replay.clear();
+  // As a file without max_obstacle_age_s: the bound follows the trackers.
+  s.supervisor.max_obstacle_age_s = SupervisorParams{}.max_obstacle_age_s;
+  follow_trackers(s);
+  if (const auto [key, why] = never_fresh(s, true); !key.empty()) fail(key, why);
+  s.warnings = scenario_warnings(s);
   return s;
 }
 

@@ -148,8 +148,17 @@ struct CampaignBaseline {
 };
 CampaignBaseline run_baseline(const Campaign& campaign);
 
-/// The episode as an ordinary scenario file for `dangerfield sim`, placed in
-/// `dir` (the base's relative files are rewritten relative to it).
+/// The episode's scenario under a controller, built as a value (what
+/// run_episode runs): the base scenario with the episode's name, length,
+/// seed and people (with_people), ending when the task is done. `file`
+/// names it in messages. Throws Error for a controller that cannot run the
+/// base's task. Setup only.
+Scenario episode_scenario(const Campaign& campaign, const CampaignBaseline& baseline,
+                          const EpisodeDraw& draw, const std::string& controller,
+                          const std::string& file);
+/// The same episode as an ordinary scenario file for `dangerfield sim`,
+/// placed in `dir` (the base's relative files are rewritten relative to
+/// it): read back, it is episode_scenario's scenario, every number exact.
 std::string episode_scenario_yaml(const Campaign& campaign, const CampaignBaseline& baseline,
                                   const EpisodeDraw& draw, const std::string& controller,
                                   const std::string& dir);

@@ -125,6 +125,16 @@ Scenario parse_scenario(const std::string& text, const std::string& path);
 /// robot (`robot:` equal as text; a campaign's episodes): the URDF is not
 /// read again.
 Scenario parse_scenario(const std::string& text, const std::string& path, const Scenario& like);
+/// `scenario` with these synthetic people instead of its people or recording,
+/// as its file with them in `people:` and no `max_obstacle_age_s` reads: ids
+/// are their indices, the stale-data bound follows their trackers (the
+/// default with nobody), the warnings are those of the new people; the body
+/// model and cloud spacing stay the scenario's. The values are taken as given
+/// (a campaign draws them in checked ranges). Throws Error (the scenario's
+/// file, the person's key) for more than `max_people`, two layouts, a
+/// timeline out of order or longer than a file's, or a tracker whose data
+/// are never fresh. Setup only.
+Scenario with_people(Scenario scenario, std::vector<ScenarioPerson> people);
 
 /// One row of log.csv.
 struct CycleRecord {
