@@ -114,9 +114,23 @@ int run_cell(const std::string& config_path, const std::string& log_dir, double 
   return 0;
 }
 
+// A probability option in [0, 1], its default shown.
+void add_probability(CLI::App* cmd, const std::string& name, double& value,
+                     const std::string& what) {
+  cmd->add_option(name, value, what)->check(CLI::Range(0.0, 1.0))->capture_default_str();
+}
+
 }  // namespace
 
 CellCommands::CellCommands(CLI::App& app) {
+  add_run(app);
+  add_fake_robot(app);
+  add_fake_ur(app);
+  add_fake_ft(app);
+  add_fake_person(app);
+}
+
+void CellCommands::add_run(CLI::App& app) {
   run_ = app.add_subcommand(
       "run",
       "The real-time loop against a robot (ABB EGM or UR RTDE), a Net F/T and a body tracker");
@@ -125,11 +139,9 @@ CellCommands::CellCommands(CLI::App& app) {
                    "Directory for run_stats.json, cycles.csv (every cycle) and transitions.csv");
   run_->add_option("--duration", duration_s_, "Stop (braking) after this many seconds")
       ->check(CLI::NonNegativeNumber);
+}
 
-  const auto probability = [](CLI::App* cmd, const std::string& name, double& value,
-                              const std::string& what) {
-    cmd->add_option(name, value, what)->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  };
+void CellCommands::add_fake_robot(CLI::App& app) {
   fake_robot_ = app.add_subcommand(
       "fake-robot",
       "A simulated IRC5 on EGM: sends EgmRobot every 4 ms, follows the references with a lag, "
@@ -145,11 +157,11 @@ CellCommands::CellCommands(CLI::App& app) {
       ->capture_default_str();
   fake_robot_->add_option("--q0-deg", q0_deg_, "Start joints (deg, comma separated)")
       ->delimiter(',');
-  probability(fake_robot_, "--loss", loss_, "Probability that a message is not sent");
-  probability(fake_robot_, "--duplicate", duplicate_, "... that it is sent twice");
-  probability(fake_robot_, "--reorder", reorder_, "... that it is sent after the next one");
-  probability(fake_robot_, "--corrupt", corrupt_, "... that 3 of its bytes are changed");
-  probability(fake_robot_, "--delay", delay_, "... that it is delayed by --delay-s");
+  add_probability(fake_robot_, "--loss", loss_, "Probability that a message is not sent");
+  add_probability(fake_robot_, "--duplicate", duplicate_, "... that it is sent twice");
+  add_probability(fake_robot_, "--reorder", reorder_, "... that it is sent after the next one");
+  add_probability(fake_robot_, "--corrupt", corrupt_, "... that 3 of its bytes are changed");
+  add_probability(fake_robot_, "--delay", delay_, "... that it is delayed by --delay-s");
   fake_robot_->add_option("--delay-s", delay_s_, "Delay of a delayed message (s)")
       ->check(CLI::NonNegativeNumber);
   fake_robot_->add_option("--silence-every", silence_every_s_, "A burst of silence every S s")
@@ -167,7 +179,9 @@ CellCommands::CellCommands(CLI::App& app) {
       ->capture_default_str();
   fake_robot_->add_option("--seed", seed_, "Random seed")->check(CLI::NonNegativeNumber);
   fake_robot_->add_option("--report", report_, "Write the report (JSON) to this file");
+}
 
+void CellCommands::add_fake_ur(CLI::App& app) {
   fake_ur_ = app.add_subcommand(
       "fake-ur",
       "A simulated UR e-Series controller: RTDE v2 on the 500 Hz clock, the script port, the "
@@ -203,7 +217,9 @@ CellCommands::CellCommands(CLI::App& app) {
       ->check(CLI::Range(0, 48))
       ->capture_default_str();
   fake_ur_->add_option("--report", ur_report_, "Write the report (JSON) to this file");
+}
 
+void CellCommands::add_fake_ft(CLI::App& app) {
   fake_ft_ = app.add_subcommand(
       "fake-ft", "A simulated ATI Net F/T: answers RDT requests and streams records");
   fake_ft_->add_option("--bind", ft_bind_, "Our address (ADDRESS:PORT)")->capture_default_str();
@@ -223,11 +239,13 @@ CellCommands::CellCommands(CLI::App& app) {
       ->delimiter(',');
   fake_ft_->add_option("--counts-per-force", counts_per_force_)->check(CLI::PositiveNumber);
   fake_ft_->add_option("--counts-per-torque", counts_per_torque_)->check(CLI::PositiveNumber);
-  probability(fake_ft_, "--loss", ft_loss_, "Probability that a record is not sent");
-  probability(fake_ft_, "--truncate", ft_truncate_, "... that it is cut short");
-  probability(fake_ft_, "--status-error", ft_status_error_, "... that it reports a fault");
-  probability(fake_ft_, "--out-of-range", ft_out_of_range_, "... that it reads 100 kN");
+  add_probability(fake_ft_, "--loss", ft_loss_, "Probability that a record is not sent");
+  add_probability(fake_ft_, "--truncate", ft_truncate_, "... that it is cut short");
+  add_probability(fake_ft_, "--status-error", ft_status_error_, "... that it reports a fault");
+  add_probability(fake_ft_, "--out-of-range", ft_out_of_range_, "... that it reads 100 kN");
+}
 
+void CellCommands::add_fake_person(CLI::App& app) {
   fake_person_ = app.add_subcommand(
       "fake-person",
       "A simulated body tracker: streams a scenario's person, a recording, or nobody in view");

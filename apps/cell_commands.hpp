@@ -19,6 +19,12 @@ class CellCommands {
   int run() const;
 
  private:
+  // One subcommand and its options each.
+  void add_run(CLI::App& app);
+  void add_fake_robot(CLI::App& app);
+  void add_fake_ur(CLI::App& app);
+  void add_fake_ft(CLI::App& app);
+  void add_fake_person(CLI::App& app);
   int fake_robot() const;
   int fake_ft() const;
   int fake_person() const;

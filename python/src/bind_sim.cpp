@@ -226,6 +226,23 @@ void bind_simulation(py::module_& m) {
           "or before any step); step() then does nothing. The GIL is released.");
 }
 
+// run_campaign's progress: done, total, resumed, elapsed_s, sim_s, bad (per controller).
+py::dict progress_dict(const sim::CampaignProgress& p) {
+  py::dict d;
+  d["done"] = p.done;
+  d["total"] = p.total;
+  d["resumed"] = p.resumed;
+  d["elapsed_s"] = p.elapsed_s;
+  d["sim_s"] = p.sim_s;
+  py::dict bad;
+  for (std::size_t i = 0; i < p.controllers.size(); ++i)
+    bad[py::str(p.controllers[i])] =
+        py::dict(py::arg("contact") = p.bad[i][0], py::arg("ssm") = p.bad[i][1],
+                 py::arg("stop") = p.bad[i][2], py::arg("not_done") = p.bad[i][3]);
+  d["bad"] = bad;
+  return d;
+}
+
 void bind_campaigns(py::module_& m) {
   m.def(
       "run_campaign",
@@ -240,20 +257,7 @@ void bind_campaigns(py::module_& m) {
         o.progress = [&progress](const sim::CampaignProgress& p) {
           py::gil_scoped_acquire acquire;
           if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-          if (!progress) return;
-          py::dict d;
-          d["done"] = p.done;
-          d["total"] = p.total;
-          d["resumed"] = p.resumed;
-          d["elapsed_s"] = p.elapsed_s;
-          d["sim_s"] = p.sim_s;
-          py::dict bad;
-          for (std::size_t i = 0; i < p.controllers.size(); ++i)
-            bad[py::str(p.controllers[i])] =
-                py::dict(py::arg("contact") = p.bad[i][0], py::arg("ssm") = p.bad[i][1],
-                         py::arg("stop") = p.bad[i][2], py::arg("not_done") = p.bad[i][3]);
-          d["bad"] = bad;
-          progress(d);
+          if (progress) progress(progress_dict(p));
         };
         py::gil_scoped_release release;
         return sim::run_campaign(c, o);
