@@ -450,8 +450,7 @@ FieldResult DangerField::make_result() const {
   r.pairs.reserve(model_->links().size() * static_cast<std::size_t>(max_obstacles_));
   r.mesh_hints.assign(model_->links().size() * static_cast<std::size_t>(max_obstacles_), -1);
   r.mesh_caches.resize(r.mesh_hints.size());
-  r.link_va.assign(model_->links().size(), Vec3::Zero());
-  r.link_vb.assign(model_->links().size(), Vec3::Zero());
+  r.link_velocities = LinkEndVelocities(*model_);
   return r;
 }
 
@@ -508,7 +507,7 @@ FieldStatus DangerField::evaluate_grown(const RobotData& data, const Eigen::Ref<
   DANGERFIELD_ASSERT(out.grad_sdf_q.size() == model_->dof() &&
                          out.pairs.capacity() >=
                              model_->links().size() * static_cast<std::size_t>(max_obstacles_) &&
-                         out.link_va.size() == model_->links().size(),
+                         out.link_velocities.size() == model_->links().size(),
                      "out made by this field's make_result()");
   reset_field(out);
   if (static_cast<int>(obstacles.size()) > max_obstacles_) return FieldStatus::kTooManyObstacles;
@@ -520,13 +519,14 @@ FieldStatus DangerField::evaluate_grown(const RobotData& data, const Eigen::Ref<
   // The geometry of every pair first, then (unless the bound settles it) the
   // field of each pair in the same order: the sums are those of one pass.
   const auto& links = model_->links();
+  out.link_velocities.update(data, qd);
   double bound_sdf = 0.0, bound_ddf = 0.0;
   for (std::size_t i = 0; i < links.size(); ++i) {
     const Segment& seg = data.link_segments[i];
     if ((seg.b - seg.a).squaredNorm() < kMinLinkLength * kMinLinkLength) continue;
-    out.link_va[i] = data.link_jacobian_a[i] * qd;
-    out.link_vb[i] = data.link_jacobian_b[i] * qd;
-    const double vmax = std::max(out.link_va[i].norm(), out.link_vb[i].norm());
+    const int link = static_cast<int>(i);
+    const double vmax =
+        std::max(out.link_velocities.a(link).norm(), out.link_velocities.b(link).norm());
     for (std::size_t j = 0; j < obstacles.size(); ++j) {
       // A mesh starts from its last nearest triangle (any result's hints are valid).
       const std::size_t pair = i * static_cast<std::size_t>(max_obstacles_) + j;
@@ -572,7 +572,8 @@ FieldStatus DangerField::evaluate_grown(const RobotData& data, const Eigen::Ref<
   for (std::size_t i = 0; i < links.size(); ++i) {
     const Segment& seg = data.link_segments[i];
     if ((seg.b - seg.a).squaredNorm() < kMinLinkLength * kMinLinkLength) continue;
-    const Vec3 &va = out.link_va[i], &vb = out.link_vb[i];
+    const Vec3 &va = out.link_velocities.a(static_cast<int>(i)),
+               &vb = out.link_velocities.b(static_cast<int>(i));
     Vec3 ga = Vec3::Zero(), gb = Vec3::Zero(), ka = Vec3::Zero(), kb = Vec3::Zero();
     for (std::size_t j = 0; j < obstacles.size(); ++j, ++k) {
       PairField& pf = out.pairs[k];

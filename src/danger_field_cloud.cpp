@@ -303,7 +303,9 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
                                         CloudStats* stats) const noexcept {
   DANGERFIELD_ASSERT(is_made_for(data, *model_), "data built for this field's model");
   DANGERFIELD_ASSERT(qd.size() == model_->dof(), "qd has one value per joint");
-  DANGERFIELD_ASSERT(out.grad_sdf_q.size() == model_->dof(), "out made by make_result()");
+  DANGERFIELD_ASSERT(out.grad_sdf_q.size() == model_->dof() &&
+                         out.link_velocities.size() == model_->links().size(),
+                     "out made by make_result()");
   if (!accumulate) reset_field(out);
   CloudStats local;
   CloudStats& st = stats != nullptr ? *stats : local;
@@ -319,6 +321,7 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
   const double cut2 = cp.cutoff_m * cp.cutoff_m;
   const auto& links = model_->links();
   double min_clear = out.min_clearance;
+  out.link_velocities.update(data, qd);
 
   for (std::size_t i = 0; i < links.size(); ++i) {
     const Segment& seg = data.link_segments[i];
@@ -326,8 +329,8 @@ FieldStatus DangerField::evaluate_cloud(const RobotData& data, const Eigen::Ref<
     const double l2 = e.squaredNorm();
     if (l2 < 1e-18) continue;
     const double len = std::sqrt(l2);
-    const Vec3 va = data.link_jacobian_a[i] * qd;
-    const Vec3 vb = data.link_jacobian_b[i] * qd;
+    const Vec3& va = out.link_velocities.a(static_cast<int>(i));
+    const Vec3& vb = out.link_velocities.b(static_cast<int>(i));
     // The fixed rule is accurate to 1e-4 only this far from the axis, and
     // outside the distance clamp.
     const double near = std::max(cp.exact_ratio * len, 2.0 * prm.d_min);

@@ -253,6 +253,17 @@ void link_point_jacobian(const RobotData& data, int link, double s,
   jacobian = (1.0 - s) * data.link_jacobian_a[i] + s * data.link_jacobian_b[i];
 }
 
+LinkEndVelocities::LinkEndVelocities(const RobotModel& model)
+    : a_(model.links().size(), Vec3::Zero()), b_(model.links().size(), Vec3::Zero()) {}
+
+void LinkEndVelocities::update(const RobotData& data, const Eigen::Ref<const VecX>& qd) noexcept {
+  DANGERFIELD_ASSERT(data.link_jacobian_a.size() == a_.size(), "LinkEndVelocities: another model");
+  for (std::size_t i = 0; i < a_.size(); ++i) {
+    a_[i] = data.link_jacobian_a[i] * qd;
+    b_[i] = data.link_jacobian_b[i] * qd;
+  }
+}
+
 LimitCheck check_limits(const RobotModel& model, const Eigen::Ref<const VecX>& q,
                         const Eigen::Ref<const VecX>& qd, const Eigen::Ref<const VecX>& qdd,
                         double tol) noexcept {

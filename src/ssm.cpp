@@ -101,20 +101,9 @@ double approach_speed(const RobotData& data, int link, double s, const Vec3& tow
                               toward);
 }
 
-LinkEndVelocities::LinkEndVelocities(const RobotModel& model)
-    : a_(model.links().size(), Vec3::Zero()), b_(model.links().size(), Vec3::Zero()) {}
-
-void LinkEndVelocities::update(const RobotData& data, const Eigen::Ref<const VecX>& qd) noexcept {
-  DANGERFIELD_ASSERT(data.link_jacobian_a.size() == a_.size(), "LinkEndVelocities: another model");
-  for (std::size_t i = 0; i < a_.size(); ++i) {
-    a_[i] = data.link_jacobian_a[i] * qd;
-    b_[i] = data.link_jacobian_b[i] * qd;
-  }
-}
-
-double LinkEndVelocities::approach_speed(int link, double s, const Vec3& toward) const noexcept {
-  const auto i = static_cast<std::size_t>(link);
-  return point_approach_speed(a_[i], b_[i], s, toward);
+double approach_speed(const LinkEndVelocities& velocities, int link, double s,
+                      const Vec3& toward) noexcept {
+  return point_approach_speed(velocities.a(link), velocities.b(link), s, toward);
 }
 
 SsmMonitor::SsmMonitor(const RobotModel& model, SsmParams params, const VecX& deceleration,
@@ -196,7 +185,7 @@ void SsmMonitor::evaluate_pairs(const RobotData& data, const Eigen::Ref<const Ve
     out.valid = true;
     const double reaction_s = o.reaction_s;
     const double c = std::max(o.intrusion_m, 0.0);
-    const double v = velocities_.approach_speed(p.link, p.s, p.toward);
+    const double v = approach_speed(velocities_, p.link, p.s, p.toward);
     SsmTerms t = protective_separation(params_, p.separation, v, reaction_s, braking, c);
     out.min_separation = std::min(out.min_separation, p.separation);
     out.speed_scale = std::min(

@@ -190,11 +190,17 @@ TEST(Ssm, ApproachSpeedIsTheDistancesRateOfChange) {
 }
 
 // LinkEndVelocities: one product per link end, the same bits as
-// approach_speed()'s per pair, a zero `toward` (overlap) included.
+// approach_speed()'s per pair, a zero `toward` (overlap) included; the
+// field's own (FieldResult::link_velocities) are the same workspace's values.
 TEST(Ssm, LinkEndVelocitiesGiveApproachSpeedsBitForBit) {
   const RobotModel& model = irb140();
   RobotData data(model);
   LinkEndVelocities velocities(model);
+  EXPECT_EQ(LinkEndVelocities().size(), 0u);
+  ASSERT_EQ(velocities.size(), model.links().size());
+  const DangerField field(model, FieldParams{}, 1);
+  FieldResult result = field.make_result();
+  const std::vector<Obstacle> person{Point{Vec3(0.6, 0.3, 0.9)}};
   Rng rng(43);
   const int runs = test_count(200);
   for (int r = 0; r < runs; ++r) {
@@ -203,12 +209,15 @@ TEST(Ssm, LinkEndVelocitiesGiveApproachSpeedsBitForBit) {
     VecX qd(model.dof());
     for (int k = 0; k < model.dof(); ++k) qd[k] = rng.uniform(-2.0, 2.0);
     velocities.update(data, qd);
+    ASSERT_EQ(field.evaluate(data, qd, person, result), FieldStatus::kOk);
     for (int link = 0; link < static_cast<int>(model.links().size()); ++link) {
       const double s = rng.chance(0.2) ? (rng.chance(0.5) ? 0.0 : 1.0) : rng.uniform();
       const Vec3 toward = rng.chance(0.2) ? Vec3::Zero() : rng.unit();
-      ASSERT_EQ(velocities.approach_speed(link, s, toward),
+      ASSERT_EQ(approach_speed(velocities, link, s, toward),
                 approach_speed(data, link, s, toward, qd))
           << "run " << r << " link " << link;
+      ASSERT_EQ(result.link_velocities.a(link), velocities.a(link)) << "run " << r;
+      ASSERT_EQ(result.link_velocities.b(link), velocities.b(link)) << "run " << r;
     }
   }
 }

@@ -121,7 +121,7 @@ struct FieldResult {
   /// gradients 0; the geometry (pairs' points, clearances) is exact.
   bool bounded = false;
   /// Per link: its end points' velocities at the last evaluation (m/s).
-  std::vector<Vec3> link_va, link_vb;
+  LinkEndVelocities link_velocities;
 };
 
 /// Resets a result to the field of no obstacle (zeros, infinite clearance,

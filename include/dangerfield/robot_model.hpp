@@ -187,6 +187,30 @@ void compute_link_jacobians(const RobotModel& model, RobotData& data) noexcept;
 void link_point_jacobian(const RobotData& data, int link, double s,
                          Eigen::Ref<Matrix3X> jacobian) noexcept;
 
+/// The velocities (m/s) of every wire link's end points at one joint
+/// velocity, J_a qd and J_b qd: one product per link end, shared by the
+/// danger field, SSM and the simulator's truth. A workspace: sized once for
+/// a model (empty when default-made), one per thread.
+class LinkEndVelocities {
+ public:
+  LinkEndVelocities() = default;
+  explicit LinkEndVelocities(const RobotModel& model);
+
+  /// Every link's end velocities at qd (size dof), after
+  /// compute_link_jacobians() at the state of `data`. Precondition: made for
+  /// data's model. Real-time safe.
+  void update(const RobotData& data, const Eigen::Ref<const VecX>& qd) noexcept;
+
+  /// Link `link`'s end a and end b velocities at the last update() (m/s).
+  const Vec3& a(int link) const noexcept { return a_[static_cast<std::size_t>(link)]; }
+  const Vec3& b(int link) const noexcept { return b_[static_cast<std::size_t>(link)]; }
+  /// The links it holds (0 when default-made).
+  std::size_t size() const noexcept { return a_.size(); }
+
+ private:
+  std::vector<Vec3> a_, b_;
+};
+
 /// Result of a limit check; `joint` is the first offending joint or -1.
 struct LimitCheck {
   enum class Kind { kOk, kPosition, kVelocity, kAcceleration, kNotFinite };

@@ -130,26 +130,6 @@ struct SsmResult {
   double speed_scale = 1.0;  ///< The largest sigma in [0, 1] (1 without a person).
 };
 
-/// The velocities (m/s) of every link's end points at one joint velocity,
-/// so that v_r over many pairs takes one product per link end, not one per
-/// pair (the values are those of approach_speed() bit for bit). A workspace:
-/// sized once for a model, one per thread.
-class LinkEndVelocities {
- public:
-  explicit LinkEndVelocities(const RobotModel& model);
-
-  /// Every link's end-point velocities at qd (size dof), after
-  /// compute_link_jacobians() at the state of `data`. Real-time safe.
-  void update(const RobotData& data, const Eigen::Ref<const VecX>& qd) noexcept;
-
-  /// v_r of the point at s of `link` along unit `toward`, as approach_speed()
-  /// at the qd of the last update(). Real-time safe.
-  double approach_speed(int link, double s, const Vec3& toward) const noexcept;
-
- private:
-  std::vector<Vec3> a_, b_;
-};
-
 /// SSM for one robot. Immutable after construction except its workspaces
 /// (the pairs, sized once for max_obstacles primitives, and the links'
 /// velocities): one per thread.
@@ -207,5 +187,11 @@ class SsmMonitor {
 /// After compute_link_jacobians(). Real-time safe.
 double approach_speed(const RobotData& data, int link, double s, const Vec3& toward,
                       const Eigen::Ref<const VecX>& qd) noexcept;
+
+/// v_r of the point at s of `link` along unit `toward` at the joint velocity
+/// of the velocities' last update(): approach_speed() of that qd, bit for
+/// bit, with one product per link end instead of one per pair. Real-time safe.
+double approach_speed(const LinkEndVelocities& velocities, int link, double s,
+                      const Vec3& toward) noexcept;
 
 }  // namespace dangerfield

@@ -484,7 +484,7 @@ class TruthMonitor {
       const double iso = sc_.generator.ssm.human_speed_at(pair.separation);
       const double vh =
           recorded && j < point_speeds_.size() ? point_speeds_[j].toward(-pair.toward) : iso;
-      const double vr = velocities_.approach_speed(pair.link, pair.s, pair.toward);
+      const double vr = approach_speed(velocities_, pair.link, pair.s, pair.toward);
       SsmParams p = params_;
       p.human_speed = p.human_speed_near = vh;
       SsmTerms terms = protective_separation(p, pair.separation, vr, reaction, braking);
