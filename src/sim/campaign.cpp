@@ -645,6 +645,14 @@ PersonParams person_motion(const Campaign& c, const double* x, double cycle_s, S
   return person;
 }
 
+// The tracker's numbers in CampaignParam order from kRateHz (their keys:
+// kParams'), the draw's slots and the case file's tracker: keys alike.
+constexpr double TrackerParams::*kTrackerNumbers[] = {
+    &TrackerParams::rate_hz, &TrackerParams::latency_s,      &TrackerParams::noise_m,
+    &TrackerParams::dropout, &TrackerParams::low_confidence, &TrackerParams::loss_per_min,
+    &TrackerParams::loss_s};
+static_assert(std::size(kTrackerNumbers) == kLayout - kRateHz);
+
 // A person as a scenario file's entry of people: (the reader's keys), every
 // number in its shortest exact text; `body` gives the base person's body keys.
 YAML::Node person_yaml(const ScenarioPerson& person, const YAML::Node& body) {
@@ -685,12 +693,8 @@ YAML::Node person_yaml(const ScenarioPerson& person, const YAML::Node& body) {
   out["timeline"] = timeline;
   const TrackerParams& t = person.tracker;
   YAML::Node tracker(YAML::NodeType::Map);
-  for (auto [key, value] :
-       {std::pair{"rate_hz", t.rate_hz}, std::pair{"latency_s", t.latency_s},
-        std::pair{"noise_m", t.noise_m}, std::pair{"dropout", t.dropout},
-        std::pair{"low_confidence", t.low_confidence}, std::pair{"loss_per_min", t.loss_per_min},
-        std::pair{"loss_s", t.loss_s}})
-    tracker[key] = shortest(value);
+  for (std::size_t k = 0; k < std::size(kTrackerNumbers); ++k)
+    tracker[kParams[kRateHz + k].key] = shortest(t.*kTrackerNumbers[k]);
   tracker["layout"] = t.layout.name;
   tracker.SetStyle(YAML::EmitterStyle::Flow);
   out["tracker"] = tracker;
@@ -719,9 +723,8 @@ std::vector<ScenarioPerson> episode_people(const Campaign& c, const CampaignBase
       person.min_confidence = c.base.people.front().min_confidence;
     }
     TrackerParams& t = person.tracker;
-    double* const values[] = {&t.rate_hz,        &t.latency_s,    &t.noise_m, &t.dropout,
-                              &t.low_confidence, &t.loss_per_min, &t.loss_s};
-    for (int k = 0; k < 7; ++k) *values[k] = draw.x[static_cast<std::size_t>(kRateHz + k)];
+    for (std::size_t k = 0; k < std::size(kTrackerNumbers); ++k)
+      t.*kTrackerNumbers[k] = draw.x[kRateHz + k];
     t.layout = io::skeleton_layout(kLayouts.at(static_cast<std::size_t>(draw.x[kLayout])));
   }
   return people;
@@ -748,9 +751,12 @@ std::string case_file_name(long episode, const std::string& controller) {
   return buf + controller + ".yaml";
 }
 
-std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& baseline,
-                                  const EpisodeDraw& draw, const std::string& controller,
-                                  const std::string& dir) {
+namespace {
+
+// The case file's text of an episode whose people are made (episode_people).
+std::string episode_yaml(const Campaign& c, const EpisodeDraw& draw,
+                         const std::vector<ScenarioPerson>& people, const std::string& controller,
+                         const std::string& dir) {
   YAML::Node root = YAML::Clone(io::load_yaml_text(c.scenario_text, c.scenario_file));
   const fs::path base_dir = fs::path(c.scenario_file).parent_path();
   // The body of the base's person (radii, min_confidence, parts, cloud) for everyone.
@@ -777,7 +783,6 @@ std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& bas
     for (YAML::Node o : s)
       if (o["file"]) o["file"] = rebased(o["file"].as<std::string>(), base_dir, dir);
   }
-  const std::vector<ScenarioPerson> people = episode_people(c, baseline, draw);
   if (!people.empty()) {
     YAML::Node list(YAML::NodeType::Sequence);
     for (const ScenarioPerson& person : people) list.push_back(person_yaml(person, body));
@@ -789,6 +794,14 @@ std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& bas
                      c.file + ") under " + controller + ", from " + c.scenario_file +
                      ".\n# Replay it: dangerfield sim THIS_FILE\n";
   return text + out.c_str() + "\n";
+}
+
+}  // namespace
+
+std::string episode_scenario_yaml(const Campaign& c, const CampaignBaseline& baseline,
+                                  const EpisodeDraw& draw, const std::string& controller,
+                                  const std::string& dir) {
+  return episode_yaml(c, draw, episode_people(c, baseline, draw), controller, dir);
 }
 
 Scenario episode_scenario(const Campaign& c, const CampaignBaseline& baseline,
@@ -890,7 +903,7 @@ EpisodeOutcome run_episode(const Campaign& c, const CampaignBaseline& baseline,
   j["bad"] = o.bad;
   j["case"] = nlohmann::json();
   if (!o.bad.empty() && !cases_dir.empty()) {
-    write_file_atomically(file, episode_scenario_yaml(c, baseline, draw, name, dir));
+    write_file_atomically(file, episode_yaml(c, draw, sc.people, name, dir));
     j["case"] = "cases/" + base_name;
   }
   j["x"] = draw.x;

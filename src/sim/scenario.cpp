@@ -57,6 +57,14 @@ void read_replay(YamlMap m, Scenario& s) {
   s.replay = io::read_tracker_file(file.string(), s.replay_layout, s.max_people);
 }
 
+// One camera sees everyone: what is wrong with a person tracked in
+// another layout than the first's, or "".
+std::string other_layout(const ScenarioPerson& first, const ScenarioPerson& person) {
+  if (person.tracker.layout.name == first.tracker.layout.name) return "";
+  return "expected the first person's (" + first.tracker.layout.name + "), got " +
+         person.tracker.layout.name + ": one camera sees everyone";
+}
+
 // One synthetic person (an entry of people:, or person:); `first` reads the
 // cloud spacing every person shares, the others must repeat it or leave it out.
 void read_person(YamlMap m, Scenario& s, bool first) {
@@ -98,10 +106,9 @@ void read_person(YamlMap m, Scenario& s, bool first) {
                                       io::line_of(layout));
     t.finish();
   }
-  if (!first && person.tracker.layout.name != s.people.front().tracker.layout.name)
-    m.fail("tracker.layout", "expected the first person's (" +
-                                 s.people.front().tracker.layout.name + "), got " +
-                                 person.tracker.layout.name + ": one camera sees everyone");
+  if (!first)
+    if (const std::string why = other_layout(s.people.front(), person); !why.empty())
+      m.fail("tracker.layout", why);
   const char* kinds[] = {"walk_to", "reach", "lower_arm", "guide_to", "release"};
   double last = -1e300;
   const std::vector<YAML::Node> events = m.seq("timeline");
@@ -349,10 +356,8 @@ Scenario with_people(Scenario s, std::vector<ScenarioPerson> people) {
   for (std::size_t i = 0; i < people.size(); ++i) {
     const std::string key = "people[" + std::to_string(i) + "]";
     people[i].id = static_cast<int>(i);
-    if (people[i].tracker.layout.name != people.front().tracker.layout.name)
-      fail(key + ".tracker.layout",
-           "expected the first person's (" + people.front().tracker.layout.name + "), got " +
-               people[i].tracker.layout.name + ": one camera sees everyone");
+    if (const std::string why = other_layout(people.front(), people[i]); !why.empty())
+      fail(key + ".tracker.layout", why);
     const std::vector<PersonAction>& tl = people[i].motion.timeline;
     if (tl.size() > kMaxEvents)
       fail(key + ".timeline",
