@@ -30,7 +30,7 @@ generator:
   k_d: 30.0
   guard_alpha: 1.0
   guard_beta: 0.0
-static_obstacles: ../../../main/scenarios/cell/shared_bench_cell.yaml
+static_obstacles: ../../../../scenarios/cell/shared_bench_cell.yaml
 arm: {delay_s: 0.012, natural_frequency_hz: 8.0, damping_ratio: 0.9}
 ssm: {guard_margin_m: 0.04}
 controller: danger_field
