@@ -479,6 +479,13 @@ GeneratorStatus TrajectoryGenerator::evaluate_terms(const GeneratorInput& input,
   const double dqd_norm = out.field.grad_df_qd.norm();
   out.beta = beta * std::min(1.0, speed / g.beta_speed);
   if (out.beta * dqd_norm > g.max_brake) out.beta = g.max_brake / dqd_norm;
+  // One step of h takes at most the velocity along dDF/dqd it brakes
+  // (h beta |dDF/dqd|^2 <= qd . dDF/dqd): the explicit step neither reverses
+  // it nor chatters, and the brake alone never raises |qd| (docs/generator.md).
+  const double h = params_.period_s / params_.substeps;
+  const double braked = h * out.beta * dqd_norm * dqd_norm;
+  const double along = qd_.dot(out.field.grad_df_qd);
+  if (braked > along) out.beta = along > 0.0 ? out.beta * (along / braked) : 0.0;
   out.brake = -out.beta * out.field.grad_df_qd;
 
   out.damping = -g.k_d * qd_;

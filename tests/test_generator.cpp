@@ -1013,6 +1013,77 @@ TEST(Generator, SuspendedArmYieldsToAPush) {
   EXPECT_LT(sim.out.qd.norm(), 1e-3);
 }
 
+// The kinetic brake's explicit step (docs/generator.md, "beta"): with the
+// campaigns' brake (beta 10, max_brake 60) and a person near, beta |dDF/dqd|
+// reaches thousands per second, far past 2/h, so an uncapped step reversed
+// the velocity it braked and grew it. Now one step takes at most the velocity
+// along dDF/dqd: it never reverses it and never raises |qd|, at any speed.
+TEST(Generator, TheBrakesStepNeverReversesNorRaisesTheSpeed) {
+  GeneratorParams params;
+  params.gains.beta = 10.0;
+  params.gains.max_brake = 60.0;
+  Sim sim(params);
+  Rng rng(71);
+  const int n = test_count(4000);
+  const double h = params.period_s;
+  int capped = 0;
+  for (int i = 0; i < n; ++i) {
+    const VecX q = working_config(rng);
+    const auto person = testing::paper_person(
+        Vec3(rng.uniform(-0.5, 0.3), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.0)));
+    sim.in.obstacles = person;
+    sim.in.target.reset();
+    sim.in.gamma = 0.0;  // the suspension: no goal, so no mu
+    // Speeds from 1e-9 to 1 rad/s, log-uniform.
+    VecX qd(6);
+    for (int k = 0; k < 6; ++k) qd[k] = rng.uniform(-1.0, 1.0);
+    qd *= std::pow(10.0, rng.uniform(-9.0, 0.0)) / qd.norm();
+    ASSERT_EQ(sim.gen.reset(q, qd), GeneratorStatus::kOk);
+    ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+    const VecX& d = sim.out.field.grad_df_qd;
+    const VecX after = qd + h * sim.out.brake;
+    ASSERT_LE(after.norm(), qd.norm() * (1.0 + 1e-12)) << "case " << i;
+    ASSERT_GE(after.dot(d), -1e-12 * qd.norm() * d.norm()) << "case " << i;
+    // The schedule's beta, before the step's cap.
+    const double schedule =
+        std::min(params.gains.beta * std::min(1.0, qd.norm()), params.gains.max_brake / d.norm());
+    capped += sim.out.beta < schedule * (1.0 - 1e-9);
+  }
+  EXPECT_GT(capped, n / 10) << "the cap rarely acted: the test would be vacuous";
+}
+
+// Found in the shared-bench campaign (episode 7012, danger_field): suspended
+// beside a person, an arm at rest to 1e-13 rad/s was driven by the brake's
+// step to 0.02 rad/s, chattering at max_brake every cycle, and drifted down
+// into the bench. Now it stays at rest.
+TEST(Generator, ASuspendedArmBesideAPersonStaysAtRest) {
+  GeneratorParams params;
+  params.gains.beta = 10.0;
+  params.gains.max_brake = 60.0;
+  Sim sim(params);
+  Rng rng(72);
+  const int n = test_count(20);
+  for (int i = 0; i < n; ++i) {
+    const VecX q0 = working_config(rng);
+    const auto person = testing::paper_person(
+        Vec3(rng.uniform(-0.5, 0.3), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.0)));
+    sim.in.obstacles = person;
+    sim.in.target.reset();
+    sim.in.gamma = 0.0;
+    VecX qd0(6);
+    for (int k = 0; k < 6; ++k) qd0[k] = rng.uniform(-1.0, 1.0);
+    qd0 *= 1e-13 / qd0.norm();
+    ASSERT_EQ(sim.gen.reset(q0, qd0), GeneratorStatus::kOk);
+    double fastest = 0.0;
+    for (int k = 0; k < 500; ++k) {
+      ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
+      fastest = std::max(fastest, sim.out.qd.norm());
+    }
+    EXPECT_LE(fastest, 1e-13 * (1.0 + 1e-9)) << "case " << i << ": DF " << sim.out.df;
+    EXPECT_LT((sim.out.q - q0).norm(), 1e-12) << "case " << i;
+  }
+}
+
 TEST(Generator, InvalidParametersNameTheParameter) {
   const auto message = [](auto mutate) {
     GeneratorParams p;

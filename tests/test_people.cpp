@@ -402,9 +402,13 @@ TEST(PeopleTracks, AQuarterSecondTrackerWorksWithEveryController) {
       EXPECT_EQ(r.summary.ssm_violation_s, 0.0) << to_string(c);
     }
     // The paper's controller knows the age only through its field's growth,
-    // not the person's possible approach during T_r + T_s.
+    // not the person's possible approach during T_r + T_s: the person is
+    // inside S_p for seconds, while its suspension holds the arm at rest (it
+    // was 6.96 s "moving" while the brake's uncapped step chattered in the
+    // suspension: docs/generator.md, "Its step is capped").
     if (c == Controller::kDangerField) {
-      EXPECT_GT(r.summary.ssm_violation_s, 1.0);
+      EXPECT_GT(r.summary.ssm_violation_standstill_s, 1.0);
+      EXPECT_EQ(r.summary.ssm_violation_s, 0.0);
     }
   }
 }

@@ -33,7 +33,9 @@ Scenario with(Scenario sc, Controller c) {
 }
 
 // The hand-guiding cell: person 0 walks up to the tool and guides it toward
-// person 1, who stands by and lays a hand on the arm meanwhile.
+// person 1, who stands by and lays a hand in the guided tool's way meanwhile
+// (a hand 9 cm aside, at (0.40, 0.27, 0.96), was missed by 2 mm once the
+// brake's step was capped: docs/generator.md).
 const char* kGuideAndBystander = R"(name: guide_and_bystander
 robot: irb140
 duration_s: 30
@@ -62,7 +64,7 @@ people:
     tracker: {rate_hz: 30, latency_s: 0.05, noise_m: 0.005}
     timeline:
       - {at: 6, walk_to: [0.43, 0.75], speed: 0.8, face_deg: -90}
-      - {at: 11, reach: [0.40, 0.27, 0.96], arm: left, duration_s: 1.0}
+      - {at: 11, reach: [0.42, 0.35, 0.98], arm: left, duration_s: 1.0}
       - {at: 16, lower_arm: left, duration_s: 1.0}
       - {at: 18.5, walk_to: [0.45, 2.5], speed: 1.2}
 )";

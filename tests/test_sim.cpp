@@ -397,6 +397,27 @@ TEST(Sim, TheSharedBenchIsSafeAndTheGuardedFieldIsFaster) {
   EXPECT_LT(done_at[1], done_at[0]);
 }
 
+// Episode 7012 of the shared-bench campaign under danger_field: suspended at
+// the pick 6 mm above the bench with a hand 0.33 m away, the brake's uncapped
+// step chattered and crept the tool into the bench at 78.5 s (docs/generator.md,
+// "Its step is capped"). Capped, it waits at rest above the bench.
+TEST(Sim, ASuspendedArmDoesNotCreepIntoTheBench) {
+  Scenario sc = load_scenario(short_path("shared_bench_episode_7012"));
+  sc.duration_s = 90.0;
+  RunOptions opt;
+  opt.keep_records = false;
+  const SimSummary s = run_scenario(sc, opt).summary;
+  std::printf(
+      "episode 7012 to 90 s: %zu suspension(s), max DF %.1f, least static clearance %.4f m\n",
+      s.suspensions.size(), s.max_df, s.min_static_clearance_m);
+  ASSERT_FALSE(s.suspensions.empty());
+  EXPECT_GT(s.max_df, sc.supervisor.df_sup);
+  EXPECT_EQ(s.static_contacts, 0);
+  EXPECT_EQ(s.protective_stops, 0);
+  EXPECT_GT(s.min_static_clearance_m, 0.005);
+  EXPECT_EQ(s.contacts, 0);
+}
+
 TEST(Sim, SameSeedSameLogDifferentSeedDifferentLog) {
   Scenario sc = load_scenario(scenario_path("head_on"));
   sc.duration_s = 10.0;

@@ -34,9 +34,11 @@ def test_mypy_checks_the_package_and_the_examples(tmp_path):
     r = mypy("-p", "dangerfield", cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
     examples = sorted(str(p) for p in (SOURCE / "examples" / "python").glob("*.py"))
-    # Debian's matplotlib 3.6 ships no type information: that module only is unchecked.
+    # Debian's matplotlib 3.6 and PyYAML 6.0 ship no type information (PyYAML's
+    # stubs, types-PyYAML, are not a Debian package): those modules only are unchecked.
     config = tmp_path / "mypy.ini"
-    config.write_text("[mypy]\n[mypy-matplotlib.*]\nignore_missing_imports = True\n")
+    config.write_text("[mypy]\n[mypy-matplotlib.*]\nignore_missing_imports = True\n"
+                      "[mypy-yaml.*]\nignore_missing_imports = True\n")
     r = mypy("--config-file", str(config), *examples, cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
 

@@ -1,12 +1,13 @@
-# A variant of campaigns/shared_bench.yaml: its first 100 episodes under
-# danger_field+ssm and ssm with every tracker at 0.03 s of latency (a uniform
-# draw of width 1e-6, so that every other draw, and so every person, is the
-# same as in the campaign). Paired with its lines by scripts/paired_lines.py:
-#   dangerfield campaign docs/campaigns/shared_bench_partial/variants/latency_0.03s.yaml --out latency_0.03s
+# A variant of campaigns/shared_bench.yaml: its first 400 episodes under danger_field,
+# made after the kinetic brake's step was capped (docs/generator.md, "Its step
+# is capped"; the campaign's lines were made before). The same file, seed and
+# draws, so the same people. Paired with the campaign's lines by
+# scripts/paired_lines.py:
+#   dangerfield campaign docs/campaigns/shared_bench_35/variants/brake_capped.yaml --out brake_capped
 name: shared_bench
 scenario: ../../../../scenarios/shared_bench.yaml   # the bench, the iiwa, its task; its person is replaced
-controllers: [danger_field+ssm, ssm]
-episodes: 100
+controllers: [danger_field]
+episodes: 400
 seed: 3535
 duration_s: 400          # at most; an episode ends when its task is done
 entry_distance_m: 3.5    # people start this far from the base, on their side
@@ -35,7 +36,7 @@ people:
   reach_hold_s: {uniform: [0.5, 4]}
 tracker:
   rate_hz: {uniform: [15, 30]}
-  latency_s: {uniform: [0.03, 0.030001]}  # 0.03 s: the same draws, so the same people
+  latency_s: {uniform: [0.03, 0.25]}
   noise_m: {uniform: [0, 0.02]}
   dropout: {uniform: [0, 0.02]}
   low_confidence: {uniform: [0, 0.003]}
