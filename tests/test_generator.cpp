@@ -548,6 +548,27 @@ TEST(Generator, PassivityAuditDetectsAWrongPotential) {
   EXPECT_LT(a.worst_margin, -1e-3);
 }
 
+// The paper's person somewhere within reach of the IRB 140's working poses.
+std::vector<Obstacle> person_near_the_arm(Rng& rng) {
+  return testing::paper_person(
+      Vec3(rng.uniform(-0.5, 0.3), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.0)));
+}
+
+// The campaigns' kinetic brake (scenarios/machine_tending.yaml, shared_bench.yaml).
+GeneratorParams campaign_brake_params() {
+  GeneratorParams p;
+  p.gains.beta = 10.0;
+  p.gains.max_brake = 60.0;
+  return p;
+}
+
+// A joint velocity of norm `speed` (rad/s) in a random direction.
+VecX random_velocity(Rng& rng, int n, double speed) {
+  VecX qd(n);
+  for (int k = 0; k < n; ++k) qd[k] = rng.uniform(-1.0, 1.0);
+  return qd * (speed / qd.norm());
+}
+
 TEST(Generator, NoSpuriousEquilibria) {
   Sim sim;
   Rng rng(3);
@@ -556,8 +577,7 @@ TEST(Generator, NoSpuriousEquilibria) {
   int evading = 0;
   for (int i = 0; i < n; ++i) {
     const VecX q = working_config(rng);
-    const auto person = testing::paper_person(
-        Vec3(rng.uniform(-0.5, 0.3), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.0)));
+    const auto person = person_near_the_arm(rng);
     sim.in.obstacles = person;
     sim.in.target = i % 2 == 0 ? random_pose(rng) : tool_at(sim.model, working_config(rng));
     // Every third case a joint-space goal.
@@ -1019,9 +1039,7 @@ TEST(Generator, SuspendedArmYieldsToAPush) {
 // the velocity it braked and grew it. Now one step takes at most the velocity
 // along dDF/dqd: it never reverses it and never raises |qd|, at any speed.
 TEST(Generator, TheBrakesStepNeverReversesNorRaisesTheSpeed) {
-  GeneratorParams params;
-  params.gains.beta = 10.0;
-  params.gains.max_brake = 60.0;
+  const GeneratorParams params = campaign_brake_params();
   Sim sim(params);
   Rng rng(71);
   const int n = test_count(4000);
@@ -1029,15 +1047,13 @@ TEST(Generator, TheBrakesStepNeverReversesNorRaisesTheSpeed) {
   int capped = 0;
   for (int i = 0; i < n; ++i) {
     const VecX q = working_config(rng);
-    const auto person = testing::paper_person(
-        Vec3(rng.uniform(-0.5, 0.3), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.0)));
+    const auto person = person_near_the_arm(rng);
     sim.in.obstacles = person;
     sim.in.target.reset();
     sim.in.gamma = 0.0;  // the suspension: no goal, so no mu
-    // Speeds from 1e-9 to 1 rad/s, log-uniform.
-    VecX qd(6);
-    for (int k = 0; k < 6; ++k) qd[k] = rng.uniform(-1.0, 1.0);
-    qd *= std::pow(10.0, rng.uniform(-9.0, 0.0)) / qd.norm();
+    // Speeds from 1e-9 to 1 rad/s, log-uniform: the direction drawn first.
+    VecX qd = random_velocity(rng, 6, 1.0);
+    qd *= std::pow(10.0, rng.uniform(-9.0, 0.0));
     ASSERT_EQ(sim.gen.reset(q, qd), GeneratorStatus::kOk);
     ASSERT_EQ(sim.gen.update(sim.in, sim.out), GeneratorStatus::kOk);
     const VecX& d = sim.out.field.grad_df_qd;
@@ -1057,22 +1073,16 @@ TEST(Generator, TheBrakesStepNeverReversesNorRaisesTheSpeed) {
 // step to 0.02 rad/s, chattering at max_brake every cycle, and drifted down
 // into the bench. Now it stays at rest.
 TEST(Generator, ASuspendedArmBesideAPersonStaysAtRest) {
-  GeneratorParams params;
-  params.gains.beta = 10.0;
-  params.gains.max_brake = 60.0;
-  Sim sim(params);
+  Sim sim(campaign_brake_params());
   Rng rng(72);
   const int n = test_count(20);
   for (int i = 0; i < n; ++i) {
     const VecX q0 = working_config(rng);
-    const auto person = testing::paper_person(
-        Vec3(rng.uniform(-0.5, 0.3), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.0)));
+    const auto person = person_near_the_arm(rng);
     sim.in.obstacles = person;
     sim.in.target.reset();
     sim.in.gamma = 0.0;
-    VecX qd0(6);
-    for (int k = 0; k < 6; ++k) qd0[k] = rng.uniform(-1.0, 1.0);
-    qd0 *= 1e-13 / qd0.norm();
+    const VecX qd0 = random_velocity(rng, 6, 1e-13);
     ASSERT_EQ(sim.gen.reset(q0, qd0), GeneratorStatus::kOk);
     double fastest = 0.0;
     for (int k = 0; k < 500; ++k) {

@@ -402,7 +402,9 @@ TEST(Sim, TheSharedBenchIsSafeAndTheGuardedFieldIsFaster) {
 // step chattered and crept the tool into the bench at 78.5 s (docs/generator.md,
 // "Its step is capped"). Capped, it waits at rest above the bench.
 TEST(Sim, ASuspendedArmDoesNotCreepIntoTheBench) {
-  Scenario sc = load_scenario(short_path("shared_bench_episode_7012"));
+  // The campaign's own case file, as committed with its results.
+  Scenario sc = load_scenario(std::string(DANGERFIELD_SOURCE_DIR) +
+                              "/docs/campaigns/shared_bench_35/cases/ep007012-danger_field.yaml");
   sc.duration_s = 90.0;
   RunOptions opt;
   opt.keep_records = false;
